@@ -1,0 +1,1 @@
+# The single-binary CLI `seamgen`.

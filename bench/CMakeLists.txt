@@ -1,0 +1,1 @@
+# Google Benchmark suites guarding the hot paths.

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Installs the Debian packages seamgen needs to build, test and train.
+# Idempotent: packages already present are skipped, and `apt-get update`
+# runs only when something is missing (and at most once).
+set -euo pipefail
+
+PKGS=(
+  build-essential cmake pkg-config git
+  libeigen3-dev libopenmesh-dev libhwy-dev libtbb-dev nlohmann-json3-dev
+  catch2 libbenchmark-dev libcli11-dev libstb-dev
+)
+# Trainer side and its tests: PyTorch, numpy, scipy from Debian; OpenBLAS so
+# torch does not fall back to the slow reference BLAS.
+PKGS+=(python3-torch python3-numpy python3-scipy libopenblas0-pthread)
+
+missing=()
+for p in "${PKGS[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if ((${#missing[@]} == 0)); then
+  exit 0
+fi
+SUDO=""
+if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+echo "seamgen: installing ${missing[*]}" >&2
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
