@@ -1,2 +1,9 @@
-# Weights file format: spec, C++ reader, Python writer.
-add_library(seamgen_weights INTERFACE)
+# Weights file format: spec (SPEC.md), C++ reader, Python writer/reader.
+add_library(seamgen_weights STATIC
+  src/reader.cc
+  src/convert.cc
+  src/describe.cc)
+target_include_directories(seamgen_weights PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_compile_features(seamgen_weights PUBLIC cxx_std_20)
+target_link_libraries(seamgen_weights PRIVATE seamgen_options)
