@@ -1,0 +1,173 @@
+// seamgen kernels: model-agnostic numeric kernels for the transformer engine.
+//
+// Every function here is pure: it reads the inputs it is given by pointer and
+// size and writes only its output. No allocation, except gemm() (one packing
+// panel of 64*k floats per call; encoders only). Pointers need no particular
+// alignment. Unless a function says otherwise, outputs must not overlap
+// inputs; "may alias" marks the exceptions.
+//
+// Two implementations of each kernel:
+//  - seamgen::kernels::*       SIMD (Google Highway), dispatched at run time to
+//                              the best target the CPU supports;
+//  - seamgen::kernels::ref::*  plain scalar C++ in sequential order, compiled
+//                              without auto-vectorisation. Tests and
+//                              benchmarks compare the two.
+//
+// Code that runs a whole forward pass per SIMD target should include
+// seamgen/kernels/ops-inl.h inside its own foreach_target translation unit
+// instead of calling these dispatched entry points once per op.
+//
+// No Highway type appears in this header.
+#ifndef SEAMGEN_KERNELS_KERNELS_H_
+#define SEAMGEN_KERNELS_KERNELS_H_
+
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+namespace seamgen::kernels {
+
+// bfloat16 storage: the upper 16 bits of an IEEE float32. Same layout as
+// torch.bfloat16 and hwy::bfloat16_t.
+struct bf16 {
+  uint16_t bits;
+};
+static_assert(sizeof(bf16) == 2, "bf16 must be 2 bytes");
+
+inline float bf16_to_f32(bf16 v) {
+  const uint32_t u = static_cast<uint32_t>(v.bits) << 16;
+  float f;
+  std::memcpy(&f, &u, sizeof(f));
+  return f;
+}
+
+// Round to nearest, ties to even (as torch's float -> bfloat16); NaN stays NaN.
+inline bf16 f32_to_bf16(float f) {
+  uint32_t u;
+  std::memcpy(&u, &f, sizeof(u));
+  if ((u & 0x7FFFFFFFu) > 0x7F800000u) return bf16{static_cast<uint16_t>((u >> 16) | 0x40u)};
+  u += 0x7FFFu + ((u >> 16) & 1u);
+  return bf16{static_cast<uint16_t>(u >> 16)};
+}
+
+// ---------------------------------------------------------------------------
+// The kernels. The same declarations exist in namespace ref (scalar).
+// ---------------------------------------------------------------------------
+#define SEAMGEN_KERNELS_DECLARE_ALL                                            \
+  /* sum_i a[i] * b[i]. n may be 0 (returns 0). */                            \
+  float dot(const float* a, const float* b, size_t n);                        \
+  float dot(const float* a, const bf16* b, size_t n);                         \
+                                                                              \
+  /* y[r] = sum_c W[r*cols + c] * x[c] (+ bias[r]); W is [rows, cols]        \
+     row-major (PyTorch nn.Linear weight layout [out, in]). bias may be      \
+     nullptr. bf16 weights are widened to f32; accumulation is f32. */       \
+  void gemv(const float* W, const float* x, const float* bias, float* y,      \
+            size_t rows, size_t cols);                                        \
+  void gemv(const bf16* W, const float* x, const float* bias, float* y,       \
+            size_t rows, size_t cols);                                        \
+                                                                              \
+  /* Y = X W^T (+ bias): X [m, k], W [n, k] (nn.Linear [out, in]),          \
+     bias [n] or nullptr, Y [m, n]; all row-major. */                        \
+  void gemm(const float* X, const float* W, const float* bias, float* Y,      \
+            size_t m, size_t k, size_t n);                                    \
+  void gemm(const float* X, const bf16* W, const float* bias, float* Y,       \
+            size_t m, size_t k, size_t n);                                    \
+                                                                              \
+  /* In place x = softmax(x) over n entries, max-subtracted. Entries may be   \
+     -inf (masked); they become exactly 0. If no entry is finite the output  \
+     is all 0 (PyTorch would give NaN). */                                   \
+  void softmax(float* x, size_t n);                                           \
+                                                                              \
+  /* out = (x - mean) / sqrt(var + eps) * gamma + beta, biased variance       \
+     (as torch.nn.LayerNorm). out may alias x. n = 0 is a no-op. */          \
+  void layer_norm(const float* x, const float* gamma, const float* beta,      \
+                  float eps, float* out, size_t n);                           \
+                                                                              \
+  /* out = x * sigmoid(x) (torch.nn.SiLU). out may alias x. */                \
+  void silu(const float* x, float* out, size_t n);                            \
+                                                                              \
+  /* EXACT (erf) GELU: out = 0.5 x (1 + erf(x / sqrt 2)), i.e.               \
+     torch.nn.GELU() with the default approximate='none' -- NOT the tanh     \
+     approximation. The SIMD erf is Abramowitz-Stegun 7.1.26 (|error| <=    \
+     1.5e-7 in erf). out may alias x. */                                     \
+  void gelu(const float* x, float* out, size_t n);                            \
+                                                                              \
+  /* out = a + b (residual add). out may alias a or b. */                     \
+  void add(const float* a, const float* b, float* out, size_t n);             \
+                                                                              \
+  /* y += alpha * x. */                                                       \
+  void axpy(float alpha, const float* x, float* y, size_t n);                 \
+                                                                              \
+  /* Rotary embedding, rotate-half convention (Hugging Face / LLaMA PyTorch):  \
+     with h = d_head / 2 (d_head even), element i is paired with i + h:      \
+       out[i]     = x[i]     * cos[p, i] - x[i + h] * sin[p, i]              \
+       out[i + h] = x[i + h] * cos[p, i] + x[i]     * sin[p, i]   (i < h)    \
+     applied in place to each of n_heads consecutive head vectors of        \
+     d_head floats in x (x is [n_heads, d_head]). cos_table and sin_table    \
+     are [max_pos, d_head / 2] from rope_table(); p = pos < max_pos. */      \
+  void rope_apply(float* x, size_t n_heads, size_t d_head,                    \
+                  const float* cos_table, const float* sin_table, size_t pos);\
+                                                                              \
+  /* Fourier features of one point x[3] with B [n_freq, 3] row-major:         \
+       t[f] = B[f,0] x[0] + B[f,1] x[1] + B[f,2] x[2]                       \
+       out[f] = sin(2 pi t[f]),  out[n_freq + f] = cos(2 pi t[f])            \
+     i.e. out = torch.cat([sin(2 pi x @ B.T), cos(2 pi x @ B.T)], -1),       \
+     2 * n_freq floats: all sines first, then all cosines. */                \
+  void fourier_features(const float* B, size_t n_freq, const float* x,        \
+                        float* out);                                          \
+  /* The same for m points: X [m, 3] -> out [m, 2 * n_freq]. */              \
+  void fourier_features_batch(const float* B, size_t n_freq, const float* X,  \
+                              float* out, size_t m);                          \
+                                                                              \
+  /* GraphSAGE mean aggregation over a CSR adjacency of n_rows rows:          \
+     out[i, :] = mean over e in [offsets[i], offsets[i+1]) of                 \
+                 X[indices[e], :], and 0 where the row has no neighbours.     \
+     X and out are row-major with row width w; offsets has n_rows + 1       \
+     entries. */                                                             \
+  void sage_mean(const float* X, const uint32_t* offsets,                     \
+                 const uint32_t* indices, float* out, size_t n_rows,          \
+                 size_t w);                                                   \
+                                                                              \
+  /* Pointer logits over a candidate set: logits[k] = dot(q, K[ids[k], :])    \
+     for k < n_ids, with K [n_rows, d] row-major and ids[k] < n_rows. */     \
+  void gather_dot(const float* q, const float* K, const uint32_t* ids,        \
+                  float* logits, size_t n_ids, size_t n_rows, size_t d);      \
+  void gather_dot(const float* q, const bf16* K, const uint32_t* ids,         \
+                  float* logits, size_t n_ids, size_t n_rows, size_t d);
+
+SEAMGEN_KERNELS_DECLARE_ALL
+
+// Builds the RoPE tables for positions 0..max_pos-1 (not a hot path; shared
+// by both implementations): with h = d_head / 2 and for i < h,
+//   inv_freq[i] = base^(-2 i / d_head),
+//   cos_table[p * h + i] = cos(p * inv_freq[i]),
+//   sin_table[p * h + i] = sin(p * inv_freq[i]),
+// evaluated in double and rounded to float. (PyTorch code that evaluates
+// p * inv_freq in float32 differs by up to ~3e-5 at p = 400.) base = 10000.
+void rope_table(size_t max_pos, size_t d_head, float* cos_table,
+                float* sin_table, double base = 10000.0);
+
+// Name of the Highway target the dispatched kernels use now ("AVX3", ...).
+const char* simd_target();
+
+namespace ref {
+SEAMGEN_KERNELS_DECLARE_ALL
+}  // namespace ref
+
+#undef SEAMGEN_KERNELS_DECLARE_ALL
+
+// Test support: enumerate compiled targets and force dispatch to one.
+namespace testing {
+// Highway target bits compiled into seamgen_kernels that this CPU supports,
+// best first.
+std::vector<int64_t> supported_targets();
+const char* target_name(int64_t target);
+// Restricts dispatch to `target` (one of supported_targets()); 0 restores the
+// normal choice. Not thread-safe: tests only.
+void force_target(int64_t target);
+}  // namespace testing
+
+}  // namespace seamgen::kernels
+
+#endif  // SEAMGEN_KERNELS_KERNELS_H_

@@ -1,0 +1,528 @@
+// Per-target SIMD kernels (Highway). Include this from a translation unit that
+// is compiled once per target via hwy/foreach_target.h, then call
+// seamgen::kernels::HWY_NAMESPACE::Foo from code in the same namespace; this
+// lets a whole forward pass be dispatched once. The dispatched, Highway-free
+// API is seamgen/kernels/kernels.h; semantics are documented there.
+//
+// All loads and stores are unaligned; tails shorter than a vector go through
+// a zero-padded stack buffer, so no kernel reads or writes past its inputs.
+
+// Per-target include guard (toggled by foreach_target.h).
+#if defined(SEAMGEN_KERNELS_OPS_INL_H_) == defined(HWY_TARGET_TOGGLE)
+#ifdef SEAMGEN_KERNELS_OPS_INL_H_
+#undef SEAMGEN_KERNELS_OPS_INL_H_
+#else
+#define SEAMGEN_KERNELS_OPS_INL_H_
+#endif
+
+#include <stddef.h>
+#include <stdint.h>
+#include <math.h>
+#include <string.h>
+
+#include <hwy/highway.h>
+#include <hwy/contrib/math/math-inl.h>
+
+HWY_BEFORE_NAMESPACE();
+namespace seamgen {
+namespace kernels {
+namespace HWY_NAMESPACE {
+
+namespace hn = hwy::HWY_NAMESPACE;
+using DF = hn::ScalableTag<float>;
+using VF = hn::Vec<DF>;
+
+// Largest vector of this target, in floats: size of tail buffers.
+constexpr size_t kMaxLanesF = HWY_MAX_BYTES / sizeof(float);
+
+// ------------------------------ Loads of float or bf16 as f32 vectors
+
+HWY_INLINE VF LoadF32(DF df, const float* HWY_RESTRICT p) {
+  return hn::LoadU(df, p);
+}
+HWY_INLINE VF LoadF32(DF df, const hwy::bfloat16_t* HWY_RESTRICT p) {
+  const hn::Rebind<hwy::bfloat16_t, DF> dbf;
+  return hn::PromoteTo(df, hn::LoadU(dbf, p));
+}
+
+HWY_INLINE float ToF32(float v) { return v; }
+HWY_INLINE float ToF32(hwy::bfloat16_t v) { return hwy::F32FromBF16(v); }
+
+// Loads the first `count` (< Lanes) elements, zero in the other lanes.
+template <typename T>
+HWY_INLINE VF LoadTailF32(DF df, const T* HWY_RESTRICT p, size_t count) {
+  alignas(64) T buf[kMaxLanesF];
+  memset(buf, 0, sizeof(buf));
+  memcpy(buf, p, count * sizeof(T));
+  return LoadF32(df, buf);
+}
+
+HWY_INLINE void StoreTail(DF df, VF v, float* HWY_RESTRICT p, size_t count) {
+  alignas(64) float buf[kMaxLanesF];
+  hn::Store(v, df, buf);
+  memcpy(p, buf, count * sizeof(float));
+}
+
+HWY_INLINE float ReduceSum(DF df, VF v) {
+  return hn::GetLane(hn::SumOfLanes(df, v));
+}
+
+// out[i] = f(x[i]) for i < n; out may alias x.
+template <class Func>
+HWY_INLINE void MapUnary(const float* x, float* out, size_t n, Func f) {
+  const DF df;
+  const size_t N = hn::Lanes(df);
+  size_t i = 0;
+  for (; i + N <= n; i += N) hn::StoreU(f(df, hn::LoadU(df, x + i)), df, out + i);
+  if (i < n) StoreTail(df, f(df, LoadTailF32(df, x + i, n - i)), out + i, n - i);
+}
+
+// ------------------------------ Dot products
+
+// sum_i a[i] * b[i], four accumulators.
+template <typename T>
+HWY_INLINE float Dot(const float* HWY_RESTRICT a, const T* HWY_RESTRICT b,
+                     size_t n) {
+  const DF df;
+  const size_t N = hn::Lanes(df);
+  VF s0 = hn::Zero(df), s1 = hn::Zero(df), s2 = hn::Zero(df),
+     s3 = hn::Zero(df);
+  size_t i = 0;
+  for (; i + 4 * N <= n; i += 4 * N) {
+    s0 = hn::MulAdd(hn::LoadU(df, a + i), LoadF32(df, b + i), s0);
+    s1 = hn::MulAdd(hn::LoadU(df, a + i + N), LoadF32(df, b + i + N), s1);
+    s2 = hn::MulAdd(hn::LoadU(df, a + i + 2 * N), LoadF32(df, b + i + 2 * N), s2);
+    s3 = hn::MulAdd(hn::LoadU(df, a + i + 3 * N), LoadF32(df, b + i + 3 * N), s3);
+  }
+  for (; i + N <= n; i += N) {
+    s0 = hn::MulAdd(hn::LoadU(df, a + i), LoadF32(df, b + i), s0);
+  }
+  if (i < n) {
+    s1 = hn::MulAdd(LoadTailF32(df, a + i, n - i), LoadTailF32(df, b + i, n - i), s1);
+  }
+  return ReduceSum(df, hn::Add(hn::Add(s0, s1), hn::Add(s2, s3)));
+}
+
+// out[r] = dot(x, rows[r]) for kRows rows sharing each load of x; two
+// accumulators per row hide FMA latency.
+template <size_t kRows, typename T>
+HWY_INLINE void DotRows(const float* HWY_RESTRICT x, const T* const* rows,
+                        size_t n, float* HWY_RESTRICT out) {
+  const DF df;
+  const size_t N = hn::Lanes(df);
+  VF acc0[kRows], acc1[kRows];
+  for (size_t r = 0; r < kRows; ++r) {
+    acc0[r] = hn::Zero(df);
+    acc1[r] = hn::Zero(df);
+  }
+  size_t i = 0;
+  for (; i + 2 * N <= n; i += 2 * N) {
+    const VF x0 = hn::LoadU(df, x + i);
+    const VF x1 = hn::LoadU(df, x + i + N);
+    for (size_t r = 0; r < kRows; ++r) {
+      acc0[r] = hn::MulAdd(x0, LoadF32(df, rows[r] + i), acc0[r]);
+      acc1[r] = hn::MulAdd(x1, LoadF32(df, rows[r] + i + N), acc1[r]);
+    }
+  }
+  if (i + N <= n) {
+    const VF x0 = hn::LoadU(df, x + i);
+    for (size_t r = 0; r < kRows; ++r) {
+      acc0[r] = hn::MulAdd(x0, LoadF32(df, rows[r] + i), acc0[r]);
+    }
+    i += N;
+  }
+  if (i < n) {
+    const VF x1 = LoadTailF32(df, x + i, n - i);
+    for (size_t r = 0; r < kRows; ++r) {
+      acc1[r] = hn::MulAdd(x1, LoadTailF32(df, rows[r] + i, n - i), acc1[r]);
+    }
+  }
+  for (size_t r = 0; r < kRows; ++r) {
+    out[r] = ReduceSum(df, hn::Add(acc0[r], acc1[r]));
+  }
+}
+
+// y = W x (+ bias), W [rows, cols]; four rows per pass over x.
+template <typename T>
+HWY_INLINE void Gemv(const T* HWY_RESTRICT W, const float* HWY_RESTRICT x,
+                     const float* HWY_RESTRICT bias, float* HWY_RESTRICT y,
+                     size_t rows, size_t cols) {
+  size_t r = 0;
+  for (; r + 4 <= rows; r += 4) {
+    const T* ptrs[4] = {W + r * cols, W + (r + 1) * cols, W + (r + 2) * cols,
+                        W + (r + 3) * cols};
+    DotRows<4>(x, ptrs, cols, y + r);
+  }
+  for (; r < rows; ++r) {
+    const T* ptrs[1] = {W + r * cols};
+    DotRows<1>(x, ptrs, cols, y + r);
+  }
+  if (bias != nullptr) {
+    for (size_t i = 0; i < rows; ++i) y[i] += bias[i];
+  }
+}
+
+// logits[k] = dot(q, K[ids[k]]); four candidate rows per pass over q.
+template <typename T>
+HWY_INLINE void GatherDot(const float* HWY_RESTRICT q, const T* HWY_RESTRICT K,
+                          const uint32_t* HWY_RESTRICT ids,
+                          float* HWY_RESTRICT logits, size_t n_ids,
+                          size_t n_rows, size_t d) {
+  size_t k = 0;
+  for (; k + 4 <= n_ids; k += 4) {
+    HWY_DASSERT(ids[k] < n_rows && ids[k + 1] < n_rows &&
+                ids[k + 2] < n_rows && ids[k + 3] < n_rows);
+    const T* ptrs[4] = {K + size_t{ids[k]} * d, K + size_t{ids[k + 1]} * d,
+                        K + size_t{ids[k + 2]} * d, K + size_t{ids[k + 3]} * d};
+    DotRows<4>(q, ptrs, d, logits + k);
+  }
+  for (; k < n_ids; ++k) {
+    HWY_DASSERT(ids[k] < n_rows);
+    const T* ptrs[1] = {K + size_t{ids[k]} * d};
+    DotRows<1>(q, ptrs, d, logits + k);
+  }
+  (void)n_rows;
+}
+
+// ------------------------------ GEMM  Y = X W^T (+ bias)
+
+// Columns of Y per packed panel: kPanelVecs vectors. Four rows of X times
+// kPanelVecs vectors of accumulators must fit the register file.
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+constexpr size_t kPanelVecs = 4;
+#else
+constexpr size_t kPanelVecs = 2;
+#endif
+// Upper bound on panel width across targets (floats), for scratch sizing.
+constexpr size_t kGemmPanelMax = 64;
+
+// Computes Y[i, j0 + c] for rows [i0, i0 + kR) from the packed panel P
+// ([k, panel] row-major, panel = kPanelVecs * Lanes), `cols` valid columns.
+template <size_t kR>
+HWY_INLINE void GemmPanelRows(const float* HWY_RESTRICT X, size_t k,
+                              const float* HWY_RESTRICT P,
+                              const float* HWY_RESTRICT bias_panel,
+                              float* HWY_RESTRICT Y, size_t n, size_t i0,
+                              size_t j0, size_t cols) {
+  const DF df;
+  const size_t N = hn::Lanes(df);
+  const size_t panel = kPanelVecs * N;
+  VF acc[kR][kPanelVecs];
+  for (size_t v = 0; v < kPanelVecs; ++v) {
+    const VF b = hn::Load(df, bias_panel + v * N);
+    for (size_t r = 0; r < kR; ++r) acc[r][v] = b;
+  }
+  const float* xrow[kR];
+  for (size_t r = 0; r < kR; ++r) xrow[r] = X + (i0 + r) * k;
+  for (size_t p = 0; p < k; ++p) {
+    VF w[kPanelVecs];
+    for (size_t v = 0; v < kPanelVecs; ++v) {
+      w[v] = hn::Load(df, P + p * panel + v * N);
+    }
+    for (size_t r = 0; r < kR; ++r) {
+      const VF xv = hn::Set(df, xrow[r][p]);
+      for (size_t v = 0; v < kPanelVecs; ++v) {
+        acc[r][v] = hn::MulAdd(xv, w[v], acc[r][v]);
+      }
+    }
+  }
+  for (size_t r = 0; r < kR; ++r) {
+    float* yrow = Y + (i0 + r) * n + j0;
+    for (size_t v = 0; v < kPanelVecs; ++v) {
+      const size_t c0 = v * N;
+      if (c0 + N <= cols) {
+        hn::StoreU(acc[r][v], df, yrow + c0);
+      } else if (c0 < cols) {
+        StoreTail(df, acc[r][v], yrow + c0, cols - c0);
+      }
+    }
+  }
+}
+
+// scratch: kGemmPanelMax * (k + 1) floats, 64-byte aligned.
+template <typename T>
+HWY_INLINE void Gemm(const float* HWY_RESTRICT X, const T* HWY_RESTRICT W,
+                     const float* HWY_RESTRICT bias, float* HWY_RESTRICT Y,
+                     size_t m, size_t k, size_t n, float* HWY_RESTRICT scratch) {
+  const DF df;
+  const size_t panel = kPanelVecs * hn::Lanes(df);
+  float* HWY_RESTRICT bias_panel = scratch;
+  float* HWY_RESTRICT P = scratch + kGemmPanelMax;
+  for (size_t j0 = 0; j0 < n; j0 += panel) {
+    const size_t cols = HWY_MIN(panel, n - j0);
+    // Pack W[j0 .. j0+cols, :] transposed into P [k, panel], zero-padded.
+    for (size_t c = 0; c < panel; ++c) {
+      if (c < cols) {
+        const T* wrow = W + (j0 + c) * k;
+        for (size_t p = 0; p < k; ++p) P[p * panel + c] = ToF32(wrow[p]);
+        bias_panel[c] = bias ? bias[j0 + c] : 0.0f;
+      } else {
+        for (size_t p = 0; p < k; ++p) P[p * panel + c] = 0.0f;
+        bias_panel[c] = 0.0f;
+      }
+    }
+    size_t i = 0;
+    for (; i + 4 <= m; i += 4) GemmPanelRows<4>(X, k, P, bias_panel, Y, n, i, j0, cols);
+    for (; i < m; ++i) GemmPanelRows<1>(X, k, P, bias_panel, Y, n, i, j0, cols);
+  }
+}
+
+// ------------------------------ Elementwise
+
+HWY_INLINE void Add(const float* a, const float* b, float* out, size_t n) {
+  const DF df;
+  const size_t N = hn::Lanes(df);
+  size_t i = 0;
+  for (; i + N <= n; i += N) {
+    hn::StoreU(hn::Add(hn::LoadU(df, a + i), hn::LoadU(df, b + i)), df, out + i);
+  }
+  if (i < n) {
+    StoreTail(df, hn::Add(LoadTailF32(df, a + i, n - i), LoadTailF32(df, b + i, n - i)),
+              out + i, n - i);
+  }
+}
+
+HWY_INLINE void Axpy(float alpha, const float* HWY_RESTRICT x,
+                     float* HWY_RESTRICT y, size_t n) {
+  const DF df;
+  const size_t N = hn::Lanes(df);
+  const VF va = hn::Set(df, alpha);
+  size_t i = 0;
+  for (; i + N <= n; i += N) {
+    hn::StoreU(hn::MulAdd(va, hn::LoadU(df, x + i), hn::LoadU(df, y + i)), df, y + i);
+  }
+  if (i < n) {
+    StoreTail(df, hn::MulAdd(va, LoadTailF32(df, x + i, n - i), LoadTailF32(df, y + i, n - i)),
+              y + i, n - i);
+  }
+}
+
+// x * sigmoid(x). exp argument clamped to 88 (float exp overflows above).
+HWY_INLINE VF SiLUVec(DF df, VF x) {
+  const VF e = hn::Exp(df, hn::Min(hn::Neg(x), hn::Set(df, 88.0f)));
+  return hn::Div(x, hn::Add(hn::Set(df, 1.0f), e));
+}
+
+// erf via Abramowitz & Stegun 7.1.26: |error| <= 1.5e-7.
+HWY_INLINE VF ErfVec(DF df, VF x) {
+  const VF ax = hn::Abs(x);
+  const VF t = hn::Div(hn::Set(df, 1.0f),
+                       hn::MulAdd(hn::Set(df, 0.3275911f), ax, hn::Set(df, 1.0f)));
+  VF poly = hn::Set(df, 1.061405429f);
+  poly = hn::MulAdd(poly, t, hn::Set(df, -1.453152027f));
+  poly = hn::MulAdd(poly, t, hn::Set(df, 1.421413741f));
+  poly = hn::MulAdd(poly, t, hn::Set(df, -0.284496736f));
+  poly = hn::MulAdd(poly, t, hn::Set(df, 0.254829592f));
+  poly = hn::Mul(poly, t);
+  const VF e = hn::Exp(df, hn::Neg(hn::Mul(ax, ax)));
+  const VF y = hn::NegMulAdd(poly, e, hn::Set(df, 1.0f));  // 1 - poly * e
+  return hn::CopySignToAbs(y, x);
+}
+
+HWY_INLINE VF GeLUVec(DF df, VF x) {
+  const VF half_x = hn::Mul(hn::Set(df, 0.5f), x);
+  const VF erf = ErfVec(df, hn::Mul(x, hn::Set(df, 0.70710678118654752f)));
+  return hn::MulAdd(half_x, erf, half_x);
+}
+
+HWY_INLINE void SiLU(const float* x, float* out, size_t n) {
+  MapUnary(x, out, n, [](DF df, VF v) HWY_ATTR { return SiLUVec(df, v); });
+}
+
+HWY_INLINE void GeLU(const float* x, float* out, size_t n) {
+  MapUnary(x, out, n, [](DF df, VF v) HWY_ATTR { return GeLUVec(df, v); });
+}
+
+// ------------------------------ Softmax, LayerNorm
+
+HWY_INLINE void Softmax(float* x, size_t n) {
+  if (n == 0) return;
+  const DF df;
+  const size_t N = hn::Lanes(df);
+  // Max (tail padded with -inf via masking).
+  VF vmax = hn::Set(df, -HUGE_VALF);
+  size_t i = 0;
+  for (; i + N <= n; i += N) vmax = hn::Max(vmax, hn::LoadU(df, x + i));
+  if (i < n) {
+    const VF t = LoadTailF32(df, x + i, n - i);
+    vmax = hn::Max(vmax, hn::IfThenElse(hn::FirstN(df, n - i), t, vmax));
+  }
+  const float m = hn::GetLane(hn::MaxOfLanes(df, vmax));
+  if (!(m > -HUGE_VALF)) {  // no finite entry (all -inf or NaN max)
+    memset(x, 0, n * sizeof(float));
+    return;
+  }
+  const VF vm = hn::Set(df, m);
+  // exp(x - max) (Exp gives exactly 0 below -104, so -inf -> 0) and sum.
+  VF vsum = hn::Zero(df);
+  i = 0;
+  for (; i + N <= n; i += N) {
+    const VF e = hn::Exp(df, hn::Sub(hn::LoadU(df, x + i), vm));
+    vsum = hn::Add(vsum, e);
+    hn::StoreU(e, df, x + i);
+  }
+  if (i < n) {
+    VF e = hn::Exp(df, hn::Sub(LoadTailF32(df, x + i, n - i), vm));
+    e = hn::IfThenElseZero(hn::FirstN(df, n - i), e);
+    vsum = hn::Add(vsum, e);
+    StoreTail(df, e, x + i, n - i);
+  }
+  const VF inv = hn::Set(df, 1.0f / ReduceSum(df, vsum));
+  MapUnary(x, x, n, [inv](DF, VF v) HWY_ATTR { return hn::Mul(v, inv); });
+}
+
+HWY_INLINE void LayerNorm(const float* x, const float* HWY_RESTRICT gamma,
+                          const float* HWY_RESTRICT beta, float eps, float* out,
+                          size_t n) {
+  if (n == 0) return;
+  const DF df;
+  const size_t N = hn::Lanes(df);
+  // Two passes: mean, then mean of squared deviations (tail lanes are 0 and
+  // are masked out of the second sum).
+  VF s = hn::Zero(df);
+  size_t i = 0;
+  for (; i + N <= n; i += N) s = hn::Add(s, hn::LoadU(df, x + i));
+  if (i < n) s = hn::Add(s, LoadTailF32(df, x + i, n - i));
+  const float mean = ReduceSum(df, s) / static_cast<float>(n);
+  const VF vmean = hn::Set(df, mean);
+  VF q = hn::Zero(df);
+  i = 0;
+  for (; i + N <= n; i += N) {
+    const VF dlt = hn::Sub(hn::LoadU(df, x + i), vmean);
+    q = hn::MulAdd(dlt, dlt, q);
+  }
+  if (i < n) {
+    const VF dlt = hn::IfThenElseZero(
+        hn::FirstN(df, n - i), hn::Sub(LoadTailF32(df, x + i, n - i), vmean));
+    q = hn::MulAdd(dlt, dlt, q);
+  }
+  const float var = ReduceSum(df, q) / static_cast<float>(n);
+  const VF inv = hn::Set(df, 1.0f / sqrtf(var + eps));
+  i = 0;
+  for (; i + N <= n; i += N) {
+    const VF nrm = hn::Mul(hn::Sub(hn::LoadU(df, x + i), vmean), inv);
+    hn::StoreU(hn::MulAdd(nrm, hn::LoadU(df, gamma + i), hn::LoadU(df, beta + i)), df, out + i);
+  }
+  if (i < n) {
+    const size_t rem = n - i;
+    const VF nrm = hn::Mul(hn::Sub(LoadTailF32(df, x + i, rem), vmean), inv);
+    StoreTail(df, hn::MulAdd(nrm, LoadTailF32(df, gamma + i, rem), LoadTailF32(df, beta + i, rem)),
+              out + i, rem);
+  }
+}
+
+// ------------------------------ RoPE (rotate-half)
+
+HWY_INLINE void RopeApply(float* HWY_RESTRICT x, size_t n_heads, size_t d_head,
+                          const float* HWY_RESTRICT cos_table,
+                          const float* HWY_RESTRICT sin_table, size_t pos) {
+  const DF df;
+  const size_t N = hn::Lanes(df);
+  const size_t h = d_head / 2;
+  const float* HWY_RESTRICT c = cos_table + pos * h;
+  const float* HWY_RESTRICT s = sin_table + pos * h;
+  for (size_t head = 0; head < n_heads; ++head) {
+    float* HWY_RESTRICT lo = x + head * d_head;
+    float* HWY_RESTRICT hi = lo + h;
+    size_t i = 0;
+    for (; i + N <= h; i += N) {
+      const VF a = hn::LoadU(df, lo + i), b = hn::LoadU(df, hi + i);
+      const VF vc = hn::LoadU(df, c + i), vs = hn::LoadU(df, s + i);
+      hn::StoreU(hn::NegMulAdd(b, vs, hn::Mul(a, vc)), df, lo + i);  // a c - b s
+      hn::StoreU(hn::MulAdd(a, vs, hn::Mul(b, vc)), df, hi + i);     // b c + a s
+    }
+    if (i < h) {
+      const size_t rem = h - i;
+      const VF a = LoadTailF32(df, lo + i, rem), b = LoadTailF32(df, hi + i, rem);
+      const VF vc = LoadTailF32(df, c + i, rem), vs = LoadTailF32(df, s + i, rem);
+      StoreTail(df, hn::NegMulAdd(b, vs, hn::Mul(a, vc)), lo + i, rem);
+      StoreTail(df, hn::MulAdd(a, vs, hn::Mul(b, vc)), hi + i, rem);
+    }
+  }
+}
+
+// ------------------------------ Fourier features
+
+// t = B x per frequency; the phase is reduced to [-0.5, 0.5] (exact in
+// float) before multiplying by 2 pi, so sin/cos see |arg| <= pi.
+HWY_INLINE void FourierFeatures(const float* HWY_RESTRICT B, size_t n_freq,
+                                const float* HWY_RESTRICT x,
+                                float* HWY_RESTRICT out) {
+  const DF df;
+  const size_t N = hn::Lanes(df);
+  const VF x0 = hn::Set(df, x[0]), x1 = hn::Set(df, x[1]), x2 = hn::Set(df, x[2]);
+  const VF two_pi = hn::Set(df, 6.283185307179586f);
+  float* HWY_RESTRICT out_sin = out;
+  float* HWY_RESTRICT out_cos = out + n_freq;
+  size_t f = 0;
+  auto angle = [&](VF b0, VF b1, VF b2) HWY_ATTR {
+    const VF t = hn::MulAdd(b2, x2, hn::MulAdd(b1, x1, hn::Mul(b0, x0)));
+    return hn::Mul(hn::Sub(t, hn::Round(t)), two_pi);
+  };
+  for (; f + N <= n_freq; f += N) {
+    VF b0, b1, b2;
+    hn::LoadInterleaved3(df, B + 3 * f, b0, b1, b2);
+    const VF a = angle(b0, b1, b2);
+    hn::StoreU(hn::Sin(df, a), df, out_sin + f);
+    hn::StoreU(hn::Cos(df, a), df, out_cos + f);
+  }
+  if (f < n_freq) {
+    const size_t rem = n_freq - f;
+    alignas(64) float buf[3 * kMaxLanesF] = {};
+    memcpy(buf, B + 3 * f, 3 * rem * sizeof(float));
+    VF b0, b1, b2;
+    hn::LoadInterleaved3(df, buf, b0, b1, b2);
+    const VF a = angle(b0, b1, b2);
+    StoreTail(df, hn::Sin(df, a), out_sin + f, rem);
+    StoreTail(df, hn::Cos(df, a), out_cos + f, rem);
+  }
+}
+
+// ------------------------------ GraphSAGE mean aggregation
+
+HWY_INLINE void SageMean(const float* HWY_RESTRICT X,
+                         const uint32_t* HWY_RESTRICT offsets,
+                         const uint32_t* HWY_RESTRICT indices,
+                         float* HWY_RESTRICT out, size_t n_rows, size_t w) {
+  const DF df;
+  const size_t N = hn::Lanes(df);
+  for (size_t i = 0; i < n_rows; ++i) {
+    const uint32_t begin = offsets[i], end = offsets[i + 1];
+    float* HWY_RESTRICT orow = out + i * w;
+    const float scale = end > begin ? 1.0f / static_cast<float>(end - begin) : 0.0f;
+    const VF vscale = hn::Set(df, scale);
+    size_t c = 0;
+    // Two vectors of columns at a time, summed over all neighbours.
+    for (; c + 2 * N <= w; c += 2 * N) {
+      VF a0 = hn::Zero(df), a1 = hn::Zero(df);
+      for (uint32_t e = begin; e < end; ++e) {
+        const float* HWY_RESTRICT src = X + size_t{indices[e]} * w + c;
+        a0 = hn::Add(a0, hn::LoadU(df, src));
+        a1 = hn::Add(a1, hn::LoadU(df, src + N));
+      }
+      hn::StoreU(hn::Mul(a0, vscale), df, orow + c);
+      hn::StoreU(hn::Mul(a1, vscale), df, orow + c + N);
+    }
+    for (; c < w; c += N) {
+      const size_t cnt = HWY_MIN(N, w - c);
+      VF a0 = hn::Zero(df);
+      for (uint32_t e = begin; e < end; ++e) {
+        const float* HWY_RESTRICT src = X + size_t{indices[e]} * w + c;
+        a0 = hn::Add(a0, cnt == N ? hn::LoadU(df, src) : LoadTailF32(df, src, cnt));
+      }
+      if (cnt == N) {
+        hn::StoreU(hn::Mul(a0, vscale), df, orow + c);
+      } else {
+        StoreTail(df, hn::Mul(a0, vscale), orow + c, cnt);
+      }
+    }
+  }
+}
+
+// NOLINTNEXTLINE(google-readability-namespace-comments)
+}  // namespace HWY_NAMESPACE
+}  // namespace kernels
+}  // namespace seamgen
+HWY_AFTER_NAMESPACE();
+
+#endif  // SEAMGEN_KERNELS_OPS_INL_H_

@@ -1,0 +1,174 @@
+// Scalar references for seamgen/kernels/kernels.h: the textbook loop in
+// sequential order, float accumulation, libm for transcendental functions.
+// Built with -fno-tree-vectorize -fno-tree-slp-vectorize (kernels/CMakeLists)
+// and no -march, so they stay scalar and the benchmark ratios are honest.
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#include "seamgen/kernels/kernels.h"
+
+namespace seamgen::kernels::ref {
+namespace {
+
+inline float to_f32(float v) { return v; }
+inline float to_f32(bf16 v) { return bf16_to_f32(v); }
+
+template <typename T>
+float dot_t(const float* a, const T* b, size_t n) {
+  float s = 0.0f;
+  for (size_t i = 0; i < n; ++i) s += a[i] * to_f32(b[i]);
+  return s;
+}
+
+template <typename T>
+void gemv_t(const T* W, const float* x, const float* bias, float* y, size_t rows,
+            size_t cols) {
+  for (size_t r = 0; r < rows; ++r) {
+    y[r] = dot_t(x, W + r * cols, cols) + (bias ? bias[r] : 0.0f);
+  }
+}
+
+template <typename T>
+void gemm_t(const float* X, const T* W, const float* bias, float* Y, size_t m,
+            size_t k, size_t n) {
+  for (size_t i = 0; i < m; ++i) {
+    for (size_t j = 0; j < n; ++j) {
+      Y[i * n + j] = dot_t(X + i * k, W + j * k, k) + (bias ? bias[j] : 0.0f);
+    }
+  }
+}
+
+template <typename T>
+void gather_dot_t(const float* q, const T* K, const uint32_t* ids, float* logits,
+                  size_t n_ids, size_t d) {
+  for (size_t k = 0; k < n_ids; ++k) logits[k] = dot_t(q, K + size_t{ids[k]} * d, d);
+}
+
+}  // namespace
+
+float dot(const float* a, const float* b, size_t n) { return dot_t(a, b, n); }
+float dot(const float* a, const bf16* b, size_t n) { return dot_t(a, b, n); }
+
+void gemv(const float* W, const float* x, const float* bias, float* y,
+          size_t rows, size_t cols) {
+  gemv_t(W, x, bias, y, rows, cols);
+}
+void gemv(const bf16* W, const float* x, const float* bias, float* y,
+          size_t rows, size_t cols) {
+  gemv_t(W, x, bias, y, rows, cols);
+}
+
+void gemm(const float* X, const float* W, const float* bias, float* Y, size_t m,
+          size_t k, size_t n) {
+  gemm_t(X, W, bias, Y, m, k, n);
+}
+void gemm(const float* X, const bf16* W, const float* bias, float* Y, size_t m,
+          size_t k, size_t n) {
+  gemm_t(X, W, bias, Y, m, k, n);
+}
+
+void softmax(float* x, size_t n) {
+  if (n == 0) return;
+  float m = -HUGE_VALF;
+  for (size_t i = 0; i < n; ++i) m = x[i] > m ? x[i] : m;
+  if (!(m > -HUGE_VALF)) {
+    std::memset(x, 0, n * sizeof(float));
+    return;
+  }
+  float s = 0.0f;
+  for (size_t i = 0; i < n; ++i) {
+    x[i] = std::exp(x[i] - m);
+    s += x[i];
+  }
+  const float inv = 1.0f / s;
+  for (size_t i = 0; i < n; ++i) x[i] *= inv;
+}
+
+void layer_norm(const float* x, const float* gamma, const float* beta, float eps,
+                float* out, size_t n) {
+  if (n == 0) return;
+  float s = 0.0f;
+  for (size_t i = 0; i < n; ++i) s += x[i];
+  const float mean = s / static_cast<float>(n);
+  float q = 0.0f;
+  for (size_t i = 0; i < n; ++i) q += (x[i] - mean) * (x[i] - mean);
+  const float inv = 1.0f / std::sqrt(q / static_cast<float>(n) + eps);
+  for (size_t i = 0; i < n; ++i) out[i] = (x[i] - mean) * inv * gamma[i] + beta[i];
+}
+
+void silu(const float* x, float* out, size_t n) {
+  for (size_t i = 0; i < n; ++i) out[i] = x[i] / (1.0f + std::exp(-x[i]));
+}
+
+void gelu(const float* x, float* out, size_t n) {
+  for (size_t i = 0; i < n; ++i) {
+    out[i] = 0.5f * x[i] * (1.0f + std::erf(x[i] * 0.70710678118654752f));
+  }
+}
+
+void add(const float* a, const float* b, float* out, size_t n) {
+  for (size_t i = 0; i < n; ++i) out[i] = a[i] + b[i];
+}
+
+void axpy(float alpha, const float* x, float* y, size_t n) {
+  for (size_t i = 0; i < n; ++i) y[i] += alpha * x[i];
+}
+
+void rope_apply(float* x, size_t n_heads, size_t d_head, const float* cos_table,
+                const float* sin_table, size_t pos) {
+  const size_t h = d_head / 2;
+  const float* c = cos_table + pos * h;
+  const float* s = sin_table + pos * h;
+  for (size_t head = 0; head < n_heads; ++head) {
+    float* v = x + head * d_head;
+    for (size_t i = 0; i < h; ++i) {
+      const float a = v[i], b = v[i + h];
+      v[i] = a * c[i] - b * s[i];
+      v[i + h] = b * c[i] + a * s[i];
+    }
+  }
+}
+
+void fourier_features(const float* B, size_t n_freq, const float* x, float* out) {
+  constexpr double kTwoPi = 6.283185307179586476925;
+  for (size_t f = 0; f < n_freq; ++f) {
+    const float t = B[3 * f] * x[0] + B[3 * f + 1] * x[1] + B[3 * f + 2] * x[2];
+    out[f] = static_cast<float>(std::sin(kTwoPi * t));
+    out[n_freq + f] = static_cast<float>(std::cos(kTwoPi * t));
+  }
+}
+
+void fourier_features_batch(const float* B, size_t n_freq, const float* X,
+                            float* out, size_t m) {
+  for (size_t i = 0; i < m; ++i) fourier_features(B, n_freq, X + 3 * i, out + 2 * n_freq * i);
+}
+
+void sage_mean(const float* X, const uint32_t* offsets, const uint32_t* indices,
+               float* out, size_t n_rows, size_t w) {
+  for (size_t i = 0; i < n_rows; ++i) {
+    float* o = out + i * w;
+    for (size_t c = 0; c < w; ++c) o[c] = 0.0f;
+    const uint32_t begin = offsets[i], end = offsets[i + 1];
+    for (uint32_t e = begin; e < end; ++e) {
+      const float* src = X + size_t{indices[e]} * w;
+      for (size_t c = 0; c < w; ++c) o[c] += src[c];
+    }
+    if (end > begin) {
+      const float scale = 1.0f / static_cast<float>(end - begin);
+      for (size_t c = 0; c < w; ++c) o[c] *= scale;
+    }
+  }
+}
+
+void gather_dot(const float* q, const float* K, const uint32_t* ids,
+                float* logits, size_t n_ids, size_t n_rows, size_t d) {
+  gather_dot_t(q, K, ids, logits, n_ids, d);
+}
+void gather_dot(const float* q, const bf16* K, const uint32_t* ids,
+                float* logits, size_t n_ids, size_t n_rows, size_t d) {
+  gather_dot_t(q, K, ids, logits, n_ids, d);
+}
+
+}  // namespace seamgen::kernels::ref

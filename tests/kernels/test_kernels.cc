@@ -1,0 +1,495 @@
+// Every kernel, on every compiled Highway target this CPU supports, against
+// its scalar reference (seamgen::kernels::ref), over sizes 0..33
+// (= 2 * 16 + 1, two AVX-512 float vectors plus one) and the model's real
+// shapes, with inputs and outputs at unaligned addresses (one float past a
+// vector's start). Tolerances are stated per kernel next to each check.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <functional>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "seamgen/kernels/kernels.h"
+
+namespace sk = seamgen::kernels;
+
+namespace {
+
+constexpr float kEps = 1.1920929e-7f;  // float machine epsilon
+
+// Sizes 0..2*lanes+1 for the widest target, then real model shapes.
+std::vector<size_t> test_sizes() {
+  std::vector<size_t> s;
+  for (size_t n = 0; n <= 33; ++n) s.push_back(n);
+  for (size_t n : {96, 128, 192, 256, 384, 512, 2048}) s.push_back(n);
+  return s;
+}
+
+std::set<std::string>& tested_targets() {
+  static std::set<std::string> names;
+  return names;
+}
+
+// Runs body once per supported compiled target with dispatch forced to it.
+void for_each_target(const std::function<void()>& body) {
+  const std::vector<int64_t> targets = sk::testing::supported_targets();
+  REQUIRE(!targets.empty());
+  for (int64_t t : targets) {
+    sk::testing::force_target(t);
+    const std::string name = sk::testing::target_name(t);
+    INFO("SIMD target " << name);
+    REQUIRE(name == sk::simd_target());  // dispatch really switched
+    tested_targets().insert(name);
+    body();
+  }
+  sk::testing::force_target(0);
+}
+
+// A float array whose data() is one float past a 64-byte boundary.
+class Buf {
+ public:
+  explicit Buf(size_t n, float fill = 0.0f) : storage_(n + 32, fill) {
+    const auto addr = reinterpret_cast<uintptr_t>(storage_.data());
+    const size_t skip = ((64 - addr % 64) % 64) / sizeof(float) + 1;
+    p_ = storage_.data() + skip;
+  }
+  float* data() { return p_; }
+  const float* data() const { return p_; }
+  float& operator[](size_t i) { return p_[i]; }
+  float operator[](size_t i) const { return p_[i]; }
+
+ private:
+  std::vector<float> storage_;
+  float* p_;
+};
+
+struct Rng {
+  std::mt19937 gen{12345};
+  float uniform(float lo, float hi) {
+    return std::uniform_real_distribution<float>(lo, hi)(gen);
+  }
+  void fill(Buf& b, size_t n, float lo = -1.0f, float hi = 1.0f) {
+    for (size_t i = 0; i < n; ++i) b[i] = uniform(lo, hi);
+  }
+};
+
+std::vector<sk::bf16> to_bf16(const Buf& b, size_t n, size_t pad_front = 1) {
+  // pad_front elements shift the data to an odd (unaligned) address.
+  std::vector<sk::bf16> out(n + pad_front + 1);
+  for (size_t i = 0; i < n; ++i) out[pad_front + i] = sk::f32_to_bf16(b[i]);
+  return out;
+}
+
+// Rigorous bound for two different float summation orders of sum a_i b_i:
+// each is within n*eps*sum|a_i b_i| of the exact value.
+float dot_tol(const float* a, const float* b, size_t n) {
+  double s = 0.0;
+  for (size_t i = 0; i < n; ++i) s += std::fabs(double{a[i]} * b[i]);
+  return static_cast<float>(2.0 * (n + 2) * kEps * s) + 1e-30f;
+}
+
+float dot_tol_bf16(const float* a, const sk::bf16* b, size_t n) {
+  double s = 0.0;
+  for (size_t i = 0; i < n; ++i) s += std::fabs(double{a[i]} * sk::bf16_to_f32(b[i]));
+  return static_cast<float>(2.0 * (n + 2) * kEps * s) + 1e-30f;
+}
+
+}  // namespace
+
+TEST_CASE("kernels: bf16 conversion rounds to nearest even", "[kernels]") {
+  CHECK(sk::f32_to_bf16(1.0f).bits == 0x3F80);
+  CHECK(sk::bf16_to_f32(sk::bf16{0x3F80}) == 1.0f);
+  // 1 + 2^-8 is a tie between 1 and 1 + 2^-7: rounds to even (1).
+  CHECK(sk::f32_to_bf16(1.00390625f).bits == 0x3F80);
+  // 1 + 3 * 2^-8 is a tie: rounds to even (1 + 2^-6).
+  CHECK(sk::f32_to_bf16(1.01171875f).bits == 0x3F82);
+  CHECK(std::isnan(sk::bf16_to_f32(sk::f32_to_bf16(NAN))));
+}
+
+TEST_CASE("kernels: dot f32 and f32*bf16", "[kernels]") {
+  Rng rng;
+  for_each_target([&] {
+    for (size_t n : test_sizes()) {
+      INFO("n = " << n);
+      Buf a(n), b(n);
+      rng.fill(a, n);
+      rng.fill(b, n);
+      // Tolerance: 2 (n + 2) eps sum|a_i b_i| (two summation orders).
+      CHECK(std::fabs(sk::dot(a.data(), b.data(), n) - sk::ref::dot(a.data(), b.data(), n)) <=
+            dot_tol(a.data(), b.data(), n));
+      const auto bb = to_bf16(b, n);
+      const sk::bf16* pb = bb.data() + 1;
+      CHECK(std::fabs(sk::dot(a.data(), pb, n) - sk::ref::dot(a.data(), pb, n)) <=
+            dot_tol_bf16(a.data(), pb, n));
+    }
+  });
+}
+
+TEST_CASE("kernels: gemv f32 and bf16, with and without bias", "[kernels]") {
+  Rng rng;
+  std::vector<std::pair<size_t, size_t>> shapes;  // rows, cols
+  for (size_t n = 0; n <= 33; ++n) shapes.push_back({n, n});
+  for (size_t n : {1, 5, 17, 33}) shapes.push_back({n, 2 * n + 1});
+  for (size_t d : {96, 128, 256, 512}) {
+    shapes.push_back({4 * d, d});  // FFN up
+    shapes.push_back({d, 4 * d});  // FFN down
+    shapes.push_back({3 * d, d});  // fused QKV
+  }
+  for_each_target([&] {
+    for (auto [rows, cols] : shapes) {
+      INFO("rows = " << rows << " cols = " << cols);
+      Buf W(rows * cols), x(cols), bias(rows), y(rows), y_ref(rows);
+      rng.fill(W, rows * cols);
+      rng.fill(x, cols);
+      rng.fill(bias, rows);
+      const auto Wb = to_bf16(W, rows * cols);
+      const sk::bf16* pWb = Wb.data() + 1;
+      for (const float* pbias : {static_cast<const float*>(nullptr), static_cast<const float*>(bias.data())}) {
+        sk::gemv(W.data(), x.data(), pbias, y.data(), rows, cols);
+        sk::ref::gemv(W.data(), x.data(), pbias, y_ref.data(), rows, cols);
+        for (size_t r = 0; r < rows; ++r) {
+          // Tolerance: dot bound of the row, plus eps |y| for the bias add.
+          REQUIRE(std::fabs(y[r] - y_ref[r]) <=
+                  dot_tol(W.data() + r * cols, x.data(), cols) + 2 * kEps * std::fabs(y_ref[r]));
+        }
+        sk::gemv(pWb, x.data(), pbias, y.data(), rows, cols);
+        sk::ref::gemv(pWb, x.data(), pbias, y_ref.data(), rows, cols);
+        for (size_t r = 0; r < rows; ++r) {
+          REQUIRE(std::fabs(y[r] - y_ref[r]) <=
+                  dot_tol_bf16(x.data(), pWb + r * cols, cols) + 2 * kEps * std::fabs(y_ref[r]));
+        }
+      }
+    }
+  });
+}
+
+TEST_CASE("kernels: gemm Y = X W^T + bias, f32 and bf16", "[kernels]") {
+  Rng rng;
+  struct Shape { size_t m, k, n; };
+  std::vector<Shape> shapes;
+  for (size_t m : {0, 1, 3, 4, 5, 9}) {
+    for (size_t k : {0, 1, 7, 16, 33}) {
+      for (size_t n : {0, 1, 7, 16, 33, 63, 64, 65, 130}) shapes.push_back({m, k, n});
+    }
+  }
+  shapes.push_back({64, 128, 512});   // encoder layer, d = 128
+  shapes.push_back({37, 96, 384});    // d = 96, 4d out
+  shapes.push_back({13, 512, 2048});  // d = 512 FFN up
+  for_each_target([&] {
+    for (const Shape& s : shapes) {
+      INFO("m = " << s.m << " k = " << s.k << " n = " << s.n);
+      Buf X(s.m * s.k), W(s.n * s.k), bias(s.n), Y(s.m * s.n), Y_ref(s.m * s.n);
+      rng.fill(X, s.m * s.k);
+      rng.fill(W, s.n * s.k);
+      rng.fill(bias, s.n);
+      const auto Wb = to_bf16(W, s.n * s.k);
+      const sk::bf16* pWb = Wb.data() + 1;
+      for (const float* pbias : {static_cast<const float*>(nullptr), static_cast<const float*>(bias.data())}) {
+        sk::gemm(X.data(), W.data(), pbias, Y.data(), s.m, s.k, s.n);
+        sk::ref::gemm(X.data(), W.data(), pbias, Y_ref.data(), s.m, s.k, s.n);
+        for (size_t i = 0; i < s.m; ++i) {
+          for (size_t j = 0; j < s.n; ++j) {
+            const float ref = Y_ref[i * s.n + j];
+            // Tolerance: dot bound (k + bias terms) of that output.
+            REQUIRE(std::fabs(Y[i * s.n + j] - ref) <=
+                    dot_tol(X.data() + i * s.k, W.data() + j * s.k, s.k) +
+                        2 * kEps * (std::fabs(ref) + 1.0f));
+          }
+        }
+        sk::gemm(X.data(), pWb, pbias, Y.data(), s.m, s.k, s.n);
+        sk::ref::gemm(X.data(), pWb, pbias, Y_ref.data(), s.m, s.k, s.n);
+        for (size_t i = 0; i < s.m; ++i) {
+          for (size_t j = 0; j < s.n; ++j) {
+            const float ref = Y_ref[i * s.n + j];
+            REQUIRE(std::fabs(Y[i * s.n + j] - ref) <=
+                    dot_tol_bf16(X.data() + i * s.k, pWb + j * s.k, s.k) +
+                        2 * kEps * (std::fabs(ref) + 1.0f));
+          }
+        }
+      }
+    }
+  });
+}
+
+TEST_CASE("kernels: gather_dot over candidate rows, f32 and bf16", "[kernels]") {
+  Rng rng;
+  for_each_target([&] {
+    for (size_t d : test_sizes()) {
+      if (d > 512) continue;
+      for (size_t n_ids : {0, 1, 3, 4, 7, 8, 9, 17}) {
+        INFO("d = " << d << " n_ids = " << n_ids);
+        const size_t n_rows = 40;
+        Buf q(d), K(n_rows * d), logits(n_ids), logits_ref(n_ids);
+        rng.fill(q, d);
+        rng.fill(K, n_rows * d);
+        std::vector<uint32_t> ids(n_ids);
+        for (size_t k = 0; k < n_ids; ++k) ids[k] = static_cast<uint32_t>(rng.gen() % n_rows);
+        if (n_ids > 1) ids[1] = ids[0];  // repeated candidates are allowed
+        const auto Kb = to_bf16(K, n_rows * d);
+        const sk::bf16* pKb = Kb.data() + 1;
+        sk::gather_dot(q.data(), K.data(), ids.data(), logits.data(), n_ids, n_rows, d);
+        sk::ref::gather_dot(q.data(), K.data(), ids.data(), logits_ref.data(), n_ids, n_rows, d);
+        for (size_t k = 0; k < n_ids; ++k) {
+          // Tolerance: dot bound of that row.
+          CHECK(std::fabs(logits[k] - logits_ref[k]) <=
+                dot_tol(q.data(), K.data() + ids[k] * d, d));
+        }
+        sk::gather_dot(q.data(), pKb, ids.data(), logits.data(), n_ids, n_rows, d);
+        sk::ref::gather_dot(q.data(), pKb, ids.data(), logits_ref.data(), n_ids, n_rows, d);
+        for (size_t k = 0; k < n_ids; ++k) {
+          CHECK(std::fabs(logits[k] - logits_ref[k]) <=
+                dot_tol_bf16(q.data(), pKb + ids[k] * d, d));
+        }
+      }
+    }
+  });
+}
+
+TEST_CASE("kernels: softmax", "[kernels]") {
+  Rng rng;
+  for_each_target([&] {
+    for (size_t n : test_sizes()) {
+      for (int variant = 0; variant < 3; ++variant) {
+        INFO("n = " << n << " variant = " << variant);
+        Buf x(n), x_ref(n);
+        rng.fill(x, n, -30.0f, 30.0f);
+        if (variant == 1) {  // large offset: stability needs the max shift
+          for (size_t i = 0; i < n; ++i) x[i] += 1000.0f;
+        }
+        if (variant == 2) {  // masked entries
+          for (size_t i = 0; i < n; i += 3) x[i] = -HUGE_VALF;
+        }
+        for (size_t i = 0; i < n; ++i) x_ref[i] = x[i];
+        sk::softmax(x.data(), n);
+        sk::ref::softmax(x_ref.data(), n);
+        double total = 0.0;
+        for (size_t i = 0; i < n; ++i) {
+          // Tolerance: 1e-6 absolute + 1e-5 relative (exp 1-ulp, sum order).
+          REQUIRE(std::fabs(x[i] - x_ref[i]) <= 1e-6f + 1e-5f * x_ref[i]);
+          if (variant == 2 && i % 3 == 0 && n > 1) REQUIRE(x[i] == 0.0f);
+          total += x[i];
+        }
+        if (n > 0 && !(variant == 2 && n == 1)) CHECK(std::fabs(total - 1.0) <= 1e-5);
+      }
+    }
+    Buf all_masked(5, -HUGE_VALF);
+    sk::softmax(all_masked.data(), 5);
+    for (size_t i = 0; i < 5; ++i) CHECK(all_masked[i] == 0.0f);
+  });
+}
+
+TEST_CASE("kernels: layer_norm (also in place)", "[kernels]") {
+  Rng rng;
+  for_each_target([&] {
+    for (size_t n : test_sizes()) {
+      INFO("n = " << n);
+      Buf x(n), gamma(n), beta(n), out(n), out_ref(n);
+      rng.fill(x, n, 2.0f, 4.0f);  // non-zero mean
+      rng.fill(gamma, n, 0.5f, 1.5f);
+      rng.fill(beta, n, -0.5f, 0.5f);
+      sk::layer_norm(x.data(), gamma.data(), beta.data(), 1e-5f, out.data(), n);
+      sk::ref::layer_norm(x.data(), gamma.data(), beta.data(), 1e-5f, out_ref.data(), n);
+      for (size_t i = 0; i < n; ++i) {
+        // Tolerance: 2e-5 absolute + 1e-5 relative (sum order, rsqrt).
+        REQUIRE(std::fabs(out[i] - out_ref[i]) <= 2e-5f + 1e-5f * std::fabs(out_ref[i]));
+      }
+      sk::layer_norm(x.data(), gamma.data(), beta.data(), 1e-5f, x.data(), n);
+      for (size_t i = 0; i < n; ++i) REQUIRE(x[i] == out[i]);
+    }
+  });
+}
+
+TEST_CASE("kernels: silu and exact (erf) gelu", "[kernels]") {
+  Rng rng;
+  for_each_target([&] {
+    for (size_t n : test_sizes()) {
+      INFO("n = " << n);
+      Buf x(n), out(n), out_ref(n);
+      rng.fill(x, n, -12.0f, 12.0f);
+      if (n > 3) {
+        x[0] = 0.0f;
+        x[1] = -120.0f;
+        x[2] = 120.0f;
+        x[3] = -1e-20f;
+      }
+      sk::silu(x.data(), out.data(), n);
+      sk::ref::silu(x.data(), out_ref.data(), n);
+      for (size_t i = 0; i < n; ++i) {
+        // Tolerance: 1e-6 absolute + 4e-6 relative (exp 1 ulp + divide).
+        REQUIRE(std::fabs(out[i] - out_ref[i]) <= 1e-6f + 4e-6f * std::fabs(out_ref[i]));
+      }
+      sk::gelu(x.data(), out.data(), n);
+      sk::ref::gelu(x.data(), out_ref.data(), n);
+      for (size_t i = 0; i < n; ++i) {
+        // Tolerance: erf approximation error 1.5e-7 times 0.5|x|, plus
+        // rounding: 4e-7 (1 + |x|).
+        REQUIRE(std::fabs(out[i] - out_ref[i]) <= 4e-7f * (1.0f + std::fabs(x[i])));
+      }
+      // In place.
+      Buf y(n);
+      for (size_t i = 0; i < n; ++i) y[i] = x[i];
+      sk::gelu(y.data(), y.data(), n);
+      for (size_t i = 0; i < n; ++i) REQUIRE(y[i] == out[i]);
+    }
+  });
+}
+
+TEST_CASE("kernels: add and axpy", "[kernels]") {
+  Rng rng;
+  for_each_target([&] {
+    for (size_t n : test_sizes()) {
+      INFO("n = " << n);
+      Buf a(n), b(n), out(n), out_ref(n);
+      rng.fill(a, n);
+      rng.fill(b, n);
+      sk::add(a.data(), b.data(), out.data(), n);
+      sk::ref::add(a.data(), b.data(), out_ref.data(), n);
+      for (size_t i = 0; i < n; ++i) REQUIRE(out[i] == out_ref[i]);  // exact
+      for (size_t i = 0; i < n; ++i) out[i] = out_ref[i] = b[i];
+      sk::axpy(0.37f, a.data(), out.data(), n);
+      sk::ref::axpy(0.37f, a.data(), out_ref.data(), n);
+      for (size_t i = 0; i < n; ++i) {
+        // Tolerance: FMA vs mul+add, 2 eps (|y| + |alpha x|).
+        REQUIRE(std::fabs(out[i] - out_ref[i]) <=
+                2 * kEps * (std::fabs(b[i]) + 0.37f * std::fabs(a[i])) + 1e-30f);
+      }
+    }
+  });
+}
+
+TEST_CASE("kernels: rope table values", "[kernels]") {
+  const size_t max_pos = 400, d_head = 64, h = d_head / 2;
+  std::vector<float> c(max_pos * h), s(max_pos * h);
+  sk::rope_table(max_pos, d_head, c.data(), s.data());
+  CHECK(c[0] == 1.0f);
+  CHECK(s[0] == 0.0f);
+  CHECK(std::fabs(s[1 * h + 0] - std::sin(1.0)) < 1e-7);
+  // i = 1: inv_freq = 10000^(-2/64).
+  const double f1 = std::pow(10000.0, -2.0 / 64.0);
+  CHECK(std::fabs(c[399 * h + 1] - std::cos(399 * f1)) < 1e-7);
+  CHECK(std::fabs(s[399 * h + 1] - std::sin(399 * f1)) < 1e-7);
+}
+
+TEST_CASE("kernels: rope_apply rotate-half pairs (i, i + d_head/2)", "[kernels]") {
+  Rng rng;
+  const size_t max_pos = 400;
+  for_each_target([&] {
+    std::vector<size_t> d_heads;
+    for (size_t h = 0; h <= 33; ++h) d_heads.push_back(2 * h);
+    for (size_t dh : {16, 32, 64, 128}) d_heads.push_back(dh);
+    for (size_t d_head : d_heads) {
+      const size_t h = d_head / 2;
+      std::vector<float> c(max_pos * h), s(max_pos * h);
+      sk::rope_table(max_pos, d_head, c.data(), s.data());
+      for (size_t n_heads : {1, 3, 8}) {
+        for (size_t pos : {0, 1, 17, 399}) {
+          INFO("d_head = " << d_head << " heads = " << n_heads << " pos = " << pos);
+          const size_t n = n_heads * d_head;
+          Buf x(n), x_ref(n);
+          rng.fill(x, n);
+          for (size_t i = 0; i < n; ++i) x_ref[i] = x[i];
+          sk::rope_apply(x.data(), n_heads, d_head, c.data(), s.data(), pos);
+          sk::ref::rope_apply(x_ref.data(), n_heads, d_head, c.data(), s.data(), pos);
+          for (size_t i = 0; i < n; ++i) {
+            // Tolerance: 4 eps (|x| <= 1, |cos|, |sin| <= 1): FMA vs mul+sub.
+            REQUIRE(std::fabs(x[i] - x_ref[i]) <= 4 * kEps);
+          }
+        }
+      }
+    }
+  });
+  // Layout check: d_head = 4, pos = 1, only x[0] = 1: pair (0, 2) rotates.
+  std::vector<float> c(2 * 2), s(2 * 2);
+  sk::rope_table(2, 4, c.data(), s.data());
+  float x[4] = {1, 0, 0, 0};
+  sk::rope_apply(x, 1, 4, c.data(), s.data(), 1);
+  CHECK(std::fabs(x[0] - std::cos(1.0)) < 1e-6);
+  CHECK(x[1] == 0.0f);
+  CHECK(std::fabs(x[2] - std::sin(1.0)) < 1e-6);
+  CHECK(x[3] == 0.0f);
+}
+
+TEST_CASE("kernels: fourier features [sin(2 pi B x), cos(2 pi B x)]", "[kernels]") {
+  Rng rng;
+  for_each_target([&] {
+    for (size_t n_freq : test_sizes()) {
+      if (n_freq > 256) continue;
+      const size_t m = 5;
+      INFO("n_freq = " << n_freq);
+      Buf B(n_freq * 3), X(m * 3), out(m * 2 * n_freq), out_ref(m * 2 * n_freq);
+      rng.fill(B, n_freq * 3, -10.0f, 10.0f);
+      rng.fill(X, m * 3);
+      sk::fourier_features_batch(B.data(), n_freq, X.data(), out.data(), m);
+      sk::ref::fourier_features_batch(B.data(), n_freq, X.data(), out_ref.data(), m);
+      for (size_t p = 0; p < m; ++p) {
+        for (size_t f = 0; f < n_freq; ++f) {
+          const float* b = B.data() + 3 * f;
+          const float* x = X.data() + 3 * p;
+          const double mag =
+              std::fabs(b[0] * x[0]) + std::fabs(b[1] * x[1]) + std::fabs(b[2] * x[2]);
+          // Tolerance: 2e-6 (sin/cos 3 ulp, phase reduction) plus the phase
+          // rounding of t: 2 pi * 3 eps * sum|b_i x_i|.
+          const double tol = 2e-6 + 6.2832 * 3 * kEps * mag;
+          REQUIRE(std::fabs(out[p * 2 * n_freq + f] - out_ref[p * 2 * n_freq + f]) <= tol);
+          REQUIRE(std::fabs(out[p * 2 * n_freq + n_freq + f] -
+                            out_ref[p * 2 * n_freq + n_freq + f]) <= tol);
+        }
+      }
+      // Single point = first row of the batch.
+      Buf one(2 * n_freq);
+      sk::fourier_features(B.data(), n_freq, X.data(), one.data());
+      for (size_t i = 0; i < 2 * n_freq; ++i) REQUIRE(one[i] == out[i]);
+    }
+  });
+  // Layout: B = [[1, 0, 0], [0.25, 0, 0]], x = (0.25, 0, 0):
+  // t = (0.25, 0.0625) -> [sin(pi/2), sin(pi/8), cos(pi/2), cos(pi/8)].
+  const float B[6] = {1, 0, 0, 0.25f, 0, 0};
+  const float x[3] = {0.25f, 0, 0};
+  float out[4];
+  sk::fourier_features(B, 2, x, out);
+  CHECK(std::fabs(out[0] - 1.0) < 1e-6);
+  CHECK(std::fabs(out[1] - std::sin(M_PI / 8)) < 1e-6);
+  CHECK(std::fabs(out[2] - 0.0) < 1e-6);
+  CHECK(std::fabs(out[3] - std::cos(M_PI / 8)) < 1e-6);
+}
+
+TEST_CASE("kernels: sage_mean over CSR neighbours", "[kernels]") {
+  Rng rng;
+  for_each_target([&] {
+    for (size_t w : test_sizes()) {
+      if (w > 512) continue;
+      INFO("w = " << w);
+      const size_t n_rows = 23;
+      std::vector<uint32_t> offsets{0}, indices;
+      for (size_t i = 0; i < n_rows; ++i) {
+        const size_t deg = (i % 5 == 0) ? 0 : rng.gen() % 7;  // isolated rows
+        for (size_t e = 0; e < deg; ++e) indices.push_back(rng.gen() % n_rows);
+        offsets.push_back(static_cast<uint32_t>(indices.size()));
+      }
+      Buf X(n_rows * w), out(n_rows * w, 7.0f), out_ref(n_rows * w);
+      rng.fill(X, n_rows * w);
+      sk::sage_mean(X.data(), offsets.data(), indices.data(), out.data(), n_rows, w);
+      sk::ref::sage_mean(X.data(), offsets.data(), indices.data(), out_ref.data(), n_rows, w);
+      for (size_t i = 0; i < n_rows * w; ++i) {
+        // Same summation order in both: expected bit-identical; 1e-6 slack.
+        REQUIRE(std::fabs(out[i] - out_ref[i]) <= 1e-6f);
+      }
+      for (size_t c = 0; c < w; ++c) REQUIRE(out[c] == 0.0f);  // row 0 isolated
+    }
+  });
+}
+
+// Declared last: Catch runs test cases in declaration order.
+TEST_CASE("kernels: report tested SIMD targets", "[kernels]") {
+  for_each_target([] {});
+  std::string list;
+  for (const std::string& t : tested_targets()) list += t + " ";
+  WARN("SIMD targets tested: " << list << "(dispatch default: " << sk::simd_target() << ")");
+  std::printf("seamgen kernels: SIMD targets tested: %s\n", list.c_str());
+  CHECK(tested_targets().size() == sk::testing::supported_targets().size());
+}
