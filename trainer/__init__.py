@@ -1,0 +1,1 @@
+"""seamgen trainer: PyTorch reference model, data loading, training, export."""

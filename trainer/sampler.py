@@ -1,0 +1,138 @@
+"""Reference sampler: the decoding rules the C++ engine reproduces exactly
+(trainer/SAMPLING.md). Uses the model's per-step KV cache.
+
+Per step t (t = 0 is the start token):
+  allowed = MaskState.allowed()            (ascending candidate ids)
+  logits  = q_t . K_u for u in allowed     (float32, K = W_ptr C)
+  greedy: the allowed u with the largest logit (ties: smallest id); no RNG draw
+  sampled: one PCG32 uniform u01 per step, categorical over softmax(logits / T)
+           in float64 (see draw_categorical)
+  push the token; stop at [EOS] or after T_max tokens.
+"""
+
+import math
+import sys
+import time
+
+import numpy as np
+import torch
+
+from trainer.masks import EOC, EOS, OFFSET, MaskState
+from trainer.pcg32 import PCG32, STREAM_DECODE
+
+
+def draw_categorical(logits32, temperature, u01):
+    """Index into `logits32` (float32 logits of the allowed candidates in
+    ascending candidate-id order), drawn by inverse CDF with uniform u01:
+        z_i = float64(logit_i) / temperature;  w_i = exp(z_i - max z)
+        S = sum w_i (in order);  return the first i with u01 * S < w_0 + ... + w_i
+        (the last index if rounding leaves none)."""
+    z = [float(x) / temperature for x in logits32]
+    m = max(z)
+    w = [math.exp(v - m) for v in z]
+    S = 0.0
+    for v in w:
+        S += v
+    target = u01 * S
+    acc = 0.0
+    for i, v in enumerate(w):
+        acc += v
+        if target < acc:
+            return i
+    return len(w) - 1
+
+
+def argmax_first(logits32):
+    best, bi = None, 0
+    for i, v in enumerate(logits32):
+        if best is None or v > best:
+            best, bi = v, i
+    return bi
+
+
+@torch.no_grad()
+def generate(model, batch, n_vertices, ring_offsets, ring, seed=0, temperature=0.1,
+             greedy=False, t_max=None, return_logits=False):
+    """Generate one token sequence for one mesh (`batch` = dataset.single_batch()).
+    Returns dict(tokens=[...], hit_t_max=bool, logits=[per-step allowed logits] optional)."""
+    model.eval()
+    t_max = t_max or model.cfg.t_max
+    ctx = model.prepare(batch)
+    keys = ctx["keys"][0]                       # [C, d]
+    rng = PCG32(seed, STREAM_DECODE)
+    st = MaskState(n_vertices, ring_offsets, ring)
+    tokens, step_logits = [], []
+    in_id, in_pos = -1, -1
+    while len(tokens) < t_max:
+        q = model.step(ctx, torch.tensor([in_id]), torch.tensor([in_pos]))[0]
+        allowed = st.allowed()
+        lg = torch.mv(keys[torch.from_numpy(allowed)], q).numpy()   # float32
+        if return_logits:
+            step_logits.append((allowed.copy(), lg.copy()))
+        if greedy:
+            i = argmax_first(lg)
+        else:
+            i = draw_categorical(lg, temperature, rng.uniform())
+        tok = int(allowed[i])
+        tokens.append(tok)
+        st.push(tok)
+        if tok == EOS:
+            break
+        in_id, in_pos = tok, (st.chain_pos if tok >= OFFSET else -1)
+    out = {"tokens": tokens, "hit_t_max": len(tokens) >= t_max and tokens[-1] != EOS}
+    if return_logits:
+        out["logits"] = step_logits
+    return out
+
+
+def tokens_to_chains(tokens):
+    """Chains (vertex lists) from generated tokens; chains with no edge are dropped."""
+    chains, cur = [], []
+    for t in tokens:
+        if t < OFFSET:
+            if len(cur) >= 2:
+                chains.append(cur)
+            cur = []
+            if t == EOS:
+                break
+        else:
+            cur.append(t - OFFSET)
+    if len(cur) >= 2:
+        chains.append(cur)
+    return chains
+
+
+def main(argv=None):
+    import argparse
+    from trainer.dataset import load_shards, sample_surface_pcg, single_batch
+    from trainer.train import load_model
+    ap = argparse.ArgumentParser(description="Reference sampler over validation samples")
+    ap.add_argument("--ckpt", required=True)
+    ap.add_argument("--data", default="data/dataset")
+    ap.add_argument("--n", type=int, default=20)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--temperature", type=float, default=0.1)
+    ap.add_argument("--greedy", action="store_true")
+    ap.add_argument("--threads", type=int, default=1)
+    a = ap.parse_args(argv)
+    torch.set_num_threads(a.threads)
+    model = load_model(a.ckpt)
+    _, val, _ = load_shards(a.data, log=None)
+    n_steps, t0 = 0, time.time()
+    for s in val[:a.n]:
+        pts = sample_surface_pcg(s.positions, s.faces, model.cfg.n_points, a.seed)
+        r = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, seed=a.seed,
+                     temperature=a.temperature, greedy=a.greedy)
+        n_steps += len(r["tokens"])
+        gt = set(frozenset(e) for c in tokens_to_chains(s.tokens.tolist()) for e in zip(c, c[1:]))
+        pr = set(frozenset(e) for c in tokens_to_chains(r["tokens"]) for e in zip(c, c[1:]))
+        tp = len(gt & pr)
+        print(f"{s.id}: {len(r['tokens'])} tokens, edges pred {len(pr)} gt {len(gt)} "
+              f"P {tp / max(len(pr), 1):.2f} R {tp / max(len(gt), 1):.2f}"
+              f"{' HIT_T_MAX' if r['hit_t_max'] else ''}")
+    dt = time.time() - t0
+    print(f"{n_steps} steps in {dt:.2f}s ({1000 * dt / max(n_steps, 1):.2f} ms/step incl. encode)")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
