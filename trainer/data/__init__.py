@@ -1,0 +1,1 @@
+"""seamgen dataset build: fetch game art, read mesh formats, write OBJ."""
