@@ -1,1 +1,9 @@
 # The single-binary CLI `seamgen`.
+add_executable(seamgen
+  seamgen.cc
+  cmd_seams.cc
+  output.cc
+)
+target_link_libraries(seamgen PRIVATE seamgen_engine seamgen_options CLI11::CLI11 nlohmann_json::nlohmann_json)
+# The binary lands at the top of the build tree: build/seamgen.
+set_target_properties(seamgen PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")

@@ -1,0 +1,28 @@
+// seamgen — learned UV seams and UV atlases for low-poly meshes.
+#include <exception>
+#include <iostream>
+
+#include "commands.h"
+#include "seamgen/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"seamgen: UV seams and atlases for low-poly meshes"};
+  app.require_subcommand(1);
+  seamgen::cli::Action run;
+  seamgen::cli::register_seams(app, run);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    if (run) run();
+  } catch (const std::exception& e) {
+    std::cerr << "seamgen: error: " << e.what() << '\n';
+    return 1;
+  } catch (...) {
+    std::cerr << "seamgen: error: unknown failure\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,203 @@
+// Loading meshes through OpenMesh's readers into a polygon soup.
+//
+// OpenMesh's own mesh importer drops faces that would make a non-manifold
+// ("complex") edge or vertex. seamgen instead hands the readers an importer
+// that records every vertex and face exactly as the file holds them; repair
+// happens later, counted, in build_mesh().
+#include <OpenMesh/Core/IO/IOManager.hh>
+#include <OpenMesh/Core/IO/importer/BaseImporter.hh>
+#include <OpenMesh/Core/IO/Options.hh>
+#include <OpenMesh/Core/System/omstream.hh>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+
+#include "seamgen/error.h"
+#include "seamgen/mesh.h"
+
+namespace seamgen {
+
+void InputMesh::add_face(const std::vector<int64_t>& verts, const std::vector<Vec2>& uvs) {
+  if (face_offsets.empty()) face_offsets.push_back(0);
+  const bool with_uv = !uvs.empty() && uvs.size() == verts.size();
+  for (size_t i = 0; i < verts.size(); ++i) {
+    corner_vertex.push_back(verts[i]);
+    corner_uv.push_back(with_uv ? uvs[i] : Vec2{0, 0});
+    corner_has_uv.push_back(with_uv ? 1 : 0);
+  }
+  has_uv = has_uv || with_uv;
+  face_offsets.push_back(static_cast<uint32_t>(corner_vertex.size()));
+}
+
+namespace {
+
+namespace OM = OpenMesh;
+
+// Records the soup; never builds half-edge connectivity, never rejects.
+class SoupImporter : public OM::IO::BaseImporter {
+ public:
+  struct RawFace {
+    std::vector<int64_t> verts;
+    std::vector<Vec2> uvs;
+  };
+  std::vector<Vec3> positions;
+  std::vector<Vec2> vertex_uv;           // per-vertex texcoords (PLY, OBJ fallback)
+  std::vector<uint8_t> vertex_has_uv;
+  std::vector<RawFace> faces;
+
+  OM::VertexHandle add_vertex(const OM::Vec3f& p) override {
+    return add_vertex_d(p[0], p[1], p[2]);
+  }
+  OM::VertexHandle add_vertex(const OM::Vec3d& p) override {
+    return add_vertex_d(p[0], p[1], p[2]);
+  }
+  OM::VertexHandle add_vertex() override { return add_vertex_d(0, 0, 0); }
+  OM::HalfedgeHandle add_edge(OM::VertexHandle, OM::VertexHandle) override {
+    return OM::HalfedgeHandle();
+  }
+  OM::FaceHandle add_face(const VHandles& idx) override {
+    RawFace f;
+    f.verts.reserve(idx.size());
+    for (auto vh : idx) f.verts.push_back(vh.idx());
+    faces.push_back(std::move(f));
+    return OM::FaceHandle(static_cast<int>(faces.size() - 1));
+  }
+  OM::FaceHandle add_face(OM::HalfedgeHandle) override { return OM::FaceHandle(); }
+  void add_face_texcoords(OM::FaceHandle fh, OM::VertexHandle,
+                          const std::vector<OM::Vec2f>& tc) override {
+    if (!fh.is_valid() || static_cast<size_t>(fh.idx()) >= faces.size()) return;
+    auto& f = faces[fh.idx()];
+    // The reader lists one texcoord per corner in file order; a face whose
+    // corner count changed (repeated vertex removed) gets no UVs.
+    if (tc.size() != f.verts.size()) return;
+    f.uvs.clear();
+    for (const auto& t : tc) f.uvs.push_back({t[0], t[1]});
+  }
+  void add_face_texcoords(OM::FaceHandle, OM::VertexHandle,
+                          const std::vector<OM::Vec3f>&) override {}
+  void set_face_texindex(OM::FaceHandle, int) override {}
+  void set_point(OM::VertexHandle vh, const OM::Vec3f& p) override {
+    if (valid(vh)) positions[vh.idx()] = {p[0], p[1], p[2]};
+  }
+  void set_halfedge(OM::VertexHandle, OM::HalfedgeHandle) override {}
+  void set_normal(OM::VertexHandle, const OM::Vec3f&) override {}
+  void set_normal(OM::VertexHandle, const OM::Vec3d&) override {}
+  void set_color(OM::VertexHandle, const OM::Vec3uc&) override {}
+  void set_color(OM::VertexHandle, const OM::Vec4uc&) override {}
+  void set_color(OM::VertexHandle, const OM::Vec3f&) override {}
+  void set_color(OM::VertexHandle, const OM::Vec4f&) override {}
+  void set_texcoord(OM::VertexHandle vh, const OM::Vec2f& t) override {
+    if (!valid(vh)) return;
+    vertex_uv[vh.idx()] = {t[0], t[1]};
+    vertex_has_uv[vh.idx()] = 1;
+  }
+  void set_status(OM::VertexHandle, const OM::Attributes::StatusInfo&) override {}
+  void set_next(OM::HalfedgeHandle, OM::HalfedgeHandle) override {}
+  void set_face(OM::HalfedgeHandle, OM::FaceHandle) override {}
+  void request_face_texcoords2D() override {}
+  void set_texcoord(OM::HalfedgeHandle, const OM::Vec2f&) override {}
+  void set_texcoord(OM::VertexHandle, const OM::Vec3f&) override {}
+  void set_texcoord(OM::HalfedgeHandle, const OM::Vec3f&) override {}
+  void set_status(OM::HalfedgeHandle, const OM::Attributes::StatusInfo&) override {}
+  void set_color(OM::EdgeHandle, const OM::Vec3uc&) override {}
+  void set_color(OM::EdgeHandle, const OM::Vec4uc&) override {}
+  void set_color(OM::EdgeHandle, const OM::Vec3f&) override {}
+  void set_color(OM::EdgeHandle, const OM::Vec4f&) override {}
+  void set_status(OM::EdgeHandle, const OM::Attributes::StatusInfo&) override {}
+  void set_normal(OM::FaceHandle, const OM::Vec3f&) override {}
+  void set_normal(OM::FaceHandle, const OM::Vec3d&) override {}
+  void set_color(OM::FaceHandle, const OM::Vec3uc&) override {}
+  void set_color(OM::FaceHandle, const OM::Vec4uc&) override {}
+  void set_color(OM::FaceHandle, const OM::Vec3f&) override {}
+  void set_color(OM::FaceHandle, const OM::Vec4f&) override {}
+  void set_status(OM::FaceHandle, const OM::Attributes::StatusInfo&) override {}
+  void add_texture_information(int, std::string) override {}
+  size_t n_vertices() const override { return positions.size(); }
+  size_t n_faces() const override { return faces.size(); }
+  size_t n_edges() const override { return 0; }
+
+ private:
+  bool valid(OM::VertexHandle vh) const {
+    return vh.idx() >= 0 && static_cast<size_t>(vh.idx()) < positions.size();
+  }
+  OM::VertexHandle add_vertex_d(double x, double y, double z) {
+    positions.push_back({x, y, z});
+    vertex_uv.push_back({0, 0});
+    vertex_has_uv.push_back(0);
+    return OM::VertexHandle(static_cast<int>(positions.size() - 1));
+  }
+};
+
+// OpenMesh prints reader complaints on its own streams; the library never
+// prints, so they are switched off once.
+void silence_openmesh() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    ::omerr().disable();
+    ::omlog().disable();
+    ::omout().disable();
+  });
+}
+
+std::string lower_ext(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+}  // namespace
+
+InputMesh load_mesh(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw Error(ErrorCode::kIo, path + ": no such file");
+  if (fs::is_directory(path, ec)) throw Error(ErrorCode::kIo, path + ": is a directory, not a mesh file");
+  {
+    std::ifstream probe(path, std::ios::binary);
+    if (!probe) throw Error(ErrorCode::kIo, path + ": cannot open for reading");
+    if (probe.peek() == std::ifstream::traits_type::eof())
+      throw Error(ErrorCode::kFormat, path + ": empty file");
+  }
+  const std::string ext = lower_ext(path);
+  if (ext != ".obj" && ext != ".ply" && ext != ".off" && ext != ".stl")
+    throw Error(ErrorCode::kFormat,
+                path + ": unsupported format '" + ext + "' (expected .obj, .ply, .off or .stl)");
+
+  silence_openmesh();
+  SoupImporter imp;
+  OM::IO::Options opt = OM::IO::Options::FaceTexCoord | OM::IO::Options::VertexTexCoord;
+  bool ok = false;
+  try {
+    ok = OM::IO::IOManager().read(path, imp, opt);
+  } catch (const std::exception& e) {
+    throw Error(ErrorCode::kFormat, path + ": cannot parse mesh (" + e.what() + ")");
+  }
+  if (!ok) throw Error(ErrorCode::kFormat, path + ": cannot parse mesh");
+  if (imp.faces.empty()) throw Error(ErrorCode::kInvalidMesh, path + ": the mesh has no faces");
+
+  InputMesh out;
+  out.path = path;
+  out.positions = std::move(imp.positions);
+  for (const auto& f : imp.faces) {
+    if (!f.uvs.empty()) {
+      out.add_face(f.verts, f.uvs);
+      continue;
+    }
+    // Fall back to per-vertex texcoords when every corner has one.
+    std::vector<Vec2> uvs;
+    for (int64_t v : f.verts) {
+      if (v < 0 || static_cast<size_t>(v) >= out.positions.size() || !imp.vertex_has_uv[v]) {
+        uvs.clear();
+        break;
+      }
+      uvs.push_back(imp.vertex_uv[v]);
+    }
+    out.add_face(f.verts, uvs);
+  }
+  return out;
+}
+
+}  // namespace seamgen
