@@ -232,7 +232,8 @@ def train(tc: TrainConfig, mc: ModelConfig, train_set, val_set, log, resume=Fals
                f"start nll {res['val_start_nll']:.3f} start acc {res['val_start_acc']:.3f}; "
                + " ".join(f"{k}:{v['nll']:.3f}/{v['acc']:.3f}" for k, v in sorted(res['per_source'].items()))
                if res else "no val set"))
-        log.metrics(rec)
+        if hasattr(log, "metrics"):
+            log.metrics(rec)
         if res and res["val_nll"] < state["best_val"]:
             state["best_val"] = res["val_nll"]
             state["bad_epochs"] = 0

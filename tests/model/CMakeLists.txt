@@ -1,0 +1,11 @@
+# Model tests: the PyTorch reference model, masks, sampler, training loop and
+# exporter (tiny model, seconds each). Debian's python3-torch lives under
+# /usr/bin/python3.
+foreach(t masks model sampler train)
+  add_test(NAME model_${t}
+    COMMAND /usr/bin/python3 -m unittest discover -s tests/model -t tests/model -p test_${t}.py -v
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(model_${t} PROPERTIES
+    ENVIRONMENT "OMP_NUM_THREADS=1;OPENBLAS_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1"
+    TIMEOUT 120 LABELS model)
+endforeach()
