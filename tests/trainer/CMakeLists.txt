@@ -1,0 +1,24 @@
+# Dataset-build tests (trainer/data): the mesh readers on small files written
+# in each format's byte layout, the OBJ writer and the family split.  They
+# need neither the network nor the downloaded packages.  numpy lives under
+# Debian's /usr/bin/python3.
+set(_seamgen_trainer_tests
+  trainer_readers_pmd=tests.trainer.test_readers.TestPMD
+  trainer_readers_g3d=tests.trainer.test_readers.TestG3D
+  trainer_readers_spm=tests.trainer.test_readers.TestSPM
+  trainer_readers_md2=tests.trainer.test_readers.TestMD2
+  trainer_readers_c4group=tests.trainer.test_readers.TestC4Group
+  trainer_objio_writer=tests.trainer.test_objio.TestObjWriter
+  trainer_objio_reader=tests.trainer.test_objio.TestObjReader
+  trainer_data_families=tests.trainer.test_families.TestFamilies)
+foreach(entry ${_seamgen_trainer_tests})
+  string(REPLACE "=" ";" pair "${entry}")
+  list(GET pair 0 name)
+  list(GET pair 1 target)
+  add_test(NAME ${name}
+    COMMAND /usr/bin/python3 -m unittest -v ${target}
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES
+    ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;OMP_NUM_THREADS=1"
+    TIMEOUT 60 LABELS trainer_data)
+endforeach()
