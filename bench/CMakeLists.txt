@@ -1,1 +1,13 @@
 # Google Benchmark suites guarding the hot paths.
+#
+# bench_kernels: every kernel at the model's shapes, SIMD next to the scalar
+# reference (see the comment at the top of bench_kernels.cc).
+add_executable(bench_kernels bench_kernels.cc)
+target_link_libraries(bench_kernels PRIVATE seamgen_kernels benchmark::benchmark seamgen_options)
+
+if(SEAMGEN_BUILD_TESTS)
+  # Fails unless dispatched SIMD dot / GEMV / gather-dot are >= 3x faster than
+  # the scalar references timed in the same run (a ratio: robust to noise).
+  add_test(NAME kernels_simd_speedup COMMAND bench_kernels --seamgen_speedup_check --min_ratio=3)
+  set_tests_properties(kernels_simd_speedup PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
+endif()

@@ -1,0 +1,345 @@
+// Kernel benchmarks: each seamgen kernel at the model's real shapes, the
+// dispatched SIMD version next to its scalar reference (seamgen::kernels::ref,
+// compiled with -fno-tree-vectorize -fno-tree-slp-vectorize and no -march, in
+// its own translation unit; the SIMD code gets no -ffast-math either).
+//
+//   bench_kernels                         Google Benchmark run; 5 repetitions,
+//                                         medians, then a SIMD/scalar table.
+//   bench_kernels --seamgen_speedup_check [--min_ratio=3]
+//                                         short self-timed pass (a few
+//                                         seconds); exits 1 unless SIMD dot,
+//                                         GEMV and gather-dot are >= 3x faster
+//                                         than the scalar references timed in
+//                                         the same run.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <ctime>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <map>
+#include <memory>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "seamgen/kernels/kernels.h"
+
+namespace sk = seamgen::kernels;
+
+namespace {
+
+// ---------------------------------------------------------------------------
+// Inputs for one shape, built once per benchmark.
+
+std::vector<float> random_floats(size_t n, uint32_t seed, float lo = -1.0f,
+                                 float hi = 1.0f) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<float> dist(lo, hi);
+  std::vector<float> v(n);
+  for (float& x : v) x = dist(gen);
+  return v;
+}
+
+std::vector<sk::bf16> to_bf16(const std::vector<float>& v) {
+  std::vector<sk::bf16> out(v.size());
+  for (size_t i = 0; i < v.size(); ++i) out[i] = sk::f32_to_bf16(v[i]);
+  return out;
+}
+
+// A kernel invocation at a fixed shape: simd and ref variants share inputs.
+struct Case {
+  std::string name;  // e.g. "gemv_bf16/d:256"
+  std::function<void()> simd;
+  std::function<void()> ref;
+};
+
+constexpr size_t kPointerVertices = 2000;  // rows of the pointer key matrix
+constexpr size_t kCandidates = 8;          // candidate rows per step
+
+// All cases. `core_only`: just the kernels the speedup check gates on.
+std::vector<Case> make_cases(bool core_only) {
+  std::vector<Case> cases;
+  static float sink;  // dot results land here; DoNotOptimize keeps them
+  for (size_t d : {128, 256, 512}) {
+    const std::string ds = "/d:" + std::to_string(d);
+    auto a = std::make_shared<std::vector<float>>(random_floats(d, 1));
+    auto b = std::make_shared<std::vector<float>>(random_floats(d, 2));
+    auto bb = std::make_shared<std::vector<sk::bf16>>(to_bf16(*b));
+    cases.push_back({"dot_f32" + ds,
+                     [=] { benchmark::DoNotOptimize(sink = sk::dot(a->data(), b->data(), d)); },
+                     [=] { benchmark::DoNotOptimize(sink = sk::ref::dot(a->data(), b->data(), d)); }});
+    cases.push_back({"dot_bf16" + ds,
+                     [=] { benchmark::DoNotOptimize(sink = sk::dot(a->data(), bb->data(), d)); },
+                     [=] { benchmark::DoNotOptimize(sink = sk::ref::dot(a->data(), bb->data(), d)); }});
+
+    // GEMV 4d x d (FFN up projection), with bias.
+    const size_t rows = 4 * d;
+    auto W = std::make_shared<std::vector<float>>(random_floats(rows * d, 3));
+    auto Wb = std::make_shared<std::vector<sk::bf16>>(to_bf16(*W));
+    auto bias = std::make_shared<std::vector<float>>(random_floats(rows, 4));
+    auto y = std::make_shared<std::vector<float>>(rows);
+    cases.push_back({"gemv_f32_4dxd" + ds,
+                     [=] { sk::gemv(W->data(), a->data(), bias->data(), y->data(), rows, d); },
+                     [=] { sk::ref::gemv(W->data(), a->data(), bias->data(), y->data(), rows, d); }});
+    cases.push_back({"gemv_bf16_4dxd" + ds,
+                     [=] { sk::gemv(Wb->data(), a->data(), bias->data(), y->data(), rows, d); },
+                     [=] { sk::ref::gemv(Wb->data(), a->data(), bias->data(), y->data(), rows, d); }});
+
+    // Pointer gather-dot: 8 candidate rows of a [2000, d] key matrix.
+    auto K = std::make_shared<std::vector<float>>(random_floats(kPointerVertices * d, 5));
+    auto Kb = std::make_shared<std::vector<sk::bf16>>(to_bf16(*K));
+    auto ids = std::make_shared<std::vector<uint32_t>>(kCandidates);
+    {
+      std::mt19937 gen(6);
+      for (auto& id : *ids) id = gen() % kPointerVertices;
+    }
+    auto logits = std::make_shared<std::vector<float>>(kCandidates);
+    cases.push_back({"gather_dot_f32_8rows" + ds,
+                     [=] { sk::gather_dot(a->data(), K->data(), ids->data(), logits->data(), kCandidates, kPointerVertices, d); },
+                     [=] { sk::ref::gather_dot(a->data(), K->data(), ids->data(), logits->data(), kCandidates, kPointerVertices, d); }});
+    cases.push_back({"gather_dot_bf16_8rows" + ds,
+                     [=] { sk::gather_dot(a->data(), Kb->data(), ids->data(), logits->data(), kCandidates, kPointerVertices, d); },
+                     [=] { sk::ref::gather_dot(a->data(), Kb->data(), ids->data(), logits->data(), kCandidates, kPointerVertices, d); }});
+    if (core_only) continue;
+
+    // GEMV d x 4d (FFN down).
+    cases.push_back({"gemv_bf16_dx4d" + ds,
+                     [=] { sk::gemv(Wb->data(), y->data(), nullptr, a->data(), d, rows); },
+                     [=] { sk::ref::gemv(Wb->data(), y->data(), nullptr, a->data(), d, rows); }});
+
+    // Encoder GEMM: 256 rows, [d -> d].
+    const size_t m = 256;
+    auto X = std::make_shared<std::vector<float>>(random_floats(m * d, 7));
+    auto Y = std::make_shared<std::vector<float>>(m * d);
+    cases.push_back({"gemm_f32_256x" + std::to_string(d) + "x" + std::to_string(d) + ds,
+                     [=] { sk::gemm(X->data(), W->data(), bias->data(), Y->data(), m, d, d); },
+                     [=] { sk::ref::gemm(X->data(), W->data(), bias->data(), Y->data(), m, d, d); }});
+    cases.push_back({"gemm_bf16_256x" + std::to_string(d) + "x" + std::to_string(d) + ds,
+                     [=] { sk::gemm(X->data(), Wb->data(), bias->data(), Y->data(), m, d, d); },
+                     [=] { sk::ref::gemm(X->data(), Wb->data(), bias->data(), Y->data(), m, d, d); }});
+
+    // LayerNorm over d, SiLU / GELU over 4d, residual add and axpy over d.
+    auto gamma = std::make_shared<std::vector<float>>(random_floats(d, 8, 0.5f, 1.5f));
+    auto out = std::make_shared<std::vector<float>>(rows);
+    cases.push_back({"layer_norm" + ds,
+                     [=] { sk::layer_norm(a->data(), gamma->data(), b->data(), 1e-5f, out->data(), d); },
+                     [=] { sk::ref::layer_norm(a->data(), gamma->data(), b->data(), 1e-5f, out->data(), d); }});
+    auto h4 = std::make_shared<std::vector<float>>(random_floats(rows, 9, -6.0f, 6.0f));
+    cases.push_back({"silu_4d" + ds,
+                     [=] { sk::silu(h4->data(), out->data(), rows); },
+                     [=] { sk::ref::silu(h4->data(), out->data(), rows); }});
+    cases.push_back({"gelu_erf_4d" + ds,
+                     [=] { sk::gelu(h4->data(), out->data(), rows); },
+                     [=] { sk::ref::gelu(h4->data(), out->data(), rows); }});
+    cases.push_back({"add" + ds,
+                     [=] { sk::add(a->data(), b->data(), out->data(), d); },
+                     [=] { sk::ref::add(a->data(), b->data(), out->data(), d); }});
+    cases.push_back({"axpy" + ds,
+                     [=] { sk::axpy(0.5f, a->data(), out->data(), d); },
+                     [=] { sk::ref::axpy(0.5f, a->data(), out->data(), d); }});
+
+    // RoPE on q of d = 8 heads * d/8, position 399.
+    const size_t n_heads = 8, d_head = d / n_heads, max_pos = 400;
+    auto cs = std::make_shared<std::vector<float>>(max_pos * d_head / 2);
+    auto sn = std::make_shared<std::vector<float>>(max_pos * d_head / 2);
+    sk::rope_table(max_pos, d_head, cs->data(), sn->data());
+    cases.push_back({"rope_8heads" + ds,
+                     [=] { sk::rope_apply(out->data(), n_heads, d_head, cs->data(), sn->data(), 399); },
+                     [=] { sk::ref::rope_apply(out->data(), n_heads, d_head, cs->data(), sn->data(), 399); }});
+
+    // GraphSAGE mean: 1000 vertices of width d, 6 neighbours each.
+    const size_t nv = 1000, deg = 6;
+    auto Xv = std::make_shared<std::vector<float>>(random_floats(nv * d, 10));
+    auto Ov = std::make_shared<std::vector<float>>(nv * d);
+    auto off = std::make_shared<std::vector<uint32_t>>(nv + 1);
+    auto idx = std::make_shared<std::vector<uint32_t>>(nv * deg);
+    {
+      std::mt19937 gen(11);
+      for (size_t i = 0; i <= nv; ++i) (*off)[i] = static_cast<uint32_t>(i * deg);
+      for (auto& j : *idx) j = gen() % nv;
+    }
+    cases.push_back({"sage_mean_1000v_deg6" + ds,
+                     [=] { sk::sage_mean(Xv->data(), off->data(), idx->data(), Ov->data(), nv, d); },
+                     [=] { sk::ref::sage_mean(Xv->data(), off->data(), idx->data(), Ov->data(), nv, d); }});
+  }
+  if (core_only) return cases;
+
+  // Attention softmax over the sequence length 400.
+  {
+    auto logits = std::make_shared<std::vector<float>>(random_floats(400, 12, -5.0f, 5.0f));
+    auto work = std::make_shared<std::vector<float>>(400);
+    cases.push_back({"softmax/n:400",
+                     [=] { std::memcpy(work->data(), logits->data(), 400 * sizeof(float)); sk::softmax(work->data(), 400); },
+                     [=] { std::memcpy(work->data(), logits->data(), 400 * sizeof(float)); sk::ref::softmax(work->data(), 400); }});
+  }
+  // Fourier features: 400 points, 32 frequencies -> 64 features each.
+  {
+    const size_t n_freq = 32, m = 400;
+    auto B = std::make_shared<std::vector<float>>(random_floats(n_freq * 3, 13, -8.0f, 8.0f));
+    auto P = std::make_shared<std::vector<float>>(random_floats(m * 3, 14));
+    auto F = std::make_shared<std::vector<float>>(m * 2 * n_freq);
+    cases.push_back({"fourier_400pts/n_freq:32",
+                     [=] { sk::fourier_features_batch(B->data(), n_freq, P->data(), F->data(), m); },
+                     [=] { sk::ref::fourier_features_batch(B->data(), n_freq, P->data(), F->data(), m); }});
+  }
+  return cases;
+}
+
+// ---------------------------------------------------------------------------
+// Google Benchmark mode, with a ratio table from the medians.
+
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& r : runs) {
+      if (r.run_type == Run::RT_Aggregate && r.aggregate_name == "median") {
+        medians_[r.run_name.function_name] = r.GetAdjustedRealTime();
+      }
+    }
+  }
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    std::printf("\nSIMD target %s; median ns per call; speedup = ref / simd\n",
+                sk::simd_target());
+    std::printf("%-40s %12s %12s %8s\n", "kernel", "simd_ns", "ref_ns", "speedup");
+    for (const auto& [name, t] : medians_) {
+      const std::string prefix = "simd/";
+      if (name.rfind(prefix, 0) != 0) continue;
+      const std::string kernel = name.substr(prefix.size());
+      auto it = medians_.find("ref/" + kernel);
+      if (it == medians_.end()) continue;
+      std::printf("%-40s %12.1f %12.1f %7.1fx\n", kernel.c_str(), t, it->second,
+                  it->second / t);
+    }
+  }
+
+ private:
+  std::map<std::string, double> medians_;
+};
+
+int run_google_benchmark(int argc, char** argv) {
+  static std::vector<Case> cases = make_cases(/*core_only=*/false);
+  for (const Case& c : cases) {
+    for (int is_ref = 0; is_ref < 2; ++is_ref) {
+      const std::function<void()>* fn = is_ref ? &c.ref : &c.simd;
+      benchmark::RegisterBenchmark(((is_ref ? "ref/" : "simd/") + c.name).c_str(),
+                                   [fn](benchmark::State& state) {
+                                     for (auto _ : state) {
+                                       (*fn)();
+                                       benchmark::ClobberMemory();
+                                     }
+                                   })
+          ->Repetitions(5)
+          ->ReportAggregatesOnly(true)
+          ->Unit(benchmark::kNanosecond);
+    }
+  }
+  benchmark::AddCustomContext("simd_target", sk::simd_target());
+  benchmark::AddCustomContext("scalar_reference",
+                              "separate TU, -O3 -fno-tree-vectorize -fno-tree-slp-vectorize, no -march");
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  return 0;
+}
+
+// ---------------------------------------------------------------------------
+// Speedup check: interleaved simd/ref timings (thread CPU time), medians of 11
+// batches of ~4 ms each, ratio threshold.
+
+// Thread CPU time, so that time-slicing on a shared machine does not count.
+double thread_seconds() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+double seconds_per_call(const std::function<void()>& fn, size_t iters) {
+  const double t0 = thread_seconds();
+  for (size_t i = 0; i < iters; ++i) {
+    fn();
+    benchmark::ClobberMemory();
+  }
+  return (thread_seconds() - t0) / static_cast<double>(iters);
+}
+
+// Iterations so that one batch takes about `target_s`.
+size_t calibrate(const std::function<void()>& fn, double target_s) {
+  size_t iters = 1;
+  for (;;) {
+    const double t = seconds_per_call(fn, iters) * iters;
+    if (t >= target_s / 4 || iters >= (size_t{1} << 26)) {
+      return std::max<size_t>(1, static_cast<size_t>(iters * target_s / std::max(t, 1e-9)));
+    }
+    iters *= 4;
+  }
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+int run_speedup_check(double min_ratio) {
+  const std::vector<Case> cases = make_cases(/*core_only=*/true);
+  constexpr int kReps = 11;
+  constexpr double kBatchS = 0.004;
+  std::printf("seamgen kernel speedup check: SIMD target %s, threshold %.1fx\n",
+              sk::simd_target(), min_ratio);
+  std::printf("%-32s %12s %12s %8s\n", "kernel", "simd_ns", "ref_ns", "speedup");
+  // Warm-up (clock ramp, first dispatch, page faults) before any timing.
+  for (const Case& c : cases) {
+    seconds_per_call(c.simd, calibrate(c.simd, 0.005));
+    seconds_per_call(c.ref, calibrate(c.ref, 0.005));
+  }
+  int failures = 0;
+  for (const Case& c : cases) {
+    const size_t it_simd = calibrate(c.simd, kBatchS);
+    const size_t it_ref = calibrate(c.ref, kBatchS);
+    std::vector<double> ts, tr;
+    for (int r = 0; r < kReps; ++r) {  // interleaved, so drift hits both
+      ts.push_back(seconds_per_call(c.simd, it_simd));
+      tr.push_back(seconds_per_call(c.ref, it_ref));
+    }
+    const double ms = median(ts), mr = median(tr), ratio = mr / ms;
+    const bool ok = ratio >= min_ratio;
+    failures += ok ? 0 : 1;
+    std::printf("%-32s %12.1f %12.1f %7.1fx %s\n", c.name.c_str(), ms * 1e9, mr * 1e9,
+                ratio, ok ? "ok" : "TOO SLOW");
+  }
+  if (failures) {
+    std::printf("FAILED: %d kernel(s) below %.1fx of the scalar reference\n", failures,
+                min_ratio);
+    return 1;
+  }
+  std::printf("all SIMD kernels >= %.1fx scalar\n", min_ratio);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool check = false;
+  double min_ratio = 3.0;
+  std::vector<char*> rest;
+  for (int i = 0; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--seamgen_speedup_check") == 0) {
+      check = true;
+    } else if (std::strncmp(argv[i], "--min_ratio=", 12) == 0) {
+      min_ratio = std::atof(argv[i] + 12);
+    } else {
+      rest.push_back(argv[i]);
+    }
+  }
+  if (check) return run_speedup_check(min_ratio);
+  int rest_argc = static_cast<int>(rest.size());
+  return run_google_benchmark(rest_argc, rest.data());
+}
