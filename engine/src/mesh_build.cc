@@ -86,6 +86,7 @@ std::vector<int> weld(const std::vector<Vec3>& pos, const std::vector<uint8_t>& 
 
 struct Tri {
   std::array<int, 3> v;
+  double area;
   std::array<Vec2, 3> uv;
   bool has_uv;
   int input_face;
@@ -176,6 +177,28 @@ bool manifold_pass(std::vector<Tri>& tris, std::vector<int>& origin, bool first,
         }
       }
     }
+  }
+  // Each piece keeps the winding most of its area had in the input.
+  {
+    std::vector<int> root(nt, -1);
+    std::vector<double> area_flipped(nt, 0.0), area_total(nt, 0.0);
+    for (int s = 0; s < nt; ++s) {
+      if (root[s] >= 0) continue;
+      queue.assign(1, s);
+      root[s] = s;
+      for (size_t qi = 0; qi < queue.size(); ++qi)
+        for (int u : nbr[queue[qi]])
+          if (u >= 0 && root[u] < 0) {
+            root[u] = s;
+            queue.push_back(u);
+          }
+    }
+    for (int t = 0; t < nt; ++t) {
+      area_total[root[t]] += tris[t].area;
+      if (fl[t] == 1) area_flipped[root[t]] += tris[t].area;
+    }
+    for (int t = 0; t < nt; ++t)
+      if (area_flipped[root[t]] > 0.5 * area_total[root[t]]) fl[t] ^= 1;
   }
   for (int t = 0; t < nt; ++t) {
     if (fl[t] != 1) continue;
@@ -340,7 +363,7 @@ Mesh build_mesh(const InputMesh& in, const BuildOptions& opt, RepairReport* repo
       }
       const auto& P = [&](int k) -> const Vec3& { return in.positions[rep_input[t.v[k]]]; };
       if (t.v[0] == t.v[1] || t.v[1] == t.v[2] || t.v[0] == t.v[2] ||
-          0.5 * norm(cross(sub(P(1), P(0)), sub(P(2), P(0)))) <= min_area) {
+          (t.area = 0.5 * norm(cross(sub(P(1), P(0)), sub(P(2), P(0))))) <= min_area) {
         ++rep.degenerate_faces;
         continue;
       }

@@ -14,6 +14,8 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <sstream>
+#include <string>
 
 #include "seamgen/error.h"
 #include "seamgen/mesh.h"
@@ -148,6 +150,61 @@ std::string lower_ext(const std::string& path) {
   return ext;
 }
 
+// OpenMesh's text readers turn a coordinate they cannot parse ("nan",
+// "inf", a word) into some other number without a word; seamgen checks the
+// vertex lines of OBJ and OFF files first and names the line.
+bool finite_number(const std::string& tok) {
+  if (tok.empty()) return false;
+  char* end = nullptr;
+  const double x = std::strtod(tok.c_str(), &end);
+  return end == tok.c_str() + tok.size() && std::isfinite(x);
+}
+
+[[noreturn]] void bad_coordinate(const std::string& path, size_t line, const std::string& tok) {
+  throw Error(ErrorCode::kInvalidMesh, path + ": line " + std::to_string(line) + ": vertex coordinate '" +
+                                           tok.substr(0, 32) + "' is not a finite number");
+}
+
+void check_text_coordinates(const std::string& path, const std::string& ext) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line, tok;
+  size_t lineno = 0;
+  if (ext == ".obj") {
+    while (std::getline(in, line)) {
+      ++lineno;
+      if (line.size() < 2 || line[0] != 'v' || (line[1] != ' ' && line[1] != '\t')) continue;
+      std::istringstream ls(line.substr(2));
+      for (int k = 0; k < 3 && ls >> tok; ++k)
+        if (!finite_number(tok)) bad_coordinate(path, lineno, tok);
+    }
+    return;
+  }
+  // OFF: header keyword, counts, then one vertex per line.
+  auto next_content = [&](std::string& out) {
+    while (std::getline(in, out)) {
+      ++lineno;
+      const size_t p = out.find_first_not_of(" \t\r");
+      if (p != std::string::npos && out[p] != '#') return true;
+    }
+    return false;
+  };
+  if (!next_content(line)) return;
+  std::istringstream hs(line);
+  hs >> tok;
+  if (tok != "OFF") return;  // variants (COFF, NOFF, binary) are left to the reader
+  long nv = -1;
+  if (!(hs >> nv)) {
+    if (!next_content(line)) return;
+    std::istringstream cs(line);
+    if (!(cs >> nv)) return;
+  }
+  for (long i = 0; i < nv && next_content(line); ++i) {
+    std::istringstream ls(line);
+    for (int k = 0; k < 3 && ls >> tok; ++k)
+      if (!finite_number(tok)) bad_coordinate(path, lineno, tok);
+  }
+}
+
 }  // namespace
 
 InputMesh load_mesh(const std::string& path) {
@@ -165,6 +222,8 @@ InputMesh load_mesh(const std::string& path) {
   if (ext != ".obj" && ext != ".ply" && ext != ".off" && ext != ".stl")
     throw Error(ErrorCode::kFormat,
                 path + ": unsupported format '" + ext + "' (expected .obj, .ply, .off or .stl)");
+
+  if (ext == ".obj" || ext == ".off") check_text_coordinates(path, ext);
 
   silence_openmesh();
   SoupImporter imp;
