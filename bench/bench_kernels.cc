@@ -199,13 +199,13 @@ class RatioReporter : public benchmark::ConsoleReporter {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& r : runs) {
       if (r.run_type == Run::RT_Aggregate && r.aggregate_name == "median") {
-        medians_[r.run_name.function_name] = r.GetAdjustedRealTime();
+        medians_[r.run_name.function_name] = r.GetAdjustedCPUTime();
       }
     }
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
-    std::printf("\nSIMD target %s; median ns per call; speedup = ref / simd\n",
+    std::printf("\nSIMD target %s; median CPU ns per call; speedup = ref / simd\n",
                 sk::simd_target());
     std::printf("%-40s %12s %12s %8s\n", "kernel", "simd_ns", "ref_ns", "speedup");
     for (const auto& [name, t] : medians_) {

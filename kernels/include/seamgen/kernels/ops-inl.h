@@ -413,30 +413,40 @@ HWY_INLINE void LayerNorm(const float* x, const float* HWY_RESTRICT gamma,
 
 // ------------------------------ RoPE (rotate-half)
 
+// Rotates pairs (i, i + h) for i in [i, h) in whole vectors of tag D; returns
+// the first index not done.
+template <class D>
+HWY_INLINE size_t RopeSpan(D d, float* HWY_RESTRICT lo, float* HWY_RESTRICT hi,
+                           const float* HWY_RESTRICT c,
+                           const float* HWY_RESTRICT s, size_t i, size_t h) {
+  const size_t N = hn::Lanes(d);
+  for (; i + N <= h; i += N) {
+    const auto a = hn::LoadU(d, lo + i), b = hn::LoadU(d, hi + i);
+    const auto vc = hn::LoadU(d, c + i), vs = hn::LoadU(d, s + i);
+    hn::StoreU(hn::NegMulAdd(b, vs, hn::Mul(a, vc)), d, lo + i);  // a c - b s
+    hn::StoreU(hn::MulAdd(a, vs, hn::Mul(b, vc)), d, hi + i);     // b c + a s
+  }
+  return i;
+}
+
+// Head vectors are short (d_head / 2 = 6..64 floats), often under one
+// AVX-512 vector: finish with 8- and 4-lane vectors, then scalar.
 HWY_INLINE void RopeApply(float* HWY_RESTRICT x, size_t n_heads, size_t d_head,
                           const float* HWY_RESTRICT cos_table,
                           const float* HWY_RESTRICT sin_table, size_t pos) {
-  const DF df;
-  const size_t N = hn::Lanes(df);
   const size_t h = d_head / 2;
   const float* HWY_RESTRICT c = cos_table + pos * h;
   const float* HWY_RESTRICT s = sin_table + pos * h;
   for (size_t head = 0; head < n_heads; ++head) {
     float* HWY_RESTRICT lo = x + head * d_head;
     float* HWY_RESTRICT hi = lo + h;
-    size_t i = 0;
-    for (; i + N <= h; i += N) {
-      const VF a = hn::LoadU(df, lo + i), b = hn::LoadU(df, hi + i);
-      const VF vc = hn::LoadU(df, c + i), vs = hn::LoadU(df, s + i);
-      hn::StoreU(hn::NegMulAdd(b, vs, hn::Mul(a, vc)), df, lo + i);  // a c - b s
-      hn::StoreU(hn::MulAdd(a, vs, hn::Mul(b, vc)), df, hi + i);     // b c + a s
-    }
-    if (i < h) {
-      const size_t rem = h - i;
-      const VF a = LoadTailF32(df, lo + i, rem), b = LoadTailF32(df, hi + i, rem);
-      const VF vc = LoadTailF32(df, c + i, rem), vs = LoadTailF32(df, s + i, rem);
-      StoreTail(df, hn::NegMulAdd(b, vs, hn::Mul(a, vc)), lo + i, rem);
-      StoreTail(df, hn::MulAdd(a, vs, hn::Mul(b, vc)), hi + i, rem);
+    size_t i = RopeSpan(DF(), lo, hi, c, s, 0, h);
+    i = RopeSpan(hn::CappedTag<float, 8>(), lo, hi, c, s, i, h);
+    i = RopeSpan(hn::CappedTag<float, 4>(), lo, hi, c, s, i, h);
+    for (; i < h; ++i) {
+      const float a = lo[i], b = hi[i];
+      lo[i] = a * c[i] - b * s[i];
+      hi[i] = b * c[i] + a * s[i];
     }
   }
 }
