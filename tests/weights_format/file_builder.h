@@ -154,7 +154,7 @@ struct FileSpec {
     file.resize(std::max<uint64_t>(data_start, file.size()), 0);
     file.resize(std::max<uint64_t>(end, file.size()), 0);
     for (size_t i = 0; i < tensors.size(); ++i)
-      if (!tensors[i].offset)
+      if (!tensors[i].offset && !tensors[i].data.empty())
         std::memcpy(file.data() + offsets[i], tensors[i].data.data(), tensors[i].data.size());
     set_u64(file, 16, file_size.value_or(file.size()));
     reseal(file);

@@ -216,6 +216,12 @@ class Broken(Case):
         reseal(b)
         self.assert_rejected(b, "malformed", "tensor entry 0 name has length 18446744073709551615")
 
+    def test_not_utf8(self):
+        b = self.good()
+        b[TABLE + 8] = 0xFF  # the name "t"
+        reseal(b)
+        self.assert_rejected(b, "malformed", "tensor entry 0 name is not valid UTF-8")
+
     def test_size_mismatch(self):
         b = self.good()
         b[TABLE + 17:TABLE + 25] = struct.pack("<Q", 5)  # dims [5] but nbytes 16

@@ -461,6 +461,20 @@ TEST_CASE("bad metadata entries", "[weights][broken]") {
   expect_error(s.build(), ErrorCode::wrong_type, "'general.architecture' has type i64, expected string");
 }
 
+TEST_CASE("strings that are not UTF-8", "[weights][broken]") {
+  for (const std::string bad : {"\xff", "a\xc3", "\xc0\xaf", "\xed\xa0\x80", "\xf4\x90\x80\x80"}) {
+    FileSpec s;
+    s.metadata.push_back({"note", meta_string(bad)});
+    expect_error(s.build(), ErrorCode::malformed, "metadata 'note' value at offset");
+    expect_error(s.build(), ErrorCode::malformed, "is not valid UTF-8");
+  }
+  FileSpec s;
+  s.metadata.push_back({"note", meta_string("\xc3\xa9t\xc3\xa9 \xe2\x82\xac \xf0\x9f\x99\x82")});
+  auto r = open_bytes(s.build());
+  INFO(r.status().message());
+  CHECK(r.ok());
+}
+
 TEST_CASE("duplicate and empty tensor names", "[weights][broken]") {
   FileSpec s;
   s.tensors.push_back(f32_tensor("w", {4}));

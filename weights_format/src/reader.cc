@@ -68,6 +68,34 @@ std::string quoted(std::string_view s) {
   return out + "'";
 }
 
+// Strict UTF-8 (no overlong forms, surrogates or code points past U+10FFFF),
+// the same rule as Python's str.decode("utf-8").
+bool valid_utf8(std::string_view s) {
+  size_t i = 0;
+  while (i < s.size()) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    size_t n;
+    uint32_t cp, min;
+    if ((c & 0xe0) == 0xc0) n = 1, cp = c & 0x1f, min = 0x80;
+    else if ((c & 0xf0) == 0xe0) n = 2, cp = c & 0x0f, min = 0x800;
+    else if ((c & 0xf8) == 0xf0) n = 3, cp = c & 0x07, min = 0x10000;
+    else return false;
+    if (s.size() - i <= n) return false;
+    for (size_t k = 1; k <= n; ++k) {
+      const auto cc = static_cast<unsigned char>(s[i + k]);
+      if ((cc & 0xc0) != 0x80) return false;
+      cp = (cp << 6) | (cc & 0x3f);
+    }
+    if (cp < min || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff)) return false;
+    i += n + 1;
+  }
+  return true;
+}
+
 // Owns the file image: a read-only mapping or a heap buffer.
 class Storage {
  public:
@@ -152,6 +180,9 @@ class Cursor {
                        std::to_string(left()) + " bytes remain before the data section; " +
                        "the file is corrupt");
     v = std::string_view(reinterpret_cast<const char*>(base_ + pos_), len);
+    if (!valid_utf8(v))
+      return error(ErrorCode::malformed, what + " at offset " + std::to_string(pos_) +
+                                             " is not valid UTF-8; the file is corrupt");
     pos_ += len;
     return {};
   }
