@@ -30,6 +30,7 @@ import json
 import multiprocessing
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -337,6 +338,16 @@ def _assimp(data, name, t):
         return read_obj(dst, name=os.path.splitext(os.path.basename(name))[0])
 
 
+def _worker_init():
+    # The main process handles interrupts and terminates the pool.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def _terminate(signum, frame):
+    raise SystemExit(128 + signum)
+
+
 def convert(args):
     t, raw_dir = args
     rec = {k: t[k] for k in ("source", "source_file", "family")}
@@ -481,7 +492,7 @@ def process_source(source, args, dirs):
         jobs = max(1, min(2, args.jobs))
         it_args = [(t, raw_dir) for t in todo]
         if jobs > 1 and len(todo) > 1:
-            pool = multiprocessing.Pool(jobs)
+            pool = multiprocessing.Pool(jobs, initializer=_worker_init)
             it = pool.imap_unordered(convert, it_args, chunksize=4)
         else:
             pool = None
@@ -497,9 +508,14 @@ def process_source(source, args, dirs):
                     log("warning: %s: %s: %s (skipped)" % (source, rec["source_file"], rec["reason"]))
                 if n % step == 0 or n == len(todo):
                     log("%s: %d/%d converted (%.0f s)" % (source, n, len(todo), time.time() - t0))
-        finally:
             if pool:
                 pool.close()
+        except BaseException:
+            if pool:
+                pool.terminate()    # interrupted: the results file keeps what is done
+            raise
+        finally:
+            if pool:
                 pool.join()
     wanted = {t["source_file"] for t in tasks}
     recs = [r for k, r in by_file.items() if k in wanted]
@@ -558,6 +574,10 @@ def main(argv=None):
                     help="seamgen binary for the `seamgen dataset` step")
     ap.add_argument("--no-dataset", action="store_true", help="stop after the manifest")
     args = ap.parse_args(argv)
+    # Stop cleanly on SIGTERM, and on SIGINT even when started in the
+    # background (where the shell ignores it): finished files stay recorded.
+    signal.signal(signal.SIGTERM, _terminate)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     args.force = {s for s in args.force.split(",") if s}
     sources = [s for s in args.sources.split(",") if s]
     for s in sources:
@@ -569,11 +589,24 @@ def main(argv=None):
 
     t_start = time.time()
     all_recs, report = [], {}
-    for s in sources:
-        if s == "quaternius" and not os.path.exists(os.path.join(args.quaternius, "MANIFEST.json")):
+    for s in ALL_SOURCES:
+        if s not in sources:
+            # Not built in this run: its finished results still go into the
+            # manifest, so a partial run never shrinks it.
+            rp = os.path.join(dirs["raw"], s + ".results.jsonl")
+            if (s == "quaternius" or os.path.exists(os.path.join(dirs["raw"], s + ".done"))) and os.path.exists(rp):
+                recs, notes = list(load_results(rp).values()), {}
+                done = os.path.join(dirs["raw"], s + ".done")
+                if os.path.exists(done):
+                    with open(done) as fh:
+                        notes = json.load(fh).get("notes", {})
+            else:
+                continue
+        elif s == "quaternius" and not os.path.exists(os.path.join(args.quaternius, "MANIFEST.json")):
             log("quaternius: %s/MANIFEST.json not found, skipping" % args.quaternius)
             continue
-        recs, notes = process_source(s, args, dirs)
+        else:
+            recs, notes = process_source(s, args, dirs)
         ndup = dedupe(recs)
         c = collections.Counter(r["status"] for r in recs)
         faces = sum(r.get("faces", 0) for r in recs if r["status"] == "ok")
@@ -592,11 +625,11 @@ def main(argv=None):
     val = None if args.write_split else fam.read_val_file(args.val_families)
     if val is None:
         val = fam.choose_val(counts)
-        if set(sources) >= set(ALL_SOURCES) or args.write_split:
+        if set(report) >= set(ALL_SOURCES) or args.write_split:
             fam.write_val_file(args.val_families, val, counts)
             log("wrote the split to %s (commit it)" % args.val_families)
         else:
-            log("split chosen by hash; not written (not all sources built)")
+            log("split chosen by hash; not written (not all sources are built yet)")
     manifest = os.path.join(dirs["raw"], "manifest.jsonl")
     mdir = os.path.dirname(manifest)
     with open(manifest + ".tmp", "w") as fh:
