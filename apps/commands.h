@@ -12,6 +12,7 @@ namespace seamgen::cli {
 using Action = std::function<void()>;
 
 void register_seams(CLI::App& root, Action& run);
+void register_info(CLI::App& root, Action& run);
 
 // Writes `text` to `path` atomically: a temporary file next to it, then a
 // rename, so a failure never leaves a half-written output. "-" is stdout.

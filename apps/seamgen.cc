@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   seamgen::cli::Action run;
   seamgen::cli::register_seams(app, run);
+  seamgen::cli::register_info(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -127,17 +127,25 @@ void flip(Tri& t) {
 bool manifold_pass(std::vector<Tri>& tris, std::vector<int>& origin, bool first, RepairReport& rep) {
   const int nt = static_cast<int>(tris.size());
   bool changed = false;
-  // (b) adjacency: two faces per edge; for edges with more, the two lowest
-  // triangles stay joined and the others are detached along that edge.
+  // (b) adjacency: two faces per edge; on an edge with more, two stay
+  // joined (see below) and the others are detached along that edge.
   std::vector<std::array<int, 3>> nbr(nt, {-1, -1, -1});
   auto h = half_edges(tris);
   for (size_t i = 0; i < h.size();) {
     size_t j = i;
     while (j < h.size() && h[j].lo == h[i].lo && h[j].hi == h[i].hi) ++j;
     const size_t c = j - i;
-    if (c >= 2 && h[i].tri != h[i + 1].tri) {
-      nbr[h[i].tri][h[i].k] = h[i + 1].tri;
-      nbr[h[i + 1].tri][h[i + 1].k] = h[i].tri;
+    if (c >= 2) {
+      // The lowest triangle joins the next lowest that runs the edge the
+      // other way (agreeing orientation), else simply the next lowest.
+      size_t mate = i + 1;
+      for (size_t q = i + 1; q < j; ++q)
+        if (!same_direction(tris, h[i], h[q])) {
+          mate = q;
+          break;
+        }
+      nbr[h[i].tri][h[i].k] = h[mate].tri;
+      nbr[h[mate].tri][h[mate].k] = h[i].tri;
     }
     if (c > 2) {
       if (first) ++rep.nonmanifold_edges;

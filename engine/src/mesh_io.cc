@@ -44,6 +44,7 @@ class SoupImporter : public OM::IO::BaseImporter {
   struct RawFace {
     std::vector<int64_t> verts;
     std::vector<Vec2> uvs;
+    bool uvs_from_corners = false;
   };
   std::vector<Vec3> positions;
   std::vector<Vec2> vertex_uv;           // per-vertex texcoords (PLY, OBJ fallback)
@@ -64,6 +65,26 @@ class SoupImporter : public OM::IO::BaseImporter {
     RawFace f;
     f.verts.reserve(idx.size());
     for (auto vh : idx) f.verts.push_back(vh.idx());
+    // The OBJ reader drops repeated corners ("f 1/1 2/2 2/3 3/4") before
+    // add_face but hands the texcoords of all corners. It reported each
+    // corner's vertex and texcoord through set_texcoord just before, so the
+    // face is rebuilt from those reports when they match: no corner and no
+    // UV is lost, and the repeated corner is dropped later, counted.
+    for (size_t len = idx.size(); len <= pending_.size(); ++len) {
+      const size_t b = pending_.size() - len;
+      std::vector<int64_t> seen;
+      for (size_t i = b; i < pending_.size(); ++i)
+        if (std::find(seen.begin(), seen.end(), pending_[i].first) == seen.end()) seen.push_back(pending_[i].first);
+      if (seen != f.verts) continue;
+      f.verts.clear();
+      for (size_t i = b; i < pending_.size(); ++i) {
+        f.verts.push_back(pending_[i].first);
+        f.uvs.push_back(pending_[i].second);
+      }
+      f.uvs_from_corners = true;
+      break;
+    }
+    pending_.clear();
     faces.push_back(std::move(f));
     return OM::FaceHandle(static_cast<int>(faces.size() - 1));
   }
@@ -73,8 +94,8 @@ class SoupImporter : public OM::IO::BaseImporter {
     if (!fh.is_valid() || static_cast<size_t>(fh.idx()) >= faces.size()) return;
     auto& f = faces[fh.idx()];
     // The reader lists one texcoord per corner in file order; a face whose
-    // corner count changed (repeated vertex removed) gets no UVs.
-    if (tc.size() != f.verts.size()) return;
+    // corner count changed (and was not rebuilt above) gets no UVs.
+    if (f.uvs_from_corners || tc.size() != f.verts.size()) return;
     f.uvs.clear();
     for (const auto& t : tc) f.uvs.push_back({t[0], t[1]});
   }
@@ -92,6 +113,7 @@ class SoupImporter : public OM::IO::BaseImporter {
   void set_color(OM::VertexHandle, const OM::Vec3f&) override {}
   void set_color(OM::VertexHandle, const OM::Vec4f&) override {}
   void set_texcoord(OM::VertexHandle vh, const OM::Vec2f& t) override {
+    pending_.push_back({vh.idx(), {t[0], t[1]}});
     if (!valid(vh)) return;
     vertex_uv[vh.idx()] = {t[0], t[1]};
     vertex_has_uv[vh.idx()] = 1;
@@ -122,6 +144,7 @@ class SoupImporter : public OM::IO::BaseImporter {
   size_t n_edges() const override { return 0; }
 
  private:
+  std::vector<std::pair<int64_t, Vec2>> pending_;  // corners reported since the last face
   bool valid(OM::VertexHandle vh) const {
     return vh.idx() >= 0 && static_cast<size_t>(vh.idx()) < positions.size();
   }

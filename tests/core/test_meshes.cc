@@ -188,6 +188,57 @@ InputMesh with_uvs(const Shape& s, bool split) {
   return m;
 }
 
+InputMesh capsule_uv_layout() {
+  const int n = 12;
+  const Shape s = capsule_character(n);
+  const int nring = 25, bottom = nring * n, top = bottom + 1;
+  const double slant = std::sqrt(1.0 + 0.25);
+  const double bands[5] = {1.5, 3, 6, 9, 10.5};
+  const double scale = 1.0 / 12.0;
+  InputMesh m;
+  std::map<std::pair<int, std::pair<long, long>>, int> ids;
+  for (const auto& t : s.tris) {
+    double cy = 0;
+    int kmax = 0;
+    for (int v : t) {
+      cy += s.positions[v][1] / 3;
+      if (v < bottom) kmax = std::max(kmax, v % n);
+    }
+    std::vector<int64_t> vs;
+    std::vector<Vec2> uvs;
+    for (int v : t) {
+      const double y = s.positions[v][1];
+      const int k = v < bottom ? v % n : 0;
+      double u, w;
+      if (cy < bands[0] || cy > bands[4]) {  // polar disc around a pole
+        const bool low = cy < bands[0];
+        const double r = (v == bottom || v == top) ? 0.0 : slant + (low ? y : 12.0 - y);
+        const double a = 2 * M_PI * k / n;
+        u = 9.0 + r * std::cos(a);
+        w = (low ? 2.7 : 8.3) + r * std::sin(a);
+      } else {  // unrolled band; the k=0 column is the vertical seam
+        const double perimeter = n * 2 * std::sin(M_PI / n);
+        const bool wrap = k == 0 && kmax == n - 1;
+        u = perimeter * (wrap ? 1.0 : double(k) / n);
+        int b = 0;
+        while (b < 3 && cy > bands[b + 1]) ++b;
+        w = y - bands[b] + (bands[b] - bands[0]) + 0.3 * b;  // a gap between bands
+      }
+      const Vec2 uv = {0.02 + scale * u, 0.02 + scale * w};
+      const auto key = std::make_pair(v, std::make_pair(std::lround(uv[0] * 1e9), std::lround(uv[1] * 1e9)));
+      auto it = ids.find(key);
+      if (it == ids.end()) {
+        it = ids.emplace(key, static_cast<int>(m.positions.size())).first;
+        m.positions.push_back(s.positions[v]);
+      }
+      vs.push_back(it->second);
+      uvs.push_back(uv);
+    }
+    m.add_face(vs, uvs);
+  }
+  return m;
+}
+
 void write_obj(const std::string& path, const InputMesh& m) {
   std::ofstream o(path);
   o.precision(17);

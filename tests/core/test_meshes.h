@@ -40,6 +40,12 @@ Shape torus_two_loops(int major = 16, int minor = 8);
 InputMesh with_uvs(const Shape& s, bool split_vertices = false);
 InputMesh without_uvs(const Shape& s);
 
+// capsule_character() with an artist-style layout written as an exporter
+// would (vertices split per UV): the two ends (cap plus the band up to the
+// first loop) as polar discs, the four bands between loops cylindrically
+// unrolled and opened by one vertical seam, all packed into [0,1]².
+InputMesh capsule_uv_layout();
+
 void write_obj(const std::string& path, const InputMesh& m);  // v, vt, f v/vt
 void write_ply(const std::string& path, const InputMesh& m);  // ascii, no UVs
 void write_off(const std::string& path, const InputMesh& m);

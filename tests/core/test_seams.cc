@@ -266,3 +266,30 @@ TEST_CASE("the token validator enforces the decoder's grammar and masks", "[seam
   CHECK_THAT(validate_tokens(m, {V(2, 0), V(2, 1), kEOS, kEOS}), Catch::Contains("before the end"));
   CHECK_THAT(validate_tokens(m, {100000, V(2, 1), kEOS}), Catch::Contains("out of range"));
 }
+
+// Regenerates the bundled example (hidden; run by hand):
+//   build/tests/core/test_core "[.example]"
+TEST_CASE("write the bundled example mesh", "[.example]") {
+  write_obj(std::string(SEAMGEN_SOURCE_DIR) + "/apps/examples/capsule.obj", capsule_uv_layout());
+}
+
+TEST_CASE("the capsule's UV layout has the seams it was drawn with", "[seams]") {
+  const Cut c = cut(capsule_uv_layout());
+  check_sequence(c);
+  // five loops, then the vertical seam through the middle bands
+  REQUIRE(c.chains.size() == 6);
+  const Shape s = capsule_character();
+  for (size_t i = 0; i < 5; ++i) CHECK(c.chains[i].loop);
+  CHECK_FALSE(c.chains[5].loop);
+  CHECK(c.chains[5].num_edges() == 18);  // y = 1.5 .. 10.5 in steps of 0.5
+  CHECK(c.seams.size() == 5 * 12 + 18);
+  CHECK(chart_count(c.mesh, c.seams) == 6);
+  // the layout stays inside the unit square
+  for (const auto& uv3 : c.mesh.tri_uv)
+    for (const auto& uv : uv3) {
+      CHECK(uv[0] > 0);
+      CHECK(uv[0] < 1);
+      CHECK(uv[1] > 0);
+      CHECK(uv[1] < 1);
+    }
+}

@@ -1,0 +1,32 @@
+// `seamgen info WEIGHTS`: the metadata and tensor table of a weights file,
+// without loading tensor data.
+#include <iostream>
+#include <memory>
+
+#include "commands.h"
+#include "seamgen/error.h"
+#include "seamgen/weights.h"
+
+namespace seamgen::cli {
+
+void register_info(CLI::App& root, Action& run) {
+  struct Args {
+    std::string path;
+    bool verify = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = root.add_subcommand("info", "Print a weights file's metadata and tensor table");
+  cmd->add_option("weights", a->path, "Weights file (.sgw)")->required();
+  cmd->add_flag("--verify", a->verify, "Also read all tensor data and verify the checksum");
+  cmd->callback([a, &run] {
+    run = [a] {
+      weights::OpenOptions opt;
+      opt.metadata_only = !a->verify;
+      auto r = weights::WeightsFile::open(a->path, opt);
+      if (!r.ok()) throw Error(ErrorCode::kFormat, r.status().message());
+      weights::describe(*r, std::cout);
+    };
+  });
+}
+
+}  // namespace seamgen::cli

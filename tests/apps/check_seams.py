@@ -1,0 +1,168 @@
+#!/usr/bin/python3
+"""Independent check of `seamgen seams` on real UV'd OBJ files.
+
+Reads each OBJ itself (v / vt / f only, no OpenMesh), welds vertices closer
+than 1e-6 of the bounding-box diagonal, drops triangles with a repeated vertex, zero area or the
+same vertex set as an earlier one, and counts an edge as a seam when its two
+triangles disagree on the UV of either endpoint (tolerance 1e-5 of the UV
+extent, at least 1e-5). Edges with more than two triangles, or whose two
+triangles run them in the same direction, are ambiguous (seamgen repairs
+them); every edge touching such an edge's vertices is left out of the
+comparison on both sides. Then compares with the
+seam_edges seamgen reports, in input vertex ids.
+
+usage: check_seams.py --seamgen BIN [--dir DIR | FILE.obj ...]
+Exit 0 when every file agrees, 1 on a disagreement, 4 when there is no input.
+"""
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+
+
+def read_obj(path):
+    pos, uvs, faces = [], [], []
+    with open(path, "r", errors="replace") as f:
+        for line in f:
+            p = line.split()
+            if not p:
+                continue
+            if p[0] == "v":
+                pos.append(tuple(float(x) for x in p[1:4]))
+            elif p[0] == "vt":
+                uvs.append((float(p[1]), float(p[2]) if len(p) > 2 else 0.0))
+            elif p[0] == "f":
+                corners = []
+                for c in p[1:]:
+                    parts = c.split("/")
+                    v = int(parts[0])
+                    v = v - 1 if v > 0 else len(pos) + v
+                    t = None
+                    if len(parts) > 1 and parts[1]:
+                        t = int(parts[1])
+                        t = t - 1 if t > 0 else len(uvs) + t
+                    corners.append((v, t))
+                faces.append(corners)
+    return pos, uvs, faces
+
+
+def seams_of(path):
+    pos, uvs, faces = read_obj(path)
+    used = sorted({v for f in faces for v, _ in f})
+    lo = [min(pos[v][d] for v in used) for d in range(3)]
+    hi = [max(pos[v][d] for v in used) for d in range(3)]
+    diag = math.sqrt(sum((hi[d] - lo[d]) ** 2 for d in range(3)))
+    # weld: each vertex joins the lowest earlier representative within
+    # 1e-6 of the diagonal (exporters write positions with ~7 digits)
+    tol = 1e-6 * diag
+    cell = {}
+    weld = list(range(len(pos)))
+    for i in used:
+        p = pos[i]
+        c = tuple(math.floor(x / tol) for x in p) if tol > 0 else p
+        best = None
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                for dz in (-1, 0, 1):
+                    key = (c[0] + dx, c[1] + dy, c[2] + dz) if tol > 0 else c
+                    for r in cell.get(key, ()):
+                        if math.dist(pos[r], p) <= tol and (best is None or r < best):
+                            best = r
+        if best is None:
+            cell.setdefault(c, []).append(i)
+            best = i
+        weld[i] = best
+    min_area = 0.5 * (1e-7 * diag) ** 2
+    tris, seen = [], set()
+    for f in faces:
+        for i in range(1, len(f) - 1):
+            c = [f[0], f[i], f[i + 1]]
+            vs = [weld[v] for v, _ in c]
+            if len(set(vs)) < 3:
+                continue
+            a, b, d = (pos[v] for v in vs)
+            u = [b[k] - a[k] for k in range(3)]
+            w = [d[k] - a[k] for k in range(3)]
+            cr = (u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0])
+            if 0.5 * math.sqrt(sum(x * x for x in cr)) <= min_area:
+                continue
+            key = tuple(sorted(vs))
+            if key in seen:
+                continue
+            seen.add(key)
+            tris.append([(vs[k], uvs[c[k][1]] if c[k][1] is not None and c[k][1] < len(uvs) else None)
+                         for k in range(3)])
+    all_uv = [uv for t in tris for _, uv in t if uv is not None]
+    ext = max([1.0] + [max(x[d] for x in all_uv) - min(x[d] for x in all_uv) for d in range(2)]) if all_uv else 1.0
+    tol = 1e-5 * ext
+    edges = {}
+    for t in tris:
+        for k in range(3):
+            (a, ua), (b, ub) = t[k], t[(k + 1) % 3]
+            edges.setdefault((min(a, b), max(a, b)), []).append((a, ua, b, ub))
+    seams, ambiguous = set(), set()
+    bad_vertices = set()
+    for e, lst in edges.items():
+        if len(lst) > 2 or (len(lst) == 2 and lst[0][0] == lst[1][0]):
+            bad_vertices.update(e)
+    for e, lst in edges.items():
+        if e[0] in bad_vertices or e[1] in bad_vertices:
+            ambiguous.add(e)
+            continue
+        if len(lst) == 1:
+            continue
+        (a0, ua0, b0, ub0), (a1, ua1, b1, ub1) = lst
+        # the second triangle runs the edge b -> a
+        if (ua0 is None) != (ua1 is None):
+            seams.add(e)
+            continue
+        if ua0 is None:
+            continue
+        differ = any(abs(x[0] - y[0]) > tol or abs(x[1] - y[1]) > tol for x, y in ((ua0, ub1), (ub0, ua1)))
+        if differ:
+            seams.add(e)
+    return seams, ambiguous
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seamgen", required=True)
+    ap.add_argument("--dir")
+    ap.add_argument("files", nargs="*")
+    a = ap.parse_args()
+    files = list(a.files)
+    if a.dir and os.path.isdir(a.dir):
+        for root, _, names in os.walk(a.dir):
+            files += [os.path.join(root, n) for n in names if n.lower().endswith(".obj")]
+    files.sort()
+    if not files:
+        print("check_seams: no OBJ files to check, skipped")
+        return 4
+    bad = total = 0
+    with tempfile.TemporaryDirectory() as tmp:
+        for path in files:
+            out = os.path.join(tmp, "seams.json")
+            r = subprocess.run([a.seamgen, "seams", path, "-o", out, "-q"], capture_output=True, text=True)
+            if r.returncode != 0:
+                print(f"FAIL {path}: seamgen exit {r.returncode}: {r.stderr.strip()}")
+                bad += 1
+                continue
+            got = {tuple(e) for e in json.load(open(out))["seam_edges"]}
+            want, amb = seams_of(path)
+            got -= amb
+            total += len(want)
+            if got != want:
+                bad += 1
+                print(f"FAIL {path}: seamgen {len(got)} seam edges, checker {len(want)}; "
+                      f"only seamgen {sorted(got - want)[:5]}, only checker {sorted(want - got)[:5]}")
+            else:
+                print(f"ok   {path}: {len(want)} seam edges ({len(amb)} ambiguous edges left out)")
+    print(f"check_seams: {len(files) - bad}/{len(files)} files agree, {total} seam edges")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
