@@ -24,7 +24,11 @@ class TestFamilies(unittest.TestCase):
         self.assertEqual(fam.family_stk("data/library/crate/crate.spm"), "prop/library/crate")
         self.assertEqual(fam.family_stk("data/models/banana-low.spm"), fam.family_stk("data/models/banana.spm"))
         self.assertEqual(fam.stk_role("data/tracks/x/y.spm"), "track")
-        self.assertEqual(fam.family_ufoai("models/aircraft/craft_arm_plate/plating.md2"), "aircraft/craft_arm_plate")
+        self.assertEqual(fam.family_ufoai("models/aircraft/craft_arm_plate/plating.md2"), "craft_arm_plate")
+        self.assertEqual(fam.family_ufoai("models/aliens/tamanmedium/body.md2"), "taman")
+        self.assertEqual(fam.family_ufoai("models/aliens/bloodspider_adv/head.md2"), "bloodspider")
+        self.assertEqual(fam.family_ufoai("models/geoscape/drop_firebird.md2"),
+                         fam.family_ufoai("models/aircraft/drop_firebird/b.md2"))
         gens = {fam.family_nexuiz("models/onslaught/generator_dmg%d.md3" % i) for i in range(1, 10)}
         self.assertEqual(gens, {"onslaught/generator"})
         self.assertEqual(fam.family_nexuiz("models/weapons/v_hagar.md3"), fam.family_nexuiz("models/weapons/g_hagar.md3"))

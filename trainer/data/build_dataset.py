@@ -151,6 +151,29 @@ def ensure_assimp():
 
 # --- discovery ----------------------------------------------------------------
 
+def family_of(source, source_file):
+    """(family, role) of a mesh from its source_file alone, so that family
+    rules can change without converting again."""
+    inner = source_file.split(ARCHIVE_SEP, 1)[1] if ARCHIVE_SEP in source_file else source_file
+    root = GAME_ROOT.get(source, "") + "/"
+    rel = source_file[len(root):] if source_file.startswith(root) else source_file
+    if source == "0ad":
+        return fam.family_0ad(inner), None
+    if source == "megaglest":
+        return fam.family_megaglest(rel), None
+    if source == "supertuxkart":
+        return fam.family_stk(rel), fam.stk_role(rel)
+    if source == "ufoai":
+        return fam.family_ufoai(inner), None
+    if source == "nexuiz":
+        return fam.family_nexuiz(inner), None
+    if source == "openclonk":
+        return fam.family_openclonk(rel.replace(ARCHIVE_SEP, "/")), None
+    if source == "quaternius":
+        return fam.family_quaternius(source_file), None
+    raise ValueError(source)
+
+
 def out_name(base, used):
     """<path without its extension>.obj, or <path>.obj when that is taken."""
     stem, ext = os.path.splitext(base)
@@ -167,9 +190,12 @@ def discover(source, pkgdir, work):
     tasks, notes = [], collections.Counter()
     used = set()
 
-    def add(source_file, kind, out_rel, family, **extra):
+    def add(source_file, kind, out_rel, **extra):
+        family, role = family_of(source, source_file)
         t = {"source": source, "source_file": source_file, "kind": kind,
              "out_rel": out_rel, "family": family}
+        if role:
+            t["role"] = role
         t.update(extra)
         tasks.append(t)
 
@@ -183,7 +209,7 @@ def discover(source, pkgdir, work):
             base = m[len("art/meshes/"):]
             if base.endswith(".dae.cached.pmd"):
                 base = base[:-len(".dae.cached.pmd")] + ".pmd"
-            add(zrel + ARCHIVE_SEP + m, "pmd", out_name(base, used), fam.family_0ad(m),
+            add(zrel + ARCHIVE_SEP + m, "pmd", out_name(base, used),
                 zip=zpath, member=m, dep5="binaries/data/mods/public/" + m)
     elif source == "megaglest":
         seen = {}
@@ -205,7 +231,7 @@ def discover(source, pkgdir, work):
                 seen[real] = p
         for real in sorted(seen):
             rel = os.path.relpath(real, root)
-            add(os.path.relpath(real, pkgdir), "g3d", out_name(rel, used), fam.family_megaglest(rel),
+            add(os.path.relpath(real, pkgdir), "g3d", out_name(rel, used),
                 path=real, dep5=rel)
     elif source == "supertuxkart":
         for dirpath, dirnames, filenames in os.walk(os.path.join(root, "data")):
@@ -215,7 +241,7 @@ def discover(source, pkgdir, work):
                     p = os.path.join(dirpath, f)
                     rel = os.path.relpath(p, root)
                     add(os.path.relpath(p, pkgdir), "spm", out_name(rel[len("data/"):], used),
-                        fam.family_stk(rel), path=p, dep5=rel, role=fam.stk_role(rel))
+                        path=p, dep5=rel)
     elif source == "ufoai":
         zpath = os.path.join(root, "base/0models.pk3")
         with zipfile.ZipFile(zpath) as z:
@@ -225,7 +251,7 @@ def discover(source, pkgdir, work):
         for m in members:
             kind = "md2" if m.lower().endswith(".md2") else "obj"
             add(zrel + ARCHIVE_SEP + m, kind, out_name(m[len("models/"):] if m.startswith("models/") else m, used),
-                fam.family_ufoai(m), zip=zpath, member=m, dep5="base/" + m)
+                zip=zpath, member=m, dep5="base/" + m)
     elif source == "nexuiz":
         zpath = os.path.join(root, "data/data.pk3")
         with zipfile.ZipFile(zpath) as z:
@@ -233,14 +259,14 @@ def discover(source, pkgdir, work):
                              if i.filename.lower().endswith((".md3", ".ase", ".mdl")))
         zrel = os.path.relpath(zpath, pkgdir)
         for m in members:
-            add(zrel + ARCHIVE_SEP + m, "assimp", out_name(m, used), fam.family_nexuiz(m),
+            add(zrel + ARCHIVE_SEP + m, "assimp", out_name(m, used),
                 zip=zpath, member=m, dep5="data/" + m)
     elif source == "openclonk":
         for rel, path, patched in extract_openclonk(root, os.path.join(work, "openclonk")):
             notes["v1.41_patched"] += patched
             group = rel.split("/", 1)[0]
             add(os.path.relpath(os.path.join(root, group), pkgdir) + ARCHIVE_SEP + rel.split("/", 1)[1],
-                "assimp", out_name(rel, used), fam.family_openclonk(rel), path=path, dep5=None)
+                "assimp", out_name(rel, used), path=path, dep5=None)
     notes.setdefault("found", len(tasks))
     return tasks, notes
 
@@ -617,8 +643,12 @@ def main(argv=None):
         log("%s: %s, %d faces converted" % (s, dict(c), faces))
         all_recs.extend(recs)
 
-    # Split by family.
+    # Split by family (families recomputed: the rules may have changed).
     ok = [r for r in all_recs if r["status"] == "ok"]
+    for r in ok:
+        r["family"], role = family_of(r["source"], r["source_file"])
+        if role:
+            r["role"] = role
     counts = collections.Counter()
     for r in ok:
         counts[(r["source"], r.get("role", ""), r["family"])] += 1

@@ -73,16 +73,25 @@ def family_stk(rel):
     return "prop/%s/%s" % ("/".join(p[1:-1]) or "misc", stem_root(_stem(p[-1])))
 
 
+_UFO_VARIANT = re.compile(r"(?:_adv|_alien|_big|light|medium|power|\d+)$")
+
+
 def family_ufoai(member):
-    # models/<category>/<folder>/.../file.md2
+    # models/<category>/<folder>/.../file.md2 -> the folder, without armour
+    # and upgrade suffixes (taman, tamanlight, tamanmedium; bloodspider_adv)
+    # and without the category, so that the geoscape copies of the aircraft
+    # and the soldier/pilot/civilian bodies of one sex stay together.
     p = member.split("/")
     if p[0] == "models":
         p = p[1:]
-    if len(p) >= 3:
-        return "%s/%s" % (p[0], p[1])
-    if len(p) == 2:
-        return "%s/%s" % (p[0], stem_root(_stem(p[1])))
-    return stem_root(_stem(p[-1]))
+    # A file right under its category (models/geoscape/drop_herakles.md2)
+    # stands for the folder of that name.
+    f = (p[1] if len(p) >= 3 else _stem(p[-1])).lower()
+    while True:
+        g = _UFO_VARIANT.sub("", f)
+        if g == f or not g:
+            return f
+        f = g
 
 
 def family_nexuiz(member):
