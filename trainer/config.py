@@ -57,7 +57,8 @@ class TrainConfig:
     warmup_steps: int = 300
     weight_decay: float = 0.05
     grad_clip: float = 1.0
-    threads: int = 2
+    threads: int = 1              # torch intra-op threads (see README: 1 + a data worker)
+    data_workers: int = 1         # forked processes preparing batches (0 = inline)
     seed: int = 1
     source_alpha: float = 0.5     # source share ~ weight * n_source**alpha
     source_weights: str = ""      # "src=w,src=w" multiplicative per-source weights
@@ -68,7 +69,9 @@ class TrainConfig:
     aug_jitter: float = 0.003     # Gaussian sigma on unit-box positions
     aug_permute: bool = True
     patience: int = 8             # epochs without val improvement before stop
-    max_hours: float = 0.0        # 0 = no wall-clock cap
+    max_hours: float = 0.0        # 0 = no wall-clock cap (hard stop)
+    time_budget_h: float = 0.0    # >0: after epoch 0, plan min(epochs, budget / epoch time) epochs
+                                  # so that the cosine schedule ends within the budget
     log_every: int = 50
 
     def to_dict(self):

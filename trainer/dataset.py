@@ -124,7 +124,7 @@ def vertex_normals(pos, faces):
     for k in range(3):
         np.add.at(vn, faces[:, k], fn)
     ln = np.linalg.norm(vn, axis=1, keepdims=True)
-    return np.where(ln > 1e-20, vn / np.maximum(ln, 1e-20), np.array([0.0, 1.0, 0.0]))
+    return np.where(ln > 1e-20, vn / np.maximum(ln, 1e-20), np.array([0.0, 0.0, 1.0]))
 
 
 def normalize_unit_box(pos):
@@ -154,8 +154,9 @@ def sample_surface_numpy(pos, faces, n, rng: np.random.Generator):
 
 
 def sample_surface_pcg(pos, faces, n, seed):
-    """The canonical (engine-reproducible) point sampler; see SAMPLING.md.
-    Per point, three PCG32 uniforms u1, u2, u3 (stream STREAM_POINTS):
+    """The canonical point sampler, identical to the engine's sample_surface
+    (engine/src/mesh_query.cc); see SAMPLING.md. Per point, three PCG32
+    uniforms u1, u2, u3 (53-bit, stream STREAM_POINTS = the engine default):
     face = first f with u1 * A_total < cumA_f (float64, last face if none),
     s = sqrt(u2), p = (1-s) a + s (1-u3) b + s u3 c, normal = unit face normal."""
     area, fnrm = face_areas_normals(pos, faces)
@@ -405,13 +406,14 @@ def _fan_ring(n, faces):
     return np.array(ro, dtype=np.int64), np.array(ring, dtype=np.int64)
 
 
-def synthetic_sample(rng: np.random.Generator, idx: int = 0, split: str = "train") -> Sample:
+def synthetic_sample(rng: np.random.Generator, idx: int = 0, split: str = "train",
+                     around=(5, 10), rings=(3, 7), extra_loops=0) -> Sample:
     """A capped, deformed cylinder (closed manifold) with artist-like seams:
-    one loop around a ring of vertices and one open chain from the top cap
-    centre down a meridian to the bottom cap centre (skipping the loop's ring
-    edges). Chains start by the canonical lexicographic rule."""
-    na = int(rng.integers(5, 10))     # vertices around
-    nr = int(rng.integers(3, 7))      # rings
+    one loop around a ring of vertices (plus `extra_loops` more on other
+    rings) and one open chain from the bottom cap centre up a meridian to the
+    top cap centre. Chains start by the canonical lexicographic rule."""
+    na = int(rng.integers(*around))   # vertices around
+    nr = int(rng.integers(*rings))    # rings
     height = rng.uniform(0.6, 2.5)
     radius = rng.uniform(0.3, 1.0)
     pos = []
@@ -441,7 +443,11 @@ def synthetic_sample(rng: np.random.Generator, idx: int = 0, split: str = "train
     loop = [vid(loop_r, a) for a in range(na)] + [vid(loop_r, 0)]
     mer = int(rng.integers(0, na))
     chain = [bot] + [vid(r, mer) for r in range(nr)] + [top]
-    chains = [canonical_start(loop, pos), canonical_start(chain, pos)]
+    chains = [canonical_start(loop, pos)]
+    for r in rng.choice([r for r in range(nr) if r != loop_r], size=min(extra_loops, nr - 1),
+                        replace=False):
+        chains.append(canonical_start([vid(int(r), a) for a in range(na)] + [vid(int(r), 0)], pos))
+    chains.append(canonical_start(chain, pos))
     if rng.random() < 0.3:  # sometimes a second open chain on another meridian
         mer2 = (mer + na // 2) % na
         if nr >= 3:
@@ -451,12 +457,12 @@ def synthetic_sample(rng: np.random.Generator, idx: int = 0, split: str = "train
                   vertex_normals(pos, faces), faces, ro, ring, tokens, family=f"syn{idx}")
 
 
-def synthetic_set(n, seed=0, val_frac=0.0):
+def synthetic_set(n, seed=0, val_frac=0.0, **kw):
     rng = np.random.default_rng(seed)
     out = []
     for i in range(n):
         split = "val" if rng.random() < val_frac else "train"
-        out.append(synthetic_sample(rng, i, split))
+        out.append(synthetic_sample(rng, i, split, **kw))
     return out
 
 

@@ -11,7 +11,10 @@ the same generator bit for bit; see trainer/SAMPLING.md.
     seeding    : pcg32(seed, stream):
                  state = 0; inc = u64(stream << 1) | 1; step()
                  state = u64(state + seed); step()
-    uniform    : next_u32() * 2**-32  as float64, in [0, 1)
+    uniform    : 53 random bits from two outputs, high word first (as the
+                 engine's Pcg32::next_double in engine/include/seamgen/rng.h):
+                 hi = next_u32() >> 5; lo = next_u32() >> 6
+                 u  = ((hi << 26) | lo) * 2**-53   (float64, in [0, 1))
 """
 
 MASK64 = (1 << 64) - 1
@@ -19,8 +22,8 @@ MASK32 = (1 << 32) - 1
 MULT = 6364136223846793005
 
 # Stream ids (the `stream` argument) used by seamgen.
-STREAM_DECODE = 0x5EA3_DEC0DE   # token sampling during generation
-STREAM_POINTS = 0x5EA3_9017     # surface point sampling for the shape encoder
+STREAM_POINTS = 0x5EED          # surface point sampling (the engine's Pcg32 default stream)
+STREAM_DECODE = 0xDEC0DE        # token sampling during generation
 
 
 class PCG32:
@@ -44,5 +47,7 @@ class PCG32:
         return ((xorshifted >> rot) | (xorshifted << ((-rot) & 31))) & MASK32
 
     def uniform(self) -> float:
-        """float64 in [0, 1): next_u32() / 2**32 (exact in float64)."""
-        return self.next_u32() * (1.0 / 4294967296.0)
+        """float64 in [0, 1) with 53 random bits (two outputs, high word first)."""
+        hi = self.next_u32() >> 5
+        lo = self.next_u32() >> 6
+        return ((hi << 26) | lo) * (1.0 / 9007199254740992.0)

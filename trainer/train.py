@@ -9,11 +9,14 @@ import os
 
 if __name__ == "__main__":   # thread pools must be sized before torch loads
     for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ.setdefault(_v, os.environ.get("SEAMGEN_THREADS", "2"))
+        os.environ.setdefault(_v, os.environ.get("SEAMGEN_THREADS", "1"))
+    # Spinning OpenMP workers collapse throughput on a shared 2-core machine.
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 import argparse
 import json
 import math
+import multiprocessing as mp
 import sys
 import time
 
@@ -63,6 +66,45 @@ def source_probabilities(samples, tc: TrainConfig):
     p = np.array([w.get(s.source, 1.0) * counts[s.source] ** (tc.source_alpha - 1.0)
                   for s in samples])
     return p / p.sum(), counts
+
+
+# ------------------------------------------------------------ batch preparation
+_PREP = {}   # set before the worker forks: pool, aug config, n_points
+
+
+def prepare_batch(job):
+    """(sample indices into _PREP['pool'], seed) -> collated batch. Runs in the
+    data worker process (or inline); deterministic for the seed."""
+    idx, seed = job
+    rng = np.random.default_rng(seed)
+    ss = [augment(_PREP["pool"][k], rng, _PREP["aug"]) for k in idx]
+    pts = [sample_surface_numpy(s.positions, s.faces, _PREP["n_points"], rng) for s in ss]
+    b = collate(ss, pts)
+    b["ids"] = [s.id for s in ss]
+    return b
+
+
+def batch_stream(jobs, workers, prefetch=6):
+    """Yield prepared batches in order; with workers > 0 they are made in a
+    forked worker process, at most `prefetch` ahead."""
+    if workers <= 0:
+        for j in jobs:
+            yield prepare_batch(j)
+        return
+    ctx = mp.get_context("fork")
+    with ctx.Pool(workers) as pool:
+        pending = []
+        it = iter(jobs)
+        for j in it:
+            pending.append(pool.apply_async(prepare_batch, (j,)))
+            if len(pending) >= prefetch:
+                break
+        while pending:
+            r = pending.pop(0).get()
+            for j in it:
+                pending.append(pool.apply_async(prepare_batch, (j,)))
+                break
+            yield r
 
 
 def make_optimizer(model, tc):
@@ -162,23 +204,24 @@ def train(tc: TrainConfig, mc: ModelConfig, train_set, val_set, log, resume=Fals
     vrng = np.random.default_rng(12345)
     val_points = [sample_surface_numpy(s.positions, s.faces, mc.n_points, vrng) for s in val_set]
     steps_per_epoch = math.ceil(len(train_set) / tc.batch_size)
-    total_steps = steps_per_epoch * tc.epochs
+    n_epochs = state.get("planned_epochs") or tc.epochs
+    total_steps = steps_per_epoch * n_epochs
     bad_ids = set(state["inf_samples"])
     t_start = time.time() - state["elapsed"]
     model.train()
-    while state["epoch"] < tc.epochs:
+    while state["epoch"] < n_epochs:
         ep = state["epoch"]
         rng = np.random.default_rng([tc.seed, ep])
         draw = rng.choice(len(train_set), size=len(train_set), replace=True, p=probs)
         draw = [i for i in draw if train_set[i].id not in bad_ids]
         batches = make_batches([train_set[i] for i in draw], tc.batch_size, rng)
-        pool = [train_set[i] for i in draw]
+        _PREP.update(pool=[train_set[i] for i in draw], aug=aug, n_points=mc.n_points)
+        jobs = [(idx, [tc.seed, ep, bi]) for bi, idx in enumerate(batches)]
         t_ep, n_samp, n_tok, run_loss, run_n, t_data = time.time(), 0, 0, 0.0, 0, 0.0
+        stream = batch_stream(jobs, tc.data_workers)
         for bi, idx in enumerate(batches):
             t0 = time.time()
-            ss = [augment(pool[k], rng, aug) for k in idx]
-            pts = [sample_surface_numpy(s.positions, s.faces, mc.n_points, rng) for s in ss]
-            b = collate(ss, pts)
+            b = next(stream)
             t_data += time.time() - t0
             lr = lr_at(state["step"], total_steps, tc)
             for g in opt.param_groups:
@@ -186,7 +229,7 @@ def train(tc: TrainConfig, mc: ModelConfig, train_set, val_set, log, resume=Fals
             logits = model(b)
             nll_sum, ntok, _, inf_rows = nll_loss(logits, b["targets"])
             if bool(inf_rows.any()):
-                ids = [ss[j].id for j in torch.nonzero(inf_rows).flatten().tolist()]
+                ids = [b["ids"][j] for j in torch.nonzero(inf_rows).flatten().tolist()]
                 log(f"WARNING: infinite loss (ground truth outside the mask) for {ids}: "
                     f"excluded from training")
                 state["inf_samples"].extend(ids)
@@ -215,14 +258,21 @@ def train(tc: TrainConfig, mc: ModelConfig, train_set, val_set, log, resume=Fals
             if state["step"] % tc.log_every == 0:
                 dt = time.time() - t_ep
                 log(f"ep {ep} step {state['step']} loss {run_loss / max(run_n, 1):.4f} lr {lr:.2e} "
-                    f"{n_samp / dt:.1f} samples/s {n_tok / dt:.0f} tokens/s (data {100 * t_data / dt:.0f}%)")
+                    f"{n_samp / dt:.1f} samples/s {n_tok / dt:.0f} tokens/s (waiting for data {100 * t_data / dt:.0f}%)")
                 run_loss, run_n = 0.0, 0
             if max_steps and state["step"] >= max_steps:
                 break
+        stream.close()
         dt = time.time() - t_ep
         res = evaluate(model, val_set, val_points, 64) if val_set else {}
         state["epoch"] += 1
         state["elapsed"] = time.time() - t_start
+        if tc.time_budget_h > 0 and not state.get("planned_epochs"):
+            per_epoch = state["elapsed"] / state["epoch"]
+            n_epochs = max(1, min(tc.epochs, int(tc.time_budget_h * 3600 / per_epoch)))
+            state["planned_epochs"] = n_epochs
+            total_steps = steps_per_epoch * n_epochs
+            log(f"time budget {tc.time_budget_h} h at {per_epoch:.0f} s/epoch: planning {n_epochs} epochs")
         rec = {"epoch": ep, "step": state["step"], "samples_per_s": n_samp / max(dt, 1e-9),
                "tokens_per_s": n_tok / max(dt, 1e-9), "epoch_s": dt, "lr": lr,
                "elapsed_h": state["elapsed"] / 3600, **res}

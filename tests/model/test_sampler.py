@@ -30,7 +30,7 @@ class SamplerTests(unittest.TestCase):
         self.assertEqual([r.next_u32() for _ in range(6)],
                          [0xa15c02b7, 0x7b47f409, 0xba1d3330, 0x83d2f293, 0xbfa4784b, 0xcbed606e])
         r = PCG32(42, 54)
-        self.assertEqual(r.uniform(), 0xa15c02b7 / 2 ** 32)
+        self.assertEqual(r.uniform(), ((0xa15c02b7 >> 5) * 2 ** 26 + (0x7b47f409 >> 6)) / 2 ** 53)
 
     def test_categorical(self):
         lg = np.array([0.0, 0.0, 0.0, 0.0], dtype=np.float32)
