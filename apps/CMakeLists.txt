@@ -3,8 +3,9 @@ add_executable(seamgen
   seamgen.cc
   cmd_seams.cc
   cmd_info.cc
+  cmd_dataset.cc
   output.cc
 )
-target_link_libraries(seamgen PRIVATE seamgen_engine seamgen_weights seamgen_options CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(seamgen PRIVATE seamgen_engine seamgen_weights seamgen_options CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 # The binary lands at the top of the build tree: build/seamgen.
 set_target_properties(seamgen PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")

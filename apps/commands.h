@@ -13,6 +13,7 @@ using Action = std::function<void()>;
 
 void register_seams(CLI::App& root, Action& run);
 void register_info(CLI::App& root, Action& run);
+void register_dataset(CLI::App& root, Action& run);
 
 // Writes `text` to `path` atomically: a temporary file next to it, then a
 // rename, so a failure never leaves a half-written output. "-" is stdout.

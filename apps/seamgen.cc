@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   seamgen::cli::Action run;
   seamgen::cli::register_seams(app, run);
   seamgen::cli::register_info(app, run);
+  seamgen::cli::register_dataset(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

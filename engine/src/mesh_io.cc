@@ -268,8 +268,13 @@ InputMesh load_mesh(const std::string& path) {
       out.add_face(f.verts, f.uvs);
       continue;
     }
-    // Fall back to per-vertex texcoords when every corner has one.
+    // Formats without per-corner UVs (PLY) fall back to per-vertex texcoords
+    // when every corner has one. An OBJ face without vt has no UVs.
     std::vector<Vec2> uvs;
+    if (ext == ".obj") {
+      out.add_face(f.verts, uvs);
+      continue;
+    }
     for (int64_t v : f.verts) {
       if (v < 0 || static_cast<size_t>(v) >= out.positions.size() || !imp.vertex_has_uv[v]) {
         uvs.clear();

@@ -16,3 +16,18 @@ add_test(NAME check_seams_quaternius
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_seams.py --seamgen $<TARGET_FILE:seamgen>
           --dir ${SEAMGEN_SHARED_DATA}/quaternius-cc0)
 set_tests_properties(check_seams_quaternius PROPERTIES SKIP_RETURN_CODE 4)
+
+# `seamgen dataset` on the committed fixture meshes (tests/data/fixture, made
+# by test_core "[.fixture]"): expected counts per filter, every sample a
+# valid walk, and the committed fixture shards (tests/data/fixture_dataset,
+# read by the trainer's tests) still what the build gives.
+add_test(NAME dataset_fixture_build
+  COMMAND $<TARGET_FILE:seamgen> dataset --manifest ${PROJECT_SOURCE_DIR}/tests/data/fixture/manifest.jsonl
+          --out ${CMAKE_CURRENT_BINARY_DIR}/fixture_dataset --min-triangles 10 -q)
+set_tests_properties(dataset_fixture_build PROPERTIES FIXTURES_SETUP dataset_fixture)
+add_test(NAME dataset_fixture_check
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_dataset.py ${CMAKE_CURRENT_BINARY_DIR}/fixture_dataset
+          --samples 22 --stat parts=28 --stat duplicates=2 --stat val=6 --stat dropped.too_small=1
+          --stat dropped.closed_no_seam=1 --stat dropped.uv_area_tiny=1 --stat dropped.missing_uv=1
+          --same-as ${PROJECT_SOURCE_DIR}/tests/data/fixture_dataset)
+set_tests_properties(dataset_fixture_check PROPERTIES FIXTURES_REQUIRED dataset_fixture)

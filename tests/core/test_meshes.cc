@@ -171,7 +171,10 @@ InputMesh with_uvs(const Shape& s, bool split) {
     for (int k = 0; k < 3; ++k) {
       const int root = find(3 * t + k);
       const int w = wedge_id.emplace(root, static_cast<int>(wedge_id.size())).first->second;
-      uvs.push_back({0.001 * w, 0.5});
+      // a generic planar projection, offset per wedge: faces get a real
+      // UV area and the two sides of a seam different UVs
+      const Vec3& q = s.positions[s.tris[t][k]];
+      uvs.push_back({0.1 * q[0] + 0.03 * q[2] + 3.0 * w, 0.1 * q[1] + 0.07 * q[2]});
       int v = s.tris[t][k];
       if (split) {
         auto it = split_id.find({v, w});
@@ -188,8 +191,21 @@ InputMesh with_uvs(const Shape& s, bool split) {
   return m;
 }
 
-InputMesh capsule_uv_layout() {
-  const int n = 12;
+void append(InputMesh& a, const InputMesh& b, const Vec3& off) {
+  const int64_t base = static_cast<int64_t>(a.positions.size());
+  for (const auto& p : b.positions) a.positions.push_back({p[0] + off[0], p[1] + off[1], p[2] + off[2]});
+  for (size_t f = 0; f < b.num_faces(); ++f) {
+    std::vector<int64_t> vs;
+    std::vector<Vec2> uvs;
+    for (uint32_t c = b.face_offsets[f]; c < b.face_offsets[f + 1]; ++c) {
+      vs.push_back(b.corner_vertex[c] + base);
+      if (b.corner_has_uv[c]) uvs.push_back(b.corner_uv[c]);
+    }
+    a.add_face(vs, uvs);
+  }
+}
+
+InputMesh capsule_uv_layout(int n) {
   const Shape s = capsule_character(n);
   const int nring = 25, bottom = nring * n, top = bottom + 1;
   const double slant = std::sqrt(1.0 + 0.25);
@@ -246,9 +262,11 @@ void write_obj(const std::string& path, const InputMesh& m) {
   for (size_t c = 0; c < m.corner_uv.size(); ++c) o << "vt " << m.corner_uv[c][0] << ' ' << m.corner_uv[c][1] << '\n';
   for (size_t f = 0; f < m.num_faces(); ++f) {
     o << 'f';
+    bool uv = m.has_uv;
+    for (uint32_t c = m.face_offsets[f]; c < m.face_offsets[f + 1]; ++c) uv = uv && m.corner_has_uv[c];
     for (uint32_t c = m.face_offsets[f]; c < m.face_offsets[f + 1]; ++c) {
       o << ' ' << m.corner_vertex[c] + 1;
-      if (m.has_uv) o << '/' << c + 1;
+      if (uv) o << '/' << c + 1;
     }
     o << '\n';
   }

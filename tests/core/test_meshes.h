@@ -32,9 +32,10 @@ Shape capsule_character(int segments = 12);
 // Torus with one meridian and one equator (outer) loop crossing at a vertex.
 Shape torus_two_loops(int major = 16, int minor = 8);
 
-// Per-corner UVs from the seam set: a corner's UV is its wedge (the fan
-// sector between seams around its vertex), so exactly the seam edges of
-// chains with two or more edges get different UVs on their two sides.
+// Per-corner UVs from the seam set: a corner's UV is a planar projection of
+// its position offset by its wedge (the fan sector between seams around its
+// vertex), so exactly the seam edges of chains with two or more edges get
+// different UVs on their two sides.
 // With split_vertices, every (position, UV) pair becomes its own input
 // vertex, as exporters write them.
 InputMesh with_uvs(const Shape& s, bool split_vertices = false);
@@ -44,7 +45,10 @@ InputMesh without_uvs(const Shape& s);
 // would (vertices split per UV): the two ends (cap plus the band up to the
 // first loop) as polar discs, the four bands between loops cylindrically
 // unrolled and opened by one vertical seam, all packed into [0,1]².
-InputMesh capsule_uv_layout();
+InputMesh capsule_uv_layout(int segments = 12);
+
+// Appends b to a (a multi-part mesh), moving b by `offset`.
+void append(InputMesh& a, const InputMesh& b, const Vec3& offset);
 
 void write_obj(const std::string& path, const InputMesh& m);  // v, vt, f v/vt
 void write_ply(const std::string& path, const InputMesh& m);  // ascii, no UVs

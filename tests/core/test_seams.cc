@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 #include <random>
+#include <filesystem>
+#include <fstream>
 #include <set>
 
 #include "seamgen/mesh.h"
@@ -292,4 +294,57 @@ TEST_CASE("the capsule's UV layout has the seams it was drawn with", "[seams]") 
       CHECK(uv[1] > 0);
       CHECK(uv[1] < 1);
     }
+}
+
+// Regenerates the committed dataset fixture meshes (hidden; run by hand):
+//   build/tests/core/test_core "[.fixture]"
+// tests/data/fixture/ then holds OBJ files and manifest.jsonl; the expected
+// outcome per part is written in tests/apps/check_dataset.py.
+TEST_CASE("write the dataset fixture meshes", "[.fixture]") {
+  const std::string dir = std::string(SEAMGEN_SOURCE_DIR) + "/tests/data/fixture";
+  std::filesystem::create_directories(dir);
+  std::ofstream man(dir + "/manifest.jsonl");
+  auto emit = [&](const std::string& name, const InputMesh& m, const std::string& family, const std::string& split) {
+    write_obj(dir + "/" + name + ".obj", m);
+    man << "{\"obj\": \"" << name << ".obj\", \"source\": \"fixture\", \"source_file\": \"" << name
+        << ".obj\", \"family\": \"" << family << "\", \"split\": \"" << split << "\"}\n";
+  };
+  // capsules at 8..16 segments: 5 parts, one file
+  InputMesh caps;
+  for (int i = 0; i < 5; ++i) append(caps, capsule_uv_layout(8 + 2 * i), {4.0 * i, 0, 0});
+  emit("capsules", caps, "capsule", "train");
+  // cylinders at 6..24 segments: 10 parts
+  InputMesh cyl;
+  for (int i = 0; i < 10; ++i) append(cyl, with_uvs(cylinder_loop_cut(6 + 2 * i)), {0, 0, 4.0 * i});
+  emit("cylinders", cyl, "cylinder", "train");
+  // tori: 6 parts, validation family
+  InputMesh tor;
+  for (int i = 0; i < 6; ++i) append(tor, with_uvs(torus_two_loops(12 + 2 * i, 6 + i)), {8.0 * i, 5, 0});
+  emit("tori", tor, "torus", "val");
+  // cube crosses: the second and third are scaled and moved copies of the
+  // first (duplicates once normalised)
+  InputMesh cubes;
+  append(cubes, with_uvs(cube_cross()), {0, 0, 0});
+  InputMesh big = with_uvs(cube_cross());
+  for (auto& p : big.positions) p = {p[0] * 3, p[1] * 3, p[2] * 3};
+  append(cubes, big, {5, 0, 0});
+  append(cubes, with_uvs(cube_cross()), {0, 0, -7});
+  emit("cubes", cubes, "cube", "train");
+  // rejected parts: a palette (every UV one point), a closed part without
+  // seams, a part too small, a part with faces lacking UVs
+  InputMesh bad;
+  InputMesh palette = with_uvs(capsule_character());
+  for (auto& uv : palette.corner_uv) uv = {0.001 * std::round(uv[0] / 3.0), 0.5};  // one point per wedge
+  append(bad, palette, {0, 0, 0});
+  Shape plain = torus_two_loops();
+  plain.seams.clear();
+  append(bad, with_uvs(plain), {0, 10, 0});
+  InputMesh quad;
+  quad.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  quad.add_face({0, 1, 2, 3}, {{{0, 0}}, {{1, 0}}, {{1, 1}}, {{0, 1}}});
+  append(bad, quad, {0, -10, 0});
+  InputMesh partial = with_uvs(cylinder_loop_cut());
+  for (size_t c = 0; c < 6; ++c) partial.corner_has_uv[c] = 0;
+  append(bad, partial, {10, 10, 10});
+  emit("rejects", bad, "rejects", "train");
 }
