@@ -90,6 +90,7 @@ struct Tri {
   std::array<Vec2, 3> uv;
   bool has_uv;
   int input_face;
+  std::array<uint32_t, 3> corner;  // input corner index per triangle corner
 };
 
 // One half-edge record per triangle corner edge, sorted by undirected key.
@@ -120,6 +121,7 @@ bool same_direction(const std::vector<Tri>& tris, const HalfEdge& x, const HalfE
 void flip(Tri& t) {
   std::swap(t.v[1], t.v[2]);
   std::swap(t.uv[1], t.uv[2]);
+  std::swap(t.corner[1], t.corner[2]);
 }
 
 // One repair pass; returns true if anything changed. `origin` maps every
@@ -368,6 +370,7 @@ Mesh build_mesh(const InputMesh& in, const BuildOptions& opt, RepairReport* repo
         t.v[k] = wmap[in.corner_vertex[cs[k]]];
         t.uv[k] = in.corner_uv[cs[k]];
         t.has_uv = t.has_uv && in.corner_has_uv[cs[k]];
+        t.corner[k] = cs[k];
       }
       const auto& P = [&](int k) -> const Vec3& { return in.positions[rep_input[t.v[k]]]; };
       if (t.v[0] == t.v[1] || t.v[1] == t.v[2] || t.v[0] == t.v[2] ||
@@ -438,8 +441,17 @@ Mesh build_mesh(const InputMesh& in, const BuildOptions& opt, RepairReport* repo
     m.tri_uv.push_back(t.uv);
     m.tri_has_uv.push_back(t.has_uv ? 1 : 0);
     m.tri_input_face.push_back(t.input_face);
+    m.tri_input_corner.push_back(t.corner);
     m.has_uv = m.has_uv || t.has_uv;
   }
+  m.input_to_vertex.assign(nv, -1);
+  for (size_t v = m.vertex_input.size(); v-- > 0;) m.input_to_vertex[m.vertex_input[v]] = static_cast<int>(v);
+  for (size_t i = 0; i < nv; ++i)
+    if (used[i] && m.input_to_vertex[i] < 0 && wmap[i] >= 0) {
+      // a welded-away input vertex: the mesh vertex of its representative
+      const int r = rep_input[wmap[i]];
+      m.input_to_vertex[i] = m.input_to_vertex[r];
+    }
   rep.triangles = m.tris.size();
   build_connectivity(m);
   if (report) *report = rep;

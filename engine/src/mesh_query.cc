@@ -162,6 +162,7 @@ Mesh extract_component(const Mesh& m, const std::vector<int>& comp, int c, std::
     }
     out.tris.push_back(tri);
     out.tri_input_face.push_back(m.tri_input_face[t]);
+    if (!m.tri_input_corner.empty()) out.tri_input_corner.push_back(m.tri_input_corner[t]);
     out.tri_uv.push_back(m.tri_uv[t]);
     out.tri_has_uv.push_back(m.tri_has_uv[t]);
     out.has_uv = out.has_uv || m.tri_has_uv[t];

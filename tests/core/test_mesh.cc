@@ -89,6 +89,13 @@ TEST_CASE("an OBJ with vertices split at seams welds back", "[mesh][io]") {
   CHECK_FALSE(rep.changed_topology());
   // each welded vertex names its lowest input id, which has its position
   for (size_t v = 0; v < m.num_vertices(); ++v) CHECK(in.positions[m.vertex_input[v]] == m.positions[v]);
+  // triangle corners link back to the input corners, input vertices forward
+  for (size_t t = 0; t < m.num_tris(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t c = m.tri_input_corner[t][k];
+      CHECK(m.input_to_vertex[in.corner_vertex[c]] == m.tris[t][k]);
+      CHECK(in.corner_uv[c] == m.tri_uv[t][k]);
+    }
 }
 
 TEST_CASE("per-corner UVs are read from OBJ", "[io]") {

@@ -76,6 +76,10 @@ struct Mesh {
   std::vector<std::array<int, 3>> tris;        // counter-clockwise corners
   std::vector<int> vertex_input;               // representative (lowest) input vertex id
   std::vector<int> tri_input_face;             // input face this triangle came from
+  std::vector<std::array<uint32_t, 3>> tri_input_corner;  // InputMesh corner per triangle corner
+  std::vector<int> input_to_vertex;            // per input vertex: a mesh vertex at its
+                                               // position (-1 if unused or all its faces dropped;
+                                               // empty in extracted components)
   std::vector<std::array<Vec2, 3>> tri_uv;     // per corner (if has_uv)
   std::vector<uint8_t> tri_has_uv;             // all three corners have UVs
   bool has_uv = false;
