@@ -7,17 +7,17 @@
 #include <unordered_map>
 
 #include "seamgen/error.h"
+#include "vec3.h"
 #include "seamgen/mesh.h"
 
 namespace seamgen {
 
 namespace {
 
-Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-Vec3 cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double norm(const Vec3& a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
+using detail::cross;
+using detail::dot;
+using detail::norm;
+using detail::sub;
 
 struct UnionFind {
   std::vector<int> parent;

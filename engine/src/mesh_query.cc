@@ -6,17 +6,17 @@
 #include <tuple>
 
 #include "seamgen/error.h"
+#include "vec3.h"
 #include "seamgen/mesh.h"
 #include "seamgen/rng.h"
 
 namespace seamgen {
 
 namespace {
-Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-Vec3 cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double norm(const Vec3& a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
+using detail::cross;
+using detail::dot;
+using detail::norm;
+using detail::sub;
 [[noreturn]] void internal(const std::string& what) {
   throw Error(ErrorCode::kInternal, "mesh is not manifold: " + what);
 }

@@ -6,15 +6,16 @@
 #include <set>
 
 #include "seamgen/error.h"
+#include "vec3.h"
 #include "seamgen/seams.h"
 
 namespace seamgen {
 
 namespace {
 
-Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
+using detail::dot;
+using detail::norm;
+using detail::sub;
 
 bool rel_equal(double a, double b) {
   return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b));

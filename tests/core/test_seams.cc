@@ -8,6 +8,7 @@
 #include <fstream>
 #include <set>
 
+#include "seamgen/dataset.h"
 #include "seamgen/mesh.h"
 #include "seamgen/seams.h"
 #include "test_meshes.h"
@@ -40,32 +41,7 @@ std::set<std::pair<int, int>> edge_pairs(const Mesh& m, const std::vector<int>& 
   return s;
 }
 
-// Charts: triangles joined across non-seam edges.
-int chart_count(const Mesh& m, const std::vector<int>& seams) {
-  std::vector<uint8_t> is_seam(m.edges.size(), 0);
-  for (int e : seams) is_seam[e] = 1;
-  std::vector<int> chart(m.num_tris(), -1);
-  int n = 0;
-  for (size_t s = 0; s < m.num_tris(); ++s) {
-    if (chart[s] >= 0) continue;
-    std::vector<int> st = {int(s)};
-    chart[s] = n;
-    while (!st.empty()) {
-      const int t = st.back();
-      st.pop_back();
-      for (int e : m.tri_edges[t]) {
-        if (is_seam[e]) continue;
-        for (int u : m.edge_tris[e])
-          if (u >= 0 && chart[u] < 0) {
-            chart[u] = n;
-            st.push_back(u);
-          }
-      }
-    }
-    ++n;
-  }
-  return n;
-}
+int chart_count(const Mesh& m, const std::vector<int>& seams) { return count_uv_islands(m, seams); }
 
 // The chain's vertices in input ids.
 std::vector<std::vector<int>> input_chains(const Cut& c) {
