@@ -1,7 +1,8 @@
 # Dataset-build tests (trainer/data): the mesh readers on small files written
-# in each format's byte layout, the OBJ writer and the family split.  They
-# need neither the network nor the downloaded packages.  numpy lives under
-# Debian's /usr/bin/python3.
+# in each format's byte layout, the OBJ writer, the family split, and
+# dataset_stats.py (tables and sampling weights) on tests/data/fixture_dataset.
+# They need neither the network nor the downloaded packages.  numpy lives
+# under Debian's /usr/bin/python3.
 set(_seamgen_trainer_tests
   trainer_readers_pmd=tests.trainer.test_readers.TestPMD
   trainer_readers_g3d=tests.trainer.test_readers.TestG3D
@@ -10,7 +11,9 @@ set(_seamgen_trainer_tests
   trainer_readers_c4group=tests.trainer.test_readers.TestC4Group
   trainer_objio_writer=tests.trainer.test_objio.TestObjWriter
   trainer_objio_reader=tests.trainer.test_objio.TestObjReader
-  trainer_data_families=tests.trainer.test_families.TestFamilies)
+  trainer_data_families=tests.trainer.test_families.TestFamilies
+  trainer_dataset_stats=tests.trainer.test_dataset_stats.TestDatasetStatsFixture
+  trainer_dataset_weights=tests.trainer.test_dataset_stats.TestWeightRule)
 foreach(entry ${_seamgen_trainer_tests})
   string(REPLACE "=" ";" pair "${entry}")
   list(GET pair 0 name)

@@ -16,7 +16,10 @@ The Quaternius CC0 OBJs (--quaternius, default ../shared/data/quaternius-cc0
 from the repository root) are referenced in place.  Then
 data/raw/manifest.jsonl gets one line per converted mesh, with the
 train/validation split by asset family (trainer/data/val_families.txt when
-present), and `seamgen dataset` runs when the binary supports it.
+present).  Then `seamgen dataset --manifest data/raw/manifest.jsonl --out
+data/dataset` (binary build/seamgen) builds the samples, and
+trainer/data/dataset_stats.py writes trainer/data/STATS.md and
+trainer/data/sampling_weights.json from them.
 
 Usage: /usr/bin/python3 trainer/data/build_dataset.py [--sources a,b]
        [--jobs 2] [--force SOURCE] [--write-split] [--seamgen PATH]
@@ -572,6 +575,9 @@ def dedupe(recs):
 # --- main ---------------------------------------------------------------------
 
 def seamgen_supports_dataset(exe):
+    """True when `exe dataset --help` describes the dataset command.  The
+    exit status alone says nothing: a binary without the subcommand treats
+    `dataset` as an extra argument, prints its main help and exits 0."""
     if not exe or not os.path.exists(exe) or not os.access(exe, os.X_OK):
         return False
     try:
@@ -579,7 +585,8 @@ def seamgen_supports_dataset(exe):
                            timeout=60)
     except (OSError, subprocess.TimeoutExpired):
         return False
-    return r.returncode == 0
+    text = r.stdout.decode("utf-8", "replace")
+    return r.returncode == 0 and "--manifest" in text and "--out" in text
 
 
 def main(argv=None):
@@ -596,9 +603,11 @@ def main(argv=None):
                     help="committed split file (read when present)")
     ap.add_argument("--write-split", action="store_true",
                     help="(re)write --val-families from the stable-hash rule")
-    ap.add_argument("--seamgen", default=os.path.join(REPO, "build/apps/seamgen"),
-                    help="seamgen binary for the `seamgen dataset` step")
+    ap.add_argument("--seamgen", default=os.path.join(REPO, "build/seamgen"),
+                    help="seamgen binary for the `seamgen dataset` step (default REPO/build/seamgen)")
     ap.add_argument("--no-dataset", action="store_true", help="stop after the manifest")
+    ap.add_argument("--stats-out", default=os.path.join(REPO, "trainer/data"),
+                    help="folder for STATS.md and sampling_weights.json (dataset_stats.py)")
     args = ap.parse_args(argv)
     # Stop cleanly on SIGTERM, and on SIGINT even when started in the
     # background (where the shell ignores it): finished files stay recorded.
@@ -686,11 +695,23 @@ def main(argv=None):
 
     if args.no_dataset:
         return 0
-    if seamgen_supports_dataset(args.seamgen):
-        r = run([args.seamgen, "dataset", "--manifest", manifest, "--out", os.path.join(args.data, "dataset")])
+    if not seamgen_supports_dataset(args.seamgen):
+        log("`seamgen dataset` step skipped: %s missing or without the dataset command "
+            "(build it: cmake --build build --target seamgen)" % args.seamgen)
+        return 1
+    out = os.path.join(args.data, "dataset")
+    r = run([args.seamgen, "dataset", "--manifest", manifest, "--out", out,
+             "-j", str(max(1, min(2, args.jobs)))])
+    if r.returncode != 0:
+        log("seamgen dataset failed (exit %d)" % r.returncode)
         return r.returncode
-    log("`seamgen dataset` step pending: %s missing or without the dataset command" % args.seamgen)
-    return 0
+    # Statistics and sampling weights of the new dataset.
+    r = run([sys.executable, os.path.join(REPO, "trainer/data/dataset_stats.py"), "--dataset", out,
+             "--out", args.stats_out])
+    if r.returncode != 0:
+        log("dataset_stats failed (exit %d)" % r.returncode)
+    log("done in %.0f s" % (time.time() - t_start))
+    return r.returncode
 
 
 if __name__ == "__main__":
