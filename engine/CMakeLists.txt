@@ -5,8 +5,49 @@ add_library(seamgen_engine STATIC
   src/mesh_query.cc
   src/seams.cc
   src/dataset.cc
+  src/metrics.cc
+  src/obj_writer.cc
+  src/preview.cc
 )
 target_include_directories(seamgen_engine PUBLIC include)
 target_link_libraries(seamgen_engine
   PUBLIC seamgen_options
-  PRIVATE OpenMeshCore)
+  PRIVATE OpenMeshCore Stb::Stb)
+
+# The learned seam model (model.h, generate.h).
+target_sources(seamgen_engine PRIVATE
+  src/model.cc
+  src/model_session.cc
+  src/generate.cc)
+target_link_libraries(seamgen_engine PRIVATE seamgen_kernels seamgen_weights TBB::tbb)
+
+# Default model embedded in the library (default_model_bytes()): the
+# SEAMGEN_DEFAULT_MODEL file if set, else models/default.sgw if present, else
+# the tiny parity model tests/data/golden/model.sgw, so every build has one.
+# Adding a file under models/ re-runs the configure step.
+set(SEAMGEN_DEFAULT_MODEL "" CACHE FILEPATH "weights file embedded as the default model")
+if(SEAMGEN_DEFAULT_MODEL)
+  set(_seamgen_model "${SEAMGEN_DEFAULT_MODEL}")
+elseif(EXISTS "${PROJECT_SOURCE_DIR}/models/default.sgw")
+  set(_seamgen_model "${PROJECT_SOURCE_DIR}/models/default.sgw")
+else()
+  set(_seamgen_model "${PROJECT_SOURCE_DIR}/tests/data/golden/model.sgw")
+endif()
+file(RELATIVE_PATH SEAMGEN_DEFAULT_MODEL_NAME "${PROJECT_SOURCE_DIR}" "${_seamgen_model}")
+set(SEAMGEN_DEFAULT_MODEL "${_seamgen_model}")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/models")
+configure_file(src/default_model.cc.in "${CMAKE_CURRENT_BINARY_DIR}/default_model.cc" @ONLY)
+unset(SEAMGEN_DEFAULT_MODEL)
+target_sources(seamgen_engine PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/default_model.cc")
+set_source_files_properties("${CMAKE_CURRENT_BINARY_DIR}/default_model.cc" PROPERTIES
+  OBJECT_DEPENDS "${_seamgen_model}")
+message(STATUS "seamgen: default model ${SEAMGEN_DEFAULT_MODEL_NAME}")
+
+# The atlas: charts, make_disk, flattening (Eigen sparse solvers), packing.
+target_sources(seamgen_engine PRIVATE
+  src/atlas.cc
+  src/atlas_chart.cc
+  src/atlas_flatten.cc
+  src/atlas_pack.cc
+  src/atlas_check.cc)
+target_link_libraries(seamgen_engine PRIVATE Eigen3::Eigen)

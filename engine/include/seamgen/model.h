@@ -1,0 +1,275 @@
+// seamgen — the learned seam model: an immutable Model and a per-part Session.
+//
+// The C++ mirror of trainer/model.py (SeamModel), op for op; the decoding
+// rules (masks, PCG32, draw rule) are trainer/SAMPLING.md.
+//
+//   Model   weights + config, loaded once from a weights file (or the embedded
+//           default), every tensor shape-checked against the config in the
+//           file's metadata. Const after load; one Model serves any number of
+//           threads.
+//   Session everything one part needs while it is decoded: the encoder
+//           outputs, the cross-attention K/V of the shape tokens, the pointer
+//           keys W·e_u, the RoPE table, the KV cache, the decode mask and every
+//           scratch buffer. One Session per thread; encode() sizes it for a
+//           part (it allocates only when the part is larger than any before),
+//           forward()/decode() never allocate.
+//
+//   Session s(model);
+//   s.encode(part);                      // once per part
+//   DecodeResult r = s.decode(options);  // tokens: [EOC]=0, [EOS]=1, v -> v+2
+//
+// No Highway, TBB or weights-format type appears here.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace seamgen {
+
+// Hyper-parameters, read from the weights file's metadata (trainer/export.py).
+struct ModelConfig {
+  int d = 0;                  // model.d: width of vertex tokens, shape tokens, decoder
+  int n_heads = 0;            // model.n_heads
+  int d_head = 0;             // d / n_heads
+  int ffn_mult = 0;           // model.ffn_mult: FFN hidden = ffn_mult * d
+  float ln_eps = 1e-5f;       // model.ln_eps
+  int fourier_v = 0;          // vertex.fourier_rows: F_v (features 2 F_v + 6)
+  int d_p = 0;                // vertex.d_p
+  std::vector<int> sage_widths;  // vertex.sage_widths
+  int n_vx_layers = 0;        // fusion.layers: shape -> vertex cross blocks
+  int n_points = 0;           // shape.n_points: surface points per part
+  int fourier_p = 0;          // shape.fourier_rows
+  int n_latents = 0;          // shape.latents: shape tokens M
+  int n_pt_self_layers = 0;   // shape.self_layers
+  int n_dec_layers = 0;       // decoder.layers
+  double rope_base = 10000.0; // decoder.rope_theta (rotate-half, global step index)
+  int chain_pos_max = 0;      // decoder.chain_pos_max: chain positions clamped below it
+  int t_max = 400;            // decoding.t_max
+};
+
+// A Linear layer y = W x + b with W [out, in] row-major, stored either as f32
+// or as bf16 (bits); exactly one of w32 / w16 is set. b may be null.
+struct Linear {
+  const float* w32 = nullptr;
+  const uint16_t* w16 = nullptr;
+  const float* b = nullptr;
+  int out = 0, in = 0;
+};
+
+struct LayerNormW {
+  const float* gamma = nullptr;  // [n]
+  const float* beta = nullptr;   // [n]
+};
+
+// x <- x + Attn(LN(x), ...); x <- x + FFN(LN(x)). For cross blocks ln_kv
+// normalises the memory and q / kv are the [d,d] and [2d,d] (rows K, V)
+// projections; for self blocks qkv is [3d, d] (rows Q, K, V).
+struct AttnBlockW {
+  LayerNormW ln_q, ln_kv;  // cross: ln_q, ln_kv; self: ln_q only (ln_attn)
+  Linear q, kv, qkv, out;
+  LayerNormW ln_ffn;
+  Linear fc1, fc2;
+};
+
+struct SageLayerW {
+  Linear w_self;   // [w_out, w_in] with the layer's bias
+  Linear w_neigh;  // [w_out, w_in], no bias
+  LayerNormW ln;   // [w_out]
+};
+
+struct DecoderLayerW {
+  LayerNormW ln_self;
+  Linear qkv;          // [3d, d], rows Q, K, V
+  Linear self_out;     // [d, d]
+  LayerNormW ln_cross_q, ln_cross_z;
+  Linear cross_q;      // [d, d]
+  Linear cross_kv;     // [2d, d], rows K, V
+  Linear cross_out;    // [d, d]
+  LayerNormW ln_ffn;
+  Linear fc1, fc2;     // [ffn_mult d, d], [d, ffn_mult d]
+};
+
+// Every tensor of SeamModel (names as in trainer/model.py's state dict).
+struct ModelWeights {
+  // vertex stream
+  const float* vert_fourier_B = nullptr;  // [F_v, 6], 2 pi folded in
+  Linear vert_mlp1, vert_mlp2;            // [d_p, 2F_v+6], [d_p, d_p]
+  std::vector<SageLayerW> sage;
+  Linear fuse;                            // [d, w_last + d_p]
+  // shape stream
+  const float* point_fourier_B = nullptr; // [F_p, 6]
+  Linear point_in;                        // [d, 2F_p+6]
+  const float* latents = nullptr;         // [M, d]
+  AttnBlockW pt_cross;
+  std::vector<AttnBlockW> pt_self;
+  LayerNormW pt_ln_out;
+  // fusion
+  std::vector<AttnBlockW> vx;
+  LayerNormW vert_ln_out;
+  // decoder
+  const float* special = nullptr;         // [2, d]: e_EOC, e_EOS
+  const float* start = nullptr;           // [d]
+  const float* chain_pos = nullptr;       // [chain_pos_max, d]
+  std::vector<DecoderLayerW> dec;
+  LayerNormW dec_ln_out;
+  Linear pointer;                         // [d, d], no bias
+};
+
+// How the Model stores its weight matrices (2-D *.weight tensors).
+enum class MatrixType {
+  kAsStored,  // as in the file (f32 or bf16), zero-copy
+  kF32,       // widened to f32 where the file has bf16
+  kBF16,      // rounded to bf16 (nearest even) where the file has f32
+};
+
+struct ModelOptions {
+  MatrixType matrices = MatrixType::kAsStored;
+  bool verify_checksum = true;
+};
+
+class Model {
+ public:
+  // Loads and shape-checks a weights file. Throws seamgen::Error (kIo,
+  // kFormat) with a message naming the file and the tensor, e.g.
+  // "model.sgw: tensor dec.1.self_attn.qkv.weight has shape [96,32], expected [192,32]".
+  static std::shared_ptr<const Model> load(const std::string& path, const ModelOptions& options = {});
+  // The same from a file image in memory (copied).
+  static std::shared_ptr<const Model> from_bytes(const void* bytes, size_t size,
+                                                 const ModelOptions& options = {},
+                                                 const std::string& label = "<memory>");
+  // The model embedded at build time (default_model_bytes()), loaded once.
+  static std::shared_ptr<const Model> default_model();
+
+  const ModelConfig& config() const { return cfg_; }
+  const ModelWeights& weights() const { return w_; }
+  bool has_bf16_matrices() const { return bf16_matrices_ > 0; }
+  size_t parameter_count() const { return n_params_; }
+  const std::string& label() const { return label_; }
+  std::string summary() const;  // one line: architecture, d, layers, dtype, parameters
+
+  ~Model();
+  Model(const Model&) = delete;
+  Model& operator=(const Model&) = delete;
+
+  struct Storage;  // implementation detail (model.cc): the mapped file + converted tensors
+
+ private:
+  Model();
+  void bind(const ModelOptions& options);
+  ModelConfig cfg_;
+  ModelWeights w_;
+  std::unique_ptr<Storage> storage_;  // the mapped file + converted tensors
+  size_t bf16_matrices_ = 0;
+  size_t n_params_ = 0;
+  std::string label_;
+};
+
+// The weights file embedded in the library at build time: models/default.sgw
+// if it existed at configure time, else tests/data/golden/model.sgw (the tiny
+// parity model). default_model_source() names which.
+std::span<const uint8_t> default_model_bytes();
+const char* default_model_source();
+
+// One part, already normalised (positions centred on the bounding box,
+// longest side spanning [-1, 1]; unit area-weighted vertex normals) with its
+// surface points. See part_input_from_mesh() in generate.h.
+struct PartInput {
+  int n_vertices = 0;
+  const float* positions = nullptr;   // [N, 3]
+  const float* normals = nullptr;     // [N, 3]
+  const int* ring_offsets = nullptr;  // [N + 1], CSR 1-ring
+  const int* ring = nullptr;          // [ring_offsets[N]]
+  const float* points = nullptr;      // [n_points, 6]: position, normal
+  int n_points = 0;                   // must equal config().n_points
+};
+
+struct DecodeOptions {
+  uint64_t seed = 0;          // PCG32(seed, stream 0xDEC0DE)
+  double temperature = 0.1;   // > 0; ignored when greedy (double, as the reference)
+  bool greedy = false;        // argmax (first maximum), no RNG draws
+  int t_max = 0;              // 0: the model's decoding.t_max (400)
+};
+
+struct DecodeResult {
+  std::vector<int> tokens;    // emitted tokens (start token not included)
+  bool hit_t_max = false;     // stopped at t_max without [EOS]
+};
+
+// Observer for parity tests: called with each stage's output (row-major
+// rows x cols floats) under the names trainer/golden.py uses ("p", "sage.0",
+// "Z", "vx.0", "cand", "keys", per step "dec.0", "q", ...). Never set in
+// production; costs one branch per stage when unset.
+using TraceFn = std::function<void(std::string_view name, const float* data, size_t rows, size_t cols)>;
+
+class Session {
+ public:
+  // t_max: capacity of the KV cache (0: the model's t_max).
+  explicit Session(const Model& model, int t_max = 0);
+  ~Session();
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  // Per-part work, once: vertex features, GraphSAGE, point encoder, shape ->
+  // vertex fusion, candidate embeddings and pointer keys, every decoder
+  // layer's cross-attention K/V; resets the decode state. Throws
+  // Error(kInvalidArgument) on inconsistent input.
+  void encode(const PartInput& part);
+
+  // One decoder token at global step `pos` (0 = the start token): `token` is
+  // the candidate id of the input (-1 = start), `chain_pos` its chain-local
+  // position (-1 = none: start token or [EOC]). Writes K/V into the cache slot
+  // `pos` and attends to slots 0..pos. Returns q_t [d] (valid until the next
+  // call). No allocation.
+  const float* forward(int token, int chain_pos, int pos);
+
+  // The full sampling loop of trainer/sampler.py::generate.
+  DecodeResult decode(const DecodeOptions& options);
+
+  // Pointer logits <q, K_u> for the given candidate ids (gather-dot).
+  void logits(const float* q, const uint32_t* ids, float* out, size_t n) const;
+
+  // Decode-mask state machine (trainer/masks.py MaskState).
+  void mask_reset();
+  // Allowed candidate ids, ascending; returns their count (<= N + 2). The
+  // span stays valid until the next mask call.
+  std::span<const uint32_t> mask_allowed();
+  void mask_push(int token);
+  int mask_chain_pos() const { return chain_pos_; }
+
+  int n_vertices() const { return n_; }
+  // Encoder outputs of the current part.
+  std::span<const float> candidates() const;  // [N + 2, d]
+  std::span<const float> keys() const;        // [N + 2, d]
+  std::span<const float> shape_tokens() const;  // Z [M, d]
+
+  void set_trace(TraceFn fn) { trace_ = std::move(fn); }
+
+ private:
+  struct Buffers;
+  void trace(std::string_view name, const float* data, size_t rows, size_t cols) const {
+    if (trace_) trace_(name, data, rows, cols);
+  }
+  const Model& model_;
+  const ModelConfig& cfg_;
+  int t_cap_ = 0;
+  int n_ = 0;
+  std::unique_ptr<Buffers> b_;
+  TraceFn trace_;
+  // mask state
+  int cur_ = -1, prev_ = -1, chain_pos_ = -1;
+  bool ended_ = false;
+};
+
+// Chosen index into logits[0..n) by trainer/SAMPLING.md: greedy = first
+// maximum; sampled = inverse CDF of softmax(logits / temperature) in float64
+// with the uniform u01.
+size_t argmax_first(const float* logits, size_t n);
+size_t draw_categorical(const float* logits, size_t n, double temperature, double u01);
+
+}  // namespace seamgen

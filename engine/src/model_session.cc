@@ -1,0 +1,478 @@
+// Session: the per-part encoder, the cached decoder step, the decode mask and
+// the sampling loop. Each function mirrors the trainer/model.py code named in
+// its comment; kernels come from seamgen/kernels/kernels.h.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "seamgen/error.h"
+#include "seamgen/kernels/kernels.h"
+#include "seamgen/model.h"
+#include "seamgen/rng.h"
+#include "seamgen/seams.h"
+
+namespace seamgen {
+
+namespace k = seamgen::kernels;
+
+namespace {
+
+constexpr uint64_t kDecodeStream = 0xDEC0DE;
+
+const k::bf16* as_bf16(const uint16_t* p) { return reinterpret_cast<const k::bf16*>(p); }
+
+// Y[m, out] = X[m, in] W^T + b.
+void linear(const Linear& L, const float* X, float* Y, size_t m) {
+  if (m == 0) return;
+  if (m == 1) {
+    if (L.w16) k::gemv(as_bf16(L.w16), X, L.b, Y, L.out, L.in);
+    else k::gemv(L.w32, X, L.b, Y, L.out, L.in);
+  } else {
+    if (L.w16) k::gemm(X, as_bf16(L.w16), L.b, Y, m, L.in, L.out);
+    else k::gemm(X, L.w32, L.b, Y, m, L.in, L.out);
+  }
+}
+
+void layer_norm_rows(const LayerNormW& ln, float eps, const float* X, float* Y, size_t m, size_t n) {
+  for (size_t i = 0; i < m; ++i) k::layer_norm(X + i * n, ln.gamma, ln.beta, eps, Y + i * n, n);
+}
+
+// Multi-head attention (trainer/model.py attend): for each of m query rows
+// and each head h, out_h = softmax_j(q_h . K_jh / sqrt(d_head)) V_jh over n_k
+// keys. Heads are contiguous column blocks of width d_head. scores: n_k floats.
+void attention(const float* Q, size_t q_stride, size_t m, const float* K, const float* V, size_t kv_stride,
+               size_t n_k, int n_heads, int d_head, float* out, size_t out_stride, float* scores) {
+  const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(d_head)));
+  for (size_t i = 0; i < m; ++i) {
+    for (int h = 0; h < n_heads; ++h) {
+      const float* q = Q + i * q_stride + h * d_head;
+      for (size_t j = 0; j < n_k; ++j) scores[j] = k::dot(q, K + j * kv_stride + h * d_head, d_head) * scale;
+      k::softmax(scores, n_k);
+      float* o = out + i * out_stride + h * d_head;
+      std::fill(o, o + d_head, 0.0f);
+      for (size_t j = 0; j < n_k; ++j) k::axpy(scores[j], V + j * kv_stride + h * d_head, o, d_head);
+    }
+  }
+}
+
+// [sin(x B^T), cos(x B^T), x] for m rows of x [m, 6]; B [F, 6] (2 pi folded in).
+void fourier6(const float* B, int F, const float* X, float* out, size_t m) {
+  const size_t w = 2 * F + 6;
+  for (size_t i = 0; i < m; ++i) {
+    const float* x = X + i * 6;
+    float* o = out + i * w;
+    for (int f = 0; f < F; ++f) {
+      float t = 0.0f;
+      for (int c = 0; c < 6; ++c) t += x[c] * B[f * 6 + c];
+      o[f] = std::sin(t);
+      o[F + f] = std::cos(t);
+    }
+    std::memcpy(o + 2 * F, x, 6 * sizeof(float));
+  }
+}
+
+float* grow(std::vector<float>& v, size_t n) {
+  if (v.size() < n) v.resize(n);
+  return v.data();
+}
+
+}  // namespace
+
+// Every buffer of a Session. Vectors grow in encode() to the largest part seen
+// and are never resized in a decode step.
+struct Session::Buffers {
+  // per part (rows = vertices, points or latents)
+  std::vector<float> vx, feat, p, sage_a, sage_b, agg, y2, cat, h;
+  std::vector<float> rn, rq, ratt, rtmp, rhid, memn, memkv;  // block scratch, rows_max rows
+  std::vector<float> X, lat, Z, Zn;
+  std::vector<float> cand, keys;
+  std::vector<std::vector<float>> cross_kv;  // per decoder layer [M, 2d] (rows K | V)
+  std::vector<float> scores;
+  std::vector<uint32_t> offsets, indices;
+  // decode mask
+  std::vector<int> twin;          // ring slot of the reverse edge (-1 if none)
+  std::vector<uint8_t> used;      // per ring slot: edge emitted
+  std::vector<int> free_deg;      // per vertex: incident edges not yet emitted
+  std::vector<uint32_t> allowed;  // N + 2
+  std::vector<float> logits;      // N + 2
+  // per step
+  std::vector<float> x, xn, qkv, att, tmp, hid, q, qout;
+  std::vector<float> kcache, vcache;  // [L, t_cap, d]
+  std::vector<float> rope_cos, rope_sin;  // [t_cap, d_head / 2]
+};
+
+Session::Session(const Model& model, int t_max)
+    : model_(model), cfg_(model.config()), t_cap_(t_max > 0 ? t_max : model.config().t_max),
+      b_(std::make_unique<Buffers>()) {
+  const ModelConfig& c = cfg_;
+  const size_t d = c.d;
+  b_->x.resize(d);
+  b_->xn.resize(d);
+  b_->qkv.resize(3 * d);
+  b_->att.resize(d);
+  b_->tmp.resize(d);
+  b_->hid.resize(static_cast<size_t>(c.ffn_mult) * d);
+  b_->q.resize(d);
+  b_->qout.resize(d);
+  b_->kcache.resize(static_cast<size_t>(c.n_dec_layers) * t_cap_ * d);
+  b_->vcache.resize(static_cast<size_t>(c.n_dec_layers) * t_cap_ * d);
+  b_->rope_cos.resize(static_cast<size_t>(t_cap_) * (c.d_head / 2));
+  b_->rope_sin.resize(static_cast<size_t>(t_cap_) * (c.d_head / 2));
+  k::rope_table(t_cap_, c.d_head, b_->rope_cos.data(), b_->rope_sin.data(), c.rope_base);
+  b_->cross_kv.resize(c.n_dec_layers);
+  b_->scores.resize(std::max<size_t>({static_cast<size_t>(t_cap_), static_cast<size_t>(c.n_latents),
+                                      static_cast<size_t>(c.n_points)}));
+}
+
+Session::~Session() = default;
+
+std::span<const float> Session::candidates() const {
+  return {b_->cand.data(), static_cast<size_t>(n_ + 2) * cfg_.d};
+}
+std::span<const float> Session::keys() const { return {b_->keys.data(), static_cast<size_t>(n_ + 2) * cfg_.d}; }
+std::span<const float> Session::shape_tokens() const {
+  return {b_->Z.data(), static_cast<size_t>(cfg_.n_latents) * cfg_.d};
+}
+
+// ---------------------------------------------------------------------------
+// Encoder (SeamModel.encode)
+
+void Session::encode(const PartInput& in) {
+  const ModelConfig& c = cfg_;
+  const ModelWeights& w = model_.weights();
+  Buffers& B = *b_;
+  const int N = in.n_vertices;
+  if (N <= 0) throw Error(ErrorCode::kInvalidArgument, "encode: a part needs at least one vertex");
+  if (in.n_points != c.n_points)
+    throw Error(ErrorCode::kInvalidArgument, "encode: " + std::to_string(in.n_points) +
+                                                 " surface points given, the model takes " +
+                                                 std::to_string(c.n_points));
+  const int E = in.ring_offsets[N];
+  if (in.ring_offsets[0] != 0 || E < 0)
+    throw Error(ErrorCode::kInvalidArgument, "encode: malformed 1-ring offsets");
+  for (int v = 0; v < N; ++v)
+    if (in.ring_offsets[v + 1] < in.ring_offsets[v])
+      throw Error(ErrorCode::kInvalidArgument, "encode: 1-ring offsets decrease at vertex " + std::to_string(v));
+  for (int e = 0; e < E; ++e)
+    if (in.ring[e] < 0 || in.ring[e] >= N)
+      throw Error(ErrorCode::kInvalidArgument, "encode: 1-ring index out of range");
+  n_ = N;
+  const size_t d = c.d, Np = c.n_points, M = c.n_latents, Nz = N;
+  const size_t rows = std::max({Nz, Np, M});
+  size_t wmax = c.d_p;
+  for (int wl : c.sage_widths) wmax = std::max<size_t>(wmax, wl);
+  const size_t w_last = c.sage_widths.empty() ? c.d_p : c.sage_widths.back();
+  const size_t fvw = 2 * c.fourier_v + 6, fpw = 2 * c.fourier_p + 6;
+  grow(B.rn, rows * d);
+  grow(B.rq, rows * d);
+  grow(B.ratt, rows * d);
+  grow(B.rtmp, rows * d);
+  grow(B.rhid, rows * c.ffn_mult * d);
+  grow(B.memn, std::max(Np, M) * d);
+  grow(B.memkv, std::max(Np * 2 * d, M * 3 * d));  // cross K|V or self Q|K|V
+
+  // CSR as the kernels take it; twin slots for the edge mask.
+  B.offsets.resize(N + 1);
+  B.indices.resize(E);
+  for (int v = 0; v <= N; ++v) B.offsets[v] = in.ring_offsets[v];
+  for (int e = 0; e < E; ++e) B.indices[e] = in.ring[e];
+  B.twin.assign(E, -1);
+  for (int v = 0; v < N; ++v)
+    for (int s = in.ring_offsets[v]; s < in.ring_offsets[v + 1]; ++s) {
+      const int u = in.ring[s];
+      for (int t = in.ring_offsets[u]; t < in.ring_offsets[u + 1]; ++t)
+        if (in.ring[t] == v) { B.twin[s] = t; break; }
+    }
+  B.used.assign(E, 0);
+  B.free_deg.assign(N, 0);
+  B.allowed.resize(N + 2);
+  B.logits.resize(N + 2);
+
+  // --- vertex stream: Fourier -> MLP -> GraphSAGE -> fuse (encode_vertices)
+  float* vx = grow(B.vx, N * 6);
+  for (int v = 0; v < N; ++v) {
+    std::memcpy(vx + v * 6, in.positions + v * 3, 3 * sizeof(float));
+    std::memcpy(vx + v * 6 + 3, in.normals + v * 3, 3 * sizeof(float));
+  }
+  float* feat = grow(B.feat, std::max<size_t>(N * fvw, Np * fpw));
+  fourier6(w.vert_fourier_B, c.fourier_v, vx, feat, N);
+  trace("vert_fourier", feat, N, fvw);
+  float* hid = B.rhid.data();
+  linear(w.vert_mlp1, feat, hid, N);
+  k::gelu(hid, hid, N * c.d_p);
+  float* p = grow(B.p, N * c.d_p);
+  linear(w.vert_mlp2, hid, p, N);
+  trace("p", p, N, c.d_p);
+  const float* hcur = p;
+  size_t wcur = c.d_p;
+  float* sa = grow(B.sage_a, N * wmax);
+  float* sb = grow(B.sage_b, N * wmax);
+  float* agg = grow(B.agg, N * wmax);
+  float* y2 = grow(B.y2, N * wmax);
+  for (size_t l = 0; l < w.sage.size(); ++l) {
+    const SageLayerW& S = w.sage[l];
+    float* out = (l % 2 == 0) ? sa : sb;
+    const size_t wo = S.w_self.out;
+    k::sage_mean(hcur, B.offsets.data(), B.indices.data(), agg, N, wcur);
+    linear(S.w_self, hcur, out, N);
+    linear(S.w_neigh, agg, y2, N);
+    k::add(out, y2, out, N * wo);
+    k::silu(out, out, N * wo);
+    layer_norm_rows(S.ln, c.ln_eps, out, out, N, wo);
+    trace("sage." + std::to_string(l), out, N, wo);
+    hcur = out;
+    wcur = wo;
+  }
+  float* cat = grow(B.cat, N * (w_last + c.d_p));
+  for (int v = 0; v < N; ++v) {
+    std::memcpy(cat + v * (w_last + c.d_p), hcur + v * w_last, w_last * sizeof(float));
+    std::memcpy(cat + v * (w_last + c.d_p) + w_last, p + v * c.d_p, c.d_p * sizeof(float));
+  }
+  float* h = grow(B.h, N * d);
+  linear(w.fuse, cat, h, N);
+  trace("h_fused", h, N, d);
+
+  // --- shape stream: points -> Fourier -> Linear -> Perceiver (encode_shape)
+  fourier6(w.point_fourier_B, c.fourier_p, in.points, feat, Np);
+  float* X = grow(B.X, Np * d);
+  linear(w.point_in, feat, X, Np);
+  trace("point_tokens", X, Np, d);
+  float* lat = grow(B.lat, M * d);
+  std::memcpy(lat, w.latents, M * d * sizeof(float));
+
+  // x <- x + CrossAttn(LN_q(x), LN_kv(mem)); x <- x + FFN(LN(x))   (CrossBlock)
+  auto cross_block = [&](const AttnBlockW& W, float* x, size_t m, const float* mem, size_t n_mem) {
+    layer_norm_rows(W.ln_kv, c.ln_eps, mem, B.memn.data(), n_mem, d);
+    linear(W.kv, B.memn.data(), B.memkv.data(), n_mem);
+    layer_norm_rows(W.ln_q, c.ln_eps, x, B.rn.data(), m, d);
+    linear(W.q, B.rn.data(), B.rq.data(), m);
+    attention(B.rq.data(), d, m, B.memkv.data(), B.memkv.data() + d, 2 * d, n_mem, c.n_heads, c.d_head,
+              B.ratt.data(), d, B.scores.data());
+    linear(W.out, B.ratt.data(), B.rtmp.data(), m);
+    k::add(x, B.rtmp.data(), x, m * d);
+  };
+  auto ffn_block = [&](const AttnBlockW& W, float* x, size_t m) {
+    layer_norm_rows(W.ln_ffn, c.ln_eps, x, B.rn.data(), m, d);
+    linear(W.fc1, B.rn.data(), B.rhid.data(), m);
+    k::gelu(B.rhid.data(), B.rhid.data(), m * c.ffn_mult * d);
+    linear(W.fc2, B.rhid.data(), B.rtmp.data(), m);
+    k::add(x, B.rtmp.data(), x, m * d);
+  };
+  cross_block(w.pt_cross, lat, M, X, Np);
+  ffn_block(w.pt_cross, lat, M);
+  for (const AttnBlockW& S : w.pt_self) {  // SelfBlock: no mask, no RoPE
+    layer_norm_rows(S.ln_q, c.ln_eps, lat, B.rn.data(), M, d);
+    linear(S.qkv, B.rn.data(), B.memkv.data(), M);  // [M, 3d]
+    attention(B.memkv.data(), 3 * d, M, B.memkv.data() + d, B.memkv.data() + 2 * d, 3 * d, M, c.n_heads,
+              c.d_head, B.ratt.data(), d, B.scores.data());
+    linear(S.out, B.ratt.data(), B.rtmp.data(), M);
+    k::add(lat, B.rtmp.data(), lat, M * d);
+    ffn_block(S, lat, M);
+  }
+  float* Z = grow(B.Z, M * d);
+  layer_norm_rows(w.pt_ln_out, c.ln_eps, lat, Z, M, d);
+  trace("Z", Z, M, d);
+
+  // --- fusion: shape -> vertex cross blocks, then LN (SeamModel.encode)
+  for (size_t l = 0; l < w.vx.size(); ++l) {
+    cross_block(w.vx[l], h, N, Z, M);
+    ffn_block(w.vx[l], h, N);
+    trace("vx." + std::to_string(l), h, N, d);
+  }
+  float* cand = grow(B.cand, (N + 2) * d);
+  std::memcpy(cand, w.special, 2 * d * sizeof(float));
+  layer_norm_rows(w.vert_ln_out, c.ln_eps, h, cand + 2 * d, N, d);
+  trace("cand", cand, N + 2, d);
+  float* keys = grow(B.keys, (N + 2) * d);
+  linear(w.pointer, cand, keys, N + 2);
+  trace("keys", keys, N + 2, d);
+
+  // --- per decoder layer: cross-attention K/V of the shape tokens (prepare)
+  float* Zn = grow(B.Zn, M * d);
+  for (int l = 0; l < c.n_dec_layers; ++l) {
+    layer_norm_rows(w.dec[l].ln_cross_z, c.ln_eps, Z, Zn, M, d);
+    linear(w.dec[l].cross_kv, Zn, grow(B.cross_kv[l], M * 2 * d), M);
+  }
+  mask_reset();
+}
+
+// ---------------------------------------------------------------------------
+// Decoder step (SeamModel.step)
+
+const float* Session::forward(int token, int chain_pos, int pos) {
+  const ModelConfig& c = cfg_;
+  const ModelWeights& w = model_.weights();
+  Buffers& B = *b_;
+  const size_t d = c.d;
+  float* x = B.x.data();
+  // embed_inputs: start vector, or C[token] + chain_pos[min(k, max - 1)]
+  if (token < 0) {
+    std::memcpy(x, w.start, d * sizeof(float));
+  } else {
+    std::memcpy(x, B.cand.data() + static_cast<size_t>(token) * d, d * sizeof(float));
+    if (chain_pos >= 0) k::add(x, w.chain_pos + std::min(chain_pos, c.chain_pos_max - 1) * d, x, d);
+  }
+  trace("input_embedding", x, 1, d);
+  float* xn = B.xn.data();
+  for (int l = 0; l < c.n_dec_layers; ++l) {
+    const DecoderLayerW& L = w.dec[l];
+    // x <- x + SelfAttn_causal_RoPE(LN(x)); K/V straight into cache slot pos
+    k::layer_norm(x, L.ln_self.gamma, L.ln_self.beta, c.ln_eps, xn, d);
+    linear(L.qkv, xn, B.qkv.data(), 1);
+    float* q = B.qkv.data();
+    float* kc = B.kcache.data() + (static_cast<size_t>(l) * t_cap_) * d;
+    float* vc = B.vcache.data() + (static_cast<size_t>(l) * t_cap_) * d;
+    k::rope_apply(q, c.n_heads, c.d_head, B.rope_cos.data(), B.rope_sin.data(), pos);
+    k::rope_apply(B.qkv.data() + d, c.n_heads, c.d_head, B.rope_cos.data(), B.rope_sin.data(), pos);
+    std::memcpy(kc + pos * d, B.qkv.data() + d, d * sizeof(float));
+    std::memcpy(vc + pos * d, B.qkv.data() + 2 * d, d * sizeof(float));
+    attention(q, d, 1, kc, vc, d, pos + 1, c.n_heads, c.d_head, B.att.data(), d, B.scores.data());
+    linear(L.self_out, B.att.data(), B.tmp.data(), 1);
+    k::add(x, B.tmp.data(), x, d);
+    // x <- x + CrossAttn(LN(x), LN(Z)) with the precomputed K/V
+    k::layer_norm(x, L.ln_cross_q.gamma, L.ln_cross_q.beta, c.ln_eps, xn, d);
+    linear(L.cross_q, xn, B.q.data(), 1);
+    const float* kv = B.cross_kv[l].data();
+    attention(B.q.data(), d, 1, kv, kv + d, 2 * d, c.n_latents, c.n_heads, c.d_head, B.att.data(), d,
+              B.scores.data());
+    linear(L.cross_out, B.att.data(), B.tmp.data(), 1);
+    k::add(x, B.tmp.data(), x, d);
+    // x <- x + FFN(LN(x))
+    k::layer_norm(x, L.ln_ffn.gamma, L.ln_ffn.beta, c.ln_eps, xn, d);
+    linear(L.fc1, xn, B.hid.data(), 1);
+    k::gelu(B.hid.data(), B.hid.data(), B.hid.size());
+    linear(L.fc2, B.hid.data(), B.tmp.data(), 1);
+    k::add(x, B.tmp.data(), x, d);
+    if (trace_) trace("dec." + std::to_string(l), x, 1, d);
+  }
+  k::layer_norm(x, w.dec_ln_out.gamma, w.dec_ln_out.beta, c.ln_eps, B.qout.data(), d);
+  trace("q", B.qout.data(), 1, d);
+  return B.qout.data();
+}
+
+void Session::logits(const float* q, const uint32_t* ids, float* out, size_t n) const {
+  k::gather_dot(q, b_->keys.data(), ids, out, n, static_cast<size_t>(n_) + 2, cfg_.d);
+}
+
+// ---------------------------------------------------------------------------
+// Decode mask (trainer/masks.py MaskState)
+
+void Session::mask_reset() {
+  Buffers& B = *b_;
+  for (int v = 0; v < n_; ++v) B.free_deg[v] = static_cast<int>(B.offsets[v + 1] - B.offsets[v]);
+  std::fill(B.used.begin(), B.used.end(), 0);
+  cur_ = prev_ = chain_pos_ = -1;
+  ended_ = false;
+}
+
+std::span<const uint32_t> Session::mask_allowed() {
+  Buffers& B = *b_;
+  uint32_t* ids = B.allowed.data();
+  size_t n = 0;
+  if (ended_) return {ids, 0};
+  if (cur_ < 0) {  // chain start: [EOS] + every vertex with an un-emitted edge
+    ids[n++] = static_cast<uint32_t>(kEOS);
+    for (int v = 0; v < n_; ++v)
+      if (B.free_deg[v] > 0) ids[n++] = static_cast<uint32_t>(v) + static_cast<uint32_t>(kVertexToken);
+    return {ids, n};
+  }
+  ids[n++] = static_cast<uint32_t>(kEOC);
+  ids[n++] = static_cast<uint32_t>(kEOS);
+  const size_t first = n;
+  for (uint32_t s = B.offsets[cur_]; s < B.offsets[cur_ + 1]; ++s) {
+    const int w = static_cast<int>(B.indices[s]);
+    if (w == prev_ || B.used[s]) continue;
+    // insertion in ascending order (a 1-ring has ~6 entries)
+    uint32_t id = static_cast<uint32_t>(w) + static_cast<uint32_t>(kVertexToken);
+    size_t i = n++;
+    while (i > first && ids[i - 1] > id) { ids[i] = ids[i - 1]; --i; }
+    ids[i] = id;
+  }
+  return {ids, n};
+}
+
+void Session::mask_push(int token) {
+  Buffers& B = *b_;
+  if (token == kEOS) {
+    ended_ = true;
+    cur_ = prev_ = chain_pos_ = -1;
+    return;
+  }
+  if (token == kEOC) {
+    cur_ = prev_ = chain_pos_ = -1;
+    return;
+  }
+  const int v = token - kVertexToken;
+  if (cur_ >= 0) {
+    for (uint32_t s = B.offsets[cur_]; s < B.offsets[cur_ + 1]; ++s) {
+      if (static_cast<int>(B.indices[s]) != v) continue;
+      if (!B.used[s]) {
+        B.used[s] = 1;
+        if (B.twin[s] >= 0) B.used[B.twin[s]] = 1;
+        --B.free_deg[cur_];
+        --B.free_deg[v];
+      }
+      break;
+    }
+  }
+  prev_ = cur_;
+  cur_ = v;
+  ++chain_pos_;
+}
+
+// ---------------------------------------------------------------------------
+// Sampling (trainer/sampler.py generate, trainer/SAMPLING.md)
+
+size_t argmax_first(const float* logits, size_t n) {
+  size_t bi = 0;
+  for (size_t i = 1; i < n; ++i)
+    if (logits[i] > logits[bi]) bi = i;
+  return bi;
+}
+
+size_t draw_categorical(const float* logits, size_t n, double temperature, double u01) {
+  double m = -HUGE_VAL;
+  for (size_t i = 0; i < n; ++i) m = std::max(m, static_cast<double>(logits[i]) / temperature);
+  double S = 0.0;
+  for (size_t i = 0; i < n; ++i) S += std::exp(static_cast<double>(logits[i]) / temperature - m);
+  const double target = u01 * S;
+  double acc = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    acc += std::exp(static_cast<double>(logits[i]) / temperature - m);
+    if (target < acc) return i;
+  }
+  return n - 1;
+}
+
+DecodeResult Session::decode(const DecodeOptions& opt) {
+  const int t_max = opt.t_max > 0 ? opt.t_max : cfg_.t_max;
+  if (t_max > t_cap_)
+    throw Error(ErrorCode::kInvalidArgument, "decode: t_max " + std::to_string(t_max) +
+                                                 " exceeds the session's KV cache of " + std::to_string(t_cap_));
+  if (!opt.greedy && !(opt.temperature > 0))
+    throw Error(ErrorCode::kInvalidArgument, "decode: temperature must be > 0 (or use greedy)");
+  DecodeResult r;
+  r.tokens.reserve(t_max);
+  mask_reset();
+  Pcg32 rng(opt.seed, kDecodeStream);
+  float* lg = b_->logits.data();
+  int in_tok = -1, in_pos = -1;
+  for (int t = 0; t < t_max; ++t) {
+    const float* q = forward(in_tok, in_pos, t);
+    const std::span<const uint32_t> ids = mask_allowed();
+    logits(q, ids.data(), lg, ids.size());
+    const size_t i = opt.greedy ? argmax_first(lg, ids.size())
+                                : draw_categorical(lg, ids.size(), opt.temperature, rng.next_double());
+    const int tok = static_cast<int>(ids[i]);
+    r.tokens.push_back(tok);
+    mask_push(tok);
+    if (tok == kEOS) break;
+    in_tok = tok;
+    in_pos = tok >= kVertexToken ? chain_pos_ : -1;
+  }
+  r.hit_t_max = !r.tokens.empty() && r.tokens.back() != kEOS &&
+                static_cast<int>(r.tokens.size()) >= t_max;
+  return r;
+}
+
+}  // namespace seamgen

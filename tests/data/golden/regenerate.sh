@@ -1,0 +1,21 @@
+#!/bin/sh
+# Regenerates the engine's parity goldens (tests/engine/test_engine.cc):
+#   model.sgw       tiny model (trainer "tiny" preset, 2 decoder layers), f32
+#   model_bf16.sgw  the same with every matrix stored as bfloat16
+#   golden.sgw      inputs, per-stage activations, logits, greedy and sampled
+#                   sequences for 4 synthetic meshes (trainer/golden.py)
+# Run from the repository root: sh tests/data/golden/regenerate.sh
+set -e
+out=tests/data/golden
+/usr/bin/python3 -m trainer.golden -o "$out" --meshes 4
+/usr/bin/python3 - "$out" <<'PY'
+import sys
+sys.path.insert(0, "weights_format/python")
+import seamgen_weights as sw
+out = sys.argv[1]
+md, t = sw.read(f"{out}/model.sgw")
+md["export.bf16"] = "matrices"
+sw.write(f"{out}/model_bf16.sgw", md,
+         t, bf16={n for n, a in t.items() if a.ndim == 2 and n.endswith(".weight")})
+PY
+ls -l "$out"

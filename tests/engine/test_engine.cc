@@ -1,0 +1,457 @@
+// Engine parity tests against the trainer's golden vectors
+// (tests/data/golden/, written by tests/data/golden/regenerate.sh with
+// trainer/golden.py): every encoder stage, every decoder step, the logits and
+// masks, the greedy and sampled sequences, for the f32 and bf16 weights; then
+// shape-check errors, the whole-mesh pipeline and thread-count independence.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "seamgen/error.h"
+#include "seamgen/generate.h"
+#include "seamgen/kernels/kernels.h"
+#include "seamgen/mesh.h"
+#include "seamgen/model.h"
+#include "seamgen/weights.h"
+
+namespace {
+
+namespace wf = seamgen::weights;
+using seamgen::Model;
+using seamgen::Session;
+
+const std::string kDir = std::string(SEAMGEN_SOURCE_DIR) + "/tests/data/golden/";
+
+const wf::WeightsFile& golden() {
+  static wf::WeightsFile f = [] {
+    auto r = wf::WeightsFile::open(kDir + "golden.sgw");
+    if (!r.ok()) FAIL(r.status().message());
+    return std::move(*r);
+  }();
+  return f;
+}
+
+std::vector<float> gf(const std::string& name) {
+  auto t = golden().tensor(name);
+  REQUIRE(t.ok());
+  std::vector<float> v(t->numel());
+  if (t->dtype == wf::DType::f32) {
+    REQUIRE(wf::to_f32(*t, v).ok());
+  } else if (t->dtype == wf::DType::u8) {
+    const uint8_t* p = static_cast<const uint8_t*>(t->data);
+    for (size_t i = 0; i < v.size(); ++i) v[i] = p[i];
+  } else {
+    const int32_t* p = static_cast<const int32_t*>(t->data);
+    for (size_t i = 0; i < v.size(); ++i) v[i] = static_cast<float>(p[i]);
+  }
+  return v;
+}
+
+std::vector<int> gi(const std::string& name) {
+  auto t = golden().tensor(name);
+  REQUIRE(t.ok());
+  REQUIRE(t->dtype == wf::DType::i32);
+  const int32_t* p = static_cast<const int32_t*>(t->data);
+  return std::vector<int>(p, p + t->numel());
+}
+
+int n_meshes() { return static_cast<int>(*golden().metadata().get_i64("golden.meshes")); }
+
+struct GoldenPart {
+  std::vector<float> positions, normals, points;
+  std::vector<int> ring_offsets, ring, faces;
+  seamgen::PartInput input() const {
+    seamgen::PartInput in;
+    in.n_vertices = static_cast<int>(positions.size() / 3);
+    in.positions = positions.data();
+    in.normals = normals.data();
+    in.ring_offsets = ring_offsets.data();
+    in.ring = ring.data();
+    in.points = points.data();
+    in.n_points = static_cast<int>(points.size() / 6);
+    return in;
+  }
+};
+
+GoldenPart golden_part(int i) {
+  const std::string p = "m" + std::to_string(i) + ".";
+  return {gf(p + "positions"), gf(p + "normals"), gf(p + "points"),
+          gi(p + "ring_offsets"), gi(p + "ring"), gi(p + "faces")};
+}
+
+// Collects traced stages: rows appended per name.
+struct Recorder {
+  std::map<std::string, std::vector<float>> data;
+  seamgen::TraceFn fn() {
+    return [this](std::string_view name, const float* x, size_t rows, size_t cols) {
+      auto& v = data[std::string(name)];
+      v.insert(v.end(), x, x + rows * cols);
+    };
+  }
+};
+
+double max_abs_diff(const std::vector<float>& a, const std::vector<float>& b) {
+  REQUIRE(a.size() == b.size());
+  double m = 0;
+  for (size_t i = 0; i < a.size(); ++i) m = std::max(m, std::fabs(static_cast<double>(a[i]) - b[i]));
+  return m;
+}
+
+std::shared_ptr<const Model> model_f32() {
+  static auto m = Model::load(kDir + "model.sgw");
+  return m;
+}
+std::shared_ptr<const Model> model_bf16() {
+  static auto m = Model::load(kDir + "model_bf16.sgw");
+  return m;
+}
+
+// Teacher-forced decoder over `tokens`: traces every step, returns the full
+// unmasked logits [T, N + 2] and the masks.
+struct Forced {
+  Recorder rec;
+  std::vector<float> logits, allowed;
+};
+Forced teacher_forced(Session& s, const std::vector<int>& tokens) {
+  Forced f;
+  const int C = s.n_vertices() + 2;
+  std::vector<uint32_t> all(C);
+  for (int u = 0; u < C; ++u) all[u] = u;
+  std::vector<float> lg(C);
+  s.set_trace(f.rec.fn());
+  s.mask_reset();
+  int in_tok = -1, in_pos = -1;
+  for (size_t t = 0; t < tokens.size(); ++t) {
+    const float* q = s.forward(in_tok, in_pos, static_cast<int>(t));
+    s.logits(q, all.data(), lg.data(), C);
+    f.logits.insert(f.logits.end(), lg.begin(), lg.end());
+    std::vector<float> row(C, 0.0f);
+    for (uint32_t id : s.mask_allowed()) row[id] = 1.0f;
+    f.allowed.insert(f.allowed.end(), row.begin(), row.end());
+    s.mask_push(tokens[t]);
+    in_tok = tokens[t];
+    in_pos = tokens[t] >= seamgen::kVertexToken ? s.mask_chain_pos() : -1;
+  }
+  s.set_trace(nullptr);
+  return f;
+}
+
+const char* kEncoderStages[] = {"vert_fourier", "p", "h_fused", "point_tokens", "Z", "cand", "keys"};
+
+}  // namespace
+
+TEST_CASE("golden model loads with the expected config") {
+  auto m = model_f32();
+  const auto& c = m->config();
+  CHECK(c.d == 32);
+  CHECK(c.n_heads == 2);
+  CHECK(c.n_dec_layers == 2);
+  CHECK(c.t_max == 400);
+  CHECK_FALSE(m->has_bf16_matrices());
+  CHECK(model_bf16()->has_bf16_matrices());
+  INFO(m->summary());
+  CHECK(m->parameter_count() > 10000);
+}
+
+TEST_CASE("encoder stages match the golden vectors (f32, 1e-4)") {
+  auto m = model_f32();
+  Session s(*m);
+  for (int i = 0; i < n_meshes(); ++i) {
+    const GoldenPart g = golden_part(i);
+    Recorder rec;
+    s.set_trace(rec.fn());
+    s.encode(g.input());
+    s.set_trace(nullptr);
+    const std::string p = "m" + std::to_string(i) + ".";
+    std::vector<std::string> names(std::begin(kEncoderStages), std::end(kEncoderStages));
+    for (size_t l = 0; l < m->config().sage_widths.size(); ++l) names.push_back("sage." + std::to_string(l));
+    for (int l = 0; l < m->config().n_vx_layers; ++l) names.push_back("vx." + std::to_string(l));
+    for (const std::string& n : names) {
+      INFO("mesh " << i << " stage " << n);
+      REQUIRE(rec.data.count(n));
+      const double e = max_abs_diff(rec.data[n], gf(p + n));
+      std::printf("[parity f32] mesh %d %-14s max|err| %.2e\n", i, n.c_str(), e);
+      CHECK(e <= 1e-4);
+    }
+  }
+}
+
+TEST_CASE("decoder steps, logits and masks match the golden vectors (f32, 1e-4)") {
+  auto m = model_f32();
+  Session s(*m);
+  for (int i = 0; i < n_meshes(); ++i) {
+    const GoldenPart g = golden_part(i);
+    const std::string p = "m" + std::to_string(i) + ".greedy.";
+    s.encode(g.input());
+    Forced f = teacher_forced(s, gi(p + "tokens"));
+    std::vector<std::string> names = {"input_embedding", "q"};
+    for (int l = 0; l < m->config().n_dec_layers; ++l) names.push_back("dec." + std::to_string(l));
+    for (const std::string& n : names) {
+      INFO("mesh " << i << " " << n);
+      const double e = max_abs_diff(f.rec.data[n], gf(p + n));
+      std::printf("[parity f32] mesh %d %-14s max|err| %.2e\n", i, n.c_str(), e);
+      CHECK(e <= 1e-4);
+    }
+    const double e = max_abs_diff(f.logits, gf(p + "logits"));
+    std::printf("[parity f32] mesh %d %-14s max|err| %.2e\n", i, "logits", e);
+    CHECK(e <= 1e-4);
+    CHECK(f.allowed == gf(p + "allowed"));
+  }
+}
+
+TEST_CASE("greedy and sampled sequences are identical to the reference (f32)") {
+  auto m = model_f32();
+  Session s(*m);
+  const auto seed = static_cast<uint64_t>(*golden().metadata().get_i64("golden.decode_seed"));
+  const double temp = *golden().metadata().get_f64("golden.temperature");
+  for (int i = 0; i < n_meshes(); ++i) {
+    INFO("mesh " << i);
+    s.encode(golden_part(i).input());
+    seamgen::DecodeOptions o;
+    o.greedy = true;
+    auto r = s.decode(o);
+    CHECK(r.tokens == gi("m" + std::to_string(i) + ".greedy.tokens"));
+    CHECK_FALSE(r.hit_t_max);
+    o.greedy = false;
+    o.seed = seed;
+    o.temperature = temp;
+    r = s.decode(o);
+    CHECK(r.tokens == gi("m" + std::to_string(i) + ".sampled.tokens"));
+  }
+}
+
+TEST_CASE("bf16 weights: deviation from the f32 golden and sequences") {
+  // Both routes to bf16: the bf16 file, and f32 weights rounded at load.
+  seamgen::ModelOptions round;
+  round.matrices = seamgen::MatrixType::kBF16;
+  auto rounded = Model::load(kDir + "model.sgw", round);
+  const auto seed = static_cast<uint64_t>(*golden().metadata().get_i64("golden.decode_seed"));
+  const double temp = *golden().metadata().get_f64("golden.temperature");
+  for (auto m : {model_bf16(), rounded}) {
+    Session s(*m);
+    for (int i = 0; i < n_meshes(); ++i) {
+      const GoldenPart g = golden_part(i);
+      const std::string p = "m" + std::to_string(i) + ".";
+      Recorder rec;
+      s.set_trace(rec.fn());
+      s.encode(g.input());
+      s.set_trace(nullptr);
+      const double ek = max_abs_diff(rec.data["keys"], gf(p + "keys"));
+      Forced f = teacher_forced(s, gi(p + "greedy.tokens"));
+      const double eq = max_abs_diff(f.rec.data["q"], gf(p + "greedy.q"));
+      const double el = max_abs_diff(f.logits, gf(p + "greedy.logits"));
+      seamgen::DecodeOptions o;
+      o.greedy = true;
+      const bool greedy_same = s.decode(o).tokens == gi(p + "greedy.tokens");
+      o.greedy = false;
+      o.seed = seed;
+      o.temperature = temp;
+      const bool sampled_same = s.decode(o).tokens == gi(p + "sampled.tokens");
+      std::printf("[parity bf16 %s] mesh %d keys %.2e q %.2e logits %.2e greedy %s sampled %s\n",
+                  m == rounded ? "rounded" : "file", i, ek, eq, el, greedy_same ? "same" : "DIFFERS",
+                  sampled_same ? "same" : "DIFFERS");
+      CHECK(el < 0.1);  // bf16 has 8 mantissa bits; logits of this model are O(10)
+      CHECK(greedy_same);
+      CHECK(sampled_same);
+    }
+  }
+}
+
+namespace {
+
+std::vector<uint8_t> read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// Overwrites the i64 value of metadata `key` in a file image (checksum not
+// updated: load with verify_checksum = false).
+void patch_i64(std::vector<uint8_t>& bytes, const std::string& key, int64_t value) {
+  std::vector<uint8_t> pat(8 + key.size());
+  const uint64_t len = key.size();
+  std::memcpy(pat.data(), &len, 8);
+  std::memcpy(pat.data() + 8, key.data(), key.size());
+  auto it = std::search(bytes.begin(), bytes.end(), pat.begin(), pat.end());
+  REQUIRE(it != bytes.end());
+  const size_t at = (it - bytes.begin()) + pat.size();
+  uint32_t type;
+  std::memcpy(&type, &bytes[at], 4);
+  REQUIRE(type == 1);
+  std::memcpy(&bytes[at + 4], &value, 8);
+}
+
+std::string load_error(const std::vector<uint8_t>& bytes) {
+  seamgen::ModelOptions o;
+  o.verify_checksum = false;
+  try {
+    Model::from_bytes(bytes.data(), bytes.size(), o, "bad.sgw");
+  } catch (const seamgen::Error& e) {
+    CHECK(e.code() == seamgen::ErrorCode::kFormat);
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("shape-check errors name the tensor, its shape and the expected shape") {
+  const std::vector<uint8_t> good = read_bytes(kDir + "model.sgw");
+  REQUIRE(good.size() > 1000);
+  CHECK(load_error(good).empty());
+  {
+    auto b = good;
+    patch_i64(b, "model.ffn_mult", 4);
+    CHECK(load_error(b) == "bad.sgw: tensor pt_cross.ffn.fc1.weight has shape [64,32], expected [128,32]");
+  }
+  {
+    auto b = good;
+    patch_i64(b, "decoder.layers", 3);
+    CHECK_THAT(load_error(b), Catch::Contains("dec.2.ln_self.weight"));
+  }
+  {
+    auto b = good;
+    patch_i64(b, "decoder.layers", 1);
+    CHECK(load_error(b) ==
+          "bad.sgw: tensor dec.1.ln_self.weight [32] is not part of the model the metadata describes");
+  }
+  {
+    auto b = good;
+    patch_i64(b, "vertex.d_p", 48);
+    CHECK(load_error(b) == "bad.sgw: tensor vert_mlp1.weight has shape [32,14], expected [48,14]");
+  }
+  CHECK_THROWS_AS(Model::load(kDir + "does-not-exist.sgw"), seamgen::Error);
+  CHECK_THROWS_WITH(Model::load(kDir + "golden.sgw"), Catch::Contains("seamgen-golden-v1"));
+}
+
+TEST_CASE("the embedded default model loads") {
+  auto bytes = seamgen::default_model_bytes();
+  CHECK(bytes.size() > 1000);
+  INFO(seamgen::default_model_source());
+  auto m = Model::default_model();
+  REQUIRE(m);
+  CHECK(m->config().d > 0);
+  CHECK(Model::default_model() == m);  // loaded once
+}
+
+namespace {
+
+// The golden meshes as one InputMesh (mesh i's vertices offset), so each is a
+// connected component; `first` receives the input vertex id of each mesh's 0.
+seamgen::InputMesh golden_soup(int count, std::vector<int>* first = nullptr) {
+  seamgen::InputMesh in;
+  for (int i = 0; i < count; ++i) {
+    const GoldenPart g = golden_part(i);
+    const int base = static_cast<int>(in.positions.size());
+    if (first) first->push_back(base);
+    for (size_t v = 0; v < g.positions.size() / 3; ++v)
+      in.positions.push_back({g.positions[3 * v] + 3.0 * i, g.positions[3 * v + 1], g.positions[3 * v + 2]});
+    for (size_t f = 0; f < g.faces.size() / 3; ++f)
+      in.add_face({base + g.faces[3 * f], base + g.faces[3 * f + 1], base + g.faces[3 * f + 2]});
+  }
+  return in;
+}
+
+std::vector<std::vector<int>> chain_verts(const std::vector<seamgen::Chain>& chains) {
+  std::vector<std::vector<int>> out;
+  for (const auto& c : chains) out.push_back(c.verts);
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("generate_seams on a whole mesh reproduces the reference's greedy chains") {
+  auto m = model_f32();
+  for (int i = 0; i < n_meshes(); ++i) {
+    INFO("mesh " << i);
+    seamgen::InputMesh in = golden_soup(1);
+    if (i > 0) {  // mesh i alone
+      in = seamgen::InputMesh{};
+      const GoldenPart g = golden_part(i);
+      for (size_t v = 0; v < g.positions.size() / 3; ++v)
+        in.positions.push_back({g.positions[3 * v], g.positions[3 * v + 1], g.positions[3 * v + 2]});
+      for (size_t f = 0; f < g.faces.size() / 3; ++f)
+        in.add_face({g.faces[3 * f], g.faces[3 * f + 1], g.faces[3 * f + 2]});
+    }
+    seamgen::RepairReport rep;
+    const seamgen::Mesh mesh = seamgen::build_mesh(in, {}, &rep);
+    seamgen::GenerateOptions o;
+    o.greedy = true;
+    const auto r = seamgen::generate_seams(*m, mesh, o);
+    REQUIRE(r.parts.size() == 1);
+    // expected: golden greedy chains, input ids -> mesh ids
+    auto expect = seamgen::chains_from_tokens(gi("m" + std::to_string(i) + ".greedy.tokens"));
+    for (auto& c : expect)
+      for (int& v : c.verts) v = mesh.input_to_vertex[v];
+    CHECK(chain_verts(r.chains()) == chain_verts(expect));
+    CHECK(seamgen::validate_tokens(mesh, [&] {
+            std::vector<int> t;
+            for (const auto& c : r.chains()) {
+              for (int v : c.verts) t.push_back(v + seamgen::kVertexToken);
+              t.push_back(seamgen::kEOC);
+            }
+            if (!t.empty()) t.back() = seamgen::kEOS;
+            return t;
+          }()) == "");
+  }
+}
+
+TEST_CASE("generate_seams: results do not depend on the thread count") {
+  auto m = model_f32();
+  const seamgen::Mesh mesh = seamgen::build_mesh(golden_soup(n_meshes()), {}, nullptr);
+  seamgen::GenerateOptions o;
+  o.seed = 5;
+  o.temperature = 1.0;  // high temperature: many different draws
+  o.threads = 1;
+  const auto a = seamgen::generate_seams(*m, mesh, o);
+  REQUIRE(a.parts.size() == static_cast<size_t>(n_meshes()));
+  o.threads = 3;
+  const auto b = seamgen::generate_seams(*m, mesh, o);
+  for (size_t c = 0; c < a.parts.size(); ++c) {
+    CHECK(a.parts[c].tokens == b.parts[c].tokens);
+    CHECK(a.parts[c].seed == seamgen::component_seed(5, static_cast<int>(c)));
+  }
+  CHECK(a.parts[0].seed == 5);
+  CHECK(a.stats.steps == b.stats.steps);
+  CHECK(chain_verts(seamgen::model_seams(mesh, kDir + "model.sgw", o)) == chain_verts(a.chains()));
+  o.seed = 6;
+  const auto c = seamgen::generate_seams(*m, mesh, o);
+  bool any_diff = false;
+  for (size_t k = 0; k < a.parts.size(); ++k) any_diff |= a.parts[k].tokens != c.parts[k].tokens;
+  CHECK(any_diff);
+}
+
+TEST_CASE("t_max caps generation and is reported") {
+  auto m = model_f32();
+  Session s(*m, 8);
+  s.encode(golden_part(0).input());
+  seamgen::DecodeOptions o;
+  o.greedy = true;
+  o.t_max = 5;
+  auto r = s.decode(o);
+  CHECK(r.tokens.size() == 5);
+  CHECK(r.hit_t_max);
+  o.t_max = 9;
+  CHECK_THROWS_AS(s.decode(o), seamgen::Error);
+}
+
+TEST_CASE("draw rule and chains from tokens") {
+  const float lg[3] = {1.0f, 3.0f, 3.0f};
+  CHECK(seamgen::argmax_first(lg, 3) == 1);
+  CHECK(seamgen::draw_categorical(lg, 3, 1.0, 0.0) == 0);
+  CHECK(seamgen::draw_categorical(lg, 3, 1.0, 0.999999) == 2);
+  CHECK(seamgen::draw_categorical(lg, 3, 0.01, 0.4) == 1);
+  const auto ch = seamgen::chains_from_tokens({2, 3, 4, 2, 0, 5, 0, 6, 7, 1, 8, 9});
+  REQUIRE(ch.size() == 2);
+  CHECK(ch[0].verts == std::vector<int>{0, 1, 2, 0});
+  CHECK(ch[0].loop);
+  CHECK(ch[1].verts == std::vector<int>{4, 5});
+  CHECK_FALSE(ch[1].loop);
+}
