@@ -1,0 +1,113 @@
+// seamgen — private pieces of the atlas pipeline (atlas_*.cc).
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <utility>
+#include <vector>
+
+#include "seamgen/atlas.h"
+#include "seamgen/mesh.h"
+
+namespace seamgen::atlas_detail {
+
+inline Vec3 sub3(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+inline double dot3(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+inline Vec3 cross3(const Vec3& a, const Vec3& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+inline double norm3(const Vec3& a) { return std::sqrt(dot3(a, a)); }
+inline double cross2(const Vec2& a, const Vec2& b) { return a[0] * b[1] - a[1] * b[0]; }
+// Twice the signed area of a UV triangle (> 0 counter-clockwise).
+inline double signed_area2(const Vec2& a, const Vec2& b, const Vec2& c) {
+  return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+}
+
+// One chart as its own manifold triangle mesh: a vertex per wedge (the fan
+// of a mesh vertex's corners joined across uncut edges inside the chart).
+struct ChartMesh {
+  std::vector<int> tri_global;             // mesh triangle per chart triangle
+  std::vector<std::array<int, 3>> tris;    // chart vertex ids, mesh winding
+  std::vector<Vec3> pos;                   // per chart vertex
+  std::vector<int> vert_global;            // mesh vertex per chart vertex
+  std::vector<std::array<int, 2>> edges;   // chart vertex pairs (a < b)
+  std::vector<std::array<int, 2>> edge_tris;  // second -1 on the boundary
+  std::vector<int> edge_global;            // mesh edge per chart edge
+  std::vector<std::array<int, 3>> tri_edges;  // edge of corners (k, k+1)
+  std::vector<std::vector<int>> boundary_loops;  // vertex cycles, along the winding
+  std::vector<uint8_t> on_boundary;        // per vertex
+  int genus = 0;
+
+  size_t nv() const { return pos.size(); }
+  size_t nt() const { return tris.size(); }
+  bool closed() const { return boundary_loops.empty(); }
+  bool is_disk() const { return genus == 0 && boundary_loops.size() == 1; }
+};
+
+// The chart of the given mesh triangles (joined across edges with cut[e] == 0).
+ChartMesh build_chart(const Mesh& mesh, const std::vector<uint8_t>& cut,
+                      const std::vector<int>& tris);
+
+// Mesh triangles split into charts: connected across uncut edges.
+std::vector<std::vector<int>> charts_from_cuts(const Mesh& mesh, const std::vector<uint8_t>& cut);
+
+// Cut weight of each chart edge: its length, lowered for sharp (high
+// dihedral) and concave edges, so cuts prefer them.
+std::vector<double> cut_weights(const ChartMesh& c);
+
+// Chart edges to cut so the chart becomes a disk (tree-cotree cut graph:
+// shortest-path tree from the boundary, greedy dual spanning tree, one loop
+// per leftover edge). Handles (2g loops) and joins between boundaries (b-1
+// paths) are cut together; a closed genus-0 chart is opened by a path
+// between two far vertices. Returns chart edge ids.
+std::vector<int> disk_cut(const ChartMesh& c);
+
+// Splits a chart in two through the middle: triangles nearer (along the
+// dual graph) to one of two far-apart triangles than to the other. Returns
+// the two lists of mesh triangles.
+std::pair<std::vector<int>, std::vector<int>> split_chart(const ChartMesh& c);
+
+// Per-triangle 2D coordinates in its own plane: q0 = (0,0), q1 = (|e1|, 0), q2.
+std::vector<std::array<Vec2, 3>> local_frames(const ChartMesh& c);
+
+// Least-squares conformal map; pins two far boundary vertices. Returns false
+// if the solve fails.
+bool lscm(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames,
+          std::vector<Vec2>& uv);
+// Tutte embedding with the (single) boundary loop on a circle by arc length.
+bool tutte(const ChartMesh& c, std::vector<Vec2>& uv);
+// ARAP local/global iterations; the line search keeps every signed area
+// above a floor (never flips). uv must start flip-free.
+void arap(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames, int iterations,
+          std::vector<Vec2>& uv);
+
+// Scales uv so the chart's UV area equals its 3D area.
+void normalise_scale(const ChartMesh& c, std::vector<Vec2>& uv);
+size_t count_non_positive(const ChartMesh& c, const std::vector<Vec2>& uv, double rel_eps);
+// Max and area-weighted sum of the per-triangle area stretch (see AtlasOptions).
+struct Stretch {
+  double max = 1, weighted_sum = 0, area = 0;
+};
+Stretch area_stretch(const ChartMesh& c, const std::vector<Vec2>& uv);
+
+// Pairs of UV triangles whose interiors overlap (grid prefilter + SAT with a
+// tolerance of eps × extent). Stops after max_pairs.
+size_t overlapping_pairs(const std::vector<std::array<Vec2, 3>>& tris, size_t max_pairs,
+                         std::vector<std::pair<int, int>>* pairs = nullptr);
+
+// Convex hull (counter-clockwise, no collinear points).
+std::vector<Vec2> convex_hull(std::vector<Vec2> pts);
+// Rotation angle that makes the hull's bounding box smallest in area.
+double min_area_rotation(const std::vector<Vec2>& hull);
+
+// Packs rectangles (w, h) into [0,1]²: returns the uniform scale s and, per
+// rectangle, its lower-left corner and whether it is turned by 90°; the
+// scaled rectangles keep `margin` from each other and the border.
+struct Placement {
+  double x = 0, y = 0;
+  bool turned = false;
+};
+double pack_rectangles(const std::vector<Vec2>& sizes, double margin, bool allow_turn,
+                       std::vector<Placement>& out);
+
+}  // namespace seamgen::atlas_detail

@@ -1,0 +1,165 @@
+// Packing: convex hull, minimal-area bounding box (rotating calipers),
+// skyline packing of the boxes at one scale into [0,1]².
+#include <algorithm>
+#include <limits>
+#include <numeric>
+
+#include "atlas_internal.h"
+
+namespace seamgen::atlas_detail {
+
+std::vector<Vec2> convex_hull(std::vector<Vec2> p) {
+  std::sort(p.begin(), p.end());
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  if (p.size() < 3) return p;
+  std::vector<Vec2> h(2 * p.size());
+  size_t k = 0;
+  auto turn = [](const Vec2& o, const Vec2& a, const Vec2& b) { return signed_area2(o, a, b); };
+  for (size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && turn(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && turn(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+double min_area_rotation(const std::vector<Vec2>& hull) {
+  // The minimal box has a side along a hull edge: try each edge direction
+  // (O(h²) on these small hulls; the calipers' answer without its bookkeeping).
+  const size_t n = hull.size();
+  if (n < 3) {
+    if (n == 2) return -std::atan2(hull[1][1] - hull[0][1], hull[1][0] - hull[0][0]);
+    return 0;
+  }
+  double best = std::numeric_limits<double>::infinity(), best_angle = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const Vec2& a = hull[i];
+    const Vec2& b = hull[(i + 1) % n];
+    const double len = std::hypot(b[0] - a[0], b[1] - a[1]);
+    if (!(len > 0)) continue;
+    const double cx = (b[0] - a[0]) / len, cy = (b[1] - a[1]) / len;
+    double lo_u = 1e300, hi_u = -1e300, lo_v = 1e300, hi_v = -1e300;
+    for (const Vec2& p : hull) {
+      const double u = p[0] * cx + p[1] * cy, v = -p[0] * cy + p[1] * cx;
+      lo_u = std::min(lo_u, u), hi_u = std::max(hi_u, u);
+      lo_v = std::min(lo_v, v), hi_v = std::max(hi_v, v);
+    }
+    const double area = (hi_u - lo_u) * (hi_v - lo_v);
+    if (area < best * (1 - 1e-12)) best = area, best_angle = -std::atan2(cy, cx);
+  }
+  return best_angle;
+}
+
+namespace {
+
+struct Segment {
+  double x, y, w;
+};
+
+// Skyline bottom-left packing into a strip of width W starting at x = 0.
+// Returns the height used; out receives lower-left corners.
+double skyline(const std::vector<Vec2>& sizes, const std::vector<int>& order, double W,
+               bool allow_turn, std::vector<Placement>& out) {
+  std::vector<Segment> sky{{0, 0, W}};
+  out.assign(sizes.size(), {});
+  double height = 0;
+  for (int r : order) {
+    double best_top = 1e300, best_x = 1e300;
+    bool best_turn = false, found = false;
+    for (int turn = 0; turn < (allow_turn ? 2 : 1); ++turn) {
+      const double w = turn ? sizes[r][1] : sizes[r][0];
+      const double h = turn ? sizes[r][0] : sizes[r][1];
+      if (w > W * (1 + 1e-12)) continue;
+      for (size_t i = 0; i < sky.size(); ++i) {
+        const double x = sky[i].x;
+        if (x + w > W * (1 + 1e-12)) break;
+        double y = 0, covered = 0;
+        for (size_t j = i; j < sky.size() && covered < w; ++j) {
+          y = std::max(y, sky[j].y);
+          covered = sky[j].x + sky[j].w - x;
+        }
+        const double top = y + h;
+        if (top < best_top - 1e-15 || (top <= best_top + 1e-15 && x < best_x)) {
+          best_top = top, best_x = x, best_turn = turn, found = true;
+        }
+      }
+    }
+    if (!found) return 1e300;
+    const double w = best_turn ? sizes[r][1] : sizes[r][0];
+    const double y = best_top - (best_turn ? sizes[r][0] : sizes[r][1]);
+    out[r] = {best_x, y, best_turn};
+    height = std::max(height, best_top);
+    // Raise the skyline over [x0, x1).
+    const double x0 = best_x, x1 = best_x + w;
+    std::vector<Segment> next;
+    for (const Segment& s : sky) {
+      if (s.x + s.w <= x0) next.push_back(s);
+      else if (s.x < x0) next.push_back({s.x, s.y, x0 - s.x});
+    }
+    next.push_back({x0, best_top, w});
+    for (const Segment& s : sky) {
+      if (s.x >= x1) next.push_back(s);
+      else if (s.x + s.w > x1) next.push_back({x1, s.y, s.x + s.w - x1});
+    }
+    std::vector<Segment> merged;
+    for (const Segment& s : next) {
+      if (s.w <= 0) continue;
+      if (!merged.empty() && merged.back().y == s.y) merged.back().w = s.x + s.w - merged.back().x;
+      else merged.push_back(s);
+    }
+    sky.swap(merged);
+  }
+  return height;
+}
+
+}  // namespace
+
+double pack_rectangles(const std::vector<Vec2>& sizes, double margin, bool allow_turn,
+                       std::vector<Placement>& out) {
+  const size_t n = sizes.size();
+  out.assign(n, {});
+  if (n == 0) return 1;
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    const double ha = std::min(sizes[a][0], sizes[a][1]), hb = std::min(sizes[b][0], sizes[b][1]);
+    const double la = std::max(sizes[a][0], sizes[a][1]), lb = std::max(sizes[b][0], sizes[b][1]);
+    return ha != hb ? ha > hb : (la != lb ? la > lb : a < b);
+  });
+  double area = 0, longest = 0;
+  for (const Vec2& s : sizes) area += s[0] * s[1], longest = std::max({longest, s[0], s[1]});
+  // Each rectangle takes its size × s plus the margin on its right and top;
+  // the strip [margin, 1] holds them all.
+  auto fits = [&](double s, std::vector<Placement>& pl) {
+    std::vector<Vec2> sz(n);
+    for (size_t i = 0; i < n; ++i) sz[i] = {sizes[i][0] * s + margin, sizes[i][1] * s + margin};
+    const double W = 1 - margin;
+    const double h = skyline(sz, order, W, allow_turn, pl);
+    return h <= W * (1 + 1e-12);
+  };
+  double hi = (1 - margin) / std::max(1e-300, std::sqrt(area));
+  hi = std::min(hi, (1 - 2 * margin) / std::max(longest, 1e-300));
+  std::vector<Placement> pl;
+  double lo = hi;
+  int guard = 0;
+  while (!fits(lo, pl)) {
+    lo *= 0.7;
+    if (++guard > 200) return 0;
+  }
+  if (lo < hi) {
+    for (int it = 0; it < 24; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      if (fits(mid, pl)) lo = mid;
+      else hi = mid;
+    }
+  }
+  fits(lo, pl);
+  for (size_t i = 0; i < n; ++i) out[i] = {pl[i].x + margin, pl[i].y + margin, pl[i].turned};
+  return lo;
+}
+
+}  // namespace seamgen::atlas_detail

@@ -1,0 +1,456 @@
+// build_atlas: known answers on small shapes, always-valid atlases on the
+// fixture meshes, and the validity checker itself.
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "seamgen/atlas.h"
+#include "seamgen/dataset.h"
+#include "seamgen/error.h"
+#include "seamgen/mesh.h"
+#include "seamgen/seams.h"
+#include "test_meshes.h"
+
+using namespace seamgen;
+using namespace seamgen::testing;
+
+namespace {
+
+Mesh mesh_of(const Shape& s) { return build_mesh(without_uvs(s), BuildOptions{}, nullptr); }
+
+std::vector<int> seams_of(const Mesh& m, const Shape& s) {
+  std::vector<int> out;
+  for (const auto& [a, b] : s.seams) {
+    const int e = m.find_edge(m.input_to_vertex[a], m.input_to_vertex[b]);
+    REQUIRE(e >= 0);
+    out.push_back(e);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+Shape grid(int n, double tilt = 0.3) {
+  Shape s;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const double x = double(i) / n, y = double(j) / n;
+      s.positions.push_back({x, y * std::cos(tilt), y * std::sin(tilt)});
+    }
+  auto id = [&](int i, int j) { return j * (n + 1) + i; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      s.tris.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      s.tris.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return s;
+}
+
+Shape uv_sphere(int rings, int segments) {
+  Shape s;
+  s.positions.push_back({0, -1, 0});
+  for (int r = 1; r < rings; ++r)
+    for (int k = 0; k < segments; ++k) {
+      const double th = M_PI * r / rings, ph = 2 * M_PI * k / segments;
+      s.positions.push_back({std::sin(th) * std::cos(ph), -std::cos(th), std::sin(th) * std::sin(ph)});
+    }
+  s.positions.push_back({0, 1, 0});
+  const int top = static_cast<int>(s.positions.size()) - 1;
+  auto id = [&](int r, int k) { return 1 + (r - 1) * segments + (k % segments); };
+  for (int k = 0; k < segments; ++k) s.tris.push_back({0, id(1, k + 1), id(1, k)});
+  for (int r = 1; r + 1 < rings; ++r)
+    for (int k = 0; k < segments; ++k) {
+      s.tris.push_back({id(r, k), id(r, k + 1), id(r + 1, k + 1)});
+      s.tris.push_back({id(r, k), id(r + 1, k + 1), id(r + 1, k)});
+    }
+  for (int k = 0; k < segments; ++k) s.tris.push_back({top, id(rings - 1, k), id(rings - 1, k + 1)});
+  return s;
+}
+
+// A ramp band around the y axis turning `turns` times (r in [1, 2]): its
+// flattening is a ring sector of more than 360°, so it overlaps itself
+// unless split.
+Shape spiral_band(double turns, int steps_per_turn = 24, double pitch = 0.15) {
+  Shape s;
+  const int n = static_cast<int>(turns * steps_per_turn);
+  for (int i = 0; i <= n; ++i) {
+    const double a = 2 * M_PI * i / steps_per_turn;
+    for (double r : {1.0, 2.0}) s.positions.push_back({r * std::cos(a), pitch * a, r * std::sin(a)});
+  }
+  for (int i = 0; i < n; ++i) {
+    const int a = 2 * i, b = 2 * i + 1, c = 2 * i + 3, d = 2 * i + 2;
+    s.tris.push_back({a, c, b});
+    s.tris.push_back({a, d, c});
+  }
+  return s;
+}
+
+double tri_area3(const Mesh& m, int t) { return triangle_area(m, t); }
+
+void require_valid(const Mesh& m, const Atlas& a) {
+  REQUIRE(a.tri_uv.size() == m.num_tris());
+  const AtlasCheck c = check_atlas(m, a);
+  INFO(c.first_problem);
+  REQUIRE(c.valid());
+  for (int ch : a.tri_chart) REQUIRE((ch >= 0 && ch < a.num_charts));
+}
+
+// Per-chart UV/3D area ratios all equal (one texel density).
+void require_one_density(const Mesh& m, const Atlas& a, double tol) {
+  std::vector<double> a2(a.num_charts, 0), a3(a.num_charts, 0);
+  for (size_t t = 0; t < m.num_tris(); ++t) {
+    const auto& u = a.tri_uv[t];
+    a2[a.tri_chart[t]] += 0.5 * ((u[1][0] - u[0][0]) * (u[2][1] - u[0][1]) - (u[1][1] - u[0][1]) * (u[2][0] - u[0][0]));
+    a3[a.tri_chart[t]] += tri_area3(m, static_cast<int>(t));
+  }
+  const double r0 = a2[0] / a3[0];
+  for (int c = 1; c < a.num_charts; ++c) REQUIRE(a2[c] / a3[c] == Approx(r0).epsilon(tol));
+}
+
+int count_charts(const Atlas& a) {
+  return static_cast<int>(std::set<int>(a.tri_chart.begin(), a.tri_chart.end()).size());
+}
+
+}  // namespace
+
+TEST_CASE("a plane grid is one chart, without distortion", "[atlas]") {
+  const Shape s = grid(8);
+  const Mesh m = mesh_of(s);
+  AtlasReport rep;
+  const Atlas a = build_atlas(m, {}, AtlasOptions{}, &rep);
+  require_valid(m, a);
+  CHECK(a.num_charts == 1);
+  CHECK(rep.charts == 1);
+  CHECK(rep.max_area_stretch == Approx(1).epsilon(1e-6));
+  CHECK(rep.added_disk_edges + rep.added_boundary_edges + rep.added_stretch_edges == 0);
+  CHECK(a.seam_edges.empty());
+  // Conformal: every UV angle equals its 3D angle.
+  for (size_t t = 0; t < m.num_tris(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const auto& p = m.positions;
+      const auto& f = m.tris[t];
+      const Vec3 a3 = p[f[k]], b3 = p[f[(k + 1) % 3]], c3 = p[f[(k + 2) % 3]];
+      auto ang3 = [](Vec3 o, Vec3 x, Vec3 y) {
+        double d = 0, nx = 0, ny = 0;
+        for (int i = 0; i < 3; ++i) d += (x[i] - o[i]) * (y[i] - o[i]), nx += (x[i] - o[i]) * (x[i] - o[i]), ny += (y[i] - o[i]) * (y[i] - o[i]);
+        return std::acos(d / std::sqrt(nx * ny));
+      };
+      const auto& u = a.tri_uv[t];
+      const Vec2 a2 = u[k], b2 = u[(k + 1) % 3], c2 = u[(k + 2) % 3];
+      const double d = (b2[0] - a2[0]) * (c2[0] - a2[0]) + (b2[1] - a2[1]) * (c2[1] - a2[1]);
+      const double n = std::hypot(b2[0] - a2[0], b2[1] - a2[1]) * std::hypot(c2[0] - a2[0], c2[1] - a2[1]);
+      CHECK(std::acos(d / n) == Approx(ang3(a3, b3, c3)).margin(1e-6));
+    }
+  // A single square chart fills most of the square.
+  CHECK(rep.utilisation > 0.9);
+}
+
+TEST_CASE("a cube cut along all 12 edges gives 6 square charts", "[atlas]") {
+  Shape s = cube_cross();
+  s.seams.clear();
+  // The 12 cube edges are the mesh edges between triangles of different faces.
+  const Mesh m0 = mesh_of(s);
+  std::vector<int> seams;
+  for (size_t e = 0; e < m0.edges.size(); ++e) {
+    const Vec3 n0 = triangle_normal(m0, m0.edge_tris[e][0]), n1 = triangle_normal(m0, m0.edge_tris[e][1]);
+    if (n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2] < 0.5) seams.push_back(static_cast<int>(e));
+  }
+  REQUIRE(seams.size() == 12);
+  AtlasReport rep;
+  const Atlas a = build_atlas(m0, seams, AtlasOptions{}, &rep);
+  require_valid(m0, a);
+  CHECK(a.num_charts == 6);
+  CHECK(rep.max_area_stretch == Approx(1).epsilon(1e-6));
+  CHECK(rep.added_disk_edges + rep.added_boundary_edges + rep.added_stretch_edges == 0);
+  CHECK(a.seam_edges == seams);
+  require_one_density(m0, a, 1e-9);
+  CHECK(rep.utilisation > 0.5);
+}
+
+TEST_CASE("the cube cross is one chart that unfolds flat", "[atlas]") {
+  const Shape s = cube_cross();
+  const Mesh m = mesh_of(s);
+  const std::vector<int> seams = seams_of(m, s);
+  REQUIRE(seams.size() == 7);
+  AtlasReport rep;
+  const Atlas a = build_atlas(m, seams, AtlasOptions{}, &rep);
+  require_valid(m, a);
+  CHECK(a.num_charts == 1);
+  CHECK(rep.max_area_stretch < 1.01);  // the cross net is developable
+  CHECK(a.seam_edges == seams);
+  // The same from UVs written by an exporter.
+  const Mesh m2 = build_mesh(with_uvs(s, true), BuildOptions{}, nullptr);
+  const Atlas a2 = build_atlas(m2, seam_edges_from_uv(m2), AtlasOptions{}, nullptr);
+  require_valid(m2, a2);
+  CHECK(a2.num_charts == 1);
+}
+
+TEST_CASE("a closed sphere without seams is cut open into disks", "[atlas]") {
+  const Shape s = uv_sphere(10, 16);
+  const Mesh m = mesh_of(s);
+  AtlasReport rep;
+  const Atlas a = build_atlas(m, {}, AtlasOptions{}, &rep);
+  require_valid(m, a);
+  CHECK(rep.added_disk_edges > 0);
+  CHECK(a.num_charts >= 1);
+  CHECK(a.num_charts <= 4);
+  CHECK(rep.max_area_stretch <= 4.0);
+  CHECK(!rep.notes.empty());
+  CHECK(!a.seam_edges.empty());
+}
+
+TEST_CASE("a closed cube without seams is opened", "[atlas]") {
+  Shape s = cube_cross();
+  s.seams.clear();
+  const Mesh m = mesh_of(s);
+  AtlasReport rep;
+  const Atlas a = build_atlas(m, {}, AtlasOptions{}, &rep);
+  require_valid(m, a);
+  CHECK(rep.added_disk_edges > 0);
+}
+
+TEST_CASE("a torus with one loop needs one more cut", "[atlas]") {
+  Shape s = torus_two_loops(16, 8);
+  // Keep only the meridian (the ring around the tube at u = 0).
+  std::set<std::pair<int, int>> meridian;
+  for (int j = 0; j < 8; ++j) {
+    const int a = j, b = (j + 1) % 8;
+    meridian.insert({std::min(a, b), std::max(a, b)});
+  }
+  s.seams = meridian;
+  const Mesh m = mesh_of(s);
+  const auto seams = seams_of(m, s);
+  REQUIRE(seams.size() == 8);
+  AtlasReport rep;
+  const Atlas a = build_atlas(m, seams, AtlasOptions{}, &rep);
+  require_valid(m, a);
+  CHECK(rep.added_boundary_edges + rep.added_disk_edges > 0);
+  CHECK(rep.added_boundary_edges > 0);  // the tube's two rims joined
+  // The torus without any seam: handles cut (2 loops).
+  AtlasReport rep2;
+  const Atlas a2 = build_atlas(m, {}, AtlasOptions{}, &rep2);
+  require_valid(m, a2);
+  CHECK(rep2.added_disk_edges > 0);
+  // Both artist loops: one chart, already a disk.
+  const Shape s3 = torus_two_loops(16, 8);
+  const Mesh m3 = mesh_of(s3);
+  AtlasReport rep3;
+  const Atlas a3 = build_atlas(m3, seams_of(m3, s3), AtlasOptions{}, &rep3);
+  require_valid(m3, a3);
+  CHECK(rep3.added_disk_edges + rep3.added_boundary_edges == 0);
+}
+
+TEST_CASE("a band turning 1.5 times flattens only after splitting", "[atlas]") {
+  const Shape s = spiral_band(1.5, 24, 0.05);
+  const Mesh m = mesh_of(s);
+  AtlasReport rep;
+  AtlasOptions opt;
+  opt.max_stretch = 1e9;  // only the overlap forces the split
+  const Atlas a = build_atlas(m, {}, opt, &rep);
+  require_valid(m, a);
+  CHECK(rep.split_charts >= 1);
+  CHECK(a.num_charts >= 2);
+  CHECK(rep.added_stretch_edges > 0);
+  bool noted = false;
+  for (const auto& n : rep.notes) noted = noted || n.find("split") != std::string::npos;
+  CHECK(noted);
+}
+
+TEST_CASE("cylinder, capsule and torus artist seams give valid atlases", "[atlas]") {
+  for (const Shape& s : {cylinder_loop_cut(12), capsule_character(12), torus_two_loops(16, 8)}) {
+    const Mesh m = mesh_of(s);
+    const auto seams = seams_of(m, s);
+    AtlasReport rep;
+    const Atlas a = build_atlas(m, seams, AtlasOptions{}, &rep);
+    require_valid(m, a);
+    CHECK(a.num_charts == count_charts(a));
+    CHECK(rep.max_area_stretch <= 4.0);
+    require_one_density(m, a, 1e-6);
+    // Every input seam that opens stays a seam.
+    for (int e : a.seam_edges) REQUIRE(!m.is_boundary_edge(e));
+  }
+}
+
+TEST_CASE("the margin keeps charts apart and off the border", "[atlas]") {
+  Shape s = cube_cross();
+  const Mesh m = mesh_of(s);
+  std::vector<int> seams;
+  for (size_t e = 0; e < m.edges.size(); ++e) {
+    const Vec3 n0 = triangle_normal(m, m.edge_tris[e][0]), n1 = triangle_normal(m, m.edge_tris[e][1]);
+    if (n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2] < 0.5) seams.push_back(static_cast<int>(e));
+  }
+  AtlasOptions opt;
+  opt.margin = 0.05;
+  const Atlas a = build_atlas(m, seams, opt, nullptr);
+  require_valid(m, a);
+  std::vector<std::array<double, 4>> box(a.num_charts, {1e9, 1e9, -1e9, -1e9});
+  for (size_t t = 0; t < m.num_tris(); ++t)
+    for (const Vec2& p : a.tri_uv[t]) {
+      auto& b = box[a.tri_chart[t]];
+      b = {std::min(b[0], p[0]), std::min(b[1], p[1]), std::max(b[2], p[0]), std::max(b[3], p[1])};
+    }
+  for (int i = 0; i < a.num_charts; ++i) {
+    CHECK(box[i][0] >= 0.05 - 1e-9);
+    CHECK(box[i][1] >= 0.05 - 1e-9);
+    CHECK(box[i][2] <= 0.95 + 1e-9);
+    CHECK(box[i][3] <= 0.95 + 1e-9);
+    for (int j = i + 1; j < a.num_charts; ++j) {
+      const double gx = std::max(box[j][0] - box[i][2], box[i][0] - box[j][2]);
+      const double gy = std::max(box[j][1] - box[i][3], box[i][1] - box[j][3]);
+      CHECK(std::max(gx, gy) >= 0.05 - 1e-9);
+    }
+  }
+}
+
+TEST_CASE("check_atlas finds flips, zero areas, overlaps and range errors", "[atlas][check]") {
+  const Shape s = grid(2, 0);
+  const Mesh m = mesh_of(s);
+  Atlas a = build_atlas(m, {}, AtlasOptions{}, nullptr);
+  REQUIRE(check_atlas(m, a).valid());
+  auto uv = a.tri_uv;
+  {  // mirror corner 0 across the opposite edge: flipped, over a neighbour
+    const Vec2 p = uv[0][0], a0 = uv[0][1], b0 = uv[0][2];
+    const double dx = b0[0] - a0[0], dy = b0[1] - a0[1];
+    const double t = ((p[0] - a0[0]) * dx + (p[1] - a0[1]) * dy) / (dx * dx + dy * dy);
+    const Vec2 f{a0[0] + t * dx, a0[1] + t * dy};
+    uv[0][0] = {2 * f[0] - p[0], 2 * f[1] - p[1]};
+  }
+  AtlasCheck c = check_atlas(m, uv);
+  CHECK(c.flipped == 1);
+  CHECK(c.overlaps >= 1);
+  uv = a.tri_uv;
+  std::swap(uv[0][1], uv[0][2]);
+  CHECK(check_atlas(m, uv).flipped == 1);
+  uv = a.tri_uv;
+  uv[1][2] = uv[1][1];
+  CHECK(check_atlas(m, uv).degenerate == 1);
+  uv = a.tri_uv;
+  for (auto& p : uv[3]) p[0] += 2;
+  CHECK(check_atlas(m, uv).outside == 1);
+  uv = a.tri_uv;
+  for (size_t t = 0; t < uv.size(); ++t)
+    if (t != 0) uv[t] = uv[0];  // all stacked
+  CHECK(check_atlas(m, uv).overlaps >= 1);
+  uv = a.tri_uv;
+  uv.pop_back();
+  CHECK(check_atlas(m, uv).wrong_size == 1);
+  CHECK(!check_atlas(m, uv).first_problem.empty());
+}
+
+TEST_CASE("bad arguments are reported", "[atlas]") {
+  const Mesh m = mesh_of(grid(2));
+  CHECK_THROWS_AS(build_atlas(m, {999}, AtlasOptions{}, nullptr), Error);
+  AtlasOptions opt;
+  opt.margin = 0.5;
+  CHECK_THROWS_AS(build_atlas(m, {}, opt, nullptr), Error);
+}
+
+TEST_CASE("the artist seams of every fixture part give valid atlases", "[atlas][fixture]") {
+  const std::string dir = std::string(SEAMGEN_SOURCE_DIR) + "/tests/data/fixture";
+  int parts = 0;
+  for (const auto& f : std::filesystem::directory_iterator(dir)) {
+    if (f.path().extension() != ".obj") continue;
+    const InputMesh in = load_mesh(f.path().string());
+    const Mesh mesh = build_mesh(in, BuildOptions{}, nullptr);
+    std::vector<int> comp;
+    const int nc = connected_components(mesh, comp);
+    for (int c = 0; c < nc; ++c) {
+      const Mesh part = extract_component(mesh, comp, c);
+      const auto seams = seam_edges_from_uv(part);
+      AtlasReport rep;
+      INFO(f.path().filename().string() << " part " << c);
+      const Atlas a = build_atlas(part, seams, AtlasOptions{}, &rep);
+      require_valid(part, a);
+      ++parts;
+    }
+    // The whole file at once (several parts in one atlas).
+    const Atlas all = build_atlas(mesh, seam_edges_from_uv(mesh), AtlasOptions{}, nullptr);
+    require_valid(mesh, all);
+  }
+  CHECK(parts > 0);
+}
+
+// The real validation parts (hidden; run by hand when data/dataset exists):
+//   build-atlas/tests/atlas/test_atlas "[.validation]"
+// Prints the share of valid atlases, charts vs the artist's UV islands,
+// stretch and time per part.
+TEST_CASE("validation parts: atlas statistics", "[.validation]") {
+  const std::string dir = std::string(SEAMGEN_SOURCE_DIR) + "/data/dataset";
+  if (!std::filesystem::exists(dir)) {
+    WARN("no data/dataset");
+    return;
+  }
+  std::vector<std::string> files;
+  for (const auto& f : std::filesystem::directory_iterator(dir))
+    if (f.path().filename().string().rfind("samples-", 0) == 0) files.push_back(f.path().string());
+  std::sort(files.begin(), files.end());
+  size_t parts = 0, valid = 0, failed = 0, tris = 0;
+  double charts = 0, islands = 0, mean_stretch = 0, max_stretch = 0, ms = 0, ms_max = 0;
+  double util = 0;
+  size_t repaired = 0, added = 0;
+  for (const auto& path : files) {
+    std::ifstream in(path);
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.find("\"split\":\"val\"") == std::string::npos) continue;
+      const auto j = nlohmann::json::parse(line);
+      if (j.value("split", "") != "val") continue;
+      InputMesh im;
+      for (const auto& p : j["positions"]) im.positions.push_back({p[0].get<double>(), p[1].get<double>(), p[2].get<double>()});
+      for (const auto& f : j["faces"]) im.add_face({f[0].get<int64_t>(), f[1].get<int64_t>(), f[2].get<int64_t>()});
+      const Mesh m = build_mesh(im, BuildOptions{}, nullptr);
+      std::vector<int> seams;
+      int prev = -1;
+      for (int t : j["tokens"].get<std::vector<int>>()) {
+        if (t < kVertexToken) {
+          prev = -1;
+          continue;
+        }
+        const int v = m.input_to_vertex[t - kVertexToken];
+        if (prev >= 0) {
+          const int e = m.find_edge(prev, v);
+          if (e >= 0) seams.push_back(e);
+        }
+        prev = v;
+      }
+      std::sort(seams.begin(), seams.end());
+      seams.erase(std::unique(seams.begin(), seams.end()), seams.end());
+      ++parts;
+      tris += m.num_tris();
+      try {
+        AtlasReport rep;
+        const auto t0 = std::chrono::steady_clock::now();
+        const Atlas a = build_atlas(m, seams, AtlasOptions{}, &rep);
+        const double dt = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        ms += dt, ms_max = std::max(ms_max, dt);
+        if (check_atlas(m, a).valid()) ++valid;
+        charts += a.num_charts;
+        islands += j.value("n_uv_islands", 0);
+        mean_stretch += rep.mean_area_stretch;
+        max_stretch = std::max(max_stretch, rep.max_area_stretch);
+        util += rep.utilisation;
+        const size_t add = rep.added_disk_edges + rep.added_boundary_edges + rep.added_stretch_edges;
+        added += add;
+        repaired += add > 0;
+      } catch (const std::exception& e) {
+        ++failed;
+        UNSCOPED_INFO(j.value("id", "") << ": " << e.what());
+      }
+    }
+  }
+  std::printf(
+      "validation parts: %zu (%zu triangles), valid %zu (%.2f%%), failed %zu\n"
+      "charts/part %.2f vs artist islands/part %.2f; parts repaired %zu, added edges %zu\n"
+      "area stretch: mean of part means %.4f, max %.3f; utilisation mean %.3f\n"
+      "time: %.3f ms/part mean, %.3f ms max\n",
+      parts, tris, valid, parts ? 100.0 * valid / parts : 0.0, failed, charts / std::max<size_t>(parts, 1),
+      islands / std::max<size_t>(parts, 1), repaired, added, mean_stretch / std::max<size_t>(parts, 1),
+      max_stretch, util / std::max<size_t>(parts, 1), ms / std::max<size_t>(parts, 1), ms_max);
+  CHECK(failed == 0);
+  CHECK(valid == parts);
+}
