@@ -51,12 +51,3 @@ target_sources(seamgen_engine PRIVATE
   src/atlas_pack.cc
   src/atlas_check.cc)
 target_link_libraries(seamgen_engine PRIVATE Eigen3::Eigen)
-
-# The atlas: charts, make_disk, flattening (Eigen sparse solvers), packing.
-target_sources(seamgen_engine PRIVATE
-  src/atlas.cc
-  src/atlas_chart.cc
-  src/atlas_flatten.cc
-  src/atlas_pack.cc
-  src/atlas_check.cc)
-target_link_libraries(seamgen_engine PRIVATE Eigen3::Eigen)
