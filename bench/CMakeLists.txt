@@ -11,3 +11,9 @@ if(SEAMGEN_BUILD_TESTS)
   add_test(NAME kernels_simd_speedup COMMAND bench_kernels --seamgen_speedup_check --min_ratio=3)
   set_tests_properties(kernels_simd_speedup PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
 endif()
+
+# bench_atlas: build_atlas per part on the fixture meshes and the first
+# validation parts of data/dataset (see the comment at the top of bench_atlas.cc).
+add_executable(bench_atlas bench_atlas.cc)
+target_link_libraries(bench_atlas PRIVATE seamgen_engine benchmark::benchmark nlohmann_json::nlohmann_json seamgen_options)
+target_compile_definitions(bench_atlas PRIVATE SEAMGEN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
