@@ -4,6 +4,8 @@ add_executable(seamgen
   cmd_seams.cc
   cmd_info.cc
   cmd_dataset.cc
+  cmd_cut.cc
+  cmd_eval.cc
   output.cc
 )
 target_link_libraries(seamgen PRIVATE seamgen_engine seamgen_weights seamgen_options CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)

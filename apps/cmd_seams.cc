@@ -18,6 +18,7 @@ namespace {
 struct SeamsArgs {
   std::string input;
   std::string output = "-";
+  std::string parts;
   double weld = BuildOptions{}.weld_tolerance;
   double uv_tol = 1e-5;
   bool quiet = false;
@@ -73,6 +74,11 @@ void run_seams(const SeamsArgs& a) {
                {"edges", mesh.edges.size()},
                {"components", connected_components(mesh, comp)},
                {"repairs", repair_json(rep)}};
+  if (!a.parts.empty()) {
+    nlohmann::json p = parts_json(in, mesh, chains);
+    p["chains"] = j["chains"];
+    write_output(a.parts, p.dump() + "\n");
+  }
   write_output(a.output, j.dump() + "\n");
   if (!a.quiet) {
     std::cerr << "seamgen: " << a.input << ": " << rep.summary() << "\n";
@@ -90,6 +96,8 @@ void register_seams(CLI::App& root, Action& run) {
       "seams", "Seams of a mesh's existing UVs (edges whose two faces disagree on a UV), as ChainingSeams JSON");
   cmd->add_option("input", args->input, "Mesh with UVs (.obj; also .ply with texcoords)")->required();
   cmd->add_option("-o,--output", args->output, "Output JSON file ('-' = stdout)")->capture_default_str();
+  cmd->add_option("--parts", args->parts,
+                  "Also write the loop-induced part segmentation (part id per input face) as JSON");
   cmd->add_option("--weld-tolerance", args->weld,
                   "Merge vertices closer than this fraction of the bounding-box diagonal")
       ->capture_default_str()

@@ -5,7 +5,13 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
+
+#include "seamgen/mesh.h"
+#include "seamgen/metrics.h"
+#include "seamgen/seams.h"
 
 namespace seamgen::cli {
 
@@ -14,6 +20,16 @@ using Action = std::function<void()>;
 void register_seams(CLI::App& root, Action& run);
 void register_info(CLI::App& root, Action& run);
 void register_dataset(CLI::App& root, Action& run);
+void register_eval(CLI::App& root, Action& run);
+void register_cut(CLI::App& root, Action& run);
+
+// Shared JSON pieces (cmd_eval.cc, cmd_cut.cc).
+nlohmann::json repair_report_json(const RepairReport& r);
+nlohmann::json metrics_json(const UvMetrics& m, bool per_chart = false);
+std::string metrics_table(const UvMetrics& m);
+// The loop-induced part segmentation (loop_parts) as JSON: a part id per
+// input face, numbered coarse to fine; chains are indices into `chains`.
+nlohmann::json parts_json(const InputMesh& in, const Mesh& mesh, const std::vector<Chain>& chains);
 
 // Writes `text` to `path` atomically: a temporary file next to it, then a
 // rename, so a failure never leaves a half-written output. "-" is stdout.

@@ -12,6 +12,8 @@ int main(int argc, char** argv) {
   seamgen::cli::register_seams(app, run);
   seamgen::cli::register_info(app, run);
   seamgen::cli::register_dataset(app, run);
+  seamgen::cli::register_cut(app, run);
+  seamgen::cli::register_eval(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

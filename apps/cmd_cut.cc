@@ -1,0 +1,292 @@
+// `seamgen cut IN -o OUT.obj [...]`: seams → a valid UV atlas → the mesh
+// written back with UVs, plus optional seams JSON, report JSON (repairs,
+// atlas report, metrics of the result), loop-induced parts and a preview.
+//
+// Seams come from --seams-from (the JSON `seamgen seams` writes, or
+// {"chains": [[v, ...], ...]}), in the input file's vertex ids; without it,
+// from the mesh's own UVs. The learned model is not wired in here yet.
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+
+#include "commands.h"
+#include "seamgen/atlas.h"
+#include "seamgen/error.h"
+#include "seamgen/mesh.h"
+#include "seamgen/metrics.h"
+#include "seamgen/obj_writer.h"
+#include "seamgen/preview.h"
+#include "seamgen/seams.h"
+
+namespace seamgen::cli {
+
+nlohmann::json repair_report_json(const RepairReport& r) {
+  return {{"input_vertices", r.input_vertices},
+          {"input_faces", r.input_faces},
+          {"unreferenced_vertices", r.unreferenced_vertices},
+          {"welded_vertices", r.welded_vertices},
+          {"polygons_triangulated", r.polygons_triangulated},
+          {"degenerate_faces", r.degenerate_faces},
+          {"duplicate_faces", r.duplicate_faces},
+          {"double_sided_faces", r.double_sided_faces},
+          {"flipped_faces", r.flipped_faces},
+          {"nonmanifold_edges", r.nonmanifold_edges},
+          {"split_vertices", r.split_vertices},
+          {"detached_faces", r.detached_faces},
+          {"triangles", r.triangles}};
+}
+
+nlohmann::json parts_json(const InputMesh& in, const Mesh& mesh, const std::vector<Chain>& chains) {
+  const PartSegmentation ps = loop_parts(mesh, chains);
+  const std::vector<int> face_part = input_face_values(in, mesh, ps.tri_part);
+  std::vector<double> area(ps.num_parts, 0.0);
+  std::vector<int> tris(ps.num_parts, 0), faces(ps.num_parts, 0);
+  for (size_t t = 0; t < mesh.num_tris(); ++t) {
+    area[ps.tri_part[t]] += triangle_area(mesh, static_cast<int>(t));
+    ++tris[ps.tri_part[t]];
+  }
+  for (int p : face_part)
+    if (p >= 0) ++faces[p];
+  nlohmann::json parts = nlohmann::json::array();
+  for (int p = 0; p < ps.num_parts; ++p)
+    parts.push_back({{"id", p},
+                     {"created_by_chain", ps.created_by[p]},
+                     {"input_faces", faces[p]},
+                     {"triangles", tris[p]},
+                     {"area", area[p]}});
+  int loops = 0;
+  for (const Chain& c : chains) loops += c.loop;
+  return {{"num_parts", ps.num_parts}, {"loops", loops}, {"face_part", face_part}, {"parts", parts}};
+}
+
+namespace {
+
+struct CutArgs {
+  std::string input;
+  std::string output;
+  std::string seams_out, report_out, preview_out, parts_out, seams_from;
+  double margin = AtlasOptions{}.margin;
+  double weld = BuildOptions{}.weld_tolerance;
+  double uv_tol = 1e-5;
+  bool quiet = false;
+};
+
+nlohmann::json seams_json(const Mesh& mesh, const std::vector<int>& seams, const std::vector<Chain>& chains) {
+  std::set<std::pair<int, int>> edge_set;
+  for (int e : seams) {
+    const int x = mesh.vertex_input[mesh.edges[e][0]], y = mesh.vertex_input[mesh.edges[e][1]];
+    edge_set.insert({std::min(x, y), std::max(x, y)});
+  }
+  nlohmann::json j;
+  j["seam_edges"] = nlohmann::json::array();
+  for (const auto& [x, y] : edge_set) j["seam_edges"].push_back({x, y});
+  j["chains"] = nlohmann::json::array();
+  j["loops"] = nlohmann::json::array();
+  for (const Chain& c : chains) {
+    nlohmann::json verts = nlohmann::json::array();
+    for (int v : c.verts) verts.push_back(mesh.vertex_input[v]);
+    j["chains"].push_back(verts);
+    j["loops"].push_back(c.loop);
+  }
+  return j;
+}
+
+// Seam edges (Mesh edge ids) from a seams JSON in input vertex ids. A welded
+// or split position may have several Mesh vertices: every Mesh edge between
+// copies of the two named positions is taken.
+std::vector<int> read_seams(const std::string& path, const InputMesh& in, const Mesh& mesh) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw Error(ErrorCode::kIo, path + (std::filesystem::exists(path) ? ": cannot open for reading" : ": no such file"));
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(f);
+  } catch (const std::exception& e) {
+    throw Error(ErrorCode::kFormat, path + ": not valid JSON (" + std::string(e.what()).substr(0, 120) + ")");
+  }
+  std::vector<std::vector<int>> by_rep(in.positions.size());  // representative input id → mesh vertices
+  for (size_t v = 0; v < mesh.num_vertices(); ++v) {
+    const int r = mesh.vertex_input[v];
+    if (r >= 0 && static_cast<size_t>(r) < by_rep.size()) by_rep[r].push_back(static_cast<int>(v));
+  }
+  auto copies = [&](const nlohmann::json& id) -> const std::vector<int>& {
+    if (!id.is_number_integer()) throw Error(ErrorCode::kFormat, path + ": vertex ids must be integers");
+    const long long v = id.get<long long>();
+    if (v < 0 || static_cast<size_t>(v) >= in.positions.size())
+      throw Error(ErrorCode::kInvalidArgument, path + ": vertex " + std::to_string(v) + " is not a vertex of " +
+                                                   in.path + " (it has " + std::to_string(in.positions.size()) +
+                                                   ")");
+    const int mv = mesh.input_to_vertex[v];
+    if (mv < 0)
+      throw Error(ErrorCode::kInvalidArgument,
+                  path + ": vertex " + std::to_string(v) + " is used by no face that survived repair");
+    return by_rep[mesh.vertex_input[mv]];
+  };
+  std::set<int> edges;
+  auto add = [&](const nlohmann::json& a, const nlohmann::json& b) {
+    bool found = false;
+    for (int x : copies(a))
+      for (int y : copies(b)) {
+        const int e = mesh.find_edge(x, y);
+        if (e >= 0) {
+          edges.insert(e);
+          found = true;
+        }
+      }
+    if (!found)
+      throw Error(ErrorCode::kInvalidArgument, path + ": seam edge (" + a.dump() + ", " + b.dump() +
+                                                   ") is not an edge of the mesh");
+  };
+  if (j.is_object() && j.contains("seam_edges")) {
+    if (!j["seam_edges"].is_array()) throw Error(ErrorCode::kFormat, path + ": \"seam_edges\" must be an array");
+    for (const auto& e : j["seam_edges"]) {
+      if (!e.is_array() || e.size() != 2) throw Error(ErrorCode::kFormat, path + ": a seam edge must be [a, b]");
+      add(e[0], e[1]);
+    }
+  } else if (j.is_object() && j.contains("chains")) {
+    if (!j["chains"].is_array()) throw Error(ErrorCode::kFormat, path + ": \"chains\" must be an array");
+    for (const auto& c : j["chains"]) {
+      if (!c.is_array()) throw Error(ErrorCode::kFormat, path + ": a chain must be an array of vertex ids");
+      for (size_t i = 0; i + 1 < c.size(); ++i) add(c[i], c[i + 1]);
+    }
+  } else {
+    throw Error(ErrorCode::kFormat, path + ": expected {\"seam_edges\": [[a,b],...]} or {\"chains\": [[v,...],...]}");
+  }
+  return {edges.begin(), edges.end()};
+}
+
+void run_cut(const CutArgs& a) {
+  const InputMesh in = load_mesh(a.input);
+  BuildOptions bo;
+  bo.weld_tolerance = a.weld;
+  RepairReport rep;
+  const Mesh mesh = build_mesh(in, bo, &rep);
+
+  std::vector<int> seams;
+  std::string seam_source;
+  if (!a.seams_from.empty()) {
+    seams = read_seams(a.seams_from, in, mesh);
+    seam_source = a.seams_from;
+  } else if (mesh.has_uv) {
+    seams = seam_edges_from_uv(mesh, a.uv_tol);
+    seam_source = "uv";
+  } else {
+    throw Error(ErrorCode::kInvalidArgument,
+                a.input + ": the mesh has no UVs and no --seams-from was given; the learned seam model is not "
+                          "available in `cut` yet (give seams with --seams-from SEAMS.json)");
+  }
+  const std::vector<Chain> input_chains = chaining_seams(mesh, seams);
+
+  AtlasOptions ao;
+  ao.margin = a.margin;
+  AtlasReport arep;
+  const Atlas atlas = build_atlas(mesh, seams, ao, &arep);
+
+  Mesh result = mesh;
+  result.tri_uv = atlas.tri_uv;
+  result.tri_has_uv.assign(mesh.num_tris(), 1);
+  result.has_uv = true;
+  const UvMetrics metrics = compute_metrics(result);
+  ObjWriteReport wrep;
+  const std::string obj = obj_with_uvs(in, mesh, atlas.tri_uv, atlas.tri_chart, &wrep);
+  const std::vector<Chain> final_chains = chaining_seams(mesh, atlas.seam_edges);
+
+  // Everything is computed before anything is written.
+  std::vector<std::pair<std::string, std::string>> outputs;
+  outputs.push_back({a.output, obj});
+  if (!a.seams_out.empty()) {
+    nlohmann::json j = seams_json(mesh, atlas.seam_edges, final_chains);
+    j["mesh"] = {{"file", a.input}, {"vertices", mesh.num_vertices()}, {"triangles", mesh.num_tris()},
+                 {"edges", mesh.edges.size()}, {"repairs", repair_report_json(rep)}};
+    outputs.push_back({a.seams_out, j.dump() + "\n"});
+  }
+  if (!a.parts_out.empty()) {
+    nlohmann::json j = parts_json(in, mesh, input_chains);
+    j["chains"] = seams_json(mesh, seams, input_chains)["chains"];
+    outputs.push_back({a.parts_out, j.dump() + "\n"});
+  }
+  if (!a.report_out.empty()) {
+    nlohmann::json atlas_j = {{"charts", arep.charts},
+                              {"input_seam_edges", arep.input_seam_edges},
+                              {"added_disk_edges", arep.added_disk_edges},
+                              {"added_boundary_edges", arep.added_boundary_edges},
+                              {"added_stretch_edges", arep.added_stretch_edges},
+                              {"split_charts", arep.split_charts},
+                              {"tutte_fallbacks", arep.tutte_fallbacks},
+                              {"notes", arep.notes},
+                              {"max_area_stretch", arep.max_area_stretch},
+                              {"mean_area_stretch", arep.mean_area_stretch},
+                              {"utilisation", arep.utilisation},
+                              {"final_seam_edges", atlas.seam_edges.size()},
+                              {"margin", a.margin}};
+    nlohmann::json j = {{"input", a.input},
+                        {"output", a.output},
+                        {"seams_from", seam_source},
+                        {"repairs", repair_report_json(rep)},
+                        {"atlas", atlas_j},
+                        {"obj", {{"faces_written", wrep.faces_written},
+                                 {"uvs", wrep.uvs},
+                                 {"split_polygons", wrep.split_polygons},
+                                 {"filled_faces", wrep.filled_faces},
+                                 {"copied_source_lines", wrep.copied_source}}},
+                        {"metrics", metrics_json(metrics)}};
+    outputs.push_back({a.report_out, j.dump(2) + "\n"});
+  }
+  if (!a.preview_out.empty()) {
+    PreviewOptions po;
+    po.title = std::filesystem::path(a.input).filename().string();
+    outputs.push_back({a.preview_out, render_preview_png(mesh, atlas.tri_uv, atlas.tri_chart, final_chains, po)});
+  }
+  for (const auto& [path, text] : outputs) {  // a missing folder fails before anything is written
+    const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+    std::error_code ec;
+    if (path != "-" && !dir.empty() && !std::filesystem::is_directory(dir, ec))
+      throw Error(ErrorCode::kIo, path + ": folder " + dir.string() + " does not exist");
+  }
+  for (const auto& [path, text] : outputs) write_output(path, text);
+
+  if (!a.quiet) {
+    std::cerr << "seamgen: " << a.input << ": " << rep.summary() << "\n";
+    std::cerr << "seamgen: " << seams.size() << " seam edges (" << seam_source << ") -> " << atlas.num_charts
+              << " charts, " << (arep.added_disk_edges + arep.added_boundary_edges + arep.added_stretch_edges)
+              << " edges added; distortion " << metrics.distortion << ", angle preservation "
+              << metrics.angle_preservation << (metrics.valid() ? "" : " (NOT valid)") << " -> " << a.output
+              << "\n";
+  }
+}
+
+}  // namespace
+
+void register_cut(CLI::App& root, Action& run) {
+  auto args = std::make_shared<CutArgs>();
+  CLI::App* cmd = root.add_subcommand(
+      "cut", "Cut seams and build a UV atlas: writes the mesh with UVs (OBJ), optionally seams, report, parts and "
+             "a preview PNG");
+  cmd->add_option("input", args->input, "Mesh (.obj, .ply, .off, .stl)")->required();
+  cmd->add_option("-o,--output", args->output, "Output OBJ with UVs")->required();
+  cmd->add_option("--seams", args->seams_out, "Write the final seams (input + added) as seams JSON");
+  cmd->add_option("--report", args->report_out, "Write a JSON report: repairs, atlas, metrics of the result");
+  cmd->add_option("--preview", args->preview_out, "Write a preview PNG (four views with seams, UV layout)");
+  cmd->add_option("--parts", args->parts_out, "Write the loop-induced part segmentation (part id per input face)");
+  cmd->add_option("--seams-from", args->seams_from,
+                  "Use these seams (JSON of `seamgen seams`: seam_edges or chains, input vertex ids); default: "
+                  "the mesh's own UV seams");
+  cmd->add_option("--margin", args->margin, "Gap between charts in the [0,1] square")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.2));
+  cmd->add_option("--weld-tolerance", args->weld,
+                  "Merge vertices closer than this fraction of the bounding-box diagonal")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.1));
+  cmd->add_option("--uv-tolerance", args->uv_tol, "UVs closer than this (relative to the UV extent) are equal")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.1));
+  cmd->add_flag("-q,--quiet", args->quiet, "Print nothing on success");
+  cmd->callback([args, &run] { run = [args] { run_cut(*args); }; });
+}
+
+}  // namespace seamgen::cli
