@@ -379,7 +379,8 @@ TEST_CASE("the artist seams of every fixture part give valid atlases", "[atlas][
 //   build-atlas/tests/atlas/test_atlas "[.validation]"
 // Prints the share of valid atlases, charts vs the artist's UV islands,
 // stretch and time per part.
-TEST_CASE("validation parts: atlas statistics", "[.validation]") {
+namespace {
+void validation_run(bool artist_seams) {
   const std::string dir = std::string(SEAMGEN_SOURCE_DIR) + "/data/dataset";
   if (!std::filesystem::exists(dir)) {
     WARN("no data/dataset");
@@ -392,7 +393,7 @@ TEST_CASE("validation parts: atlas statistics", "[.validation]") {
   size_t parts = 0, valid = 0, failed = 0, tris = 0;
   double charts = 0, islands = 0, mean_stretch = 0, max_stretch = 0, ms = 0, ms_max = 0;
   double util = 0;
-  size_t repaired = 0, added = 0;
+  size_t repaired = 0, added = 0, disk = 0, joins = 0, splits = 0, tutte = 0;
   for (const auto& path : files) {
     std::ifstream in(path);
     std::string line;
@@ -420,6 +421,7 @@ TEST_CASE("validation parts: atlas statistics", "[.validation]") {
       }
       std::sort(seams.begin(), seams.end());
       seams.erase(std::unique(seams.begin(), seams.end()), seams.end());
+      if (!artist_seams) seams.clear();
       ++parts;
       tris += m.num_tris();
       try {
@@ -436,6 +438,8 @@ TEST_CASE("validation parts: atlas statistics", "[.validation]") {
         util += rep.utilisation;
         const size_t add = rep.added_disk_edges + rep.added_boundary_edges + rep.added_stretch_edges;
         added += add;
+        disk += rep.added_disk_edges, joins += rep.added_boundary_edges;
+        splits += rep.split_charts, tutte += rep.tutte_fallbacks;
         repaired += add > 0;
       } catch (const std::exception& e) {
         ++failed;
@@ -444,13 +448,19 @@ TEST_CASE("validation parts: atlas statistics", "[.validation]") {
     }
   }
   std::printf(
-      "validation parts: %zu (%zu triangles), valid %zu (%.2f%%), failed %zu\n"
+      "%s\nvalidation parts: %zu (%zu triangles), valid %zu (%.2f%%), failed %zu\n"
       "charts/part %.2f vs artist islands/part %.2f; parts repaired %zu, added edges %zu\n"
       "area stretch: mean of part means %.4f, max %.3f; utilisation mean %.3f\n"
-      "time: %.3f ms/part mean, %.3f ms max\n",
-      parts, tris, valid, parts ? 100.0 * valid / parts : 0.0, failed, charts / std::max<size_t>(parts, 1),
+      "time: %.3f ms/part mean, %.3f ms max\n"
+      "added edges by cause: disk %zu, boundary joins %zu, stretch/overlap splits %zu (%zu splits); Tutte starts %zu\n",
+      artist_seams ? "artist seams" : "no seams (every part cut open by make_disk)", parts, tris, valid, parts ? 100.0 * valid / parts : 0.0, failed, charts / std::max<size_t>(parts, 1),
       islands / std::max<size_t>(parts, 1), repaired, added, mean_stretch / std::max<size_t>(parts, 1),
-      max_stretch, util / std::max<size_t>(parts, 1), ms / std::max<size_t>(parts, 1), ms_max);
+      max_stretch, util / std::max<size_t>(parts, 1), ms / std::max<size_t>(parts, 1), ms_max, disk, joins,
+      added - disk - joins, splits, tutte);
   CHECK(failed == 0);
   CHECK(valid == parts);
 }
+}  // namespace
+
+TEST_CASE("validation parts: atlas statistics", "[.validation]") { validation_run(true); }
+TEST_CASE("validation parts without seams: atlas statistics", "[.validation]") { validation_run(false); }
