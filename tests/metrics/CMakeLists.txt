@@ -1,0 +1,1 @@
+seamgen_add_test(test_metrics SOURCES test_metrics.cc LIBS seamgen_engine seamgen_test_meshes)
