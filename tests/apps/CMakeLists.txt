@@ -1,5 +1,7 @@
 seamgen_add_test(test_cli SOURCES test_cli.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(test_cli seamgen)
+seamgen_add_test(test_cli_cut SOURCES test_cli_cut.cc LIBS nlohmann_json::nlohmann_json)
+add_dependencies(test_cli_cut seamgen)
 
 # Independent seam checker (tests/apps/check_seams.py) against `seamgen seams`:
 # on the bundled example always, and on real artist-UV'd assets when the

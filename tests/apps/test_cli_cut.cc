@@ -1,0 +1,242 @@
+// `seamgen eval` and `seamgen cut` end to end.
+#include <sys/wait.h>
+
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kBin = std::string(SEAMGEN_BINARY_DIR) + "/seamgen";
+const std::string kExample = std::string(SEAMGEN_SOURCE_DIR) + "/apps/examples/capsule.obj";
+
+struct Run {
+  int code;
+  std::string out, err;
+};
+
+std::string slurp(const std::string& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+const std::string& dir() {
+  static const std::string d = [] {
+    std::string t = (fs::temp_directory_path() / "seamgen-cut-XXXXXX").string();
+    return std::string(mkdtemp(t.data()));
+  }();
+  return d;
+}
+
+Run run(const std::string& args) {
+  const std::string o = dir() + "/stdout", e = dir() + "/stderr";
+  const int st = std::system((kBin + " " + args + " >" + o + " 2>" + e).c_str());
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, slurp(o), slurp(e)};
+}
+
+std::string write(const std::string& name, const std::string& text) {
+  const std::string p = dir() + "/" + name;
+  std::ofstream(p, std::ios::binary) << text;
+  return p;
+}
+
+void check_one_line_error(const Run& r, const std::string& needle) {
+  INFO(r.err);
+  CHECK(r.code == 1);
+  CHECK(r.err.rfind("seamgen: error: ", 0) == 0);
+  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  CHECK(r.err.find(needle) != std::string::npos);
+}
+
+size_t count_lines(const std::string& text, const std::string& prefix) {
+  size_t n = 0;
+  std::istringstream s(text);
+  std::string line;
+  while (std::getline(s, line)) n += line.rfind(prefix, 0) == 0;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("seamgen eval prints the metrics as a table and as JSON", "[cli][eval]") {
+  const Run t = run("eval " + kExample);
+  INFO(t.err);
+  REQUIRE(t.code == 0);
+  for (const char* row : {"distortion", "angle preservation", "charts", "island compactness", "island convexity",
+                          "seam length / area", "jaggedness", "flipped", "overlapping pairs", "non-disk charts"})
+    CHECK(t.out.find(row) != std::string::npos);
+  CHECK(t.out.find("validity: valid") != std::string::npos);
+
+  const Run j = run("eval --json " + kExample);
+  REQUIRE(j.code == 0);
+  const auto r = nlohmann::json::parse(j.out);
+  const auto& m = r["metrics"];
+  CHECK(m["charts"] == 6);
+  CHECK(m["triangles"] == 600);
+  CHECK(m["seam_edges"] == 78);
+  CHECK(m["validity"]["valid"] == true);
+  CHECK(m["validity"]["non_disk_charts"] == 0);
+  CHECK(m["distortion"].get<double>() >= 1.0);
+  CHECK(m["angle_preservation"].get<double>() > 0.9);
+  CHECK(r["input_faces_without_uv"] == 0);
+  CHECK_FALSE(m.contains("per_chart"));
+  const auto pc = nlohmann::json::parse(run("eval --json --per-chart " + kExample).out);
+  CHECK(pc["metrics"]["per_chart"].size() == 6);
+
+  const std::string out = dir() + "/eval.json";
+  CHECK(run("eval --json " + kExample + " -o " + out).code == 0);
+  CHECK(nlohmann::json::parse(slurp(out)) == r);
+}
+
+TEST_CASE("seamgen eval: a file without UVs is one line of error", "[cli][eval][errors]") {
+  check_one_line_error(run("eval " + write("nouv.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")),
+                       "no texture coordinates");
+  check_one_line_error(run("eval " + dir() + "/missing.obj"), "no such file");
+}
+
+TEST_CASE("seamgen cut --seams-from: seams of `seamgen seams` give a valid atlas", "[cli][cut]") {
+  const std::string seams = dir() + "/capsule_seams.json";
+  REQUIRE(run("seams -q " + kExample + " -o " + seams).code == 0);
+  // the same mesh without its UVs: the seams must come from the file
+  std::string bare;
+  {
+    std::istringstream s(slurp(kExample));
+    std::string line;
+    while (std::getline(s, line)) {
+      if (line.rfind("vt ", 0) == 0) continue;
+      if (line.rfind("f ", 0) == 0) {
+        std::istringstream ls(line.substr(2));
+        std::string tok;
+        line = "f";
+        while (ls >> tok) line += " " + tok.substr(0, tok.find('/'));
+      }
+      bare += line + "\n";
+    }
+  }
+  const std::string in = write("bare.obj", bare);
+  const std::string obj = dir() + "/bare_uv.obj", rep = dir() + "/report.json", png = dir() + "/preview.png",
+                    parts = dir() + "/parts.json", final_seams = dir() + "/final_seams.json";
+  const Run r = run("cut " + in + " -o " + obj + " --seams-from " + seams + " --report " + rep + " --preview " + png +
+                    " --parts " + parts + " --seams " + final_seams);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+
+  // the OBJ: same v list, same faces in the same order, a UV on every corner
+  const std::string text = slurp(obj);
+  CHECK(count_lines(text, "v ") == count_lines(bare, "v "));
+  CHECK(count_lines(text, "f ") == 600);
+  CHECK(count_lines(text, "vt ") > 0);
+  {
+    std::istringstream a(bare), b(text);
+    std::string la, lb;
+    std::vector<std::string> va, vb, fa, fb;
+    while (std::getline(a, la)) {
+      if (la.rfind("v ", 0) == 0) va.push_back(la);
+      if (la.rfind("f ", 0) == 0) fa.push_back(la);
+    }
+    while (std::getline(b, lb)) {
+      if (lb.rfind("v ", 0) == 0) vb.push_back(lb);
+      if (lb.rfind("f ", 0) == 0) {
+        // strip the /vt parts: the vertex ids must be the input's
+        std::istringstream ls(lb.substr(2));
+        std::string tok, f = "f";
+        while (ls >> tok) {
+          CHECK(tok.find('/') != std::string::npos);
+          f += " " + tok.substr(0, tok.find('/'));
+        }
+        fb.push_back(f);
+      }
+    }
+    CHECK(va == vb);
+    CHECK(fa == fb);
+  }
+
+  // the report: repairs, atlas, metrics of a valid result
+  const auto j = nlohmann::json::parse(slurp(rep));
+  CHECK(j["seams_from"] == seams);
+  CHECK(j["repairs"]["triangles"] == 600);
+  CHECK(j["atlas"]["input_seam_edges"] == 78);
+  CHECK(j["atlas"]["charts"].get<int>() >= 6);
+  CHECK(j["atlas"].contains("notes"));
+  CHECK(j["metrics"]["validity"]["valid"] == true);
+  CHECK(j["metrics"]["charts"] == j["atlas"]["charts"]);
+  CHECK(j["obj"]["faces_written"] == 600);
+
+  // eval of the output agrees with the report
+  const Run e = run("eval --json " + obj);
+  REQUIRE(e.code == 0);
+  const auto ej = nlohmann::json::parse(e.out);
+  CHECK(ej["metrics"]["charts"] == j["metrics"]["charts"]);
+  CHECK(ej["metrics"]["validity"]["valid"] == true);
+  CHECK(ej["input_faces_without_uv"] == 0);
+
+  // parts: six parts from five loops, one per input face
+  const auto p = nlohmann::json::parse(slurp(parts));
+  CHECK(p["num_parts"] == 6);
+  CHECK(p["loops"] == 5);
+  REQUIRE(p["face_part"].size() == 600);
+  for (const auto& v : p["face_part"]) CHECK((v.get<int>() >= 0 && v.get<int>() < 6));
+
+  // final seams contain the given ones
+  const auto fs_ = nlohmann::json::parse(slurp(final_seams));
+  CHECK(fs_["seam_edges"].size() >= 78);
+
+  // the preview is a PNG
+  CHECK(slurp(png).compare(0, 8, "\x89PNG\r\n\x1a\n") == 0);
+}
+
+TEST_CASE("seamgen cut takes {\"chains\": ...} and defaults to the mesh's own UV seams", "[cli][cut]") {
+  const std::string seams = dir() + "/s.json";
+  REQUIRE(run("seams -q " + kExample + " -o " + seams).code == 0);
+  const auto sj = nlohmann::json::parse(slurp(seams));
+  const std::string chains = write("chains.json", nlohmann::json{{"chains", sj["chains"]}}.dump());
+  const std::string a = dir() + "/a.obj", b = dir() + "/b.obj", ra = dir() + "/ra.json", rb = dir() + "/rb.json";
+  REQUIRE(run("cut -q " + kExample + " -o " + a + " --seams-from " + chains + " --report " + ra).code == 0);
+  REQUIRE(run("cut -q " + kExample + " -o " + b + " --report " + rb + " --margin 0.01").code == 0);
+  const auto ja = nlohmann::json::parse(slurp(ra)), jb = nlohmann::json::parse(slurp(rb));
+  CHECK(ja["atlas"]["input_seam_edges"] == 78);
+  CHECK(jb["atlas"]["input_seam_edges"] == 78);
+  CHECK(jb["seams_from"] == "uv");
+  CHECK(jb["atlas"]["margin"] == 0.01);
+  CHECK(ja["metrics"]["validity"]["valid"] == true);
+  CHECK(jb["metrics"]["validity"]["valid"] == true);
+}
+
+TEST_CASE("seamgen seams --parts writes the loop-induced parts", "[cli][parts]") {
+  const std::string parts = dir() + "/seams_parts.json";
+  const Run r = run("seams -q " + kExample + " -o " + dir() + "/x.json --parts " + parts);
+  REQUIRE(r.code == 0);
+  const auto p = nlohmann::json::parse(slurp(parts));
+  CHECK(p["num_parts"] == 6);
+  CHECK(p["face_part"].size() == 600);
+  CHECK(p["parts"][0]["created_by_chain"] == -1);
+  for (int i = 1; i < 6; ++i) CHECK(p["parts"][i]["created_by_chain"] == i - 1);
+}
+
+TEST_CASE("seamgen cut: bad input is one line of error and writes nothing", "[cli][cut][errors]") {
+  const std::string nouv = write("plain.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 4 3\n");
+  const std::string out = dir() + "/never.obj";
+  check_one_line_error(run("cut " + nouv + " -o " + out), "model is not available");
+  check_one_line_error(run("cut " + kExample + " -o " + out + " --seams-from " + write("bad.json", "{oops")),
+                       "not valid JSON");
+  check_one_line_error(run("cut " + kExample + " -o " + out + " --seams-from " + write("far.json", "{\"seam_edges\": [[0, 99999]]}")),
+                       "is not a vertex");
+  check_one_line_error(run("cut " + kExample + " -o " + out + " --seams-from " + write("notedge.json", "{\"seam_edges\": [[0, 200]]}")),
+                       "is not an edge of the mesh");
+  check_one_line_error(run("cut " + kExample + " -o " + out + " --seams-from " + write("what.json", "[1, 2]")),
+                       "expected");
+  check_one_line_error(run("cut " + kExample + " -o " + out + " --report " + dir() + "/no/such/r.json"),
+                       "does not exist");
+  CHECK_FALSE(fs::exists(out));
+  const Run h = run("cut --help");
+  CHECK(h.code == 0);
+  for (const char* opt : {"--output", "--seams", "--report", "--preview", "--margin", "--seams-from", "--parts"})
+    CHECK(h.out.find(opt) != std::string::npos);
+}
