@@ -12,6 +12,15 @@ if(SEAMGEN_BUILD_TESTS)
   set_tests_properties(kernels_simd_speedup PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
 endif()
 
+# bench_engine: decode step by position, encoder by vertex count, whole part.
+add_executable(bench_engine bench_engine.cc)
+target_link_libraries(bench_engine PRIVATE seamgen_engine seamgen_kernels benchmark::benchmark seamgen_options)
+
+# engine_runner: the engine side of bench/vs_pytorch.py (engine vs the PyTorch
+# reference sampler on the same weights and meshes).
+add_executable(engine_runner engine_runner.cc)
+target_link_libraries(engine_runner PRIVATE seamgen_engine seamgen_kernels nlohmann_json::nlohmann_json seamgen_options)
+
 # bench_atlas: build_atlas per part on the fixture meshes and the first
 # validation parts of data/dataset (see the comment at the top of bench_atlas.cc).
 add_executable(bench_atlas bench_atlas.cc)

@@ -21,6 +21,11 @@ constexpr uint64_t kDecodeStream = 0xDEC0DE;
 
 const k::bf16* as_bf16(const uint16_t* p) { return reinterpret_cast<const k::bf16*>(p); }
 
+float* grow(std::vector<float>& v, size_t n) {
+  if (v.size() < n) v.resize(n);
+  return v.data();
+}
+
 // Y[m, out] = X[m, in] W^T + b.
 void linear(const Linear& L, const float* X, float* Y, size_t m) {
   if (m == 0) return;
@@ -37,21 +42,51 @@ void layer_norm_rows(const LayerNormW& ln, float eps, const float* X, float* Y, 
   for (size_t i = 0; i < m; ++i) k::layer_norm(X + i * n, ln.gamma, ln.beta, eps, Y + i * n, n);
 }
 
-// Multi-head attention (trainer/model.py attend): for each of m query rows
-// and each head h, out_h = softmax_j(q_h . K_jh / sqrt(d_head)) V_jh over n_k
-// keys. Heads are contiguous column blocks of width d_head. scores: n_k floats.
-void attention(const float* Q, size_t q_stride, size_t m, const float* K, const float* V, size_t kv_stride,
-               size_t n_k, int n_heads, int d_head, float* out, size_t out_stride, float* scores) {
+// Multi-head attention for many query rows (trainer/model.py attend), as two
+// GEMMs per head: for each head h, S = Q_h K_h^T / sqrt(d_head) [m, n_k],
+// softmax per row, O_h = S V_h. Heads are contiguous column blocks of width
+// d_head in Q, K, V. Scratch `ws` holds the packed head blocks and S.
+struct AttnScratch {
+  std::vector<float> qh, kh, vt, s, oh;
+};
+void attention_rows(const float* Q, size_t q_stride, size_t m, const float* K, const float* V, size_t kv_stride,
+                    size_t n_k, int n_heads, int d_head, float* out, size_t out_stride, AttnScratch& ws) {
   const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(d_head)));
-  for (size_t i = 0; i < m; ++i) {
-    for (int h = 0; h < n_heads; ++h) {
-      const float* q = Q + i * q_stride + h * d_head;
-      for (size_t j = 0; j < n_k; ++j) scores[j] = k::dot(q, K + j * kv_stride + h * d_head, d_head) * scale;
-      k::softmax(scores, n_k);
-      float* o = out + i * out_stride + h * d_head;
-      std::fill(o, o + d_head, 0.0f);
-      for (size_t j = 0; j < n_k; ++j) k::axpy(scores[j], V + j * kv_stride + h * d_head, o, d_head);
+  const size_t dh = d_head;
+  float* qh = grow(ws.qh, m * dh);
+  float* kh = grow(ws.kh, n_k * dh);
+  float* vt = grow(ws.vt, dh * n_k);
+  float* S = grow(ws.s, m * n_k);
+  float* oh = grow(ws.oh, m * dh);
+  for (int h = 0; h < n_heads; ++h) {
+    const size_t c0 = h * dh;
+    for (size_t i = 0; i < m; ++i) std::memcpy(qh + i * dh, Q + i * q_stride + c0, dh * sizeof(float));
+    for (size_t j = 0; j < n_k; ++j) {
+      std::memcpy(kh + j * dh, K + j * kv_stride + c0, dh * sizeof(float));
+      for (size_t c = 0; c < dh; ++c) vt[c * n_k + j] = V[j * kv_stride + c0 + c];
     }
+    k::gemm(qh, kh, nullptr, S, m, dh, n_k);
+    for (size_t i = 0; i < m; ++i) {
+      float* row = S + i * n_k;
+      for (size_t j = 0; j < n_k; ++j) row[j] *= scale;
+      k::softmax(row, n_k);
+    }
+    k::gemm(S, vt, nullptr, oh, m, n_k, dh);
+    for (size_t i = 0; i < m; ++i) std::memcpy(out + i * out_stride + c0, oh + i * dh, dh * sizeof(float));
+  }
+}
+
+// One query, one head, over n keys: K [n, d_head] rows contiguous, V given
+// transposed (Vt [d_head, n] with row stride vt_stride >= n); scores: n floats.
+void attend_head(const float* q, const float* K, const float* Vt, size_t vt_stride, size_t n, int d_head,
+                 float scale, float* scores, float* out) {
+  k::gemv(K, q, nullptr, scores, n, d_head);
+  for (size_t j = 0; j < n; ++j) scores[j] *= scale;
+  k::softmax(scores, n);
+  if (vt_stride == n) {
+    k::gemv(Vt, scores, nullptr, out, d_head, n);
+  } else {
+    for (int c = 0; c < d_head; ++c) out[c] = k::dot(Vt + c * vt_stride, scores, n);
   }
 }
 
@@ -71,11 +106,6 @@ void fourier6(const float* B, int F, const float* X, float* out, size_t m) {
   }
 }
 
-float* grow(std::vector<float>& v, size_t n) {
-  if (v.size() < n) v.resize(n);
-  return v.data();
-}
-
 }  // namespace
 
 // Every buffer of a Session. Vectors grow in encode() to the largest part seen
@@ -86,7 +116,10 @@ struct Session::Buffers {
   std::vector<float> rn, rq, ratt, rtmp, rhid, memn, memkv;  // block scratch, rows_max rows
   std::vector<float> X, lat, Z, Zn;
   std::vector<float> cand, keys;
-  std::vector<std::vector<float>> cross_kv;  // per decoder layer [M, 2d] (rows K | V)
+  AttnScratch ws;
+  // per decoder layer and head: cross-attention keys [M, d_head] and values
+  // transposed [d_head, M] of the shape tokens
+  std::vector<float> cross_k, cross_vt;
   std::vector<float> scores;
   std::vector<uint32_t> offsets, indices;
   // decode mask
@@ -97,7 +130,8 @@ struct Session::Buffers {
   std::vector<float> logits;      // N + 2
   // per step
   std::vector<float> x, xn, qkv, att, tmp, hid, q, qout;
-  std::vector<float> kcache, vcache;  // [L, t_cap, d]
+  std::vector<float> kcache;   // [L, H, t_cap, d_head]
+  std::vector<float> vtcache;  // [L, H, d_head, t_cap] (transposed: one dot per output)
   std::vector<float> rope_cos, rope_sin;  // [t_cap, d_head / 2]
 };
 
@@ -115,11 +149,12 @@ Session::Session(const Model& model, int t_max)
   b_->q.resize(d);
   b_->qout.resize(d);
   b_->kcache.resize(static_cast<size_t>(c.n_dec_layers) * t_cap_ * d);
-  b_->vcache.resize(static_cast<size_t>(c.n_dec_layers) * t_cap_ * d);
+  b_->vtcache.resize(static_cast<size_t>(c.n_dec_layers) * t_cap_ * d);
   b_->rope_cos.resize(static_cast<size_t>(t_cap_) * (c.d_head / 2));
   b_->rope_sin.resize(static_cast<size_t>(t_cap_) * (c.d_head / 2));
   k::rope_table(t_cap_, c.d_head, b_->rope_cos.data(), b_->rope_sin.data(), c.rope_base);
-  b_->cross_kv.resize(c.n_dec_layers);
+  b_->cross_k.resize(static_cast<size_t>(c.n_dec_layers) * c.n_latents * d);
+  b_->cross_vt.resize(static_cast<size_t>(c.n_dec_layers) * c.n_latents * d);
   b_->scores.resize(std::max<size_t>({static_cast<size_t>(t_cap_), static_cast<size_t>(c.n_latents),
                                       static_cast<size_t>(c.n_points)}));
 }
@@ -246,8 +281,8 @@ void Session::encode(const PartInput& in) {
     linear(W.kv, B.memn.data(), B.memkv.data(), n_mem);
     layer_norm_rows(W.ln_q, c.ln_eps, x, B.rn.data(), m, d);
     linear(W.q, B.rn.data(), B.rq.data(), m);
-    attention(B.rq.data(), d, m, B.memkv.data(), B.memkv.data() + d, 2 * d, n_mem, c.n_heads, c.d_head,
-              B.ratt.data(), d, B.scores.data());
+    attention_rows(B.rq.data(), d, m, B.memkv.data(), B.memkv.data() + d, 2 * d, n_mem, c.n_heads, c.d_head,
+                   B.ratt.data(), d, B.ws);
     linear(W.out, B.ratt.data(), B.rtmp.data(), m);
     k::add(x, B.rtmp.data(), x, m * d);
   };
@@ -263,8 +298,8 @@ void Session::encode(const PartInput& in) {
   for (const AttnBlockW& S : w.pt_self) {  // SelfBlock: no mask, no RoPE
     layer_norm_rows(S.ln_q, c.ln_eps, lat, B.rn.data(), M, d);
     linear(S.qkv, B.rn.data(), B.memkv.data(), M);  // [M, 3d]
-    attention(B.memkv.data(), 3 * d, M, B.memkv.data() + d, B.memkv.data() + 2 * d, 3 * d, M, c.n_heads,
-              c.d_head, B.ratt.data(), d, B.scores.data());
+    attention_rows(B.memkv.data(), 3 * d, M, B.memkv.data() + d, B.memkv.data() + 2 * d, 3 * d, M, c.n_heads,
+                   c.d_head, B.ratt.data(), d, B.ws);
     linear(S.out, B.ratt.data(), B.rtmp.data(), M);
     k::add(lat, B.rtmp.data(), lat, M * d);
     ffn_block(S, lat, M);
@@ -289,9 +324,20 @@ void Session::encode(const PartInput& in) {
 
   // --- per decoder layer: cross-attention K/V of the shape tokens (prepare)
   float* Zn = grow(B.Zn, M * d);
+  const size_t dh = c.d_head;
   for (int l = 0; l < c.n_dec_layers; ++l) {
     layer_norm_rows(w.dec[l].ln_cross_z, c.ln_eps, Z, Zn, M, d);
-    linear(w.dec[l].cross_kv, Zn, grow(B.cross_kv[l], M * 2 * d), M);
+    float* kv = B.memkv.data();
+    linear(w.dec[l].cross_kv, Zn, kv, M);  // [M, 2d]: K | V
+    for (int hd = 0; hd < c.n_heads; ++hd) {
+      float* kh = B.cross_k.data() + (static_cast<size_t>(l) * c.n_heads + hd) * M * dh;
+      float* vt = B.cross_vt.data() + (static_cast<size_t>(l) * c.n_heads + hd) * M * dh;
+      for (size_t j = 0; j < M; ++j)
+        for (size_t i = 0; i < dh; ++i) {
+          kh[j * dh + i] = kv[j * 2 * d + hd * dh + i];
+          vt[i * M + j] = kv[j * 2 * d + d + hd * dh + i];
+        }
+    }
   }
   mask_reset();
 }
@@ -303,7 +349,8 @@ const float* Session::forward(int token, int chain_pos, int pos) {
   const ModelConfig& c = cfg_;
   const ModelWeights& w = model_.weights();
   Buffers& B = *b_;
-  const size_t d = c.d;
+  const size_t d = c.d, dh = c.d_head, M = c.n_latents;
+  const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(dh)));
   float* x = B.x.data();
   // embed_inputs: start vector, or C[token] + chain_pos[min(k, max - 1)]
   if (token < 0) {
@@ -320,21 +367,26 @@ const float* Session::forward(int token, int chain_pos, int pos) {
     k::layer_norm(x, L.ln_self.gamma, L.ln_self.beta, c.ln_eps, xn, d);
     linear(L.qkv, xn, B.qkv.data(), 1);
     float* q = B.qkv.data();
-    float* kc = B.kcache.data() + (static_cast<size_t>(l) * t_cap_) * d;
-    float* vc = B.vcache.data() + (static_cast<size_t>(l) * t_cap_) * d;
     k::rope_apply(q, c.n_heads, c.d_head, B.rope_cos.data(), B.rope_sin.data(), pos);
     k::rope_apply(B.qkv.data() + d, c.n_heads, c.d_head, B.rope_cos.data(), B.rope_sin.data(), pos);
-    std::memcpy(kc + pos * d, B.qkv.data() + d, d * sizeof(float));
-    std::memcpy(vc + pos * d, B.qkv.data() + 2 * d, d * sizeof(float));
-    attention(q, d, 1, kc, vc, d, pos + 1, c.n_heads, c.d_head, B.att.data(), d, B.scores.data());
+    for (int h = 0; h < c.n_heads; ++h) {
+      const size_t lh = static_cast<size_t>(l) * c.n_heads + h;
+      float* kc = B.kcache.data() + lh * t_cap_ * dh;   // [t_cap, d_head]
+      float* vt = B.vtcache.data() + lh * dh * t_cap_;  // [d_head, t_cap]
+      std::memcpy(kc + static_cast<size_t>(pos) * dh, B.qkv.data() + d + h * dh, dh * sizeof(float));
+      for (size_t i = 0; i < dh; ++i) vt[i * t_cap_ + pos] = B.qkv[2 * d + h * dh + i];
+      attend_head(q + h * dh, kc, vt, t_cap_, pos + 1, c.d_head, scale, B.scores.data(), B.att.data() + h * dh);
+    }
     linear(L.self_out, B.att.data(), B.tmp.data(), 1);
     k::add(x, B.tmp.data(), x, d);
     // x <- x + CrossAttn(LN(x), LN(Z)) with the precomputed K/V
     k::layer_norm(x, L.ln_cross_q.gamma, L.ln_cross_q.beta, c.ln_eps, xn, d);
     linear(L.cross_q, xn, B.q.data(), 1);
-    const float* kv = B.cross_kv[l].data();
-    attention(B.q.data(), d, 1, kv, kv + d, 2 * d, c.n_latents, c.n_heads, c.d_head, B.att.data(), d,
-              B.scores.data());
+    for (int h = 0; h < c.n_heads; ++h) {
+      const size_t lh = static_cast<size_t>(l) * c.n_heads + h;
+      attend_head(B.q.data() + h * dh, B.cross_k.data() + lh * M * dh, B.cross_vt.data() + lh * M * dh, M, M,
+                  c.d_head, scale, B.scores.data(), B.att.data() + h * dh);
+    }
     linear(L.cross_out, B.att.data(), B.tmp.data(), 1);
     k::add(x, B.tmp.data(), x, d);
     // x <- x + FFN(LN(x))

@@ -1,0 +1,144 @@
+// Engine benchmarks (llama-bench style): one decoder step at positions 0, 200
+// and 400, the per-part encoder by vertex count, and a whole part (features +
+// encode + greedy decode to [EOS] or T_max), on one thread.
+//
+//   bench_engine [--model=PATH] [google-benchmark flags]
+//
+// PATH defaults to $SEAMGEN_BENCH_MODEL, else the embedded default model
+// (the tiny parity model unless models/default.sgw was present at build
+// time). bench/vs_pytorch.py writes a d128 model to benchmark with. Every row
+// carries the model, the SIMD target and the thread count in the context
+// block; use --benchmark_repetitions=5 for mean / median / stddev.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "seamgen/generate.h"
+#include "seamgen/kernels/kernels.h"
+#include "seamgen/mesh.h"
+#include "seamgen/model.h"
+
+namespace {
+
+std::shared_ptr<const seamgen::Model> g_model;
+
+// A closed, capped and slightly twisted cylinder: `around` x `rings` grid
+// plus two cap centres; 2 * around * rings triangles.
+seamgen::Mesh cylinder(int around, int rings) {
+  seamgen::InputMesh in;
+  for (int r = 0; r < rings; ++r) {
+    const double y = 2.0 * r / (rings - 1) - 1.0;
+    const double rad = 0.6 + 0.2 * std::sin(1.3 * r);
+    for (int a = 0; a < around; ++a) {
+      const double th = 2 * M_PI * a / around + 0.1 * r;
+      in.positions.push_back({rad * std::cos(th), y, rad * std::sin(th)});
+    }
+  }
+  const int bot = rings * around, top = bot + 1;
+  in.positions.push_back({0, -1.2, 0});
+  in.positions.push_back({0, 1.2, 0});
+  auto vid = [&](int r, int a) { return static_cast<int64_t>(r * around + (a % around)); };
+  for (int r = 0; r + 1 < rings; ++r)
+    for (int a = 0; a < around; ++a) {
+      in.add_face({vid(r, a), vid(r + 1, a), vid(r, a + 1)});
+      in.add_face({vid(r, a + 1), vid(r + 1, a), vid(r + 1, a + 1)});
+    }
+  for (int a = 0; a < around; ++a) {
+    in.add_face({bot, vid(0, a), vid(0, a + 1)});
+    in.add_face({top, vid(rings - 1, a + 1), vid(rings - 1, a)});
+  }
+  return seamgen::build_mesh(in, {}, nullptr);
+}
+
+// Vertex counts ~ around * rings.
+seamgen::Mesh mesh_with_vertices(int n) {
+  const int around = std::max(4, static_cast<int>(std::sqrt(n * 1.5)));
+  const int rings = std::max(2, n / around);
+  return cylinder(around, rings);
+}
+
+// One decoder step at global position `pos` (KV cache filled up to pos).
+void BM_DecodeStep(benchmark::State& state) {
+  const int pos = static_cast<int>(state.range(0));
+  const seamgen::Mesh mesh = mesh_with_vertices(200);
+  const auto f = seamgen::part_features(mesh, g_model->config().n_points, 0);
+  seamgen::Session s(*g_model, 401);
+  s.encode(f.input());
+  for (int t = 0; t < pos; ++t) s.forward(t == 0 ? -1 : 2 + t % 50, t == 0 ? -1 : t % 7, t);
+  std::vector<uint32_t> ids = {0, 1, 5, 6, 7, 8, 9, 10};
+  std::vector<float> lg(ids.size());
+  for (auto _ : state) {
+    const float* q = s.forward(2 + pos % 50, 3, pos);
+    s.logits(q, ids.data(), lg.data(), ids.size());
+    benchmark::DoNotOptimize(lg.data());
+  }
+}
+BENCHMARK(BM_DecodeStep)->ArgName("pos")->Arg(0)->Arg(200)->Arg(400)->Unit(benchmark::kMicrosecond);
+
+// Per-part encoder (features excluded) by vertex count.
+void BM_Encode(benchmark::State& state) {
+  const seamgen::Mesh mesh = mesh_with_vertices(static_cast<int>(state.range(0)));
+  const auto f = seamgen::part_features(mesh, g_model->config().n_points, 0);
+  seamgen::Session s(*g_model);
+  for (auto _ : state) s.encode(f.input());
+  state.counters["verts"] = static_cast<double>(mesh.num_vertices());
+  state.counters["tris"] = static_cast<double>(mesh.num_tris());
+}
+BENCHMARK(BM_Encode)->ArgName("verts")->Arg(50)->Arg(200)->Arg(500)->Arg(1000)->Unit(benchmark::kMillisecond);
+
+// Features (normalise, normals, surface points) by vertex count.
+void BM_Features(benchmark::State& state) {
+  const seamgen::Mesh mesh = mesh_with_vertices(static_cast<int>(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(seamgen::part_features(mesh, g_model->config().n_points, 0));
+}
+BENCHMARK(BM_Features)->ArgName("verts")->Arg(50)->Arg(1000)->Unit(benchmark::kMillisecond);
+
+// A whole part through generate_seams (one thread, greedy).
+void BM_WholePart(benchmark::State& state) {
+  const seamgen::Mesh mesh = mesh_with_vertices(static_cast<int>(state.range(0)));
+  seamgen::GenerateOptions o;
+  o.greedy = true;
+  o.threads = 1;
+  double steps = 0, enc = 0, dec = 0;
+  for (auto _ : state) {
+    const auto r = seamgen::generate_seams(*g_model, mesh, o);
+    steps = r.stats.steps;
+    enc += r.stats.encode_ms;
+    dec += r.stats.decode_ms;
+  }
+  state.counters["verts"] = static_cast<double>(mesh.num_vertices());
+  state.counters["steps"] = steps;
+  state.counters["encode_ms"] = enc / state.iterations();
+  state.counters["decode_ms"] = dec / state.iterations();
+  state.counters["ms_per_step"] = steps > 0 ? dec / state.iterations() / steps : 0;
+}
+BENCHMARK(BM_WholePart)->ArgName("verts")->Arg(50)->Arg(200)->Arg(1000)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string path;
+  if (const char* e = std::getenv("SEAMGEN_BENCH_MODEL")) path = e;
+  std::vector<char*> rest;
+  for (int i = 0; i < argc; ++i) {
+    if (std::strncmp(argv[i], "--model=", 8) == 0) path = argv[i] + 8;
+    else rest.push_back(argv[i]);
+  }
+  g_model = path.empty() ? seamgen::Model::default_model() : seamgen::Model::load(path);
+  benchmark::AddCustomContext("model", path.empty() ? std::string("embedded:") + seamgen::default_model_source() : path);
+  benchmark::AddCustomContext("model_config", g_model->summary());
+  benchmark::AddCustomContext("simd_target", seamgen::kernels::simd_target());
+  benchmark::AddCustomContext("threads", "1");
+  int rest_argc = static_cast<int>(rest.size());
+  benchmark::Initialize(&rest_argc, rest.data());
+  if (benchmark::ReportUnrecognizedArguments(rest_argc, rest.data())) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

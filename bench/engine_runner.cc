@@ -1,0 +1,96 @@
+// engine_runner: the engine side of bench/vs_pytorch.py, without the CLI.
+//
+//   engine_runner MODEL.sgw [--reps=N] [--threads=T] [--seed=S] [--sampled] MESH.obj...
+//
+// Per mesh: load + build_mesh (not timed), then generate_seams N times
+// (greedy unless --sampled); prints one JSON object per line with the median
+// wall / process-CPU / encode / decode milliseconds and the chains in input vertex ids.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <time.h>
+
+#include <nlohmann/json.hpp>
+
+#include "seamgen/generate.h"
+#include "seamgen/kernels/kernels.h"
+#include "seamgen/mesh.h"
+#include "seamgen/model.h"
+
+namespace {
+double cpu_ms() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3) {
+    std::fprintf(stderr, "usage: engine_runner MODEL.sgw [--reps=N] [--threads=T] [--seed=S] [--sampled] MESH...\n");
+    return 2;
+  }
+  int reps = 5;
+  seamgen::GenerateOptions opt;
+  opt.greedy = true;
+  opt.threads = 1;
+  std::vector<std::string> meshes;
+  for (int i = 2; i < argc; ++i) {
+    if (std::strncmp(argv[i], "--reps=", 7) == 0) reps = std::max(1, std::atoi(argv[i] + 7));
+    else if (std::strncmp(argv[i], "--threads=", 10) == 0) opt.threads = std::atoi(argv[i] + 10);
+    else if (std::strncmp(argv[i], "--seed=", 7) == 0) opt.seed = std::strtoull(argv[i] + 7, nullptr, 10);
+    else if (std::strcmp(argv[i], "--sampled") == 0) opt.greedy = false;
+    else meshes.push_back(argv[i]);
+  }
+  try {
+    auto model = seamgen::Model::load(argv[1]);
+    for (const std::string& path : meshes) {
+      const seamgen::Mesh mesh = seamgen::build_mesh(seamgen::load_mesh(path), {}, nullptr);
+      std::vector<double> total, cpu, enc, dec;
+      seamgen::GenerateResult r;
+      for (int k = 0; k < reps; ++k) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const double c0 = cpu_ms();
+        r = seamgen::generate_seams(*model, mesh, opt);
+        cpu.push_back(cpu_ms() - c0);
+        total.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        enc.push_back(r.stats.encode_ms);
+        dec.push_back(r.stats.decode_ms);
+      }
+      nlohmann::json chains = nlohmann::json::array();
+      for (const auto& c : r.chains()) {
+        nlohmann::json ids = nlohmann::json::array();
+        for (int v : c.verts) ids.push_back(mesh.vertex_input[v]);
+        chains.push_back(ids);
+      }
+      nlohmann::json out = {{"mesh", path},
+                            {"verts", mesh.num_vertices()},
+                            {"tris", mesh.num_tris()},
+                            {"components", r.stats.components},
+                            {"steps", r.stats.steps},
+                            {"hit_t_max", r.stats.hit_t_max},
+                            {"total_ms", median(total)},
+                            {"cpu_ms", median(cpu)},
+                            {"encode_ms", median(enc)},
+                            {"decode_ms", median(dec)},
+                            {"threads", r.stats.threads},
+                            {"simd", seamgen::kernels::simd_target()},
+                            {"chains", chains}};
+      std::cout << out.dump() << std::endl;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "engine_runner: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
