@@ -37,7 +37,9 @@ bool ends_with_obj(const std::string& p) {
 // Per input face, the faces to write and their corners' UVs.
 std::vector<std::vector<OutFace>> map_faces(const InputMesh& in, const Mesh& m,
                                             const std::vector<std::array<Vec2, 3>>& tri_uv,
-                                            const std::vector<int>& tri_chart, ObjWriteReport& rep) {
+                                            const std::vector<int>& tri_chart, ObjWriteReport& rep,
+                                            const std::vector<std::vector<int64_t>>& phantoms,
+                                            std::vector<std::vector<Vec2>>& phantom_uv) {
   const size_t nf = in.num_faces();
   double lo = INFINITY, hi = -INFINITY;
   for (const auto& t : tri_uv)
@@ -62,12 +64,49 @@ std::vector<std::vector<OutFace>> map_faces(const InputMesh& in, const Mesh& m,
       if (std::none_of(list.begin(), list.end(), [c](const auto& e) { return e.first == c; }))
         list.push_back({c, tri_uv[t][k]});
     }
-  auto entries = [&](uint32_t corner) -> const std::vector<std::pair<int, Vec2>>* {
-    const int64_t v = in.corner_vertex[corner];
+  auto entries = [&](int64_t v) -> const std::vector<std::pair<int, Vec2>>* {
     if (v < 0 || static_cast<size_t>(v) >= m.input_to_vertex.size()) return nullptr;
     const int mv = m.input_to_vertex[v];
     return mv < 0 ? nullptr : &at_vertex[mv];
   };
+
+  // UVs for the corners not yet set (vertex ids verts[0..n)), from kept
+  // triangles at the same mesh vertex, in the chart most corners can be
+  // found in (own_chart first when given).
+  auto fill = [&](const int64_t* verts, uint32_t n, int chart, std::vector<Vec2>& uv, std::vector<uint8_t>& set) {
+    if (chart < 0) {
+      std::map<int, int> votes;
+      for (uint32_t i = 0; i < n; ++i)
+        if (const auto* e = entries(verts[i]))
+          for (const auto& [c, u] : *e) ++votes[c];
+      int best = 0;
+      for (const auto& [c, k] : votes)
+        if (k > best) {
+          best = k;
+          chart = c;
+        }
+    }
+    for (uint32_t i = 0; i < n; ++i) {
+      if (set[i]) continue;
+      const auto* e = entries(verts[i]);
+      if (!e || e->empty()) continue;
+      auto it = std::find_if(e->begin(), e->end(), [chart](const auto& x) { return x.first == chart; });
+      uv[i] = (it != e->end() ? *it : e->front()).second;
+      set[i] = 1;
+    }
+    // A corner at a vertex no kept triangle uses: a UV of its own face.
+    const auto any = std::find(set.begin(), set.end(), 1);
+    for (uint32_t i = 0; i < n; ++i)
+      if (!set[i] && any != set.end()) uv[i] = uv[any - set.begin()];
+  };
+
+  for (size_t p = 0; p < phantoms.size(); ++p) {
+    const uint32_t n = static_cast<uint32_t>(phantoms[p].size());
+    std::vector<Vec2> uv(n, Vec2{0, 0});
+    std::vector<uint8_t> set(n, 0);
+    fill(phantoms[p].data(), n, -1, uv, set);
+    phantom_uv.push_back(std::move(uv));
+  }
 
   std::vector<std::vector<OutFace>> out(nf);
   for (size_t f = 0; f < nf; ++f) {
@@ -106,31 +145,7 @@ std::vector<std::vector<OutFace>> map_faces(const InputMesh& in, const Mesh& m,
     }
     if (std::count(set.begin(), set.end(), 1) < static_cast<long>(n)) {
       ++rep.filled_faces;
-      int chart = own_chart;
-      if (chart < 0) {  // dropped face: the chart most corners can be found in
-        std::map<int, int> votes;
-        for (uint32_t i = 0; i < n; ++i)
-          if (const auto* e = entries(c0 + i))
-            for (const auto& [c, u] : *e) ++votes[c];
-        int best = 0;
-        for (const auto& [c, k] : votes)
-          if (k > best) {
-            best = k;
-            chart = c;
-          }
-      }
-      for (uint32_t i = 0; i < n; ++i) {
-        if (set[i]) continue;
-        const auto* e = entries(c0 + i);
-        if (!e || e->empty()) continue;
-        auto it = std::find_if(e->begin(), e->end(), [chart](const auto& x) { return x.first == chart; });
-        uv[i] = (it != e->end() ? *it : e->front()).second;
-        set[i] = 1;
-      }
-      // A corner at a vertex no kept triangle uses: a UV of its own face.
-      const auto any = std::find(set.begin(), set.end(), 1);
-      for (uint32_t i = 0; i < n; ++i)
-        if (!set[i] && any != set.end()) uv[i] = uv[any - set.begin()];
+      fill(in.corner_vertex.data() + c0, n, own_chart, uv, set);
     }
     OutFace of;
     for (uint32_t i = 0; i < n; ++i) of.corners.push_back(c0 + i);
@@ -208,33 +223,95 @@ std::string obj_with_uvs(const InputMesh& in, const Mesh& m, const std::vector<s
   if (tri_uv.size() != m.num_tris())
     throw Error(ErrorCode::kInvalidArgument, "obj_with_uvs: one UV triple per triangle expected");
   ObjWriteReport rep;
-  const auto faces = map_faces(in, m, tri_uv, tri_chart, rep);
+  const size_t nf = in.num_faces();
 
-  // Deduplicated vt in order of first use.
-  std::map<std::pair<double, double>, size_t> vt_index;
-  std::vector<Vec2> vts;
-  std::vector<std::vector<std::vector<size_t>>> face_vt(faces.size());
-  for (size_t f = 0; f < faces.size(); ++f)
-    for (const OutFace& of : faces[f]) {
-      std::vector<size_t> ids;
-      for (const Vec2& u : of.uv) {
-        auto [it, added] = vt_index.try_emplace({u[0], u[1]}, vts.size());
-        if (added) vts.push_back(u);
-        ids.push_back(it->second);
-      }
-      face_vt[f].push_back(std::move(ids));
-    }
-  rep.uvs = vts.size();
-
+  // The source OBJ's f lines, aligned with the InputMesh faces. The reader
+  // skips faces with fewer than three distinct vertices ("f 5 6 6 5"); they
+  // are kept here (as "phantoms") and mapped like the faces build_mesh drops.
   Source src;
   bool copy = ends_with_obj(in.path) && read_source(in.path, src) &&
-              src.faces.size() == in.num_faces() && static_cast<size_t>(src.vertices) == in.positions.size();
+              static_cast<size_t>(src.vertices) == in.positions.size();
+  std::vector<int> src_in, src_phantom;  // per source face: InputMesh face / phantom index, −1 if not
+  std::vector<std::vector<int64_t>> phantoms;
+  if (copy) {
+    size_t f = 0;
+    for (const SourceFace& sf : src.faces) {
+      if (f < nf && sf.verts.size() == in.face_size(f) &&
+          std::equal(sf.verts.begin(), sf.verts.end(), in.corner_vertex.begin() + in.face_offsets[f])) {
+        src_in.push_back(static_cast<int>(f++));
+        src_phantom.push_back(-1);
+        continue;
+      }
+      std::vector<int64_t> v(sf.verts.begin(), sf.verts.end());
+      std::vector<int64_t> d = v;
+      std::sort(d.begin(), d.end());
+      const bool in_range = std::all_of(v.begin(), v.end(), [&](int64_t x) {
+        return x >= 0 && static_cast<size_t>(x) < in.positions.size();
+      });
+      if (std::unique(d.begin(), d.end()) - d.begin() >= 3 || !in_range) {
+        copy = false;
+        break;
+      }
+      src_in.push_back(-1);
+      src_phantom.push_back(static_cast<int>(phantoms.size()));
+      phantoms.push_back(std::move(v));
+    }
+    copy = copy && f == nf;
+    if (!copy) phantoms.clear();
+  }
+  std::vector<std::vector<Vec2>> phantom_uv;
+  const auto faces = map_faces(in, m, tri_uv, tri_chart, rep, phantoms, phantom_uv);
+  rep.filled_faces += phantoms.size();
+
+  // Deduplicated vt in order of first use (in file order when copying).
+  std::map<std::pair<double, double>, size_t> vt_index;
+  std::vector<Vec2> vts;
+  auto vt_of = [&](const Vec2& u) {
+    auto [it, added] = vt_index.try_emplace({u[0], u[1]}, vts.size());
+    if (added) vts.push_back(u);
+    return it->second;
+  };
+  std::vector<std::vector<std::vector<size_t>>> face_vt(faces.size());
+  std::vector<std::vector<size_t>> phantom_vt(phantoms.size());
+  auto index_face = [&](size_t f) {
+    for (const OutFace& of : faces[f]) {
+      std::vector<size_t> ids;
+      for (const Vec2& u : of.uv) ids.push_back(vt_of(u));
+      face_vt[f].push_back(std::move(ids));
+    }
+  };
+  if (copy) {
+    for (size_t i = 0; i < src.faces.size(); ++i)
+      if (src_in[i] >= 0)
+        index_face(src_in[i]);
+      else
+        for (const Vec2& u : phantom_uv[src_phantom[i]]) phantom_vt[src_phantom[i]].push_back(vt_of(u));
+  } else {
+    for (size_t f = 0; f < faces.size(); ++f) index_face(f);
+  }
+  rep.uvs = vts.size();
 
   std::string out;
   out.reserve(64 * (in.positions.size() + vts.size() + in.num_faces()));
   out += "# UVs by seamgen\n";
   auto write_vts = [&] {
-    for (const Vec2& u : vts) out += "vt " + fmt("%.9g", u[0]) + " " + fmt("%.9g", u[1]) + "\n";
+    for (const Vec2& u : vts) {
+      out += "vt ";
+      out += fmt("%.9g", u[0]);
+      out += ' ';
+      out += fmt("%.9g", u[1]);
+      out += '\n';
+    }
+  };
+  auto corner = [&](int64_t v, size_t vt, long vn) {  // " v/vt[/vn]", 1-based
+    out += ' ';
+    out += std::to_string(v + 1);
+    out += '/';
+    out += std::to_string(vt + 1);
+    if (vn >= 0) {
+      out += '/';
+      out += std::to_string(vn + 1);
+    }
   };
   auto write_face = [&](size_t f, const SourceFace* sf) {
     // A source face with the same corners keeps its normals.
@@ -245,11 +322,7 @@ std::string obj_with_uvs(const InputMesh& in, const Mesh& m, const std::vector<s
       out += "f";
       for (size_t i = 0; i < of.corners.size(); ++i) {
         const uint32_t c = of.corners[i];
-        out += " " + std::to_string(in.corner_vertex[c] + 1) + "/" + std::to_string(face_vt[f][k][i] + 1);
-        if (same) {
-          const long vn = sf->normals[c - in.face_offsets[f]];
-          if (vn >= 0) out += "/" + std::to_string(vn + 1);
-        }
+        corner(in.corner_vertex[c], face_vt[f][k][i], same ? sf->normals[c - in.face_offsets[f]] : -1);
       }
       out += "\n";
       ++rep.faces_written;
@@ -269,7 +342,16 @@ std::string obj_with_uvs(const InputMesh& in, const Mesh& m, const std::vector<s
           write_vts();
           vts_done = true;
         }
-        write_face(src.line_face[i], &src.faces[src.line_face[i]]);
+        const int sfi = src.line_face[i];
+        if (src_in[sfi] >= 0) {
+          write_face(src_in[sfi], &src.faces[sfi]);
+        } else {
+          const SourceFace& sf = src.faces[sfi];
+          out += "f";
+          for (size_t k = 0; k < sf.verts.size(); ++k) corner(sf.verts[k], phantom_vt[src_phantom[sfi]][k], sf.normals[k]);
+          out += "\n";
+          ++rep.faces_written;
+        }
         continue;
       }
       out += line;
@@ -277,8 +359,14 @@ std::string obj_with_uvs(const InputMesh& in, const Mesh& m, const std::vector<s
     }
     if (!vts_done) write_vts();
   } else {
-    for (const Vec3& p : in.positions)
-      out += "v " + fmt("%.17g", p[0]) + " " + fmt("%.17g", p[1]) + " " + fmt("%.17g", p[2]) + "\n";
+    for (const Vec3& p : in.positions) {
+      out += "v";
+      for (double x : p) {
+        out += ' ';
+        out += fmt("%.17g", x);
+      }
+      out += '\n';
+    }
     write_vts();
     for (size_t f = 0; f < faces.size(); ++f) write_face(f, nullptr);
   }

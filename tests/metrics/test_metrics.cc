@@ -272,7 +272,8 @@ TEST_CASE("OBJ writer: an artist file round-trips with its v list, faces, normal
                         "f 1/1/1 2/2/1 3/3/1 4/4/1\n"
                         "f 2/2/1 5/5/1 6/6/1 3/3/1\n"
                         "f 1/1/1 2/2/1 5/5/1\n"   // collinear: dropped by build_mesh
-                        "f 2/2/1 5/5/1 6/6/1 3/3/1\n";  // duplicate: dropped
+                        "f 2/2/1 5/5/1 6/6/1 3/3/1\n"  // duplicate: dropped
+                        "f 2/2/1 3/3/1 3/3/1 2/2/1\n";  // two distinct vertices: the reader skips it
   const InputMesh in = load_mesh(src);
   RepairReport rep;
   const Mesh m = build_mesh(in, {}, &rep);
@@ -282,9 +283,11 @@ TEST_CASE("OBJ writer: an artist file round-trips with its v list, faces, normal
   ObjWriteReport wr;
   const std::string text = obj_with_uvs(in, m, m.tri_uv, chart, &wr);
   CHECK(wr.copied_source);
-  CHECK(wr.faces_written == 4);
+  REQUIRE(in.num_faces() == 4);
+  CHECK(wr.faces_written == 5);  // the skipped face is written too, with UVs
   CHECK(wr.split_polygons == 0);
-  CHECK(wr.filled_faces == 2);
+  CHECK(wr.filled_faces == 3);
+  CHECK(text.find("f 2/2/1 3/3/1 3/3/1 2/2/1\n") != std::string::npos);
   CHECK(text.find("mtllib art.mtl\n") != std::string::npos);
   CHECK(text.find("usemtl skin\n") != std::string::npos);
   CHECK(text.find("vn 0 0 1\n") != std::string::npos);

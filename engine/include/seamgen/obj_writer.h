@@ -17,8 +17,11 @@
 // (InputMesh::path), the file is copied line by line — `v`, `vn`, `mtllib`,
 // `usemtl`, `o`, `g`, `s`, comments verbatim — with its `vt` lines replaced by
 // the new ones (written before the first face) and each `f` line by
-// `f v/vt` or `f v/vt/vn` (the corner's own normal index kept). Otherwise the
-// file holds `v` (17 significant digits), `vt`, `f v/vt`.
+// `f v/vt` or `f v/vt/vn` (the corner's own normal index kept). An `f` line
+// the reader skipped (fewer than three distinct vertices, "f 5 6 6 5") is
+// kept too and mapped like a dropped face. Otherwise (another format, or
+// faces that do not line up) the file holds `v` (17 significant digits),
+// `vt`, `f v/vt`.
 #pragma once
 
 #include <array>
