@@ -6,6 +6,9 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <atomic>
+#include <cstdlib>
+#include <new>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -20,7 +23,22 @@
 #include "seamgen/kernels/kernels.h"
 #include "seamgen/mesh.h"
 #include "seamgen/model.h"
+#include "seamgen/rng.h"
 #include "seamgen/weights.h"
+
+// Counts heap allocations, to check that a decode step allocates nothing.
+// (GCC cannot see that the replaced new and delete match.)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+namespace {
+std::atomic<long> g_allocations{0};
+}
+void* operator new(size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -454,4 +472,28 @@ TEST_CASE("draw rule and chains from tokens") {
   CHECK(ch[0].loop);
   CHECK(ch[1].verts == std::vector<int>{4, 5});
   CHECK_FALSE(ch[1].loop);
+}
+
+TEST_CASE("a decode step allocates nothing") {
+  auto m = model_f32();
+  Session s(*m);
+  s.encode(golden_part(1).input());
+  s.encode(golden_part(0).input());  // a smaller part after a larger one: buffers reused
+  s.mask_reset();
+  std::vector<float> lg(s.n_vertices() + 2);
+  seamgen::Pcg32 rng(3, 0xDEC0DE);
+  const long before = g_allocations.load();
+  int in_tok = -1, in_pos = -1, steps = 0;
+  for (int t = 0; t < 400; ++t, ++steps) {
+    const float* q = s.forward(in_tok, in_pos, t);
+    auto ids = s.mask_allowed();
+    s.logits(q, ids.data(), lg.data(), ids.size());
+    const int tok = static_cast<int>(ids[seamgen::draw_categorical(lg.data(), ids.size(), 2.0, rng.next_double())]);
+    s.mask_push(tok);
+    if (tok == seamgen::kEOS) break;
+    in_tok = tok;
+    in_pos = tok >= seamgen::kVertexToken ? s.mask_chain_pos() : -1;
+  }
+  CHECK(steps > 3);
+  CHECK(g_allocations.load() == before);
 }
