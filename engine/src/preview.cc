@@ -218,7 +218,17 @@ void render_view(const Scene& sc, double az_deg, double el_deg, Canvas& cv, int 
     });
   }
   const double bias = 0.015 * 2 * sc.radius;
-  const double r = 1.6 * ss;
+  // Seam width follows the mesh density on screen: thick on coarse meshes,
+  // thinner where edges are short, so dense seams do not bury the surface.
+  std::vector<double> lens;
+  lens.reserve(m.edges.size());
+  for (const auto& e : m.edges) lens.push_back(std::hypot(P[e[0]][0] - P[e[1]][0], P[e[0]][1] - P[e[1]][1]));
+  double med = 0;
+  if (!lens.empty()) {
+    std::nth_element(lens.begin(), lens.begin() + lens.size() / 2, lens.end());
+    med = lens[lens.size() / 2] / ss;
+  }
+  const double r = std::clamp(0.12 * med, 0.7, 1.6) * ss;
   for (int pass = 0; pass < 2; ++pass)
     for (size_t e = 0; e < m.edges.size(); ++e) {
       if (sc.edge_chain[e] < 0) continue;
@@ -226,7 +236,7 @@ void render_view(const Scene& sc, double az_deg, double el_deg, Canvas& cv, int 
       const auto& b = P[m.edges[e][1]];
       const double zz[2] = {a[2], b[2]};
       if (pass == 0)
-        draw_line(cv, a[0], a[1], b[0], b[1], r + 0.9 * ss, Rgb{0.05f, 0.05f, 0.05f}, zz, bias);
+        draw_line(cv, a[0], a[1], b[0], b[1], r * 1.55, Rgb{0.05f, 0.05f, 0.05f}, zz, bias);
       else
         draw_line(cv, a[0], a[1], b[0], b[1], r, chain_colour(sc.edge_chain[e]), zz, bias);
     }
