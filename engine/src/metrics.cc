@@ -388,7 +388,19 @@ UvMetrics compute_metrics(const Mesh& m, const MetricsOptions& opt) {
     }
     const int n = static_cast<int>(ids.size());
     const double W = std::max(uvs.hi[0] - uvs.lo[0], 1e-300), H = std::max(uvs.hi[1] - uvs.lo[1], 1e-300);
-    const double cell = std::max(std::sqrt(W * H / std::max(n, 1)), D / 2048);
+    // Cells about the size of a typical triangle (and at least the mean area
+    // share), so each triangle lands in a few cells whatever the layout.
+    std::vector<double> sizes;
+    sizes.reserve(n);
+    for (const auto& u : ccw)
+      sizes.push_back(std::max(std::max({u[0][0], u[1][0], u[2][0]}) - std::min({u[0][0], u[1][0], u[2][0]}),
+                               std::max({u[0][1], u[1][1], u[2][1]}) - std::min({u[0][1], u[1][1], u[2][1]})));
+    double typical = 0;
+    if (!sizes.empty()) {
+      std::nth_element(sizes.begin(), sizes.begin() + sizes.size() / 2, sizes.end());
+      typical = sizes[sizes.size() / 2];
+    }
+    const double cell = std::max({std::sqrt(W * H / std::max(n, 1)), typical, D / 2048});
     const int nx = std::clamp(static_cast<int>(std::ceil(W / cell)), 1, 2048);
     const int ny = std::clamp(static_cast<int>(std::ceil(H / cell)), 1, 2048);
     auto cx = [&](double x) { return std::clamp(static_cast<int>((x - uvs.lo[0]) / W * nx), 0, nx - 1); };
