@@ -120,6 +120,26 @@ void BM_WholePart(benchmark::State& state) {
 }
 BENCHMARK(BM_WholePart)->ArgName("verts")->Arg(50)->Arg(200)->Arg(1000)->Unit(benchmark::kMillisecond);
 
+// Eight parts of ~50 vertices in one mesh, decoded with 1..n threads
+// (components in parallel; the result does not depend on the count).
+void BM_EightParts(benchmark::State& state) {
+  seamgen::InputMesh in;
+  const seamgen::Mesh part = mesh_with_vertices(50);
+  for (int c = 0; c < 8; ++c) {
+    const int64_t base = static_cast<int64_t>(in.positions.size());
+    for (const auto& p : part.positions) in.positions.push_back({p[0] + 3.0 * c, p[1], p[2]});
+    for (const auto& t : part.tris) in.add_face({base + t[0], base + t[1], base + t[2]});
+  }
+  const seamgen::Mesh mesh = seamgen::build_mesh(in, {}, nullptr);
+  seamgen::GenerateOptions o;
+  o.greedy = true;
+  o.threads = static_cast<int>(state.range(0));
+  double steps = 0;
+  for (auto _ : state) steps = seamgen::generate_seams(*g_model, mesh, o).stats.steps;
+  state.counters["steps"] = steps;
+}
+BENCHMARK(BM_EightParts)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -134,7 +154,7 @@ int main(int argc, char** argv) {
   benchmark::AddCustomContext("model", path.empty() ? std::string("embedded:") + seamgen::default_model_source() : path);
   benchmark::AddCustomContext("model_config", g_model->summary());
   benchmark::AddCustomContext("simd_target", seamgen::kernels::simd_target());
-  benchmark::AddCustomContext("threads", "1");
+  benchmark::AddCustomContext("threads", "1 (BM_EightParts: its argument)");
   int rest_argc = static_cast<int>(rest.size());
   benchmark::Initialize(&rest_argc, rest.data());
   if (benchmark::ReportUnrecognizedArguments(rest_argc, rest.data())) return 1;

@@ -497,3 +497,34 @@ TEST_CASE("a decode step allocates nothing") {
   CHECK(steps > 3);
   CHECK(g_allocations.load() == before);
 }
+
+TEST_CASE("part features: normalisation, normals and surface points match the trainer") {
+  // Golden inputs are already unit-box normalised (trainer normalize_unit_box)
+  // with points from dataset.sample_surface_pcg; re-deriving them from a
+  // shifted, scaled copy must land on the same values.
+  for (int i = 0; i < n_meshes(); ++i) {
+    INFO("mesh " << i);
+    const GoldenPart g = golden_part(i);
+    seamgen::InputMesh in;
+    for (size_t v = 0; v < g.positions.size() / 3; ++v)
+      in.positions.push_back({3.5 * g.positions[3 * v] + 10, 3.5 * g.positions[3 * v + 1] - 2,
+                              3.5 * g.positions[3 * v + 2] + 0.25});
+    for (size_t f = 0; f < g.faces.size() / 3; ++f) in.add_face({g.faces[3 * f], g.faces[3 * f + 1], g.faces[3 * f + 2]});
+    const seamgen::Mesh mesh = seamgen::build_mesh(in, {}, nullptr);
+    REQUIRE(mesh.num_vertices() == g.positions.size() / 3);
+    const auto f = seamgen::part_features(mesh, model_f32()->config().n_points, 7);  // golden.point_seed
+    double ep = 0, en = 0;
+    for (size_t v = 0; v < mesh.num_vertices(); ++v) {
+      const int src = mesh.vertex_input[v];
+      for (int k = 0; k < 3; ++k) {
+        ep = std::max(ep, std::fabs(double(f.positions[3 * v + k]) - g.positions[3 * src + k]));
+        en = std::max(en, std::fabs(double(f.normals[3 * v + k]) - g.normals[3 * src + k]));
+      }
+    }
+    std::vector<float> pts = g.points;
+    std::printf("[features] mesh %d positions %.1e normals %.1e points %.1e\n", i, ep, en, max_abs_diff(f.points, pts));
+    CHECK(ep < 1e-5);
+    CHECK(en < 1e-5);
+    CHECK(max_abs_diff(f.points, pts) < 1e-5);
+  }
+}
