@@ -254,7 +254,7 @@ void run_cut(const CutArgs& a) {
     std::cerr << "seamgen: " << seams.size() << " seam edges (" << seam_source << ") -> " << atlas.num_charts
               << " charts, " << (arep.added_disk_edges + arep.added_boundary_edges + arep.added_stretch_edges)
               << " edges added; distortion " << metrics.distortion << ", angle preservation "
-              << metrics.angle_preservation << (metrics.valid() ? "" : " (NOT valid)") << " -> " << a.output
+              << metrics.angle_preservation << "; " << validity_summary(metrics) << " -> " << a.output
               << "\n";
   }
 }

@@ -57,6 +57,21 @@ nlohmann::json metrics_json(const UvMetrics& m, bool per_chart) {
   return j;
 }
 
+std::string validity_summary(const UvMetrics& m) {
+  if (m.valid()) return "valid";
+  std::string s = "not valid:";
+  auto add = [&](long n, const char* what) {
+    if (n) s += " " + std::to_string(n) + " " + what + ",";
+  };
+  add(m.faces_without_uv, "triangles without UV");
+  add(m.zero_area_uv, "zero-area UV triangles");
+  add(m.flipped, "flipped");
+  add(m.overlap_pairs, "overlapping pairs");
+  add(m.non_disk_charts, "non-disk charts");
+  s.pop_back();
+  return s;
+}
+
 std::string metrics_table(const UvMetrics& m) {
   std::ostringstream o;
   auto row = [&](const char* name, const std::string& value, const char* note) {
@@ -82,7 +97,7 @@ std::string metrics_table(const UvMetrics& m) {
   row("boundary loops", cnt(m.boundary_loops), "");
   row("jaggedness", num(m.jaggedness), "mean turning per sample, 64 per loop (lower is smoother)");
   row("boundary turning", num(m.boundary_turning), "per loop, sum|turn| / 2pi (1 = convex)");
-  o << "  validity: " << (m.valid() ? "valid" : "NOT valid") << "\n";
+  o << "  validity: " << validity_summary(m) << "\n";
   row("faces without UV", cnt(m.faces_without_uv), "");
   row("zero-area UV triangles", cnt(m.zero_area_uv), "");
   row("flipped UV triangles", cnt(m.flipped), "against their chart's majority");

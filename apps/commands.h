@@ -27,6 +27,7 @@ void register_cut(CLI::App& root, Action& run);
 nlohmann::json repair_report_json(const RepairReport& r);
 nlohmann::json metrics_json(const UvMetrics& m, bool per_chart = false);
 std::string metrics_table(const UvMetrics& m);
+std::string validity_summary(const UvMetrics& m);  // "valid" or "not valid: 2 flipped, ..."
 // The loop-induced part segmentation (loop_parts) as JSON: a part id per
 // input face, numbered coarse to fine; chains are indices into `chains`.
 nlohmann::json parts_json(const InputMesh& in, const Mesh& mesh, const std::vector<Chain>& chains);

@@ -240,3 +240,57 @@ TEST_CASE("seamgen cut: bad input is one line of error and writes nothing", "[cl
   for (const char* opt : {"--output", "--seams", "--report", "--preview", "--margin", "--seams-from", "--parts"})
     CHECK(h.out.find(opt) != std::string::npos);
 }
+
+TEST_CASE("seamgen cut round-trips artist OBJ files line for line (shared data, when present)", "[cli][cut][shared]") {
+  std::string root = std::string(SEAMGEN_SOURCE_DIR) + "/../shared/data/quaternius-cc0";
+  if (!fs::is_directory(root)) root = "/work/shared/data/quaternius-cc0";
+  if (!fs::is_directory(root)) {
+    WARN("no shared data folder: nothing checked");
+    return;
+  }
+  int checked = 0;
+  for (const char* name : {"Junk_Food_Pack_-_Apr_2017/Donut.obj", "RPG_Asset_Pack_-_May_2017/Book.obj",
+                           "RPG_Asset_Pack_-_May_2017/Sword.obj", "Basic_Car_Pack_-_Jan_2017/Taxi.obj",
+                           "quaternius-showcase/Bob.obj"}) {
+    const std::string in = root + "/" + name;
+    if (!fs::exists(in)) continue;
+    INFO(in);
+    const std::string out = dir() + "/shared_uv.obj";
+    const Run r = run("cut -q " + in + " -o " + out);
+    INFO(r.err);
+    REQUIRE(r.code == 0);
+    // every line but vt and f is kept as it was; every f line has a vt per corner
+    std::vector<std::string> keep_in, keep_out;
+    size_t f_in = 0, f_out = 0;
+    auto split = [](const std::string& text, std::vector<std::string>& keep, size_t& faces, bool check_vt) {
+      std::istringstream s(text);
+      std::string line;
+      while (std::getline(s, line)) {
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        if (line.rfind("vt ", 0) == 0 || line.rfind("# UVs by seamgen", 0) == 0) continue;
+        if (line.rfind("f ", 0) == 0) {
+          ++faces;
+          if (check_vt) {
+            std::istringstream ls(line.substr(2));
+            std::string tok;
+            while (ls >> tok) {
+              const size_t a = tok.find('/');
+              CHECK((a != std::string::npos && a + 1 < tok.size() && tok[a + 1] != '/'));
+            }
+          }
+          continue;
+        }
+        keep.push_back(line);
+      }
+    };
+    split(slurp(in), keep_in, f_in, false);
+    split(slurp(out), keep_out, f_out, true);
+    CHECK(keep_in == keep_out);
+    CHECK(f_out >= f_in);  // polygons an added cut runs through become triangles
+    const auto e = nlohmann::json::parse(run("eval --json " + out).out);
+    CHECK(e["input_faces_without_uv"] == 0);
+    CHECK(e["metrics"]["validity"]["overlap_pairs"] == 0);
+    ++checked;
+  }
+  CHECK(checked > 0);
+}
