@@ -160,9 +160,24 @@ int uv_charts(const Mesh& m, std::vector<int>& tri_chart, double uv_tolerance) {
   return n;
 }
 
-UvMetrics compute_metrics(const Mesh& m, const MetricsOptions& opt) {
-  if (!m.has_uv || m.tri_uv.size() != m.num_tris())
+UvMetrics compute_metrics(const Mesh& mesh, const MetricsOptions& opt) {
+  if (!mesh.has_uv || mesh.tri_uv.size() != mesh.num_tris() || mesh.tri_has_uv.size() != mesh.num_tris())
     throw Error(ErrorCode::kInvalidArgument, "the mesh has no texture coordinates to evaluate");
+  // A triangle with a NaN or infinite UV counts as one without UVs.
+  auto finite = [](const std::array<Vec2, 3>& uv) {
+    for (const Vec2& u : uv)
+      if (!std::isfinite(u[0]) || !std::isfinite(u[1])) return false;
+    return true;
+  };
+  bool all_finite = true;
+  for (size_t t = 0; t < mesh.num_tris() && all_finite; ++t) all_finite = !mesh.tri_has_uv[t] || finite(mesh.tri_uv[t]);
+  Mesh cleaned;
+  if (!all_finite) {
+    cleaned = mesh;
+    for (size_t t = 0; t < cleaned.num_tris(); ++t)
+      if (!finite(cleaned.tri_uv[t])) cleaned.tri_has_uv[t] = 0;
+  }
+  const Mesh& m = all_finite ? mesh : cleaned;
   UvMetrics r;
   const int nt = static_cast<int>(m.num_tris());
   r.triangles = nt;

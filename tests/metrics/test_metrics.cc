@@ -208,9 +208,18 @@ TEST_CASE("an artist layout: charts are disks, seams opened by a line count as c
   CHECK(uv_charts(m, chart) == 6);
 }
 
-TEST_CASE("metrics need UVs", "[metrics]") {
+TEST_CASE("metrics need UVs; non-finite UVs count as missing", "[metrics]") {
   const Mesh m = build(testing::without_uvs(testing::cube_cross()));
   CHECK_THROWS_AS(compute_metrics(m), seamgen::Error);
+  Mesh g = build(grid(2, [](double x, double y) { return Vec2{x, y}; }));
+  g.tri_uv[3][1][0] = NAN;
+  g.tri_uv[5][2][1] = INFINITY;
+  const UvMetrics r = compute_metrics(g);
+  CHECK(r.faces_without_uv == 2);
+  CHECK(r.charts >= 1);
+  CHECK(std::isfinite(r.distortion));
+  CHECK(std::isfinite(r.compactness));
+  CHECK_FALSE(r.valid());
 }
 
 TEST_CASE("loop-induced parts: the capsule's five loops give six parts, coarse to fine", "[metrics][parts]") {
