@@ -50,14 +50,14 @@ class ModelConfig:
 class TrainConfig:
     data: str = "data/dataset"
     out: str = "out/train"
-    epochs: int = 40
+    epochs: int = 100
     batch_size: int = 32
     lr: float = 5e-4
     lr_min_ratio: float = 0.05
     warmup_steps: int = 300
     weight_decay: float = 0.05
     grad_clip: float = 1.0
-    threads: int = 1              # torch intra-op threads (see README: 1 + a data worker)
+    threads: int = 1              # torch intra-op threads (+ 1 data worker = 2 cores; see README)
     data_workers: int = 1         # forked processes preparing batches (0 = inline)
     seed: int = 1
     source_alpha: float = 0.5     # source share ~ weight * n_source**alpha

@@ -8,10 +8,16 @@ See trainer/README.md for the default configuration and the main-run command.
 import os
 
 if __name__ == "__main__":   # thread pools must be sized before torch loads
-    for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ.setdefault(_v, os.environ.get("SEAMGEN_THREADS", "1"))
-    # Spinning OpenMP workers collapse throughput on a shared 2-core machine.
+    import sys as _sys
+    _t = "1"
+    for _i, _a in enumerate(_sys.argv):
+        if _a == "--threads" and _i + 1 < len(_sys.argv):
+            _t = _sys.argv[_i + 1]
+    os.environ.setdefault("OMP_NUM_THREADS", _t)
+    # Spinning OpenMP / OpenBLAS workers collapse throughput when the 2 cores
+    # are shared: passive OpenMP waits, single-threaded OpenBLAS.
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
 import json
@@ -69,42 +75,57 @@ def source_probabilities(samples, tc: TrainConfig):
 
 
 # ------------------------------------------------------------ batch preparation
-_PREP = {}   # set before the worker forks: pool, aug config, n_points
+_PREP = {}   # per process: samples, aug config, n_points
+
+
+def _init_worker(samples, aug, n_points):
+    torch.set_num_threads(1)
+    _PREP.update(samples=samples, aug=aug, n_points=n_points)
 
 
 def prepare_batch(job):
-    """(sample indices into _PREP['pool'], seed) -> collated batch. Runs in the
-    data worker process (or inline); deterministic for the seed."""
+    """(sample indices, seed) -> collated batch; deterministic for the seed."""
     idx, seed = job
     rng = np.random.default_rng(seed)
-    ss = [augment(_PREP["pool"][k], rng, _PREP["aug"]) for k in idx]
+    ss = [augment(_PREP["samples"][k], rng, _PREP["aug"]) for k in idx]
     pts = [sample_surface_numpy(s.positions, s.faces, _PREP["n_points"], rng) for s in ss]
     b = collate(ss, pts)
     b["ids"] = [s.id for s in ss]
     return b
 
 
-def batch_stream(jobs, workers, prefetch=6):
-    """Yield prepared batches in order; with workers > 0 they are made in a
-    forked worker process, at most `prefetch` ahead."""
-    if workers <= 0:
-        for j in jobs:
-            yield prepare_batch(j)
-        return
-    ctx = mp.get_context("fork")
-    with ctx.Pool(workers) as pool:
-        pending = []
+class BatchMaker:
+    """Prepares batches (augmentation, point sampling, masks) in `workers`
+    spawned processes that live for the whole run (spawn, not fork: forking a
+    process whose OpenMP pool is running can hang the child)."""
+
+    def __init__(self, samples, aug, n_points, workers):
+        _PREP.update(samples=samples, aug=aug, n_points=n_points)
+        self.pool = None
+        if workers > 0:
+            self.pool = mp.get_context("spawn").Pool(
+                workers, initializer=_init_worker, initargs=(samples, aug, n_points))
+
+    def stream(self, jobs, prefetch=6):
+        """Yield the prepared batches in order, at most `prefetch` ahead."""
+        if self.pool is None:
+            for j in jobs:
+                yield prepare_batch(j)
+            return
         it = iter(jobs)
-        for j in it:
-            pending.append(pool.apply_async(prepare_batch, (j,)))
-            if len(pending) >= prefetch:
-                break
+        pending = [self.pool.apply_async(prepare_batch, (j,)) for _, j in zip(range(prefetch), it)]
         while pending:
             r = pending.pop(0).get()
             for j in it:
-                pending.append(pool.apply_async(prepare_batch, (j,)))
+                pending.append(self.pool.apply_async(prepare_batch, (j,)))
                 break
             yield r
+
+    def close(self):
+        if self.pool is not None:
+            self.pool.terminate()
+            self.pool.join()
+            self.pool = None
 
 
 def make_optimizer(model, tc):
@@ -203,6 +224,7 @@ def train(tc: TrainConfig, mc: ModelConfig, train_set, val_set, log, resume=Fals
                     tc.start_rule)
     vrng = np.random.default_rng(12345)
     val_points = [sample_surface_numpy(s.positions, s.faces, mc.n_points, vrng) for s in val_set]
+    maker = BatchMaker(train_set, aug, mc.n_points, tc.data_workers)
     steps_per_epoch = math.ceil(len(train_set) / tc.batch_size)
     n_epochs = state.get("planned_epochs") or tc.epochs
     total_steps = steps_per_epoch * n_epochs
@@ -214,11 +236,11 @@ def train(tc: TrainConfig, mc: ModelConfig, train_set, val_set, log, resume=Fals
         rng = np.random.default_rng([tc.seed, ep])
         draw = rng.choice(len(train_set), size=len(train_set), replace=True, p=probs)
         draw = [i for i in draw if train_set[i].id not in bad_ids]
-        batches = make_batches([train_set[i] for i in draw], tc.batch_size, rng)
-        _PREP.update(pool=[train_set[i] for i in draw], aug=aug, n_points=mc.n_points)
+        pool = [train_set[i] for i in draw]
+        batches = [[draw[k] for k in idx] for idx in make_batches(pool, tc.batch_size, rng)]
         jobs = [(idx, [tc.seed, ep, bi]) for bi, idx in enumerate(batches)]
         t_ep, n_samp, n_tok, run_loss, run_n, t_data = time.time(), 0, 0, 0.0, 0, 0.0
-        stream = batch_stream(jobs, tc.data_workers)
+        stream = maker.stream(jobs)
         for bi, idx in enumerate(batches):
             t0 = time.time()
             b = next(stream)
@@ -300,6 +322,7 @@ def train(tc: TrainConfig, mc: ModelConfig, train_set, val_set, log, resume=Fals
         if tc.max_hours and state["elapsed"] > tc.max_hours * 3600:
             log(f"stopping: wall-clock cap {tc.max_hours} h reached")
             break
+    maker.close()
     return model, state
 
 
