@@ -11,12 +11,15 @@ State after the tokens emitted so far:
   * after a vertex c (previous vertex p inside the same chain, if any):
       allowed = [EOC] + [EOS] + every 1-ring neighbour w of c such that
       w != p and the undirected edge {c, w} has not been emitted yet in this
-      sequence (in any chain).
+      sequence (in any chain); [EOC] and [EOS] are left out when c is the
+      chain's first vertex (a chain has at least one edge; the start rule
+      guarantees c still has an unused edge, so the list is never empty).
   * after [EOS]: generation has ended, nothing is allowed.
 The "w != p" rule (no immediate backtrack, from the paper) is implied by the
 used-edge rule whenever p exists, because {p, c} was just emitted; both are
-kept for clarity. The used-edge rule and the "exhausted start vertex" rule
-never fire on valid ground truth (each seam edge is emitted once).
+kept for clarity. The used-edge rule, the "exhausted start vertex" rule and
+the "no edge-less chain" rule never fire on valid ground truth (each seam
+edge is emitted once; every chain has an edge).
 Allowed lists are always returned in ascending candidate-id order.
 """
 
@@ -62,7 +65,8 @@ class MaskState:
         keep = [int(w) for w in nb
                 if w != self.prev and edge_key(c, int(w)) not in self.used]
         keep.sort()
-        return np.array([EOC, EOS] + [w + OFFSET for w in keep], dtype=np.int64)
+        head = [] if self.chain_pos == 0 else [EOC, EOS]
+        return np.array(head + [w + OFFSET for w in keep], dtype=np.int64)
 
     def is_allowed(self, token: int) -> bool:
         if self.ended:
@@ -74,7 +78,7 @@ class MaskState:
                 return False
             return self.free_deg[token - OFFSET] > 0
         if token in (EOC, EOS):
-            return True
+            return self.chain_pos > 0
         w = token - OFFSET
         if w < 0 or w >= self.n or w == self.prev:
             return False

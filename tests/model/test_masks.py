@@ -43,14 +43,14 @@ class MaskTests(unittest.TestCase):
         st = MaskState(4, ro, ring)
         self.assertEqual(st.allowed().tolist(), [EOS, 2, 3, 4, 5])     # chain start: no EOC
         st.push(0 + OFFSET)
-        self.assertEqual(st.allowed().tolist(), [EOC, EOS, 3, 4, 5])   # 1-ring of 0
+        self.assertEqual(st.allowed().tolist(), [3, 4, 5])             # 1-ring of 0; no edge-less chain
         st.push(1 + OFFSET)
         self.assertEqual(st.allowed().tolist(), [EOC, EOS, 4])         # no backtrack to 0
         st.push(2 + OFFSET)
         st.push(EOC)
         st.push(2 + OFFSET)
         # edges {0,1},{1,2} used: from 2 only 3 and 0 remain
-        self.assertEqual(st.allowed().tolist(), [EOC, EOS, 2, 5])
+        self.assertEqual(st.allowed().tolist(), [2, 5])                # first vertex again
         st.push(0 + OFFSET)
         self.assertEqual(st.allowed().tolist(), [EOC, EOS, 5])         # {0,1} used, {0,2} just used
         st.push(3 + OFFSET)
@@ -68,6 +68,7 @@ class MaskTests(unittest.TestCase):
         self.assertIn("not allowed", check_sequence([V(0), V(1), V(0), EOS], 3, ro, ring))   # A-B-A
         self.assertIn("not allowed", check_sequence([V(0), V(1), EOC, V(1), V(0), EOS], 3, ro, ring))
         self.assertIn("not allowed", check_sequence([EOC, V(0), V(1), EOS], 3, ro, ring))
+        self.assertIn("not allowed", check_sequence([V(0), EOC, V(1), V(2), EOS], 3, ro, ring))
         self.assertIsNotNone(check_sequence([V(0), V(1)], 3, ro, ring))
         self.assertIsNotNone(check_sequence([V(0), V(1), EOS], 3, ro, ring, t_max=2))
 
