@@ -3,7 +3,6 @@
 #include "seamgen/generate.h"
 
 #include <tbb/blocked_range.h>
-#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -102,6 +101,24 @@ std::vector<Chain> GenerateResult::chains() const {
 
 namespace {
 
+// One Session per thread, kept across calls (its KV cache, RoPE table and
+// buffers are then allocated once per thread, not once per mesh) and
+// replaced when a call uses another model or a larger t_max. Its buffers
+// keep the size of the largest part this thread has decoded.
+Session& thread_session(const Model& model, int t_cap) {
+  struct Cached {
+    uint64_t model_id = 0;
+    std::unique_ptr<Session> session;
+  };
+  thread_local Cached cached;
+  if (!cached.session || cached.model_id != model.instance_id() || cached.session->t_capacity() < t_cap) {
+    cached.session.reset();
+    cached.session = std::make_unique<Session>(model, t_cap);
+    cached.model_id = model.instance_id();
+  }
+  return *cached.session;
+}
+
 double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -152,16 +169,14 @@ GenerateResult generate_seams(const Model& model, const Mesh& mesh, const Genera
   const int threads = opt.threads > 0 ? std::min(opt.threads, cores) : cores;
   res.stats.threads = std::min(threads, std::max(n_comp, 1));
   if (threads == 1 || n_comp <= 1) {
-    Session s(model, t_cap);
+    Session& s = thread_session(model, t_cap);
     for (int c = 0; c < n_comp; ++c) decode_component(model, s, mesh, comp, opt, res.parts[c]);
   } else {
     tbb::task_arena arena(threads);
-    tbb::enumerable_thread_specific<std::unique_ptr<Session>> sessions;
     arena.execute([&] {
       tbb::parallel_for(tbb::blocked_range<int>(0, n_comp, 1), [&](const tbb::blocked_range<int>& r) {
-        auto& s = sessions.local();
-        if (!s) s = std::make_unique<Session>(model, t_cap);
-        for (int c = r.begin(); c != r.end(); ++c) decode_component(model, *s, mesh, comp, opt, res.parts[c]);
+        Session& s = thread_session(model, t_cap);
+        for (int c = r.begin(); c != r.end(); ++c) decode_component(model, s, mesh, comp, opt, res.parts[c]);
       });
     });
   }

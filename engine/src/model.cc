@@ -1,5 +1,6 @@
 // Model loading: metadata -> ModelConfig, then every tensor of SeamModel
 // bound and shape-checked against that config (trainer/model.py names).
+#include <atomic>
 #include <cstring>
 #include <deque>
 #include <mutex>
@@ -22,7 +23,10 @@ struct Model::Storage {
   std::set<std::string, std::less<>> used;
 };
 
-Model::Model() : storage_(std::make_unique<Storage>()) {}
+Model::Model() : storage_(std::make_unique<Storage>()) {
+  static std::atomic<uint64_t> next_id{1};
+  instance_id_ = next_id++;
+}
 Model::~Model() = default;
 
 namespace {

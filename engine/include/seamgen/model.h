@@ -151,6 +151,10 @@ class Model {
   bool has_bf16_matrices() const { return bf16_matrices_ > 0; }
   size_t parameter_count() const { return n_params_; }
   const std::string& label() const { return label_; }
+  // Unique per Model object in this process (never reused), so caches of
+  // Sessions can tell models apart even when one is freed and another is
+  // allocated at the same address.
+  uint64_t instance_id() const { return instance_id_; }
   std::string summary() const;  // one line: architecture, d, layers, dtype, parameters
 
   ~Model();
@@ -168,6 +172,7 @@ class Model {
   size_t bf16_matrices_ = 0;
   size_t n_params_ = 0;
   std::string label_;
+  uint64_t instance_id_ = 0;
 };
 
 // The weights file embedded in the library at build time: models/default.sgw
@@ -210,7 +215,10 @@ using TraceFn = std::function<void(std::string_view name, const float* data, siz
 class Session {
  public:
   // t_max: capacity of the KV cache (0: the model's t_max).
+  // The Session keeps a reference to `model`, which must outlive it.
   explicit Session(const Model& model, int t_max = 0);
+  const Model& model() const { return model_; }
+  int t_capacity() const { return t_cap_; }
   ~Session();
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
