@@ -428,8 +428,10 @@ std::span<const uint32_t> Session::mask_allowed() {
       if (B.free_deg[v] > 0) ids[n++] = static_cast<uint32_t>(v) + static_cast<uint32_t>(kVertexToken);
     return {ids, n};
   }
-  ids[n++] = static_cast<uint32_t>(kEOC);
-  ids[n++] = static_cast<uint32_t>(kEOS);
+  if (chain_pos_ > 0) {  // a chain has at least one edge: no [EOC]/[EOS] after its first vertex
+    ids[n++] = static_cast<uint32_t>(kEOC);
+    ids[n++] = static_cast<uint32_t>(kEOS);
+  }
   const size_t first = n;
   for (uint32_t s = B.offsets[cur_]; s < B.offsets[cur_ + 1]; ++s) {
     const int w = static_cast<int>(B.indices[s]);

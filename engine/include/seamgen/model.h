@@ -242,7 +242,10 @@ class Session {
   // Pointer logits <q, K_u> for the given candidate ids (gather-dot).
   void logits(const float* q, const uint32_t* ids, float* out, size_t n) const;
 
-  // Decode-mask state machine (trainer/masks.py MaskState).
+  // Decode-mask state machine (trainer/masks.py MaskState): at a chain start
+  // [EOS] + every vertex with an un-emitted edge; after a vertex c its 1-ring
+  // minus the previous vertex and minus emitted edges, plus [EOC] and [EOS]
+  // unless c is the chain's first vertex.
   void mask_reset();
   // Allowed candidate ids, ascending; returns their count (<= N + 2). The
   // span stays valid until the next mask call.
