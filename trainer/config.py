@@ -62,6 +62,8 @@ class TrainConfig:
     seed: int = 1
     source_alpha: float = 0.5     # source share ~ weight * n_source**alpha
     source_weights: str = ""      # "src=w,src=w" multiplicative per-source weights
+    sampling_weights: str = ""    # JSON from trainer/data/dataset_stats.py (groups[key].per_sample,
+                                  # key = source or source/role); overrides alpha/weights
     start_rule: str = "reapply"   # "reapply" | "keep" (chain start after augmentation)
     aug_rotate: bool = True
     aug_tilt_deg: float = 5.0

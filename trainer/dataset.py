@@ -50,7 +50,7 @@ def sample_from_json(d) -> Sample:
         ring=np.asarray(d["ring"], dtype=np.int64),
         tokens=np.asarray(d["tokens"], dtype=np.int64),
         family=str(d.get("family", "")), source_file=str(d.get("source_file", "")),
-        meta={k: d[k] for k in ("n_chains", "n_loops", "n_triangles") if k in d})
+        meta={k: d[k] for k in ("n_chains", "n_loops", "n_triangles", "role") if k in d})
 
 
 def sample_to_json(s: Sample) -> dict:

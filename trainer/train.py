@@ -69,6 +69,17 @@ def source_probabilities(samples, tc: TrainConfig):
     counts = {}
     for s in samples:
         counts[s.source] = counts.get(s.source, 0) + 1
+    if tc.sampling_weights:
+        with open(tc.sampling_weights) as f:
+            groups = json.load(f)["groups"]
+        def key(s):
+            role = s.meta.get("role", "")
+            return f"{s.source}/{role}" if role and f"{s.source}/{role}" in groups else s.source
+        missing = {key(s) for s in samples} - set(groups)
+        if missing:
+            raise ValueError(f"{tc.sampling_weights} has no weight for {sorted(missing)}")
+        p = np.array([groups[key(s)]["per_sample"] for s in samples])
+        return p / p.sum(), counts
     p = np.array([w.get(s.source, 1.0) * counts[s.source] ** (tc.source_alpha - 1.0)
                   for s in samples])
     return p / p.sum(), counts
