@@ -58,7 +58,8 @@ nlohmann::json metrics_json(const UvMetrics& m, bool per_chart) {
 }
 
 std::string validity_summary(const UvMetrics& m) {
-  if (m.valid()) return "valid";
+  if (m.valid())
+    return m.non_disk_charts ? "valid (" + std::to_string(m.non_disk_charts) + " charts keep holes)" : "valid";
   std::string s = "not valid:";
   auto add = [&](long n, const char* what) {
     if (n) s += " " + std::to_string(n) + " " + what + ",";

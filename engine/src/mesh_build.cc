@@ -317,7 +317,8 @@ Mesh build_mesh(const InputMesh& in, const BuildOptions& opt, RepairReport* repo
   const size_t nv = in.positions.size();
   const size_t nf = in.num_faces();
   rep.input_vertices = nv;
-  rep.input_faces = nf;
+  rep.input_faces = nf + in.reader_skipped_faces;
+  rep.degenerate_faces = in.reader_skipped_faces;
   const std::string where = in.path.empty() ? std::string("mesh") : in.path;
   if (nf == 0) throw Error(ErrorCode::kInvalidMesh, where + ": the mesh has no faces");
   for (size_t i = 0; i < nv; ++i)

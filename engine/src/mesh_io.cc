@@ -188,19 +188,21 @@ bool finite_number(const std::string& tok) {
                                            tok.substr(0, 32) + "' is not a finite number");
 }
 
-void check_text_coordinates(const std::string& path, const std::string& ext) {
+// Returns the number of face records of an OBJ file (0 for OFF).
+size_t check_text_coordinates(const std::string& path, const std::string& ext) {
   std::ifstream in(path, std::ios::binary);
   std::string line, tok;
-  size_t lineno = 0;
+  size_t lineno = 0, faces = 0;
   if (ext == ".obj") {
     while (std::getline(in, line)) {
       ++lineno;
+      if (line.size() >= 2 && line[0] == 'f' && (line[1] == ' ' || line[1] == '\t')) ++faces;
       if (line.size() < 2 || line[0] != 'v' || (line[1] != ' ' && line[1] != '\t')) continue;
       std::istringstream ls(line.substr(2));
       for (int k = 0; k < 3 && ls >> tok; ++k)
         if (!finite_number(tok)) bad_coordinate(path, lineno, tok);
     }
-    return;
+    return faces;
   }
   // OFF: header keyword, counts, then one vertex per line.
   auto next_content = [&](std::string& out) {
@@ -211,21 +213,22 @@ void check_text_coordinates(const std::string& path, const std::string& ext) {
     }
     return false;
   };
-  if (!next_content(line)) return;
+  if (!next_content(line)) return 0;
   std::istringstream hs(line);
   hs >> tok;
-  if (tok != "OFF") return;  // variants (COFF, NOFF, binary) are left to the reader
+  if (tok != "OFF") return 0;  // variants (COFF, NOFF, binary) are left to the reader
   long nv = -1;
   if (!(hs >> nv)) {
-    if (!next_content(line)) return;
+    if (!next_content(line)) return 0;
     std::istringstream cs(line);
-    if (!(cs >> nv)) return;
+    if (!(cs >> nv)) return 0;
   }
   for (long i = 0; i < nv && next_content(line); ++i) {
     std::istringstream ls(line);
     for (int k = 0; k < 3 && ls >> tok; ++k)
       if (!finite_number(tok)) bad_coordinate(path, lineno, tok);
   }
+  return 0;
 }
 
 }  // namespace
@@ -246,7 +249,8 @@ InputMesh load_mesh(const std::string& path) {
     throw Error(ErrorCode::kFormat,
                 path + ": unsupported format '" + ext + "' (expected .obj, .ply, .off or .stl)");
 
-  if (ext == ".obj" || ext == ".off") check_text_coordinates(path, ext);
+  size_t obj_face_records = 0;
+  if (ext == ".obj" || ext == ".off") obj_face_records = check_text_coordinates(path, ext);
 
   silence_openmesh();
   SoupImporter imp;
@@ -262,6 +266,9 @@ InputMesh load_mesh(const std::string& path) {
 
   InputMesh out;
   out.path = path;
+  // OpenMesh's OBJ reader skips faces with fewer than three distinct
+  // vertices ("f 1 2 2 1"); they are counted, as degenerate faces.
+  if (obj_face_records > imp.faces.size()) out.reader_skipped_faces = obj_face_records - imp.faces.size();
   out.positions = std::move(imp.positions);
   for (const auto& f : imp.faces) {
     if (!f.uvs.empty()) {

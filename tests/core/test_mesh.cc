@@ -116,6 +116,19 @@ TEST_CASE("per-corner UVs are read from OBJ", "[io]") {
   CHECK(m.tri_uv[0][0][0] == Approx(0.25));
 }
 
+TEST_CASE("OBJ faces the reader cannot hand over are counted as degenerate", "[io][repair]") {
+  const std::string p = write_text("collapsed.obj",
+                                   "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\nf 1 2 2 1\nf 3 3 3\n");
+  const InputMesh in = load_mesh(p);
+  CHECK(in.num_faces() == 2);
+  CHECK(in.reader_skipped_faces == 2);
+  RepairReport rep;
+  const Mesh m = build(in, &rep);
+  CHECK(rep.input_faces == 4);
+  CHECK(rep.degenerate_faces == 2);
+  CHECK(m.num_tris() == 2);
+}
+
 TEST_CASE("the same mesh in OBJ, PLY, OFF and STL gives the same topology mesh", "[io]") {
   const Shape s = torus_two_loops();
   const InputMesh ref = without_uvs(s);

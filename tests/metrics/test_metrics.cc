@@ -186,7 +186,7 @@ TEST_CASE("a cylinder band mapped to an annulus is a non-disk chart", "[metrics]
   CHECK(r.per_chart[0].boundary_loops == 2);
   CHECK(r.flipped == 0);
   CHECK(r.overlap_pairs == 0);
-  CHECK_FALSE(r.valid());
+  CHECK(r.valid());  // reported as non-disk, but an annulus without overlap is usable
   CHECK(r.convexity < 0.8);  // the hole is not part of the island
 }
 

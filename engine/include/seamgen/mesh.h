@@ -28,6 +28,8 @@ struct InputMesh {
   std::vector<Vec2> corner_uv;         // per corner, valid where corner_has_uv
   std::vector<uint8_t> corner_has_uv;
   bool has_uv = false;                 // any corner has a UV
+  size_t reader_skipped_faces = 0;     // face records with < 3 distinct vertices the
+                                       // reader could not hand over (counted as degenerate)
 
   size_t num_faces() const { return face_offsets.empty() ? 0 : face_offsets.size() - 1; }
   size_t face_size(size_t f) const { return face_offsets[f + 1] - face_offsets[f]; }

@@ -113,10 +113,12 @@ struct UvMetrics {
   int overlapping_triangles = 0;    // triangles in at least one pair
   double overlap_area = 0;          // fraction of the total UV area
   int non_disk_charts = 0;
-  bool valid() const {
-    return faces_without_uv == 0 && zero_area_uv == 0 && flipped == 0 && overlap_pairs == 0 &&
-           non_disk_charts == 0;
-  }
+  // A usable atlas: every face mapped, no zero-area or flipped UV triangle,
+  // no overlap. Non-disk charts are reported but allowed: a panel with a
+  // window may keep its hole when it flattens without overlap (build_atlas
+  // keep_holes); a closed or handled chart cannot flatten without flips or
+  // overlaps, so those tests catch it.
+  bool valid() const { return faces_without_uv == 0 && zero_area_uv == 0 && flipped == 0 && overlap_pairs == 0; }
   std::vector<ChartMetrics> per_chart;
 };
 
