@@ -1,5 +1,5 @@
 """Side by side: the C++ engine vs the trainer's PyTorch reference sampler, on
-the same weights and meshes, greedy, one thread each.
+the same weights and meshes, greedy (or --sampled), one thread each.
 
     /usr/bin/python3 bench/vs_pytorch.py [--build build-engine] [--model M.sgw | --ckpt C.pt]
                                          [--preset d128] [--reps 3]
@@ -32,7 +32,7 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 from trainer.config import model_config  # noqa: E402
-from trainer.dataset import sample_surface_pcg, single_batch, synthetic_sample  # noqa: E402
+from trainer.dataset import permute_sample, sample_surface_pcg, single_batch, synthetic_sample  # noqa: E402
 from trainer.export import export, weights_module  # noqa: E402
 from trainer.model import SeamModel  # noqa: E402
 from trainer.sampler import generate, tokens_to_chains  # noqa: E402
@@ -60,6 +60,19 @@ def model_from_file(path):
     return m.eval()
 
 
+def first_use_order(s):
+    """Relabel vertices in order of first use by the faces, as the engine's
+    extract_component numbers a part: sampled draws walk the allowed
+    candidates in ascending id, so both sides must use the same ids."""
+    perm = np.full(s.n, -1, dtype=np.int64)
+    k = 0
+    for v in s.faces.reshape(-1):
+        if perm[v] < 0:
+            perm[v] = k
+            k += 1
+    return permute_sample(s, perm)
+
+
 def write_obj(path, s):
     with open(path, "w") as f:
         for p in s.positions:
@@ -68,12 +81,13 @@ def write_obj(path, s):
             f.write(f"f {a + 1} {b + 1} {c + 1}\n")
 
 
-def torch_run(model, s, reps):
+def torch_run(model, s, reps, sampled=False, seed=0):
     times, cpu, out = [], [], None
     for k in range(reps + 1):  # the first run warms up (allocator, caches) and is not counted
         t0, c0 = time.perf_counter(), time.process_time()
-        pts = sample_surface_pcg(s.positions, s.faces, model.cfg.n_points, 0)
-        out = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, greedy=True)
+        pts = sample_surface_pcg(s.positions, s.faces, model.cfg.n_points, seed)  # as generate_seams: one seed
+        out = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, seed=seed,
+                       temperature=0.1, greedy=not sampled)
         if k > 0:
             times.append(1000 * (time.perf_counter() - t0))
             cpu.append(1000 * (time.process_time() - c0))
@@ -88,6 +102,8 @@ def main(argv=None):
     ap.add_argument("--preset", default="d128")
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--engine-reps", type=int, default=5)
+    ap.add_argument("--sampled", action="store_true", help="temperature 0.1 sampling (seed --seed) instead of greedy")
+    ap.add_argument("--seed", type=int, default=0)
     a = ap.parse_args(argv)
     torch.set_num_threads(1)
     runner = os.path.join(a.build, "bench", "engine_runner")
@@ -110,23 +126,24 @@ def main(argv=None):
     rng = np.random.default_rng(3)
     meshes = []
     for i, (na, nr) in enumerate(SIZES):
-        s = synthetic_sample(rng, i, around=(na, na + 1), rings=(nr, nr + 1))
+        s = first_use_order(synthetic_sample(rng, i, around=(na, na + 1), rings=(nr, nr + 1)))
         obj = os.path.join(tmp, f"cyl_{len(s.faces)}.obj")
         write_obj(obj, s)
         meshes.append((s, obj))
-    eng = subprocess.run([runner, path, f"--reps={a.engine_reps}", "--threads=1"] + [m[1] for m in meshes],
+    extra = ["--sampled", f"--seed={a.seed}"] if a.sampled else []
+    eng = subprocess.run([runner, path, f"--reps={a.engine_reps}", "--threads=1"] + extra + [m[1] for m in meshes],
                          check=True, capture_output=True, text=True).stdout.splitlines()
     eng = [json.loads(line) for line in eng if line.startswith("{")]
     cfg = model.cfg
     print(f"model: {path} (d={cfg.d}, dec_layers={cfg.n_dec_layers}, heads={cfg.n_heads}, "
           f"points={cfg.n_points}); engine SIMD {eng[0]['simd']}, threads 1; torch {torch.__version__}, "
           f"threads {torch.get_num_threads()}")
-    print("times: median wall ms (and process CPU ms) per whole mesh; ratio = torch / engine")
+    print(("sampled, T = 0.1, seed %d; " % a.seed if a.sampled else "greedy; ") + "times: median wall ms (and process CPU ms) per whole mesh; ratio = torch / engine")
     print(f"{'tris':>5} {'verts':>5} {'steps':>5} {'torch ms':>9} {'(cpu)':>7} {'engine ms':>9} {'(cpu)':>7} "
           f"{'enc ms':>7} {'ratio':>7} {'(cpu)':>7} {'torch ms/step':>13} {'eng ms/step':>11}  same chains")
     ratios, cratios = [], []
     for (s, obj), e in zip(meshes, eng):
-        t_ms, t_cpu, out = torch_run(model, s, a.reps)
+        t_ms, t_cpu, out = torch_run(model, s, a.reps, a.sampled, a.seed)
         same = tokens_to_chains(out["tokens"]) == e["chains"]
         ratio, cratio = t_ms / e["total_ms"], t_cpu / e["cpu_ms"]
         ratios.append(ratio)
