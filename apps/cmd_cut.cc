@@ -2,9 +2,11 @@
 // written back with UVs, plus optional seams JSON, report JSON (repairs,
 // atlas report, metrics of the result), loop-induced parts and a preview.
 //
-// Seams come from --seams-from (the JSON `seamgen seams` writes, or
-// {"chains": [[v, ...], ...]}), in the input file's vertex ids; without it,
-// from the mesh's own UVs. The learned model is not wired in here yet.
+// Seams come from the learned model (the embedded default, or --weights),
+// decoded per part with --seed / --temperature / --greedy; or from
+// --seams-from (the JSON `seamgen seams` writes, or {"chains": [[v, ...]]}),
+// in the input file's vertex ids; or, with --uv-seams, from the mesh's own
+// UVs.
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +18,7 @@
 
 #include "commands.h"
 #include "seamgen/atlas.h"
+#include "seamgen/generate.h"
 #include "seamgen/error.h"
 #include "seamgen/mesh.h"
 #include "seamgen/metrics.h"
@@ -70,6 +73,12 @@ struct CutArgs {
   std::string input;
   std::string output;
   std::string seams_out, report_out, preview_out, parts_out, seams_from;
+  std::string weights;          // "" = the embedded default model
+  uint64_t seed = 0;
+  double temperature = 0.1;
+  bool greedy = false;
+  int threads = 0;
+  bool uv_seams = false;
   double margin = AtlasOptions{}.margin;
   double weld = BuildOptions{}.weld_tolerance;
   double uv_tol = 1e-5;
@@ -168,16 +177,26 @@ void run_cut(const CutArgs& a) {
 
   std::vector<int> seams;
   std::string seam_source;
+  nlohmann::json model_j;
   if (!a.seams_from.empty()) {
     seams = read_seams(a.seams_from, in, mesh);
     seam_source = a.seams_from;
-  } else if (mesh.has_uv) {
+  } else if (a.uv_seams) {
+    if (!mesh.has_uv) throw Error(ErrorCode::kInvalidMesh, a.input + ": --uv-seams, but the mesh has no UVs");
     seams = seam_edges_from_uv(mesh, a.uv_tol);
     seam_source = "uv";
   } else {
-    throw Error(ErrorCode::kInvalidArgument,
-                a.input + ": the mesh has no UVs and no --seams-from was given; the learned seam model is not "
-                          "available in `cut` yet (give seams with --seams-from SEAMS.json)");
+    GenerateOptions go;
+    go.seed = a.seed;
+    go.temperature = a.temperature;
+    go.greedy = a.greedy;
+    go.threads = a.threads;
+    seams = chain_edges(mesh, model_seams(mesh, a.weights, go));
+    seam_source = "model";
+    model_j = {{"weights", a.weights.empty() ? std::string("embedded: ") + default_model_source() : a.weights},
+               {"seed", a.seed},
+               {"temperature", a.greedy ? 0.0 : a.temperature},
+               {"greedy", a.greedy}};
   }
   const std::vector<Chain> input_chains = chaining_seams(mesh, seams);
 
@@ -197,11 +216,13 @@ void run_cut(const CutArgs& a) {
 
   // Everything is computed before anything is written.
   std::vector<std::pair<std::string, std::string>> outputs;
-  outputs.push_back({a.output, obj});
+  if (!a.output.empty()) outputs.push_back({a.output, obj});
   if (!a.seams_out.empty()) {
     nlohmann::json j = seams_json(mesh, atlas.seam_edges, final_chains);
     j["mesh"] = {{"file", a.input}, {"vertices", mesh.num_vertices()}, {"triangles", mesh.num_tris()},
                  {"edges", mesh.edges.size()}, {"repairs", repair_report_json(rep)}};
+    j["seams_from"] = seam_source;
+    if (!model_j.is_null()) j["model"] = model_j;
     outputs.push_back({a.seams_out, j.dump() + "\n"});
   }
   if (!a.parts_out.empty()) {
@@ -226,6 +247,7 @@ void run_cut(const CutArgs& a) {
     nlohmann::json j = {{"input", a.input},
                         {"output", a.output},
                         {"seams_from", seam_source},
+                        {"model", model_j},
                         {"repairs", repair_report_json(rep)},
                         {"atlas", atlas_j},
                         {"obj", {{"faces_written", wrep.faces_written},
@@ -254,7 +276,7 @@ void run_cut(const CutArgs& a) {
     std::cerr << "seamgen: " << seams.size() << " seam edges (" << seam_source << ") -> " << atlas.num_charts
               << " charts, " << (arep.added_disk_edges + arep.added_boundary_edges + arep.added_stretch_edges)
               << " edges added; distortion " << metrics.distortion << ", angle preservation "
-              << metrics.angle_preservation << "; " << validity_summary(metrics) << " -> " << a.output
+              << metrics.angle_preservation << "; " << validity_summary(metrics) << " -> " << outputs.front().first
               << "\n";
   }
 }
@@ -267,14 +289,22 @@ void register_cut(CLI::App& root, Action& run) {
       "cut", "Cut seams and build a UV atlas: writes the mesh with UVs (OBJ), optionally seams, report, parts and "
              "a preview PNG");
   cmd->add_option("input", args->input, "Mesh (.obj, .ply, .off, .stl)")->required();
-  cmd->add_option("-o,--output", args->output, "Output OBJ with UVs")->required();
+  cmd->add_option("-o,--output", args->output, "Output OBJ with UVs");
   cmd->add_option("--seams", args->seams_out, "Write the final seams (input + added) as seams JSON");
   cmd->add_option("--report", args->report_out, "Write a JSON report: repairs, atlas, metrics of the result");
   cmd->add_option("--preview", args->preview_out, "Write a preview PNG (four views with seams, UV layout)");
   cmd->add_option("--parts", args->parts_out, "Write the loop-induced part segmentation (part id per input face)");
   cmd->add_option("--seams-from", args->seams_from,
-                  "Use these seams (JSON of `seamgen seams`: seam_edges or chains, input vertex ids); default: "
-                  "the mesh's own UV seams");
+                  "Use these seams (JSON of `seamgen seams`: seam_edges or chains, input vertex ids) instead of "
+                  "the model's");
+  cmd->add_flag("--uv-seams", args->uv_seams, "Use the mesh's own UV seams instead of the model's");
+  cmd->add_option("--weights", args->weights, "Model weights file (default: the model embedded in seamgen)");
+  cmd->add_option("--seed", args->seed, "Sampling seed (part c uses a seed derived from it)")->capture_default_str();
+  cmd->add_option("--temperature", args->temperature, "Sampling temperature")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-3, 10.0));
+  cmd->add_flag("--greedy", args->greedy, "Greedy decoding (no sampling)");
+  cmd->add_option("--threads", args->threads, "Parts decoded in parallel (0 = all cores)")->capture_default_str();
   cmd->add_option("--margin", args->margin, "Gap between charts in the [0,1] square")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.2));
@@ -286,7 +316,14 @@ void register_cut(CLI::App& root, Action& run) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.1));
   cmd->add_flag("-q,--quiet", args->quiet, "Print nothing on success");
-  cmd->callback([args, &run] { run = [args] { run_cut(*args); }; });
+  cmd->callback([args, &run] {
+    if (args->output.empty() && args->seams_out.empty() && args->report_out.empty() && args->preview_out.empty() &&
+        args->parts_out.empty())
+      throw CLI::ValidationError("cut", "give at least one output: -o OUT.obj, --seams, --report, --preview or --parts");
+    if (!args->seams_from.empty() && args->uv_seams)
+      throw CLI::ValidationError("cut", "--seams-from and --uv-seams exclude each other");
+    run = [args] { run_cut(*args); };
+  });
 }
 
 }  // namespace seamgen::cli

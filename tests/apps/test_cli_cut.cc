@@ -192,14 +192,14 @@ TEST_CASE("seamgen cut --seams-from: seams of `seamgen seams` give a valid atlas
   CHECK(slurp(png).compare(0, 8, "\x89PNG\r\n\x1a\n") == 0);
 }
 
-TEST_CASE("seamgen cut takes {\"chains\": ...} and defaults to the mesh's own UV seams", "[cli][cut]") {
+TEST_CASE("seamgen cut takes {\"chains\": ...} and, with --uv-seams, the mesh's own UV seams", "[cli][cut]") {
   const std::string seams = dir() + "/s.json";
   REQUIRE(run("seams -q " + kExample + " -o " + seams).code == 0);
   const auto sj = nlohmann::json::parse(slurp(seams));
   const std::string chains = write("chains.json", nlohmann::json{{"chains", sj["chains"]}}.dump());
   const std::string a = dir() + "/a.obj", b = dir() + "/b.obj", ra = dir() + "/ra.json", rb = dir() + "/rb.json";
   REQUIRE(run("cut -q " + kExample + " -o " + a + " --seams-from " + chains + " --report " + ra).code == 0);
-  REQUIRE(run("cut -q " + kExample + " -o " + b + " --report " + rb + " --margin 0.01").code == 0);
+  REQUIRE(run("cut -q " + kExample + " -o " + b + " --uv-seams --report " + rb + " --margin 0.01").code == 0);
   const auto ja = nlohmann::json::parse(slurp(ra)), jb = nlohmann::json::parse(slurp(rb));
   CHECK(ja["atlas"]["input_seam_edges"] == 78);
   CHECK(jb["atlas"]["input_seam_edges"] == 78);
@@ -207,6 +207,43 @@ TEST_CASE("seamgen cut takes {\"chains\": ...} and defaults to the mesh's own UV
   CHECK(jb["atlas"]["margin"] == 0.01);
   CHECK(ja["metrics"]["validity"]["valid"] == true);
   CHECK(jb["metrics"]["validity"]["valid"] == true);
+}
+
+TEST_CASE("seamgen cut with the model: seams JSON names the model and seed, results are reproducible", "[cli][cut][model]") {
+  const std::string plain = dir() + "/plain_capsule.obj";
+  {  // the example's geometry without its UVs
+    std::ifstream in(kExample);
+    std::ofstream out(plain);
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.rfind("vt ", 0) == 0) continue;
+      if (line.rfind("f ", 0) == 0) {
+        std::istringstream ls(line.substr(2));
+        std::string c;
+        out << "f";
+        while (ls >> c) out << ' ' << c.substr(0, c.find('/'));
+        out << '\n';
+        continue;
+      }
+      out << line << '\n';
+    }
+  }
+  const std::string s1 = dir() + "/m1.json", s2 = dir() + "/m2.json", s3 = dir() + "/m3.json", obj = dir() + "/m.obj";
+  const std::string rep = dir() + "/m_report.json";
+  const Run r = run("cut -q " + plain + " --seams " + s1 + " --seed 7 -o " + obj + " --report " + rep);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  REQUIRE(run("cut -q " + plain + " --seams " + s2 + " --seed 7 --threads 1").code == 0);
+  REQUIRE(run("cut -q " + plain + " --seams " + s3 + " --greedy").code == 0);
+  const auto j1 = nlohmann::json::parse(slurp(s1)), j2 = nlohmann::json::parse(slurp(s2));
+  CHECK(j1["seams_from"] == "model");
+  CHECK(j1["model"]["seed"] == 7);
+  CHECK(j1["model"]["weights"].get<std::string>().find("embedded") == 0);
+  CHECK(j1["seam_edges"] == j2["seam_edges"]);  // same seed, any thread count
+  CHECK(nlohmann::json::parse(slurp(s3))["model"]["greedy"] == true);
+  CHECK(nlohmann::json::parse(slurp(rep))["metrics"]["validity"]["valid"] == true);
+  // at least one output is required
+  CHECK(run("cut -q " + plain).code != 0);
 }
 
 TEST_CASE("seamgen seams --parts writes the loop-induced parts", "[cli][parts]") {
@@ -223,7 +260,7 @@ TEST_CASE("seamgen seams --parts writes the loop-induced parts", "[cli][parts]")
 TEST_CASE("seamgen cut: bad input is one line of error and writes nothing", "[cli][cut][errors]") {
   const std::string nouv = write("plain.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 4 3\n");
   const std::string out = dir() + "/never.obj";
-  check_one_line_error(run("cut " + nouv + " -o " + out), "model is not available");
+  check_one_line_error(run("cut " + nouv + " --uv-seams -o " + out), "has no UVs");
   check_one_line_error(run("cut " + kExample + " -o " + out + " --seams-from " + write("bad.json", "{oops")),
                        "not valid JSON");
   check_one_line_error(run("cut " + kExample + " -o " + out + " --seams-from " + write("far.json", "{\"seam_edges\": [[0, 99999]]}")),
