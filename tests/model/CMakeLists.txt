@@ -9,3 +9,10 @@ foreach(t masks model sampler train)
     ENVIRONMENT "OMP_NUM_THREADS=1;OPENBLAS_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1"
     TIMEOUT 120 LABELS model)
 endforeach()
+# Seam-quality metrics of trainer/evaluate.py (hand-made cases, no checkpoint).
+add_test(NAME model_evaluate
+  COMMAND /usr/bin/python3 -m unittest discover -s tests/model -t tests/model -p test_evaluate.py -v
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(model_evaluate PROPERTIES
+  ENVIRONMENT "OMP_NUM_THREADS=1;OPENBLAS_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1"
+  TIMEOUT 120 LABELS model)
