@@ -3,3 +3,10 @@
 seamgen_add_test(test_engine
   SOURCES test_engine.cc
   LIBS seamgen_engine seamgen_weights seamgen_kernels)
+
+# The shipped default model (models/default.sgw) against the reference
+# sampler on real validation parts (tests/data/golden/default_golden.sgw,
+# trainer/golden_default.py); skipped while the tiny parity model is embedded.
+seamgen_add_test(test_default_model
+  SOURCES test_default_model.cc
+  LIBS seamgen_engine seamgen_weights seamgen_kernels)

@@ -1,0 +1,248 @@
+// The shipped default model (models/default.sgw, embedded at build time)
+// against the reference sampler: greedy and sampled sequences on real
+// validation parts, tests/data/golden/default_golden.sgw (written by
+// trainer/golden_default.py from the exported weights file itself, so both
+// sides run the same bf16-rounded numbers). Skipped (ctest SKIP_RETURN_CODE 4)
+// while the build embeds the tiny parity model.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "seamgen/generate.h"
+#include "seamgen/mesh.h"
+#include "seamgen/model.h"
+#include "seamgen/weights.h"
+
+namespace {
+
+namespace wf = seamgen::weights;
+using seamgen::Model;
+using seamgen::Session;
+
+const std::string kSource = std::string(SEAMGEN_SOURCE_DIR) + "/";
+const std::string kModelPath = kSource + "models/default.sgw";
+const std::string kGoldenPath = kSource + "tests/data/golden/default_golden.sgw";
+
+// Ends the test as skipped (ctest SKIP_RETURN_CODE 4) unless the build embeds
+// models/default.sgw and the goldens exist.
+void skip_unless_default_model() {
+  const std::string src = seamgen::default_model_source();
+  const char* why = nullptr;
+  if (src == "tests/data/golden/model.sgw")
+    why = "the embedded default model is still the tiny parity model tests/data/golden/model.sgw";
+  else if (!std::ifstream(kModelPath))
+    why = "models/default.sgw does not exist";
+  else if (!std::ifstream(kGoldenPath))
+    why = "tests/data/golden/default_golden.sgw does not exist (trainer/golden_default.py writes it)";
+  if (why) {
+    std::printf("SKIPPED: %s (embedded: %s); nothing to check against default_golden.sgw\n", why, src.c_str());
+    std::fflush(stdout);
+    std::_Exit(4);
+  }
+}
+
+const wf::WeightsFile& golden() {
+  static wf::WeightsFile f = [] {
+    auto r = wf::WeightsFile::open(kGoldenPath);
+    if (!r.ok()) FAIL(r.status().message());
+    return std::move(*r);
+  }();
+  return f;
+}
+
+std::vector<float> gf(const std::string& name) {
+  auto t = golden().tensor(name);
+  INFO(name);
+  REQUIRE(t.ok());
+  REQUIRE(t->dtype == wf::DType::f32);
+  std::vector<float> v(t->numel());
+  REQUIRE(wf::to_f32(*t, v).ok());
+  return v;
+}
+
+std::vector<int> gi(const std::string& name) {
+  auto t = golden().tensor(name);
+  INFO(name);
+  REQUIRE(t.ok());
+  REQUIRE(t->dtype == wf::DType::i32);
+  const int32_t* p = static_cast<const int32_t*>(t->data);
+  return std::vector<int>(p, p + t->numel());
+}
+
+// "m{i}." (built by appending: GCC 12 warns -Wrestrict on "m" + std::to_string(i)).
+std::string prefix(int i, const char* end = ".") {
+  std::string s = "m";
+  s += std::to_string(i);
+  s += end;
+  return s;
+}
+
+int64_t meta_i64(const std::string& key) {
+  auto v = golden().metadata().get_i64(key);
+  INFO(key);
+  REQUIRE(v.ok());
+  return *v;
+}
+
+std::string part_name(int i) {
+  const auto& md = golden().metadata();
+  std::string k = "golden.part.";
+  k += prefix(i).substr(1);
+  auto src = md.get_string(k + "source");
+  auto id = md.get_string(k + "id");
+  auto nt = md.get_i64(k + "n_triangles");
+  std::string name = prefix(i, " ");
+  name += src.ok() ? *src : std::string("?");
+  name += " (";
+  name += nt.ok() ? std::to_string(*nt) : std::string("?");
+  name += " tris) ";
+  name += id.ok() ? *id : std::string();
+  return name;
+}
+
+// As tests/engine/test_engine.cc builds the engine's input from the stored arrays.
+struct GoldenPart {
+  std::vector<float> positions, normals, points;
+  std::vector<int> ring_offsets, ring, faces;
+  seamgen::PartInput input() const {
+    seamgen::PartInput in;
+    in.n_vertices = static_cast<int>(positions.size() / 3);
+    in.positions = positions.data();
+    in.normals = normals.data();
+    in.ring_offsets = ring_offsets.data();
+    in.ring = ring.data();
+    in.points = points.data();
+    in.n_points = static_cast<int>(points.size() / 6);
+    return in;
+  }
+};
+
+GoldenPart golden_part(int i) {
+  const std::string p = prefix(i);
+  return {gf(p + "positions"), gf(p + "normals"), gf(p + "points"),
+          gi(p + "ring_offsets"), gi(p + "ring"), gi(p + "faces")};
+}
+
+std::vector<uint8_t> read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+uint32_t header_checksum(const std::vector<uint8_t>& bytes) {
+  REQUIRE(bytes.size() >= 28);
+  uint32_t c;
+  std::memcpy(&c, bytes.data() + 24, 4);
+  return c;
+}
+
+std::shared_ptr<const Model> default_file_model() {
+  static auto m = Model::load(kModelPath);
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("default model: the goldens were made from models/default.sgw, which the build embeds") {
+  skip_unless_default_model();
+  const std::vector<uint8_t> file = read_bytes(kModelPath);
+  INFO("regenerate with: python3 -m trainer.golden_default --ckpt <checkpoint> --weights models/default.sgw");
+  CHECK(static_cast<int64_t>(file.size()) == meta_i64("golden.model_size"));
+  CHECK(static_cast<int64_t>(header_checksum(file)) == meta_i64("golden.model_checksum"));
+  const auto embedded = seamgen::default_model_bytes();
+  CHECK(std::string(seamgen::default_model_source()) == "models/default.sgw");
+  CHECK(embedded.size() == file.size());
+  CHECK(std::equal(embedded.begin(), embedded.end(), file.begin(), file.end()));
+  auto m = default_file_model();
+  std::printf("[default model] %s, %zu bytes\n", m->summary().c_str(), file.size());
+  CHECK(m->config().n_points == meta_i64("golden.n_points"));
+  CHECK(m->config().t_max == meta_i64("golden.t_max"));
+}
+
+TEST_CASE("default model: greedy and sampled sequences are identical to the reference on every golden part") {
+  skip_unless_default_model();
+  auto m = default_file_model();
+  Session s(*m);
+  const int n = static_cast<int>(meta_i64("golden.meshes"));
+  REQUIRE(n > 0);
+  const auto seed = static_cast<uint64_t>(meta_i64("golden.decode_seed"));
+  const double temp = *golden().metadata().get_f64("golden.temperature");
+  std::vector<std::string> differ;
+  int tokens = 0;
+  for (int i = 0; i < n; ++i) {
+    const std::string p = prefix(i);
+    const GoldenPart g = golden_part(i);
+    s.encode(g.input());
+    seamgen::DecodeOptions o;
+    o.greedy = true;
+    const auto rg = s.decode(o);
+    const auto eg = gi(p + "greedy.tokens");
+    o.greedy = false;
+    o.seed = seed;
+    o.temperature = temp;
+    const auto rs = s.decode(o);
+    const auto es = gi(p + "sampled.tokens");
+    tokens += static_cast<int>(eg.size() + es.size());
+    auto first_diff = [](const std::vector<int>& a, const std::vector<int>& b) {
+      size_t k = 0;
+      while (k < a.size() && k < b.size() && a[k] == b[k]) ++k;
+      return k;
+    };
+    const bool gs = rg.tokens == eg, ss = rs.tokens == es;
+    std::printf("[default parity] %-3s greedy %3zu tokens %-7s sampled %3zu tokens %-7s %s\n",
+                prefix(i, "").c_str(), eg.size(), gs ? "same" : "DIFFERS", es.size(),
+                ss ? "same" : "DIFFERS", part_name(i).c_str());
+    if (!gs)
+      differ.push_back(part_name(i) + ": greedy from step " + std::to_string(first_diff(rg.tokens, eg)) +
+                       " (engine " + std::to_string(rg.tokens.size()) + " tokens, reference " +
+                       std::to_string(eg.size()) + ")");
+    if (!ss)
+      differ.push_back(part_name(i) + ": sampled from step " + std::to_string(first_diff(rs.tokens, es)) +
+                       " (engine " + std::to_string(rs.tokens.size()) + " tokens, reference " +
+                       std::to_string(es.size()) + ")");
+  }
+  std::string report;
+  for (const auto& d : differ) report += "\n  " + d;
+  std::printf("[default parity] %zu of %d sequences differ (%d reference tokens)%s\n", differ.size(), 2 * n,
+              tokens, report.c_str());
+  INFO(differ.size() << " of " << 2 * n << " sequences differ:" << report);
+  CHECK(differ.empty());
+}
+
+TEST_CASE("default model: the golden points are the engine's own for a one-part mesh") {
+  // golden_default.py samples the stored (unit-box) positions with the seed a
+  // one-part mesh uses (component 0: the seed itself); part_features on a
+  // mesh of those positions re-normalises and samples in float64 again, so
+  // only the float32 rounding of the stored positions separates the two.
+  skip_unless_default_model();
+  const int n = static_cast<int>(meta_i64("golden.meshes"));
+  const auto seed = static_cast<uint64_t>(meta_i64("golden.point_seed"));
+  CHECK(seamgen::component_seed(seed, 0) == seed);
+  double worst = 0;
+  for (int i = 0; i < n; ++i) {
+    INFO(part_name(i));
+    const GoldenPart g = golden_part(i);
+    seamgen::InputMesh in;
+    for (size_t v = 0; v < g.positions.size() / 3; ++v)
+      in.positions.push_back({g.positions[3 * v], g.positions[3 * v + 1], g.positions[3 * v + 2]});
+    for (size_t f = 0; f < g.faces.size() / 3; ++f) in.add_face({g.faces[3 * f], g.faces[3 * f + 1], g.faces[3 * f + 2]});
+    const seamgen::Mesh mesh = seamgen::build_mesh(in, {}, nullptr);
+    REQUIRE(mesh.num_vertices() == g.positions.size() / 3);
+    REQUIRE(mesh.num_tris() == g.faces.size() / 3);
+    const auto f = seamgen::part_features(mesh, static_cast<int>(meta_i64("golden.n_points")), seed);
+    REQUIRE(f.points.size() == g.points.size());
+    double ep = 0;
+    for (size_t k = 0; k < f.points.size(); k += 6)
+      for (int c = 0; c < 3; ++c) ep = std::max(ep, std::fabs(double(f.points[k + c]) - g.points[k + c]));
+    worst = std::max(worst, ep);
+    CHECK(ep < 1e-5);
+  }
+  std::printf("[default points] %d parts, max |point - golden| %.1e\n", n, worst);
+}
