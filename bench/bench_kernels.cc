@@ -56,6 +56,7 @@ struct Case {
   std::string name;  // e.g. "gemv_bf16/d:256"
   std::function<void()> simd;
   std::function<void()> ref;
+  double flops = 0;  // 2 per multiply-add (GEMV / GEMM), for the GFLOPS column
 };
 
 constexpr size_t kPointerVertices = 2000;  // rows of the pointer key matrix
@@ -89,6 +90,20 @@ std::vector<Case> make_cases(bool core_only) {
     cases.push_back({"gemv_bf16_4dxd" + ds,
                      [=] { sk::gemv(Wb->data(), a->data(), bias->data(), y->data(), rows, d); },
                      [=] { sk::ref::gemv(Wb->data(), a->data(), bias->data(), y->data(), rows, d); }});
+    cases[cases.size() - 2].flops = cases.back().flops = 2.0 * rows * d;
+    // The same with the weights pre-packed (PackedMatrix, as the engine does).
+    auto P = std::make_shared<sk::PackedMatrix>(sk::PackedMatrix::pack(W->data(), rows, d));
+    auto Pb = std::make_shared<sk::PackedMatrix>(sk::PackedMatrix::pack(Wb->data(), rows, d));
+    auto Pbt = std::make_shared<sk::PackedMatrix>(sk::PackedMatrix::pack(Wb->data(), d, rows));
+    auto P32t = std::make_shared<sk::PackedMatrix>(sk::PackedMatrix::pack(W->data(), d, rows));
+    cases.push_back({"gemv_packed_f32_4dxd" + ds,
+                     [=] { sk::gemv_packed(*P, a->data(), bias->data(), y->data()); },
+                     [=] { sk::ref::gemv(W->data(), a->data(), bias->data(), y->data(), rows, d); },
+                     2.0 * rows * d});
+    cases.push_back({"gemv_packed_bf16_4dxd" + ds,
+                     [=] { sk::gemv_packed(*Pb, a->data(), bias->data(), y->data()); },
+                     [=] { sk::ref::gemv(Wb->data(), a->data(), bias->data(), y->data(), rows, d); },
+                     2.0 * rows * d});
 
     // Pointer gather-dot: 8 candidate rows of a [2000, d] key matrix.
     auto K = std::make_shared<std::vector<float>>(random_floats(kPointerVertices * d, 5));
@@ -110,7 +125,20 @@ std::vector<Case> make_cases(bool core_only) {
     // GEMV d x 4d (FFN down).
     cases.push_back({"gemv_bf16_dx4d" + ds,
                      [=] { sk::gemv(Wb->data(), y->data(), nullptr, a->data(), d, rows); },
-                     [=] { sk::ref::gemv(Wb->data(), y->data(), nullptr, a->data(), d, rows); }});
+                     [=] { sk::ref::gemv(Wb->data(), y->data(), nullptr, a->data(), d, rows); },
+                     2.0 * rows * d});
+    cases.push_back({"gemv_f32_dx4d" + ds,
+                     [=] { sk::gemv(W->data(), y->data(), nullptr, a->data(), d, rows); },
+                     [=] { sk::ref::gemv(W->data(), y->data(), nullptr, a->data(), d, rows); },
+                     2.0 * rows * d});
+    cases.push_back({"gemv_packed_bf16_dx4d" + ds,
+                     [=] { sk::gemv_packed(*Pbt, y->data(), nullptr, a->data()); },
+                     [=] { sk::ref::gemv(Wb->data(), y->data(), nullptr, a->data(), d, rows); },
+                     2.0 * rows * d});
+    cases.push_back({"gemv_packed_f32_dx4d" + ds,
+                     [=] { sk::gemv_packed(*P32t, y->data(), nullptr, a->data()); },
+                     [=] { sk::ref::gemv(W->data(), y->data(), nullptr, a->data(), d, rows); },
+                     2.0 * rows * d});
 
     // Encoder GEMM: 256 rows, [d -> d].
     const size_t m = 256;
@@ -122,6 +150,43 @@ std::vector<Case> make_cases(bool core_only) {
     cases.push_back({"gemm_bf16_256x" + std::to_string(d) + "x" + std::to_string(d) + ds,
                      [=] { sk::gemm(X->data(), Wb->data(), bias->data(), Y->data(), m, d, d); },
                      [=] { sk::ref::gemm(X->data(), Wb->data(), bias->data(), Y->data(), m, d, d); }});
+    cases[cases.size() - 2].flops = cases.back().flops = 2.0 * m * d * d;
+    // Pre-packed weights: the first d rows of W as a [d, d] matrix.
+    auto Pq = std::make_shared<sk::PackedMatrix>(sk::PackedMatrix::pack(W->data(), d, d));
+    auto Pqb = std::make_shared<sk::PackedMatrix>(sk::PackedMatrix::pack(Wb->data(), d, d));
+    cases.push_back({"gemm_packed_f32_256x" + std::to_string(d) + "x" + std::to_string(d) + ds,
+                     [=] { sk::gemm_packed(X->data(), *Pq, bias->data(), Y->data(), m); },
+                     [=] { sk::ref::gemm(X->data(), W->data(), bias->data(), Y->data(), m, d, d); },
+                     2.0 * m * d * d});
+    cases.push_back({"gemm_packed_bf16_256x" + std::to_string(d) + "x" + std::to_string(d) + ds,
+                     [=] { sk::gemm_packed(X->data(), *Pqb, bias->data(), Y->data(), m); },
+                     [=] { sk::ref::gemm(X->data(), Wb->data(), bias->data(), Y->data(), m, d, d); },
+                     2.0 * m * d * d});
+    // Encoder shapes at d = 128: 2000 vertex rows, d -> 4d (FFN up) and
+    // 4d -> d (down).
+    if (d == 128) {
+      const size_t mv = 2000;
+      auto Xv = std::make_shared<std::vector<float>>(random_floats(mv * rows, 15));
+      auto Yv = std::make_shared<std::vector<float>>(mv * rows);
+      const std::string sh = "_2000x" + std::to_string(d) + "x" + std::to_string(rows) + ds;
+      const std::string sh2 = "_2000x" + std::to_string(rows) + "x" + std::to_string(d) + ds;
+      cases.push_back({"gemm_f32" + sh,
+                       [=] { sk::gemm(Xv->data(), W->data(), bias->data(), Yv->data(), mv, d, rows); },
+                       [=] { sk::ref::gemm(Xv->data(), W->data(), bias->data(), Yv->data(), mv, d, rows); },
+                       2.0 * mv * d * rows});
+      cases.push_back({"gemm_packed_f32" + sh,
+                       [=] { sk::gemm_packed(Xv->data(), *P, bias->data(), Yv->data(), mv); },
+                       [=] { sk::ref::gemm(Xv->data(), W->data(), bias->data(), Yv->data(), mv, d, rows); },
+                       2.0 * mv * d * rows});
+      cases.push_back({"gemm_f32" + sh2,
+                       [=] { sk::gemm(Xv->data(), W->data(), nullptr, Yv->data(), mv, rows, d); },
+                       [=] { sk::ref::gemm(Xv->data(), W->data(), nullptr, Yv->data(), mv, rows, d); },
+                       2.0 * mv * d * rows});
+      cases.push_back({"gemm_packed_f32" + sh2,
+                       [=] { sk::gemm_packed(Xv->data(), *P32t, nullptr, Yv->data(), mv); },
+                       [=] { sk::ref::gemm(Xv->data(), W->data(), nullptr, Yv->data(), mv, rows, d); },
+                       2.0 * mv * d * rows});
+    }
 
     // LayerNorm over d, SiLU / GELU over 4d, residual add and axpy over d.
     auto gamma = std::make_shared<std::vector<float>>(random_floats(d, 8, 0.5f, 1.5f));
@@ -195,6 +260,8 @@ std::vector<Case> make_cases(bool core_only) {
 
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
+  // flops per call by kernel name (cases without one print no GFLOPS).
+  explicit RatioReporter(std::map<std::string, double> flops) : flops_(std::move(flops)) {}
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& r : runs) {
@@ -207,20 +274,28 @@ class RatioReporter : public benchmark::ConsoleReporter {
     ConsoleReporter::Finalize();
     std::printf("\nSIMD target %s; median CPU ns per call; speedup = ref / simd\n",
                 sk::simd_target());
-    std::printf("%-40s %12s %12s %8s\n", "kernel", "simd_ns", "ref_ns", "speedup");
+    std::printf("%-44s %12s %12s %8s %10s\n", "kernel", "simd_ns", "ref_ns", "speedup",
+                "simd_GFLOPS");
     for (const auto& [name, t] : medians_) {
       const std::string prefix = "simd/";
       if (name.rfind(prefix, 0) != 0) continue;
       const std::string kernel = name.substr(prefix.size());
       auto it = medians_.find("ref/" + kernel);
       if (it == medians_.end()) continue;
-      std::printf("%-40s %12.1f %12.1f %7.1fx\n", kernel.c_str(), t, it->second,
-                  it->second / t);
+      const auto f = flops_.find(kernel);
+      if (f != flops_.end() && f->second > 0) {
+        std::printf("%-44s %12.1f %12.1f %7.1fx %10.1f\n", kernel.c_str(), t, it->second,
+                    it->second / t, f->second / t);
+      } else {
+        std::printf("%-44s %12.1f %12.1f %7.1fx\n", kernel.c_str(), t, it->second,
+                    it->second / t);
+      }
     }
   }
 
  private:
   std::map<std::string, double> medians_;
+  std::map<std::string, double> flops_;
 };
 
 int run_google_benchmark(int argc, char** argv) {
@@ -245,7 +320,9 @@ int run_google_benchmark(int argc, char** argv) {
                               "separate TU, -O3 -fno-tree-vectorize -fno-tree-slp-vectorize, no -march");
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  RatioReporter reporter;
+  std::map<std::string, double> flops;
+  for (const Case& c : cases) flops[c.name] = c.flops;
+  RatioReporter reporter(std::move(flops));
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();
   return 0;

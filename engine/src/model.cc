@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "seamgen/error.h"
+#include "seamgen/kernels/kernels.h"
 #include "seamgen/model.h"
 #include "seamgen/weights.h"
 
@@ -20,6 +21,7 @@ struct Model::Storage {
   std::optional<wf::WeightsFile> file;
   std::deque<std::vector<float>> f32;     // widened tensors
   std::deque<std::vector<uint16_t>> bf16; // rounded matrices
+  std::deque<kernels::PackedMatrix> packed;  // every Linear weight, panel-packed
   std::set<std::string, std::less<>> used;
 };
 
@@ -132,6 +134,10 @@ class Binder {
       L.w32 = v.data();
     }
     if (L.w16) ++bf16_;
+    const size_t n = static_cast<size_t>(out), k = static_cast<size_t>(in);
+    L.packed = &s_.packed.emplace_back(
+        L.w16 ? kernels::PackedMatrix::pack(reinterpret_cast<const kernels::bf16*>(L.w16), n, k)
+              : kernels::PackedMatrix::pack(L.w32, n, k));
     if (bias) L.b = vec(prefix + ".bias", {out});
     return L;
   }

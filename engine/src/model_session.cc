@@ -29,6 +29,11 @@ float* grow(std::vector<float>& v, size_t n) {
 // Y[m, out] = X[m, in] W^T + b.
 void linear(const Linear& L, const float* X, float* Y, size_t m) {
   if (m == 0) return;
+  if (L.packed != nullptr) {  // always, for a Model's own layers
+    if (m == 1) k::gemv_packed(*L.packed, X, L.b, Y);
+    else k::gemm_packed(X, *L.packed, L.b, Y, m);
+    return;
+  }
   if (m == 1) {
     if (L.w16) k::gemv(as_bf16(L.w16), X, L.b, Y, L.out, L.in);
     else k::gemv(L.w32, X, L.b, Y, L.out, L.in);
@@ -76,18 +81,16 @@ void attention_rows(const float* Q, size_t q_stride, size_t m, const float* K, c
   }
 }
 
-// One query, one head, over n keys: K [n, d_head] rows contiguous, V given
-// transposed (Vt [d_head, n] with row stride vt_stride >= n); scores: n floats.
-void attend_head(const float* q, const float* K, const float* Vt, size_t vt_stride, size_t n, int d_head,
+// One query, one head, over n keys: keys stored transposed (Kt [d_head, n]
+// at row stride kt_stride >= n), values as rows (V [n, d_head]); both
+// products accumulate down columns (gemv_trans), no horizontal sums.
+// scores: n floats.
+void attend_head(const float* q, const float* Kt, size_t kt_stride, const float* V, size_t n, int d_head,
                  float scale, float* scores, float* out) {
-  k::gemv(K, q, nullptr, scores, n, d_head);
+  k::gemv_trans(Kt, kt_stride, q, scores, d_head, n);
   for (size_t j = 0; j < n; ++j) scores[j] *= scale;
   k::softmax(scores, n);
-  if (vt_stride == n) {
-    k::gemv(Vt, scores, nullptr, out, d_head, n);
-  } else {
-    for (int c = 0; c < d_head; ++c) out[c] = k::dot(Vt + c * vt_stride, scores, n);
-  }
+  k::gemv_trans(V, d_head, scores, out, n, d_head);
 }
 
 // [sin(x B^T), cos(x B^T), x] for m rows of x [m, 6]; B [F, 6] (2 pi folded in).
@@ -117,9 +120,9 @@ struct Session::Buffers {
   std::vector<float> X, lat, Z, Zn;
   std::vector<float> cand, keys;
   AttnScratch ws;
-  // per decoder layer and head: cross-attention keys [M, d_head] and values
-  // transposed [d_head, M] of the shape tokens
-  std::vector<float> cross_k, cross_vt;
+  // per decoder layer and head: cross-attention keys transposed [d_head, M]
+  // and values [M, d_head] of the shape tokens
+  std::vector<float> cross_kt, cross_v;
   std::vector<float> scores;
   std::vector<uint32_t> offsets, indices;
   // decode mask
@@ -130,8 +133,8 @@ struct Session::Buffers {
   std::vector<float> logits;      // N + 2
   // per step
   std::vector<float> x, xn, qkv, att, tmp, hid, q, qout;
-  std::vector<float> kcache;   // [L, H, t_cap, d_head]
-  std::vector<float> vtcache;  // [L, H, d_head, t_cap] (transposed: one dot per output)
+  std::vector<float> ktcache;  // [L, H, d_head, t_cap] (keys transposed: scores by gemv_trans)
+  std::vector<float> vcache;   // [L, H, t_cap, d_head]
   std::vector<float> rope_cos, rope_sin;  // [t_cap, d_head / 2]
 };
 
@@ -148,13 +151,13 @@ Session::Session(const Model& model, int t_max)
   b_->hid.resize(static_cast<size_t>(c.ffn_mult) * d);
   b_->q.resize(d);
   b_->qout.resize(d);
-  b_->kcache.resize(static_cast<size_t>(c.n_dec_layers) * t_cap_ * d);
-  b_->vtcache.resize(static_cast<size_t>(c.n_dec_layers) * t_cap_ * d);
+  b_->ktcache.resize(static_cast<size_t>(c.n_dec_layers) * t_cap_ * d);
+  b_->vcache.resize(static_cast<size_t>(c.n_dec_layers) * t_cap_ * d);
   b_->rope_cos.resize(static_cast<size_t>(t_cap_) * (c.d_head / 2));
   b_->rope_sin.resize(static_cast<size_t>(t_cap_) * (c.d_head / 2));
   k::rope_table(t_cap_, c.d_head, b_->rope_cos.data(), b_->rope_sin.data(), c.rope_base);
-  b_->cross_k.resize(static_cast<size_t>(c.n_dec_layers) * c.n_latents * d);
-  b_->cross_vt.resize(static_cast<size_t>(c.n_dec_layers) * c.n_latents * d);
+  b_->cross_kt.resize(static_cast<size_t>(c.n_dec_layers) * c.n_latents * d);
+  b_->cross_v.resize(static_cast<size_t>(c.n_dec_layers) * c.n_latents * d);
   b_->scores.resize(std::max<size_t>({static_cast<size_t>(t_cap_), static_cast<size_t>(c.n_latents),
                                       static_cast<size_t>(c.n_points)}));
 }
@@ -330,12 +333,12 @@ void Session::encode(const PartInput& in) {
     float* kv = B.memkv.data();
     linear(w.dec[l].cross_kv, Zn, kv, M);  // [M, 2d]: K | V
     for (int hd = 0; hd < c.n_heads; ++hd) {
-      float* kh = B.cross_k.data() + (static_cast<size_t>(l) * c.n_heads + hd) * M * dh;
-      float* vt = B.cross_vt.data() + (static_cast<size_t>(l) * c.n_heads + hd) * M * dh;
+      float* kt = B.cross_kt.data() + (static_cast<size_t>(l) * c.n_heads + hd) * M * dh;
+      float* vh = B.cross_v.data() + (static_cast<size_t>(l) * c.n_heads + hd) * M * dh;
       for (size_t j = 0; j < M; ++j)
         for (size_t i = 0; i < dh; ++i) {
-          kh[j * dh + i] = kv[j * 2 * d + hd * dh + i];
-          vt[i * M + j] = kv[j * 2 * d + d + hd * dh + i];
+          kt[i * M + j] = kv[j * 2 * d + hd * dh + i];
+          vh[j * dh + i] = kv[j * 2 * d + d + hd * dh + i];
         }
     }
   }
@@ -371,11 +374,11 @@ const float* Session::forward(int token, int chain_pos, int pos) {
     k::rope_apply(B.qkv.data() + d, c.n_heads, c.d_head, B.rope_cos.data(), B.rope_sin.data(), pos);
     for (int h = 0; h < c.n_heads; ++h) {
       const size_t lh = static_cast<size_t>(l) * c.n_heads + h;
-      float* kc = B.kcache.data() + lh * t_cap_ * dh;   // [t_cap, d_head]
-      float* vt = B.vtcache.data() + lh * dh * t_cap_;  // [d_head, t_cap]
-      std::memcpy(kc + static_cast<size_t>(pos) * dh, B.qkv.data() + d + h * dh, dh * sizeof(float));
-      for (size_t i = 0; i < dh; ++i) vt[i * t_cap_ + pos] = B.qkv[2 * d + h * dh + i];
-      attend_head(q + h * dh, kc, vt, t_cap_, pos + 1, c.d_head, scale, B.scores.data(), B.att.data() + h * dh);
+      float* kt = B.ktcache.data() + lh * dh * t_cap_;  // [d_head, t_cap]
+      float* vc = B.vcache.data() + lh * t_cap_ * dh;   // [t_cap, d_head]
+      for (size_t i = 0; i < dh; ++i) kt[i * t_cap_ + pos] = B.qkv[d + h * dh + i];
+      std::memcpy(vc + static_cast<size_t>(pos) * dh, B.qkv.data() + 2 * d + h * dh, dh * sizeof(float));
+      attend_head(q + h * dh, kt, t_cap_, vc, pos + 1, c.d_head, scale, B.scores.data(), B.att.data() + h * dh);
     }
     linear(L.self_out, B.att.data(), B.tmp.data(), 1);
     k::add(x, B.tmp.data(), x, d);
@@ -384,7 +387,7 @@ const float* Session::forward(int token, int chain_pos, int pos) {
     linear(L.cross_q, xn, B.q.data(), 1);
     for (int h = 0; h < c.n_heads; ++h) {
       const size_t lh = static_cast<size_t>(l) * c.n_heads + h;
-      attend_head(B.q.data() + h * dh, B.cross_k.data() + lh * M * dh, B.cross_vt.data() + lh * M * dh, M, M,
+      attend_head(B.q.data() + h * dh, B.cross_kt.data() + lh * M * dh, M, B.cross_v.data() + lh * M * dh, M,
                   c.d_head, scale, B.scores.data(), B.att.data() + h * dh);
     }
     linear(L.cross_out, B.att.data(), B.tmp.data(), 1);

@@ -60,6 +60,15 @@ void gemv(const bf16* W, const float* x, const float* bias, float* y,
   gemv_t(W, x, bias, y, rows, cols);
 }
 
+void gemv_trans(const float* A, size_t lda, const float* x, float* y, size_t k,
+                size_t n) {
+  for (size_t c = 0; c < n; ++c) {
+    float s = 0.0f;
+    for (size_t p = 0; p < k; ++p) s += x[p] * A[p * lda + c];
+    y[c] = s;
+  }
+}
+
 void gemm(const float* X, const float* W, const float* bias, float* Y, size_t m,
           size_t k, size_t n) {
   gemm_t(X, W, bias, Y, m, k, n);

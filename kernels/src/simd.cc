@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <new>
 #include <vector>
 
 #undef HWY_TARGET_INCLUDE
@@ -22,6 +24,7 @@ namespace HWY_NAMESPACE {
 
 using BF = hwy::bfloat16_t;
 inline const BF* AsHwy(const bf16* p) { return reinterpret_cast<const BF*>(p); }
+static_assert(kPackW == kPackedPanel, "ops-inl.h and kernels.h panel widths differ");
 
 float DotF32(const float* a, const float* b, size_t n) { return Dot(a, b, n); }
 float DotBF16(const float* a, const bf16* b, size_t n) { return Dot(a, AsHwy(b), n); }
@@ -42,6 +45,27 @@ void GemmF32(const float* X, const float* W, const float* bias, float* Y,
 void GemmBF16(const float* X, const bf16* W, const float* bias, float* Y,
               size_t m, size_t k, size_t n, float* scratch) {
   Gemm(X, AsHwy(W), bias, Y, m, k, n, scratch);
+}
+
+void GemvTransT(const float* A, size_t lda, const float* x, float* y, size_t k,
+                size_t n) {
+  GemvTrans(A, lda, x, y, k, n);
+}
+void GemvPackedF32(const float* P, const float* x, const float* bias, float* y,
+                   size_t n, size_t k) {
+  GemvPacked(P, x, bias, y, n, k);
+}
+void GemvPackedBF16(const bf16* P, const float* x, const float* bias, float* y,
+                    size_t n, size_t k) {
+  GemvPacked(AsHwy(P), x, bias, y, n, k);
+}
+void GemmPackedF32(const float* X, const float* P, const float* bias, float* Y,
+                   size_t m, size_t k, size_t n) {
+  GemmPacked(X, P, bias, Y, m, k, n);
+}
+void GemmPackedBF16(const float* X, const bf16* P, const float* bias, float* Y,
+                    size_t m, size_t k, size_t n) {
+  GemmPacked(X, AsHwy(P), bias, Y, m, k, n);
 }
 
 void SoftmaxT(float* x, size_t n) { Softmax(x, n); }
@@ -95,6 +119,11 @@ HWY_EXPORT(GemvF32);
 HWY_EXPORT(GemvBF16);
 HWY_EXPORT(GemmF32);
 HWY_EXPORT(GemmBF16);
+HWY_EXPORT(GemvTransT);
+HWY_EXPORT(GemvPackedF32);
+HWY_EXPORT(GemvPackedBF16);
+HWY_EXPORT(GemmPackedF32);
+HWY_EXPORT(GemmPackedBF16);
 HWY_EXPORT(SoftmaxT);
 HWY_EXPORT(LayerNormT);
 HWY_EXPORT(SiLUT);
@@ -122,25 +151,91 @@ void gemv(const bf16* W, const float* x, const float* bias, float* y,
           size_t rows, size_t cols) {
   HWY_DYNAMIC_DISPATCH(GemvBF16)(W, x, bias, y, rows, cols);
 }
+void gemv_trans(const float* A, size_t lda, const float* x, float* y, size_t k,
+                size_t n) {
+  if (n == 0) return;
+  HWY_DYNAMIC_DISPATCH(GemvTransT)(A, lda, x, y, k, n);
+}
 
 namespace {
-// Packing panel for gemm: kGemmPanelMax * (k + 1) floats (see ops-inl.h).
-hwy::AlignedFreeUniquePtr<float[]> GemmScratch(size_t k) {
-  return hwy::AllocateAligned<float>(64 * (k + 1));
+// Packing panel for gemm: kGemmPanelMax * (k + 1) floats (see ops-inl.h), one
+// per thread, grown to the largest k seen and then reused (no allocation per
+// call once warm).
+float* GemmScratch(size_t k) {
+  thread_local hwy::AlignedFreeUniquePtr<float[]> buf;
+  thread_local size_t cap = 0;
+  const size_t need = 64 * (k + 1);
+  if (need > cap) {
+    buf = hwy::AllocateAligned<float>(need);
+    cap = need;
+  }
+  return buf.get();
 }
 }  // namespace
 
 void gemm(const float* X, const float* W, const float* bias, float* Y, size_t m,
           size_t k, size_t n) {
   if (m == 0 || n == 0) return;
-  auto scratch = GemmScratch(k);
-  HWY_DYNAMIC_DISPATCH(GemmF32)(X, W, bias, Y, m, k, n, scratch.get());
+  HWY_DYNAMIC_DISPATCH(GemmF32)(X, W, bias, Y, m, k, n, GemmScratch(k));
 }
 void gemm(const float* X, const bf16* W, const float* bias, float* Y, size_t m,
           size_t k, size_t n) {
   if (m == 0 || n == 0) return;
-  auto scratch = GemmScratch(k);
-  HWY_DYNAMIC_DISPATCH(GemmBF16)(X, W, bias, Y, m, k, n, scratch.get());
+  HWY_DYNAMIC_DISPATCH(GemmBF16)(X, W, bias, Y, m, k, n, GemmScratch(k));
+}
+
+// ------------------------------ PackedMatrix
+
+void PackedMatrix::Free::operator()(void* p) const {
+  ::operator delete(p, std::align_val_t{64});
+}
+
+namespace {
+template <typename T>
+void pack_panels(const T* W, size_t n, size_t k, T* out) {
+  const size_t panels = (n + kPackedPanel - 1) / kPackedPanel;
+  std::memset(static_cast<void*>(out), 0, panels * k * kPackedPanel * sizeof(T));
+  for (size_t j = 0; j < n; ++j) {
+    T* dst = out + (j / kPackedPanel) * k * kPackedPanel + j % kPackedPanel;
+    const T* src = W + j * k;
+    for (size_t p = 0; p < k; ++p) dst[p * kPackedPanel] = src[p];
+  }
+}
+}  // namespace
+
+#define SEAMGEN_PACK_IMPL(T, IS_BF16)                                         \
+  PackedMatrix PackedMatrix::pack(const T* W, size_t n, size_t k) {           \
+    PackedMatrix m;                                                           \
+    m.n_ = n;                                                                 \
+    m.k_ = k;                                                                 \
+    m.bf16_ = IS_BF16;                                                        \
+    const size_t panels = (n + kPackedPanel - 1) / kPackedPanel;              \
+    m.bytes_ = panels * k * kPackedPanel * sizeof(T);                         \
+    m.data_.reset(::operator new(m.bytes_ > 0 ? m.bytes_ : 64,                \
+                                 std::align_val_t{64}));                      \
+    pack_panels(W, n, k, static_cast<T*>(m.data_.get()));                     \
+    return m;                                                                 \
+  }
+SEAMGEN_PACK_IMPL(float, false)
+SEAMGEN_PACK_IMPL(bf16, true)
+#undef SEAMGEN_PACK_IMPL
+
+void gemv_packed(const PackedMatrix& W, const float* x, const float* bias, float* y) {
+  if (W.rows() == 0) return;
+  if (W.is_bf16()) {
+    HWY_DYNAMIC_DISPATCH(GemvPackedBF16)(W.b16(), x, bias, y, W.rows(), W.cols());
+  } else {
+    HWY_DYNAMIC_DISPATCH(GemvPackedF32)(W.f32(), x, bias, y, W.rows(), W.cols());
+  }
+}
+void gemm_packed(const float* X, const PackedMatrix& W, const float* bias, float* Y,
+                 size_t m) {
+  if (m == 0 || W.rows() == 0) return;
+  if (W.is_bf16()) {
+    HWY_DYNAMIC_DISPATCH(GemmPackedBF16)(X, W.b16(), bias, Y, m, W.cols(), W.rows());
+  } else {
+    HWY_DYNAMIC_DISPATCH(GemmPackedF32)(X, W.f32(), bias, Y, m, W.cols(), W.rows());
+  }
 }
 void softmax(float* x, size_t n) { HWY_DYNAMIC_DISPATCH(SoftmaxT)(x, n); }
 void layer_norm(const float* x, const float* gamma, const float* beta, float eps,

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <functional>
+#include <memory>
 #include <random>
 #include <set>
 #include <string>
@@ -210,6 +211,132 @@ TEST_CASE("kernels: gemm Y = X W^T + bias, f32 and bf16", "[kernels]") {
                     dot_tol_bf16(X.data() + i * s.k, pWb + j * s.k, s.k) +
                         2 * kEps * (std::fabs(ref) + 1.0f));
           }
+        }
+      }
+    }
+  });
+}
+
+TEST_CASE("kernels: gemv_trans y = A^T x at a row stride", "[kernels]") {
+  Rng rng;
+  std::vector<std::pair<size_t, size_t>> shapes;  // k, n
+  for (size_t n = 0; n <= 33; ++n) {
+    shapes.push_back({n, n});
+    shapes.push_back({1, n});
+    shapes.push_back({32, n});  // keys transposed: d_head rows, n positions
+  }
+  for (size_t n : {47, 63, 64, 65, 80, 97, 128, 201, 400}) {
+    shapes.push_back({32, n});
+    shapes.push_back({n, 32});  // value rows: n positions, d_head columns
+    shapes.push_back({n, 16});
+    shapes.push_back({7, n});
+  }
+  for_each_target([&] {
+    for (auto [k, n] : shapes) {
+      for (size_t pad : {size_t{0}, size_t{3}}) {
+        const size_t lda = n + pad;
+        INFO("k = " << k << " n = " << n << " lda = " << lda);
+        // Sentinel after the last row's n columns: must never be read as data
+        // (NaN would poison the result) nor written.
+        Buf A(k * lda + 1, std::nanf("")), x(k), y(n + 1, 7.0f), y_ref(n);
+        for (size_t p = 0; p < k; ++p)
+          for (size_t c = 0; c < n; ++c) A[p * lda + c] = rng.uniform(-1.0f, 1.0f);
+        rng.fill(x, k);
+        sk::gemv_trans(A.data(), lda, x.data(), y.data(), k, n);
+        sk::ref::gemv_trans(A.data(), lda, x.data(), y_ref.data(), k, n);
+        for (size_t c = 0; c < n; ++c) {
+          double s = 0.0;
+          for (size_t p = 0; p < k; ++p) s += std::fabs(double{x[p]} * A[p * lda + c]);
+          REQUIRE(std::fabs(y[c] - y_ref[c]) <= static_cast<float>(2.0 * (k + 2) * kEps * s) + 1e-30f);
+        }
+        REQUIRE(y[n] == 7.0f);
+      }
+    }
+  });
+}
+
+TEST_CASE("kernels: gemv_packed and gemm_packed match the references", "[kernels]") {
+  Rng rng;
+  struct Shape { size_t m, k, n; };
+  std::vector<Shape> shapes;
+  // n around the panel width (64) and every sub-panel width; k odd and even.
+  for (size_t n = 0; n <= 33; ++n) shapes.push_back({n % 6, n, n});
+  for (size_t k : {0, 1, 2, 7, 33}) {
+    for (size_t n : {1, 15, 16, 17, 31, 32, 33, 48, 63, 64, 65, 127, 128, 129, 130}) {
+      for (size_t m : {1, 4, 5}) shapes.push_back({m, k, n});
+    }
+  }
+  for (size_t d : {96, 128, 256, 512}) {
+    shapes.push_back({7, d, 4 * d});   // FFN up
+    shapes.push_back({6, 4 * d, d});   // FFN down
+    shapes.push_back({5, d, 3 * d});   // fused QKV
+  }
+  shapes.push_back({64, 128, 512});
+  shapes.push_back({37, 96, 384});
+  // Packed once, outside the target loop: the layout is target-independent.
+  struct Packed {
+    Shape s;
+    Buf W, X, x, bias;
+    std::vector<sk::bf16> Wb;
+    sk::PackedMatrix P32, P16;
+  };
+  std::vector<std::unique_ptr<Packed>> cases;
+  for (const Shape& s : shapes) {
+    auto c = std::make_unique<Packed>(Packed{s, Buf(s.n * s.k), Buf(s.m * s.k), Buf(s.k), Buf(s.n), {}, {}, {}});
+    rng.fill(c->W, s.n * s.k);
+    rng.fill(c->X, s.m * s.k);
+    rng.fill(c->x, s.k);
+    rng.fill(c->bias, s.n);
+    c->Wb = to_bf16(c->W, s.n * s.k);
+    c->P32 = sk::PackedMatrix::pack(c->W.data(), s.n, s.k);
+    c->P16 = sk::PackedMatrix::pack(c->Wb.data() + 1, s.n, s.k);
+    REQUIRE(c->P32.rows() == s.n);
+    REQUIRE(c->P32.cols() == s.k);
+    REQUIRE(!c->P32.is_bf16());
+    REQUIRE(c->P16.is_bf16());
+    REQUIRE(reinterpret_cast<uintptr_t>(c->P32.f32()) % 64 == 0);
+    cases.push_back(std::move(c));
+  }
+  for_each_target([&] {
+    for (const auto& c : cases) {
+      const Shape& s = c->s;
+      INFO("m = " << s.m << " k = " << s.k << " n = " << s.n);
+      const sk::bf16* pWb = c->Wb.data() + 1;
+      Buf y(s.n + 1, 7.0f), y_ref(s.n), Y(s.m * s.n + 1, 7.0f), Y_ref(s.m * s.n);
+      for (const float* pbias : {static_cast<const float*>(nullptr), static_cast<const float*>(c->bias.data())}) {
+        // GEMV, f32 then bf16 weights.
+        sk::gemv_packed(c->P32, c->x.data(), pbias, y.data());
+        sk::ref::gemv(c->W.data(), c->x.data(), pbias, y_ref.data(), s.n, s.k);
+        for (size_t r = 0; r < s.n; ++r) {
+          REQUIRE(std::fabs(y[r] - y_ref[r]) <=
+                  dot_tol(c->W.data() + r * s.k, c->x.data(), s.k) + 2 * kEps * std::fabs(y_ref[r]));
+        }
+        REQUIRE(y[s.n] == 7.0f);  // nothing written past n
+        sk::gemv_packed(c->P16, c->x.data(), pbias, y.data());
+        sk::ref::gemv(pWb, c->x.data(), pbias, y_ref.data(), s.n, s.k);
+        for (size_t r = 0; r < s.n; ++r) {
+          REQUIRE(std::fabs(y[r] - y_ref[r]) <=
+                  dot_tol_bf16(c->x.data(), pWb + r * s.k, s.k) + 2 * kEps * std::fabs(y_ref[r]));
+        }
+        REQUIRE(y[s.n] == 7.0f);
+        // GEMM, f32 then bf16 weights.
+        for (int is_bf16 = 0; is_bf16 < 2; ++is_bf16) {
+          if (is_bf16) {
+            sk::gemm_packed(c->X.data(), c->P16, pbias, Y.data(), s.m);
+            sk::ref::gemm(c->X.data(), pWb, pbias, Y_ref.data(), s.m, s.k, s.n);
+          } else {
+            sk::gemm_packed(c->X.data(), c->P32, pbias, Y.data(), s.m);
+            sk::ref::gemm(c->X.data(), c->W.data(), pbias, Y_ref.data(), s.m, s.k, s.n);
+          }
+          for (size_t i = 0; i < s.m; ++i) {
+            for (size_t j = 0; j < s.n; ++j) {
+              const float ref = Y_ref[i * s.n + j];
+              const float tol = is_bf16 ? dot_tol_bf16(c->X.data() + i * s.k, pWb + j * s.k, s.k)
+                                        : dot_tol(c->X.data() + i * s.k, c->W.data() + j * s.k, s.k);
+              REQUIRE(std::fabs(Y[i * s.n + j] - ref) <= tol + 2 * kEps * (std::fabs(ref) + 1.0f));
+            }
+          }
+          REQUIRE(Y[s.m * s.n] == 7.0f);
         }
       }
     }

@@ -32,6 +32,10 @@
 
 namespace seamgen {
 
+namespace kernels {
+class PackedMatrix;  // seamgen/kernels/kernels.h
+}  // namespace kernels
+
 // Hyper-parameters, read from the weights file's metadata (trainer/export.py).
 struct ModelConfig {
   int d = 0;                  // model.d: width of vertex tokens, shape tokens, decoder
@@ -55,10 +59,13 @@ struct ModelConfig {
 
 // A Linear layer y = W x + b with W [out, in] row-major, stored either as f32
 // or as bf16 (bits); exactly one of w32 / w16 is set. b may be null.
+// `packed` is the same matrix repacked at load for the packed GEMV/GEMM
+// kernels (same element type; owned by the Model).
 struct Linear {
   const float* w32 = nullptr;
   const uint16_t* w16 = nullptr;
   const float* b = nullptr;
+  const kernels::PackedMatrix* packed = nullptr;
   int out = 0, in = 0;
 };
 

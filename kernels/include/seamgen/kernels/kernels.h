@@ -3,7 +3,8 @@
 // Every function here is pure: it reads the inputs it is given by pointer and
 // size and writes only its output. No allocation, except gemm() (one packing
 // panel of 64*k floats per call; encoders only). Pointers need no particular
-// alignment. Unless a function says otherwise, outputs must not overlap
+// alignment (PackedMatrix aligns its own storage). Unless a function says
+// otherwise, outputs must not overlap
 // inputs; "may alias" marks the exceptions.
 //
 // Two implementations of each kernel:
@@ -24,6 +25,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <memory>
 #include <vector>
 
 namespace seamgen::kernels {
@@ -66,6 +68,13 @@ inline bf16 f32_to_bf16(float f) {
             size_t rows, size_t cols);                                        \
   void gemv(const bf16* W, const float* x, const float* bias, float* y,       \
             size_t rows, size_t cols);                                        \
+                                                                              \
+  /* y = A^T x: y[c] = sum_{p<k} x[p] * A[p * lda + c] for c < n, with A     \
+     [k, n] row-major at row stride lda >= n (attention: scores from keys   \
+     stored transposed, outputs from value rows). Accumulates down the      \
+     columns, so no horizontal sums; reads A only at c < n. */               \
+  void gemv_trans(const float* A, size_t lda, const float* x, float* y,       \
+                  size_t k, size_t n);                                        \
                                                                               \
   /* Y = X W^T (+ bias): X [m, k], W [n, k] (nn.Linear [out, in]),          \
      bias [n] or nullptr, Y [m, n]; all row-major. */                        \
@@ -137,6 +146,48 @@ inline bf16 f32_to_bf16(float f) {
                   float* logits, size_t n_ids, size_t n_rows, size_t d);
 
 SEAMGEN_KERNELS_DECLARE_ALL
+
+// ---------------------------------------------------------------------------
+// Pre-packed weights for the hot paths: gemv_packed (decoder steps) and
+// gemm_packed (encoder). A Linear weight W [n, k] (nn.Linear [out, in]) is
+// repacked once, at model load, into column panels of kPackedPanel outputs:
+// panel j holds W[j * 64 + c, p] at element p * 64 + c of its [k, 64] block
+// (blocks back to back, the last one zero-padded past n). Elements stay f32
+// or bf16, as the source. The layout is the same for every SIMD target, so a
+// matrix packed once serves whichever target dispatch picks. Storage is
+// 64-byte aligned; the object is move-only.
+constexpr size_t kPackedPanel = 64;
+
+class PackedMatrix {
+ public:
+  PackedMatrix() = default;
+  static PackedMatrix pack(const float* W, size_t n, size_t k);
+  static PackedMatrix pack(const bf16* W, size_t n, size_t k);
+
+  size_t rows() const { return n_; }  // n: outputs
+  size_t cols() const { return k_; }  // k: inputs
+  bool is_bf16() const { return bf16_; }
+  const float* f32() const { return bf16_ ? nullptr : static_cast<const float*>(data_.get()); }
+  const bf16* b16() const { return bf16_ ? static_cast<const bf16*>(data_.get()) : nullptr; }
+  size_t bytes() const { return bytes_; }
+  bool empty() const { return data_ == nullptr; }
+
+ private:
+  struct Free {
+    void operator()(void* p) const;
+  };
+  size_t n_ = 0, k_ = 0, bytes_ = 0;
+  bool bf16_ = false;
+  std::unique_ptr<void, Free> data_;
+};
+
+// y = W x (+ bias) for a packed W [n, k]: y [n], x [k], bias [n] or nullptr.
+// Same result as gemv() up to float summation order.
+void gemv_packed(const PackedMatrix& W, const float* x, const float* bias, float* y);
+// Y = X W^T (+ bias) for a packed W [n, k]: X [m, k], Y [m, n] row-major.
+// Same result as gemm() up to float rounding (same summation order). No
+// allocation.
+void gemm_packed(const float* X, const PackedMatrix& W, const float* bias, float* Y, size_t m);
 
 // Builds the RoPE tables for positions 0..max_pos-1 (not a hot path; shared
 // by both implementations): with h = d_head / 2 and for i < h,

@@ -267,6 +267,200 @@ HWY_INLINE void Gemm(const float* HWY_RESTRICT X, const T* HWY_RESTRICT W,
   }
 }
 
+// ------------------------------ Pre-packed weights (PackedMatrix)
+//
+// P holds W [n, k] as [k, kPackW] column panels (see kernels.h): panel j
+// starts at P + j * k * kPackW, and element (p, c) of it is W[j*kPackW + c, p].
+// Both kernels walk a panel in sub-panels of whole vectors; kPackW is a
+// multiple of every target's sub-panel width.
+constexpr size_t kPackW = 64;
+static_assert(kPackW % (4 * kMaxLanesF) == 0, "panel must hold whole sub-panels");
+
+// `count` (<= Lanes) floats from p as a vector, zero past count.
+HWY_INLINE VF LoadUpTo(DF df, const float* HWY_RESTRICT p, size_t count) {
+  if (count >= hn::Lanes(df)) return hn::LoadU(df, p);
+  return LoadTailF32(df, p, count);
+}
+HWY_INLINE void StoreUpTo(DF df, VF v, float* HWY_RESTRICT p, size_t count) {
+  if (count >= hn::Lanes(df)) {
+    hn::StoreU(v, df, p);
+  } else {
+    StoreTail(df, v, p, count);
+  }
+}
+
+// y = W x (+ bias): every output column of a sub-panel of kV vectors gets
+// y[c] = sum_p x[p] W[c, p] by broadcasting x[p] against the packed row p,
+// so no horizontal reduction. Even and odd p go to two accumulator sets
+// (2 kV independent FMA chains), added at the end.
+template <typename T>
+HWY_INLINE void GemvPacked(const T* HWY_RESTRICT P, const float* HWY_RESTRICT x,
+                           const float* HWY_RESTRICT bias,
+                           float* HWY_RESTRICT y, size_t n, size_t k) {
+  const DF df;
+  const size_t N = hn::Lanes(df);
+  constexpr size_t kV = 4;
+  const size_t sub = kV * N;
+  for (size_t j0 = 0; j0 < n; j0 += kPackW) {
+    const T* HWY_RESTRICT panel = P + (j0 / kPackW) * k * kPackW;
+    const size_t pcols = HWY_MIN(kPackW, n - j0);
+    for (size_t s = 0; s < pcols; s += sub) {
+      const T* HWY_RESTRICT base = panel + s;
+      VF a[kV], b[kV];
+      for (size_t v = 0; v < kV; ++v) {
+        a[v] = hn::Zero(df);
+        b[v] = hn::Zero(df);
+      }
+      size_t p = 0;
+      for (; p + 2 <= k; p += 2) {
+        const VF x0 = hn::Set(df, x[p]);
+        const VF x1 = hn::Set(df, x[p + 1]);
+        const T* HWY_RESTRICT r0 = base + p * kPackW;
+        const T* HWY_RESTRICT r1 = r0 + kPackW;
+        for (size_t v = 0; v < kV; ++v) a[v] = hn::MulAdd(x0, LoadF32(df, r0 + v * N), a[v]);
+        for (size_t v = 0; v < kV; ++v) b[v] = hn::MulAdd(x1, LoadF32(df, r1 + v * N), b[v]);
+      }
+      if (p < k) {
+        const VF x0 = hn::Set(df, x[p]);
+        const T* HWY_RESTRICT r0 = base + p * kPackW;
+        for (size_t v = 0; v < kV; ++v) a[v] = hn::MulAdd(x0, LoadF32(df, r0 + v * N), a[v]);
+      }
+      for (size_t v = 0; v < kV; ++v) {
+        const size_t c0 = s + v * N;
+        if (c0 >= pcols) break;
+        const size_t cnt = pcols - c0;
+        VF r = hn::Add(a[v], b[v]);
+        if (bias != nullptr) r = hn::Add(r, LoadUpTo(df, bias + j0 + c0, cnt));
+        StoreUpTo(df, r, y + j0 + c0, cnt);
+      }
+    }
+  }
+}
+
+// y[c0 .. c0 + kV N) of y = A^T x (see GemvTrans); `last` < N: only the first
+// `last` columns of the final vector are valid when kTail (else all kV
+// vectors are whole).
+// Even and odd rows accumulate separately (2 kV independent FMA chains).
+template <size_t kV, bool kTail = false>
+HWY_INLINE void GemvTransBlock(const float* HWY_RESTRICT A, size_t lda,
+                               const float* HWY_RESTRICT x,
+                               float* HWY_RESTRICT y, size_t k, size_t c0,
+                               size_t last) {
+  const DF df;
+  const size_t N = hn::Lanes(df);
+  VF a[kV], b[kV];
+  for (size_t v = 0; v < kV; ++v) {
+    a[v] = hn::Zero(df);
+    b[v] = hn::Zero(df);
+  }
+  auto load = [&](const float* row, size_t v) HWY_ATTR {
+    return (kTail && v + 1 == kV) ? LoadTailF32(df, row + c0 + v * N, last)
+                                      : hn::LoadU(df, row + c0 + v * N);
+  };
+  size_t p = 0;
+  for (; p + 2 <= k; p += 2) {
+    const VF x0 = hn::Set(df, x[p]);
+    const VF x1 = hn::Set(df, x[p + 1]);
+    const float* HWY_RESTRICT r0 = A + p * lda;
+    const float* HWY_RESTRICT r1 = r0 + lda;
+    for (size_t v = 0; v < kV; ++v) a[v] = hn::MulAdd(x0, load(r0, v), a[v]);
+    for (size_t v = 0; v < kV; ++v) b[v] = hn::MulAdd(x1, load(r1, v), b[v]);
+  }
+  if (p < k) {
+    const VF x0 = hn::Set(df, x[p]);
+    const float* HWY_RESTRICT r0 = A + p * lda;
+    for (size_t v = 0; v < kV; ++v) a[v] = hn::MulAdd(x0, load(r0, v), a[v]);
+  }
+  for (size_t v = 0; v < kV; ++v) {
+    const VF r = hn::Add(a[v], b[v]);
+    if (kTail && v + 1 == kV) {
+      StoreTail(df, r, y + c0 + v * N, last);
+    } else {
+      hn::StoreU(r, df, y + c0 + v * N);
+    }
+  }
+}
+
+// y = A^T x, A [k, n] at row stride lda: column blocks of four vectors, then
+// single vectors; a partial last vector is read as the whole vector ending at
+// column n when n >= Lanes (it overlaps the previous block, whose columns it
+// recomputes bit-identically), else through a zero-padded buffer.
+HWY_INLINE void GemvTrans(const float* HWY_RESTRICT A, size_t lda,
+                          const float* HWY_RESTRICT x, float* HWY_RESTRICT y,
+                          size_t k, size_t n) {
+  const DF df;
+  const size_t N = hn::Lanes(df);
+  size_t c = 0;
+  for (; c + 4 * N <= n; c += 4 * N) GemvTransBlock<4>(A, lda, x, y, k, c, 0);
+  for (; c + 2 * N <= n; c += 2 * N) GemvTransBlock<2>(A, lda, x, y, k, c, 0);
+  for (; c + N <= n; c += N) GemvTransBlock<1>(A, lda, x, y, k, c, 0);
+  if (c < n) {
+    if (n >= N) {
+      GemvTransBlock<1>(A, lda, x, y, k, n - N, 0);
+    } else {
+      GemvTransBlock<1, true>(A, lda, x, y, k, c, n - c);
+    }
+  }
+}
+
+// Rows [i0, i0 + kR) of Y for the sub-panel of kPanelVecs vectors at Psub
+// (row stride kPackW), output columns [jc, jc + cols), cols > 0.
+template <size_t kR, typename T>
+HWY_INLINE void GemmPackedRows(const float* HWY_RESTRICT X, size_t k,
+                               const T* HWY_RESTRICT Psub,
+                               const float* HWY_RESTRICT bias,
+                               float* HWY_RESTRICT Y, size_t n, size_t i0,
+                               size_t jc, size_t cols) {
+  const DF df;
+  const size_t N = hn::Lanes(df);
+  VF acc[kR][kPanelVecs];
+  for (size_t v = 0; v < kPanelVecs; ++v) {
+    const size_t c0 = v * N;
+    const VF b = (bias != nullptr && c0 < cols) ? LoadUpTo(df, bias + jc + c0, cols - c0)
+                                                : hn::Zero(df);
+    for (size_t r = 0; r < kR; ++r) acc[r][v] = b;
+  }
+  const float* HWY_RESTRICT xrow[kR];
+  for (size_t r = 0; r < kR; ++r) xrow[r] = X + (i0 + r) * k;
+  for (size_t p = 0; p < k; ++p) {
+    VF w[kPanelVecs];
+    for (size_t v = 0; v < kPanelVecs; ++v) w[v] = LoadF32(df, Psub + p * kPackW + v * N);
+    for (size_t r = 0; r < kR; ++r) {
+      const VF xv = hn::Set(df, xrow[r][p]);
+      for (size_t v = 0; v < kPanelVecs; ++v) acc[r][v] = hn::MulAdd(xv, w[v], acc[r][v]);
+    }
+  }
+  for (size_t r = 0; r < kR; ++r) {
+    float* HWY_RESTRICT yrow = Y + (i0 + r) * n + jc;
+    for (size_t v = 0; v < kPanelVecs; ++v) {
+      const size_t c0 = v * N;
+      if (c0 >= cols) break;
+      StoreUpTo(df, acc[r][v], yrow + c0, cols - c0);
+    }
+  }
+}
+
+// Y = X W^T (+ bias) with W pre-packed: no packing, no scratch. Per
+// sub-panel (k x kPanelVecs vectors of weights, L1/L2-resident), all rows of X
+// in blocks of four.
+template <typename T>
+HWY_INLINE void GemmPacked(const float* HWY_RESTRICT X, const T* HWY_RESTRICT P,
+                           const float* HWY_RESTRICT bias, float* HWY_RESTRICT Y,
+                           size_t m, size_t k, size_t n) {
+  const DF df;
+  const size_t sub = kPanelVecs * hn::Lanes(df);
+  for (size_t j0 = 0; j0 < n; j0 += kPackW) {
+    const T* HWY_RESTRICT panel = P + (j0 / kPackW) * k * kPackW;
+    const size_t pcols = HWY_MIN(kPackW, n - j0);
+    for (size_t s = 0; s < pcols; s += sub) {
+      const size_t cols = HWY_MIN(sub, pcols - s);
+      size_t i = 0;
+      for (; i + 4 <= m; i += 4) GemmPackedRows<4>(X, k, panel + s, bias, Y, n, i, j0 + s, cols);
+      for (; i < m; ++i) GemmPackedRows<1>(X, k, panel + s, bias, Y, n, i, j0 + s, cols);
+    }
+  }
+}
+
 // ------------------------------ Elementwise
 
 HWY_INLINE void Add(const float* a, const float* b, float* out, size_t n) {
