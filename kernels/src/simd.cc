@@ -57,15 +57,11 @@ void GemvPackedF32(const float* P, const float* x, const float* bias, float* y,
 }
 void GemvPackedBF16(const bf16* P, const float* x, const float* bias, float* y,
                     size_t n, size_t k) {
-  GemvPacked(AsHwy(P), x, bias, y, n, k);
+  GemvPackedPairs(reinterpret_cast<const uint16_t*>(P), x, bias, y, n, k);
 }
 void GemmPackedF32(const float* X, const float* P, const float* bias, float* Y,
                    size_t m, size_t k, size_t n) {
   GemmPacked(X, P, bias, Y, m, k, n);
-}
-void GemmPackedBF16(const float* X, const bf16* P, const float* bias, float* Y,
-                    size_t m, size_t k, size_t n) {
-  GemmPacked(X, AsHwy(P), bias, Y, m, k, n);
 }
 
 void SoftmaxT(float* x, size_t n) { Softmax(x, n); }
@@ -123,7 +119,6 @@ HWY_EXPORT(GemvTransT);
 HWY_EXPORT(GemvPackedF32);
 HWY_EXPORT(GemvPackedBF16);
 HWY_EXPORT(GemmPackedF32);
-HWY_EXPORT(GemmPackedBF16);
 HWY_EXPORT(SoftmaxT);
 HWY_EXPORT(LayerNormT);
 HWY_EXPORT(SiLUT);
@@ -191,34 +186,56 @@ void PackedMatrix::Free::operator()(void* p) const {
 }
 
 namespace {
-template <typename T>
-void pack_panels(const T* W, size_t n, size_t k, T* out) {
-  const size_t panels = (n + kPackedPanel - 1) / kPackedPanel;
-  std::memset(static_cast<void*>(out), 0, panels * k * kPackedPanel * sizeof(T));
+size_t panel_elems(size_t n, size_t k) {
+  return (n + kPackedPanel - 1) / kPackedPanel * k * kPackedPanel;
+}
+void* alloc64(size_t bytes) {
+  return ::operator new(bytes > 0 ? bytes : 64, std::align_val_t{64});
+}
+// Column j of W (row j of [n, k]) to its slot in the panels; `slot(c)` maps
+// the column within the panel (0..63) to its position in a panel row.
+template <typename T, typename Slot>
+void pack_panels(const T* W, size_t n, size_t k, T* out, Slot slot) {
+  std::memset(static_cast<void*>(out), 0, panel_elems(n, k) * sizeof(T));
   for (size_t j = 0; j < n; ++j) {
-    T* dst = out + (j / kPackedPanel) * k * kPackedPanel + j % kPackedPanel;
+    T* dst = out + (j / kPackedPanel) * k * kPackedPanel + slot(j % kPackedPanel);
     const T* src = W + j * k;
     for (size_t p = 0; p < k; ++p) dst[p * kPackedPanel] = src[p];
   }
 }
+size_t slot_plain(size_t c) { return c; }
+// 32-column halves, columns i and 16 + i side by side (kernels.h).
+size_t slot_pairs(size_t c) {
+  const size_t g = c / 32, r = c % 32;
+  return g * 32 + (r < 16 ? 2 * r : 2 * (r - 16) + 1);
+}
 }  // namespace
 
-#define SEAMGEN_PACK_IMPL(T, IS_BF16)                                         \
-  PackedMatrix PackedMatrix::pack(const T* W, size_t n, size_t k) {           \
-    PackedMatrix m;                                                           \
-    m.n_ = n;                                                                 \
-    m.k_ = k;                                                                 \
-    m.bf16_ = IS_BF16;                                                        \
-    const size_t panels = (n + kPackedPanel - 1) / kPackedPanel;              \
-    m.bytes_ = panels * k * kPackedPanel * sizeof(T);                         \
-    m.data_.reset(::operator new(m.bytes_ > 0 ? m.bytes_ : 64,                \
-                                 std::align_val_t{64}));                      \
-    pack_panels(W, n, k, static_cast<T*>(m.data_.get()));                     \
-    return m;                                                                 \
-  }
-SEAMGEN_PACK_IMPL(float, false)
-SEAMGEN_PACK_IMPL(bf16, true)
-#undef SEAMGEN_PACK_IMPL
+PackedMatrix PackedMatrix::pack(const float* W, size_t n, size_t k) {
+  PackedMatrix m;
+  m.n_ = n;
+  m.k_ = k;
+  m.bytes_ = panel_elems(n, k) * sizeof(float);
+  m.f32_.reset(alloc64(m.bytes_));
+  pack_panels(W, n, k, static_cast<float*>(m.f32_.get()), slot_plain);
+  return m;
+}
+
+PackedMatrix PackedMatrix::pack(const bf16* W, size_t n, size_t k) {
+  PackedMatrix m;
+  m.n_ = n;
+  m.k_ = k;
+  const size_t elems = panel_elems(n, k);
+  m.bytes_ = elems * (sizeof(float) + sizeof(bf16));
+  m.b16_.reset(alloc64(elems * sizeof(bf16)));
+  pack_panels(W, n, k, static_cast<bf16*>(m.b16_.get()), slot_pairs);
+  // f32 panels: widen (exact), same plain layout as an f32 source.
+  std::vector<float> wide(n * k);
+  for (size_t i = 0; i < n * k; ++i) wide[i] = bf16_to_f32(W[i]);
+  m.f32_.reset(alloc64(elems * sizeof(float)));
+  pack_panels(wide.data(), n, k, static_cast<float*>(m.f32_.get()), slot_plain);
+  return m;
+}
 
 void gemv_packed(const PackedMatrix& W, const float* x, const float* bias, float* y) {
   if (W.rows() == 0) return;
@@ -231,11 +248,7 @@ void gemv_packed(const PackedMatrix& W, const float* x, const float* bias, float
 void gemm_packed(const float* X, const PackedMatrix& W, const float* bias, float* Y,
                  size_t m) {
   if (m == 0 || W.rows() == 0) return;
-  if (W.is_bf16()) {
-    HWY_DYNAMIC_DISPATCH(GemmPackedBF16)(X, W.b16(), bias, Y, m, W.cols(), W.rows());
-  } else {
-    HWY_DYNAMIC_DISPATCH(GemmPackedF32)(X, W.f32(), bias, Y, m, W.cols(), W.rows());
-  }
+  HWY_DYNAMIC_DISPATCH(GemmPackedF32)(X, W.f32(), bias, Y, m, W.cols(), W.rows());
 }
 void softmax(float* x, size_t n) { HWY_DYNAMIC_DISPATCH(SoftmaxT)(x, n); }
 void layer_norm(const float* x, const float* gamma, const float* beta, float eps,

@@ -151,11 +151,18 @@ SEAMGEN_KERNELS_DECLARE_ALL
 // Pre-packed weights for the hot paths: gemv_packed (decoder steps) and
 // gemm_packed (encoder). A Linear weight W [n, k] (nn.Linear [out, in]) is
 // repacked once, at model load, into column panels of kPackedPanel outputs:
-// panel j holds W[j * 64 + c, p] at element p * 64 + c of its [k, 64] block
-// (blocks back to back, the last one zero-padded past n). Elements stay f32
-// or bf16, as the source. The layout is the same for every SIMD target, so a
-// matrix packed once serves whichever target dispatch picks. Storage is
-// 64-byte aligned; the object is move-only.
+// panel j is a [k, 64] block whose row p holds W[j * 64 + c, p] for c < 64
+// (blocks back to back, the last one zero-padded past n).
+//  - f32(): that layout in f32, always present (bf16 sources widened
+//    exactly); gemm_packed reads it, and gemv_packed for f32 sources.
+//  - b16(): bf16 sources only, the same panels kept in bf16 with each
+//    32-column half-row interleaved: element 2i is column i, element 2i + 1
+//    is column 16 + i (i < 16), so one 32-bit lane holds two columns and
+//    widens with a shift and a mask (no shuffles). gemv_packed reads it: half
+//    the bytes per decoder step.
+// The layouts are the same for every SIMD target, so a matrix packed once
+// serves whichever target dispatch picks. Storage is 64-byte aligned; the
+// object is move-only.
 constexpr size_t kPackedPanel = 64;
 
 class PackedMatrix {
@@ -166,23 +173,22 @@ class PackedMatrix {
 
   size_t rows() const { return n_; }  // n: outputs
   size_t cols() const { return k_; }  // k: inputs
-  bool is_bf16() const { return bf16_; }
-  const float* f32() const { return bf16_ ? nullptr : static_cast<const float*>(data_.get()); }
-  const bf16* b16() const { return bf16_ ? static_cast<const bf16*>(data_.get()) : nullptr; }
-  size_t bytes() const { return bytes_; }
-  bool empty() const { return data_ == nullptr; }
+  bool is_bf16() const { return b16_ != nullptr; }  // the source was bf16
+  const float* f32() const { return static_cast<const float*>(f32_.get()); }
+  const bf16* b16() const { return static_cast<const bf16*>(b16_.get()); }
+  size_t bytes() const { return bytes_; }  // both layouts together
+  bool empty() const { return f32_ == nullptr; }
 
  private:
   struct Free {
     void operator()(void* p) const;
   };
   size_t n_ = 0, k_ = 0, bytes_ = 0;
-  bool bf16_ = false;
-  std::unique_ptr<void, Free> data_;
+  std::unique_ptr<void, Free> f32_, b16_;
 };
 
 // y = W x (+ bias) for a packed W [n, k]: y [n], x [k], bias [n] or nullptr.
-// Same result as gemv() up to float summation order.
+// Same result as gemv() up to float summation order (f32 accumulation).
 void gemv_packed(const PackedMatrix& W, const float* x, const float* bias, float* y);
 // Y = X W^T (+ bias) for a packed W [n, k]: X [m, k], Y [m, n] row-major.
 // Same result as gemm() up to float rounding (same summation order). No

@@ -337,6 +337,83 @@ HWY_INLINE void GemvPacked(const T* HWY_RESTRICT P, const float* HWY_RESTRICT x,
   }
 }
 
+// y = W x (+ bias) for bf16 panels with interleaved 32-column halves
+// (PackedMatrix::b16(), kernels.h): a 32-bit lane holds column i (low half)
+// and column 16 + i (high half) of a half-row, so one load yields two f32
+// vectors by a shift and a mask. A panel row is 64 / (2 N) such loads; load
+// L covers columns lo(L) = 32 g + N q .. + N and lo(L) + 16 .. + N, with
+// g = L / (16 / N), q = L % (16 / N). Blocks of kL loads (2 kL output
+// vectors), even and odd p in separate accumulators.
+HWY_INLINE void GemvPackedPairs(const uint16_t* HWY_RESTRICT P,
+                                const float* HWY_RESTRICT x,
+                                const float* HWY_RESTRICT bias,
+                                float* HWY_RESTRICT y, size_t n, size_t k) {
+  const DF df;
+  const hn::RebindToUnsigned<DF> du;
+  using VU = hn::Vec<decltype(du)>;
+  const size_t N = hn::Lanes(df);
+  constexpr size_t kL = 2;
+  const size_t loads_per_half = 16 / N;      // loads per 32-column half-row
+  const size_t loads_per_row = 2 * loads_per_half;
+  constexpr size_t kRow32 = kPackW / 2;      // u32 lanes per panel row
+  const VU hi_mask = hn::Set(du, 0xFFFF0000u);
+  for (size_t j0 = 0; j0 < n; j0 += kPackW) {
+    const uint32_t* HWY_RESTRICT panel =
+        reinterpret_cast<const uint32_t*>(P + (j0 / kPackW) * k * kPackW);
+    const size_t pcols = HWY_MIN(kPackW, n - j0);
+    for (size_t L0 = 0; L0 < loads_per_row; L0 += kL) {
+      size_t col[2 * kL];  // first output column (in the panel) per vector
+      bool any = false;
+      for (size_t l = 0; l < kL; ++l) {
+        const size_t L = L0 + l;
+        const size_t lo = 32 * (L / loads_per_half) + N * (L % loads_per_half);
+        col[2 * l] = lo;
+        col[2 * l + 1] = lo + 16;
+        any = any || lo < pcols || lo + 16 < pcols;
+      }
+      if (!any) continue;
+      VF a[2 * kL], b[2 * kL];
+      for (size_t v = 0; v < 2 * kL; ++v) {
+        a[v] = hn::Zero(df);
+        b[v] = hn::Zero(df);
+      }
+      const uint32_t* HWY_RESTRICT base = panel + L0 * N;
+      size_t p = 0;
+      for (; p + 2 <= k; p += 2) {
+        const VF x0 = hn::Set(df, x[p]);
+        const VF x1 = hn::Set(df, x[p + 1]);
+        const uint32_t* HWY_RESTRICT r0 = base + p * kRow32;
+        const uint32_t* HWY_RESTRICT r1 = r0 + kRow32;
+        for (size_t l = 0; l < kL; ++l) {
+          const VU u0 = hn::LoadU(du, r0 + l * N);
+          const VU u1 = hn::LoadU(du, r1 + l * N);
+          a[2 * l] = hn::MulAdd(x0, hn::BitCast(df, hn::ShiftLeft<16>(u0)), a[2 * l]);
+          a[2 * l + 1] = hn::MulAdd(x0, hn::BitCast(df, hn::And(u0, hi_mask)), a[2 * l + 1]);
+          b[2 * l] = hn::MulAdd(x1, hn::BitCast(df, hn::ShiftLeft<16>(u1)), b[2 * l]);
+          b[2 * l + 1] = hn::MulAdd(x1, hn::BitCast(df, hn::And(u1, hi_mask)), b[2 * l + 1]);
+        }
+      }
+      if (p < k) {
+        const VF x0 = hn::Set(df, x[p]);
+        const uint32_t* HWY_RESTRICT r0 = base + p * kRow32;
+        for (size_t l = 0; l < kL; ++l) {
+          const VU u0 = hn::LoadU(du, r0 + l * N);
+          a[2 * l] = hn::MulAdd(x0, hn::BitCast(df, hn::ShiftLeft<16>(u0)), a[2 * l]);
+          a[2 * l + 1] = hn::MulAdd(x0, hn::BitCast(df, hn::And(u0, hi_mask)), a[2 * l + 1]);
+        }
+      }
+      for (size_t v = 0; v < 2 * kL; ++v) {
+        const size_t c0 = col[v];
+        if (c0 >= pcols) continue;
+        const size_t cnt = pcols - c0;
+        VF r = hn::Add(a[v], b[v]);
+        if (bias != nullptr) r = hn::Add(r, LoadUpTo(df, bias + j0 + c0, cnt));
+        StoreUpTo(df, r, y + j0 + c0, cnt);
+      }
+    }
+  }
+}
+
 // y[c0 .. c0 + kV N) of y = A^T x (see GemvTrans); `last` < N: only the first
 // `last` columns of the final vector are valid when kTail (else all kV
 // vectors are whole).
