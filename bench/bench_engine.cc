@@ -2,8 +2,10 @@
 // and 400, the per-part encoder by vertex count, and a whole part (features +
 // encode + greedy decode to [EOS] or T_max), on one thread.
 //
-//   bench_engine [--model=PATH] [google-benchmark flags]
+//   bench_engine [--model=PATH] [--matrices=bf16|f32] [google-benchmark flags]
 //
+// --matrices converts the weight matrices at load (ModelOptions::matrices);
+// default: as stored in the file.
 // PATH defaults to $SEAMGEN_BENCH_MODEL, else the embedded default model
 // (the tiny parity model unless models/default.sgw was present at build
 // time). bench/vs_pytorch.py writes a d128 model to benchmark with. Every row
@@ -146,11 +148,28 @@ int main(int argc, char** argv) {
   std::string path;
   if (const char* e = std::getenv("SEAMGEN_BENCH_MODEL")) path = e;
   std::vector<char*> rest;
+  seamgen::ModelOptions mo;
+  bool convert = false;
   for (int i = 0; i < argc; ++i) {
-    if (std::strncmp(argv[i], "--model=", 8) == 0) path = argv[i] + 8;
-    else rest.push_back(argv[i]);
+    if (std::strncmp(argv[i], "--model=", 8) == 0) {
+      path = argv[i] + 8;
+    } else if (std::strcmp(argv[i], "--matrices=bf16") == 0) {
+      mo.matrices = seamgen::MatrixType::kBF16;
+      convert = true;
+    } else if (std::strcmp(argv[i], "--matrices=f32") == 0) {
+      mo.matrices = seamgen::MatrixType::kF32;
+      convert = true;
+    } else {
+      rest.push_back(argv[i]);
+    }
   }
-  g_model = path.empty() ? seamgen::Model::default_model() : seamgen::Model::load(path);
+  if (convert && path.empty()) {
+    const auto bytes = seamgen::default_model_bytes();
+    g_model = seamgen::Model::from_bytes(bytes.data(), bytes.size(), mo,
+                                         std::string("embedded:") + seamgen::default_model_source());
+  } else {
+    g_model = path.empty() ? seamgen::Model::default_model() : seamgen::Model::load(path, mo);
+  }
   benchmark::AddCustomContext("model", path.empty() ? std::string("embedded:") + seamgen::default_model_source() : path);
   benchmark::AddCustomContext("model_config", g_model->summary());
   benchmark::AddCustomContext("simd_target", seamgen::kernels::simd_target());

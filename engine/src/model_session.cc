@@ -81,16 +81,30 @@ void attention_rows(const float* Q, size_t q_stride, size_t m, const float* K, c
   }
 }
 
+// Softmax-weighted sum of the value rows V [n, d_head] into out; scores
+// are already scaled by 1/sqrt(d_head) (the query was).
+void attend_values(const float* V, size_t n, int d_head, float* scores, float* out) {
+  k::softmax(scores, n);
+  k::gemv_trans(V, d_head, scores, out, n, d_head);
+}
+
 // One query, one head, over n keys: keys stored transposed (Kt [d_head, n]
 // at row stride kt_stride >= n), values as rows (V [n, d_head]); both
 // products accumulate down columns (gemv_trans), no horizontal sums.
-// scores: n floats.
+// q is pre-scaled by 1/sqrt(d_head). scores: n floats.
 void attend_head(const float* q, const float* Kt, size_t kt_stride, const float* V, size_t n, int d_head,
-                 float scale, float* scores, float* out) {
+                 float* scores, float* out) {
   k::gemv_trans(Kt, kt_stride, q, scores, d_head, n);
-  for (size_t j = 0; j < n; ++j) scores[j] *= scale;
-  k::softmax(scores, n);
-  k::gemv_trans(V, d_head, scores, out, n, d_head);
+  attend_values(V, n, d_head, scores, out);
+}
+
+// Self-attention key cache of one head in key panels: position t's key goes
+// to column t % 64 of panel t / 64, a [d_head, 64] block (the PackedMatrix
+// f32 layout), so the scores of positions 0..n-1 are one gemv_panels over a
+// contiguous stream.
+constexpr size_t kKeyPanel = k::kPackedPanel;
+size_t key_panels_floats(size_t t_cap, size_t d_head) {
+  return (t_cap + kKeyPanel - 1) / kKeyPanel * kKeyPanel * d_head;
 }
 
 // [sin(x B^T), cos(x B^T), x] for m rows of x [m, 6]; B [F, 6] (2 pi folded in).
@@ -133,7 +147,7 @@ struct Session::Buffers {
   std::vector<float> logits;      // N + 2
   // per step
   std::vector<float> x, xn, qkv, att, tmp, hid, q, qout;
-  std::vector<float> ktcache;  // [L, H, d_head, t_cap] (keys transposed: scores by gemv_trans)
+  std::vector<float> ktcache;  // [L, H] key panels of key_panels_floats(t_cap, d_head) (gemv_panels)
   std::vector<float> vcache;   // [L, H, t_cap, d_head]
   std::vector<float> rope_cos, rope_sin;  // [t_cap, d_head / 2]
 };
@@ -151,7 +165,7 @@ Session::Session(const Model& model, int t_max)
   b_->hid.resize(static_cast<size_t>(c.ffn_mult) * d);
   b_->q.resize(d);
   b_->qout.resize(d);
-  b_->ktcache.resize(static_cast<size_t>(c.n_dec_layers) * t_cap_ * d);
+  b_->ktcache.resize(static_cast<size_t>(c.n_dec_layers) * c.n_heads * key_panels_floats(t_cap_, c.d_head));
   b_->vcache.resize(static_cast<size_t>(c.n_dec_layers) * t_cap_ * d);
   b_->rope_cos.resize(static_cast<size_t>(t_cap_) * (c.d_head / 2));
   b_->rope_sin.resize(static_cast<size_t>(t_cap_) * (c.d_head / 2));
@@ -372,23 +386,28 @@ const float* Session::forward(int token, int chain_pos, int pos) {
     float* q = B.qkv.data();
     k::rope_apply(q, c.n_heads, c.d_head, B.rope_cos.data(), B.rope_sin.data(), pos);
     k::rope_apply(B.qkv.data() + d, c.n_heads, c.d_head, B.rope_cos.data(), B.rope_sin.data(), pos);
+    for (size_t i = 0; i < d; ++i) q[i] *= scale;  // scores (q / sqrt(d_head)) . k
     for (int h = 0; h < c.n_heads; ++h) {
       const size_t lh = static_cast<size_t>(l) * c.n_heads + h;
-      float* kt = B.ktcache.data() + lh * dh * t_cap_;  // [d_head, t_cap]
-      float* vc = B.vcache.data() + lh * t_cap_ * dh;   // [t_cap, d_head]
-      for (size_t i = 0; i < dh; ++i) kt[i * t_cap_ + pos] = B.qkv[d + h * dh + i];
-      std::memcpy(vc + static_cast<size_t>(pos) * dh, B.qkv.data() + 2 * d + h * dh, dh * sizeof(float));
-      attend_head(q + h * dh, kt, t_cap_, vc, pos + 1, c.d_head, scale, B.scores.data(), B.att.data() + h * dh);
+      float* kp = B.ktcache.data() + lh * key_panels_floats(t_cap_, dh);  // key panels
+      float* vc = B.vcache.data() + lh * t_cap_ * dh;                      // [t_cap, d_head]
+      const size_t t = static_cast<size_t>(pos);
+      float* kcol = kp + (t / kKeyPanel) * dh * kKeyPanel + t % kKeyPanel;
+      for (size_t i = 0; i < dh; ++i) kcol[i * kKeyPanel] = B.qkv[d + h * dh + i];
+      std::memcpy(vc + t * dh, B.qkv.data() + 2 * d + h * dh, dh * sizeof(float));
+      k::gemv_panels(kp, t + 1, dh, q + h * dh, nullptr, B.scores.data());
+      attend_values(vc, t + 1, c.d_head, B.scores.data(), B.att.data() + h * dh);
     }
     linear(L.self_out, B.att.data(), B.tmp.data(), 1);
     k::add(x, B.tmp.data(), x, d);
     // x <- x + CrossAttn(LN(x), LN(Z)) with the precomputed K/V
     k::layer_norm(x, L.ln_cross_q.gamma, L.ln_cross_q.beta, c.ln_eps, xn, d);
     linear(L.cross_q, xn, B.q.data(), 1);
+    for (size_t i = 0; i < d; ++i) B.q[i] *= scale;
     for (int h = 0; h < c.n_heads; ++h) {
       const size_t lh = static_cast<size_t>(l) * c.n_heads + h;
       attend_head(B.q.data() + h * dh, B.cross_kt.data() + lh * M * dh, M, B.cross_v.data() + lh * M * dh, M,
-                  c.d_head, scale, B.scores.data(), B.att.data() + h * dh);
+                  c.d_head, B.scores.data(), B.att.data() + h * dh);
     }
     linear(L.cross_out, B.att.data(), B.tmp.data(), 1);
     k::add(x, B.tmp.data(), x, d);

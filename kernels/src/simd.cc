@@ -245,6 +245,11 @@ void gemv_packed(const PackedMatrix& W, const float* x, const float* bias, float
     HWY_DYNAMIC_DISPATCH(GemvPackedF32)(W.f32(), x, bias, y, W.rows(), W.cols());
   }
 }
+void gemv_panels(const float* P, size_t n, size_t k, const float* x, const float* bias,
+                 float* y) {
+  if (n == 0) return;
+  HWY_DYNAMIC_DISPATCH(GemvPackedF32)(P, x, bias, y, n, k);
+}
 void gemm_packed(const float* X, const PackedMatrix& W, const float* bias, float* Y,
                  size_t m) {
   if (m == 0 || W.rows() == 0) return;

@@ -312,6 +312,19 @@ TEST_CASE("kernels: gemv_packed and gemm_packed match the references", "[kernels
                   dot_tol(c->W.data() + r * s.k, c->x.data(), s.k) + 2 * kEps * std::fabs(y_ref[r]));
         }
         REQUIRE(y[s.n] == 7.0f);  // nothing written past n
+        // The same panels through the raw-pointer entry point, with NaN in
+        // the padding columns (read, never stored).
+        if (s.k > 0 && s.n % sk::kPackedPanel != 0) {
+          const size_t panels = (s.n + sk::kPackedPanel - 1) / sk::kPackedPanel;
+          std::vector<float> raw(c->P32.f32(), c->P32.f32() + panels * s.k * sk::kPackedPanel);
+          for (size_t p = 0; p < s.k; ++p)
+            for (size_t col = s.n % sk::kPackedPanel; col < sk::kPackedPanel; ++col)
+              raw[(panels - 1) * s.k * sk::kPackedPanel + p * sk::kPackedPanel + col] = std::nanf("");
+          Buf y2(s.n + 1, 7.0f);
+          sk::gemv_panels(raw.data(), s.n, s.k, c->x.data(), pbias, y2.data());
+          for (size_t r = 0; r < s.n; ++r) REQUIRE(y2[r] == y[r]);
+          REQUIRE(y2[s.n] == 7.0f);
+        }
         sk::gemv_packed(c->P16, c->x.data(), pbias, y.data());
         sk::ref::gemv(pWb, c->x.data(), pbias, y_ref.data(), s.n, s.k);
         for (size_t r = 0; r < s.n; ++r) {

@@ -190,6 +190,12 @@ class PackedMatrix {
 // y = W x (+ bias) for a packed W [n, k]: y [n], x [k], bias [n] or nullptr.
 // Same result as gemv() up to float summation order (f32 accumulation).
 void gemv_packed(const PackedMatrix& W, const float* x, const float* bias, float* y);
+// gemv_packed on raw f32 panels in the PackedMatrix::f32() layout (for
+// matrices that grow in place, e.g. a KV cache of keys written one output
+// column at a time): P holds ceil(n / 64) panels of [k, 64] floats, all of
+// which are read (columns past n may hold anything; they are not stored).
+void gemv_panels(const float* P, size_t n, size_t k, const float* x, const float* bias,
+                 float* y);
 // Y = X W^T (+ bias) for a packed W [n, k]: X [m, k], Y [m, n] row-major.
 // Same result as gemm() up to float rounding (same summation order). No
 // allocation.
