@@ -281,6 +281,7 @@ def score_part(s, tokens, edge_faces=None, gt_edges=None, gt_charts=None):
     charts = count_charts(s.faces, pred, ef)
     gtc = gt_charts if gt_charts is not None else count_charts(s.faces, gt, ef)
     return {"tp": tp, "n_pred": npred, "n_gt": ngt, "f1": prf(tp, npred, ngt)[2],
+            "chains": len(chains_from_tokens(tokens)), "gt_chains": len(chains_from_tokens(s.tokens)),
             "charts": charts, "gt_charts": gtc, "n_tokens": len(tokens),
             "gt_tokens": int(len(s.tokens)), "eos": bool(len(tokens) and tokens[-1] == EOS)}
 
@@ -313,11 +314,15 @@ def aggregate(records):
            "charts_median": statistics.median(ch), "charts_mean": statistics.fmean(ch),
            "gt_charts_median": statistics.median(gch), "gt_charts_mean": statistics.fmean(gch),
            "chart_mae": statistics.fmean(abs(a - b) for a, b in zip(ch, gch)),
+           "chart_ae_median": statistics.median(abs(a - b) for a, b in zip(ch, gch)),
            "chart_exact": statistics.fmean(float(a == b) for a, b in zip(ch, gch)),
            "eos_share": statistics.fmean(float(x["eos"]) for x in records),
            "tokens_mean": statistics.fmean(x["n_tokens"] for x in records),
            "gt_tokens_mean": statistics.fmean(x["gt_tokens"] for x in records),
            "pred_edges_mean": npred / len(records), "gt_edges_mean": ngt / len(records)}
+    if "chains" in records[0]:
+        out["chains_mean"] = statistics.fmean(x["chains"] for x in records)
+        out["gt_chains_mean"] = statistics.fmean(x["gt_chains"] for x in records)
     if "wall_s" in records[0]:
         out["wall_s_mean"] = statistics.fmean(x["wall_s"] for x in records)
         out["cpu_s_mean"] = statistics.fmean(x["cpu_s"] for x in records)
@@ -385,6 +390,13 @@ def training_facts(run_dir):
             facts["stop"] = l[20:]
         if "sources (train count" in l:
             facts["sources"] = l[20:]
+        if " train config {" in l:
+            try:
+                facts["train_config"] = json.loads(l[l.index("{"):])
+            except ValueError:
+                pass
+        if " model seamgen" in l and "parameters" in l:
+            facts["model_line"] = l[20:l.index("parameters") + len("parameters")]
     if run:
         facts["log_first"] = run[0][:19]
         facts["log_last"] = run[-1][:19]
@@ -401,8 +413,8 @@ def fmt(x, d=3):
 
 def metric_table(summary, methods, sources):
     rows = ["| source | parts | method | P | R | F1 (micro) | mean part F1 | charts median (artist) "
-            "| charts mean (artist) | chart MAE | chart exact |",
-            "|---|---|---|---|---|---|---|---|---|---|---|"]
+            "| charts mean (artist) | chart MAE | chart abs. err. median | chart exact |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for src in sources:
         for m in methods:
             a = summary[m].get(src)
@@ -413,7 +425,7 @@ def metric_table(summary, methods, sources):
                         f"**{a['f1']:.3f}** | {a['mean_part_f1']:.3f} | "
                         f"{fmt(a['charts_median'], 1)} ({fmt(a['gt_charts_median'], 1)}) | "
                         f"{a['charts_mean']:.2f} ({a['gt_charts_mean']:.2f}) | "
-                        f"**{a['chart_mae']:.2f}** | {a['chart_exact']:.2f} |")
+                        f"**{a['chart_mae']:.2f}** | {fmt(a['chart_ae_median'], 1)} | {a['chart_exact']:.2f} |")
     return "\n".join(rows)
 
 
@@ -461,6 +473,30 @@ def comparison_table(recs, model_methods, base):
     return "\n".join(rows)
 
 
+SIZE_BINS = ((0, 40, "≤ 40 vertices"), (41, 100, "41–100 vertices"), (101, 10 ** 9, "> 100 vertices"))
+
+
+def size_table(recs, methods):
+    """Micro F1 / chart MAE by part size, and on the parts whose generation ended with [EOS]."""
+    rows = ["| parts | n | " + " | ".join(f"{m} F1 / chart MAE" for m in methods) + " |",
+            "|---|---|" + "---|" * len(methods)]
+    groups = [(name, lambda r, lo=lo, hi=hi: lo <= r["n_vertices"] <= hi) for lo, hi, name in SIZE_BINS]
+    first = [m for m in methods if m != "dihedral"][:1]
+    if first:
+        eos_ids = {r["id"] for r in recs[first[0]] if r["eos"]}
+        groups.append((f"{first[0]} ended with [EOS]", lambda r: r["id"] in eos_ids))
+        groups.append((f"{first[0]} hit T_max", lambda r: r["id"] not in eos_ids))
+    for name, keep in groups:
+        cells, n = [], 0
+        for m in methods:
+            sel = [r for r in recs[m] if keep(r)]
+            n = len(sel)
+            a = aggregate(sel)
+            cells.append(f"{a['f1']:.3f} / {a['chart_mae']:.2f}" if a else "—")
+        rows.append(f"| {name} | {n} | " + " | ".join(cells) + " |")
+    return "\n".join(rows)
+
+
 def auto_findings(summary, model_methods, base):
     """Plain statements derived from the numbers (model vs baseline)."""
     out = []
@@ -472,7 +508,9 @@ def auto_findings(summary, model_methods, base):
                    f"({'better' if o['f1'] > bo['f1'] else 'worse'}), mean part F1 "
                    f"{o['mean_part_f1']:.3f} vs {bo['mean_part_f1']:.3f}, chart-count MAE "
                    f"{o['chart_mae']:.2f} vs {bo['chart_mae']:.2f} "
-                   f"({'better' if o['chart_mae'] < bo['chart_mae'] else 'worse'}).")
+                   f"({'better' if o['chart_mae'] < bo['chart_mae'] else 'worse'}), median chart-count "
+                   f"error {o['chart_ae_median']:g} vs {bo['chart_ae_median']:g}, [EOS] share "
+                   f"{o['eos_share']:.3f}.")
         srcs = [k for k in a if k != "overall"]
         f_win = [k for k in srcs if a[k]["f1"] > b[k]["f1"]]
         c_win = [k for k in srcs if a[k]["chart_mae"] < b[k]["chart_mae"]]
@@ -517,15 +555,19 @@ def write_markdown(path, res, facts, args, ckpt_info, tuning, nll):
     L.append("\nModel minus baseline on the same parts (bootstrap over parts, 2,000 resamples; "
              "positive F1 difference = model better, negative MAE difference = model better):\n")
     L.append(comparison_table(res["records"], model_methods, "dihedral"))
+    L.append("\nBy part size (vertices) and by how the greedy generation ended (micro F1 / chart MAE):\n")
+    L.append(size_table(res["records"], methods))
     L.append("\n## Sequences and speed\n")
     L.append("| method | ended with [EOS] | hit T_max | mean tokens (artist) | mean seam edges (artist) "
-             "| s/part wall (median) | s/part CPU | ms/step |")
-    L.append("|---|---|---|---|---|---|---|---|")
+             "| mean chains (artist) | s/part wall (median) | s/part CPU | ms/step |")
+    L.append("|---|---|---|---|---|---|---|---|---|")
     for m in methods:
         o = summary[m]["overall"]
         seq = (f"{o['eos_share']:.3f} | {1 - o['eos_share']:.3f} | {o['tokens_mean']:.1f} "
                f"({o['gt_tokens_mean']:.1f})") if m != "dihedral" else f"— | — | — ({o['gt_tokens_mean']:.1f})"
-        L.append(f"| {m} | {seq} | {o['pred_edges_mean']:.1f} ({o['gt_edges_mean']:.1f}) | "
+        chains = (f"{o['chains_mean']:.1f} ({o['gt_chains_mean']:.1f})" if m != "dihedral"
+                  else f"— ({o['gt_chains_mean']:.1f})")
+        L.append(f"| {m} | {seq} | {o['pred_edges_mean']:.1f} ({o['gt_edges_mean']:.1f}) | {chains} | "
                  f"{o['wall_s_mean']:.4f} ({o['wall_s_median']:.4f}) | {o['cpu_s_mean']:.4f} | "
                  + (f"{o['ms_per_step']:.2f} |" if m != "dihedral" else "— |"))
     L.append("")
@@ -533,13 +575,15 @@ def write_markdown(path, res, facts, args, ckpt_info, tuning, nll):
              f"({res['n_points']}) + encode + KV-cached decode (the dihedral baseline: angles + "
              f"threshold). {res['load_note']} This is the baseline for the C++ engine.\n")
     L.append("Per-source sequence statistics:\n")
-    L.append("| source | method | [EOS] share | mean tokens (artist) | mean seam edges (artist) |")
-    L.append("|---|---|---|---|---|")
+    L.append("| source | method | [EOS] share | mean tokens (artist) | mean seam edges (artist) "
+             "| mean chains (artist) |")
+    L.append("|---|---|---|---|---|---|")
     for src in sources[1:]:
         for m in model_methods:
             a = summary[m][src]
             L.append(f"| {src} | {m} | {a['eos_share']:.3f} | {a['tokens_mean']:.1f} "
-                     f"({a['gt_tokens_mean']:.1f}) | {a['pred_edges_mean']:.1f} ({a['gt_edges_mean']:.1f}) |")
+                     f"({a['gt_tokens_mean']:.1f}) | {a['pred_edges_mean']:.1f} ({a['gt_edges_mean']:.1f}) | "
+                     f"{a['chains_mean']:.1f} ({a['gt_chains_mean']:.1f}) |")
     L.append("")
     L.append("## Dihedral threshold (training parts)\n")
     L.append("| threshold ° | P | R | micro F1 |")
@@ -579,6 +623,13 @@ def training_section(facts, ckpt_info, nll):
     L.append(f"* Run directory `{facts['run_dir']}`: log from {facts.get('log_first')} to "
              f"{facts.get('log_last')}; {len(ep)} epochs logged, training time "
              f"{last['elapsed_h']:.2f} h (incl. validation), {last['step']} optimizer steps.")
+    tc = facts.get("train_config")
+    if tc:
+        L.append(f"* {facts.get('model_line', 'model')}; batch {tc.get('batch_size')}, lr {tc.get('lr')}, "
+                 f"--time-budget-h {tc.get('time_budget_h')}, --max-hours {tc.get('max_hours')}, "
+                 f"patience {tc.get('patience')}, sampling weights `{tc.get('sampling_weights') or '-'}`.")
+    if facts.get("sources"):
+        L.append(f"* {facts['sources']}.")
     if facts.get("plan"):
         L.append(f"* {facts['plan']}.")
     L.append(f"* {facts['stop']}." if facts.get("stop") else
@@ -599,13 +650,15 @@ def training_section(facts, ckpt_info, nll):
                  f"{nll['val']['val_nll']:.4f} / accuracy {nll['val']['val_acc']:.3f} on the "
                  f"{nll['val_parts']} evaluated parts.")
     L.append("")
-    L.append("| epoch | train loss (last 50-step window, dropout + aug.) | val NLL | val acc | "
-             "val start NLL | val start acc | samples/s | lr | elapsed h |")
-    L.append("|---|---|---|---|---|---|---|---|---|")
+    L.append("| epoch | train NLL (epoch mean of the 50-step log windows; dropout + aug.) | last window "
+             "| val NLL | val acc | val start NLL | val start acc | samples/s | lr | elapsed h |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|")
     tl = facts.get("train_loss_last_window", {})
+    tm = facts.get("train_loss_epoch_mean", {})
     for r in ep:
         b = " **(best)**" if r["epoch"] == best["epoch"] else ""
-        L.append(f"| {r['epoch']}{b} | {fmt(tl.get(r['epoch']), 4)} | {r['val_nll']:.4f} | {r['val_acc']:.3f} | "
+        L.append(f"| {r['epoch']}{b} | {fmt(tm.get(r['epoch']), 4)} | {fmt(tl.get(r['epoch']), 4)} | "
+                 f"{r['val_nll']:.4f} | {r['val_acc']:.3f} | "
                  f"{r['val_start_nll']:.3f} | {r['val_start_acc']:.3f} | {r['samples_per_s']:.1f} | "
                  f"{r['lr']:.2e} | {r['elapsed_h']:.2f} |")
     ps = best.get("per_source")
