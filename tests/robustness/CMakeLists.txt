@@ -1,0 +1,9 @@
+# Bad inputs with expected outcomes: every file the tests write (and every
+# regression input under corpus/, found by the fuzz targets in tests/fuzz/)
+# either loads and builds with its repairs counted or fails with one clear
+# seamgen::Error; nothing crashes, hangs or throws anything else.
+seamgen_add_test(test_robustness SOURCES test_robustness.cc
+  LIBS seamgen_engine seamgen_weights)
+target_compile_definitions(test_robustness PRIVATE
+  SEAMGEN_ROBUSTNESS_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/corpus")
+add_dependencies(test_robustness seamgen)
