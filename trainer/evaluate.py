@@ -776,7 +776,7 @@ def main(argv=None):
            "nll": None if nll is None else {k: ({kk: vv for kk, vv in v.items() if kk != "per_source"}
                                                 if isinstance(v, dict) else v) for k, v in nll.items()}}
     res["wall_total_s"] = time.time() - t_all
-    run_dir = a.run_dir or os.path.dirname(os.path.abspath(a.ckpt))
+    run_dir = a.run_dir or os.path.relpath(os.path.dirname(os.path.abspath(a.ckpt)))
     facts = training_facts(run_dir)
     if a.json:
         with open(a.json, "w") as f:
