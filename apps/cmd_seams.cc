@@ -24,22 +24,6 @@ struct SeamsArgs {
   bool quiet = false;
 };
 
-nlohmann::json repair_json(const RepairReport& r) {
-  return {{"input_vertices", r.input_vertices},
-          {"input_faces", r.input_faces},
-          {"unreferenced_vertices", r.unreferenced_vertices},
-          {"welded_vertices", r.welded_vertices},
-          {"polygons_triangulated", r.polygons_triangulated},
-          {"degenerate_faces", r.degenerate_faces},
-          {"duplicate_faces", r.duplicate_faces},
-          {"double_sided_faces", r.double_sided_faces},
-          {"flipped_faces", r.flipped_faces},
-          {"nonmanifold_edges", r.nonmanifold_edges},
-          {"split_vertices", r.split_vertices},
-          {"detached_faces", r.detached_faces},
-          {"triangles", r.triangles}};
-}
-
 void run_seams(const SeamsArgs& a) {
   const InputMesh in = load_mesh(a.input);
   BuildOptions opt;
@@ -73,7 +57,7 @@ void run_seams(const SeamsArgs& a) {
                {"triangles", mesh.num_tris()},
                {"edges", mesh.edges.size()},
                {"components", connected_components(mesh, comp)},
-               {"repairs", repair_json(rep)}};
+               {"repairs", repair_report_json(rep)}};
   if (!a.parts.empty()) {
     nlohmann::json p = parts_json(in, mesh, chains);
     p["chains"] = j["chains"];

@@ -8,54 +8,11 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli_util.h"
+
 namespace fs = std::filesystem;
+using namespace seamgen_cli_test;
 
-namespace {
-
-const std::string kBin = std::string(SEAMGEN_BINARY_DIR) + "/seamgen";
-const std::string kExample = std::string(SEAMGEN_SOURCE_DIR) + "/apps/examples/capsule.obj";
-
-struct Run {
-  int code;
-  std::string out, err;
-};
-
-std::string slurp(const std::string& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-const std::string& dir() {
-  static const std::string d = [] {
-    std::string t = (fs::temp_directory_path() / "seamgen-cli-XXXXXX").string();
-    return std::string(mkdtemp(t.data()));
-  }();
-  return d;
-}
-
-Run run(const std::string& args) {
-  const std::string o = dir() + "/stdout", e = dir() + "/stderr";
-  const int st = std::system((kBin + " " + args + " >" + o + " 2>" + e).c_str());
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, slurp(o), slurp(e)};
-}
-
-std::string write(const std::string& name, const std::string& text) {
-  const std::string p = dir() + "/" + name;
-  std::ofstream(p, std::ios::binary) << text;
-  return p;
-}
-
-void check_one_line_error(const Run& r, const std::string& needle) {
-  INFO(r.err);
-  CHECK(r.code == 1);
-  CHECK(r.err.rfind("seamgen: error: ", 0) == 0);
-  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
-  CHECK(r.err.find(needle) != std::string::npos);
-}
-
-}  // namespace
 
 TEST_CASE("seamgen seams writes ChainingSeams JSON in input ids", "[cli]") {
   const std::string out = dir() + "/capsule.json";
