@@ -67,24 +67,6 @@ nlohmann::json parts_json(const InputMesh& in, const Mesh& mesh, const std::vect
   return {{"num_parts", ps.num_parts}, {"loops", loops}, {"face_part", face_part}, {"parts", parts}};
 }
 
-namespace {
-
-struct CutArgs {
-  std::string input;
-  std::string output;
-  std::string seams_out, report_out, preview_out, parts_out, seams_from;
-  std::string weights;          // "" = the embedded default model
-  uint64_t seed = 0;
-  double temperature = 0.1;
-  bool greedy = false;
-  int threads = 0;
-  bool uv_seams = false;
-  double margin = AtlasOptions{}.margin;
-  double weld = BuildOptions{}.weld_tolerance;
-  double uv_tol = 1e-5;
-  bool quiet = false;
-};
-
 nlohmann::json seams_json(const Mesh& mesh, const std::vector<int>& seams, const std::vector<Chain>& chains) {
   std::set<std::pair<int, int>> edge_set;
   for (int e : seams) {
@@ -104,6 +86,25 @@ nlohmann::json seams_json(const Mesh& mesh, const std::vector<int>& seams, const
   }
   return j;
 }
+
+namespace {
+
+struct CutArgs {
+  std::string input;
+  std::string output;
+  std::string seams_out, report_out, preview_out, parts_out, seams_from;
+  std::string weights;          // "" = the embedded default model
+  uint64_t seed = 0;
+  double temperature = 0.1;
+  bool greedy = false;
+  int threads = 0;
+  bool uv_seams = false;
+  double margin = AtlasOptions{}.margin;
+  double weld = BuildOptions{}.weld_tolerance;
+  double uv_tol = 1e-5;
+  bool quiet = false;
+};
+
 
 // Seam edges (Mesh edge ids) from a seams JSON in input vertex ids. A welded
 // or split position may have several Mesh vertices: every Mesh edge between

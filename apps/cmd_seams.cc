@@ -4,7 +4,6 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <set>
 
 #include "commands.h"
 #include "seamgen/error.h"
@@ -35,22 +34,7 @@ void run_seams(const SeamsArgs& a) {
   const std::vector<Chain> chains = chaining_seams(mesh, seams);
 
   // Report in the input's ids (a welded vertex is named by its lowest id).
-  std::set<std::pair<int, int>> edge_set;
-  for (int e : seams) {
-    int x = mesh.vertex_input[mesh.edges[e][0]], y = mesh.vertex_input[mesh.edges[e][1]];
-    edge_set.insert({std::min(x, y), std::max(x, y)});
-  }
-  nlohmann::json j;
-  j["seam_edges"] = nlohmann::json::array();
-  for (const auto& [x, y] : edge_set) j["seam_edges"].push_back({x, y});
-  j["chains"] = nlohmann::json::array();
-  j["loops"] = nlohmann::json::array();
-  for (const Chain& c : chains) {
-    nlohmann::json verts = nlohmann::json::array();
-    for (int v : c.verts) verts.push_back(mesh.vertex_input[v]);
-    j["chains"].push_back(verts);
-    j["loops"].push_back(c.loop);
-  }
+  nlohmann::json j = seams_json(mesh, seams, chains);
   std::vector<int> comp;
   j["mesh"] = {{"file", a.input},
                {"vertices", mesh.num_vertices()},

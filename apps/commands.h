@@ -25,6 +25,9 @@ void register_cut(CLI::App& root, Action& run);
 
 // Shared JSON pieces (cmd_eval.cc, cmd_cut.cc).
 nlohmann::json repair_report_json(const RepairReport& r);
+// The seams JSON of `seamgen seams` / `cut --seams`: seam_edges, chains and
+// loops in the input's vertex ids (a welded vertex named by its lowest id).
+nlohmann::json seams_json(const Mesh& mesh, const std::vector<int>& seams, const std::vector<Chain>& chains);
 nlohmann::json metrics_json(const UvMetrics& m, bool per_chart = false);
 std::string metrics_table(const UvMetrics& m);
 std::string validity_summary(const UvMetrics& m);  // "valid" or "not valid: 2 flipped, ..."
