@@ -30,6 +30,10 @@ class ModelConfig:
     dropout: float = 0.1
     ln_eps: float = 1e-5
     t_max: int = 400
+    # geometric cue bonus on the pointer logits (trainer/cues.py); 0 = off (the paper's pointer)
+    cues: int = 0
+    cue_hidden: int = 32
+    cue_dim: int = 16
     arch: str = "seamgen-meshtailor-v1"
 
     @property
@@ -86,6 +90,11 @@ PRESETS = {
                  n_latents=4, n_pt_self_layers=1, chain_pos_max=32, dropout=0.0),
     "d96": dict(d=96, n_heads=4, n_dec_layers=2, d_p=96, sage_widths=[64, 96, 96]),
     "d128": dict(d=128, n_heads=4, n_dec_layers=3),
+    "d128c": dict(d=128, n_heads=4, n_dec_layers=3, cues=1),
+    "tinyc": dict(d=32, n_heads=2, n_dec_layers=1, ffn_mult=2, fourier_v=4, fourier_p=4,
+                  d_p=32, sage_widths=[16, 32], n_vx_layers=1, n_points=32,
+                  n_latents=4, n_pt_self_layers=1, chain_pos_max=32, dropout=0.0, cues=1,
+                  cue_hidden=8, cue_dim=4),
     "d192": dict(d=192, n_heads=4, n_dec_layers=3, d_p=192, sage_widths=[64, 128, 192]),
     "d256": dict(d=256, n_heads=4, n_dec_layers=4, d_p=256, sage_widths=[64, 128, 256]),
 }

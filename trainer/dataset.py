@@ -312,8 +312,10 @@ def build_allowed(s: Sample, cmax: int):
     return m
 
 
-def collate(samples: List[Sample], points: List[np.ndarray]):
-    """List of samples (+ their [Np, 6] point clouds) -> dict of tensors."""
+def collate(samples: List[Sample], points: List[np.ndarray], cues: bool = False):
+    """List of samples (+ their [Np, 6] point clouds) -> dict of tensors.
+    With `cues`, also the teacher-forced cue pairs (trainer/cues.py):
+    cue_b, cue_t, cue_c [P] and cue_f [P, 16] for every allowed candidate."""
     B = len(samples)
     nmax = max(s.n for s in samples)
     tmax = max(len(s.tokens) for s in samples)
@@ -341,8 +343,22 @@ def collate(samples: List[Sample], points: List[np.ndarray]):
         in_pos[b, :T] = input_chain_positions(s.tokens)
         targets[b, :T] = s.tokens
         allowed[b, :T] = build_allowed(s, C)
+    cue = {}
+    if cues:
+        from trainer.cues import sequence_cues
+        cb, ct, cc, cf = [], [], [], []
+        for b, s in enumerate(samples):
+            t, c, f = sequence_cues(s.positions, s.faces, s.ring_offsets, s.ring, s.tokens, s.n)
+            cb.append(np.full(len(t), b, dtype=np.int64))
+            ct.append(t)
+            cc.append(c)
+            cf.append(f)
+        cue = {"cue_b": torch.from_numpy(np.concatenate(cb)),
+               "cue_t": torch.from_numpy(np.concatenate(ct)),
+               "cue_c": torch.from_numpy(np.concatenate(cc)),
+               "cue_f": torch.from_numpy(np.concatenate(cf))}
     deg = np.concatenate(deg).astype(np.float32)
-    return {
+    return {**cue,
         "vx": torch.from_numpy(np.concatenate(vx).astype(np.float32)),
         "vbatch": torch.from_numpy(np.concatenate(vb)),
         "vlocal": torch.from_numpy(np.concatenate(vl)),
@@ -360,7 +376,8 @@ def collate(samples: List[Sample], points: List[np.ndarray]):
 
 
 def single_batch(s: Sample, points: np.ndarray):
-    """Encoder inputs for one mesh (no targets needed), for the sampler."""
+    """Encoder inputs for one mesh (no targets needed), for the sampler
+    (the sampler computes cue features itself, step by step)."""
     b = collate([Sample(s.id, s.source, s.split, s.positions, s.normals, s.faces,
                         s.ring_offsets, s.ring, np.array([EOS]), s.family)], [points])
     return b

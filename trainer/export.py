@@ -71,7 +71,15 @@ def metadata_for(cfg: ModelConfig, train_state=None, train_cfg=None):
         "conventions.activations": "ffn/mlp gelu_erf; sage silu",
         "conventions.attention": "scores = q.k / sqrt(d_head); heads contiguous blocks; qkv rows Q,K,V; kv rows K,V",
         "conventions.pointer": "logit_u = q . (W_ptr e_u), no scale; e = [special[0]=EOC, special[1]=EOS, vertices]",
+        "pointer.cues": int(cfg.cues),
     }
+    if cfg.cues:
+        from trainer.cues import N_CUE_FEATURES
+        md["pointer.cue_features"] = N_CUE_FEATURES
+        md["pointer.cue_hidden"] = int(cfg.cue_hidden)
+        md["pointer.cue_dim"] = int(cfg.cue_dim)
+        md["conventions.cues"] = ("logit_u += (cue_q.weight q + cue_q.bias) . (cue_mlp2(silu(cue_mlp1(f_u)))), "
+                                  "f_u = 16 features of trainer/cues.py (SAMPLING.md, Cue features)")
     if train_state:
         md["training.steps"] = int(train_state.get("step", 0))
         md["training.epochs"] = int(train_state.get("epoch", 0))

@@ -137,7 +137,7 @@ def main(argv=None):
         tensors[pre + "points"] = pts
         for k, v in activations(model, s, pts).items():
             tensors[pre + k] = v.numpy().astype(np.float32)
-        g = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, greedy=True)
+        g = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=s.positions, greedy=True)
         tr = decoder_trace(model, s, pts, g["tokens"])
         tensors[pre + "greedy.tokens"] = np.array(g["tokens"], dtype=np.int32)
         tensors[pre + "greedy.input_embedding"] = tr["input_embedding"].numpy()
@@ -146,7 +146,7 @@ def main(argv=None):
         tensors[pre + "greedy.allowed"] = tr["allowed"].numpy().astype(np.uint8)
         for l, x in enumerate(tr["dec"]):
             tensors[pre + f"greedy.dec.{l}"] = x.numpy()
-        r = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring,
+        r = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=s.positions,
                      seed=a.decode_seed, temperature=a.temperature)
         tensors[pre + "sampled.tokens"] = np.array(r["tokens"], dtype=np.int32)
         print(f"mesh {i}: N={s.n} greedy {len(g['tokens'])} tokens, sampled {len(r['tokens'])} tokens")

@@ -206,9 +206,9 @@ def main(argv=None):
         tensors[pre + "ring_offsets"] = s.ring_offsets.astype(np.int32)
         tensors[pre + "ring"] = s.ring.astype(np.int32)
         tensors[pre + "points"] = pts
-        g = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, greedy=True,
+        g = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=s.positions, greedy=True,
                      return_logits=True)
-        r = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, seed=a.seed,
+        r = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=s.positions, seed=a.seed,
                      temperature=a.temperature, return_logits=True)
         tensors[pre + "greedy.tokens"] = np.array(g["tokens"], dtype=np.int32)
         tensors[pre + "sampled.tokens"] = np.array(r["tokens"], dtype=np.int32)

@@ -243,6 +243,13 @@ class SeamModel(nn.Module):
         self.dec_ln_out = nn.LayerNorm(d, eps=eps)
         self.pointer = nn.Linear(d, d, bias=False)
         nn.init.normal_(self.pointer.weight, std=1.0 / d)
+        if cfg.cues:
+            from trainer.cues import N_CUE_FEATURES
+            self.cue_mlp1 = nn.Linear(N_CUE_FEATURES, cfg.cue_hidden)
+            self.cue_mlp2 = nn.Linear(cfg.cue_hidden, cfg.cue_dim)
+            self.cue_q = nn.Linear(d, cfg.cue_dim)
+            nn.init.zeros_(self.cue_q.weight)    # starts as the plain pointer
+            nn.init.zeros_(self.cue_q.bias)
         self.drop = nn.Dropout(cfg.dropout)
 
     # ----------------------------------------------------------------- encoders
@@ -301,11 +308,21 @@ class SeamModel(nn.Module):
     def pointer_keys(self, cand):
         return self.pointer(cand)          # [B, C, d] = W_ptr e_u
 
+    def cue_bonus(self, q, feats):
+        """q: [P, d] queries, feats: [P, 16] cue features -> [P] logit bonus
+        <A q + a, W2 silu(W1 f + b1) + b2> (trainer/cues.py)."""
+        g = self.cue_mlp2(F.silu(self.cue_mlp1(feats)))
+        return (self.cue_q(q) * g).sum(-1)
+
     def forward(self, batch):
         """Returns masked logits [B, T, C] (-inf where not allowed)."""
         cand, Z = self.encode(batch)
         q = self.decode(cand, Z, batch["in_ids"], batch["in_pos"])
         logits = torch.matmul(q, self.pointer_keys(cand).transpose(1, 2))
+        if self.cfg.cues:
+            b, t, c = batch["cue_b"], batch["cue_t"], batch["cue_c"]
+            bonus = self.cue_bonus(q[b, t], batch["cue_f"])
+            logits = logits.index_put((b, t, c), bonus, accumulate=True)
         return logits.masked_fill(~batch["allowed"], float("-inf"))
 
     # ------------------------------------------------------- cached decoding

@@ -4,6 +4,7 @@
 Per step t (t = 0 is the start token):
   allowed = MaskState.allowed()            (ascending candidate ids)
   logits  = q_t . K_u for u in allowed     (float32, K = W_ptr C)
+            + cue bonus <A q_t + a, g(f_u)> when the model has cues (trainer/cues.py)
   greedy: the allowed u with the largest logit (ties: smallest id); no RNG draw
   sampled: one PCG32 uniform u01 per step, categorical over softmax(logits / T)
            in float64 (see draw_categorical)
@@ -52,8 +53,10 @@ def argmax_first(logits32):
 
 @torch.no_grad()
 def generate(model, batch, n_vertices, ring_offsets, ring, seed=0, temperature=0.1,
-             greedy=False, t_max=None, return_logits=False):
+             greedy=False, t_max=None, return_logits=False, faces=None, positions=None):
     """Generate one token sequence for one mesh (`batch` = dataset.single_batch()).
+    A model with cues needs `faces` (and uses `positions`, default: the
+    batch's float32 vertex positions - pass the float64 ones for parity).
     Returns dict(tokens=[...], hit_t_max=bool, logits=[per-step allowed logits] optional)."""
     model.eval()
     t_max = t_max or model.cfg.t_max
@@ -61,12 +64,21 @@ def generate(model, batch, n_vertices, ring_offsets, ring, seed=0, temperature=0
     keys = ctx["keys"][0]                       # [C, d]
     rng = PCG32(seed, STREAM_DECODE)
     st = MaskState(n_vertices, ring_offsets, ring)
+    cue = None
+    if model.cfg.cues:
+        from trainer.cues import CueState, CueTables
+        pos = batch["vx"][:, :3].double().numpy() if positions is None else positions
+        cue = CueState(CueTables(pos, faces, ring_offsets, ring))
     tokens, step_logits = [], []
     in_id, in_pos = -1, -1
     while len(tokens) < t_max:
         q = model.step(ctx, torch.tensor([in_id]), torch.tensor([in_pos]))[0]
         allowed = st.allowed()
-        lg = torch.mv(keys[torch.from_numpy(allowed)], q).numpy()   # float32
+        lg = torch.mv(keys[torch.from_numpy(allowed)], q)               # float32
+        if cue is not None:
+            f = torch.from_numpy(cue.features(st, allowed))
+            lg = lg + model.cue_bonus(q.unsqueeze(0).expand(len(allowed), -1), f)
+        lg = lg.numpy()
         if return_logits:
             step_logits.append((allowed.copy(), lg.copy()))
         if greedy:
@@ -75,6 +87,8 @@ def generate(model, batch, n_vertices, ring_offsets, ring, seed=0, temperature=0
             i = draw_categorical(lg, temperature, rng.uniform())
         tok = int(allowed[i])
         tokens.append(tok)
+        if cue is not None:
+            cue.push(st, tok)
         st.push(tok)
         if tok == EOS:
             break
@@ -121,7 +135,7 @@ def main(argv=None):
     n_steps, t0 = 0, time.time()
     for s in val[:a.n]:
         pts = sample_surface_pcg(s.positions, s.faces, model.cfg.n_points, a.seed)
-        r = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, seed=a.seed,
+        r = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=s.positions, seed=a.seed,
                      temperature=a.temperature, greedy=a.greedy)
         n_steps += len(r["tokens"])
         gt = set(frozenset(e) for c in tokens_to_chains(s.tokens.tolist()) for e in zip(c, c[1:]))

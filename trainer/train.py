@@ -89,9 +89,9 @@ def source_probabilities(samples, tc: TrainConfig):
 _PREP = {}   # per process: samples, aug config, n_points
 
 
-def _init_worker(samples, aug, n_points):
+def _init_worker(samples, aug, n_points, cues=False):
     torch.set_num_threads(1)
-    _PREP.update(samples=samples, aug=aug, n_points=n_points)
+    _PREP.update(samples=samples, aug=aug, n_points=n_points, cues=cues)
 
 
 def prepare_batch(job):
@@ -100,7 +100,7 @@ def prepare_batch(job):
     rng = np.random.default_rng(seed)
     ss = [augment(_PREP["samples"][k], rng, _PREP["aug"]) for k in idx]
     pts = [sample_surface_numpy(s.positions, s.faces, _PREP["n_points"], rng) for s in ss]
-    b = collate(ss, pts)
+    b = collate(ss, pts, cues=_PREP.get("cues", False))
     b["ids"] = [s.id for s in ss]
     return b
 
@@ -110,12 +110,12 @@ class BatchMaker:
     spawned processes that live for the whole run (spawn, not fork: forking a
     process whose OpenMP pool is running can hang the child)."""
 
-    def __init__(self, samples, aug, n_points, workers):
-        _PREP.update(samples=samples, aug=aug, n_points=n_points)
+    def __init__(self, samples, aug, n_points, workers, cues=False):
+        _PREP.update(samples=samples, aug=aug, n_points=n_points, cues=cues)
         self.pool = None
         if workers > 0:
             self.pool = mp.get_context("spawn").Pool(
-                workers, initializer=_init_worker, initargs=(samples, aug, n_points))
+                workers, initializer=_init_worker, initargs=(samples, aug, n_points, cues))
 
     def stream(self, jobs, prefetch=6):
         """Yield the prepared batches in order, at most `prefetch` ahead."""
@@ -157,7 +157,7 @@ def evaluate(model, val, val_points, batch_size):
     order = sorted(range(len(val)), key=lambda i: (val[i].n, len(val[i].tokens)))
     for i in range(0, len(order), batch_size):
         idx = order[i:i + batch_size]
-        b = collate([val[k] for k in idx], [val_points[k] for k in idx])
+        b = collate([val[k] for k in idx], [val_points[k] for k in idx], cues=bool(model.cfg.cues))
         logits = model(b)
         tg = b["targets"]
         valid = tg >= 0
@@ -204,7 +204,7 @@ def load_model(path):
 
 
 def train(tc: TrainConfig, mc: ModelConfig, train_set, val_set, log, resume=False,
-          max_steps=None):
+          max_steps=None, init_from=""):
     """Returns the final state dict (with history)."""
     torch.set_num_threads(tc.threads)
     torch.manual_seed(tc.seed)
@@ -220,6 +220,13 @@ def train(tc: TrainConfig, mc: ModelConfig, train_set, val_set, log, resume=Fals
         opt.load_state_dict(ck["opt"])
         state = ck["state"]
         log(f"resumed from {last} at epoch {state['epoch']} step {state['step']}")
+    elif init_from:
+        ck = torch.load(init_from, map_location="cpu")
+        missing, unexpected = model.load_state_dict(ck["model"], strict=False)
+        if unexpected:
+            raise SystemExit(f"--init-from {init_from}: tensors not in this model: {unexpected}")
+        log(f"initialised from {init_from} (epoch {ck['state'].get('epoch')}); "
+            f"new tensors: {missing}")
     log(f"model {mc.arch}: {count_parameters(model):,} parameters; config {json.dumps(mc.to_dict())}")
     log(f"train config {json.dumps(tc.to_dict())}")
     probs, counts = source_probabilities(train_set, tc)
@@ -235,7 +242,7 @@ def train(tc: TrainConfig, mc: ModelConfig, train_set, val_set, log, resume=Fals
                     tc.start_rule)
     vrng = np.random.default_rng(12345)
     val_points = [sample_surface_numpy(s.positions, s.faces, mc.n_points, vrng) for s in val_set]
-    maker = BatchMaker(train_set, aug, mc.n_points, tc.data_workers)
+    maker = BatchMaker(train_set, aug, mc.n_points, tc.data_workers, cues=bool(mc.cues))
     steps_per_epoch = math.ceil(len(train_set) / tc.batch_size)
     n_epochs = state.get("planned_epochs") or tc.epochs
     total_steps = steps_per_epoch * n_epochs
@@ -349,6 +356,8 @@ def parse_args(argv=None):
     ap.add_argument("--preset", default="d128", choices=sorted(PRESETS))
     ap.add_argument("--model", default="", help="JSON dict of ModelConfig overrides")
     ap.add_argument("--resume", action="store_true")
+    ap.add_argument("--init-from", default="",
+                    help="warm start: load the matching tensors of this checkpoint (new ones keep their init)")
     ap.add_argument("--synthetic", type=int, default=0, help="train on N synthetic samples")
     ap.add_argument("--max-steps", type=int, default=0)
     a = ap.parse_args(argv)
@@ -374,7 +383,8 @@ def main(argv=None):
         if not train_set:
             log(f"no training samples under {tc.data}")
             return 1
-    train(tc, mc, train_set, val_set, log, resume=a.resume, max_steps=a.max_steps or None)
+    train(tc, mc, train_set, val_set, log, resume=a.resume, max_steps=a.max_steps or None,
+          init_from=a.init_from)
     return 0
 
 

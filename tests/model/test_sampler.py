@@ -22,7 +22,7 @@ class SamplerTests(unittest.TestCase):
 
     def run_one(self, s, seed, **kw):
         pts = sample_surface_pcg(s.positions, s.faces, self.model.cfg.n_points, seed)
-        return generate(self.model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, seed=seed, **kw)
+        return generate(self.model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, seed=seed, faces=s.faces, positions=s.positions, **kw)
 
     def test_pcg32_reference_vector(self):
         # PCG reference implementation: pcg32_srandom_r(&rng, 42, 54)
