@@ -79,6 +79,8 @@ class TrainConfig:
     time_budget_h: float = 0.0    # >0: after epoch 0, plan min(epochs, budget / epoch time) epochs
                                   # so that the cosine schedule ends within the budget
     log_every: int = 50
+    holdout_source: str = ""      # leave-one-source-out: drop this source from training
+                                  # (validation keeps every source; evaluate.py --sources SRC --pool all)
 
     def to_dict(self):
         return dataclasses.asdict(self)

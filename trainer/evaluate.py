@@ -684,6 +684,10 @@ def main(argv=None):
     ap.add_argument("--json", default="", help="also write the summary + per-part records here")
     ap.add_argument("--no-nll", action="store_true", help="skip the teacher-forced NLL check")
     ap.add_argument("--methods", default="greedy,sampled")
+    ap.add_argument("--sources", default="", help="evaluate only these sources (comma list)")
+    ap.add_argument("--pool", default="val", choices=["val", "all"],
+                    help="parts to evaluate: the validation split, or train+val of --sources "
+                         "(for a model trained with --holdout-source)")
     a = ap.parse_args(argv)
 
     import torch
@@ -704,7 +708,12 @@ def main(argv=None):
     log(f"checkpoint {a.ckpt}: epoch {ckpt_info['epoch']}, best val {ckpt_info['best_val']}")
     train, val = load_split(a.data, t_max=model.cfg.t_max)
     log(f"loaded {len(train)} train / {len(val)} val samples")
-    parts = select_stratified(val, a.n, a.min_per_source)
+    srcs = set(x for x in a.sources.split(",") if x)
+    pool = val + train if a.pool == "all" else val
+    if srcs:
+        pool = [s for s in pool if s.source in srcs]
+        train = [s for s in train if s.source not in srcs]   # the baseline is tuned without them
+    parts = select_stratified(pool, a.n, a.min_per_source)
     tune_parts = select_stratified(train, a.tune_n, a.min_per_source)
     per_src = {}
     for s in parts:

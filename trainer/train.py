@@ -380,6 +380,11 @@ def main(argv=None):
         train_set, val_set, report = load_shards(tc.data, t_max=mc.t_max, log=log)
         with open(os.path.join(tc.out, "data_report.json"), "w") as f:
             f.write(dumps(report))
+        if tc.holdout_source:
+            before = len(train_set)
+            train_set = [s for s in train_set if s.source != tc.holdout_source]
+            log(f"leave-one-source-out: {tc.holdout_source} held out "
+                f"({before - len(train_set)} training samples dropped)")
         if not train_set:
             log(f"no training samples under {tc.data}")
             return 1
