@@ -69,6 +69,9 @@ class TrainConfig:
     sampling_weights: str = ""    # JSON from trainer/data/dataset_stats.py (groups[key].per_sample,
                                   # key = source or source/role); overrides alpha/weights
     start_rule: str = "reapply"   # "reapply" | "keep" (chain start after augmentation)
+    eos_rule: str = "chain"       # "chain": the last chain ends with [EOS] (dataset form);
+                                  # "start": every chain ends with [EOC], [EOS] is decided at
+                                  # a chain start (trainer/dataset.py join_chains)
     aug_rotate: bool = True
     aug_tilt_deg: float = 5.0
     aug_scale: float = 0.1        # uniform scale in [1 - s, 1 + s]

@@ -193,12 +193,23 @@ def split_chains(tokens):
     return chains
 
 
-def join_chains(chains):
+def join_chains(chains, eos_rule="chain"):
+    """Chains -> tokens. eos_rule "chain": the last chain ends with [EOS]
+    (v.. [EOC] v.. [EOS], the dataset's form); "start": every chain ends with
+    [EOC] and [EOS] follows at a chain start (v.. [EOC] v.. [EOC] [EOS])."""
     toks = []
     for i, c in enumerate(chains):
         toks.extend(v + OFFSET for v in c)
-        toks.append(EOS if i == len(chains) - 1 else EOC)
+        last = i == len(chains) - 1
+        toks.append(EOS if last and eos_rule == "chain" else EOC)
+    if eos_rule == "start" or not chains:
+        toks.append(EOS)
     return np.asarray(toks, dtype=np.int64)
+
+
+def with_eos_rule(tokens, eos_rule):
+    """Rewrite a token list to `eos_rule` (see join_chains); same chains."""
+    return join_chains(split_chains(tokens), eos_rule)
 
 
 def _lex_less(pos, a, b):
@@ -272,6 +283,7 @@ class AugConfig:
     jitter: float = 0.003
     permute: bool = True
     start_rule: str = "reapply"    # "reapply" | "keep"
+    eos_rule: str = "chain"        # "chain" | "start" (see join_chains)
 
 
 def augment(s: Sample, rng: np.random.Generator, cfg: AugConfig) -> Sample:
@@ -289,7 +301,7 @@ def augment(s: Sample, rng: np.random.Generator, cfg: AugConfig) -> Sample:
         pos = pos * rng.uniform(1 - cfg.scale, 1 + cfg.scale)
     tokens = s.tokens
     if cfg.start_rule == "reapply":
-        tokens = join_chains([canonical_start(c, pos) for c in split_chains(tokens)])
+        tokens = join_chains([canonical_start(c, pos) for c in split_chains(tokens)], cfg.eos_rule)
     if cfg.jitter > 0:
         pos = pos + rng.normal(0, cfg.jitter, pos.shape)
     out = Sample(s.id, s.source, s.split, pos, vertex_normals(pos, s.faces), s.faces,

@@ -701,6 +701,7 @@ def main(argv=None):
     ck = torch.load(a.ckpt, map_location="cpu")
     model = load_model(a.ckpt)
     st = ck.get("state", {})
+    ck_train_cfg = ck.get("train_config")
     ckpt_info = {"epoch": st.get("epoch", 0) - 1, "best_val": st.get("best_val"),
                  "params": sum(p.numel() for p in model.parameters()),
                  "d": model.cfg.d, "n_dec_layers": model.cfg.n_dec_layers}
@@ -760,9 +761,18 @@ def main(argv=None):
     nll = None
     if not a.no_nll:
         rng = np.random.default_rng(12345)
+        eos_rule = (ck_train_cfg or {}).get("eos_rule", "chain")
+        if eos_rule != "chain":                  # teacher forcing in the form the model was trained on
+            from trainer.dataset import Sample, with_eos_rule
+            conv = lambda ps: [Sample(s.id, s.source, s.split, s.positions, s.normals, s.faces,
+                                      s.ring_offsets, s.ring, with_eos_rule(s.tokens, eos_rule),
+                                      s.family, s.source_file, s.meta) for s in ps]
+            parts_tf, tune_tf = conv(parts), conv(tune_parts)
+        else:
+            parts_tf, tune_tf = parts, tune_parts
         vp = [sample_surface_numpy(s.positions, s.faces, n_points, rng) for s in parts]
         tp = [sample_surface_numpy(s.positions, s.faces, n_points, rng) for s in tune_parts]
-        nll = {"val": teacher_forced(model, parts, vp, 32), "train": teacher_forced(model, tune_parts, tp, 32),
+        nll = {"val": teacher_forced(model, parts_tf, vp, 32), "train": teacher_forced(model, tune_tf, tp, 32),
                "val_parts": len(parts), "train_parts": len(tune_parts)}
         model.eval()
         log(f"teacher-forced NLL: train {nll['train']['val_nll']:.4f} val {nll['val']['val_nll']:.4f}")

@@ -31,7 +31,8 @@ import torch
 
 from trainer.config import ModelConfig, TrainConfig, PRESETS, model_config, dumps
 from trainer.dataset import (AugConfig, augment, collate, load_shards, make_batches,
-                             sample_surface_numpy, synthetic_set, start_rule_agreement)
+                             sample_surface_numpy, synthetic_set, start_rule_agreement,
+                             with_eos_rule)
 from trainer.model import SeamModel, count_parameters, nll_loss
 from trainer.masks import OFFSET
 
@@ -229,6 +230,12 @@ def train(tc: TrainConfig, mc: ModelConfig, train_set, val_set, log, resume=Fals
             f"new tensors: {missing}")
     log(f"model {mc.arch}: {count_parameters(model):,} parameters; config {json.dumps(mc.to_dict())}")
     log(f"train config {json.dumps(tc.to_dict())}")
+    if tc.eos_rule != "chain":
+        for s in list(train_set) + list(val_set):
+            s.tokens = with_eos_rule(s.tokens, tc.eos_rule)
+        train_set = [s for s in train_set if len(s.tokens) <= mc.t_max]
+        val_set = [s for s in val_set if len(s.tokens) <= mc.t_max]
+        log(f"eos rule {tc.eos_rule}: {len(train_set)} train / {len(val_set)} val within T_max")
     probs, counts = source_probabilities(train_set, tc)
     share = {}
     for s, p in zip(train_set, probs):
@@ -239,7 +246,7 @@ def train(tc: TrainConfig, mc: ModelConfig, train_set, val_set, log, resume=Fals
     log(f"stored chain starts matching the lexicographic start rule: "
         f"{sum(a for a, _ in agree)}/{sum(b for _, b in agree)}")
     aug = AugConfig(tc.aug_rotate, tc.aug_tilt_deg, tc.aug_scale, tc.aug_jitter, tc.aug_permute,
-                    tc.start_rule)
+                    tc.start_rule, tc.eos_rule)
     vrng = np.random.default_rng(12345)
     val_points = [sample_surface_numpy(s.positions, s.faces, mc.n_points, vrng) for s in val_set]
     maker = BatchMaker(train_set, aug, mc.n_points, tc.data_workers, cues=bool(mc.cues))
