@@ -18,6 +18,7 @@ target_link_libraries(seamgen_engine
 target_sources(seamgen_engine PRIVATE
   src/model.cc
   src/model_session.cc
+  src/model_cues.cc
   src/generate.cc)
 target_link_libraries(seamgen_engine PRIVATE seamgen_kernels seamgen_weights TBB::tbb)
 

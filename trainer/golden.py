@@ -1,10 +1,11 @@
 """Golden vectors for the engine's parity tests.
 
     /usr/bin/python3 -m trainer.golden [--ckpt CKPT] [-o out/golden] [--steps 300]
+        [--preset tiny|tinyc] [--prefix NAME_]
 
 Writes two files in the weights format (weights_format/SPEC.md):
-  model.sgw   the model (f32), as trainer/export.py writes it
-  golden.sgw  inputs, per-stage activations, logits and sequences for a few
+  {prefix}model.sgw   the model (f32), as trainer/export.py writes it
+  {prefix}golden.sgw  inputs, per-stage activations, logits and sequences for a few
               synthetic meshes (metadata "golden.meshes" = count; tensors
               prefixed "m{i}."):
     m{i}.positions [N,3] f32, m{i}.normals [N,3] f32, m{i}.faces [F,3] i32,
@@ -20,6 +21,14 @@ Writes two files in the weights format (weights_format/SPEC.md):
     m{i}.greedy.allowed [T,N+2] u8         the mask at each step
     m{i}.sampled.tokens [T'] i32           sampled at temperature golden.temperature,
                                            PCG32(seed = golden.decode_seed, stream 0xDEC0DE)
+  models with cues (pointer.cues = 1, trainer/cues.py), for S in greedy, sampled:
+  every allowed candidate of every step of the teacher-forced sequence S, P pairs:
+    m{i}.S.cue.t [P] i32, m{i}.S.cue.cand [P] i32   step and candidate id (ascending per step)
+    m{i}.S.cue.features [P,16] f32                   cue features (CueState.features)
+    m{i}.S.cue.bonus [P] f32                         cue bonus <A q_t + a, g(f)>
+    m{i}.S.cue.logits [P] f32                        <q_t, K_u> + bonus, the sampler's logits
+  The cue tables use the positions the encoders see (m{i}.positions, float32,
+  widened to float64), which is what the engine has.
 Without --ckpt a tiny model is trained for --steps steps on synthetic data so
 that the logits are peaked (greedy choices are then far from ties).
 """
@@ -92,14 +101,28 @@ def decoder_trace(model, s, pts, tokens):
             "logits": logits, "allowed": b["allowed"][0], "dec": per_layer}
 
 
-def quick_model(steps, seed=0):
+@torch.no_grad()
+def cue_trace(model, s, pts, tokens, positions):
+    """Teacher-forced cue pairs of `tokens`: (t, cand, features, bonus, logits)."""
+    from trainer.cues import sequence_cues
+    t, c, f = sequence_cues(positions, s.faces, s.ring_offsets, s.ring, tokens, s.n)
+    tr = decoder_trace(model, s, pts, tokens)
+    q = tr["q"]
+    ft = torch.from_numpy(f)
+    bonus = model.cue_bonus(q[torch.from_numpy(t)], ft)
+    logits = tr["logits"][torch.from_numpy(t), torch.from_numpy(c)] + bonus
+    return t, c, f, bonus.numpy(), logits.numpy()
+
+
+def quick_model(steps, seed=0, preset="tiny"):
     from trainer.train import train
     import tempfile
     data = synthetic_set(96, seed=seed)
     with tempfile.TemporaryDirectory() as out:
         tc = TrainConfig(out=out, epochs=1000, batch_size=16, lr=3e-3, warmup_steps=20, threads=1,
                          data_workers=0, patience=10 ** 6, log_every=10 ** 6, aug_jitter=0.0)
-        mc = model_config("tiny", n_dec_layers=2, dropout=0.0)
+        mc = (model_config("tiny", n_dec_layers=2, dropout=0.0) if preset == "tiny"
+              else model_config(preset, dropout=0.0))
         model, _ = train(tc, mc, data, data[:8], lambda m: None, max_steps=steps)
     model.eval()
     return model
@@ -114,15 +137,18 @@ def main(argv=None):
     ap.add_argument("--point-seed", type=int, default=7)
     ap.add_argument("--decode-seed", type=int, default=11)
     ap.add_argument("--temperature", type=float, default=0.1)
+    ap.add_argument("--preset", default="tiny", help="model preset of the quick model (tiny, tinyc)")
+    ap.add_argument("--prefix", default="", help="file name prefix: PREFIXmodel.sgw, PREFIXgolden.sgw")
     a = ap.parse_args(argv)
     torch.set_num_threads(1)
     if a.ckpt:
         from trainer.train import load_model
         model = load_model(a.ckpt)
     else:
-        model = quick_model(a.steps)
+        model = quick_model(a.steps, preset=a.preset)
     os.makedirs(a.out, exist_ok=True)
-    export(model, os.path.join(a.out, "model.sgw"))
+    model_name = a.prefix + "model.sgw"
+    export(model, os.path.join(a.out, model_name))
     sw = weights_module()
     meshes = synthetic_set(a.meshes, seed=99, around=(6, 9), rings=(3, 5), extra_loops=1)
     tensors = {}
@@ -137,7 +163,10 @@ def main(argv=None):
         tensors[pre + "points"] = pts
         for k, v in activations(model, s, pts).items():
             tensors[pre + k] = v.numpy().astype(np.float32)
-        g = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=s.positions, greedy=True)
+        # cue tables from the positions the encoders (and the engine) see: float32
+        pos = s.positions.astype(np.float32).astype(np.float64)
+        g = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=pos,
+                     greedy=True, return_logits=True)
         tr = decoder_trace(model, s, pts, g["tokens"])
         tensors[pre + "greedy.tokens"] = np.array(g["tokens"], dtype=np.int32)
         tensors[pre + "greedy.input_embedding"] = tr["input_embedding"].numpy()
@@ -146,17 +175,35 @@ def main(argv=None):
         tensors[pre + "greedy.allowed"] = tr["allowed"].numpy().astype(np.uint8)
         for l, x in enumerate(tr["dec"]):
             tensors[pre + f"greedy.dec.{l}"] = x.numpy()
-        r = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=s.positions,
-                     seed=a.decode_seed, temperature=a.temperature)
+        r = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=pos,
+                     seed=a.decode_seed, temperature=a.temperature, return_logits=True)
         tensors[pre + "sampled.tokens"] = np.array(r["tokens"], dtype=np.int32)
+        if model.cfg.cues:
+            for name, res in (("greedy", g), ("sampled", r)):
+                t, c, f, bonus, logits = cue_trace(model, s, pts, res["tokens"], pos)
+                # the sampler's step-by-step logits are the teacher-forced ones
+                ref = np.concatenate([lg for _, lg in res["logits"]])
+                assert np.array_equal(np.concatenate([al for al, _ in res["logits"]]), c)
+                err = float(np.abs(ref - logits).max())
+                assert err < 1e-4, f"mesh {i} {name}: sampler vs teacher-forced logits differ by {err}"
+                tensors[pre + name + ".cue.t"] = t.astype(np.int32)
+                tensors[pre + name + ".cue.cand"] = c.astype(np.int32)
+                tensors[pre + name + ".cue.features"] = f.astype(np.float32)
+                tensors[pre + name + ".cue.bonus"] = bonus.astype(np.float32)
+                tensors[pre + name + ".cue.logits"] = logits.astype(np.float32)
+                print(f"mesh {i} {name}: {len(t)} cue pairs, |bonus| max {np.abs(bonus).max():.3f} "
+                      f"mean {np.abs(bonus).mean():.3f}, sampler vs teacher-forced logits {err:.1e}")
         print(f"mesh {i}: N={s.n} greedy {len(g['tokens'])} tokens, sampled {len(r['tokens'])} tokens")
-    md = {"general.architecture": "seamgen-golden-v1", "golden.model": "model.sgw",
+    md = {"general.architecture": "seamgen-golden-v1", "golden.model": model_name,
           "golden.meshes": len(meshes), "golden.point_seed": a.point_seed,
           "golden.decode_seed": a.decode_seed, "golden.decode_stream": 0xDEC0DE,
           "golden.point_stream": 0x5EED, "golden.temperature": float(a.temperature),
           "golden.t_max": model.cfg.t_max}
-    sw.write(os.path.join(a.out, "golden.sgw"), md, tensors)
-    print(f"wrote {a.out}/model.sgw and {a.out}/golden.sgw ({len(tensors)} tensors)")
+    if model.cfg.cues:
+        md["golden.cues"] = 1
+    golden_name = a.prefix + "golden.sgw"
+    sw.write(os.path.join(a.out, golden_name), md, tensors)
+    print(f"wrote {a.out}/{model_name} and {a.out}/{golden_name} ({len(tensors)} tensors)")
     return 0
 
 

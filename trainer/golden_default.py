@@ -193,7 +193,8 @@ def main(argv=None):
           "golden.decode_stream": STREAM_DECODE,
           "golden.temperature": float(a.temperature),
           "golden.t_max": cfg.t_max,
-          "golden.n_points": cfg.n_points}
+          "golden.n_points": cfg.n_points,
+          "golden.cues": int(cfg.cues)}
     if "best_val" in state and np.isfinite(state["best_val"]):
         md["golden.checkpoint_val_nll"] = float(state["best_val"])
     tensors = {}
@@ -206,10 +207,13 @@ def main(argv=None):
         tensors[pre + "ring_offsets"] = s.ring_offsets.astype(np.int32)
         tensors[pre + "ring"] = s.ring.astype(np.int32)
         tensors[pre + "points"] = pts
-        g = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=s.positions, greedy=True,
-                     return_logits=True)
-        r = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=s.positions, seed=a.seed,
-                     temperature=a.temperature, return_logits=True)
+        # A model with cues: its tables from the positions the encoders see and
+        # the engine gets (m{i}.positions, float32), widened to float64.
+        pos = s.positions.astype(np.float32).astype(np.float64)
+        g = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=pos,
+                     greedy=True, return_logits=True)
+        r = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=pos,
+                     seed=a.seed, temperature=a.temperature, return_logits=True)
         tensors[pre + "greedy.tokens"] = np.array(g["tokens"], dtype=np.int32)
         tensors[pre + "sampled.tokens"] = np.array(r["tokens"], dtype=np.int32)
         gm = greedy_margin(g["logits"])

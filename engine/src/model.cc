@@ -91,6 +91,23 @@ ModelConfig read_config(const wf::WeightsFile& f, const std::string& label) {
   c.t_max = meta_int(f, label, "decoding.t_max", 1, 1 << 16);
   if (auto layout = f.metadata().get_string("decoder.rope_layout"); layout.ok() && *layout != "rotate_half")
     fail(label, "decoder.rope_layout \"" + *layout + "\" is not supported (rotate_half only)");
+  // Pointer cue bonus (trainer/cues.py): absent or 0 = the v1 pointer.
+  if (f.metadata().find("pointer.cues") != nullptr) {
+    const int64_t cues = meta_i64(f, label, "pointer.cues");
+    if (cues != 0 && cues != 1)
+      fail(label, "metadata pointer.cues = " + std::to_string(cues) +
+                      " is not supported (0: plain pointer, 1: cue bonus of trainer/cues.py)");
+    c.cues = static_cast<int>(cues);
+  }
+  if (c.cues) {
+    const int64_t nf = meta_i64(f, label, "pointer.cue_features");
+    if (nf != kCueFeatures)
+      fail(label, "metadata pointer.cue_features = " + std::to_string(nf) + ", this engine computes " +
+                      std::to_string(kCueFeatures) + " cue features (trainer/cues.py)");
+    c.cue_features = kCueFeatures;
+    c.cue_hidden = meta_int(f, label, "pointer.cue_hidden", 1, 1 << 12);
+    c.cue_dim = meta_int(f, label, "pointer.cue_dim", 1, 1 << 12);
+  }
   return c;
 }
 
@@ -248,6 +265,11 @@ void Model::bind(const ModelOptions& options) {
   }
   w.dec_ln_out = B.ln("dec_ln_out", c.d);
   w.pointer = B.lin("pointer", c.d, c.d, false);
+  if (c.cues) {
+    w.cue_mlp1 = B.lin("cue_mlp1", c.cue_hidden, c.cue_features);
+    w.cue_mlp2 = B.lin("cue_mlp2", c.cue_dim, c.cue_hidden);
+    w.cue_q = B.lin("cue_q", c.cue_dim, c.d);
+  }
   B.check_all_used();
   n_params_ = B.params();
   bf16_matrices_ = B.bf16_count();
@@ -296,6 +318,7 @@ std::string Model::summary() const {
   o << "seamgen-meshtailor-v1 d=" << cfg_.d << " heads=" << cfg_.n_heads << " dec_layers=" << cfg_.n_dec_layers
     << " sage=" << cfg_.sage_widths.size() << " latents=" << cfg_.n_latents << " points=" << cfg_.n_points
     << " params=" << n_params_ << " matrices=" << (bf16_matrices_ ? "bf16" : "f32");
+  if (cfg_.cues) o << " cues=" << cfg_.cue_hidden << "x" << cfg_.cue_dim;
   return o.str();
 }
 

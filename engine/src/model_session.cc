@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "model_cues.h"
 #include "seamgen/error.h"
 #include "seamgen/kernels/kernels.h"
 #include "seamgen/model.h"
@@ -145,6 +146,7 @@ struct Session::Buffers {
   std::vector<int> free_deg;      // per vertex: incident edges not yet emitted
   std::vector<uint32_t> allowed;  // N + 2
   std::vector<float> logits;      // N + 2
+  std::vector<float> cue_bonus;   // N + 2 (cue models)
   // per step
   std::vector<float> x, xn, qkv, att, tmp, hid, q, qout;
   std::vector<float> ktcache;  // [L, H] key panels of key_panels_floats(t_cap, d_head) (gemv_panels)
@@ -170,6 +172,7 @@ Session::Session(const Model& model, int t_max)
   b_->rope_cos.resize(static_cast<size_t>(t_cap_) * (c.d_head / 2));
   b_->rope_sin.resize(static_cast<size_t>(t_cap_) * (c.d_head / 2));
   k::rope_table(t_cap_, c.d_head, b_->rope_cos.data(), b_->rope_sin.data(), c.rope_base);
+  if (c.cues) cues_ = std::make_unique<Cues>(model);
   b_->cross_kt.resize(static_cast<size_t>(c.n_dec_layers) * c.n_latents * d);
   b_->cross_v.resize(static_cast<size_t>(c.n_dec_layers) * c.n_latents * d);
   b_->scores.resize(std::max<size_t>({static_cast<size_t>(t_cap_), static_cast<size_t>(c.n_latents),
@@ -208,6 +211,15 @@ void Session::encode(const PartInput& in) {
   for (int e = 0; e < E; ++e)
     if (in.ring[e] < 0 || in.ring[e] >= N)
       throw Error(ErrorCode::kInvalidArgument, "encode: 1-ring index out of range");
+  if (cues_) {
+    if (in.faces == nullptr || in.n_faces <= 0)
+      throw Error(ErrorCode::kInvalidArgument,
+                  "encode: this model has the pointer cue bonus (pointer.cues = 1) and needs the part's "
+                  "faces (PartInput::faces, n_faces)");
+    for (int i = 0; i < 3 * in.n_faces; ++i)
+      if (in.faces[i] < 0 || in.faces[i] >= N)
+        throw Error(ErrorCode::kInvalidArgument, "encode: face vertex index out of range");
+  }
   n_ = N;
   const size_t d = c.d, Np = c.n_points, M = c.n_latents, Nz = N;
   const size_t rows = std::max({Nz, Np, M});
@@ -237,8 +249,10 @@ void Session::encode(const PartInput& in) {
     }
   B.used.assign(E, 0);
   B.free_deg.assign(N, 0);
+  if (cues_) cues_->build(N, B.offsets.data(), B.indices.data(), in.positions, in.faces, in.n_faces);
   B.allowed.resize(N + 2);
   B.logits.resize(N + 2);
+  if (cues_) B.cue_bonus.resize(N + 2);
 
   // --- vertex stream: Fourier -> MLP -> GraphSAGE -> fuse (encode_vertices)
   float* vx = grow(B.vx, N * 6);
@@ -428,6 +442,24 @@ void Session::logits(const float* q, const uint32_t* ids, float* out, size_t n) 
   k::gather_dot(q, b_->keys.data(), ids, out, n, static_cast<size_t>(n_) + 2, cfg_.d);
 }
 
+void Session::step_logits(const float* q, std::span<const uint32_t> ids, float* out) {
+  logits(q, ids.data(), out, ids.size());
+  if (!cues_) return;
+  float* bonus = b_->cue_bonus.data();
+  cues_->bonus(q, ids, cur_, prev_, bonus);
+  for (size_t i = 0; i < ids.size(); ++i) out[i] += bonus[i];
+}
+
+void Session::cue_features(std::span<const uint32_t> ids, float* out) {
+  if (!cues_) throw Error(ErrorCode::kInvalidArgument, "cue_features: the model has no cue bonus (pointer.cues = 0)");
+  cues_->features(ids, cur_, prev_, out);
+}
+
+void Session::cue_bonus(const float* q, std::span<const uint32_t> ids, float* out) {
+  if (!cues_) throw Error(ErrorCode::kInvalidArgument, "cue_bonus: the model has no cue bonus (pointer.cues = 0)");
+  cues_->bonus(q, ids, cur_, prev_, out);
+}
+
 // ---------------------------------------------------------------------------
 // Decode mask (trainer/masks.py MaskState)
 
@@ -435,6 +467,7 @@ void Session::mask_reset() {
   Buffers& B = *b_;
   for (int v = 0; v < n_; ++v) B.free_deg[v] = static_cast<int>(B.offsets[v + 1] - B.offsets[v]);
   std::fill(B.used.begin(), B.used.end(), 0);
+  if (cues_) cues_->reset();
   cur_ = prev_ = chain_pos_ = -1;
   ended_ = false;
 }
@@ -483,6 +516,7 @@ void Session::mask_push(int token) {
     for (uint32_t s = B.offsets[cur_]; s < B.offsets[cur_ + 1]; ++s) {
       if (static_cast<int>(B.indices[s]) != v) continue;
       if (!B.used[s]) {
+        if (cues_) cues_->on_edge(cur_, v, s);  // CueState.push: first emission only
         B.used[s] = 1;
         if (B.twin[s] >= 0) B.used[B.twin[s]] = 1;
         --B.free_deg[cur_];
@@ -536,7 +570,7 @@ DecodeResult Session::decode(const DecodeOptions& opt) {
   for (int t = 0; t < t_max; ++t) {
     const float* q = forward(in_tok, in_pos, t);
     const std::span<const uint32_t> ids = mask_allowed();
-    logits(q, ids.data(), lg, ids.size());
+    step_logits(q, ids, lg);
     const size_t i = opt.greedy ? argmax_first(lg, ids.size())
                                 : draw_categorical(lg, ids.size(), opt.temperature, rng.next_double());
     const int tok = static_cast<int>(ids[i]);

@@ -10,3 +10,10 @@ seamgen_add_test(test_engine
 seamgen_add_test(test_default_model
   SOURCES test_default_model.cc
   LIBS seamgen_engine seamgen_weights seamgen_kernels)
+
+# The pointer's cue bonus (pointer.cues = 1): features, bonus, logits and
+# sequences against tests/data/golden/cues_golden.sgw (trainer/golden.py
+# --preset tinyc), known answers on hand-made boxes, load errors.
+seamgen_add_test(test_cues
+  SOURCES test_cues.cc
+  LIBS seamgen_engine seamgen_weights seamgen_kernels)

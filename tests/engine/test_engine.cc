@@ -95,6 +95,8 @@ struct GoldenPart {
     in.ring = ring.data();
     in.points = points.data();
     in.n_points = static_cast<int>(points.size() / 6);
+    in.faces = faces.data();  // used by a model with cues (pointer.cues = 1)
+    in.n_faces = static_cast<int>(faces.size() / 3);
     return in;
   }
 };

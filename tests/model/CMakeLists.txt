@@ -1,7 +1,7 @@
 # Model tests: the PyTorch reference model, masks, sampler, training loop and
 # exporter (tiny model, seconds each). Debian's python3-torch lives under
 # /usr/bin/python3.
-foreach(t masks model sampler train)
+foreach(t masks model sampler train cues)
   add_test(NAME model_${t}
     COMMAND /usr/bin/python3 -m unittest discover -s tests/model -t tests/model -p test_${t}.py -v
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

@@ -55,7 +55,18 @@ struct ModelConfig {
   double rope_base = 10000.0; // decoder.rope_theta (rotate-half, global step index)
   int chain_pos_max = 0;      // decoder.chain_pos_max: chain positions clamped below it
   int t_max = 400;            // decoding.t_max
+  // Geometric cue bonus on the pointer logits (trainer/cues.py; SAMPLING.md
+  // "Cue features"): pointer.cues = 1 adds <A q + a, W2 silu(W1 f_u + b1) + b2>
+  // to the logit of every allowed candidate u. 0 (or the key absent): the v1
+  // pointer.
+  int cues = 0;               // pointer.cues: 0 or 1
+  int cue_features = 0;       // pointer.cue_features: 16 (when cues = 1)
+  int cue_hidden = 0;         // pointer.cue_hidden: rows of cue_mlp1
+  int cue_dim = 0;            // pointer.cue_dim: rows of cue_mlp2 and cue_q
 };
+
+// Number of cue features per candidate (trainer/cues.py N_CUE_FEATURES).
+inline constexpr int kCueFeatures = 16;
 
 // A Linear layer y = W x + b with W [out, in] row-major, stored either as f32
 // or as bf16 (bits); exactly one of w32 / w16 is set. b may be null.
@@ -126,6 +137,10 @@ struct ModelWeights {
   std::vector<DecoderLayerW> dec;
   LayerNormW dec_ln_out;
   Linear pointer;                         // [d, d], no bias
+  // cue bonus (cues = 1 only; otherwise out = in = 0 and no pointers)
+  Linear cue_mlp1;                        // [cue_hidden, 16]
+  Linear cue_mlp2;                        // [cue_dim, cue_hidden]
+  Linear cue_q;                           // [cue_dim, d]
 };
 
 // How the Model stores its weight matrices (2-D *.weight tensors).
@@ -199,6 +214,11 @@ struct PartInput {
   const int* ring = nullptr;          // [ring_offsets[N]]
   const float* points = nullptr;      // [n_points, 6]: position, normal
   int n_points = 0;                   // must equal config().n_points
+  // Triangles [n_faces, 3] (vertex ids), as the part's faces. Needed by a
+  // model with cues (the static cue tables: dihedral angles, convexity,
+  // boundary edges); ignored otherwise, and may then be null.
+  const int* faces = nullptr;
+  int n_faces = 0;
 };
 
 struct DecodeOptions {
@@ -249,10 +269,24 @@ class Session {
   // Pointer logits <q, K_u> for the given candidate ids (gather-dot).
   void logits(const float* q, const uint32_t* ids, float* out, size_t n) const;
 
+  // The logits the sampler draws from: <q, K_u> plus, for a model with cues,
+  // the cue bonus of each candidate. `ids` must be the current allowed list
+  // (mask_allowed(), before mask_push), since the cue features depend on the
+  // mask and cue state. No allocation.
+  void step_logits(const float* q, std::span<const uint32_t> ids, float* out);
+
+  // Cue models only (config().cues = 1; Error(kInvalidArgument) otherwise):
+  // the 16 cue features [ids.size(), 16] of the allowed list `ids` under the
+  // current state (trainer/cues.py CueState.features), and the bonus
+  // <A q + a, g(f_u)> of each (float32). No allocation.
+  void cue_features(std::span<const uint32_t> ids, float* out);
+  void cue_bonus(const float* q, std::span<const uint32_t> ids, float* out);
+
   // Decode-mask state machine (trainer/masks.py MaskState): at a chain start
   // [EOS] + every vertex with an un-emitted edge; after a vertex c its 1-ring
   // minus the previous vertex and minus emitted edges, plus [EOC] and [EOS]
-  // unless c is the chain's first vertex.
+  // unless c is the chain's first vertex. mask_push also advances the cue
+  // state of a cue model (remaining sharp work, visited vertices).
   void mask_reset();
   // Allowed candidate ids, ascending; returns their count (<= N + 2). The
   // span stays valid until the next mask call.
@@ -270,6 +304,7 @@ class Session {
 
  private:
   struct Buffers;
+  struct Cues;  // model_cues.cc: static cue tables + per-step cue state
   void trace(std::string_view name, const float* data, size_t rows, size_t cols) const {
     if (trace_) trace_(name, data, rows, cols);
   }
@@ -278,6 +313,7 @@ class Session {
   int t_cap_ = 0;
   int n_ = 0;
   std::unique_ptr<Buffers> b_;
+  std::unique_ptr<Cues> cues_;  // null for a model without cues
   TraceFn trace_;
   // mask state
   int cur_ = -1, prev_ = -1, chain_pos_ = -1;
