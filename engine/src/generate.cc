@@ -29,6 +29,8 @@ PartInput PartFeatures::input() const {
   in.ring = ring.data();
   in.points = points.data();
   in.n_points = static_cast<int>(points.size() / 6);
+  in.faces = faces.data();
+  in.n_faces = static_cast<int>(faces.size() / 3);
   return in;
 }
 
@@ -60,6 +62,9 @@ PartFeatures part_features(const Mesh& part, int n_points, uint64_t point_seed) 
     }
   f.ring_offsets = part.ring_offsets;
   f.ring = part.ring;
+  f.faces.resize(3 * part.num_tris());
+  for (size_t t = 0; t < part.num_tris(); ++t)
+    for (int k = 0; k < 3; ++k) f.faces[3 * t + k] = part.tris[t][k];
   if (f.ring_offsets.size() != n + 1) throw Error(ErrorCode::kInternal, "part has no 1-ring table");
   const PointSample s = sample_surface(norm, n_points, point_seed);
   f.points.resize(6 * s.points.size());

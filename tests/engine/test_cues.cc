@@ -591,3 +591,31 @@ TEST_CASE("a cue decode step allocates nothing") {
   CHECK(starts > 1);
   CHECK(g_allocations.load() == before);
 }
+
+TEST_CASE("cue model: generate_seams on a whole mesh reproduces the reference's greedy chains") {
+  // part_features passes the part's triangles (PartFeatures::faces), so the
+  // whole-mesh pipeline decodes with the bonus too.
+  auto m = cue_model();
+  for (int i = 0; i < n_meshes(); ++i) {
+    INFO("mesh " << i);
+    const GoldenPart g = golden_part(i);
+    seamgen::InputMesh in;
+    for (size_t v = 0; v < g.positions.size() / 3; ++v)
+      in.positions.push_back({g.positions[3 * v], g.positions[3 * v + 1], g.positions[3 * v + 2]});
+    for (size_t f = 0; f < g.faces.size() / 3; ++f) in.add_face({g.faces[3 * f], g.faces[3 * f + 1], g.faces[3 * f + 2]});
+    const seamgen::Mesh mesh = seamgen::build_mesh(in, {}, nullptr);
+    const auto feats = seamgen::part_features(mesh, m->config().n_points, 7);
+    CHECK(feats.faces.size() == 3 * mesh.num_tris());
+    seamgen::GenerateOptions o;
+    o.greedy = true;
+    const auto r = seamgen::generate_seams(*m, mesh, o);
+    REQUIRE(r.parts.size() == 1);
+    auto expect = seamgen::chains_from_tokens(gi(prefix(i) + "greedy.tokens"));
+    for (auto& c : expect)
+      for (int& v : c.verts) v = mesh.input_to_vertex[v];
+    std::vector<std::vector<int>> got, want;
+    for (const auto& c : r.chains()) got.push_back(c.verts);
+    for (const auto& c : expect) want.push_back(c.verts);
+    CHECK(got == want);
+  }
+}

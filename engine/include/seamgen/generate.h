@@ -47,6 +47,7 @@ struct PartFeatures {
   std::vector<int> ring_offsets;  // [N + 1]
   std::vector<int> ring;
   std::vector<float> points;      // [n_points, 6]
+  std::vector<int> faces;         // [F, 3]: the part's triangles (models with cues use them)
   PartInput input() const;        // views into this object
 };
 PartFeatures part_features(const Mesh& part, int n_points, uint64_t point_seed);
