@@ -1,6 +1,7 @@
 // engine_runner: the engine side of bench/vs_pytorch.py, without the CLI.
 //
 //   engine_runner MODEL.sgw [--reps=N] [--threads=T] [--seed=S] [--sampled] MESH.obj...
+//   engine_runner --bandwidth
 //
 // Per mesh: load + build_mesh (not timed), then generate_seams N times
 // (greedy unless --sampled); prints one JSON object per line with the median
@@ -33,9 +34,42 @@ double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0 : v[v.size() / 2];
 }
+
+// Single-core read bandwidth with the engine's own dispatched SIMD dot
+// kernel (the loads a decode step's gemv does), per working-set size: the
+// buffer is read whole, repeatedly, best of 7 trials of >= 20 ms each.
+// Prints one JSON line {"bandwidth": [{"bytes": B, "gb_s": G}, ...]}.
+int bandwidth() {
+  namespace k = seamgen::kernels;
+  nlohmann::json rows = nlohmann::json::array();
+  for (size_t bytes : {size_t(32) << 10, size_t(256) << 10, size_t(1) << 20, size_t(2) << 20,
+                       size_t(4) << 20, size_t(16) << 20, size_t(256) << 20}) {
+    const size_t n = bytes / sizeof(float);
+    std::vector<float> a(n, 1.0f), b(n, 0.5f);
+    const size_t half = n / 2;  // dot(a[0:h], a[h:n]) reads the buffer once
+    volatile float sink = 0;
+    double best = 0;
+    for (int trial = 0; trial < 7; ++trial) {
+      size_t reps = 0;
+      const auto t0 = std::chrono::steady_clock::now();
+      double dt = 0;
+      do {
+        sink = sink + k::dot(a.data(), a.data() + half, half);
+        ++reps;
+        dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      } while (dt < 0.02);
+      best = std::max(best, double(reps) * double(2 * half * sizeof(float)) / dt / 1e9);
+    }
+    rows.push_back({{"bytes", bytes}, {"gb_s", best}});
+  }
+  std::cout << nlohmann::json{{"bandwidth", rows}, {"simd", seamgen::kernels::simd_target()}}.dump()
+            << std::endl;
+  return 0;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 2 && std::strcmp(argv[1], "--bandwidth") == 0) return bandwidth();
   if (argc < 3) {
     std::fprintf(stderr, "usage: engine_runner MODEL.sgw [--reps=N] [--threads=T] [--seed=S] [--sampled] MESH...\n");
     return 2;

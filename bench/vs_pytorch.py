@@ -53,8 +53,11 @@ def model_from_file(path):
             "n_latents": "shape.latents", "n_pt_self_layers": "shape.self_layers",
             "n_dec_layers": "decoder.layers", "rope_base": "decoder.rope_theta",
             "chain_pos_max": "decoder.chain_pos_max", "t_max": "decoding.t_max"}
+    extra = {}
+    if int(md.get("pointer.cues", 0)):
+        extra = dict(cues=1, cue_hidden=int(md["pointer.cue_hidden"]), cue_dim=int(md["pointer.cue_dim"]))
     cfg = ModelConfig(**{k: (list(md[v]) if k == "sage_widths" else md[v]) for k, v in keys.items()},
-                      dropout=0.0)
+                      dropout=0.0, **extra)
     m = SeamModel(cfg)
     m.load_state_dict({k: torch.from_numpy(np.asarray(v, dtype=np.float32)) for k, v in tensors.items()})
     return m.eval()
@@ -81,13 +84,60 @@ def write_obj(path, s):
             f.write(f"f {a + 1} {b + 1} {c + 1}\n")
 
 
+def val_parts(data, targets):
+    """The validation part closest in triangle count to each target (first in
+    shard order among equals), relabelled like the engine numbers a part."""
+    import glob
+    from trainer.dataset import sample_from_json
+    best = {t: None for t in targets}
+    for fn in sorted(glob.glob(os.path.join(data, "samples-*.jsonl"))):
+        with open(fn) as f:
+            for line in f:
+                d = json.loads(line)
+                if d.get("split") != "val":
+                    continue
+                nt = int(d.get("n_triangles", 0))
+                for t in targets:
+                    if best[t] is None or abs(nt - t) < abs(best[t][0] - t):
+                        best[t] = (nt, line)
+    out = []
+    for t in targets:
+        if best[t] is not None:
+            out.append(first_use_order(sample_from_json(json.loads(best[t][1]))))
+    return out
+
+
+def step_bytes(path, t_mean):
+    """Bytes a decode step reads: the decoder's per-step weights in their
+    stored dtype (self-attention QKV/out, cross-attention Q/out, FFN, layer
+    norms, output norm, cue query/MLP; the cross-attention K/V of the shape
+    tokens are precomputed per mesh and read as f32), plus the f32 KV cache
+    at position t_mean and the few pointer-key rows."""
+    sw = weights_module()
+    md, tensors = sw.read(path)
+    bf16 = md.get("export.bf16", "none")
+    total = 0
+    for name, a in tensors.items():
+        per_step = (name.startswith("dec.") and ".cross_attn.kv." not in name) or \
+            name.startswith("dec_ln_out") or name.startswith("cue_")
+        if not per_step:
+            continue
+        is_matrix = a.ndim == 2 and name.endswith(".weight")
+        width = 2 if (bf16 == "all" or (bf16 == "matrices" and is_matrix)) else 4
+        total += a.size * width
+    d, L, M = int(md["model.d"]), int(md["decoder.layers"]), int(md["shape.latents"])
+    total += 2 * L * d * 4 * (t_mean + M)       # self K/V cache + cross K/V, f32
+    total += 8 * d * 4                            # ~8 candidate key rows
+    return total
+
+
 def torch_run(model, s, reps, sampled=False, seed=0):
     times, cpu, out = [], [], None
     for k in range(reps + 1):  # the first run warms up (allocator, caches) and is not counted
         t0, c0 = time.perf_counter(), time.process_time()
         pts = sample_surface_pcg(s.positions, s.faces, model.cfg.n_points, seed)  # as generate_seams: one seed
         out = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, seed=seed,
-                       temperature=0.1, greedy=not sampled)
+                       temperature=0.1, greedy=not sampled, faces=s.faces, positions=s.positions)
         if k > 0:
             times.append(1000 * (time.perf_counter() - t0))
             cpu.append(1000 * (time.process_time() - c0))
@@ -104,6 +154,9 @@ def main(argv=None):
     ap.add_argument("--engine-reps", type=int, default=5)
     ap.add_argument("--sampled", action="store_true", help="temperature 0.1 sampling (seed --seed) instead of greedy")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--data", default=os.path.join(ROOT, "data", "dataset"),
+                    help="dataset folder: validation parts near --sizes triangles (synthetic cylinders if absent)")
+    ap.add_argument("--sizes", default="50,100,250,500,1000,2000")
     a = ap.parse_args(argv)
     torch.set_num_threads(1)
     runner = os.path.join(a.build, "bench", "engine_runner")
@@ -125,11 +178,19 @@ def main(argv=None):
         export(model, path)
     rng = np.random.default_rng(3)
     meshes = []
-    for i, (na, nr) in enumerate(SIZES):
-        s = first_use_order(synthetic_sample(rng, i, around=(na, na + 1), rings=(nr, nr + 1)))
-        obj = os.path.join(tmp, f"cyl_{len(s.faces)}.obj")
+    if os.path.isdir(a.data):
+        parts = val_parts(a.data, [int(x) for x in a.sizes.split(",")])
+        source = f"validation parts of {a.data}"
+    else:
+        parts = [first_use_order(synthetic_sample(rng, i, around=(na, na + 1), rings=(nr, nr + 1)))
+                 for i, (na, nr) in enumerate(SIZES)]
+        source = "synthetic capped cylinders"
+    for i, s in enumerate(parts):
+        obj = os.path.join(tmp, f"part{i}_{len(s.faces)}.obj")
         write_obj(obj, s)
         meshes.append((s, obj))
+    bw = json.loads(subprocess.run([runner, "--bandwidth"], check=True, capture_output=True,
+                                   text=True).stdout.strip().splitlines()[-1])["bandwidth"]
     extra = ["--sampled", f"--seed={a.seed}"] if a.sampled else []
     eng = subprocess.run([runner, path, f"--reps={a.engine_reps}", "--threads=1"] + extra + [m[1] for m in meshes],
                          check=True, capture_output=True, text=True).stdout.splitlines()
@@ -138,6 +199,9 @@ def main(argv=None):
     print(f"model: {path} (d={cfg.d}, dec_layers={cfg.n_dec_layers}, heads={cfg.n_heads}, "
           f"points={cfg.n_points}); engine SIMD {eng[0]['simd']}, threads 1; torch {torch.__version__}, "
           f"threads {torch.get_num_threads()}")
+    print(f"meshes: {source}")
+    print("single-core read bandwidth (engine SIMD dot kernel): " +
+          ", ".join(f"{r['bytes'] / 1024:.0f} KiB {r['gb_s']:.0f} GB/s" for r in bw))
     print(("sampled, T = 0.1, seed %d; " % a.seed if a.sampled else "greedy; ") + "times: median wall ms (and process CPU ms) per whole mesh; ratio = torch / engine")
     print(f"{'tris':>5} {'verts':>5} {'steps':>5} {'torch ms':>9} {'(cpu)':>7} {'engine ms':>9} {'(cpu)':>7} "
           f"{'enc ms':>7} {'ratio':>7} {'(cpu)':>7} {'torch ms/step':>13} {'eng ms/step':>11}  same chains")
@@ -155,6 +219,18 @@ def main(argv=None):
               f"{'yes' if same else 'NO (steps %d vs %d)' % (steps, e['steps'])}")
     print(f"wall ratio: min {min(ratios):.1f}x, median {statistics.median(ratios):.1f}x, max {max(ratios):.1f}x; "
           f"CPU ratio: min {min(cratios):.1f}x, median {statistics.median(cratios):.1f}x (target >= 30x)")
+    # decode step vs the bandwidth bound
+    print("decode step vs bandwidth: bytes read per step (weights in their stored dtype + KV cache at the "
+          "mean position) / measured bandwidth for that working set")
+    for (s, obj), e in zip(meshes, eng):
+        t_mean = max(e["steps"], 1) // 2
+        nb = step_bytes(path, t_mean)
+        fit = [r for r in bw if r["bytes"] >= nb]
+        g = (fit[0] if fit else bw[-1])["gb_s"]
+        bound_ms = nb / (g * 1e9) * 1e3
+        step_ms = e["decode_ms"] / max(e["steps"], 1)
+        print(f"{len(s.faces):>5} tris: {nb / 1024:.0f} KiB/step at {g:.0f} GB/s -> bound {1000 * bound_ms:.1f} us; "
+              f"engine {1000 * step_ms:.1f} us/step = {step_ms / bound_ms:.2f}x the bound (target <= 2x)")
     return 0
 
 
