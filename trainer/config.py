@@ -34,6 +34,10 @@ class ModelConfig:
     cues: int = 0
     cue_hidden: int = 32
     cue_dim: int = 16
+    # decoding: [EOC]/[EOS] compete with the vertex group as a whole (trainer/sampler.py draw_grouped)
+    group_stop: int = 0
+    eoc_bias: float = 0.0        # with group_stop: log-odds shift of [EOC] / [EOS] (tuned on training parts)
+    eos_bias: float = 0.0
     arch: str = "seamgen-meshtailor-v1"
 
     @property

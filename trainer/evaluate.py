@@ -684,6 +684,12 @@ def main(argv=None):
     ap.add_argument("--json", default="", help="also write the summary + per-part records here")
     ap.add_argument("--no-nll", action="store_true", help="skip the teacher-forced NLL check")
     ap.add_argument("--methods", default="greedy,sampled")
+    ap.add_argument("--group-stop", type=int, default=-1,
+                    help="override the model's grouped stop decision (0/1; default: the checkpoint's)")
+    ap.add_argument("--eos-bias", type=float, default=None, help="override decoding.eos_bias")
+    ap.add_argument("--eoc-bias", type=float, default=None, help="override decoding.eoc_bias")
+    ap.add_argument("--tune-pool", action="store_true",
+                    help="evaluate on the training parts used to tune the baseline (for choosing decoding settings)")
     ap.add_argument("--sources", default="", help="evaluate only these sources (comma list)")
     ap.add_argument("--pool", default="val", choices=["val", "all"],
                     help="parts to evaluate: the validation split, or train+val of --sources "
@@ -700,6 +706,12 @@ def main(argv=None):
     log = lambda m: print(time.strftime("%H:%M:%S ") + m, flush=True)
     ck = torch.load(a.ckpt, map_location="cpu")
     model = load_model(a.ckpt)
+    if a.group_stop >= 0:
+        model.cfg.group_stop = a.group_stop
+    if a.eos_bias is not None:
+        model.cfg.eos_bias = a.eos_bias
+    if a.eoc_bias is not None:
+        model.cfg.eoc_bias = a.eoc_bias
     st = ck.get("state", {})
     ck_train_cfg = ck.get("train_config")
     ckpt_info = {"epoch": st.get("epoch", 0) - 1, "best_val": st.get("best_val"),
@@ -716,6 +728,8 @@ def main(argv=None):
         train = [s for s in train if s.source not in srcs]   # the baseline is tuned without them
     parts = select_stratified(pool, a.n, a.min_per_source)
     tune_parts = select_stratified(train, a.tune_n, a.min_per_source)
+    if a.tune_pool:
+        parts = tune_parts[::max(1, len(tune_parts) // a.n)][:a.n]
     per_src = {}
     for s in parts:
         per_src[s.source] = per_src.get(s.source, 0) + 1

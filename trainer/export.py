@@ -72,6 +72,9 @@ def metadata_for(cfg: ModelConfig, train_state=None, train_cfg=None):
         "conventions.attention": "scores = q.k / sqrt(d_head); heads contiguous blocks; qkv rows Q,K,V; kv rows K,V",
         "conventions.pointer": "logit_u = q . (W_ptr e_u), no scale; e = [special[0]=EOC, special[1]=EOS, vertices]",
         "pointer.cues": int(cfg.cues),
+        "decoding.group_stop": int(cfg.group_stop),
+        "decoding.eoc_bias": float(cfg.eoc_bias),
+        "decoding.eos_bias": float(cfg.eos_bias),
     }
     if cfg.cues:
         from trainer.cues import N_CUE_FEATURES
@@ -126,6 +129,9 @@ def main(argv=None):
     ap.add_argument("-o", "--out", default="out/seamgen.sgw")
     ap.add_argument("--bf16", default="none", choices=["none", "matrices", "all"])
     ap.add_argument("--list", action="store_true", help="print the tensor table and exit")
+    ap.add_argument("--group-stop", type=int, default=None, help="decoding.group_stop (0/1) to ship")
+    ap.add_argument("--eos-bias", type=float, default=None, help="decoding.eos_bias to ship")
+    ap.add_argument("--eoc-bias", type=float, default=None, help="decoding.eoc_bias to ship")
     ap.add_argument("--preset", default="d128", choices=sorted(PRESETS))
     a = ap.parse_args(argv)
     if a.list or not a.ckpt:
@@ -140,6 +146,9 @@ def main(argv=None):
     ck = torch.load(a.ckpt, map_location="cpu")
     model = SeamModel(ModelConfig.from_dict(ck["model_config"]))
     model.load_state_dict(ck["model"])
+    for k in ("group_stop", "eos_bias", "eoc_bias"):
+        if getattr(a, k) is not None:
+            setattr(model.cfg, k, getattr(a, k))
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
     md, t = export(model, a.out, ck.get("state"), ck.get("train_config"), a.bf16)
     print(f"wrote {a.out}: {len(t)} tensors, {md['model.parameters']:,} parameters, bf16={a.bf16}")

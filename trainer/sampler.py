@@ -43,6 +43,75 @@ def draw_categorical(logits32, temperature, u01):
     return len(w) - 1
 
 
+def draw_grouped(allowed, logits32, temperature, u01, greedy, eoc_bias=0.0, eos_bias=0.0):
+    """Grouped stop decision ("decoding.group_stop" = 1; SAMPLING.md,
+    "Grouped stop decision"). [EOC] and [EOS] are single candidates that
+    compete with the whole group of vertex candidates, so the decision to
+    stop (end the chain / the sequence) uses the model's probability of
+    stopping, not its comparison with the single most likely vertex:
+        z_i = float64(l_i), plus eoc_bias for [EOC] and eos_bias for [EOS]
+        ("decoding.eoc_bias" / "decoding.eos_bias", log-odds shifts of the
+        stop decisions, tuned on training parts; 0 = the model's own odds);
+        p_i = exp(z_i - max z) / sum (sums in order); groups in candidate
+        order: [EOC] (if allowed), [EOS] (if allowed), V = the allowed
+        vertices; mass m_g = sum of p_i over the group (in order).
+      greedy:  g* = the group with the largest mass (first maximum); a
+               special token if g* is one, else the vertex with the largest
+               logit (first maximum).
+      sampled: w_g = exp(log(m_g) / T); S = sum w_g (in order); g* = first g
+               with u * S < w_0 + ... + w_g (last if none); for g* = V the
+               same uniform, rescaled to u' = (u * S - W_before) / w_V
+               (clamped to [0, 1)), draws the vertex by draw_categorical
+               over V's logits.
+    Returns the index into `allowed`."""
+    k = len(allowed)
+    z = [float(x) for x in logits32]
+    for j in range(k):
+        if allowed[j] == EOC:
+            z[j] += eoc_bias
+        elif allowed[j] == EOS:
+            z[j] += eos_bias
+    mx = max(z)
+    e = [math.exp(v - mx) for v in z]
+    tot = 0.0
+    for v in e:
+        tot += v
+    groups = []                      # (mass, first index, last index + 1)
+    nv = 0
+    while nv < k and allowed[nv] < OFFSET:
+        groups.append((e[nv] / tot, nv, nv + 1))
+        nv += 1
+    if nv < k:
+        mv = 0.0
+        for v in e[nv:]:
+            mv += v
+        groups.append((mv / tot, nv, k))
+    if greedy:
+        gi = 0
+        for j in range(1, len(groups)):
+            if groups[j][0] > groups[gi][0]:
+                gi = j
+        _, a, b = groups[gi]
+        return a + argmax_first(logits32[a:b])
+    w = [math.exp(math.log(m) / temperature) if m > 0 else 0.0 for m, _, _ in groups]
+    S = 0.0
+    for v in w:
+        S += v
+    target = u01 * S
+    acc, gi = 0.0, len(groups) - 1
+    for j, v in enumerate(w):
+        if target < acc + v:
+            gi = j
+            break
+        acc += v
+    _, a, b = groups[gi]
+    if b - a == 1:
+        return a
+    u2 = (target - acc) / w[gi] if w[gi] > 0 else 0.0
+    u2 = min(max(u2, 0.0), math.nextafter(1.0, 0.0))
+    return a + draw_categorical(logits32[a:b], temperature, u2)
+
+
 def argmax_first(logits32):
     best, bi = None, 0
     for i, v in enumerate(logits32):
@@ -81,7 +150,12 @@ def generate(model, batch, n_vertices, ring_offsets, ring, seed=0, temperature=0
         lg = lg.numpy()
         if return_logits:
             step_logits.append((allowed.copy(), lg.copy()))
-        if greedy:
+        if getattr(model.cfg, "group_stop", 0):
+            u = 0.0 if greedy else rng.uniform()
+            i = draw_grouped(allowed, lg, temperature, u, greedy,
+                             float(getattr(model.cfg, "eoc_bias", 0.0)),
+                             float(getattr(model.cfg, "eos_bias", 0.0)))
+        elif greedy:
             i = argmax_first(lg)
         else:
             i = draw_categorical(lg, temperature, rng.uniform())
