@@ -2,7 +2,7 @@
 // and 400, the per-part encoder by vertex count, and a whole part (features +
 // encode + greedy decode to [EOS] or T_max), on one thread.
 //
-//   bench_engine [--model=PATH] [--matrices=bf16|f32] [google-benchmark flags]
+//   bench_engine [--model=PATH] [--cue-model=PATH] [--matrices=bf16|f32] [google-benchmark flags]
 //
 // --matrices converts the weight matrices at load (ModelOptions::matrices);
 // default: as stored in the file.
@@ -11,9 +11,21 @@
 // time). bench/vs_pytorch.py writes a d128 model to benchmark with. Every row
 // carries the model, the SIMD target and the thread count in the context
 // block; use --benchmark_repetitions=5 for mean / median / stddev.
+//
+// The *Cues benchmarks time a model with the pointer cue bonus (pointer.cues
+// = 1), --cue-model=PATH or $SEAMGEN_BENCH_CUE_MODEL (skipped without one),
+// with the bonus off (cues:0, the plain pointer logits of the same model)
+// and on (cues:1): a decoder step inside a chain (the 1-ring allowed), a step
+// at a chain start (every vertex allowed), and a whole part. A d128c-shaped
+// model with random weights:
+//   /usr/bin/python3 -c "import torch; from trainer.config import model_config; \
+//     from trainer.model import SeamModel; from trainer.export import export; \
+//     torch.manual_seed(0); m = SeamModel(model_config('d128c')); \
+//     torch.nn.init.normal_(m.cue_q.weight, std=0.3); export(m, 'out/d128c.sgw', bf16='matrices')"
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <map>
@@ -29,6 +41,7 @@
 namespace {
 
 std::shared_ptr<const seamgen::Model> g_model;
+std::shared_ptr<const seamgen::Model> g_cue_model;  // --cue-model (pointer.cues = 1)
 
 // A closed, capped and slightly twisted cylinder: `around` x `rings` grid
 // plus two cap centres; 2 * around * rings triangles.
@@ -82,6 +95,106 @@ void BM_DecodeStep(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_DecodeStep)->ArgName("pos")->Arg(0)->Arg(200)->Arg(400)->Unit(benchmark::kMicrosecond);
+
+// The cue model encoded on a ~200-vertex part, its decoder filled to `pos`
+// along a chain that starts at vertex 0 and follows the 1-ring (the last
+// allowed vertex at each step), so the mask and the cue state are those of a
+// real chain. Returns the input token and chain position of step `pos`.
+struct ChainState {
+  int token = -1, chain_pos = -1;
+};
+ChainState walk_chain(seamgen::Session& s, const seamgen::PartFeatures& f, int pos) {
+  s.encode(f.input());
+  s.mask_reset();
+  ChainState st;
+  std::vector<float> lg(s.n_vertices() + 2);
+  for (int t = 0; t < pos; ++t) {
+    const float* q = s.forward(st.token, st.chain_pos, t);
+    auto ids = s.mask_allowed();
+    s.step_logits(q, ids, lg.data());
+    int tok = t == 0 ? seamgen::kVertexToken : static_cast<int>(ids[ids.size() - 1]);
+    if (tok < seamgen::kVertexToken) tok = seamgen::kEOC;  // no vertex left: a new chain
+    if (tok == seamgen::kEOC && s.mask_chain_pos() < 0) tok = static_cast<int>(ids[ids.size() - 1]);
+    s.mask_push(tok);
+    st.token = tok;
+    st.chain_pos = tok >= seamgen::kVertexToken ? s.mask_chain_pos() : -1;
+  }
+  return st;
+}
+
+// One decoder step inside a chain at position `pos` with the cue model:
+// forward + the allowed list (the 1-ring) + its logits, with the bonus off
+// (cues:0) or on (cues:1).
+void BM_DecodeStepCues(benchmark::State& state) {
+  if (!g_cue_model) return state.SkipWithError("no cue model (--cue-model=PATH)");
+  const int pos = static_cast<int>(state.range(0));
+  const bool cues = state.range(1) != 0;
+  const seamgen::Mesh mesh = mesh_with_vertices(200);
+  const auto f = seamgen::part_features(mesh, g_cue_model->config().n_points, 0);
+  seamgen::Session s(*g_cue_model, 401);
+  const ChainState st = walk_chain(s, f, pos);
+  std::vector<float> lg(s.n_vertices() + 2);
+  size_t n = 0;
+  for (auto _ : state) {
+    const float* q = s.forward(st.token, st.chain_pos, pos);
+    const auto ids = s.mask_allowed();
+    if (cues) s.step_logits(q, ids, lg.data());
+    else s.logits(q, ids.data(), lg.data(), ids.size());
+    n = ids.size();
+    benchmark::DoNotOptimize(lg.data());
+  }
+  state.counters["allowed"] = static_cast<double>(n);
+}
+BENCHMARK(BM_DecodeStepCues)->ArgNames({"pos", "cues"})->ArgsProduct({{1, 200, 399}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
+
+// A step at a chain start (every vertex with a free edge allowed) at
+// position 200 of a part with `verts` vertices, bonus off / on.
+void BM_ChainStartCues(benchmark::State& state) {
+  if (!g_cue_model) return state.SkipWithError("no cue model (--cue-model=PATH)");
+  const bool cues = state.range(1) != 0;
+  const seamgen::Mesh mesh = mesh_with_vertices(static_cast<int>(state.range(0)));
+  const auto f = seamgen::part_features(mesh, g_cue_model->config().n_points, 0);
+  seamgen::Session s(*g_cue_model, 401);
+  s.encode(f.input());
+  const int pos = 200;
+  for (int t = 0; t < pos; ++t) s.forward(t == 0 ? -1 : 2 + t % 50, t == 0 ? -1 : t % 7, t);
+  s.mask_reset();
+  std::vector<float> lg(s.n_vertices() + 2);
+  size_t n = 0;
+  for (auto _ : state) {
+    const float* q = s.forward(seamgen::kEOC, -1, pos);
+    const auto ids = s.mask_allowed();
+    if (cues) s.step_logits(q, ids, lg.data());
+    else s.logits(q, ids.data(), lg.data(), ids.size());
+    n = ids.size();
+    benchmark::DoNotOptimize(lg.data());
+  }
+  state.counters["allowed"] = static_cast<double>(n);
+}
+BENCHMARK(BM_ChainStartCues)->ArgNames({"verts", "cues"})->ArgsProduct({{200, 1000}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
+
+// A whole part through generate_seams with the cue model (greedy, one
+// thread): ms per decoder step with the bonus.
+void BM_WholePartCues(benchmark::State& state) {
+  if (!g_cue_model) return state.SkipWithError("no cue model (--cue-model=PATH)");
+  const seamgen::Mesh mesh = mesh_with_vertices(static_cast<int>(state.range(0)));
+  seamgen::GenerateOptions o;
+  o.greedy = true;
+  o.threads = 1;
+  double steps = 0, dec = 0;
+  for (auto _ : state) {
+    const auto r = seamgen::generate_seams(*g_cue_model, mesh, o);
+    steps = r.stats.steps;
+    dec += r.stats.decode_ms;
+  }
+  state.counters["verts"] = static_cast<double>(mesh.num_vertices());
+  state.counters["steps"] = steps;
+  state.counters["decode_ms"] = dec / state.iterations();
+  state.counters["ms_per_step"] = steps > 0 ? dec / state.iterations() / steps : 0;
+}
+BENCHMARK(BM_WholePartCues)->ArgName("verts")->Arg(200)->Arg(1000)->Unit(benchmark::kMillisecond);
 
 // Per-part encoder (features excluded) by vertex count.
 void BM_Encode(benchmark::State& state) {
@@ -145,14 +258,17 @@ BENCHMARK(BM_EightParts)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kM
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string path;
+  std::string path, cue_path;
   if (const char* e = std::getenv("SEAMGEN_BENCH_MODEL")) path = e;
+  if (const char* e = std::getenv("SEAMGEN_BENCH_CUE_MODEL")) cue_path = e;
   std::vector<char*> rest;
   seamgen::ModelOptions mo;
   bool convert = false;
   for (int i = 0; i < argc; ++i) {
     if (std::strncmp(argv[i], "--model=", 8) == 0) {
       path = argv[i] + 8;
+    } else if (std::strncmp(argv[i], "--cue-model=", 12) == 0) {
+      cue_path = argv[i] + 12;
     } else if (std::strcmp(argv[i], "--matrices=bf16") == 0) {
       mo.matrices = seamgen::MatrixType::kBF16;
       convert = true;
@@ -172,6 +288,15 @@ int main(int argc, char** argv) {
   }
   benchmark::AddCustomContext("model", path.empty() ? std::string("embedded:") + seamgen::default_model_source() : path);
   benchmark::AddCustomContext("model_config", g_model->summary());
+  if (!cue_path.empty()) {
+    g_cue_model = seamgen::Model::load(cue_path, mo);
+    if (!g_cue_model->config().cues) {
+      std::fprintf(stderr, "%s: pointer.cues is 0; --cue-model needs a model with the cue bonus\n", cue_path.c_str());
+      return 2;
+    }
+    benchmark::AddCustomContext("cue_model", cue_path);
+    benchmark::AddCustomContext("cue_model_config", g_cue_model->summary());
+  }
   benchmark::AddCustomContext("simd_target", seamgen::kernels::simd_target());
   benchmark::AddCustomContext("threads", "1 (BM_EightParts: its argument)");
   int rest_argc = static_cast<int>(rest.size());

@@ -44,6 +44,14 @@ Session::Cues::Cues(const Model& m) : model(m) {
       w2t[static_cast<size_t>(i) * dim + o] =
           w.cue_mlp2.w32 ? w.cue_mlp2.w32[at] : k::bf16_to_f32(k::bf16{w.cue_mlp2.w16[at]});
     }
+  w1t.resize(static_cast<size_t>(kCueFeatures) * hidden);
+  for (int o = 0; o < hidden; ++o)
+    for (int i = 0; i < kCueFeatures; ++i) {
+      const size_t at = static_cast<size_t>(o) * kCueFeatures + i;
+      w1t[static_cast<size_t>(i) * hidden + o] =
+          w.cue_mlp1.w32 ? w.cue_mlp1.w32[at] : k::bf16_to_f32(k::bf16{w.cue_mlp1.w16[at]});
+    }
+  b1.assign(w.cue_mlp1.b, w.cue_mlp1.b + hidden);
   r.resize(dim);
   s.resize(hidden);
 }
@@ -150,6 +158,7 @@ void Session::Cues::build(int n_vertices, const uint32_t* ring_offsets, const ui
   visited.resize(N);
   feats.resize((N + 2) * kCueFeatures);
   hid.resize((N + 2) * static_cast<size_t>(hidden));
+  zstart.resize(N * static_cast<size_t>(hidden));
   reset();
 }
 
@@ -157,6 +166,21 @@ void Session::Cues::reset() {
   std::copy(sdeg.begin(), sdeg.end(), sfree.begin());
   s_free = s_total;
   std::fill(visited.begin(), visited.end(), 0);
+  for (int v = 0; v < n; ++v) update_zstart(v);
+}
+
+// b1 + W1 f for the chain-start features of v without [15] (the same float32
+// values as features(): [0] = 1, [10..14] the vertex block)
+void Session::Cues::update_zstart(int v) {
+  const float f10 = static_cast<float>(maxth[v]), f11 = static_cast<float>(sdeg[v] / 4.0),
+              f12 = static_cast<float>(vbnd[v]), f13 = visited[v] ? 1.0f : 0.0f,
+              f14 = static_cast<float>(sfree[v] / 4.0);
+  float* z = &zstart[static_cast<size_t>(v) * hidden];
+  const size_t H = hidden;
+  const float* w = w1t.data();
+  for (size_t j = 0; j < H; ++j)
+    z[j] = b1[j] + w[0 * H + j] + w[10 * H + j] * f10 + w[11 * H + j] * f11 + w[12 * H + j] * f12 +
+           w[13 * H + j] * f13 + w[14 * H + j] * f14;
 }
 
 // CueState.push (the caller has checked that {c, w} is not yet emitted)
@@ -167,6 +191,8 @@ void Session::Cues::on_edge(int c, int w, uint32_t slot) {
   s_free -= sh;
   visited[c] = 1;
   visited[w] = 1;
+  update_zstart(c);
+  update_zstart(w);
 }
 
 // CueState.features
@@ -242,9 +268,30 @@ void Session::Cues::bonus(const float* q, std::span<const uint32_t> ids, int cur
   const ModelWeights& w = model.weights();
   const size_t K = ids.size();
   if (K == 0) return;
-  features(ids, cur, prev, feats.data());
   float* h = hid.data();
-  linear_packed(w.cue_mlp1, feats.data(), h, K);  // [K, hidden]
+  const size_t H = hidden;
+  if (cur < 0) {  // chain start: every free vertex, from its zstart row
+    const float g = static_cast<float>(s_total > 0 ? s_free / s_total : 0.0);
+    const float* w15 = w1t.data() + 15 * H;
+    for (size_t i = 0; i < K; ++i) {
+      float* hrow = h + i * H;
+      if (ids[i] >= static_cast<uint32_t>(kVertexToken)) {
+        const float* z = &zstart[static_cast<size_t>(ids[i] - kVertexToken) * H];
+        for (size_t j = 0; j < H; ++j) hrow[j] = z[j] + w15[j] * g;
+      } else {  // [EOS]
+        float* f = feats.data();
+        features(ids.subspan(i, 1), cur, prev, f);
+        for (size_t j = 0; j < H; ++j) {
+          float acc = b1[j];
+          for (int c = 0; c < kCueFeatures; ++c) acc += w1t[c * H + j] * f[c];
+          hrow[j] = acc;
+        }
+      }
+    }
+  } else {
+    features(ids, cur, prev, feats.data());
+    linear_packed(w.cue_mlp1, feats.data(), h, K);  // [K, hidden]
+  }
   k::silu(h, h, K * hidden);
   linear_packed(w.cue_q, q, r.data(), 1);  // r = A q + a  [cue_dim]
   k::gemv(w2t.data(), r.data(), nullptr, s.data(), hidden, dim);  // s = W2^T r  [hidden]

@@ -39,13 +39,19 @@ struct Session::Cues {
   // bonus[i] = <A q + a, W2 silu(W1 f_i + b1) + b2>, computed as
   // <W2^T r, silu(W1 f_i + b1)> + <r, b2> with r = A q + a (the same sum,
   // reassociated: one [hidden] vector per step instead of a [cue_dim]
-  // product per candidate). Uses the scratch; `out` may be the caller's.
+  // product per candidate). At a chain start, where every free vertex is a
+  // candidate, W1 f_v + b1 of vertex v is its per-vertex part `zstart`
+  // (kept up to date by reset / on_edge) plus g_left W1[:, 15]: one
+  // multiply-add per hidden unit instead of the 16-wide product. Uses the
+  // scratch; `out` may be the caller's.
   void bonus(const float* q, std::span<const uint32_t> ids, int cur, int prev, float* out);
 
   // --- weights
   const Model& model;
   int hidden = 0, dim = 0;
   std::vector<float> w2t;  // cue_mlp2.weight transposed, [hidden, cue_dim], f32
+  std::vector<float> w1t;  // cue_mlp1.weight transposed, [16, hidden], f32
+  std::vector<float> b1;   // cue_mlp1.bias [hidden]
 
   // --- static tables
   int n = 0;
@@ -64,6 +70,11 @@ struct Session::Cues {
   std::vector<double> sfree;
   double s_free = 0;
   std::vector<uint8_t> visited;
+  // chain-start pre-activation of each vertex without the g_left term:
+  // b1 + W1 [1, 0, .., 0, maxth, sdeg/4, bnd, visited, sfree/4, 0] (float32
+  // features, summed in feature order), [N, hidden]
+  std::vector<float> zstart;
+  void update_zstart(int v);
 
   // --- scratch (N + 2 candidates)
   std::vector<float> feats;   // [N + 2, 16]
