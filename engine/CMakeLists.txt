@@ -52,3 +52,39 @@ target_sources(seamgen_engine PRIVATE
   src/atlas_pack.cc
   src/atlas_check.cc)
 target_link_libraries(seamgen_engine PRIVATE Eigen3::Eigen)
+
+# The public API (include/seamgen/seamgen.h, seamgen_c.h): libseamgen, a
+# shared library that exports only seamgen::api and the seamgen_* C
+# functions; the engine, kernels, TBB and OpenMesh are linked in privately
+# (the static archives' symbols hidden), so embedders see none of them.
+add_library(seamgen_api SHARED src/api.cc src/api_c.cc)
+add_library(seamgen::seamgen ALIAS seamgen_api)
+set_target_properties(seamgen_api PROPERTIES
+  OUTPUT_NAME seamgen EXPORT_NAME seamgen
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(seamgen_api PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_compile_features(seamgen_api PUBLIC cxx_std_17)
+target_link_libraries(seamgen_api PRIVATE seamgen_engine seamgen_options TBB::tbb)
+target_link_options(seamgen_api PRIVATE "LINKER:--exclude-libs,ALL")
+
+# `cmake --install BUILD --component seamgen_dev`: libseamgen, the two public
+# headers and a CMake package (find_package(seamgen) -> seamgen::seamgen).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS seamgen_api EXPORT seamgenTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT seamgen_dev
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT seamgen_dev
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT seamgen_dev)
+install(FILES include/seamgen/seamgen.h include/seamgen/seamgen_c.h
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/seamgen COMPONENT seamgen_dev)
+install(EXPORT seamgenTargets NAMESPACE seamgen::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/seamgen COMPONENT seamgen_dev)
+configure_package_config_file("${PROJECT_SOURCE_DIR}/cmake/seamgenConfig.cmake.in"
+  "${CMAKE_CURRENT_BINARY_DIR}/seamgenConfig.cmake"
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/seamgen)
+write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/seamgenConfigVersion.cmake"
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/seamgenConfig.cmake" "${CMAKE_CURRENT_BINARY_DIR}/seamgenConfigVersion.cmake"
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/seamgen COMPONENT seamgen_dev)

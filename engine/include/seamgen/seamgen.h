@@ -1,0 +1,277 @@
+// seamgen — the public C++ API: learned UV seams and a valid UV atlas for a
+// triangle mesh held in the caller's own arrays.
+//
+//   seamgen::api::MeshInput in;
+//   in.positions = verts;  in.vertex_count = nv;          // 3 floats each
+//   in.indices = tris;     in.triangle_count = nt;        // 3 uint32 each
+//   seamgen::api::CutResult r;
+//   seamgen::api::Error e = seamgen::api::cut(in, {}, &r);
+//   if (!e) use(r.corner_uvs);  // 2 doubles per input triangle corner
+//   else    report(e.message);
+//
+// This header is the whole surface: no Highway, TBB, Eigen, OpenMesh or
+// engine-internal type appears in it, only the C++ standard library. The
+// library never prints; messages go to CutOptions::log when one is set.
+//
+// Input: pointers + byte strides + counts (MeshInput), copied and validated
+// on entry; nothing of the caller's is kept after the call returns.
+// Output: everything is in the caller's ids — input vertex ids and input
+// triangle ids (a triangle keeps its id even when the engine dropped it as
+// degenerate or duplicate; it still gets UVs). On any error the result
+// object is left as it was.
+//
+// Threads: an Engine is immutable after create() and may serve cut() calls
+// from any number of threads at once.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#if defined(_WIN32)
+#define SEAMGEN_API
+#elif defined(__GNUC__)
+#define SEAMGEN_API __attribute__((visibility("default")))
+#else
+#define SEAMGEN_API
+#endif
+
+namespace seamgen::api {
+
+// ─── errors ────────────────────────────────────────────────────────────────
+
+enum class Status : int {
+  kOk = 0,
+  kInvalidArgument = 1,  // a bad option, stride, null pointer or seam edge
+  kInvalidMesh = 2,      // out-of-range index, non-finite position, no usable face
+  kIo = 3,               // a weights file missing or unreadable
+  kFormat = 4,           // a weights file malformed
+  kCancelled = 5,        // the progress callback returned false
+  kInternal = 6,         // a bug in seamgen (please report it with the mesh)
+};
+
+// "ok", "invalid argument", "invalid mesh", "i/o error", "format error",
+// "cancelled", "internal error"; "unknown status" otherwise.
+SEAMGEN_API const char* status_string(Status status);
+
+// The outcome of a call: status kOk and an empty message, or a failure with
+// a one-line message naming the element and the problem, e.g.
+// "triangle 7, corner 2: vertex index 12 is out of range (8 vertices)".
+struct Error {
+  Status status = Status::kOk;
+  std::string message;
+  bool ok() const { return status == Status::kOk; }
+  explicit operator bool() const { return !ok(); }  // true on failure
+};
+
+// ─── input ─────────────────────────────────────────────────────────────────
+
+enum class RealType : int { kFloat32 = 0, kFloat64 = 1 };
+enum class IndexType : int { kUInt32 = 0, kInt32 = 1, kUInt16 = 2, kInt64 = 3 };
+enum class UvLayout : int {
+  kNone = 0,       // no UVs
+  kPerVertex = 1,  // one UV per input vertex (uv i at uvs + i × uv_stride)
+  kPerCorner = 2,  // one UV per triangle corner (corner k of triangle t at uvs + (3t + k) × uv_stride)
+};
+
+// A triangle mesh as the caller holds it. Strides are in bytes between
+// consecutive elements; 0 means tightly packed. A stride smaller than its
+// element is an error. Pointers need no alignment.
+struct MeshInput {
+  // Vertex i is at positions + i × position_stride: x, y, z of position_type.
+  const void* positions = nullptr;  // default null: must be set when vertex_count > 0
+  RealType position_type = RealType::kFloat32;  // default float
+  size_t position_stride = 0;       // default 0 = 3 × sizeof(element)
+  size_t vertex_count = 0;          // default 0
+
+  // Triangle t is at indices + t × triangle_stride: three vertex ids of
+  // index_type, counter-clockwise seen from outside (the engine re-winds
+  // faces that disagree with their neighbours and reports it).
+  const void* indices = nullptr;    // default null: must be set when triangle_count > 0
+  IndexType index_type = IndexType::kUInt32;  // default uint32
+  size_t triangle_stride = 0;       // default 0 = 3 × sizeof(index)
+  size_t triangle_count = 0;        // default 0; at least 1 triangle is needed
+
+  // Optional UVs: read seams from them (SeamSource::kInputUvs) or keep them
+  // when they already form a valid atlas (CutOptions::reuse_valid_uvs).
+  const void* uvs = nullptr;        // default null (no UVs)
+  RealType uv_type = RealType::kFloat32;  // default float
+  size_t uv_stride = 0;             // default 0 = 2 × sizeof(element)
+  UvLayout uv_layout = UvLayout::kNone;   // default none; uvs are ignored then
+};
+
+// ─── options ───────────────────────────────────────────────────────────────
+
+enum class Stage : int {
+  kPrepare = 0,  // copy, validate, weld and repair the mesh
+  kSeams = 1,    // seams from the model (per connected component), the UVs or the given edges
+  kAtlas = 2,    // cut, flatten and pack charts
+  kMetrics = 3,  // quality and validity of the result
+  kDone = 4,     // called once with 100 when the result is complete
+};
+SEAMGEN_API const char* stage_string(Stage stage);  // "prepare", "seams", "atlas", "metrics", "done"
+
+enum class LogLevel : int { kDebug = 0, kInfo = 1, kWarning = 2 };
+
+// Progress: the stage and the percent of the whole call done (0–100, never
+// decreasing). It may be called from any thread (components are decoded on
+// worker threads), but never from two threads at once. Return false to
+// cancel: the call stops at the next check (between stages and between
+// connected components) and returns Status::kCancelled.
+using ProgressFn = std::function<bool(Stage stage, double percent)>;
+// Log lines (no trailing newline); like progress, from any thread, never two
+// at once. Without a sink, messages are dropped: seamgen never prints.
+using LogFn = std::function<void(LogLevel level, std::string_view message)>;
+
+enum class SeamSource : int {
+  kModel = 0,     // the learned model (the engine's weights)
+  kInputUvs = 1,  // where the input UVs are discontinuous (needs MeshInput UVs)
+  kEdges = 2,     // CutOptions::seam_edges
+};
+
+struct CutOptions {
+  // Where the seams come from. Default kModel.
+  SeamSource seams = SeamSource::kModel;
+  // For kEdges: input vertex id pairs. An edge between two welded positions
+  // takes every mesh edge between their copies. Default empty.
+  std::vector<std::array<uint32_t, 2>> seam_edges;
+  // When the input has a UV on every corner and they already form a valid
+  // atlas (every triangle mapped inside [0,1]², none flipped or zero-area,
+  // no overlap), return them unchanged instead of cutting anew
+  // (CutResult::reused_input_uvs). Default false.
+  bool reuse_valid_uvs = false;
+
+  // Model decoding (kModel). The result depends on seed, temperature,
+  // greedy and the model only, never on threads.
+  uint64_t seed = 0;          // default 0; component c uses a seed derived from it
+  double temperature = 0.1;   // default 0.1; must be > 0 unless greedy
+  bool greedy = false;        // default false: sampled; true = argmax decoding
+  int threads = 0;            // components decoded in parallel; default 0 = all cores, 1 = the calling thread
+
+  // Mesh repair.
+  double weld_tolerance = 1e-6;  // default 1e-6: positions closer than this × bounding-box diagonal merge; 0 = exact equality
+  double area_tolerance = 1e-7;  // default 1e-7: triangles with area < (this × diagonal)² are degenerate (dropped, still mapped)
+  double uv_tolerance = 1e-5;    // default 1e-5: input UVs closer than this × UV extent are equal (kInputUvs, metrics)
+
+  // Atlas.
+  double margin = 0.005;          // default 0.005: gap between charts and to the border, in [0,1]² units; 0 = may touch
+  double max_stretch = 4.0;       // default 4: charts whose area stretch stays above this are split further
+  int flatten_iterations = 20;    // default 20: distortion-lowering (ARAP) steps after LSCM; 0 = LSCM only
+  bool keep_holes = true;         // default true: a chart with holes keeps them when it flattens well
+  bool rotate_charts = true;      // default true: charts may turn 90° while packing
+
+  // Metrics.
+  bool compute_metrics = true;    // default true; false leaves CutResult::metrics zero (faster on big meshes)
+
+  ProgressFn progress;  // default none
+  LogFn log;            // default none: messages are dropped
+};
+
+// ─── results ───────────────────────────────────────────────────────────────
+
+// What the engine repaired on the way in (nothing is silent).
+struct RepairSummary {
+  size_t unreferenced_vertices = 0;  // input vertices no triangle uses
+  size_t welded_vertices = 0;        // used vertices merged into another at the same position
+  size_t degenerate_triangles = 0;   // repeated vertex or ~zero area: dropped (still mapped)
+  size_t duplicate_triangles = 0;    // same vertices as an earlier triangle: dropped (still mapped)
+  size_t double_sided_triangles = 0; // reversed copy of an earlier triangle: dropped (still mapped)
+  size_t flipped_triangles = 0;      // re-wound to agree with their neighbours
+  size_t nonmanifold_edges = 0;      // edges that had more than two triangles
+  size_t split_vertices = 0;         // vertex copies made to separate fans
+  size_t triangles = 0;              // triangles the engine worked on
+};
+
+// Quality of the result (see seamgen's metrics documentation: MeshTailor's
+// definitions) and its validity.
+struct Metrics {
+  int charts = 0;
+  double distortion = 0;          // mean area distortion, 1 = ideal
+  double angle_preservation = 0;  // 1 = conformal
+  double compactness = 0;         // mean over charts, 1 = disc
+  double convexity = 0;           // mean over charts, 1 = convex
+  double seam_length_per_sqrt_area = 0;
+  double jaggedness = 0;
+  double utilisation = 0;         // UV area of the charts / area of [0,1]² (0 when UVs were reused)
+  int faces_without_uv = 0;
+  int zero_area_uv = 0;
+  int flipped = 0;
+  int overlap_pairs = 0;
+  int non_disk_charts = 0;        // reported, allowed (a panel may keep a hole)
+  bool valid = false;             // every face mapped, none flipped or zero-area, no overlap
+};
+
+struct CutResult {
+  size_t vertex_count = 0;        // of the input
+  size_t triangle_count = 0;      // of the input
+  // UV of corner k of input triangle t: corner_uvs[6t + 2k], [6t + 2k + 1],
+  // in [0,1]². Every input triangle gets UVs, dropped ones too (from a kept
+  // triangle at the same vertex).
+  std::vector<double> corner_uvs;
+  // Chart (UV island) of input triangle t, 0 ≤ chart < chart_count.
+  std::vector<int32_t> triangle_chart;
+  int chart_count = 0;
+  // Final seams: pairs of input vertex ids (a < b; the lowest input id among
+  // the vertices welded at each end), sorted. seam_edges[2i], seam_edges[2i+1].
+  std::vector<uint32_t> seam_edges;
+  // Per input triangle corner: 1 when the edge from corner k to corner
+  // (k + 1) % 3 of triangle t (index 3t + k) is a final seam, else 0 (and 0
+  // for dropped triangles). Input meshes that duplicate vertices per corner
+  // (OBJ/glTF exports) get their seams here without any id juggling.
+  std::vector<uint8_t> corner_edge_seam;
+  // The seams before the atlas (from the model, the UVs or the given edges),
+  // as input vertex id pairs like seam_edges; the atlas may add cuts.
+  std::vector<uint32_t> source_seam_edges;
+  bool reused_input_uvs = false;  // CutOptions::reuse_valid_uvs applied
+  int added_edges = 0;            // cuts the atlas added to the source seams
+  int components = 0;             // edge-connected parts of the repaired mesh
+  RepairSummary repairs;
+  Metrics metrics;
+  double seconds = 0;             // wall time of the call
+
+  size_t seam_edge_count() const { return seam_edges.size() / 2; }
+};
+
+// ─── the engine ────────────────────────────────────────────────────────────
+
+struct EngineOptions {
+  // Model weights file (.sgw). Default "" = the model embedded in seamgen.
+  std::string weights_path;
+};
+
+class SEAMGEN_API Engine {
+ public:
+  // Loads the model (the embedded default loads once per process). Errors:
+  // kIo (missing/unreadable file), kFormat (not a seamgen weights file, or a
+  // tensor with the wrong shape). *out is set only on success.
+  static Error create(const EngineOptions& options, std::unique_ptr<Engine>* out);
+
+  // Seams + atlas for `mesh`. *result is written only on success.
+  Error cut(const MeshInput& mesh, const CutOptions& options, CutResult* result) const;
+
+  // One line: the model's source and architecture.
+  std::string model_summary() const;
+
+  ~Engine();
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+
+  struct Impl;
+
+ private:
+  explicit Engine(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// cut() with an Engine on the embedded default model, created once.
+SEAMGEN_API Error cut(const MeshInput& mesh, const CutOptions& options, CutResult* result);
+
+// "0.1.0"
+SEAMGEN_API const char* version();
+
+}  // namespace seamgen::api

@@ -1,0 +1,23 @@
+# The public API (seamgen/seamgen.h, seamgen/seamgen_c.h) through libseamgen:
+# input validation, results in input ids, cancellation, the log sink and
+# silence, C against C++, and (with the engine linked too) the per-component
+# model seams against generate_seams over the whole mesh.
+seamgen_add_test(test_api SOURCES test_api.cc
+  LIBS seamgen_api seamgen_engine)
+
+# The C example, compiled as C (C99, pedantic), run; its output checked.
+add_executable(c_api_example ${PROJECT_SOURCE_DIR}/apps/examples/c_api/example.c)
+set_target_properties(c_api_example PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(c_api_example PRIVATE -Wall -Wextra -pedantic -Werror)
+target_link_libraries(c_api_example PRIVATE seamgen_api)
+add_test(NAME c_api_example COMMAND c_api_example)
+set_tests_properties(c_api_example PROPERTIES
+  PASS_REGULAR_EXPRESSION "charts: [1-9][0-9]*\n.*valid: 1,.*progress reached 100%.*bad mesh: invalid mesh: triangle 0, corner 2: vertex index 99 is out of range \\(8 vertices\\).*example: ok")
+
+# apps/examples/embed built as another project would: against the installed
+# package (cmake --install --component seamgen_dev), then run.
+add_test(NAME api_embed_example
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/embed -DCXX=${CMAKE_CXX_COMPILER}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_test.cmake)
+set_tests_properties(api_embed_example PROPERTIES TIMEOUT 300)
