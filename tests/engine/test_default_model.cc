@@ -28,8 +28,16 @@ using seamgen::Model;
 using seamgen::Session;
 
 const std::string kSource = std::string(SEAMGEN_SOURCE_DIR) + "/";
-const std::string kModelPath = kSource + "models/default.sgw";
-const std::string kGoldenPath = kSource + "tests/data/golden/default_golden.sgw";
+// $SEAMGEN_TEST_DEFAULT_MODEL / $SEAMGEN_TEST_DEFAULT_GOLDEN point the parity
+// checks at a newly exported model and its goldens before they replace
+// models/default.sgw (the "embeds" case then reports the mismatch).
+std::string env_or(const char* name, const std::string& fallback) {
+  const char* v = std::getenv(name);
+  return v && *v ? std::string(v) : fallback;
+}
+const std::string kModelPath = env_or("SEAMGEN_TEST_DEFAULT_MODEL", kSource + "models/default.sgw");
+const std::string kGoldenPath =
+    env_or("SEAMGEN_TEST_DEFAULT_GOLDEN", kSource + "tests/data/golden/default_golden.sgw");
 
 // Ends the test as skipped (ctest SKIP_RETURN_CODE 4) unless the build embeds
 // models/default.sgw and the goldens exist.
@@ -166,6 +174,8 @@ TEST_CASE("default model: the goldens were made from models/default.sgw, which t
   std::printf("[default model] %s, %zu bytes\n", m->summary().c_str(), file.size());
   CHECK(m->config().n_points == meta_i64("golden.n_points"));
   CHECK(m->config().t_max == meta_i64("golden.t_max"));
+  if (golden().metadata().find("golden.cues") != nullptr)  // goldens written since the cue bonus
+    CHECK(m->config().cues == meta_i64("golden.cues"));
 }
 
 TEST_CASE("default model: greedy and sampled sequences are identical to the reference on every golden part") {
