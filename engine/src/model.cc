@@ -1,5 +1,6 @@
 // Model loading: metadata -> ModelConfig, then every tensor of SeamModel
 // bound and shape-checked against that config (trainer/model.py names).
+#include <cmath>
 #include <atomic>
 #include <cstring>
 #include <deque>
@@ -107,6 +108,17 @@ ModelConfig read_config(const wf::WeightsFile& f, const std::string& label) {
     c.cue_features = kCueFeatures;
     c.cue_hidden = meta_int(f, label, "pointer.cue_hidden", 1, 1 << 12);
     c.cue_dim = meta_int(f, label, "pointer.cue_dim", 1, 1 << 12);
+  }
+  // Grouped stop decision (SAMPLING.md): absent or 0 = plain greedy / draw.
+  if (f.metadata().find("decoding.group_stop") != nullptr) {
+    const int64_t g = meta_i64(f, label, "decoding.group_stop");
+    if (g != 0 && g != 1)
+      fail(label, "metadata decoding.group_stop = " + std::to_string(g) + " is not supported (0 or 1)");
+    c.group_stop = static_cast<int>(g);
+    if (f.metadata().find("decoding.eoc_bias") != nullptr) c.eoc_bias = meta_f64(f, label, "decoding.eoc_bias");
+    if (f.metadata().find("decoding.eos_bias") != nullptr) c.eos_bias = meta_f64(f, label, "decoding.eos_bias");
+    if (!std::isfinite(c.eoc_bias) || !std::isfinite(c.eos_bias))
+      fail(label, "metadata decoding.eoc_bias / decoding.eos_bias must be finite");
   }
   return c;
 }

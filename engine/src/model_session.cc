@@ -554,6 +554,64 @@ size_t draw_categorical(const float* logits, size_t n, double temperature, doubl
   return n - 1;
 }
 
+size_t draw_grouped(const uint32_t* ids, const float* logits, size_t n, double temperature,
+                    double u01, bool greedy, double eoc_bias, double eos_bias) {
+  auto z = [&](size_t i) {
+    double v = static_cast<double>(logits[i]);
+    if (ids[i] == static_cast<uint32_t>(kEOC)) v += eoc_bias;
+    else if (ids[i] == static_cast<uint32_t>(kEOS)) v += eos_bias;
+    return v;
+  };
+  double m = -HUGE_VAL;
+  for (size_t i = 0; i < n; ++i) m = std::max(m, z(i));
+  double tot = 0.0;
+  for (size_t i = 0; i < n; ++i) tot += std::exp(z(i) - m);
+  // groups: each leading special token alone, then all vertices [nv, n)
+  size_t nv = 0;
+  while (nv < n && ids[nv] < static_cast<uint32_t>(kVertexToken)) ++nv;
+  double mass[3];
+  size_t lo[3], hi[3], ng = 0;
+  for (size_t i = 0; i < nv && ng < 2; ++i) {
+    mass[ng] = std::exp(z(i) - m) / tot;
+    lo[ng] = i;
+    hi[ng] = i + 1;
+    ++ng;
+  }
+  if (nv < n) {
+    double mv = 0.0;
+    for (size_t i = nv; i < n; ++i) mv += std::exp(z(i) - m);
+    mass[ng] = mv / tot;
+    lo[ng] = nv;
+    hi[ng] = n;
+    ++ng;
+  }
+  size_t g = 0;
+  if (greedy) {
+    for (size_t j = 1; j < ng; ++j)
+      if (mass[j] > mass[g]) g = j;
+    return lo[g] + argmax_first(logits + lo[g], hi[g] - lo[g]);
+  }
+  double w[3], S = 0.0;
+  for (size_t j = 0; j < ng; ++j) {
+    w[j] = mass[j] > 0 ? std::exp(std::log(mass[j]) / temperature) : 0.0;
+    S += w[j];
+  }
+  const double target = u01 * S;
+  double acc = 0.0;
+  g = ng - 1;
+  for (size_t j = 0; j < ng; ++j) {
+    if (target < acc + w[j]) {
+      g = j;
+      break;
+    }
+    acc += w[j];
+  }
+  if (hi[g] - lo[g] == 1) return lo[g];
+  double u2 = w[g] > 0 ? (target - acc) / w[g] : 0.0;
+  u2 = std::min(std::max(u2, 0.0), std::nextafter(1.0, 0.0));
+  return lo[g] + draw_categorical(logits + lo[g], hi[g] - lo[g], temperature, u2);
+}
+
 DecodeResult Session::decode(const DecodeOptions& opt) {
   const int t_max = opt.t_max > 0 ? opt.t_max : cfg_.t_max;
   if (t_max > t_cap_)
@@ -571,8 +629,15 @@ DecodeResult Session::decode(const DecodeOptions& opt) {
     const float* q = forward(in_tok, in_pos, t);
     const std::span<const uint32_t> ids = mask_allowed();
     step_logits(q, ids, lg);
-    const size_t i = opt.greedy ? argmax_first(lg, ids.size())
-                                : draw_categorical(lg, ids.size(), opt.temperature, rng.next_double());
+    size_t i;
+    if (cfg_.group_stop) {
+      const double u = opt.greedy ? 0.0 : rng.next_double();
+      i = draw_grouped(ids.data(), lg, ids.size(), opt.temperature, u, opt.greedy, cfg_.eoc_bias,
+                       cfg_.eos_bias);
+    } else {
+      i = opt.greedy ? argmax_first(lg, ids.size())
+                     : draw_categorical(lg, ids.size(), opt.temperature, rng.next_double());
+    }
     const int tok = static_cast<int>(ids[i]);
     r.tokens.push_back(tok);
     mask_push(tok);

@@ -17,3 +17,9 @@ seamgen_add_test(test_default_model
 seamgen_add_test(test_cues
   SOURCES test_cues.cc
   LIBS seamgen_engine seamgen_weights seamgen_kernels)
+
+# The grouped stop decision (decoding.group_stop) against the reference
+# sampler's draw_grouped (tests/data/golden/grouped_draws.json).
+seamgen_add_test(test_grouped
+  SOURCES test_grouped.cc
+  LIBS seamgen_engine nlohmann_json::nlohmann_json)

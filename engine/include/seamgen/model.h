@@ -63,6 +63,12 @@ struct ModelConfig {
   int cue_features = 0;       // pointer.cue_features: 16 (when cues = 1)
   int cue_hidden = 0;         // pointer.cue_hidden: rows of cue_mlp1
   int cue_dim = 0;            // pointer.cue_dim: rows of cue_mlp2 and cue_q
+  // Grouped stop decision (SAMPLING.md "Grouped stop decision"): [EOC] and
+  // [EOS] compete with the group of all allowed vertices, with log-odds
+  // shifts eoc_bias / eos_bias. 0 (or the key absent): plain decoding.
+  int group_stop = 0;         // decoding.group_stop: 0 or 1
+  double eoc_bias = 0.0;      // decoding.eoc_bias
+  double eos_bias = 0.0;      // decoding.eos_bias
 };
 
 // Number of cue features per candidate (trainer/cues.py N_CUE_FEATURES).
@@ -325,5 +331,10 @@ class Session {
 // with the uniform u01.
 size_t argmax_first(const float* logits, size_t n);
 size_t draw_categorical(const float* logits, size_t n, double temperature, double u01);
+// Grouped stop decision over the allowed candidate ids (ascending; [EOC] = 0,
+// [EOS] = 1 come first): trainer/sampler.py draw_grouped. u01 is ignored
+// when greedy.
+size_t draw_grouped(const uint32_t* ids, const float* logits, size_t n, double temperature,
+                    double u01, bool greedy, double eoc_bias, double eos_bias);
 
 }  // namespace seamgen
