@@ -124,6 +124,10 @@ def model_from_weights(ckpt_path, weights_path):
             n_bf16 += 1
     model.load_state_dict({k: torch.from_numpy(np.ascontiguousarray(v)) for k, v in tensors.items()})
     model.eval()
+    # decoding settings travel in the weights file (export --group-stop/--eos-bias/--eoc-bias)
+    cfg.group_stop = int(md.get("decoding.group_stop", 0))
+    cfg.eoc_bias = float(md.get("decoding.eoc_bias", 0.0))
+    cfg.eos_bias = float(md.get("decoding.eos_bias", 0.0))
     with open(weights_path, "rb") as f:
         head = f.read(28)
     crc = int.from_bytes(head[24:28], "little")
