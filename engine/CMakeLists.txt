@@ -88,3 +88,9 @@ write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/seamgenConfigVersi
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/seamgenConfig.cmake" "${CMAKE_CURRENT_BINARY_DIR}/seamgenConfigVersion.cmake"
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/seamgen COMPONENT seamgen_dev)
+
+# glTF 2.0 in and out (gltf_io.h): tinygltf's header (/usr/include/tiny_gltf.h,
+# found by find_package(TinyGLTF)), its implementation compiled in gltf_io.cc
+# against Debian's nlohmann-json; the shared libtinygltf is not linked.
+target_sources(seamgen_engine PRIVATE src/gltf_io.cc)
+target_link_libraries(seamgen_engine PRIVATE nlohmann_json::nlohmann_json)
