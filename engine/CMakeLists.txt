@@ -21,6 +21,8 @@ target_sources(seamgen_engine PRIVATE
   src/model_cues.cc
   src/generate.cc)
 target_link_libraries(seamgen_engine PRIVATE seamgen_kernels seamgen_weights TBB::tbb)
+# Divide-and-conquer decoding of parts above the patch limit (generate.h).
+target_sources(seamgen_engine PRIVATE src/divide.cc)
 
 # Default model embedded in the library (default_model_bytes()): the
 # SEAMGEN_DEFAULT_MODEL file if set, else models/default.sgw if present, else

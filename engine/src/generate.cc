@@ -1,5 +1,6 @@
 // generate_seams: per-component features, encode and decode, in parallel
-// over components with oneTBB (one Session per worker thread, reused).
+// over components and patches with oneTBB (one Session per worker thread,
+// reused). Divided parts: divide.cc.
 #include "seamgen/generate.h"
 
 #include <tbb/blocked_range.h>
@@ -7,6 +8,8 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <chrono>
 #include <map>
 #include <memory>
@@ -128,20 +131,95 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-void decode_component(const Model& model, Session& session, const Mesh& mesh, const std::vector<int>& comp,
-                      const GenerateOptions& opt, PartSeams& out) {
+// Patch p of a divided part as a mesh of its own: a vertex where the patch
+// touches itself only at that vertex gets one copy per fan, so the patch is
+// manifold. to_part receives the part vertex of every patch vertex.
+Mesh patch_mesh(const Mesh& part, const std::vector<int>& patch_of_tri, int p, std::vector<int>& to_part) {
+  const int F = static_cast<int>(part.num_tris());
+  std::vector<int> tris;
+  for (int t = 0; t < F; ++t)
+    if (patch_of_tri[t] == p) tris.push_back(t);
+  std::vector<int> local(F, -1);
+  for (size_t i = 0; i < tris.size(); ++i) local[tris[i]] = static_cast<int>(i);
+  // Wedges: corners joined across the patch's interior edges.
+  std::vector<int> parent(3 * tris.size());
+  for (size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  auto corner = [&](int t, int v) {
+    for (int k = 0; k < 3; ++k)
+      if (part.tris[t][k] == v) return k;
+    return 0;
+  };
+  for (size_t i = 0; i < tris.size(); ++i) {
+    const int t = tris[i];
+    for (int k = 0; k < 3; ++k) {
+      const int e = part.tri_edges[t][k];
+      const int g = part.edge_tris[e][0] == t ? part.edge_tris[e][1] : part.edge_tris[e][0];
+      if (g < 0 || local[g] < 0) continue;
+      for (int v : {part.edges[e][0], part.edges[e][1]}) {
+        int a = find(3 * static_cast<int>(i) + corner(t, v)), b = find(3 * local[g] + corner(g, v));
+        if (a > b) std::swap(a, b);
+        if (a != b) parent[b] = a;
+      }
+    }
+  }
+  Mesh out;
+  std::vector<int> id(parent.size(), -1);
+  to_part.clear();
+  for (size_t i = 0; i < tris.size(); ++i) {
+    const int t = tris[i];
+    std::array<int, 3> tri;
+    for (int k = 0; k < 3; ++k) {
+      const int r = find(3 * static_cast<int>(i) + k);
+      if (id[r] < 0) {
+        const int v = part.tris[t][k];
+        id[r] = static_cast<int>(out.positions.size());
+        out.positions.push_back(part.positions[v]);
+        out.vertex_input.push_back(part.vertex_input[v]);
+        to_part.push_back(v);
+      }
+      tri[k] = id[r];
+    }
+    out.tris.push_back(tri);
+    out.tri_input_face.push_back(part.tri_input_face[t]);
+    if (!part.tri_input_corner.empty()) out.tri_input_corner.push_back(part.tri_input_corner[t]);
+    out.tri_uv.push_back(part.tri_uv[t]);
+    out.tri_has_uv.push_back(part.tri_has_uv[t]);
+  }
+  build_connectivity(out);
+  return out;
+}
+
+// What one connected component needs across the stages.
+struct Component {
+  Mesh part;
+  std::vector<int> to_mesh;       // part vertex -> Mesh vertex
+  std::vector<int> patch_of_tri;  // divided parts only
+  std::vector<Mesh> patches;
+  std::vector<std::vector<int>> patch_to_part;
+  std::vector<std::vector<Chain>> patch_chains;  // part vertex ids
+};
+
+struct DecodeOut {
+  std::vector<int> tokens;
+  int steps = 0;
+  bool hit_t_max = false;
+  double encode_ms = 0, decode_ms = 0;
+};
+
+DecodeOut decode_part(const Model& model, Session& session, const Mesh& part, uint64_t seed,
+                      const GenerateOptions& opt) {
+  DecodeOut out;
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<int> to_mesh;
-  const Mesh part = extract_component(mesh, comp, out.component, &to_mesh);
-  out.n_vertices = static_cast<int>(part.num_vertices());
-  out.n_tris = static_cast<int>(part.num_tris());
-  out.seed = component_seed(opt.seed, out.component);
-  const PartFeatures f = part_features(part, model.config().n_points, out.seed);
+  const PartFeatures f = part_features(part, model.config().n_points, seed);
   session.encode(f.input());
   out.encode_ms = ms_since(t0);
   const auto t1 = std::chrono::steady_clock::now();
   DecodeOptions d;
-  d.seed = out.seed;
+  d.seed = seed;
   d.temperature = opt.temperature;
   d.greedy = opt.greedy;
   d.t_max = opt.t_max;
@@ -150,9 +228,22 @@ void decode_component(const Model& model, Session& session, const Mesh& mesh, co
   out.tokens = std::move(r.tokens);
   out.steps = static_cast<int>(out.tokens.size());
   out.hit_t_max = r.hit_t_max;
-  out.chains = chains_from_tokens(out.tokens);
-  for (Chain& c : out.chains)
-    for (int& v : c.verts) v = to_mesh[v];
+  return out;
+}
+
+// Runs fn(i) for i in [0, n) on `threads` workers (serially when 1).
+template <class Fn>
+void for_each_index(int n, int threads, Fn&& fn) {
+  if (threads == 1 || n <= 1) {
+    for (int i = 0; i < n; ++i) fn(i);
+    return;
+  }
+  tbb::task_arena arena(threads);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& r) {
+      for (int i = r.begin(); i != r.end(); ++i) fn(i);
+    });
+  });
 }
 
 }  // namespace
@@ -163,6 +254,8 @@ GenerateResult generate_seams(const Model& model, const Mesh& mesh, const Genera
     throw Error(ErrorCode::kInvalidArgument, "temperature must be > 0 (or use greedy decoding)");
   if (opt.threads < 0) throw Error(ErrorCode::kInvalidArgument, "threads must be >= 0");
   if (opt.t_max < 0) throw Error(ErrorCode::kInvalidArgument, "t_max must be >= 0");
+  if (opt.max_patch_tris < 0) throw Error(ErrorCode::kInvalidArgument, "max_patch_tris must be >= 0");
+  if (std::isnan(opt.max_chart_curvature)) throw Error(ErrorCode::kInvalidArgument, "max_chart_curvature is NaN");
   GenerateResult res;
   std::vector<int> comp;
   const int n_comp = mesh.num_tris() ? connected_components(mesh, comp) : 0;
@@ -172,21 +265,108 @@ GenerateResult generate_seams(const Model& model, const Mesh& mesh, const Genera
   // More threads than cores only makes TBB warn; the result does not depend on it.
   const int cores = tbb::this_task_arena::max_concurrency();
   const int threads = opt.threads > 0 ? std::min(opt.threads, cores) : cores;
-  res.stats.threads = std::min(threads, std::max(n_comp, 1));
-  if (threads == 1 || n_comp <= 1) {
-    Session& s = thread_session(model, t_cap);
-    for (int c = 0; c < n_comp; ++c) decode_component(model, s, mesh, comp, opt, res.parts[c]);
-  } else {
-    tbb::task_arena arena(threads);
-    arena.execute([&] {
-      tbb::parallel_for(tbb::blocked_range<int>(0, n_comp, 1), [&](const tbb::blocked_range<int>& r) {
-        Session& s = thread_session(model, t_cap);
-        for (int c = r.begin(); c != r.end(); ++c) decode_component(model, s, mesh, comp, opt, res.parts[c]);
-      });
-    });
+
+  // 1. Extract every part; divide the ones above the patch limit.
+  std::vector<Component> comps(n_comp);
+  for_each_index(n_comp, threads, [&](int c) {
+    Component& k = comps[c];
+    PartSeams& out = res.parts[c];
+    k.part = extract_component(mesh, comp, c, &k.to_mesh);
+    out.n_vertices = static_cast<int>(k.part.num_vertices());
+    out.n_tris = static_cast<int>(k.part.num_tris());
+    out.seed = component_seed(opt.seed, c);
+    if (opt.max_patch_tris > 0 && out.n_tris > opt.max_patch_tris) {
+      const auto td = std::chrono::steady_clock::now();
+      int n_patches = 0;
+      k.patch_of_tri = divide_part(k.part, opt.max_patch_tris, &n_patches);
+      k.patches.resize(n_patches);
+      k.patch_to_part.resize(n_patches);
+      k.patch_chains.resize(n_patches);
+      out.patches.resize(n_patches);
+      for (int p = 0; p < n_patches; ++p) {
+        k.patches[p] = patch_mesh(k.part, k.patch_of_tri, p, k.patch_to_part[p]);
+        out.patches[p].n_vertices = static_cast<int>(k.patches[p].num_vertices());
+        out.patches[p].n_tris = static_cast<int>(k.patches[p].num_tris());
+        out.patches[p].seed = patch_seed(out.seed, p);
+      }
+      out.divide_ms = ms_since(td);
+    }
+  });
+
+  // 2. Decode every whole part and every patch: independent units.
+  std::vector<std::pair<int, int>> units;  // (component, patch or -1)
+  for (int c = 0; c < n_comp; ++c) {
+    if (comps[c].patches.empty()) units.push_back({c, -1});
+    for (int p = 0; p < static_cast<int>(comps[c].patches.size()); ++p) units.push_back({c, p});
   }
+  std::vector<DecodeOut> decoded(units.size());
+  for_each_index(static_cast<int>(units.size()), threads, [&](int u) {
+    const auto [c, p] = units[u];
+    Session& s = thread_session(model, t_cap);
+    if (p < 0) {
+      decoded[u] = decode_part(model, s, comps[c].part, res.parts[c].seed, opt);
+      return;
+    }
+    decoded[u] = decode_part(model, s, comps[c].patches[p], res.parts[c].patches[p].seed, opt);
+    std::vector<Chain> ch = chains_from_tokens(decoded[u].tokens);
+    for (Chain& x : ch)
+      for (int& v : x.verts) v = comps[c].patch_to_part[p][v];
+    comps[c].patch_chains[p] = std::move(ch);
+  });
+  for (size_t u = 0; u < units.size(); ++u) {
+    const auto [c, p] = units[u];
+    PartSeams& out = res.parts[c];
+    DecodeOut& d = decoded[u];
+    out.steps += d.steps;
+    out.hit_t_max = out.hit_t_max || d.hit_t_max;
+    out.encode_ms += d.encode_ms;
+    out.decode_ms += d.decode_ms;
+    if (p < 0) {
+      out.tokens = std::move(d.tokens);
+      out.chains = chains_from_tokens(out.tokens);
+      for (Chain& ch : out.chains)
+        for (int& v : ch.verts) v = comps[c].to_mesh[v];
+    } else {
+      out.patches[p].steps = d.steps;
+      out.patches[p].hit_t_max = d.hit_t_max;
+    }
+  }
+
+  // 3. Divided parts: the patches' seams plus the patch boundaries still needed.
+  for_each_index(n_comp, threads, [&](int c) {
+    Component& k = comps[c];
+    if (k.patches.empty()) return;
+    PartSeams& out = res.parts[c];
+    const auto tm = std::chrono::steady_clock::now();
+    std::vector<int> model_edges;
+    for (size_t p = 0; p < k.patch_chains.size(); ++p) {
+      const std::vector<int> e = chain_edges(k.part, k.patch_chains[p]);
+      out.patches[p].seam_edges = static_cast<int>(e.size());
+      model_edges.insert(model_edges.end(), e.begin(), e.end());
+    }
+    std::sort(model_edges.begin(), model_edges.end());
+    model_edges.erase(std::unique(model_edges.begin(), model_edges.end()), model_edges.end());
+    const std::vector<int> seams = merge_patch_seams(k.part, k.patch_of_tri, model_edges, opt.max_chart_curvature);
+    for (size_t e = 0; e < k.part.edges.size(); ++e) {
+      const auto& et = k.part.edge_tris[e];
+      if (et[1] >= 0 && k.patch_of_tri[et[0]] != k.patch_of_tri[et[1]]) {
+        ++out.patch_boundary_edges;
+        if (!std::binary_search(model_edges.begin(), model_edges.end(), static_cast<int>(e)) &&
+            std::binary_search(seams.begin(), seams.end(), static_cast<int>(e)))
+          ++out.kept_boundary_edges;
+      }
+    }
+    out.chains = trace_chains(k.part, seams);
+    for (Chain& ch : out.chains)
+      for (int& v : ch.verts) v = k.to_mesh[v];
+    out.merge_ms = ms_since(tm);
+  });
+
+  res.stats.threads = std::min(threads, std::max(static_cast<int>(units.size()), 1));
   for (const PartSeams& p : res.parts) {
     ++res.stats.components;
+    res.stats.divided += p.patches.empty() ? 0 : 1;
+    res.stats.patches += static_cast<int>(p.patches.size());
     res.stats.steps += p.steps;
     res.stats.hit_t_max += p.hit_t_max ? 1 : 0;
     res.stats.encode_ms += p.encode_ms;

@@ -23,3 +23,10 @@ seamgen_add_test(test_cues
 seamgen_add_test(test_grouped
   SOURCES test_grouped.cc
   LIBS seamgen_engine nlohmann_json::nlohmann_json)
+
+# Divide-and-conquer decoding of parts above max_patch_tris (divide.cc):
+# known answers on generated grids/spheres/capsules, a 50k-triangle capsule
+# through generate_seams + build_atlas ("[large]").
+seamgen_add_test(test_divide
+  SOURCES test_divide.cc
+  LIBS seamgen_engine)
