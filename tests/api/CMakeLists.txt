@@ -3,7 +3,7 @@
 # silence, C against C++, and (with the engine linked too) the per-component
 # model seams against generate_seams over the whole mesh.
 seamgen_add_test(test_api SOURCES test_api.cc
-  LIBS seamgen_api seamgen_engine)
+  LIBS seamgen_api seamgen_engine Threads::Threads)
 
 # The C example, compiled as C (C99, pedantic), run; its output checked.
 add_executable(c_api_example ${PROJECT_SOURCE_DIR}/apps/examples/c_api/example.c)
@@ -18,6 +18,6 @@ set_tests_properties(c_api_example PROPERTIES
 # package (cmake --install --component seamgen_dev), then run.
 add_test(NAME api_embed_example
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/embed -DCXX=${CMAKE_CXX_COMPILER}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/embed -DCXX=${CMAKE_CXX_COMPILER} -DSANITIZE=${SEAMGEN_SANITIZE}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_test.cmake)
 set_tests_properties(api_embed_example PROPERTIES TIMEOUT 300)

@@ -1,7 +1,7 @@
 # The embedding example (apps/examples/embed) as another project builds it:
 # install the seamgen_dev component of this build into a fresh prefix,
 # configure and build the example against that prefix alone, run it.
-#   cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -DCXX=... -P embed_test.cmake
+#   cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -DCXX=... [-DSANITIZE=ON] -P embed_test.cmake
 file(REMOVE_RECURSE "${WORK_DIR}")
 function(run what)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -29,8 +29,12 @@ if(text MATCHES "TBB|OpenMesh|hwy|Eigen|seamgen_engine")
   message(FATAL_ERROR "${targets} names an internal dependency: ${CMAKE_MATCH_0}")
 endif()
 
+set(flags "")
+if(SANITIZE)  # a sanitized libseamgen needs its runtime in the executable too
+  set(flags "-DCMAKE_CXX_FLAGS=-fsanitize=address,undefined")
+endif()
 run("configure" "${CMAKE_COMMAND}" -S "${SOURCE_DIR}/apps/examples/embed" -B "${WORK_DIR}/build"
-    -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_COMPILER=${CXX}" "-DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix")
+    -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_COMPILER=${CXX}" "-DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix" ${flags})
 run("build" "${CMAKE_COMMAND}" --build "${WORK_DIR}/build")
 run("embed_example" "${WORK_DIR}/build/embed_example")
 message("${run_out}")

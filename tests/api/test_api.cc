@@ -16,6 +16,7 @@
 #include <map>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "seamgen/generate.h"
@@ -699,4 +700,27 @@ TEST_CASE("the C API agrees with the C++ API", "[api][c]") {
   seamgen_engine_destroy(eng);
   seamgen_engine_destroy(nullptr);
   seamgen_result_destroy(nullptr);
+}
+
+TEST_CASE("one Engine serves cut() from several threads at once", "[api]") {
+  std::unique_ptr<api::Engine> eng;
+  REQUIRE(api::Engine::create({}, &eng).ok());
+  REQUIRE(eng);
+  CHECK(eng->model_summary().rfind("embedded: ", 0) == 0);
+  const Soup s = obj_cube();
+  api::CutOptions o;
+  o.seed = 6;
+  o.threads = 1;
+  api::CutResult ref;
+  REQUIRE(eng->cut(s.input(), o, &ref).ok());
+  std::vector<api::CutResult> res(4);
+  std::vector<api::Error> err(4);
+  std::vector<std::thread> workers;
+  for (int i = 0; i < 4; ++i) workers.emplace_back([&, i] { err[i] = eng->cut(s.input(), o, &res[i]); });
+  for (std::thread& t : workers) t.join();
+  for (int i = 0; i < 4; ++i) {
+    CHECK(err[i].ok());
+    CHECK(res[i].corner_uvs == ref.corner_uvs);
+    CHECK(res[i].seam_edges == ref.seam_edges);
+  }
 }
