@@ -235,7 +235,9 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
     sizes[i] = {hi[0] - lo[0], hi[1] - lo[1]};
   }
   std::vector<Placement> place;
-  const double scale = pack_rectangles(sizes, opt.margin, opt.rotate_charts, place);
+  // margin 0 still keeps 16 float steps between charts, so that rounding
+  // the UVs to float32 cannot make touching charts overlap.
+  const double scale = pack_rectangles(sizes, std::max(opt.margin, 16.0 / (1 << 24)), opt.rotate_charts, place);
   if (!(scale > 0)) throw Error(ErrorCode::kInternal, "build_atlas: charts could not be packed");
 
   atlas.tri_uv.assign(nt, {});
@@ -248,6 +250,16 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
     for (Vec2& p : uv) {
       Vec2 q = place[i].turned ? Vec2{sizes[i][1] - p[1], p[0]} : p;
       p = {place[i].x + q[0] * scale, place[i].y + q[1] * scale};
+    }
+    const FloatRepair fr = quantise_to_float(c.tris, uv);
+    if (fr.bad_before || fr.overlaps_before) {
+      rep.float_slivers += fr.bad_before;
+      rep.float_moved_vertices += fr.moved_vertices;
+      std::ostringstream note;
+      note << "chart " << i << ": " << fr.bad_before << " triangles too thin for float32 UVs, "
+           << fr.overlaps_before << " pairs overlapping once rounded, " << fr.moved_vertices
+           << " vertices moved" << (fr.bad_after ? " (not enough)" : "");
+      rep.notes.push_back(note.str());
     }
     const Stretch s = area_stretch(c, uv);
     rep.max_area_stretch = std::max(rep.max_area_stretch, s.max);
@@ -280,7 +292,9 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
   rep.charts = atlas.num_charts;
   rep.mean_area_stretch = area3 > 0 ? weighted / area3 : 1;
   rep.utilisation = uv_area;
-  const AtlasCheck check = check_atlas(mesh, atlas);
+  // Validity on the float32 values themselves, with a zero-area threshold
+  // above the one of `seamgen eval` (1e-12 · UV diagonal², diagonal ≤ √2).
+  const AtlasCheck check = check_atlas(mesh, atlas, kFloatMinArea2 / 4);
   if (!check.valid()) throw Error(ErrorCode::kInternal, "build_atlas: invalid atlas: " + check.first_problem);
   if (report) *report = std::move(rep);
   return atlas;

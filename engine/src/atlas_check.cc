@@ -1,6 +1,7 @@
 // Validity of a UV layout: flips, degenerate triangles, range, overlaps.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "atlas_internal.h"
@@ -35,6 +36,27 @@ bool interiors_disjoint(const std::array<Vec2, 3>& a, const std::array<Vec2, 3>&
 }
 
 }  // namespace
+
+double separation(const std::array<Vec2, 3>& a, const std::array<Vec2, 3>& b) {
+  double best = -std::numeric_limits<double>::infinity();
+  for (int pass = 0; pass < 2; ++pass) {
+    const auto& p = pass ? b : a;
+    const auto& q = pass ? a : b;
+    const double orient = signed_area2(p[0], p[1], p[2]) >= 0 ? 1 : -1;
+    for (int k = 0; k < 3; ++k) {
+      const Vec2& s = p[k];
+      const Vec2& e = p[(k + 1) % 3];
+      const double ex = e[0] - s[0], ey = e[1] - s[1];
+      const double len = std::hypot(ex, ey);
+      if (!(len > 0)) continue;
+      const double nx = orient * ey / len, ny = -orient * ex / len;
+      double qmin = 1e300;
+      for (const Vec2& v : q) qmin = std::min(qmin, (v[0] - s[0]) * nx + (v[1] - s[1]) * ny);
+      best = std::max(best, qmin);
+    }
+  }
+  return best;
+}
 
 size_t overlapping_pairs(const std::vector<std::array<Vec2, 3>>& tris, size_t max_pairs,
                          std::vector<std::pair<int, int>>* pairs) {
@@ -84,6 +106,140 @@ size_t overlapping_pairs(const std::vector<std::array<Vec2, 3>>& tris, size_t ma
         }
   }
   return found;
+}
+
+// --- float32 quantisation -------------------------------------------------
+
+double float_area2_floor(const Vec2& a, const Vec2& b, const Vec2& c) {
+  const double l = std::max({std::hypot(b[0] - a[0], b[1] - a[1]), std::hypot(c[0] - b[0], c[1] - b[1]),
+                             std::hypot(a[0] - c[0], a[1] - c[1])});
+  return std::max(kFloatMinArea2, kFloatMinHeight * l);
+}
+
+namespace {
+
+Vec2 to_float(const Vec2& p) {
+  return {static_cast<double>(static_cast<float>(std::clamp(p[0], 0.0, 1.0))),
+          static_cast<double>(static_cast<float>(std::clamp(p[1], 0.0, 1.0)))};
+}
+
+}  // namespace
+
+FloatRepair quantise_to_float(const std::vector<std::array<int, 3>>& tris, std::vector<Vec2>& uv) {
+  FloatRepair rep;
+  for (Vec2& p : uv) p = to_float(p);
+  // Slack of a triangle: twice its signed area above its floor (> 0 = good).
+  auto slack = [&](int t, int v, const Vec2& pv) {
+    const auto& f = tris[t];
+    const Vec2& a = f[0] == v ? pv : uv[f[0]];
+    const Vec2& b = f[1] == v ? pv : uv[f[1]];
+    const Vec2& c = f[2] == v ? pv : uv[f[2]];
+    return signed_area2(a, b, c) - float_area2_floor(a, b, c);
+  };
+  std::vector<int> bad;
+  auto find_bad = [&] {
+    bad.clear();
+    for (size_t t = 0; t < tris.size(); ++t)
+      if (!(slack(static_cast<int>(t), -1, {}) > 0)) bad.push_back(static_cast<int>(t));
+  };
+  find_bad();
+  rep.bad_before = bad.size();
+
+  // Triangles around each vertex (only the vertices of bad triangles move).
+  std::vector<std::vector<int>> fan;
+  auto build_fans = [&] {
+    if (!fan.empty()) return;
+    fan.resize(uv.size());
+    for (size_t t = 0; t < tris.size(); ++t)
+      for (int v : tris[t]) fan[v].push_back(static_cast<int>(t));
+  };
+  if (!bad.empty()) build_fans();
+  auto fan_min = [&](int v, const Vec2& pv) {
+    double m = std::numeric_limits<double>::infinity();
+    for (int t : fan[v]) m = std::min(m, slack(t, v, pv));
+    return m;
+  };
+  // Moves of a vertex on a float grid around it: 9×9 offsets of 2^k float
+  // steps (2^-24, the spacing of floats in [0.5, 1)), k = 0..14, best first
+  // improvement of the worst slack over the vertex's triangles.
+  const double step0 = std::ldexp(1.0, -24);
+  std::vector<uint8_t> moved(uv.size(), 0);
+  for (int pass = 0; pass < 64 && !bad.empty(); ++pass) {
+    bool progress = false;
+    for (int t : bad) {
+      if (slack(t, -1, {}) > 0) continue;
+      for (int v : tris[t]) {
+        const double now = fan_min(v, uv[v]);
+        double best = now;
+        Vec2 best_p = uv[v];
+        for (int k = 0; k <= 14 && !(best > 0); ++k) {
+          const double s = std::ldexp(step0, k);
+          for (int i = -4; i <= 4; ++i)
+            for (int j = -4; j <= 4; ++j) {
+              if (i == 0 && j == 0) continue;
+              const Vec2 q = to_float({uv[v][0] + i * s, uv[v][1] + j * s});
+              const double m = fan_min(v, q);
+              if (m > best) best = m, best_p = q;
+            }
+        }
+        if (best > now) {
+          uv[v] = best_p;
+          moved[v] = 1;
+          progress = true;
+        }
+        if (slack(t, -1, {}) > 0) break;
+      }
+    }
+    find_bad();  // a move may push a neighbour under its floor
+    if (!progress) break;
+  }
+  rep.bad_after = bad.size();
+
+  // Rounding can also close a gap of a few float steps where a chart's
+  // boundary nearly touches itself: the vertices of each overlapping pair
+  // move on the float grid to the position that best separates the pair,
+  // keeping every triangle around them above its floor.
+  auto tri_uv = [&](int t, int v, const Vec2& pv) {
+    std::array<Vec2, 3> r;
+    for (int k = 0; k < 3; ++k) r[k] = tris[t][k] == v ? pv : uv[tris[t][k]];
+    return r;
+  };
+  std::vector<std::array<Vec2, 3>> all(tris.size());
+  for (int pass = 0; pass < 16; ++pass) {
+    for (size_t t = 0; t < tris.size(); ++t) all[t] = tri_uv(static_cast<int>(t), -1, {});
+    std::vector<std::pair<int, int>> pairs;
+    if (!overlapping_pairs(all, 64, &pairs)) break;
+    build_fans();
+    rep.overlaps_before += pass == 0 ? pairs.size() : 0;
+    bool progress = false;
+    for (const auto& [ti, tj] : pairs) {
+      for (int v : {tris[ti][0], tris[ti][1], tris[ti][2], tris[tj][0], tris[tj][1], tris[tj][2]}) {
+        const double now = separation(tri_uv(ti, v, uv[v]), tri_uv(tj, v, uv[v]));
+        if (now > 0) break;
+        double best = now;
+        Vec2 best_p = uv[v];
+        for (int k = 0; k <= 10 && !(best > 0); ++k) {
+          const double s = std::ldexp(step0, k);
+          for (int i = -4; i <= 4; ++i)
+            for (int j = -4; j <= 4; ++j) {
+              if (i == 0 && j == 0) continue;
+              const Vec2 q = to_float({uv[v][0] + i * s, uv[v][1] + j * s});
+              if (!(fan_min(v, q) > 0)) continue;
+              const double sep = separation(tri_uv(ti, v, q), tri_uv(tj, v, q));
+              if (sep > best) best = sep, best_p = q;
+            }
+        }
+        if (best > now) {
+          uv[v] = best_p;
+          moved[v] = 1;
+          progress = true;
+        }
+      }
+    }
+    if (!progress) break;
+  }
+  rep.moved_vertices = static_cast<size_t>(std::count(moved.begin(), moved.end(), 1));
+  return rep;
 }
 
 }  // namespace atlas_detail

@@ -95,6 +95,34 @@ Stretch area_stretch(const ChartMesh& c, const std::vector<Vec2>& uv);
 size_t overlapping_pairs(const std::vector<std::array<Vec2, 3>>& tris, size_t max_pairs,
                          std::vector<std::pair<int, int>>* pairs = nullptr);
 
+// The atlas as written: every UV is a float32 value (what an OBJ reader
+// parsing the printed digits as float gets back), and every triangle keeps,
+// on those values, twice its signed UV area above
+//   floor = max(kFloatMinArea2, kFloatMinHeight · longest UV edge),
+// i.e. a height of 4 float steps (2^-24 each, the spacing of floats in
+// [0.5, 1)) over its longest edge and an area far above the zero-area
+// threshold of `seamgen eval` (1e-12 · UV diagonal²). A sliver that is
+// valid in double but not after rounding (a nearly collinear 3D triangle)
+// has its vertices moved on the float grid: each vertex of a failing
+// triangle takes the nearby float position (9×9 offsets of 2^k steps,
+// k = 0..14) that best raises the worst slack of the triangles around it.
+// Pairs of triangles that rounding made overlap (a boundary that nearly
+// touches itself) are then pushed apart the same way.
+constexpr double kFloatMinHeight = 4.0 / (1 << 24);
+constexpr double kFloatMinArea2 = 1e-11;
+double float_area2_floor(const Vec2& a, const Vec2& b, const Vec2& c);
+struct FloatRepair {
+  size_t bad_before = 0;      // triangles under the floor right after rounding
+  size_t bad_after = 0;       // after the moves (0 = all good)
+  size_t overlaps_before = 0; // overlapping pairs within the chart after rounding
+  size_t moved_vertices = 0;
+};
+// How far apart two UV triangles are: the largest gap along an edge normal
+// of either (separating-axis theorem); ≤ 0 when their interiors overlap.
+double separation(const std::array<Vec2, 3>& a, const std::array<Vec2, 3>& b);
+// Rounds uv (in [0,1]², clamped) to float32 and repairs (see above).
+FloatRepair quantise_to_float(const std::vector<std::array<int, 3>>& tris, std::vector<Vec2>& uv);
+
 // Convex hull (counter-clockwise, no collinear points).
 std::vector<Vec2> convex_hull(std::vector<Vec2> pts);
 // Rotation angle that makes the hull's bounding box smallest in area.

@@ -5,15 +5,19 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 
 #include "seamgen/atlas.h"
 #include "seamgen/dataset.h"
 #include "seamgen/error.h"
 #include "seamgen/mesh.h"
+#include "seamgen/metrics.h"
+#include "seamgen/obj_writer.h"
 #include "seamgen/seams.h"
 #include "test_meshes.h"
 
@@ -168,7 +172,7 @@ TEST_CASE("a cube cut along all 12 edges gives 6 square charts", "[atlas]") {
   CHECK(rep.max_area_stretch == Approx(1).epsilon(1e-6));
   CHECK(rep.added_disk_edges + rep.added_boundary_edges + rep.added_stretch_edges == 0);
   CHECK(a.seam_edges == seams);
-  require_one_density(m0, a, 1e-9);
+  require_one_density(m0, a, 1e-6);  // UVs are float32 values
   CHECK(rep.utilisation > 0.5);
 }
 
@@ -375,6 +379,192 @@ TEST_CASE("the artist seams of every fixture part give valid atlases", "[atlas][
   CHECK(parts > 0);
 }
 
+// --- the atlas as written: float32 UVs -------------------------------------
+namespace {
+
+// A disc fan whose rim has a "cap" between each two rim points: a rim vertex
+// only delta (1e-9 .. 5e-8) outside the chord, so the cap triangle is valid in
+// double but thinner than a float32 step once packed.
+Shape capped_fan(int n) {
+  Shape s;
+  s.positions.push_back({0, 0, 0});
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * i / n;
+    s.positions.push_back({std::cos(a), std::sin(a), 0});
+  }
+  for (int i = 0; i < n; ++i) {
+    const Vec3& p = s.positions[1 + i];
+    const Vec3& q = s.positions[1 + (i + 1) % n];
+    const double delta = 1e-9 * (1 + (i * 7) % 50);
+    const double a = 2 * M_PI * (i + 0.5) / n;
+    const Vec3 m{0.5 * (p[0] + q[0]) + delta * std::cos(a), 0.5 * (p[1] + q[1]) + delta * std::sin(a), 0};
+    s.positions.push_back(m);
+    const int im = static_cast<int>(s.positions.size()) - 1;
+    s.tris.push_back({0, 1 + i, im});
+    s.tris.push_back({0, im, 1 + (i + 1) % n});
+    s.tris.push_back({1 + i, im, 1 + (i + 1) % n});  // the cap
+  }
+  return s;
+}
+
+// A strip 1 long and 1e-8 wide, every triangle a cap, next to a unit square
+// (a second part): packed beside or above the square, the strip's width is
+// far below one float32 step there (2^-24 in [0.5, 1)).
+Shape thin_strip_and_square(int n, double width = 1e-8) {
+  Shape s = grid(4, 0);
+  for (Vec3& p : s.positions) p[2] = 1;  // apart from the strip
+  const int o = static_cast<int>(s.positions.size());
+  for (int i = 0; i <= n; ++i) s.positions.push_back({double(i) / n, 0, 0});
+  for (int i = 0; i < n; ++i) s.positions.push_back({(i + 0.5) / n, width, 0});
+  auto b = [&](int i) { return o + n + 1 + i; };
+  for (int i = 0; i < n; ++i) {
+    s.tris.push_back({o + i, o + i + 1, b(i)});
+    if (i + 1 < n) s.tris.push_back({o + i + 1, b(i + 1), b(i)});
+  }
+  return s;
+}
+
+// Every UV a float32 value; every triangle, on those values, counter-clockwise
+// with an area far above zero in double and in float arithmetic.
+void require_float_valid(const Atlas& a) {
+  double lo[2] = {1, 1}, hi[2] = {0, 0};
+  for (const auto& t : a.tri_uv)
+    for (const Vec2& p : t)
+      for (int d = 0; d < 2; ++d) {
+        REQUIRE(static_cast<double>(static_cast<float>(p[d])) == p[d]);
+        lo[d] = std::min(lo[d], p[d]), hi[d] = std::max(hi[d], p[d]);
+      }
+  const double diag2 = (hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]);
+  for (size_t t = 0; t < a.tri_uv.size(); ++t) {
+    const auto& u = a.tri_uv[t];
+    const double ad = 0.5 * ((u[1][0] - u[0][0]) * (u[2][1] - u[0][1]) - (u[1][1] - u[0][1]) * (u[2][0] - u[0][0]));
+    float f[3][2];
+    for (int k = 0; k < 3; ++k) f[k][0] = static_cast<float>(u[k][0]), f[k][1] = static_cast<float>(u[k][1]);
+    const float af = (f[1][0] - f[0][0]) * (f[2][1] - f[0][1]) - (f[1][1] - f[0][1]) * (f[2][0] - f[0][0]);
+    INFO("triangle " << t << ": area " << ad);
+    REQUIRE(ad > 1e-12 * diag2);
+    REQUIRE(af > 0);
+  }
+}
+
+// Writes the atlas as OBJ, reads it back as `seamgen eval` does (float32
+// UVs) and returns its metrics.
+UvMetrics round_trip(const InputMesh& in, const Mesh& m, const Atlas& a, const std::string& name) {
+  const std::string path = temp_dir() + "/" + name + ".obj";
+  {
+    std::ofstream f(path, std::ios::binary);
+    f << obj_with_uvs(in, m, a.tri_uv, a.tri_chart);
+  }
+  const Mesh back = build_mesh(load_mesh(path), BuildOptions{}, nullptr);
+  REQUIRE(back.num_tris() == m.num_tris());
+  return compute_metrics(back);
+}
+
+// The same with only the UVs read back: the vt lines parsed as float32
+// (strtof) onto the mesh's own double positions, for shapes whose 3D slivers
+// would not survive float32 positions themselves.
+UvMetrics uv_round_trip(const InputMesh& in, const Mesh& m, const Atlas& a) {
+  ObjWriteReport wrep;
+  std::istringstream text(obj_with_uvs(in, m, a.tri_uv, a.tri_chart, &wrep));
+  REQUIRE(wrep.split_polygons == 0);
+  std::vector<Vec2> vt;
+  std::vector<std::vector<int>> face_vt;
+  std::string line;
+  while (std::getline(text, line)) {
+    if (line.rfind("vt ", 0) == 0) {
+      char* end = nullptr;
+      const float u = std::strtof(line.c_str() + 3, &end);
+      const float v = std::strtof(end, nullptr);
+      vt.push_back({u, v});
+    } else if (line.rfind("f ", 0) == 0) {
+      std::istringstream ls(line.substr(2));
+      std::string tok;
+      face_vt.emplace_back();
+      while (ls >> tok) face_vt.back().push_back(std::stoi(tok.substr(tok.find('/') + 1)) - 1);
+    }
+  }
+  REQUIRE(face_vt.size() == in.num_faces());
+  Mesh back = m;
+  back.tri_uv.assign(m.num_tris(), {});
+  for (size_t t = 0; t < m.num_tris(); ++t) {
+    const int f = m.tri_input_face[t];
+    for (int k = 0; k < 3; ++k) back.tri_uv[t][k] = vt.at(face_vt.at(f).at(m.tri_input_corner[t][k] - in.face_offsets[f]));
+  }
+  back.tri_has_uv.assign(m.num_tris(), 1);
+  back.has_uv = true;
+  return compute_metrics(back);
+}
+
+void require_round_trip_valid(const UvMetrics& r) {
+  CHECK(r.faces_without_uv == 0);
+  CHECK(r.zero_area_uv == 0);
+  CHECK(r.flipped == 0);
+  CHECK(r.overlap_pairs == 0);
+  REQUIRE(r.valid());
+}
+
+}  // namespace
+
+TEST_CASE("slivers valid in double stay valid as float32 UVs after the OBJ round trip", "[atlas][float]") {
+  for (const bool strip : {false, true}) {
+    INFO((strip ? "thin strip" : "capped fan"));
+    const Shape s = strip ? thin_strip_and_square(100) : capped_fan(24);
+    const InputMesh in = without_uvs(s);
+    const Mesh m = build_mesh(in, BuildOptions{}, nullptr);
+    REQUIRE(m.num_tris() == s.tris.size());
+    AtlasReport rep;
+    const Atlas a = build_atlas(m, {}, AtlasOptions{}, &rep);
+    require_valid(m, a);
+    // The shape does reproduce the problem: rounding alone breaks triangles.
+    CHECK(rep.float_slivers > 0);
+    CHECK(rep.float_moved_vertices > 0);
+    CHECK(a.num_charts == (strip ? 2 : 1));
+    require_float_valid(a);
+    require_round_trip_valid(uv_round_trip(in, m, a));
+  }
+}
+
+TEST_CASE("a planar grid needs no float32 repair", "[atlas][float]") {
+  const Shape s = grid(6);
+  const Mesh m = mesh_of(s);
+  AtlasReport rep;
+  const Atlas a = build_atlas(m, {}, AtlasOptions{}, &rep);
+  CHECK(rep.float_slivers == 0);
+  CHECK(rep.float_moved_vertices == 0);
+  require_float_valid(a);
+}
+
+// Quaternius "Bob" (CC0, in the shared data folder when present): with its
+// own UV seams, 4 zero-area and 1 flipped UV triangles once written as OBJ
+// and read back as float32, before UVs were rounded and repaired inside
+// build_atlas.
+TEST_CASE("Quaternius Bob: the written atlas has no flipped or zero-area triangle", "[atlas][float]") {
+  std::string path;
+  const std::filesystem::path root = "/work/shared/data/quaternius-cc0";
+  std::error_code ec;
+  if (std::filesystem::exists(root, ec))
+    for (auto it = std::filesystem::recursive_directory_iterator(root, ec);
+         it != std::filesystem::recursive_directory_iterator(); it.increment(ec)) {
+      if (ec) break;
+      if (it->path().filename() == "Bob.obj") {
+        path = it->path().string();
+        break;
+      }
+    }
+  if (path.empty()) {
+    std::fprintf(stderr, "skipped: no Bob.obj under %s\n", root.c_str());
+    std::_Exit(4);
+  }
+  const InputMesh in = load_mesh(path);
+  const Mesh m = build_mesh(in, BuildOptions{}, nullptr);
+  AtlasReport rep;
+  const Atlas a = build_atlas(m, seam_edges_from_uv(m), AtlasOptions{}, &rep);
+  require_valid(m, a);
+  CHECK(rep.float_slivers > 0);
+  require_float_valid(a);
+  require_round_trip_valid(round_trip(in, m, a, "bob"));
+}
+
 // The real validation parts (hidden; run by hand when data/dataset exists):
 //   build-atlas/tests/atlas/test_atlas "[.validation]"
 // Prints the share of valid atlases, charts vs the artist's UV islands,
@@ -392,8 +582,9 @@ void validation_run(bool artist_seams) {
   std::sort(files.begin(), files.end());
   size_t parts = 0, valid = 0, failed = 0, tris = 0;
   double charts = 0, islands = 0, mean_stretch = 0, max_stretch = 0, ms = 0, ms_max = 0;
-  double util = 0;
+  double util = 0, distortion = 0, angle = 0;
   size_t repaired = 0, added = 0, disk = 0, joins = 0, splits = 0, tutte = 0;
+  size_t rt_valid = 0, rt_zero = 0, rt_flipped = 0, rt_overlaps = 0, rt_unmapped = 0, slivers = 0, moved = 0;
   for (const auto& path : files) {
     std::ifstream in(path);
     std::string line;
@@ -426,11 +617,22 @@ void validation_run(bool artist_seams) {
       tris += m.num_tris();
       try {
         AtlasReport rep;
-        const auto t0 = std::chrono::steady_clock::now();
+        // CPU time of this thread (the machine may be busy with other work).
+        timespec c0{}, c1{};
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
         const Atlas a = build_atlas(m, seams, AtlasOptions{}, &rep);
-        const double dt = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+        const double dt = (c1.tv_sec - c0.tv_sec) * 1e3 + (c1.tv_nsec - c0.tv_nsec) * 1e-6;
         ms += dt, ms_max = std::max(ms_max, dt);
         if (check_atlas(m, a).valid()) ++valid;
+        // As written: the OBJ's vt digits read back as float32.
+        const UvMetrics r = uv_round_trip(im, m, a);
+        rt_valid += r.valid();
+        rt_zero += r.zero_area_uv, rt_flipped += r.flipped, rt_overlaps += r.overlap_pairs;
+        rt_unmapped += r.faces_without_uv;
+        distortion += r.distortion, angle += r.angle_preservation;
+        slivers += rep.float_slivers, moved += rep.float_moved_vertices;
+        if (!r.valid()) std::printf("invalid after the float32 round trip: %s\n", j.value("id", "").c_str());
         charts += a.num_charts;
         islands += j.value("n_uv_islands", 0);
         mean_stretch += rep.mean_area_stretch;
@@ -443,7 +645,7 @@ void validation_run(bool artist_seams) {
         repaired += add > 0;
       } catch (const std::exception& e) {
         ++failed;
-        UNSCOPED_INFO(j.value("id", "") << ": " << e.what());
+        std::printf("failed: %s: %s\n", j.value("id", "").c_str(), e.what());
       }
     }
   }
@@ -451,14 +653,21 @@ void validation_run(bool artist_seams) {
       "%s\nvalidation parts: %zu (%zu triangles), valid %zu (%.2f%%), failed %zu\n"
       "charts/part %.2f vs artist islands/part %.2f; parts repaired %zu, added edges %zu\n"
       "area stretch: mean of part means %.4f, max %.3f; utilisation mean %.3f\n"
-      "time: %.3f ms/part mean, %.3f ms max\n"
+      "CPU time: %.3f ms/part mean, %.3f ms max\n"
       "added edges by cause: disk %zu, boundary joins %zu, stretch/overlap splits %zu (%zu splits); Tutte starts %zu\n",
       artist_seams ? "artist seams" : "no seams (every part cut open by make_disk)", parts, tris, valid, parts ? 100.0 * valid / parts : 0.0, failed, charts / std::max<size_t>(parts, 1),
       islands / std::max<size_t>(parts, 1), repaired, added, mean_stretch / std::max<size_t>(parts, 1),
       max_stretch, util / std::max<size_t>(parts, 1), ms / std::max<size_t>(parts, 1), ms_max, disk, joins,
       added - disk - joins, splits, tutte);
+  const double np = static_cast<double>(std::max<size_t>(parts, 1));
+  std::printf(
+      "as written (OBJ vt read back as float32): valid %zu of %zu; zero-area %zu, flipped %zu, overlapping pairs %zu, "
+      "unmapped %zu\n"
+      "distortion mean %.4f, angle preservation mean %.4f; slivers repaired %zu (%zu vertices moved)\n",
+      rt_valid, parts, rt_zero, rt_flipped, rt_overlaps, rt_unmapped, distortion / np, angle / np, slivers, moved);
   CHECK(failed == 0);
   CHECK(valid == parts);
+  CHECK(rt_valid == parts);
 }
 }  // namespace
 

@@ -18,9 +18,17 @@
 //     ──pack──► each chart rotated to its minimal-area bounding box (rotating
 //               calipers), one texel density for all, skyline-packed into
 //               [0,1]² with a margin, no overlap
+//     ──float32──► every UV rounded to a float32 value (what an OBJ reader
+//                  parsing the printed digits as float gets back); a sliver
+//                  that rounding would flatten or flip (a nearly collinear
+//                  3D triangle) has its vertices moved a few float steps
+//                  until each triangle keeps a height of 4 float steps
+//                  (2^-24) over its longest edge
 //
 // build_atlas always returns a valid atlas (every triangle mapped, no flipped
-// or degenerate UV triangle, no overlap) or throws Error(kInternal).
+// or degenerate UV triangle, no overlap), checked on the float32 values it
+// returns, so the OBJ written from it is valid as read back; or it throws
+// Error(kInternal).
 #pragma once
 
 #include <string>
@@ -63,6 +71,11 @@ struct AtlasReport {
   double max_area_stretch = 0;    // over all triangles, after flattening
   double mean_area_stretch = 0;   // 3D-area-weighted mean over all triangles
   double utilisation = 0;         // UV area of all charts / area of [0,1]²
+  // UVs are rounded to float32 (what an OBJ reader gets back): triangles
+  // too thin for that (a nearly collinear 3D triangle) and the vertices moved
+  // on the float grid to repair them.
+  size_t float_slivers = 0;
+  size_t float_moved_vertices = 0;
 };
 
 struct Atlas {
