@@ -383,17 +383,16 @@ std::vector<int> merge_patch_seams(const Mesh& m, const std::vector<int>& patch_
   for (int e = 0; e < E; ++e)
     if (cut[e] == 1) on_seam[m.edges[e][0]] = on_seam[m.edges[e][1]] = 1;
   ChartTopology topo(m);
-  std::vector<int> chart(F);
+  // Initial charts: triangles joined across uncut edges.
+  std::vector<int> label(F, -1);
   std::vector<std::vector<int>> faces;
-  auto label = [&] {
-    std::fill(chart.begin(), chart.end(), -1);
-    faces.clear();
+  {
     std::vector<int> stack;
     for (int s = 0; s < F; ++s) {
-      if (chart[s] >= 0) continue;
+      if (label[s] >= 0) continue;
       const int c = static_cast<int>(faces.size());
       faces.emplace_back();
-      chart[s] = c;
+      label[s] = c;
       stack.push_back(s);
       while (!stack.empty()) {
         const int t = stack.back();
@@ -402,31 +401,114 @@ std::vector<int> merge_patch_seams(const Mesh& m, const std::vector<int>& patch_
         for (int k = 0; k < 3; ++k) {
           const int e = m.tri_edges[t][k];
           const int g = other_tri(m, e, t);
-          if (g < 0 || cut[e] || chart[g] >= 0) continue;
-          chart[g] = c;
+          if (g < 0 || cut[e] || label[g] >= 0) continue;
+          label[g] = c;
           stack.push_back(g);
         }
       }
     }
-  };
+  }
   auto joined_now = [&](int e) { return cut[e] == 0 && !m.is_boundary_edge(e); };
+  const int C0 = static_cast<int>(faces.size());
+  std::vector<int> chi(C0);
+  std::vector<double> curv(C0);
+  for (int c = 0; c < C0; ++c) std::tie(chi[c], curv[c]) = topo.eval(faces[c], joined_now);
+  faces.clear();
+  UnionFind charts;
+  charts.parent.resize(C0);
+  std::iota(charts.parent.begin(), charts.parent.end(), 0);
+  auto chart_of = [&](int t) { return charts.find(label[t]); };
+
+  // Triangles around each vertex (CSR) for the local join tests.
+  std::vector<int> vt_off(m.num_vertices() + 1, 0), vt;
+  for (const auto& T : m.tris)
+    for (int v : T) ++vt_off[v + 1];
+  for (size_t v = 0; v < m.num_vertices(); ++v) vt_off[v + 1] += vt_off[v];
+  vt.resize(vt_off.back());
+  {
+    std::vector<int> fill(vt_off.begin(), vt_off.end() - 1);
+    for (int t = 0; t < F; ++t)
+      for (int v : m.tris[t]) vt[fill[v]++] = t;
+  }
+  std::vector<char> vboundary(m.num_vertices(), 0);
+  for (int e = 0; e < E; ++e)
+    if (m.is_boundary_edge(e)) vboundary[m.edges[e][0]] = vboundary[m.edges[e][1]] = 1;
+  std::vector<double> abs_deficit(m.num_vertices(), 0);
+  for (size_t v = 0; v < m.num_vertices(); ++v) {
+    double sum = 0;
+    for (int i = vt_off[v]; i < vt_off[v + 1]; ++i) {
+      const auto& T = m.tris[vt[i]];
+      const int k = corner_of(m, vt[i], static_cast<int>(v));
+      const Vec3 x = sub(m.positions[T[(k + 1) % 3]], m.positions[T[k]]);
+      const Vec3 y = sub(m.positions[T[(k + 2) % 3]], m.positions[T[k]]);
+      const double nx = norm(x), ny = norm(y);
+      sum += nx > 0 && ny > 0 ? std::acos(std::clamp(dot(x, y) / (nx * ny), -1.0, 1.0)) : 0.0;
+    }
+    abs_deficit[v] = std::abs(2 * kPi - sum);
+  }
+  // Wedges of v among the triangles of charts a and b (joined across joined
+  // edges), and whether v is interior to them (all its triangles there, all
+  // its edges joined, not on the mesh boundary).
+  auto wedges_at = [&](int v, int a, int b, bool* interior) {
+    const int n = vt_off[v + 1] - vt_off[v];
+    int in_set = 0, joined_edges = 0;
+    std::array<int, 64> par;
+    std::vector<int> big;
+    int* P = par.data();
+    if (n > 64) {
+      big.resize(n);
+      P = big.data();
+    }
+    for (int i = 0; i < n; ++i) P[i] = i;
+    auto find = [&](int x) {
+      while (P[x] != x) x = P[x] = P[P[x]];
+      return x;
+    };
+    int comps = 0;
+    for (int i = 0; i < n; ++i) {
+      const int t = vt[vt_off[v] + i];
+      const int c = chart_of(t);
+      if (c != a && c != b) continue;
+      ++in_set;
+      ++comps;
+    }
+    for (int i = 0; i < n; ++i) {
+      const int t = vt[vt_off[v] + i];
+      const int c = chart_of(t);
+      if (c != a && c != b) continue;
+      for (int k = 0; k < 3; ++k) {
+        const int e = m.tri_edges[t][k];
+        if (m.edges[e][0] != v && m.edges[e][1] != v) continue;
+        const int g = other_tri(m, e, t);
+        if (g < t || !joined_now(e)) continue;  // once per edge
+        const int cg = chart_of(g);
+        if (cg != a && cg != b) continue;
+        ++joined_edges;
+        int j = 0;
+        while (vt[vt_off[v] + j] != g) ++j;
+        const int x = find(i), y = find(j);
+        if (x != y) {
+          P[std::max(x, y)] = std::min(x, y);
+          --comps;
+        }
+      }
+    }
+    *interior = !vboundary[v] && in_set == n && joined_edges == n;
+    return comps;
+  };
 
   for (;;) {
-    label();
-    const int C = static_cast<int>(faces.size());
-    std::vector<int> chi(C);
-    for (int c = 0; c < C; ++c) chi[c] = topo.eval(faces[c], joined_now).first;
     // Removable edges by the pair of charts they separate.
     std::vector<std::tuple<int, int, int>> pe;  // (a, b, e), a < b
     for (int e = 0; e < E; ++e) {
       if (cut[e] != 2) continue;
-      const int a = chart[m.edge_tris[e][0]], b = chart[m.edge_tris[e][1]];
+      const int a = chart_of(m.edge_tris[e][0]), b = chart_of(m.edge_tris[e][1]);
       if (a != b) pe.emplace_back(std::min(a, b), std::max(a, b), e);
     }
     std::sort(pe.begin(), pe.end());
     struct Join {
       double curv, length;
-      int a, b;
+      int a, b, chi;
       std::vector<int> run;
     };
     std::vector<Join> joins;
@@ -434,44 +516,44 @@ std::vector<int> merge_patch_seams(const Mesh& m, const std::vector<int>& patch_
       size_t j = i;
       while (j < pe.size() && std::get<0>(pe[j]) == std::get<0>(pe[i]) && std::get<1>(pe[j]) == std::get<1>(pe[i])) ++j;
       const int a = std::get<0>(pe[i]), b = std::get<1>(pe[i]);
-      // Runs: the shared edges connected through shared vertices; take the longest.
-      std::vector<int> es;
-      for (size_t k = i; k < j; ++k) es.push_back(std::get<2>(pe[k]));
-      std::vector<int> run_of(es.size(), -1);
-      std::vector<double> run_len;
-      for (size_t s = 0; s < es.size(); ++s) {
-        if (run_of[s] >= 0) continue;
-        const int r = static_cast<int>(run_len.size());
-        run_len.push_back(0);
-        std::vector<size_t> st{s};
-        run_of[s] = r;
-        while (!st.empty()) {
-          const size_t x = st.back();
-          st.pop_back();
-          run_len[r] += edge_length(m, es[x]);
-          for (size_t y = 0; y < es.size(); ++y) {
-            if (run_of[y] >= 0) continue;
-            const auto& A = m.edges[es[x]];
-            const auto& B = m.edges[es[y]];
-            auto meet = [&](int v) { return (v == B[0] || v == B[1]) && !on_seam[v]; };
-            if (meet(A[0]) || meet(A[1])) {
-              run_of[y] = r;
-              st.push_back(y);
-            }
-          }
-        }
-      }
+      // Runs: the shared edges connected through shared vertices that are
+      // not on a model seam; take the longest.
+      const int ne = static_cast<int>(j - i);
+      UnionFind runs;
+      runs.parent.resize(ne);
+      std::iota(runs.parent.begin(), runs.parent.end(), 0);
+      std::vector<std::pair<int, int>> at;  // (vertex, edge index)
+      for (int k = 0; k < ne; ++k)
+        for (int v : m.edges[std::get<2>(pe[i + k])])
+          if (!on_seam[v]) at.push_back({v, k});
+      std::sort(at.begin(), at.end());
+      for (size_t k = 1; k < at.size(); ++k)
+        if (at[k].first == at[k - 1].first) runs.unite(at[k].second, at[k - 1].second);
+      std::vector<double> run_len(ne, 0);
+      for (int k = 0; k < ne; ++k) run_len[runs.find(k)] += edge_length(m, std::get<2>(pe[i + k]));
       const int best = static_cast<int>(std::max_element(run_len.begin(), run_len.end()) - run_len.begin());
-      Join jn{0, run_len[best], a, b, {}};
-      for (size_t s = 0; s < es.size(); ++s)
-        if (run_of[s] == best) jn.run.push_back(es[s]);
+      Join jn{0, run_len[best], a, b, 0, {}};
+      for (int k = 0; k < ne; ++k)
+        if (runs.find(k) == best) jn.run.push_back(std::get<2>(pe[i + k]));
+      // chi and curvature of a + b joined along the run, from the run's vertices.
+      std::vector<int> verts;
+      for (int e : jn.run) verts.insert(verts.end(), {m.edges[e][0], m.edges[e][1]});
+      std::sort(verts.begin(), verts.end());
+      verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+      int before = 0, after = 0;
+      bool interior = false;
+      for (int v : verts) before += wedges_at(v, a, b, &interior);
       for (int e : jn.run) cut[e] = 0;
-      std::vector<int> both = faces[a];
-      both.insert(both.end(), faces[b].begin(), faces[b].end());
-      const auto [chi_ab, curv] = topo.eval(both, joined_now);
+      double dcurv = 0;
+      for (int v : verts) {
+        after += wedges_at(v, a, b, &interior);
+        if (interior) dcurv += abs_deficit[v];
+      }
       for (int e : jn.run) cut[e] = 2;
-      jn.curv = curv;
-      if (chi_ab >= chi[a] + chi[b] - 1 && curv <= max_curvature + 1e-9) joins.push_back(std::move(jn));
+      // chi = V - E + F: E drops by the run's edges, V by the wedges merged.
+      jn.chi = chi[a] + chi[b] + static_cast<int>(jn.run.size()) - (before - after);
+      jn.curv = curv[a] + curv[b] + dcurv;
+      if (jn.chi >= chi[a] + chi[b] - 1 && jn.curv <= max_curvature + 1e-9) joins.push_back(std::move(jn));
       i = j;
     }
     if (joins.empty()) break;
@@ -480,11 +562,15 @@ std::vector<int> merge_patch_seams(const Mesh& m, const std::vector<int>& patch_
       if (x.length != y.length) return x.length > y.length;
       return std::make_pair(x.a, x.b) < std::make_pair(y.a, y.b);
     });
-    std::vector<char> used(C, 0);
+    std::vector<char> used(C0, 0);
     for (const Join& jn : joins) {
       if (used[jn.a] || used[jn.b]) continue;
       used[jn.a] = used[jn.b] = 1;
       for (int e : jn.run) cut[e] = 0;
+      charts.unite(jn.a, jn.b);
+      const int r = charts.find(jn.a);
+      chi[r] = jn.chi;
+      curv[r] = jn.curv;
     }
   }
   return result();

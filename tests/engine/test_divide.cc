@@ -330,3 +330,42 @@ TEST_CASE("a 50k-triangle capsule gets seams and a valid atlas", "[divide][large
                     << a.parts[0].kept_boundary_edges << " of " << a.parts[0].patch_boundary_edges
                     << " patch-boundary edges kept, max area stretch " << rep.max_area_stretch);
 }
+
+// Timing table for the README (not run by ctest):
+//   build/tests/engine/test_divide "[.scale]"
+TEST_CASE("scaling: capsules of 10k, 50k and 100k triangles at 1 and 2 threads", "[.scale]") {
+  auto model = seamgen::Model::default_model();
+  struct Size {
+    int seg, cap, cyl;
+  };
+  for (const Size& z : {Size{56, 18, 54}, Size{128, 40, 120}, Size{180, 56, 170}}) {
+    const Mesh m = capsule(z.seg, z.cap, z.cyl, 3.0);
+    std::vector<int> ref;
+    for (int threads : {1, 2}) {
+      seamgen::GenerateOptions o;
+      o.seed = 11;
+      o.threads = threads;
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto r = seamgen::generate_seams(*model, m, o);
+      const double sg = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const std::vector<int> seams = seamgen::chain_edges(m, r.chains());
+      if (threads == 1) ref = seams;
+      CHECK(seams == ref);
+      for (const auto& p : r.parts[0].patches) CHECK(p.n_tris <= o.max_patch_tris);
+      double sa = 0;
+      int charts = 0;
+      if (threads == 1) {
+        const auto t1 = std::chrono::steady_clock::now();
+        seamgen::Atlas atlas;
+        charts = atlas_of(m, seams, &atlas).charts;
+        sa = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+      }
+      WARN(m.num_tris() << " triangles, " << threads << " thread(s): " << r.parts[0].patches.size()
+                        << " patches, seams " << sg << " s (divide " << r.parts[0].divide_ms / 1000 << " s, merge "
+                        << r.parts[0].merge_ms / 1000 << " s, encode+decode CPU "
+                        << (r.stats.encode_ms + r.stats.decode_ms) / 1000 << " s)"
+                        << (threads == 1 ? ", atlas " + std::to_string(sa) + " s, " + std::to_string(charts) + " charts"
+                                         : std::string()));
+    }
+  }
+}
