@@ -512,7 +512,7 @@ TEST_CASE("cue model load errors name the key or tensor") {
   {
     auto b = good;
     rename_tensor(b, "cue_q.weight", "cue_x.weight");
-    CHECK_THAT(load_error(b), Catch::Contains("cue_q.weight"));
+    CHECK(load_error(b) == "bad.sgw: missing tensor cue_q.weight");
   }
   {
     auto b = good;
