@@ -8,6 +8,10 @@
 set -e
 out=tests/data/golden
 /usr/bin/python3 -m trainer.golden -o "$out" --meshes 4
+# the cue model (pointer.cues = 1): tests/data/golden/cues_model.sgw, cues_golden.sgw
+/usr/bin/python3 -m trainer.golden --preset tinyc --prefix cues_ -o "$out" --meshes 4
+# the grouped stop decision: grouped_draws.json
+/usr/bin/python3 tests/data/golden/make_grouped_draws.py
 /usr/bin/python3 - "$out" <<'PY'
 import sys
 sys.path.insert(0, "weights_format/python")
