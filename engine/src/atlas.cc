@@ -220,11 +220,32 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
     push_pieces(a, item.id);
   }
 
-  // Pack: rotate to the minimal box, one scale for all, skyline.
+  // Pack: each chart's box at its candidate rotations (minimal area, most
+  // square), one scale for all, skyline.
+  std::vector<std::vector<Vec2>> options(done.size());
+  std::vector<std::vector<double>> angles(done.size());
+  for (size_t i = 0; i < done.size(); ++i) {
+    const auto hull = convex_hull(done[i].uv);
+    angles[i] = candidate_rotations(hull);
+    for (double ang : angles[i]) {
+      const double cs = std::cos(ang), sn = std::sin(ang);
+      double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+      for (const Vec2& p0 : hull.size() >= 3 ? hull : done[i].uv) {
+        const Vec2 p{cs * p0[0] - sn * p0[1], sn * p0[0] + cs * p0[1]};
+        for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], p[d]), hi[d] = std::max(hi[d], p[d]);
+      }
+      options[i].push_back({hi[0] - lo[0], hi[1] - lo[1]});
+    }
+  }
+  std::vector<Placement> place;
+  // margin 0 still keeps 16 float steps between charts, so that rounding
+  // the UVs to float32 cannot make touching charts overlap.
+  const double scale = pack_rectangles(options, std::max(opt.margin, 16.0 / (1 << 24)), opt.rotate_charts, place);
+  if (!(scale > 0)) throw Error(ErrorCode::kInternal, "build_atlas: charts could not be packed");
   std::vector<Vec2> sizes(done.size());
   for (size_t i = 0; i < done.size(); ++i) {
     auto& uv = done[i].uv;
-    const double ang = min_area_rotation(convex_hull(uv));
+    const double ang = angles[i][place[i].option];
     const double cs = std::cos(ang), sn = std::sin(ang);
     double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
     for (Vec2& p : uv) {
@@ -234,11 +255,6 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
     for (Vec2& p : uv) p = {p[0] - lo[0], p[1] - lo[1]};
     sizes[i] = {hi[0] - lo[0], hi[1] - lo[1]};
   }
-  std::vector<Placement> place;
-  // margin 0 still keeps 16 float steps between charts, so that rounding
-  // the UVs to float32 cannot make touching charts overlap.
-  const double scale = pack_rectangles(sizes, std::max(opt.margin, 16.0 / (1 << 24)), opt.rotate_charts, place);
-  if (!(scale > 0)) throw Error(ErrorCode::kInternal, "build_atlas: charts could not be packed");
 
   atlas.tri_uv.assign(nt, {});
   atlas.tri_chart.assign(nt, -1);

@@ -127,15 +127,23 @@ FloatRepair quantise_to_float(const std::vector<std::array<int, 3>>& tris, std::
 std::vector<Vec2> convex_hull(std::vector<Vec2> pts);
 // Rotation angle that makes the hull's bounding box smallest in area.
 double min_area_rotation(const std::vector<Vec2>& hull);
+// Rotations worth packing: the min-area box's, then (when it differs) the
+// one whose box has the smallest longer side (the most square box).
+std::vector<double> candidate_rotations(const std::vector<Vec2>& hull);
 
-// Packs rectangles (w, h) into [0,1]²: returns the uniform scale s and, per
-// rectangle, its lower-left corner and whether it is turned by 90°; the
-// scaled rectangles keep `margin` from each other and the border.
+// Packs rectangles into [0,1]², each given as one or more options (w, h)
+// (its boxes at the candidate rotations): returns the uniform scale s and,
+// per rectangle, its lower-left corner, the option used and whether it is
+// turned by 90°; the scaled rectangles keep `margin` from each other and
+// the border. Skyline bottom-left, four orders tried (shorter side, area,
+// longer side, perimeter, all descending), a binary search of s per order;
+// the largest s wins.
 struct Placement {
   double x = 0, y = 0;
   bool turned = false;
+  int option = 0;
 };
-double pack_rectangles(const std::vector<Vec2>& sizes, double margin, bool allow_turn,
+double pack_rectangles(const std::vector<std::vector<Vec2>>& sizes, double margin, bool allow_turn,
                        std::vector<Placement>& out);
 
 }  // namespace seamgen::atlas_detail

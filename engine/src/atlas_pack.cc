@@ -54,6 +54,42 @@ double min_area_rotation(const std::vector<Vec2>& hull) {
   return best_angle;
 }
 
+std::vector<double> candidate_rotations(const std::vector<Vec2>& hull) {
+  std::vector<double> out{min_area_rotation(hull)};
+  const size_t n = hull.size();
+  if (n < 3) return out;
+  // The box closest to a square (smallest longer side): best for a chart
+  // that fills most of the atlas on its own.
+  double best = std::numeric_limits<double>::infinity(), best_angle = out[0];
+  for (size_t i = 0; i < n; ++i) {
+    const Vec2& a = hull[i];
+    const Vec2& b = hull[(i + 1) % n];
+    const double len = std::hypot(b[0] - a[0], b[1] - a[1]);
+    if (!(len > 0)) continue;
+    const double cx = (b[0] - a[0]) / len, cy = (b[1] - a[1]) / len;
+    double lo_u = 1e300, hi_u = -1e300, lo_v = 1e300, hi_v = -1e300;
+    for (const Vec2& p : hull) {
+      const double u = p[0] * cx + p[1] * cy, v = -p[0] * cy + p[1] * cx;
+      lo_u = std::min(lo_u, u), hi_u = std::max(hi_u, u);
+      lo_v = std::min(lo_v, v), hi_v = std::max(hi_v, v);
+    }
+    const double side = std::max(hi_u - lo_u, hi_v - lo_v);
+    if (side < best * (1 - 1e-12)) best = side, best_angle = -std::atan2(cy, cx);
+  }
+  // Also the 45° turn of the min-area box's frame (a box whose longer side
+  // does not fit along the atlas fits along its diagonal).
+  double lo_u = 1e300, hi_u = -1e300, lo_v = 1e300, hi_v = -1e300;
+  const double c0 = std::cos(out[0]), s0 = std::sin(out[0]);
+  for (const Vec2& p : hull) {
+    const double u = c0 * p[0] - s0 * p[1], v = s0 * p[0] + c0 * p[1];
+    lo_u = std::min(lo_u, u), hi_u = std::max(hi_u, u);
+    lo_v = std::min(lo_v, v), hi_v = std::max(hi_v, v);
+  }
+  const double min_area_side = std::max(hi_u - lo_u, hi_v - lo_v);
+  if (best < min_area_side * (1 - 1e-9)) out.push_back(best_angle);
+  return out;
+}
+
 namespace {
 
 struct Segment {
@@ -62,7 +98,7 @@ struct Segment {
 
 // Skyline bottom-left packing into a strip of width W starting at x = 0.
 // Returns the height used; out receives lower-left corners.
-double skyline(const std::vector<Vec2>& sizes, const std::vector<int>& order, double W,
+double skyline(const std::vector<std::vector<Vec2>>& sizes, const std::vector<int>& order, double W,
                bool allow_turn, std::vector<Placement>& out) {
   std::vector<Segment> sky{{0, 0, W}};
   out.assign(sizes.size(), {});
@@ -70,28 +106,31 @@ double skyline(const std::vector<Vec2>& sizes, const std::vector<int>& order, do
   for (int r : order) {
     double best_top = 1e300, best_x = 1e300;
     bool best_turn = false, found = false;
-    for (int turn = 0; turn < (allow_turn ? 2 : 1); ++turn) {
-      const double w = turn ? sizes[r][1] : sizes[r][0];
-      const double h = turn ? sizes[r][0] : sizes[r][1];
-      if (w > W * (1 + 1e-12)) continue;
-      for (size_t i = 0; i < sky.size(); ++i) {
-        const double x = sky[i].x;
-        if (x + w > W * (1 + 1e-12)) break;
-        double y = 0, covered = 0;
-        for (size_t j = i; j < sky.size() && covered < w; ++j) {
-          y = std::max(y, sky[j].y);
-          covered = sky[j].x + sky[j].w - x;
-        }
-        const double top = y + h;
-        if (top < best_top - 1e-15 || (top <= best_top + 1e-15 && x < best_x)) {
-          best_top = top, best_x = x, best_turn = turn, found = true;
+    int best_option = 0;
+    for (size_t o = 0; o < sizes[r].size(); ++o)
+      for (int turn = 0; turn < (allow_turn ? 2 : 1); ++turn) {
+        const double w = turn ? sizes[r][o][1] : sizes[r][o][0];
+        const double h = turn ? sizes[r][o][0] : sizes[r][o][1];
+        if (w > W * (1 + 1e-12)) continue;
+        for (size_t i = 0; i < sky.size(); ++i) {
+          const double x = sky[i].x;
+          if (x + w > W * (1 + 1e-12)) break;
+          double y = 0, covered = 0;
+          for (size_t j = i; j < sky.size() && covered < w; ++j) {
+            y = std::max(y, sky[j].y);
+            covered = sky[j].x + sky[j].w - x;
+          }
+          const double top = y + h;
+          if (top < best_top - 1e-15 || (top <= best_top + 1e-15 && x < best_x)) {
+            best_top = top, best_x = x, best_turn = turn, best_option = static_cast<int>(o), found = true;
+          }
         }
       }
-    }
     if (!found) return 1e300;
-    const double w = best_turn ? sizes[r][1] : sizes[r][0];
-    const double y = best_top - (best_turn ? sizes[r][0] : sizes[r][1]);
-    out[r] = {best_x, y, best_turn};
+    const Vec2& sz = sizes[r][best_option];
+    const double w = best_turn ? sz[1] : sz[0];
+    const double y = best_top - (best_turn ? sz[0] : sz[1]);
+    out[r] = {best_x, y, best_turn, best_option};
     height = std::max(height, best_top);
     // Raise the skyline over [x0, x1).
     const double x0 = best_x, x1 = best_x + w;
@@ -118,48 +157,79 @@ double skyline(const std::vector<Vec2>& sizes, const std::vector<int>& order, do
 
 }  // namespace
 
-double pack_rectangles(const std::vector<Vec2>& sizes, double margin, bool allow_turn,
+double pack_rectangles(const std::vector<std::vector<Vec2>>& sizes, double margin, bool allow_turn,
                        std::vector<Placement>& out) {
   const size_t n = sizes.size();
   out.assign(n, {});
   if (n == 0) return 1;
-  std::vector<int> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int a, int b) {
-    const double ha = std::min(sizes[a][0], sizes[a][1]), hb = std::min(sizes[b][0], sizes[b][1]);
-    const double la = std::max(sizes[a][0], sizes[a][1]), lb = std::max(sizes[b][0], sizes[b][1]);
-    return ha != hb ? ha > hb : (la != lb ? la > lb : a < b);
-  });
   double area = 0, longest = 0;
-  for (const Vec2& s : sizes) area += s[0] * s[1], longest = std::max({longest, s[0], s[1]});
+  for (const auto& opts : sizes) {
+    area += opts[0][0] * opts[0][1];
+    double shortest_side = 1e300;
+    for (const Vec2& s : opts) shortest_side = std::min(shortest_side, std::max(s[0], s[1]));
+    longest = std::max(longest, shortest_side);
+  }
   // Each rectangle takes its size × s plus the margin on its right and top;
   // the strip [margin, 1] holds them all.
-  auto fits = [&](double s, std::vector<Placement>& pl) {
-    std::vector<Vec2> sz(n);
-    for (size_t i = 0; i < n; ++i) sz[i] = {sizes[i][0] * s + margin, sizes[i][1] * s + margin};
+  auto fits = [&](double s, const std::vector<int>& order, std::vector<Placement>& pl) {
+    std::vector<std::vector<Vec2>> sz(n);
+    for (size_t i = 0; i < n; ++i)
+      for (const Vec2& o : sizes[i]) sz[i].push_back({o[0] * s + margin, o[1] * s + margin});
     const double W = 1 - margin;
     const double h = skyline(sz, order, W, allow_turn, pl);
     return h <= W * (1 + 1e-12);
   };
-  double hi = (1 - margin) / std::max(1e-300, std::sqrt(area));
-  hi = std::min(hi, (1 - 2 * margin) / std::max(longest, 1e-300));
-  std::vector<Placement> pl;
-  double lo = hi;
-  int guard = 0;
-  while (!fits(lo, pl)) {
-    lo *= 0.7;
-    if (++guard > 200) return 0;
-  }
-  if (lo < hi) {
-    for (int it = 0; it < 24; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      if (fits(mid, pl)) lo = mid;
-      else hi = mid;
+  // Several orders (by shorter side, by area, by longer side, by perimeter);
+  // the one that allows the largest common scale wins.
+  auto key = [&](int r, int k) {
+    const Vec2& s = sizes[r][0];
+    const double lo = std::min(s[0], s[1]), hi = std::max(s[0], s[1]);
+    return k == 0 ? lo : k == 1 ? lo * hi : k == 2 ? hi : lo + hi;
+  };
+  double best = 0;
+  std::vector<Placement> best_pl;
+  for (int k = 0; k < (n > 1 ? 4 : 1); ++k) {
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      const double ka = key(a, k), kb = key(b, k);
+      return ka != kb ? ka > kb : (key(a, 0) != key(b, 0) ? key(a, 0) > key(b, 0) : a < b);
+    });
+    double hi = (1 - margin) / std::max(1e-300, std::sqrt(area));
+    hi = std::min(hi, (1 - 2 * margin) / std::max(longest, 1e-300));
+    std::vector<Placement> pl;
+    double lo = hi;
+    int guard = 0;
+    bool ok = true;
+    while (!fits(lo, order, pl)) {
+      lo *= 0.7;
+      if (++guard > 200) {
+        ok = false;
+        break;
+      }
+    }
+    if (!ok || (lo <= best && lo < hi)) {
+      // Cannot beat the best: skip the search unless this order fits at hi.
+      if (!ok || !fits(std::max(best, lo) * (1 + 1e-9), order, pl)) continue;
+      lo = std::max(best, lo) * (1 + 1e-9);
+    }
+    if (lo < hi) {
+      for (int it = 0; it < 24; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        if (fits(mid, order, pl)) lo = mid;
+        else hi = mid;
+      }
+    }
+    if (lo > best) {
+      fits(lo, order, pl);
+      best = lo;
+      best_pl = pl;
     }
   }
-  fits(lo, pl);
-  for (size_t i = 0; i < n; ++i) out[i] = {pl[i].x + margin, pl[i].y + margin, pl[i].turned};
-  return lo;
+  if (!(best > 0)) return 0;
+  for (size_t i = 0; i < n; ++i)
+    out[i] = {best_pl[i].x + margin, best_pl[i].y + margin, best_pl[i].turned, best_pl[i].option};
+  return best;
 }
 
 }  // namespace seamgen::atlas_detail
