@@ -240,8 +240,32 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
   std::vector<Placement> place;
   // margin 0 still keeps 16 float steps between charts, so that rounding
   // the UVs to float32 cannot make touching charts overlap.
-  const double scale = pack_rectangles(options, std::max(opt.margin, 16.0 / (1 << 24)), opt.rotate_charts, place);
-  if (!(scale > 0)) throw Error(ErrorCode::kInternal, "build_atlas: charts could not be packed");
+  const double pack_margin = std::max(opt.margin, 16.0 / (1 << 24));
+  const double scale_rect = pack_rectangles(options, pack_margin, opt.rotate_charts, place);
+  if (!(scale_rect > 0)) throw Error(ErrorCode::kInternal, "build_atlas: charts could not be packed");
+  // Packing by shape where it allows a larger scale (concave charts and
+  // small ones fill the gaps boxes leave); charts at their min-area rotation.
+  double scale = scale_rect;
+  {
+    std::vector<std::vector<std::array<Vec2, 3>>> shapes(done.size());
+    std::vector<Vec2> box(done.size());
+    for (size_t i = 0; i < done.size(); ++i) {
+      const double cs = std::cos(angles[i][0]), sn = std::sin(angles[i][0]);
+      std::vector<Vec2> p(done[i].uv.size());
+      double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+      for (size_t v = 0; v < p.size(); ++v) {
+        const Vec2& q = done[i].uv[v];
+        p[v] = {cs * q[0] - sn * q[1], sn * q[0] + cs * q[1]};
+        for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], p[v][d]), hi[d] = std::max(hi[d], p[v][d]);
+      }
+      for (Vec2& q : p) q = {q[0] - lo[0], q[1] - lo[1]};
+      box[i] = {hi[0] - lo[0], hi[1] - lo[1]};
+      for (const auto& t : done[i].c.tris) shapes[i].push_back({p[t[0]], p[t[1]], p[t[2]]});
+    }
+    std::vector<Placement> bm;
+    const double s_bm = pack_bitmap(shapes, box, scale_rect, pack_margin, opt.rotate_charts, bm);
+    if (s_bm > scale_rect) scale = s_bm, place = std::move(bm);
+  }
   std::vector<Vec2> sizes(done.size());
   for (size_t i = 0; i < done.size(); ++i) {
     auto& uv = done[i].uv;
@@ -263,8 +287,13 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
   for (size_t i = 0; i < done.size(); ++i) {
     const ChartMesh& c = done[i].c;
     std::vector<Vec2> uv = done[i].uv;
+    const int quarter = place[i].quarter >= 0 ? place[i].quarter : place[i].turned ? 1 : 0;
     for (Vec2& p : uv) {
-      Vec2 q = place[i].turned ? Vec2{sizes[i][1] - p[1], p[0]} : p;
+      const Vec2& sz = sizes[i];
+      const Vec2 q = quarter == 1 ? Vec2{sz[1] - p[1], p[0]}
+                     : quarter == 2 ? Vec2{sz[0] - p[0], sz[1] - p[1]}
+                     : quarter == 3 ? Vec2{p[1], sz[0] - p[0]}
+                                    : p;
       p = {place[i].x + q[0] * scale, place[i].y + q[1] * scale};
     }
     const FloatRepair fr = quantise_to_float(c.tris, uv);

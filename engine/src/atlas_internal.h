@@ -142,8 +142,18 @@ struct Placement {
   double x = 0, y = 0;
   bool turned = false;
   int option = 0;
+  int quarter = -1;  // pack_bitmap: quarter turns (0..3) counter-clockwise; -1: `turned` says
 };
 double pack_rectangles(const std::vector<std::vector<Vec2>>& sizes, double margin, bool allow_turn,
                        std::vector<Placement>& out);
+// Packing by shape: charts (their UV triangles, each chart's box corner at
+// the origin, box sizes[i]) rasterised on a 128² grid over [m/2, 1 − m/2]
+// (cells within m/2 of a chart, so charts on disjoint cells keep m apart and
+// m off the border), largest first, each at the lowest then leftmost free
+// position over its four quarter turns (two when !allow_turn). A binary
+// search looks for a common scale above 1.01·s_lo (the rectangle packer's);
+// returns it, or 0 when none fits.
+double pack_bitmap(const std::vector<std::vector<std::array<Vec2, 3>>>& charts, const std::vector<Vec2>& sizes,
+                   double s_lo, double margin, bool allow_turn, std::vector<Placement>& out);
 
 }  // namespace seamgen::atlas_detail

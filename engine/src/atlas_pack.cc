@@ -232,4 +232,125 @@ double pack_rectangles(const std::vector<std::vector<Vec2>>& sizes, double margi
   return best;
 }
 
+namespace {
+
+// Does the square [x0, x1] × [y0, y1] meet the triangle? (Separating axes:
+// the two box axes and the triangle's three edge normals.)
+bool box_meets_triangle(double x0, double y0, double x1, double y1, const std::array<Vec2, 3>& t) {
+  double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+  for (const Vec2& p : t)
+    for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], p[d]), hi[d] = std::max(hi[d], p[d]);
+  if (hi[0] < x0 || lo[0] > x1 || hi[1] < y0 || lo[1] > y1) return false;
+  const double orient = signed_area2(t[0], t[1], t[2]) >= 0 ? 1 : -1;
+  const Vec2 corners[4] = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+  for (int k = 0; k < 3; ++k) {
+    const Vec2& a = t[k];
+    const Vec2& b = t[(k + 1) % 3];
+    // Outward normal (a, b) of the triangle's edge: all corners outside → apart.
+    const double nx = orient * (b[1] - a[1]), ny = -orient * (b[0] - a[0]);
+    bool all_out = true;
+    for (const Vec2& c : corners) all_out = all_out && (c[0] - a[0]) * nx + (c[1] - a[1]) * ny > 0;
+    if (all_out) return false;
+  }
+  return true;
+}
+
+using Row = unsigned __int128;
+constexpr int kGrid = 128;
+
+}  // namespace
+
+double pack_bitmap(const std::vector<std::vector<std::array<Vec2, 3>>>& charts, const std::vector<Vec2>& sizes,
+                   double s_lo, double margin, bool allow_turn, std::vector<Placement>& out) {
+  const size_t n = charts.size();
+  if (n == 0) return 0;
+  const double o = margin / 2, d = margin / 2, h = (1 - margin) / kGrid;
+  double area = 0;
+  std::vector<double> chart_area(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    for (const auto& t : charts[i]) chart_area[i] += 0.5 * std::abs(signed_area2(t[0], t[1], t[2]));
+    area += chart_area[i];
+  }
+  if (!(area > 0)) return 0;
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return chart_area[a] != chart_area[b] ? chart_area[a] > chart_area[b] : a < b;
+  });
+  // p turned q quarter turns counter-clockwise inside the chart's box (w, h).
+  auto turn = [](const Vec2& p, const Vec2& sz, int q) -> Vec2 {
+    switch (q & 3) {
+      case 1: return {sz[1] - p[1], p[0]};
+      case 2: return {sz[0] - p[0], sz[1] - p[1]};
+      case 3: return {p[1], sz[0] - p[0]};
+      default: return p;
+    }
+  };
+  // Cells within d (L∞) of the chart at scale s, turn q, its box's corner at
+  // (d, d): rows of bits, bit i = column i.
+  auto raster = [&](int c, int q, double s, std::vector<Row>& rows, int& cw) {
+    const Vec2 sz = sizes[c];
+    const double w = ((q & 1) ? sz[1] : sz[0]) * s + 2 * d, hh = ((q & 1) ? sz[0] : sz[1]) * s + 2 * d;
+    cw = static_cast<int>(std::ceil(w / h));
+    const int ch = static_cast<int>(std::ceil(hh / h));
+    if (cw > kGrid || ch > kGrid) return false;
+    rows.assign(ch, 0);
+    for (const auto& t0 : charts[c]) {
+      std::array<Vec2, 3> t;
+      double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+      for (int k = 0; k < 3; ++k) {
+        const Vec2 p = turn(t0[k], sz, q);
+        t[k] = {p[0] * s + d, p[1] * s + d};
+        for (int e = 0; e < 2; ++e) lo[e] = std::min(lo[e], t[k][e]), hi[e] = std::max(hi[e], t[k][e]);
+      }
+      const int i0 = std::max(0, static_cast<int>((lo[0] - d) / h)), i1 = std::min(cw - 1, static_cast<int>((hi[0] + d) / h));
+      const int j0 = std::max(0, static_cast<int>((lo[1] - d) / h)), j1 = std::min(ch - 1, static_cast<int>((hi[1] + d) / h));
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i)
+          if (!((rows[j] >> i) & 1) && box_meets_triangle(i * h - d, j * h - d, (i + 1) * h + d, (j + 1) * h + d, t))
+            rows[j] |= Row{1} << i;
+    }
+    return true;
+  };
+  std::vector<Placement> pl(n);
+  auto fits = [&](double s) {
+    std::vector<Row> grid(kGrid, 0), rows, best_rows;
+    for (int c : order) {
+      int best_top = kGrid + 1, best_x = 0, best_y = 0, best_q = 0, best_cw = 0;
+      for (int q = 0; q < 4; ++q) {
+        if (!allow_turn && (q & 1)) continue;
+        int cw = 0;
+        if (!raster(c, q, s, rows, cw)) continue;
+        const int ch = static_cast<int>(rows.size());
+        bool found = false;
+        for (int y = 0; y + ch <= kGrid && y + ch < best_top && !found; ++y)
+          for (int x = 0; x + cw <= kGrid; ++x) {
+            bool hit = false;
+            for (int r = 0; r < ch && !hit; ++r) hit = (grid[y + r] & (rows[r] << x)) != 0;
+            if (hit) continue;
+            best_top = y + ch, best_x = x, best_y = y, best_q = q, best_cw = cw;
+            best_rows = rows;
+            found = true;
+            break;
+          }
+      }
+      if (best_top > kGrid) return false;
+      for (size_t r = 0; r < best_rows.size(); ++r) grid[best_y + r] |= best_rows[r] << best_x;
+      (void)best_cw;
+      pl[c] = {o + best_x * h + d, o + best_y * h + d, (best_q & 1) != 0, 0, best_q};
+    }
+    return true;
+  };
+  double lo = s_lo * 1.01;
+  double hi = (1 - 2 * margin) / std::sqrt(area);
+  if (!(lo < hi) || !fits(lo)) return 0;
+  out = pl;
+  for (int it = 0; it < 7; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    if (fits(mid)) lo = mid, out = pl;
+    else hi = mid;
+  }
+  return lo;
+}
+
 }  // namespace seamgen::atlas_detail
