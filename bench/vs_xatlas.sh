@@ -35,6 +35,26 @@ os.makedirs(out, exist_ok=True)
 index = [json.loads(l) for l in open(os.path.join(parts, "index.jsonl"))]
 xa = {j["n"]: j for j in map(json.loads, open(os.path.join(work, "xatlas.jsonl")))}
 
+def uv_area_and_box(obj):
+    """Total UV area and the area of the UVs' bounding box, from the OBJ."""
+    vt, area = [], 0.0
+    lo, hi = [1e300, 1e300], [-1e300, -1e300]
+    for line in open(obj):
+        s = line.split()
+        if not s:
+            continue
+        if s[0] == "vt":
+            vt.append((float(s[1]), float(s[2])))
+        elif s[0] == "f":
+            ids = [int(c.split("/")[1]) - 1 for c in s[1:]]
+            for i in ids:
+                for d in range(2):
+                    lo[d], hi[d] = min(lo[d], vt[i][d]), max(hi[d], vt[i][d])
+            for k in range(1, len(ids) - 1):
+                a, b, c = vt[ids[0]], vt[ids[k]], vt[ids[k + 1]]
+                area += 0.5 * abs((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
+    return area, max(hi[0] - lo[0], 0) * max(hi[1] - lo[1], 0)
+
 def evaluate(obj):
     r = subprocess.run([seamgen, "eval", obj, "--json"], capture_output=True, text=True)
     return json.loads(r.stdout)["metrics"] if r.returncode == 0 else None
@@ -52,14 +72,15 @@ for p in index:
     ms = (time.perf_counter() - t0) * 1e3
     if r.returncode == 0:
         m = evaluate(obj)
-        util = json.load(open(rep))["atlas"]["utilisation"]
-        rows["seamgen"].append(dict(m=m, ms=ms, util=util, islands=p["artist_islands"]))
+        a, box = uv_area_and_box(obj)
+        rows["seamgen"].append(dict(m=m, ms=ms, util=a, util_box=a / box if box > 0 else 0))
     else:
         rows["seamgen"].append(dict(m=None, ms=ms, error=r.stderr.strip()))
     x = xa.get(n)
     if x and "error" not in x:
-        m = evaluate(os.path.join(work, "xatlas", stem + ".xatlas.obj"))
-        rows["xatlas"].append(dict(m=m, ms=x["ms"], util=x["utilisation"]))
+        xobj = os.path.join(work, "xatlas", stem + ".xatlas.obj")
+        a, box = uv_area_and_box(xobj)
+        rows["xatlas"].append(dict(m=evaluate(xobj), ms=x["ms"], util=a, util_box=a / box if box > 0 else 0))
     else:
         rows["xatlas"].append(dict(m=None, ms=0, error=(x or {}).get("error", "missing")))
 
@@ -67,12 +88,13 @@ def mean(v):
     return sum(v) / len(v) if v else float("nan")
 
 print(f"{len(index)} validation parts")
-print("| unwrapper | charts/part | utilisation | distortion | angle pres. | valid | ms/part |")
-print("|---|---|---|---|---|---|---|")
+print("| unwrapper | charts/part | utilisation [0,1]² | utilisation of the UV box | distortion | angle pres. | valid | ms/part |")
+print("|---|---|---|---|---|---|---|---|")
 for name, rs in rows.items():
     ok = [r for r in rs if r["m"]]
     valid = sum(1 for r in ok if r["m"]["validity"]["valid"])
     print(f"| {name} | {mean([r['m']['charts'] for r in ok]):.2f} | {mean([r['util'] for r in ok]):.3f} | "
+          f"{mean([r['util_box'] for r in ok]):.3f} | "
           f"{mean([r['m']['distortion'] for r in ok]):.4f} | {mean([r['m']['angle_preservation'] for r in ok]):.4f} | "
           f"{valid}/{len(rs)} | {mean([r['ms'] for r in rs]):.1f} |")
 print(f"artist UV islands/part: {mean([p['artist_islands'] for p in index]):.2f}")
@@ -80,6 +102,8 @@ for name, rs in rows.items():
     bad = [r for r in rs if not r["m"] or not r["m"]["validity"]["valid"]]
     for r in bad[:5]:
         print(f"{name}: not valid: {r.get('error') or r['m']['validity']}")
+print("utilisation: UV area over [0,1]² (xatlas: its atlas scaled into [0,1]² with the aspect kept), and over\n"
+      "the bounding box of the UVs (xatlas's own utilisation is over its atlas rectangle, close to the latter).")
 print("ms/part: seamgen = the whole `seamgen cut` process (start, load, atlas, metrics, write);\n"
       "xatlas = AddMesh + Generate inside node (WebAssembly), after a warm-up part; both wall clock.")
 EOF

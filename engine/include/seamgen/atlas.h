@@ -15,9 +15,11 @@
 //                  Charts whose area stretch stays above max_stretch, or
 //                  whose flattening overlaps itself, are split in two through
 //                  the middle and flattened again
-//     ──pack──► each chart rotated to its minimal-area bounding box (rotating
-//               calipers), one texel density for all, skyline-packed into
-//               [0,1]² with a margin, no overlap
+//     ──pack──► one texel density for all charts, packed into [0,1]² with a
+//               margin, no overlap: boxes at each chart's minimal-area and
+//               most square rotation, skyline-packed in four orders; and a
+//               packing by shape (charts rasterised on a 128² grid, four
+//               quarter turns each) where that allows a larger scale
 //     ──float32──► every UV rounded to a float32 value (what an OBJ reader
 //                  parsing the printed digits as float gets back); a sliver
 //                  that rounding would flatten or flip (a nearly collinear
