@@ -224,4 +224,22 @@ void seamgen_result_metrics(const seamgen_result* r, seamgen_metrics* out) {
   out->valid = m.valid ? 1 : 0;
 }
 
+void seamgen_result_repairs(const seamgen_result* r, seamgen_repairs* out) {
+  if (!out) return;
+  const api::RepairSummary x = r ? r->r.repairs : api::RepairSummary{};
+  out->unreferenced_vertices = x.unreferenced_vertices;
+  out->welded_vertices = x.welded_vertices;
+  out->degenerate_triangles = x.degenerate_triangles;
+  out->duplicate_triangles = x.duplicate_triangles;
+  out->double_sided_triangles = x.double_sided_triangles;
+  out->flipped_triangles = x.flipped_triangles;
+  out->nonmanifold_edges = x.nonmanifold_edges;
+  out->split_vertices = x.split_vertices;
+  out->triangles = x.triangles;
+}
+
+int seamgen_result_components(const seamgen_result* r) { return r ? r->r.components : 0; }
+int seamgen_result_added_edges(const seamgen_result* r) { return r ? r->r.added_edges : 0; }
+double seamgen_result_seconds(const seamgen_result* r) { return r ? r->r.seconds : 0.0; }
+
 }  // extern "C"

@@ -658,6 +658,14 @@ TEST_CASE("the C API agrees with the C++ API", "[api][c]") {
   CHECK(mt.charts == cpp.metrics.charts);
   CHECK(mt.distortion == cpp.metrics.distortion);
   CHECK(seamgen_result_reused_input_uvs(r) == 0);
+  seamgen_repairs rp;
+  seamgen_result_repairs(r, &rp);
+  CHECK(rp.welded_vertices == 16);
+  CHECK(rp.welded_vertices == cpp.repairs.welded_vertices);
+  CHECK(rp.triangles == 12);
+  CHECK(seamgen_result_components(r) == 1);
+  CHECK(seamgen_result_added_edges(r) == cpp.added_edges);
+  CHECK(seamgen_result_seconds(r) > 0);
   seamgen_result_destroy(r);
 
   SECTION("errors: same status and message, nothing returned") {

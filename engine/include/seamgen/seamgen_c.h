@@ -142,6 +142,19 @@ typedef struct seamgen_metrics {
   int valid; /* 1: every face mapped, none flipped or zero-area, no overlap */
 } seamgen_metrics;
 
+/* What the engine repaired on the way in (see seamgen::api::RepairSummary). */
+typedef struct seamgen_repairs {
+  size_t unreferenced_vertices;
+  size_t welded_vertices;
+  size_t degenerate_triangles;   /* dropped, still mapped */
+  size_t duplicate_triangles;    /* dropped, still mapped */
+  size_t double_sided_triangles; /* dropped, still mapped */
+  size_t flipped_triangles;
+  size_t nonmanifold_edges;
+  size_t split_vertices;
+  size_t triangles;              /* triangles the engine worked on */
+} seamgen_repairs;
+
 typedef struct seamgen_engine seamgen_engine;
 typedef struct seamgen_result seamgen_result;
 
@@ -177,6 +190,11 @@ SEAMGEN_C_API const uint8_t* seamgen_result_corner_edge_seams(const seamgen_resu
 SEAMGEN_C_API const uint32_t* seamgen_result_source_seam_edges(const seamgen_result* r, size_t* count);
 SEAMGEN_C_API int seamgen_result_reused_input_uvs(const seamgen_result* r);
 SEAMGEN_C_API void seamgen_result_metrics(const seamgen_result* r, seamgen_metrics* out);
+SEAMGEN_C_API void seamgen_result_repairs(const seamgen_result* r, seamgen_repairs* out);
+/* Edge-connected parts of the repaired mesh; cuts the atlas added; wall time of the call. */
+SEAMGEN_C_API int seamgen_result_components(const seamgen_result* r);
+SEAMGEN_C_API int seamgen_result_added_edges(const seamgen_result* r);
+SEAMGEN_C_API double seamgen_result_seconds(const seamgen_result* r);
 
 #ifdef __cplusplus
 }
