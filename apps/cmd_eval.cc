@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "seamgen/error.h"
+#include "seamgen/gltf_io.h"
 #include "seamgen/mesh.h"
 #include "seamgen/metrics.h"
 
@@ -121,9 +122,61 @@ struct EvalArgs {
   bool no_overlaps = false;
   double weld = BuildOptions{}.weld_tolerance;
   double uv_tol = 1e-5;
+  int uv_set = 0;  // glTF input: the TEXCOORD set measured
 };
 
+// glTF input (gltf_io.h): the metrics of each glTF mesh's own UV set (each
+// mesh has its own [0,1] square, so meshes are measured one by one).
+void run_eval_gltf(const EvalArgs& a) {
+  const GltfAsset asset = GltfAsset::read(a.input, a.uv_set);
+  const std::string set = "TEXCOORD_" + std::to_string(a.uv_set);
+  nlohmann::json meshes = nlohmann::json::array();
+  std::ostringstream o;
+  o << "seamgen eval: " << a.input << " (" << set << ")\n";
+  size_t measured = 0;
+  for (const GltfMesh& gm : asset.meshes()) {
+    const std::string label = "mesh " + std::to_string(gm.mesh) + (gm.name.empty() ? "" : " \"" + gm.name + "\"");
+    if (!gm.soup.has_uv) {
+      meshes.push_back({{"mesh", gm.mesh}, {"name", gm.name}, {"has_uv", false}});
+      o << "\n" << label << ": no " << set << "\n";
+      continue;
+    }
+    BuildOptions opt;
+    opt.weld_tolerance = a.weld;
+    RepairReport rep;
+    const Mesh mesh = build_mesh(gm.soup, opt, &rep);
+    MetricsOptions mo;
+    mo.uv_tolerance = a.uv_tol;
+    mo.overlaps = !a.no_overlaps;
+    const UvMetrics m = compute_metrics(mesh, mo);
+    size_t without = 0;
+    for (size_t f = 0; f < gm.soup.num_faces(); ++f)
+      for (uint32_t c = gm.soup.face_offsets[f]; c < gm.soup.face_offsets[f + 1]; ++c)
+        if (!gm.soup.corner_has_uv[c]) {
+          ++without;
+          break;
+        }
+    ++measured;
+    meshes.push_back({{"mesh", gm.mesh},
+                      {"name", gm.name},
+                      {"has_uv", true},
+                      {"input_faces", gm.soup.num_faces()},
+                      {"input_faces_without_uv", without},
+                      {"repairs", repair_report_json(rep)},
+                      {"metrics", metrics_json(m, a.per_chart)}});
+    o << "\n" << label << "\n  " << rep.summary() << "\n  input faces without UV: " << without << " of "
+      << gm.soup.num_faces() << "\n" << metrics_table(m);
+  }
+  if (!measured) throw Error(ErrorCode::kInvalidMesh, a.input + ": no mesh has " + set);
+  if (a.json) {
+    write_output(a.output, nlohmann::json({{"file", a.input}, {"uv_set", a.uv_set}, {"meshes", meshes}}).dump(2) + "\n");
+    return;
+  }
+  write_output(a.output, o.str());
+}
+
 void run_eval(const EvalArgs& a) {
+  if (is_gltf_path(a.input)) return run_eval_gltf(a);
   const InputMesh in = load_mesh(a.input);
   if (!in.has_uv) throw Error(ErrorCode::kInvalidMesh, a.input + ": the mesh has no texture coordinates");
   BuildOptions opt;
@@ -166,7 +219,10 @@ void register_eval(CLI::App& root, Action& run) {
   CLI::App* cmd = root.add_subcommand(
       "eval", "UV metrics of a mesh with UVs: distortion, angle preservation, charts, island compactness and "
               "convexity, seam length, boundary jaggedness, validity (flips, overlaps, non-disk charts)");
-  cmd->add_option("input", args->input, "Mesh with UVs (.obj; also .ply with texcoords)")->required();
+  cmd->add_option("input", args->input, "Mesh with UVs (.obj; also .ply with texcoords, .gltf/.glb)")->required();
+  cmd->add_option("--uv-set", args->uv_set, "glTF input: the TEXCOORD set to measure")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 31));
   cmd->add_flag("--json", args->json, "Print JSON instead of a table");
   cmd->add_flag("--per-chart", args->per_chart, "With --json: add the metrics of every chart");
   cmd->add_flag("--no-overlaps", args->no_overlaps, "Skip the UV overlap test");

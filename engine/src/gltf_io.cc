@@ -193,18 +193,24 @@ class Reader {
     if (!cs || !nc) fail(w, "unknown component type or element type");
     d.elem = cs * nc;
     d.count = acc.count;
-    constexpr size_t kMaxBytes = size_t(1) << 32;
-    if (d.count > kMaxBytes / d.elem) fail(w, "count " + std::to_string(d.count) + " is too large");
-    d.bytes.assign(d.count * d.elem, 0);
+    // Bounds first, allocation after: a count can only be as large as its
+    // data (an accessor without a buffer view, all zeros, up to 256 MiB).
+    constexpr size_t kMaxBytes = size_t(1) << 32, kMaxZeroBytes = size_t(1) << 28;
+    if (d.count > kMaxBytes / d.elem || (acc.bufferView < 0 && d.count * d.elem > kMaxZeroBytes))
+      fail(w, "count " + std::to_string(d.count) + " is too large");
+    const unsigned char* src = nullptr;
+    size_t stride = d.elem;
     if (acc.bufferView >= 0 && d.count > 0) {
-      size_t stride = d.elem;
       if (static_cast<size_t>(acc.bufferView) < m_.bufferViews.size() && m_.bufferViews[acc.bufferView].byteStride)
         stride = m_.bufferViews[acc.bufferView].byteStride;
       if (stride < d.elem) fail(w, "byte stride " + std::to_string(stride) + " is smaller than an element");
+      if (d.count - 1 > (kMaxBytes - d.elem) / stride) fail(w, "count " + std::to_string(d.count) + " is too large");
       const size_t span = (d.count - 1) * stride + d.elem;
-      const unsigned char* src = view_bytes(acc.bufferView, acc.byteOffset, span, w);
-      for (size_t i = 0; i < d.count; ++i) std::memcpy(d.bytes.data() + i * d.elem, src + i * stride, d.elem);
+      src = view_bytes(acc.bufferView, acc.byteOffset, span, w);
     }
+    d.bytes.assign(d.count * d.elem, 0);
+    if (src)
+      for (size_t i = 0; i < d.count; ++i) std::memcpy(d.bytes.data() + i * d.elem, src + i * stride, d.elem);
     if (acc.sparse.isSparse) {
       const size_t n = static_cast<size_t>(std::max(acc.sparse.count, 0));
       const int ict = acc.sparse.indices.componentType;
@@ -398,7 +404,7 @@ size_t GltfAsset::num_nodes() const { return impl_->model.nodes.size(); }
 size_t GltfAsset::num_materials() const { return impl_->model.materials.size(); }
 size_t GltfAsset::num_mesh_slots() const { return impl_->model.meshes.size(); }
 
-GltfAsset GltfAsset::read(const std::string& path) {
+GltfAsset GltfAsset::read(const std::string& path, int uv_set) {
   auto impl = std::make_unique<Impl>();
   impl->path = path;
   std::error_code ec;
@@ -488,9 +494,10 @@ GltfAsset GltfAsset::read(const std::string& path) {
       const std::vector<uint32_t> tris = triangle_list(p.mode, rd.indices(p, nv, what));
 
       Dense uv;
-      const auto uv_it = p.attributes.find("TEXCOORD_0");
+      const std::string uv_name = "TEXCOORD_" + std::to_string(uv_set);
+      const auto uv_it = p.attributes.find(uv_name);
       const bool has_uv = uv_it != p.attributes.end();
-      if (has_uv) uv = rd.dense(uv_it->second, what + " TEXCOORD_0");
+      if (has_uv) uv = rd.dense(uv_it->second, what + " " + uv_name);
       const bool uv_ok = has_uv && uv.type == TINYGLTF_TYPE_VEC2;
 
       const size_t base = gm.soup.positions.size();

@@ -10,7 +10,8 @@
 // non-uniform scale shapes the seams and the charts), or in mesh space when
 // no node uses it or that node is skinned. One atlas is made per glTF mesh,
 // so every instance of a mesh shares its UVs. The soup carries the
-// primitive's TEXCOORD_0 (if any) as corner UVs, with v flipped (see below).
+// primitive's TEXCOORD_0 (or another set, if asked) as corner UVs, with v
+// flipped (see below).
 // Points and lines primitives are kept in the file but not unwrapped.
 //
 // Bad files are an Error (kIo / kFormat / kInvalidMesh) naming the file and,
@@ -89,7 +90,9 @@ struct GltfWriteReport {
 class GltfAsset {
  public:
   // Throws Error naming the file on anything it cannot read (see above).
-  static GltfAsset read(const std::string& path);
+  // The soups carry TEXCOORD_<uv_set> as their corner UVs (default 0; none
+  // where a primitive lacks that set).
+  static GltfAsset read(const std::string& path, int uv_set = 0);
   GltfAsset(GltfAsset&&) noexcept;
   GltfAsset& operator=(GltfAsset&&) noexcept;
   ~GltfAsset();

@@ -1,0 +1,112 @@
+// `seamgen cut` and `seamgen eval` on glTF files end to end: the learned
+// model's seams, written back into the asset; errors leave no output behind.
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "../apps/cli_util.h"
+#include "gltf_fixture.h"
+#include "round_trip.h"
+
+namespace fs = std::filesystem;
+using seamgen_cli_test::check_one_line_error;
+using seamgen_cli_test::dir;
+using seamgen_cli_test::Run;
+using seamgen_cli_test::run;
+using seamgen_cli_test::write;
+using namespace gltf_test;
+
+namespace {
+
+// The test scene with TEXCOORD_0 on every primitive (so --uv-set 1 is allowed).
+Builder scene_with_uvs() {
+  Builder b = test_scene(kUShort);
+  b.j["meshes"][1]["primitives"][0]["attributes"]["TEXCOORD_0"] = b.floats(std::vector<float>(48, 0.25f), "VEC2", 2);
+  b.j["meshes"][2]["primitives"][0]["attributes"]["TEXCOORD_0"] = b.floats({0, 0, 1, 0, 0, 1, 1, 1}, "VEC2", 2);
+  b.j["meshes"][2]["primitives"][1]["attributes"]["TEXCOORD_0"] = b.floats(std::vector<float>(16, 0.5f), "VEC2", 2);
+  return b;
+}
+
+}  // namespace
+
+TEST_CASE("seamgen cut in.gltf|glb -o out.gltf|glb: the asset with the model's UVs", "[gltf][cli]") {
+  const Builder b = test_scene(kUInt);
+  const std::string in_gltf = write("cli-in.gltf", b.gltf()), in_glb = write("cli-in.glb", b.glb());
+  for (const auto& [in, out] : std::vector<std::pair<std::string, std::string>>{
+           {in_gltf, dir() + "/cli-out.glb"}, {in_glb, dir() + "/cli-out.gltf"}}) {
+    INFO(in << " -> " << out);
+    const std::string report = dir() + "/cli-report.json";
+    const Run r = run("cut " + in + " -o " + out + " --report " + report);
+    INFO(r.err);
+    REQUIRE(r.code == 0);
+    CHECK(r.err.find("3 meshes") != std::string::npos);
+    const File fa = load(in), fb = load(out);
+    check_round_trip(fa, fb, 0);
+    CHECK((slurp_file(out).compare(0, 4, "glTF") == 0) == (out.back() == 'b'));
+    const json rep = json::parse(slurp_file(report));
+    REQUIRE(rep["meshes"].size() == 3);
+    CHECK(rep["meshes"][0]["name"] == "cube");
+    CHECK(rep["meshes"][0]["instances"] == 2);
+    CHECK(rep["meshes"][2]["triangles"] == 14);
+    for (const json& m : rep["meshes"]) CHECK(m["metrics"]["validity"]["valid"] == true);
+    CHECK(rep["gltf"]["primitives_rewritten"] == 4);
+    CHECK(rep["gltf"]["uv_set"] == 0);
+    // seamgen's own metrics on the written UVs: every mesh valid.
+    const Run e = run("eval --json " + out);
+    REQUIRE(e.code == 0);
+    const json ej = json::parse(e.out);
+    REQUIRE(ej["meshes"].size() == 3);
+    for (const json& m : ej["meshes"]) {
+      CHECK(m["has_uv"] == true);
+      CHECK(m["input_faces_without_uv"] == 0);
+      CHECK(m["metrics"]["validity"]["valid"] == true);
+    }
+  }
+}
+
+TEST_CASE("seamgen cut --uv-set 1 keeps TEXCOORD_0 byte for byte", "[gltf][cli]") {
+  const std::string in = write("cli-uv1.glb", scene_with_uvs().glb());
+  const std::string out = dir() + "/cli-uv1-out.glb";
+  const Run r = run("cut " + in + " -o " + out + " --uv-set 1 -q");
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK(r.err.empty());
+  const File fa = load(in), fb = load(out);
+  check_round_trip(fa, fb, 1);  // compares TEXCOORD_0 per corner
+  // eval reads the set it is told to.
+  const json e1 = json::parse(run("eval --json --uv-set 1 " + out).out);
+  for (const json& m : e1["meshes"]) CHECK(m["metrics"]["validity"]["valid"] == true);
+  const json e0 = json::parse(run("eval --json " + out).out);
+  CHECK(e0["uv_set"] == 0);
+  CHECK(e0["meshes"].size() == 3);
+}
+
+TEST_CASE("seamgen cut on glTF: errors are one line and leave no output", "[gltf][cli][errors]") {
+  const Builder b = test_scene(kUShort);
+  const std::string out = dir() + "/err-out.glb";
+  fs::remove(out);
+  // Truncated .glb.
+  const std::string glb = b.glb();
+  check_one_line_error(run("cut " + write("trunc.glb", glb.substr(0, glb.size() / 2)) + " -o " + out), "trunc.glb");
+  CHECK_FALSE(fs::exists(out));
+  // A buffer URI that points nowhere: tinygltf's message names it.
+  json j = json::parse(b.gltf());
+  j["buffers"][0]["uri"] = "no-such-buffer.bin";
+  check_one_line_error(run("cut " + write("baduri.gltf", j.dump()) + " -o " + out), "no-such-buffer.bin");
+  CHECK_FALSE(fs::exists(out));
+  // A UV set that would leave a gap.
+  const std::string good = write("good.gltf", b.gltf());
+  check_one_line_error(run("cut " + good + " -o " + out + " --uv-set 2"), "TEXCOORD");
+  CHECK_FALSE(fs::exists(out));
+  // glTF in, OBJ out; OBJ in, glTF out; options that need one mesh.
+  check_one_line_error(run("cut " + good + " -o " + dir() + "/x.obj"), ".gltf or .glb");
+  check_one_line_error(run("cut " + std::string(SEAMGEN_SOURCE_DIR) + "/apps/examples/capsule.obj -o " + out),
+                       "glTF");
+  check_one_line_error(run("cut " + good + " -o " + out + " --preview " + dir() + "/p.png"), "glTF");
+  CHECK_FALSE(fs::exists(out));
+  CHECK_FALSE(fs::exists(dir() + "/x.obj"));
+  // eval: a glTF without any UV set is an error too.
+  Builder nouv = test_scene(kUShort);
+  nouv.j["meshes"][0]["primitives"][0]["attributes"].erase("TEXCOORD_0");
+  check_one_line_error(run("eval " + write("nouv.gltf", nouv.gltf())), "no mesh has TEXCOORD_0");
+}
