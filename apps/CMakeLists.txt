@@ -5,6 +5,7 @@ add_executable(seamgen
   cmd_info.cc
   cmd_dataset.cc
   cmd_cut.cc
+  cmd_batch.cc
   cmd_eval.cc
   output.cc
 )

@@ -13,10 +13,12 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <set>
 #include <sstream>
 
 #include "commands.h"
+#include "pipeline.h"
 #include "seamgen/atlas.h"
 #include "seamgen/generate.h"
 #include "seamgen/error.h"
@@ -89,22 +91,6 @@ nlohmann::json seams_json(const Mesh& mesh, const std::vector<int>& seams, const
 
 namespace {
 
-struct CutArgs {
-  std::string input;
-  std::string output;
-  std::string seams_out, report_out, preview_out, parts_out, seams_from;
-  std::string weights;          // "" = the embedded default model
-  uint64_t seed = 0;
-  double temperature = 0.1;
-  bool greedy = false;
-  int threads = 0;
-  bool uv_seams = false;
-  double margin = AtlasOptions{}.margin;
-  double weld = BuildOptions{}.weld_tolerance;
-  double uv_tol = 1e-5;
-  bool quiet = false;
-};
-
 
 // Seam edges (Mesh edge ids) from a seams JSON in input vertex ids. A welded
 // or split position may have several Mesh vertices: every Mesh edge between
@@ -169,8 +155,16 @@ std::vector<int> read_seams(const std::string& path, const InputMesh& in, const 
   return {edges.begin(), edges.end()};
 }
 
-void run_cut(const CutArgs& a) {
-  const InputMesh in = load_mesh(a.input);
+}  // namespace
+
+CutResult cut_pipeline(const CutArgs& a) {
+  // OpenMesh's readers keep their state in process-wide objects: one load at
+  // a time when batch runs files in parallel.
+  static std::mutex load_mutex;
+  const InputMesh in = [&] {
+    std::lock_guard<std::mutex> lock(load_mutex);
+    return load_mesh(a.input);
+  }();
   BuildOptions bo;
   bo.weld_tolerance = a.weld;
   RepairReport rep;
@@ -216,7 +210,8 @@ void run_cut(const CutArgs& a) {
   const std::vector<Chain> final_chains = chaining_seams(mesh, atlas.seam_edges);
 
   // Everything is computed before anything is written.
-  std::vector<std::pair<std::string, std::string>> outputs;
+  CutResult res;
+  std::vector<std::pair<std::string, std::string>>& outputs = res.outputs;
   if (!a.output.empty()) outputs.push_back({a.output, obj});
   if (!a.seams_out.empty()) {
     nlohmann::json j = seams_json(mesh, atlas.seam_edges, final_chains);
@@ -264,21 +259,41 @@ void run_cut(const CutArgs& a) {
     po.title = std::filesystem::path(a.input).filename().string();
     outputs.push_back({a.preview_out, render_preview_png(mesh, atlas.tri_uv, atlas.tri_chart, final_chains, po)});
   }
-  for (const auto& [path, text] : outputs) {  // a missing folder fails before anything is written
+  res.repairs = rep;
+  res.seam_source = seam_source;
+  res.seam_edges = seams.size();
+  res.final_seam_edges = atlas.seam_edges.size();
+  res.charts = atlas.num_charts;
+  res.added_edges = arep.added_disk_edges + arep.added_boundary_edges + arep.added_stretch_edges;
+  res.triangles = mesh.num_tris();
+  res.distortion = metrics.distortion;
+  res.angle_preservation = metrics.angle_preservation;
+  res.valid = metrics.valid();
+  res.validity = validity_summary(metrics);
+  return res;
+}
+
+void write_cut_outputs(const CutResult& r) {
+  for (const auto& [path, text] : r.outputs) {  // a missing folder fails before anything is written
     const std::filesystem::path dir = std::filesystem::path(path).parent_path();
     std::error_code ec;
     if (path != "-" && !dir.empty() && !std::filesystem::is_directory(dir, ec))
       throw Error(ErrorCode::kIo, path + ": folder " + dir.string() + " does not exist");
   }
-  for (const auto& [path, text] : outputs) write_output(path, text);
+  for (const auto& [path, text] : r.outputs) write_output(path, text);
+}
 
+namespace {
+
+void run_cut(const CutArgs& a) {
+  const CutResult r = cut_pipeline(a);
+  write_cut_outputs(r);
   if (!a.quiet) {
-    std::cerr << "seamgen: " << a.input << ": " << rep.summary() << "\n";
-    std::cerr << "seamgen: " << seams.size() << " seam edges (" << seam_source << ") -> " << atlas.num_charts
-              << " charts, " << (arep.added_disk_edges + arep.added_boundary_edges + arep.added_stretch_edges)
-              << " edges added; distortion " << metrics.distortion << ", angle preservation "
-              << metrics.angle_preservation << "; " << validity_summary(metrics) << " -> " << outputs.front().first
-              << "\n";
+    std::cerr << "seamgen: " << a.input << ": " << r.repairs.summary() << "\n";
+    std::cerr << "seamgen: " << r.seam_edges << " seam edges (" << r.seam_source << ") -> " << r.charts
+              << " charts, " << r.added_edges << " edges added; distortion " << r.distortion
+              << ", angle preservation " << r.angle_preservation << "; " << r.validity << " -> "
+              << r.outputs.front().first << "\n";
   }
 }
 

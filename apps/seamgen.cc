@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "pipeline.h"
 #include "seamgen/error.h"
 
 int main(int argc, char** argv) {
@@ -13,6 +14,7 @@ int main(int argc, char** argv) {
   seamgen::cli::register_info(app, run);
   seamgen::cli::register_dataset(app, run);
   seamgen::cli::register_cut(app, run);
+  seamgen::cli::register_batch(app, run);
   seamgen::cli::register_eval(app, run);
   try {
     app.parse(argc, argv);
@@ -21,6 +23,8 @@ int main(int argc, char** argv) {
   }
   try {
     if (run) run();
+  } catch (const seamgen::cli::ExitStatus& e) {  // finished, but not every item succeeded (batch)
+    return e.code;
   } catch (const std::exception& e) {
     std::cerr << "seamgen: error: " << e.what() << '\n';
     return 1;

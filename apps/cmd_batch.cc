@@ -1,0 +1,504 @@
+// `seamgen batch LIST_OR_DIR --out DIR [--jobs N] [--shard K/N] [--resume]
+// [cut options]`: the pipeline of `seamgen cut` over many files, unattended.
+//
+// Inputs. LIST_OR_DIR is a folder, searched recursively for the mesh files
+// the CLI reads (kMeshExtensions, any letter case; names starting with '.'
+// and the --out folder are skipped, symbolic links to folders are not
+// followed), or a text file with one path per line ('#' comments and blank
+// lines ignored; a relative path is taken from the list file's folder). Each
+// input has a relative path: its path under the folder, or the path as the
+// list writes it (an absolute path or one that climbs out with "..": the
+// absolute path without its root).
+//
+// Outputs, for an input with relative path P (its extension removed: S):
+//   DIR/S.obj           the mesh with UVs (as `cut -o`)
+//   DIR/S.seams.json    the final seams (as `cut --seams`)
+//   DIR/S.report.json   repairs, atlas, metrics (as `cut --report`)
+// When two inputs share S (a.obj and a.ply), both keep their extension
+// (DIR/a.obj.obj, DIR/a.ply.obj, ...). Each output is written atomically;
+// when a file fails, none of its outputs is left in DIR (outputs of an
+// earlier run included), so every output in DIR belongs to an "ok" line.
+//
+// Log: DIR/batch.jsonl (DIR/batch.shard-K-of-N.jsonl with --shard, so the
+// machines of a job array never write one file), one JSON object per line,
+// appended and flushed as each file finishes: path, input, status ("ok",
+// "error", "skipped"), error (message or null), outputs, triangles, charts,
+// seams (final seam edges), added_edges, valid, validity, distortion,
+// angle_preservation, seconds, input_size, input_mtime, options. Without
+// --resume the log is started afresh.
+//
+// --resume: a file is skipped (status "skipped") when some batch*.jsonl in
+// DIR, of any shard, holds an "ok" line for its relative path with the same
+// input size, modification time and cut options, and its three outputs
+// exist. Everything else (failed, new, changed, never finished) is redone.
+//
+// --shard K/N (1 <= K <= N): this run takes the files whose relative path P
+// has FNV-1a-64(P as UTF-8 bytes, '/' separators) mod N == K - 1. The split
+// depends on each path alone, never on the rest of the list, so machines
+// that list a folder at slightly different moments still agree; shards
+// 1/N..N/N together take every file exactly once.
+//
+// --jobs N: files processed in parallel by N threads (0 = one per core);
+// each file is decoded on one thread, with that thread's own Session and the
+// one shared, read-only model. The outputs do not depend on N.
+//
+// Exit status: 0 when every file is ok or skipped (also when this shard has
+// no files); kExitSomeFailed (2) when any file failed, after all files were
+// processed; 1 when the batch cannot run at all (no inputs, unreadable list,
+// DIR not writable); CLI11's codes for bad arguments.
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <charconv>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include "commands.h"
+#include "pipeline.h"
+#include "seamgen/error.h"
+#include "seamgen/model.h"
+
+namespace seamgen::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kExitSomeFailed = 2;
+// The extensions load_mesh reads (lower case).
+const char* const kMeshExtensions[] = {".obj", ".off", ".ply", ".stl"};
+
+struct BatchArgs {
+  std::string input;
+  std::string out;
+  int jobs = 1;
+  std::string shard;  // "K/N"; "" = all
+  bool resume = false;
+  bool quiet = false;
+  CutArgs cut;        // the cut options; input/outputs are filled per file
+};
+
+struct Item {
+  std::string input;  // the path opened
+  std::string rel;    // relative path, '/' separators
+  std::string stem;   // the outputs' path without suffix, relative to DIR
+};
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+bool is_mesh_name(const fs::path& p) {
+  const std::string ext = lower(p.extension().string());
+  return std::any_of(std::begin(kMeshExtensions), std::end(kMeshExtensions),
+                     [&](const char* e) { return ext == e; });
+}
+
+uint64_t fnv1a64(const std::string& s) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+std::vector<Item> scan_folder(const fs::path& root, const fs::path& out) {
+  std::vector<Item> items;
+  std::error_code ec;
+  auto it = fs::recursive_directory_iterator(root, fs::directory_options::skip_permission_denied, ec);
+  if (ec) throw Error(ErrorCode::kIo, root.string() + ": cannot list folder (" + ec.message() + ")");
+  for (auto end = fs::recursive_directory_iterator(); it != end; it.increment(ec)) {
+    if (ec) throw Error(ErrorCode::kIo, root.string() + ": cannot list folder (" + ec.message() + ")");
+    const fs::path& p = it->path();
+    const bool hidden = !p.filename().empty() && p.filename().string()[0] == '.';
+    std::error_code e2;
+    if (it->is_directory(e2)) {
+      if (hidden || fs::equivalent(p, out, e2)) it.disable_recursion_pending();
+      continue;
+    }
+    if (hidden || !is_mesh_name(p) || !it->is_regular_file(e2)) continue;
+    items.push_back({p.string(), p.lexically_relative(root).generic_string(), ""});
+  }
+  return items;
+}
+
+std::vector<Item> read_list(const fs::path& list) {
+  std::ifstream f(list, std::ios::binary);
+  if (!f) throw Error(ErrorCode::kIo, list.string() + ": cannot open for reading");
+  const fs::path base = list.parent_path();
+  std::vector<Item> items;
+  std::set<std::string> seen;
+  std::string line;
+  while (std::getline(f, line)) {
+    while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
+    size_t b = 0;
+    while (b < line.size() && std::isspace(static_cast<unsigned char>(line[b]))) ++b;
+    line = line.substr(b);
+    if (line.empty() || line[0] == '#') continue;
+    const fs::path p = fs::path(line).lexically_normal();
+    const fs::path opened = p.is_absolute() ? p : (base / p).lexically_normal();
+    std::string rel = p.generic_string();
+    if (p.is_absolute() || rel == ".." || rel.rfind("../", 0) == 0) {
+      fs::path abs = fs::absolute(opened).lexically_normal();
+      rel = abs.relative_path().generic_string();
+    }
+    if (!seen.insert(rel).second) continue;  // listed twice
+    items.push_back({opened.string(), rel, ""});
+  }
+  return items;
+}
+
+// Output stems: the relative path without its extension, or with it where
+// two inputs would share one stem.
+void assign_stems(std::vector<Item>& items) {
+  std::map<std::string, int> uses;
+  auto stem_of = [](const std::string& rel) {
+    const fs::path p(rel);
+    return (p.parent_path() / p.stem()).generic_string();
+  };
+  for (const Item& it : items) ++uses[lower(stem_of(it.rel))];
+  for (Item& it : items) it.stem = uses[lower(stem_of(it.rel))] > 1 ? it.rel : stem_of(it.rel);
+}
+
+std::string num(double x) {  // shortest text that reads back as x
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
+}
+
+std::string options_fingerprint(const CutArgs& c) {
+  std::ostringstream o;
+  o << "weights=" << (c.weights.empty() ? std::string("embedded:") + default_model_source() : c.weights)
+    << " seams=" << (c.uv_seams ? "uv" : "model") << " seed=" << c.seed
+    << " temperature=" << (c.greedy ? std::string("greedy") : num(c.temperature)) << " margin=" << num(c.margin)
+    << " weld=" << num(c.weld) << " uv_tol=" << num(c.uv_tol);
+  return o.str();
+}
+
+struct Fingerprint {
+  long long size = -1, mtime = 0;  // bytes; modification time in ns since the Unix epoch
+};
+
+Fingerprint input_fingerprint(const std::string& path) {
+  Fingerprint f;
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return f;
+  f.size = static_cast<long long>(st.st_size);
+  f.mtime = static_cast<long long>(st.st_mtim.tv_sec) * 1000000000LL + st.st_mtim.tv_nsec;
+  return f;
+}
+
+std::string dump_line(const nlohmann::json& j) {
+  // Paths need not be UTF-8: invalid bytes become U+FFFD rather than throwing.
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
+
+// Relative path → its latest "ok" record, from every batch*.jsonl in DIR.
+std::map<std::string, nlohmann::json> finished_records(const fs::path& out) {
+  std::map<std::string, nlohmann::json> ok;
+  std::error_code ec;
+  std::vector<fs::path> logs;
+  for (const auto& e : fs::directory_iterator(out, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("batch", 0) == 0 && e.path().extension() == ".jsonl") logs.push_back(e.path());
+  }
+  std::sort(logs.begin(), logs.end());
+  for (const fs::path& log : logs) {
+    std::ifstream f(log, std::ios::binary);
+    std::string line;
+    while (std::getline(f, line)) {
+      const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);  // a torn last line is skipped
+      if (!j.is_object() || !j.contains("path") || !j["path"].is_string() || j.value("status", "") != "ok")
+        continue;
+      ok[j["path"].get<std::string>()] = j;
+    }
+  }
+  return ok;
+}
+
+std::string format_duration(double s) {
+  if (!(s >= 0) || s > 1e7) return "--:--";
+  const long t = static_cast<long>(s + 0.5);
+  char buf[32];
+  if (t >= 3600)
+    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%ld:%02ld", t / 60, t % 60);
+  return buf;
+}
+
+// Progress on stderr: a bar redrawn in place on a terminal, one plain line
+// per file otherwise. Called under the log mutex.
+class Progress {
+ public:
+  Progress(size_t total, bool quiet)
+      : total_(total), quiet_(quiet), tty_(::isatty(2) == 1), t0_(std::chrono::steady_clock::now()) {}
+
+  void file_done(const std::string& rel, const std::string& status, const std::string& detail) {
+    ++done_;
+    if (status == "error") ++failed_;
+    if (status != "skipped") ++processed_;
+    if (quiet_) return;
+    const double el = elapsed();
+    if (tty_) {
+      if (status == "error") std::cerr << "\r\33[K" << "seamgen: batch: " << rel << ": error: " << detail << "\n";
+      draw(el);
+    } else {
+      std::cerr << "seamgen: batch [" << done_ << "/" << total_ << "] " << rel << ": " << status;
+      if (!detail.empty()) std::cerr << (status == "error" ? ": " : " (") << detail << (status == "error" ? "" : ")");
+      std::cerr << "\n";
+    }
+    std::cerr.flush();
+  }
+
+  void finish() {
+    if (!quiet_ && tty_ && total_) std::cerr << "\n";
+  }
+  double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
+
+ private:
+  void draw(double el) {
+    const int width = 30;
+    const int fill = total_ ? static_cast<int>(width * done_ / total_) : width;
+    const double rate = el > 0 ? processed_ / el : 0;
+    const double left = rate > 0 ? (total_ - done_) / rate : -1;
+    char head[160];
+    std::snprintf(head, sizeof head, "] %zu/%zu files  %.2f files/s  %s left", done_, total_, rate,
+                  done_ == total_ ? "0:00" : format_duration(left).c_str());
+    std::cerr << "\r\33[Kseamgen: batch [" << std::string(fill, '#') << std::string(width - fill, '.') << head;
+    if (failed_) std::cerr << "  " << failed_ << " failed";
+  }
+
+  size_t total_, done_ = 0, failed_ = 0, processed_ = 0;
+  bool quiet_, tty_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
+void remove_outputs(const std::vector<std::string>& paths) {
+  for (const std::string& p : paths) {
+    std::error_code ec;
+    fs::remove(p, ec);
+  }
+}
+
+void run_batch(BatchArgs a) {
+  // Shard.
+  int shard_k = 1, shard_n = 1;
+  if (!a.shard.empty()) {
+    char slash = 0, extra = 0;
+    std::istringstream s(a.shard);
+    if (!(s >> shard_k >> slash >> shard_n) || slash != '/' || (s >> extra) || shard_n < 1 || shard_k < 1 ||
+        shard_k > shard_n)
+      throw Error(ErrorCode::kInvalidArgument, "--shard " + a.shard + ": expected K/N with 1 <= K <= N");
+  }
+
+  // Output folder first: a recursive scan must not descend into it.
+  const fs::path out(a.out);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (!fs::is_directory(out, ec)) throw Error(ErrorCode::kIo, a.out + ": cannot create the output folder");
+
+  std::vector<Item> items;
+  if (fs::is_directory(a.input, ec))
+    items = scan_folder(a.input, out);
+  else if (fs::exists(a.input, ec))
+    items = read_list(a.input);
+  else
+    throw Error(ErrorCode::kIo, a.input + ": no such file or folder");
+  if (items.empty())
+    throw Error(ErrorCode::kInvalidArgument,
+                a.input + (fs::is_directory(a.input, ec) ? ": no mesh files (.obj .off .ply .stl) in this folder"
+                                                          : ": the list names no files"));
+  std::sort(items.begin(), items.end(), [](const Item& x, const Item& y) { return x.rel < y.rel; });
+  assign_stems(items);
+  const size_t all = items.size();
+  if (shard_n > 1) {
+    std::vector<Item> mine;
+    for (Item& it : items)
+      if (fnv1a64(it.rel) % static_cast<uint64_t>(shard_n) == static_cast<uint64_t>(shard_k - 1))
+        mine.push_back(std::move(it));
+    items.swap(mine);
+  }
+
+  const std::string fingerprint = options_fingerprint(a.cut);
+  const std::map<std::string, nlohmann::json> finished =
+      a.resume ? finished_records(out) : std::map<std::string, nlohmann::json>{};
+
+  const fs::path log_path =
+      out / (shard_n > 1 ? "batch.shard-" + std::to_string(shard_k) + "-of-" + std::to_string(shard_n) + ".jsonl"
+                         : std::string("batch.jsonl"));
+  std::FILE* log = std::fopen(log_path.c_str(), a.resume ? "ab" : "wb");
+  if (!log) throw Error(ErrorCode::kIo, log_path.string() + ": cannot open the log for writing");
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> log_guard(log, std::fclose);
+
+  std::mutex mu;  // guards the log, the progress and the counters
+  Progress progress(items.size(), a.quiet);
+  size_t n_ok = 0, n_err = 0, n_skip = 0;
+  bool log_failed = false;
+  auto record = [&](const nlohmann::json& j, const std::string& rel, const std::string& status,
+                    const std::string& detail) {
+    std::lock_guard<std::mutex> lock(mu);
+    const std::string line = dump_line(j);
+    if (std::fwrite(line.data(), 1, line.size(), log) != line.size() || std::fflush(log) != 0) log_failed = true;
+    (status == "ok" ? n_ok : status == "error" ? n_err : n_skip)++;
+    progress.file_done(rel, status, detail);
+  };
+
+  auto process = [&](const Item& it) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string obj = (out / (it.stem + ".obj")).string();
+    const std::string seams = (out / (it.stem + ".seams.json")).string();
+    const std::string report = (out / (it.stem + ".report.json")).string();
+    const std::vector<std::string> outputs = {obj, seams, report};
+    const Fingerprint fp = input_fingerprint(it.input);
+    nlohmann::json j = {{"path", it.rel},
+                        {"input", it.input},
+                        {"outputs", {{"obj", obj}, {"seams", seams}, {"report", report}}},
+                        {"input_size", fp.size},
+                        {"input_mtime", fp.mtime},
+                        {"options", fingerprint}};
+    if (a.resume) {
+      auto f = finished.find(it.rel);
+      if (f != finished.end() && f->second.value("input_size", -2LL) == fp.size &&
+          f->second.value("input_mtime", -2LL) == fp.mtime && f->second.value("options", "") == fingerprint &&
+          std::all_of(outputs.begin(), outputs.end(), [](const std::string& p) {
+            std::error_code e;
+            return fs::is_regular_file(p, e);
+          })) {
+        j["status"] = "skipped";
+        j["error"] = nullptr;
+        j["reason"] = "finished in an earlier run";
+        record(j, it.rel, "skipped", "");
+        return;
+      }
+    }
+    std::string status = "ok", error;
+    try {
+      CutArgs c = a.cut;
+      c.input = it.input;
+      c.output = obj;
+      c.seams_out = seams;
+      c.report_out = report;
+      c.threads = 1;  // parallel over files, not over one file's parts
+      c.quiet = true;
+      const CutResult r = cut_pipeline(c);
+      fs::create_directories(fs::path(obj).parent_path());
+      try {
+        write_cut_outputs(r);
+      } catch (...) {
+        remove_outputs(outputs);
+        throw;
+      }
+      j["triangles"] = r.triangles;
+      j["charts"] = r.charts;
+      j["seams"] = r.final_seam_edges;
+      j["added_edges"] = r.added_edges;
+      j["valid"] = r.valid;
+      j["validity"] = r.validity;
+      j["distortion"] = r.distortion;
+      j["angle_preservation"] = r.angle_preservation;
+    } catch (const std::exception& e) {
+      status = "error";
+      error = e.what();
+    } catch (...) {
+      status = "error";
+      error = "unknown failure";
+    }
+    if (status == "error") remove_outputs(outputs);  // also an earlier run's: DIR holds ok files only
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    j["status"] = status;
+    j["error"] = status == "ok" ? nlohmann::json(nullptr) : nlohmann::json(error);
+    j["seconds"] = seconds;
+    std::string detail = error;
+    if (status == "ok") {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "%d charts, %.3f s", j["charts"].get<int>(), seconds);
+      detail = buf;
+    }
+    record(j, it.rel, status, detail);
+  };
+
+  int jobs = a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  jobs = static_cast<int>(std::min<size_t>(jobs, std::max<size_t>(items.size(), 1)));
+  std::atomic<size_t> next{0};
+  auto worker = [&] {
+    for (size_t i; (i = next.fetch_add(1)) < items.size();) process(items[i]);
+  };
+  if (jobs <= 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < jobs; ++t) pool.emplace_back(worker);
+    for (std::thread& t : pool) t.join();
+  }
+  progress.finish();
+
+  const double el = progress.elapsed();
+  if (!a.quiet || n_err) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%zu files%s: %zu ok, %zu failed, %zu skipped in %.1f s (%.2f files/s)",
+                  items.size(), shard_n > 1 ? (" (shard " + a.shard + " of " + std::to_string(all) + ")").c_str() : "",
+                  n_ok, n_err, n_skip, el, el > 0 ? (n_ok + n_err) / el : 0.0);
+    std::cerr << "seamgen: batch: " << buf << "; log " << log_path.string() << "\n";
+  }
+  if (log_failed) throw Error(ErrorCode::kIo, log_path.string() + ": writing the log failed (disk full?)");
+  if (n_err) throw ExitStatus{kExitSomeFailed};
+}
+
+}  // namespace
+
+void register_batch(CLI::App& root, Action& run) {
+  auto args = std::make_shared<BatchArgs>();
+  CLI::App* cmd = root.add_subcommand(
+      "batch",
+      "Run `cut` over a folder or a list of meshes: DIR/<path>.obj + .seams.json + .report.json per file and a "
+      "JSON-lines log DIR/batch.jsonl; one failure never stops the run (exit 2 when any file failed)");
+  cmd->add_option("input", args->input,
+                  "A folder (searched recursively for .obj .off .ply .stl) or a text file with one path per line")
+      ->required();
+  cmd->add_option("--out", args->out, "Output folder (created)")->required();
+  cmd->add_option("-j,--jobs", args->jobs, "Files processed in parallel (0 = one per core)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1024));
+  cmd->add_option("--shard", args->shard,
+                  "K/N: only the files with FNV-1a-64(relative path) mod N = K-1 (for job arrays)");
+  cmd->add_flag("--resume", args->resume,
+                "Skip files whose log line says ok, with unchanged input and options and all outputs present");
+  CutArgs& c = args->cut;
+  cmd->add_flag("--uv-seams", c.uv_seams, "Use each mesh's own UV seams instead of the model's");
+  cmd->add_option("--weights", c.weights, "Model weights file (default: the model embedded in seamgen)");
+  cmd->add_option("--seed", c.seed, "Sampling seed")->capture_default_str();
+  cmd->add_option("--temperature", c.temperature, "Sampling temperature")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-3, 10.0));
+  cmd->add_flag("--greedy", c.greedy, "Greedy decoding (no sampling)");
+  cmd->add_option("--margin", c.margin, "Gap between charts in the [0,1] square")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.2));
+  cmd->add_option("--weld-tolerance", c.weld, "Merge vertices closer than this fraction of the bounding-box diagonal")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.1));
+  cmd->add_option("--uv-tolerance", c.uv_tol, "UVs closer than this (relative to the UV extent) are equal")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.1));
+  cmd->add_flag("-q,--quiet", args->quiet, "No progress; print only a summary when a file failed");
+  cmd->callback([args, &run] { run = [args] { run_batch(*args); }; });
+}
+
+}  // namespace seamgen::cli

@@ -1,0 +1,275 @@
+// `seamgen batch` end to end: statuses and errors in the log, valid outputs,
+// no partial outputs, --resume, --shard, --jobs, lists, exit codes.
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "../apps/cli_util.h"
+
+namespace fs = std::filesystem;
+using namespace seamgen_cli_test;
+
+namespace {
+
+const std::string kCubes = std::string(SEAMGEN_SOURCE_DIR) + "/tests/data/fixture/cubes.obj";
+
+const char* const kCube =
+    "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+    "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+const char* const kTetraOff = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 0 3 2\n";
+
+void put(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary) << text;
+}
+
+// The input folder: three good meshes (two formats, a subfolder), a broken
+// OBJ (face index out of range), an empty PLY, and files batch must ignore.
+const fs::path& inputs() {
+  static const fs::path in = [] {
+    const fs::path d = fs::path(dir()) / "in";
+    put(d / "cube.obj", kCube);
+    put(d / "sub" / "tetra.off", kTetraOff);
+    fs::copy_file(kCubes, d / "sub" / "cubes.obj");
+    put(d / "broken.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
+    put(d / "empty.ply", "");
+    put(d / "notes.txt", "not a mesh\n");
+    put(d / ".hidden.obj", kCube);
+    return d;
+  }();
+  return in;
+}
+
+const std::set<std::string> kAll = {"broken.obj", "cube.obj", "empty.ply", "sub/cubes.obj", "sub/tetra.off"};
+const std::set<std::string> kGood = {"cube.obj", "sub/cubes.obj", "sub/tetra.off"};
+
+std::string stem(const std::string& rel) {
+  const fs::path p(rel);
+  return (p.parent_path() / p.stem()).generic_string();
+}
+
+std::vector<nlohmann::json> read_log(const fs::path& p) {
+  std::vector<nlohmann::json> lines;
+  std::ifstream f(p);
+  std::string line;
+  while (std::getline(f, line)) lines.push_back(nlohmann::json::parse(line));
+  return lines;
+}
+
+// path → the log's (last) line for it; every path must appear once.
+std::map<std::string, nlohmann::json> by_path(const std::vector<nlohmann::json>& log) {
+  std::map<std::string, nlohmann::json> m;
+  for (const auto& j : log) {
+    INFO(j.dump());
+    CHECK(m.count(j["path"].get<std::string>()) == 0);
+    m[j["path"].get<std::string>()] = j;
+  }
+  return m;
+}
+
+std::set<std::string> keys(const std::map<std::string, nlohmann::json>& m) {
+  std::set<std::string> s;
+  for (const auto& [k, v] : m) s.insert(k);
+  return s;
+}
+
+Run batch(const std::string& out, const std::string& extra = "") {
+  return run("batch " + inputs().string() + " --out " + (fs::path(dir()) / out).string() + " --greedy " + extra);
+}
+
+// Files under `d` whose names start with '.' (temporaries left behind).
+size_t hidden_files(const fs::path& d) {
+  size_t n = 0;
+  for (const auto& e : fs::recursive_directory_iterator(d)) n += e.path().filename().string()[0] == '.';
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("batch: every file gets a status, good outputs are valid, failures leave nothing", "[batch]") {
+  const fs::path out = fs::path(dir()) / "all";
+  // A stale output of the broken file from an "earlier run": it must not survive the error.
+  put(out / "broken.obj", "stale\n");
+  const Run r = batch("all", "--jobs 1");
+  INFO(r.err);
+  CHECK(r.code == 2);  // documented: 2 = finished, some files failed
+  const auto log = by_path(read_log(out / "batch.jsonl"));
+  CHECK(keys(log) == kAll);
+  for (const std::string& p : kGood) {
+    INFO(p);
+    const auto& j = log.at(p);
+    CHECK(j["status"] == "ok");
+    CHECK(j["error"].is_null());
+    CHECK(j["charts"].get<int>() >= 1);
+    CHECK(j["seams"].get<int>() >= 1);
+    CHECK(j["valid"] == true);
+    CHECK(j["seconds"].get<double>() >= 0);
+    const std::string obj = slurp((out / (stem(p) + ".obj")).string());
+    CHECK(obj.find("\nvt ") != std::string::npos);
+    CHECK(obj.find("\nf ") != std::string::npos);
+    const auto rep = nlohmann::json::parse(slurp((out / (stem(p) + ".report.json")).string()));
+    CHECK(rep["metrics"]["validity"]["valid"] == true);
+    CHECK(rep["atlas"]["charts"] == j["charts"]);
+    const auto seams = nlohmann::json::parse(slurp((out / (stem(p) + ".seams.json")).string()));
+    CHECK(seams["seam_edges"].size() == j["seams"].get<size_t>());
+    CHECK(seams["model"]["greedy"] == true);
+  }
+  CHECK(log.at("cube.obj")["triangles"] == 12);
+  CHECK(log.at("sub/tetra.off")["triangles"] == 4);
+  CHECK(log.at("broken.obj")["status"] == "error");
+  CHECK(log.at("broken.obj")["error"].get<std::string>().find("broken.obj") != std::string::npos);
+  CHECK(log.at("empty.ply")["status"] == "error");
+  CHECK(log.at("empty.ply")["error"].get<std::string>().find("empty file") != std::string::npos);
+  for (const char* stem : {"broken", "empty"})
+    for (const char* ext : {".obj", ".seams.json", ".report.json"}) CHECK_FALSE(fs::exists(out / (stem + std::string(ext))));
+  CHECK_FALSE(fs::exists(out / "notes.obj"));
+  CHECK_FALSE(fs::exists(out / ".hidden.obj"));
+  CHECK(hidden_files(out) == 0);
+  // Plain progress lines when stderr is not a terminal, and a summary.
+  CHECK(r.err.find("seamgen: batch [5/5] ") != std::string::npos);
+  CHECK(r.err.find("3 ok, 2 failed, 0 skipped") != std::string::npos);
+}
+
+TEST_CASE("batch --resume skips finished files and redoes failed, changed and re-optioned ones", "[batch][resume]") {
+  const fs::path out = fs::path(dir()) / "resume";
+  const fs::path in = fs::path(dir()) / "resume-in";
+  put(in / "a.obj", kCube);
+  put(in / "b.off", kTetraOff);
+  put(in / "c.obj", "v 0 0 0\nf 1 1 1\n");
+  const std::string cmd = "batch " + in.string() + " --out " + out.string() + " --greedy --jobs 1";
+  REQUIRE(run(cmd).code == 2);
+  const auto mtime_a = fs::last_write_time(out / "a.obj");
+  const std::string bytes_b = slurp((out / "b.obj").string());
+
+  const Run r = run(cmd + " --resume");
+  INFO(r.err);
+  CHECK(r.code == 2);  // c.obj is tried again and fails again
+  auto log = read_log(out / "batch.jsonl");
+  REQUIRE(log.size() == 6);  // appended: the first run's 3 lines + 3 new ones
+  std::map<std::string, std::string> second;
+  for (size_t i = 3; i < 6; ++i) second[log[i]["path"]] = log[i]["status"];
+  CHECK(second == std::map<std::string, std::string>{{"a.obj", "skipped"}, {"b.off", "skipped"}, {"c.obj", "error"}});
+  CHECK(fs::last_write_time(out / "a.obj") == mtime_a);
+
+  // A fixed input, a changed input and a missing output are redone; the rest skipped.
+  put(in / "c.obj", kCube);
+  put(in / "a.obj", std::string(kCube) + "# edited\n");
+  fs::remove(out / "b.seams.json");
+  REQUIRE(run(cmd + " --resume").code == 0);
+  log = read_log(out / "batch.jsonl");
+  REQUIRE(log.size() == 9);
+  for (size_t i = 6; i < 9; ++i) CHECK(log[i]["status"] == "ok");
+  CHECK(slurp((out / "b.obj").string()) == bytes_b);
+
+  // Everything finished: nothing redone.
+  const auto mtime_c = fs::last_write_time(out / "c.obj");
+  REQUIRE(run(cmd + " --resume").code == 0);
+  log = read_log(out / "batch.jsonl");
+  REQUIRE(log.size() == 12);
+  for (size_t i = 9; i < 12; ++i) CHECK(log[i]["status"] == "skipped");
+  CHECK(fs::last_write_time(out / "c.obj") == mtime_c);
+
+  // Other cut options: every file redone.
+  REQUIRE(run(cmd + " --resume --margin 0.02").code == 0);
+  log = read_log(out / "batch.jsonl");
+  REQUIRE(log.size() == 15);
+  for (size_t i = 12; i < 15; ++i) CHECK(log[i]["status"] == "ok");
+
+  // Without --resume the log starts afresh and everything is redone.
+  REQUIRE(run(cmd).code == 0);
+  log = read_log(out / "batch.jsonl");
+  REQUIRE(log.size() == 3);
+  for (const auto& j : log) CHECK(j["status"] == "ok");
+}
+
+TEST_CASE("batch --shard 1/2 and 2/2 together take every file exactly once, the same every time", "[batch][shard]") {
+  const fs::path out = fs::path(dir()) / "shards";
+  REQUIRE(batch("shards", "--shard 1/2").code != 1);
+  REQUIRE(batch("shards", "--shard 2/2").code != 1);
+  const auto s1 = keys(by_path(read_log(out / "batch.shard-1-of-2.jsonl")));
+  const auto s2 = keys(by_path(read_log(out / "batch.shard-2-of-2.jsonl")));
+  std::set<std::string> both;
+  both.insert(s1.begin(), s1.end());
+  both.insert(s2.begin(), s2.end());
+  CHECK(both == kAll);
+  CHECK(s1.size() + s2.size() == kAll.size());
+  // Deterministic: a second run of shard 1/2 (elsewhere) takes the same files.
+  REQUIRE(batch("shards-again", "--shard 1/2").code != 1);
+  CHECK(keys(by_path(read_log(fs::path(dir()) / "shards-again" / "batch.shard-1-of-2.jsonl"))) == s1);
+  // --shard 1/1 is everything, logged as batch.jsonl.
+  REQUIRE(batch("shards-one", "--shard 1/1").code == 2);
+  CHECK(keys(by_path(read_log(fs::path(dir()) / "shards-one" / "batch.jsonl"))) == kAll);
+  for (const char* bad : {"3/2", "0/2", "1/0", "1-2", "1/2x"}) {
+    INFO(bad);
+    check_one_line_error(batch("shards-bad", std::string("--shard ") + bad), "--shard");
+  }
+}
+
+TEST_CASE("batch --jobs 2 writes the same outputs as --jobs 1", "[batch][jobs]") {
+  REQUIRE(batch("j1", "--jobs 1").code == 2);
+  REQUIRE(batch("j2", "--jobs 2").code == 2);
+  const fs::path a = fs::path(dir()) / "j1", b = fs::path(dir()) / "j2";
+  const auto la = by_path(read_log(a / "batch.jsonl")), lb = by_path(read_log(b / "batch.jsonl"));
+  CHECK(keys(la) == kAll);
+  CHECK(keys(lb) == kAll);
+  for (const std::string& p : kAll) CHECK(la.at(p)["status"] == lb.at(p)["status"]);
+  for (const std::string& p : kGood) {
+    INFO(p);
+    const std::string oa = slurp((a / (stem(p) + ".obj")).string());
+    CHECK_FALSE(oa.empty());
+    CHECK(oa == slurp((b / (stem(p) + ".obj")).string()));
+    CHECK(slurp((a / (stem(p) + ".seams.json")).string()) == slurp((b / (stem(p) + ".seams.json")).string()));
+  }
+  CHECK(hidden_files(b) == 0);
+}
+
+TEST_CASE("batch over a list file: relative paths, comments, a missing file; exit codes", "[batch][list]") {
+  const fs::path lists = fs::path(dir()) / "lists";
+  put(lists / "meshes" / "a.obj", kCube);
+  put(lists / "meshes" / "a.off", kTetraOff);  // shares the stem "a": both keep their extension
+  put(lists / "list.txt", "# meshes to unwrap\nmeshes/a.obj\n\n  meshes/a.off  \nmeshes/missing.obj\nmeshes/a.obj\n");
+  const fs::path out = fs::path(dir()) / "list-out";
+  const Run r = run("batch " + (lists / "list.txt").string() + " --out " + out.string() + " --greedy -q");
+  INFO(r.err);
+  CHECK(r.code == 2);
+  const auto log = by_path(read_log(out / "batch.jsonl"));  // a.obj listed twice, run once
+  CHECK(keys(log) == std::set<std::string>{"meshes/a.obj", "meshes/a.off", "meshes/missing.obj"});
+  CHECK(log.at("meshes/missing.obj")["error"].get<std::string>().find("no such file") != std::string::npos);
+  CHECK(fs::exists(out / "meshes" / "a.obj.obj"));
+  CHECK(fs::exists(out / "meshes" / "a.off.obj"));
+  CHECK(fs::exists(out / "meshes" / "a.off.report.json"));
+  // -q: only the summary, because a file failed.
+  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  CHECK(r.err.find("2 ok, 1 failed") != std::string::npos);
+
+  // All ok: exit 0.
+  put(lists / "good.txt", (lists / "meshes" / "a.obj").string() + "\n");
+  CHECK(run("batch " + (lists / "good.txt").string() + " --out " + (fs::path(dir()) / "good-out").string() +
+            " --greedy -q")
+            .code == 0);
+  // No inputs at all, or no such input: the batch cannot run (exit 1).
+  fs::create_directories(lists / "nothing");
+  check_one_line_error(run("batch " + (lists / "nothing").string() + " --out " + out.string()), "no mesh files");
+  check_one_line_error(run("batch " + (lists / "nope").string() + " --out " + out.string()), "no such file");
+  const Run h = run("batch --help");
+  CHECK(h.code == 0);
+  for (const char* opt : {"--out", "--jobs", "--shard", "--resume", "--weights", "--seed", "--greedy", "--margin"})
+    CHECK(h.out.find(opt) != std::string::npos);
+}
+
+TEST_CASE("batch does not descend into its own output folder", "[batch]") {
+  const fs::path in = fs::path(dir()) / "self";
+  put(in / "a.obj", kCube);
+  REQUIRE(run("batch " + in.string() + " --out " + (in / "out").string() + " --greedy -q").code == 0);
+  REQUIRE(run("batch " + in.string() + " --out " + (in / "out").string() + " --greedy -q").code == 0);
+  const auto log = read_log(in / "out" / "batch.jsonl");
+  REQUIRE(log.size() == 1);
+  CHECK(log[0]["path"] == "a.obj");
+}
