@@ -205,7 +205,7 @@ void BM_Encode(benchmark::State& state) {
   state.counters["verts"] = static_cast<double>(mesh.num_vertices());
   state.counters["tris"] = static_cast<double>(mesh.num_tris());
 }
-BENCHMARK(BM_Encode)->ArgName("verts")->Arg(50)->Arg(200)->Arg(500)->Arg(1000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Encode)->ArgName("verts")->Arg(50)->Arg(200)->Arg(500)->Arg(1000)->Arg(2000)->Unit(benchmark::kMillisecond);
 
 // Features (normalise, normals, surface points) by vertex count.
 void BM_Features(benchmark::State& state) {

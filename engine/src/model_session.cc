@@ -108,6 +108,22 @@ size_t key_panels_floats(size_t t_cap, size_t d_head) {
   return (t_cap + kKeyPanel - 1) / kKeyPanel * kKeyPanel * d_head;
 }
 
+// Element (r, c) of a Linear weight [out, in], f32 or bf16.
+float weight_at(const Linear& L, size_t r, size_t c) {
+  const size_t i = r * static_cast<size_t>(L.in) + c;
+  return L.w16 ? k::bf16_to_f32(k::bf16{L.w16[i]}) : L.w32[i];
+}
+
+// The shape -> vertex cross-attention has only M = n_latents keys, fixed per
+// part, so its query and output projections fold into them: per head h,
+//   scores_h = LN_q(x) (s K_h Wq_h)^T + s K_h bq_h       (s = 1/sqrt(d_head))
+//   out      = sum_h softmax(scores_h) (V_h Wout_h^T) + bout,
+// two GEMMs of H*M columns per vertex instead of d-wide Q and output
+// projections plus the per-head products. Worth it while H*M <= d.
+bool fold_vx_attention(const ModelConfig& c) {
+  return static_cast<size_t>(c.n_heads) * c.n_latents <= static_cast<size_t>(c.d);
+}
+
 // [sin(x B^T), cos(x B^T), x] for m rows of x [m, 6]; B [F, 6] (2 pi folded in).
 void fourier6(const float* B, int F, const float* X, float* out, size_t m) {
   const size_t w = 2 * F + 6;
@@ -135,6 +151,12 @@ struct Session::Buffers {
   std::vector<float> X, lat, Z, Zn;
   std::vector<float> cand, keys;
   AttnScratch ws;
+  // folded vx attention (fold_vx_attention): per vx layer and head, Wq_h^T
+  // and Wout[:, h] as [d, d_head] (built with the Session); per part, the
+  // folded score matrix [H*M, d] and bias [H*M], the folded output matrix
+  // [d, H*M], and the scores of every vertex [N, H*M]
+  std::vector<float> vx_wqt, vx_wo;
+  std::vector<float> vx_kh, vx_a, vx_ab, vx_u, vx_ut, vx_s;
   // per decoder layer and head: cross-attention keys transposed [d_head, M]
   // and values [M, d_head] of the shape tokens
   std::vector<float> cross_kt, cross_v;
@@ -175,6 +197,28 @@ Session::Session(const Model& model, int t_max)
   if (c.cues) cues_ = std::make_unique<Cues>(model);
   b_->cross_kt.resize(static_cast<size_t>(c.n_dec_layers) * c.n_latents * d);
   b_->cross_v.resize(static_cast<size_t>(c.n_dec_layers) * c.n_latents * d);
+  if (fold_vx_attention(c)) {
+    const ModelWeights& w = model.weights();
+    const size_t dh = c.d_head, H = c.n_heads, L = w.vx.size();
+    b_->vx_wqt.resize(L * H * d * dh);
+    b_->vx_wo.resize(L * H * d * dh);
+    for (size_t l = 0; l < L; ++l)
+      for (size_t h = 0; h < H; ++h) {
+        float* qt = b_->vx_wqt.data() + (l * H + h) * d * dh;
+        float* wo = b_->vx_wo.data() + (l * H + h) * d * dh;
+        for (size_t i = 0; i < d; ++i)
+          for (size_t cc = 0; cc < dh; ++cc) {
+            qt[i * dh + cc] = weight_at(w.vx[l].q, h * dh + cc, i);
+            wo[i * dh + cc] = weight_at(w.vx[l].out, i, h * dh + cc);
+          }
+      }
+    const size_t HM = H * c.n_latents;
+    b_->vx_kh.resize(c.n_latents * dh);
+    b_->vx_a.resize(HM * d);
+    b_->vx_ab.resize(HM);
+    b_->vx_u.resize(d * HM);
+    b_->vx_ut.resize(d * c.n_latents);
+  }
   b_->scores.resize(std::max<size_t>({static_cast<size_t>(t_cap_), static_cast<size_t>(c.n_latents),
                                       static_cast<size_t>(c.n_points)}));
 }
@@ -340,8 +384,46 @@ void Session::encode(const PartInput& in) {
   trace("Z", Z, M, d);
 
   // --- fusion: shape -> vertex cross blocks, then LN (SeamModel.encode)
+  const bool fold = fold_vx_attention(c);
+  const size_t H = c.n_heads, dh = c.d_head, HM = H * M;
+  float* S = fold ? grow(B.vx_s, Nz * HM) : nullptr;
+  // The folded cross block (fold_vx_attention) of vx layer l on h [N, d].
+  auto folded_cross_block = [&](size_t l, float* x, size_t m) {
+    const AttnBlockW& W = w.vx[l];
+    const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(dh)));
+    layer_norm_rows(W.ln_kv, c.ln_eps, Z, B.memn.data(), M, d);
+    linear(W.kv, B.memn.data(), B.memkv.data(), M);  // [M, 2d]: K | V
+    const float* kv = B.memkv.data();
+    float* kh = B.vx_kh.data();
+    float* A = B.vx_a.data();
+    float* ab = B.vx_ab.data();
+    float* U = B.vx_u.data();
+    float* ut = B.vx_ut.data();
+    for (size_t hd = 0; hd < H; ++hd) {
+      // A rows (h, j) = s K_h[j] Wq_h; ab = s K_h bq_h
+      for (size_t j = 0; j < M; ++j) std::memcpy(kh + j * dh, kv + j * 2 * d + hd * dh, dh * sizeof(float));
+      k::gemm(kh, B.vx_wqt.data() + (l * H + hd) * d * dh, nullptr, A + hd * M * d, M, dh, d);
+      for (size_t j = 0; j < M; ++j) {
+        float* row = A + (hd * M + j) * d;
+        for (size_t i = 0; i < d; ++i) row[i] *= scale;
+        ab[hd * M + j] = W.q.b ? scale * k::dot(kh + j * dh, W.q.b + hd * dh, dh) : 0.0f;
+      }
+      // U[:, (h, j)] = Wout_h V_h[j], as U_h^T [M, d] = V_h Wout_h^T
+      for (size_t j = 0; j < M; ++j)
+        std::memcpy(kh + j * dh, kv + j * 2 * d + d + hd * dh, dh * sizeof(float));
+      k::gemm(kh, B.vx_wo.data() + (l * H + hd) * d * dh, nullptr, ut, M, dh, d);
+      for (size_t j = 0; j < M; ++j)
+        for (size_t o = 0; o < d; ++o) U[o * HM + hd * M + j] = ut[j * d + o];
+    }
+    layer_norm_rows(W.ln_q, c.ln_eps, x, B.rn.data(), m, d);
+    k::gemm(B.rn.data(), A, ab, S, m, d, HM);
+    for (size_t i = 0; i < m * H; ++i) k::softmax(S + i * M, M);
+    k::gemm(S, U, W.out.b, B.rtmp.data(), m, HM, d);
+    k::add(x, B.rtmp.data(), x, m * d);
+  };
   for (size_t l = 0; l < w.vx.size(); ++l) {
-    cross_block(w.vx[l], h, N, Z, M);
+    if (fold) folded_cross_block(l, h, N);
+    else cross_block(w.vx[l], h, N, Z, M);
     ffn_block(w.vx[l], h, N);
     trace("vx." + std::to_string(l), h, N, d);
   }
@@ -355,7 +437,6 @@ void Session::encode(const PartInput& in) {
 
   // --- per decoder layer: cross-attention K/V of the shape tokens (prepare)
   float* Zn = grow(B.Zn, M * d);
-  const size_t dh = c.d_head;
   for (int l = 0; l < c.n_dec_layers; ++l) {
     layer_norm_rows(w.dec[l].ln_cross_z, c.ln_eps, Z, Zn, M, d);
     float* kv = B.memkv.data();
