@@ -22,6 +22,7 @@
 #include "seamgen/atlas.h"
 #include "seamgen/generate.h"
 #include "seamgen/error.h"
+#include "seamgen/gltf_io.h"
 #include "seamgen/mesh.h"
 #include "seamgen/metrics.h"
 #include "seamgen/obj_writer.h"
@@ -157,7 +158,121 @@ std::vector<int> read_seams(const std::string& path, const InputMesh& in, const 
 
 }  // namespace
 
+// glTF input (gltf_io.h): one atlas per glTF mesh (its triangle primitives
+// together, in the world space of its first node), written back into the
+// asset as TEXCOORD_<uv_set>; the output keeps everything else of the input.
+CutResult cut_pipeline_gltf(const CutArgs& a) {
+  if (!a.seams_out.empty() || !a.parts_out.empty() || !a.preview_out.empty() || !a.seams_from.empty())
+    throw Error(ErrorCode::kInvalidArgument,
+                a.input + ": --seams, --parts, --preview and --seams-from take one mesh (OBJ, PLY, OFF, STL), "
+                          "not a glTF asset");
+  if (!a.output.empty() && !is_gltf_path(a.output))
+    throw Error(ErrorCode::kInvalidArgument, a.output + ": a glTF input is written as .gltf or .glb");
+  GltfAsset asset = GltfAsset::read(a.input);
+  if (asset.meshes().empty()) throw Error(ErrorCode::kInvalidMesh, a.input + ": no mesh with triangles");
+  CutResult res;
+  res.seam_source = a.uv_seams ? "uv" : "model";
+  res.valid = true;
+  nlohmann::json meshes = nlohmann::json::array();
+  double distortion = 0, angle = 0;
+  for (size_t i = 0; i < asset.meshes().size(); ++i) {
+    const GltfMesh& gm = asset.meshes()[i];
+    const std::string label = "mesh " + std::to_string(gm.mesh) + (gm.name.empty() ? "" : " \"" + gm.name + "\"");
+    BuildOptions bo;
+    bo.weld_tolerance = a.weld;
+    RepairReport rep;
+    const Mesh mesh = build_mesh(gm.soup, bo, &rep);
+    std::vector<int> seams;
+    if (a.uv_seams) {
+      if (!mesh.has_uv) throw Error(ErrorCode::kInvalidMesh, a.input + ": --uv-seams, but " + label + " has no TEXCOORD_0");
+      seams = seam_edges_from_uv(mesh, a.uv_tol);
+    } else {
+      GenerateOptions go;
+      go.seed = a.seed;
+      go.temperature = a.temperature;
+      go.greedy = a.greedy;
+      go.threads = a.threads;
+      seams = chain_edges(mesh, model_seams(mesh, a.weights, go));
+    }
+    AtlasOptions ao;
+    ao.margin = a.margin;
+    AtlasReport arep;
+    const Atlas atlas = build_atlas(mesh, seams, ao, &arep);
+    size_t filled = 0;
+    asset.set_uvs(i, corner_uvs_from_atlas(gm.soup, mesh, atlas.tri_uv, atlas.tri_chart, &filled));
+    Mesh result = mesh;
+    result.tri_uv = atlas.tri_uv;
+    result.tri_has_uv.assign(mesh.num_tris(), 1);
+    result.has_uv = true;
+    const UvMetrics metrics = compute_metrics(result);
+    const int added = arep.added_disk_edges + arep.added_boundary_edges + arep.added_stretch_edges;
+    meshes.push_back({{"mesh", gm.mesh},
+                      {"name", gm.name},
+                      {"node", gm.node},
+                      {"instances", gm.instances},
+                      {"triangles", mesh.num_tris()},
+                      {"repairs", repair_report_json(rep)},
+                      {"seam_edges", seams.size()},
+                      {"charts", atlas.num_charts},
+                      {"added_edges", added},
+                      {"final_seam_edges", atlas.seam_edges.size()},
+                      {"filled_faces", filled},
+                      {"metrics", metrics_json(metrics)}});
+    RepairReport& t = res.repairs;  // totals over the meshes
+    t.input_vertices += rep.input_vertices;
+    t.input_faces += rep.input_faces;
+    t.unreferenced_vertices += rep.unreferenced_vertices;
+    t.welded_vertices += rep.welded_vertices;
+    t.polygons_triangulated += rep.polygons_triangulated;
+    t.degenerate_faces += rep.degenerate_faces;
+    t.duplicate_faces += rep.duplicate_faces;
+    t.double_sided_faces += rep.double_sided_faces;
+    t.flipped_faces += rep.flipped_faces;
+    t.nonmanifold_edges += rep.nonmanifold_edges;
+    t.split_vertices += rep.split_vertices;
+    t.detached_faces += rep.detached_faces;
+    t.triangles += rep.triangles;
+    res.seam_edges += seams.size();
+    res.final_seam_edges += atlas.seam_edges.size();
+    res.charts += atlas.num_charts;
+    res.added_edges += added;
+    res.triangles += mesh.num_tris();
+    distortion += metrics.distortion * mesh.num_tris();
+    angle += metrics.angle_preservation * mesh.num_tris();
+    if (!metrics.valid() && res.valid) res.validity = label + ": " + validity_summary(metrics);
+    res.valid = res.valid && metrics.valid();
+  }
+  res.distortion = res.triangles ? distortion / res.triangles : 0;  // triangle-weighted means
+  res.angle_preservation = res.triangles ? angle / res.triangles : 0;
+  if (res.valid) res.validity = "valid";
+  res.validity = std::to_string(asset.meshes().size()) + " meshes, " + res.validity;
+  GltfWriteOptions wo;
+  wo.uv_set = a.uv_set;
+  wo.binary = is_glb_path(a.output);
+  GltfWriteReport wrep;
+  const std::string bytes = asset.write(wo, &wrep);  // also without -o: checks the UV set fits
+  if (!a.output.empty()) res.outputs.push_back({a.output, bytes});
+  if (!a.report_out.empty()) {
+    nlohmann::json j = {{"input", a.input},
+                        {"output", a.output},
+                        {"seams_from", res.seam_source},
+                        {"repairs", repair_report_json(res.repairs)},
+                        {"meshes", meshes},
+                        {"gltf", {{"uv_set", a.uv_set},
+                                  {"primitives_rewritten", wrep.primitives_rewritten},
+                                  {"vertices_in", wrep.vertices_in},
+                                  {"vertices_out", wrep.vertices_out},
+                                  {"split_vertices", wrep.split_vertices},
+                                  {"bytes", wrep.bytes}}}};
+    res.outputs.push_back({a.report_out, j.dump(2) + "\n"});
+  }
+  return res;
+}
+
 CutResult cut_pipeline(const CutArgs& a) {
+  if (is_gltf_path(a.input)) return cut_pipeline_gltf(a);
+  if (is_gltf_path(a.output))
+    throw Error(ErrorCode::kInvalidArgument, a.output + ": glTF output needs a glTF input (.gltf or .glb)");
   // OpenMesh's readers keep their state in process-wide objects: one load at
   // a time when batch runs files in parallel.
   static std::mutex load_mutex;
@@ -304,8 +419,13 @@ void register_cut(CLI::App& root, Action& run) {
   CLI::App* cmd = root.add_subcommand(
       "cut", "Cut seams and build a UV atlas: writes the mesh with UVs (OBJ), optionally seams, report, parts and "
              "a preview PNG");
-  cmd->add_option("input", args->input, "Mesh (.obj, .ply, .off, .stl)")->required();
-  cmd->add_option("-o,--output", args->output, "Output OBJ with UVs");
+  cmd->add_option("input", args->input, "Mesh (.obj, .ply, .off, .stl) or glTF asset (.gltf, .glb)")->required();
+  cmd->add_option("-o,--output", args->output, "Output OBJ with UVs (.gltf / .glb for a glTF input)");
+  cmd->add_option("--uv-set", args->uv_set,
+                  "glTF: the TEXCOORD set the UVs go to (0 replaces TEXCOORD_0; 1 keeps it and adds TEXCOORD_1, "
+                  "for lightmaps)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 31));
   cmd->add_option("--seams", args->seams_out, "Write the final seams (input + added) as seams JSON");
   cmd->add_option("--report", args->report_out, "Write a JSON report: repairs, atlas, metrics of the result");
   cmd->add_option("--preview", args->preview_out, "Write a preview PNG (four views with seams, UV layout)");
