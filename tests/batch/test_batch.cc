@@ -230,7 +230,7 @@ TEST_CASE("batch --jobs 2 writes the same outputs as --jobs 1", "[batch][jobs]")
   CHECK(hidden_files(b) == 0);
 }
 
-TEST_CASE("batch over a list file: relative paths, comments, a missing file; exit codes", "[batch][list]") {
+TEST_CASE("batch over a list file: relative paths, comments, a missing file, exit codes", "[batch][list]") {
   const fs::path lists = fs::path(dir()) / "lists";
   put(lists / "meshes" / "a.obj", kCube);
   put(lists / "meshes" / "a.off", kTetraOff);  // shares the stem "a": both keep their extension
