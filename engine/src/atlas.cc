@@ -245,8 +245,10 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
   if (!(scale_rect > 0)) throw Error(ErrorCode::kInternal, "build_atlas: charts could not be packed");
   // Packing by shape where it allows a larger scale (concave charts and
   // small ones fill the gaps boxes leave); charts at their min-area rotation.
+  // Not for one chart (its most square box is the best) nor for hundreds
+  // (cells of 1/128 are then as large as the charts).
   double scale = scale_rect;
-  {
+  if (done.size() > 1 && done.size() <= 256) {
     std::vector<std::vector<std::array<Vec2, 3>>> shapes(done.size());
     std::vector<Vec2> box(done.size());
     for (size_t i = 0; i < done.size(); ++i) {
