@@ -25,6 +25,11 @@ import sys
 import tempfile
 import time
 
+# One thread each: torch.set_num_threads(1) alone still lets OpenBLAS/OpenMP
+# start helper threads (measured: torch CPU time above its wall time).
+for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_v, "1")
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
