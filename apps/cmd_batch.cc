@@ -14,6 +14,9 @@
 //   DIR/S.obj           the mesh with UVs (as `cut -o`)
 //   DIR/S.seams.json    the final seams (as `cut --seams`)
 //   DIR/S.report.json   repairs, atlas, metrics (as `cut --report`)
+// A glTF input (.gltf / .glb) gives DIR/S.gltf or DIR/S.glb (the asset with
+// the new UVs, as `cut in.glb -o out.glb`, `--uv-set` honoured) and
+// DIR/S.report.json; no seams JSON.
 // When two inputs share S (a.obj and a.ply), both keep their extension
 // (DIR/a.obj.obj, DIR/a.ply.obj, ...). Each output is written atomically;
 // when a file fails, none of its outputs is left in DIR (outputs of an
@@ -68,6 +71,7 @@
 #include "commands.h"
 #include "pipeline.h"
 #include "seamgen/error.h"
+#include "seamgen/gltf_io.h"
 #include "seamgen/model.h"
 
 namespace seamgen::cli {
@@ -78,7 +82,7 @@ namespace fs = std::filesystem;
 
 constexpr int kExitSomeFailed = 2;
 // The extensions load_mesh reads (lower case).
-const char* const kMeshExtensions[] = {".obj", ".off", ".ply", ".stl"};
+const char* const kMeshExtensions[] = {".obj", ".off", ".ply", ".stl", ".gltf", ".glb"};
 
 struct BatchArgs {
   std::string input;
@@ -186,6 +190,7 @@ std::string options_fingerprint(const CutArgs& c) {
     << " seams=" << (c.uv_seams ? "uv" : "model") << " seed=" << c.seed
     << " temperature=" << (c.greedy ? std::string("greedy") : num(c.temperature)) << " margin=" << num(c.margin)
     << " weld=" << num(c.weld) << " uv_tol=" << num(c.uv_tol);
+  if (c.uv_set != 0) o << " uv_set=" << c.uv_set;  // absent at 0: earlier logs stay valid
   return o.str();
 }
 
@@ -362,14 +367,20 @@ void run_batch(BatchArgs a) {
 
   auto process = [&](const Item& it) {
     const auto t0 = std::chrono::steady_clock::now();
-    const std::string obj = (out / (it.stem + ".obj")).string();
-    const std::string seams = (out / (it.stem + ".seams.json")).string();
+    // glTF in, glTF out (same container): DIR/S.gltf or DIR/S.glb + report; no
+    // seams JSON (its vertex ids would name one mesh of a multi-mesh asset).
+    const bool gltf = is_gltf_path(it.input);
+    const std::string obj =
+        (out / (it.stem + (gltf ? (is_glb_path(it.input) ? ".glb" : ".gltf") : ".obj"))).string();
+    const std::string seams = gltf ? std::string() : (out / (it.stem + ".seams.json")).string();
     const std::string report = (out / (it.stem + ".report.json")).string();
-    const std::vector<std::string> outputs = {obj, seams, report};
+    const std::vector<std::string> outputs =
+        gltf ? std::vector<std::string>{obj, report} : std::vector<std::string>{obj, seams, report};
     const Fingerprint fp = input_fingerprint(it.input);
     nlohmann::json j = {{"path", it.rel},
                         {"input", it.input},
-                        {"outputs", {{"obj", obj}, {"seams", seams}, {"report", report}}},
+                        {"outputs", gltf ? nlohmann::json{{"mesh", obj}, {"report", report}}
+                                         : nlohmann::json{{"obj", obj}, {"seams", seams}, {"report", report}}},
                         {"input_size", fp.size},
                         {"input_mtime", fp.mtime},
                         {"options", fingerprint}};
@@ -497,6 +508,8 @@ void register_batch(CLI::App& root, Action& run) {
   cmd->add_option("--uv-tolerance", c.uv_tol, "UVs closer than this (relative to the UV extent) are equal")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.1));
+  cmd->add_option("--uv-set", c.uv_set, "glTF inputs: TEXCOORD set of the new UVs (0 replaces TEXCOORD_0)")
+      ->check(CLI::Range(0, 31));
   cmd->add_flag("-q,--quiet", args->quiet, "No progress; print only a summary when a file failed");
   cmd->callback([args, &run] { run = [args] { run_batch(*args); }; });
 }

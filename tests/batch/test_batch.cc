@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "../apps/cli_util.h"
+#include "../gltf/gltf_fixture.h"
 
 namespace fs = std::filesystem;
 using namespace seamgen_cli_test;
@@ -89,6 +90,39 @@ size_t hidden_files(const fs::path& d) {
   size_t n = 0;
   for (const auto& e : fs::recursive_directory_iterator(d)) n += e.path().filename().string()[0] == '.';
   return n;
+}
+
+
+TEST_CASE("batch cuts glTF assets into glTF files of the same container, with the new UVs", "[batch][gltf]") {
+  const fs::path in = fs::path(dir()) / "gltf";
+  const auto scene = gltf_test::test_scene();
+  put(in / "scene.glb", scene.glb());
+  put(in / "sub" / "scene.gltf", scene.gltf());
+  put(in / "cube.obj", kCube);
+  const fs::path out = in / "out";
+  const Run r = run("batch " + in.string() + " --out " + out.string() + " --greedy -q");
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const auto log = by_path(read_log(out / "batch.jsonl"));
+  CHECK(keys(log) == std::set<std::string>{"cube.obj", "scene.glb", "sub/scene.gltf"});
+  for (const char* p : {"scene.glb", "sub/scene.gltf"}) {
+    INFO(p);
+    CHECK(log.at(p)["status"] == "ok");
+    CHECK(log.at(p)["valid"] == true);
+    CHECK(!log.at(p)["outputs"].contains("seams"));
+  }
+  // the outputs open again, keep their container, and the octahedron (no UVs in the input) has TEXCOORD_0
+  const auto glb = gltf_test::load((out / "scene.glb").string());
+  const auto txt = gltf_test::load((out / "sub" / "scene.gltf").string());
+  CHECK(gltf_test::slurp_file((out / "scene.glb").string()).substr(0, 4) == "glTF");
+  CHECK(gltf_test::slurp_file((out / "sub" / "scene.gltf").string()).substr(0, 1) == "{");
+  for (const auto* f : {&glb, &txt}) {
+    CHECK(f->j["meshes"].size() == 3);
+    CHECK(f->j["meshes"][1]["primitives"][0]["attributes"].contains("TEXCOORD_0"));
+  }
+  CHECK(!fs::exists(out / "scene.seams.json"));
+  CHECK(fs::exists(out / "scene.report.json"));
+  CHECK(fs::exists(out / "cube.seams.json"));  // OBJ inputs keep all three outputs
 }
 
 }  // namespace
