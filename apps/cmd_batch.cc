@@ -190,7 +190,8 @@ std::string options_fingerprint(const CutArgs& c) {
     << " seams=" << (c.uv_seams ? "uv" : "model") << " seed=" << c.seed
     << " temperature=" << (c.greedy ? std::string("greedy") : num(c.temperature)) << " margin=" << num(c.margin)
     << " weld=" << num(c.weld) << " uv_tol=" << num(c.uv_tol);
-  if (c.uv_set != 0) o << " uv_set=" << c.uv_set;  // absent at 0: earlier logs stay valid
+  if (c.uv_set != 0) o << " uv_set=" << c.uv_set;  // absent at defaults: earlier logs stay valid
+  if (c.max_patch_tris != GenerateOptions{}.max_patch_tris) o << " max_patch_tris=" << c.max_patch_tris;
   return o.str();
 }
 
@@ -508,6 +509,9 @@ void register_batch(CLI::App& root, Action& run) {
   cmd->add_option("--uv-tolerance", c.uv_tol, "UVs closer than this (relative to the UV extent) are equal")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.1));
+  cmd->add_option("--max-patch-tris", c.max_patch_tris,
+                  "Parts with more triangles are decoded in patches of at most this many (0 = whole parts)")
+      ->check(CLI::Range(0, 1 << 30));
   cmd->add_option("--uv-set", c.uv_set, "glTF inputs: TEXCOORD set of the new UVs (0 replaces TEXCOORD_0)")
       ->check(CLI::Range(0, 31));
   cmd->add_flag("-q,--quiet", args->quiet, "No progress; print only a summary when a file failed");

@@ -192,6 +192,8 @@ CutResult cut_pipeline_gltf(const CutArgs& a) {
       go.temperature = a.temperature;
       go.greedy = a.greedy;
       go.threads = a.threads;
+    go.max_patch_tris = a.max_patch_tris;
+      go.max_patch_tris = a.max_patch_tris;
       seams = chain_edges(mesh, model_seams(mesh, a.weights, go));
     }
     AtlasOptions ao;
@@ -301,6 +303,7 @@ CutResult cut_pipeline(const CutArgs& a) {
     go.temperature = a.temperature;
     go.greedy = a.greedy;
     go.threads = a.threads;
+    go.max_patch_tris = a.max_patch_tris;
     seams = chain_edges(mesh, model_seams(mesh, a.weights, go));
     seam_source = "model";
     model_j = {{"weights", a.weights.empty() ? std::string("embedded: ") + default_model_source() : a.weights},
@@ -441,6 +444,10 @@ void register_cut(CLI::App& root, Action& run) {
       ->check(CLI::Range(1e-3, 10.0));
   cmd->add_flag("--greedy", args->greedy, "Greedy decoding (no sampling)");
   cmd->add_option("--threads", args->threads, "Parts decoded in parallel (0 = all cores)")->capture_default_str();
+  cmd->add_option("--max-patch-tris", args->max_patch_tris,
+                  "Parts with more triangles are decoded in patches of at most this many (0 = whole parts)")
+      ->check(CLI::Range(0, 1 << 30))
+      ->capture_default_str();
   cmd->add_option("--margin", args->margin, "Gap between charts in the [0,1] square")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.2));

@@ -10,6 +10,7 @@
 
 #include "commands.h"
 #include "seamgen/atlas.h"
+#include "seamgen/generate.h"
 #include "seamgen/mesh.h"
 
 namespace seamgen::cli {
@@ -24,6 +25,7 @@ struct CutArgs {
   double temperature = 0.1;
   bool greedy = false;
   int threads = 0;
+  int max_patch_tris = GenerateOptions{}.max_patch_tris;  // parts above it are decoded in patches
   bool uv_seams = false;
   double margin = AtlasOptions{}.margin;
   double weld = BuildOptions{}.weld_tolerance;

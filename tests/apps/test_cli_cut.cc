@@ -292,3 +292,22 @@ TEST_CASE("seamgen cut round-trips artist OBJ files line for line (shared data, 
   }
   CHECK(checked > 0);
 }
+
+TEST_CASE("seamgen cut --max-patch-tris decodes a part in patches; the atlas stays valid", "[cli][cut][model]") {
+  // apps/examples/capsule.obj is one 600-triangle part: with a 150-triangle
+  // limit it is decoded as patches (their boundaries become seams where a
+  // chart would otherwise not be a disk), so the seams differ from the
+  // whole-part decode, and the result is still a valid atlas.
+  const std::string whole = dir() + "/whole.json", patched = dir() + "/patched.json";
+  const std::string rep = dir() + "/patched_report.json", obj = dir() + "/patched.obj";
+  REQUIRE(run("cut -q " + kExample + " --seams " + whole + " --greedy --max-patch-tris 0").code == 0);
+  const Run r = run("cut -q " + kExample + " --seams " + patched + " --greedy --max-patch-tris 150 -o " + obj +
+                    " --report " + rep);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const auto a = nlohmann::json::parse(slurp(whole)), b = nlohmann::json::parse(slurp(patched));
+  CHECK(a["seam_edges"] != b["seam_edges"]);
+  CHECK(nlohmann::json::parse(slurp(rep))["metrics"]["validity"]["valid"] == true);
+  const Run bad = run("cut -q " + kExample + " --seams " + patched + " --max-patch-tris -5");
+  CHECK(bad.code != 0);
+}
