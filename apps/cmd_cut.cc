@@ -156,6 +156,17 @@ std::vector<int> read_seams(const std::string& path, const InputMesh& in, const 
   return {edges.begin(), edges.end()};
 }
 
+// The model's decoding options of a cut (OBJ and glTF paths alike).
+GenerateOptions generate_options(const CutArgs& a) {
+  GenerateOptions go;
+  go.seed = a.seed;
+  go.temperature = a.temperature;
+  go.greedy = a.greedy;
+  go.threads = a.threads;
+  go.max_patch_tris = a.max_patch_tris;
+  return go;
+}
+
 }  // namespace
 
 // glTF input (gltf_io.h): one atlas per glTF mesh (its triangle primitives
@@ -187,14 +198,7 @@ CutResult cut_pipeline_gltf(const CutArgs& a) {
       if (!mesh.has_uv) throw Error(ErrorCode::kInvalidMesh, a.input + ": --uv-seams, but " + label + " has no TEXCOORD_0");
       seams = seam_edges_from_uv(mesh, a.uv_tol);
     } else {
-      GenerateOptions go;
-      go.seed = a.seed;
-      go.temperature = a.temperature;
-      go.greedy = a.greedy;
-      go.threads = a.threads;
-    go.max_patch_tris = a.max_patch_tris;
-      go.max_patch_tris = a.max_patch_tris;
-      seams = chain_edges(mesh, model_seams(mesh, a.weights, go));
+      seams = chain_edges(mesh, model_seams(mesh, a.weights, generate_options(a)));
     }
     AtlasOptions ao;
     ao.margin = a.margin;
@@ -298,13 +302,7 @@ CutResult cut_pipeline(const CutArgs& a) {
     seams = seam_edges_from_uv(mesh, a.uv_tol);
     seam_source = "uv";
   } else {
-    GenerateOptions go;
-    go.seed = a.seed;
-    go.temperature = a.temperature;
-    go.greedy = a.greedy;
-    go.threads = a.threads;
-    go.max_patch_tris = a.max_patch_tris;
-    seams = chain_edges(mesh, model_seams(mesh, a.weights, go));
+    seams = chain_edges(mesh, model_seams(mesh, a.weights, generate_options(a)));
     seam_source = "model";
     model_j = {{"weights", a.weights.empty() ? std::string("embedded: ") + default_model_source() : a.weights},
                {"seed", a.seed},
