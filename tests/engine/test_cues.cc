@@ -30,6 +30,8 @@
 #include "seamgen/seams.h"
 #include "seamgen/weights.h"
 
+#include "golden_tensors.h"
+
 // Counts heap allocations, to check that a decode step allocates nothing.
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 namespace {
@@ -61,24 +63,9 @@ const wf::WeightsFile& golden() {
   return f;
 }
 
-std::vector<float> gf(const std::string& name) {
-  auto t = golden().tensor(name);
-  INFO(name);
-  REQUIRE(t.ok());
-  REQUIRE(t->dtype == wf::DType::f32);
-  std::vector<float> v(t->numel());
-  REQUIRE(wf::to_f32(*t, v).ok());
-  return v;
-}
+std::vector<float> gf(const std::string& name) { return golden_tensors::f32(golden(), name); }
 
-std::vector<int> gi(const std::string& name) {
-  auto t = golden().tensor(name);
-  INFO(name);
-  REQUIRE(t.ok());
-  REQUIRE(t->dtype == wf::DType::i32);
-  const int32_t* p = static_cast<const int32_t*>(t->data);
-  return std::vector<int>(p, p + t->numel());
-}
+std::vector<int> gi(const std::string& name) { return golden_tensors::i32(golden(), name); }
 
 int n_meshes() { return static_cast<int>(*golden().metadata().get_i64("golden.meshes")); }
 

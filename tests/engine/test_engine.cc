@@ -26,6 +26,8 @@
 #include "seamgen/rng.h"
 #include "seamgen/weights.h"
 
+#include "golden_tensors.h"
+
 // Counts heap allocations, to check that a decode step allocates nothing.
 // (GCC cannot see that the replaced new and delete match.)
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
@@ -73,13 +75,7 @@ std::vector<float> gf(const std::string& name) {
   return v;
 }
 
-std::vector<int> gi(const std::string& name) {
-  auto t = golden().tensor(name);
-  REQUIRE(t.ok());
-  REQUIRE(t->dtype == wf::DType::i32);
-  const int32_t* p = static_cast<const int32_t*>(t->data);
-  return std::vector<int>(p, p + t->numel());
-}
+std::vector<int> gi(const std::string& name) { return golden_tensors::i32(golden(), name); }
 
 int n_meshes() { return static_cast<int>(*golden().metadata().get_i64("golden.meshes")); }
 
