@@ -694,6 +694,10 @@ def main(argv=None):
     ap.add_argument("--pool", default="val", choices=["val", "all"],
                     help="parts to evaluate: the validation split, or train+val of --sources "
                          "(for a model trained with --holdout-source)")
+    ap.add_argument("--tune-exclude", default=None,
+                    help="sources left out of the baseline's threshold tuning (comma list; default: "
+                         "--sources). For a model trained with --holdout-source SRC evaluated on the "
+                         "other sources, pass SRC so the baseline sees what the model saw")
     a = ap.parse_args(argv)
 
     import torch
@@ -725,7 +729,10 @@ def main(argv=None):
     pool = val + train if a.pool == "all" else val
     if srcs:
         pool = [s for s in pool if s.source in srcs]
-        train = [s for s in train if s.source not in srcs]   # the baseline is tuned without them
+    tune_excl = srcs if a.tune_exclude is None else set(x for x in a.tune_exclude.split(",") if x)
+    if tune_excl:
+        train = [s for s in train if s.source not in tune_excl]   # the baseline is tuned without them
+        log(f"baseline tuned without {sorted(tune_excl)}")
     parts = select_stratified(pool, a.n, a.min_per_source)
     tune_parts = select_stratified(train, a.tune_n, a.min_per_source)
     if a.tune_pool:

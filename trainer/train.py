@@ -331,11 +331,19 @@ def train(tc: TrainConfig, mc: ModelConfig, train_set, val_set, log, resume=Fals
                if res else "no val set"))
         if hasattr(log, "metrics"):
             log.metrics(rec)
-        if res and res["val_nll"] < state["best_val"]:
-            state["best_val"] = res["val_nll"]
+        # Leave-one-source-out: the held-out source's parts are logged but never choose the
+        # checkpoint (that would let it steer training); selection uses in-source parts only.
+        sel = res.get("val_nll") if res else None
+        if res and tc.holdout_source:
+            ins = [v for k, v in res["per_source"].items() if k != tc.holdout_source]
+            n = sum(v["tokens"] for v in ins)
+            sel = sum(v["nll"] * v["tokens"] for v in ins) / max(n, 1)
+            log(f"in-source val nll {sel:.4f} (selection; {tc.holdout_source} excluded)")
+        if res and sel < state["best_val"]:
+            state["best_val"] = sel
             state["bad_epochs"] = 0
             save_checkpoint(os.path.join(tc.out, "ckpt_best.pt"), model, None, state, mc, tc)
-            log(f"new best val nll {res['val_nll']:.4f} -> ckpt_best.pt")
+            log(f"new best val nll {sel:.4f} -> ckpt_best.pt")
         elif res:
             state["bad_epochs"] += 1
         save_checkpoint(last, model, opt, state, mc, tc)
