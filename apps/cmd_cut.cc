@@ -47,6 +47,66 @@ nlohmann::json repair_report_json(const RepairReport& r) {
           {"triangles", r.triangles}};
 }
 
+nlohmann::json metrics_json(const UvMetrics& m, bool per_chart) {
+  nlohmann::json j = {
+      {"triangles", m.triangles},
+      {"charts", m.charts},
+      {"distortion", m.distortion},
+      {"angle_preservation", m.angle_preservation},
+      {"compactness", m.compactness},
+      {"convexity", m.convexity},
+      {"seam_edges", m.seam_edges},
+      {"seam_length", m.seam_length},
+      {"surface_area", m.surface_area},
+      {"seam_length_per_area", m.seam_length_per_area},
+      {"seam_length_per_sqrt_area", m.seam_length_per_sqrt_area},
+      {"boundary_loops", m.boundary_loops},
+      {"jaggedness", m.jaggedness},
+      {"boundary_turning", m.boundary_turning},
+      {"validity",
+       {{"valid", m.valid()},
+        {"faces_without_uv", m.faces_without_uv},
+        {"zero_area_uv", m.zero_area_uv},
+        {"flipped", m.flipped},
+        {"overlap_pairs", m.overlap_pairs},
+        {"overlap_pairs_within_charts", m.overlap_pairs_within},
+        {"overlap_pairs_across_charts", m.overlap_pairs_across},
+        {"overlapping_triangles", m.overlapping_triangles},
+        {"overlap_area", m.overlap_area},
+        {"non_disk_charts", m.non_disk_charts}}}};
+  if (per_chart) {
+    nlohmann::json charts = nlohmann::json::array();
+    for (const ChartMetrics& c : m.per_chart)
+      charts.push_back({{"triangles", c.triangles},
+                        {"uv_area", c.uv_area},
+                        {"area_3d", c.area_3d},
+                        {"perimeter", c.perimeter},
+                        {"compactness", c.compactness},
+                        {"convexity", c.convexity},
+                        {"boundary_loops", c.boundary_loops},
+                        {"euler", c.euler},
+                        {"disk", c.disk}});
+    j["per_chart"] = charts;
+  }
+  return j;
+}
+
+std::string validity_summary(const UvMetrics& m) {
+  if (m.valid())
+    return m.non_disk_charts ? "valid (" + std::to_string(m.non_disk_charts) + " charts keep holes)" : "valid";
+  std::string s = "not valid:";
+  auto add = [&](long n, const char* what) {
+    if (n) s += " " + std::to_string(n) + " " + what + ",";
+  };
+  add(m.faces_without_uv, "triangles without UV");
+  add(m.zero_area_uv, "zero-area UV triangles");
+  add(m.flipped, "flipped");
+  add(m.overlap_pairs, "overlapping pairs");
+  add(m.non_disk_charts, "non-disk charts");
+  s.pop_back();
+  return s;
+}
+
 nlohmann::json parts_json(const InputMesh& in, const Mesh& mesh, const std::vector<Chain>& chains) {
   const PartSegmentation ps = loop_parts(mesh, chains);
   const std::vector<int> face_part = input_face_values(in, mesh, ps.tri_part);

@@ -4,8 +4,7 @@
 #include <memory>
 
 #include "commands.h"
-#include "seamgen/error.h"
-#include "seamgen/weights.h"
+#include "seamgen/seamgen_io.h"
 
 namespace seamgen::cli {
 
@@ -20,11 +19,9 @@ void register_info(CLI::App& root, Action& run) {
   cmd->add_flag("--verify", a->verify, "Also read all tensor data and verify the checksum");
   cmd->callback([a, &run] {
     run = [a] {
-      weights::OpenOptions opt;
-      opt.metadata_only = !a->verify;
-      auto r = weights::WeightsFile::open(a->path, opt);
-      if (!r.ok()) throw Error(ErrorCode::kFormat, r.status().message());
-      weights::describe(*r, std::cout);
+      std::string text;
+      throw_if_failed(api::describe_weights(a->path, a->verify, &text));
+      std::cout << text;
     };
   });
 }

@@ -1,14 +1,10 @@
 // `seamgen seams IN [-o OUT.json]`: the seams of a mesh's existing UVs in
 // ChainingSeams order, in the input file's own vertex ids.
-#include <algorithm>
 #include <iostream>
 #include <memory>
-#include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "seamgen/error.h"
-#include "seamgen/mesh.h"
-#include "seamgen/seams.h"
+#include "seamgen/seamgen_io.h"
 
 namespace seamgen::cli {
 
@@ -18,40 +14,23 @@ struct SeamsArgs {
   std::string input;
   std::string output = "-";
   std::string parts;
-  double weld = BuildOptions{}.weld_tolerance;
-  double uv_tol = 1e-5;
+  double weld = api::UvSeamsOptions{}.weld_tolerance;
+  double uv_tol = api::UvSeamsOptions{}.uv_tolerance;
   bool quiet = false;
 };
 
 void run_seams(const SeamsArgs& a) {
-  const InputMesh in = load_mesh(a.input);
-  BuildOptions opt;
-  opt.weld_tolerance = a.weld;
-  RepairReport rep;
-  const Mesh mesh = build_mesh(in, opt, &rep);
-  if (!mesh.has_uv) throw Error(ErrorCode::kInvalidMesh, a.input + ": the mesh has no texture coordinates");
-  const std::vector<int> seams = seam_edges_from_uv(mesh, a.uv_tol);
-  const std::vector<Chain> chains = chaining_seams(mesh, seams);
-
-  // Report in the input's ids (a welded vertex is named by its lowest id).
-  nlohmann::json j = seams_json(mesh, seams, chains);
-  std::vector<int> comp;
-  j["mesh"] = {{"file", a.input},
-               {"vertices", mesh.num_vertices()},
-               {"triangles", mesh.num_tris()},
-               {"edges", mesh.edges.size()},
-               {"components", connected_components(mesh, comp)},
-               {"repairs", repair_report_json(rep)}};
-  if (!a.parts.empty()) {
-    nlohmann::json p = parts_json(in, mesh, chains);
-    p["chains"] = j["chains"];
-    write_output(a.parts, p.dump() + "\n");
-  }
-  write_output(a.output, j.dump() + "\n");
+  api::UvSeamsOptions o;
+  o.weld_tolerance = a.weld;
+  o.uv_tolerance = a.uv_tol;
+  o.parts = !a.parts.empty();
+  api::UvSeams s;
+  throw_if_failed(api::uv_seams_file(a.input, o, &s));
+  if (!a.parts.empty()) write_output(a.parts, s.parts_json);
+  write_output(a.output, s.seams_json);
   if (!a.quiet) {
-    std::cerr << "seamgen: " << a.input << ": " << rep.summary() << "\n";
-    std::cerr << "seamgen: " << seams.size() << " seam edges in " << chains.size() << " chains ("
-              << std::count_if(chains.begin(), chains.end(), [](const Chain& c) { return c.loop; })
+    std::cerr << "seamgen: " << a.input << ": " << s.repairs << "\n";
+    std::cerr << "seamgen: " << s.seam_edges << " seam edges in " << s.chains << " chains (" << s.loops
               << " loops)" << (a.output == "-" ? "" : " -> " + a.output) << "\n";
   }
 }

@@ -55,11 +55,23 @@ target_sources(seamgen_engine PRIVATE
   src/atlas_check.cc)
 target_link_libraries(seamgen_engine PRIVATE Eigen3::Eigen)
 
-# The public API (include/seamgen/seamgen.h, seamgen_c.h): libseamgen, a
-# shared library that exports only seamgen::api and the seamgen_* C
-# functions; the engine, kernels, TBB and OpenMesh are linked in privately
-# (the static archives' symbols hidden), so embedders see none of them.
-add_library(seamgen_api SHARED src/api.cc src/api_c.cc)
+# The public API (include/seamgen/seamgen.h, seamgen_c.h, seamgen_io.h),
+# compiled once: seamgen_api_objects, linked statically into the `seamgen`
+# binary (apps/) and making up libseamgen, below.
+add_library(seamgen_api_objects OBJECT src/api.cc src/api_io.cc src/api_c.cc)
+set_target_properties(seamgen_api_objects PROPERTIES
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(seamgen_api_objects PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_compile_features(seamgen_api_objects PUBLIC cxx_std_17)
+target_link_libraries(seamgen_api_objects PRIVATE
+  seamgen_engine seamgen_weights seamgen_options TBB::tbb nlohmann_json::nlohmann_json)
+
+# libseamgen: a shared library that exports only seamgen::api and the
+# seamgen_* C functions; the engine, kernels, TBB and OpenMesh are linked in
+# privately (the static archives' symbols hidden), so embedders see none of
+# them.
+add_library(seamgen_api SHARED $<TARGET_OBJECTS:seamgen_api_objects>)
 add_library(seamgen::seamgen ALIAS seamgen_api)
 set_target_properties(seamgen_api PROPERTIES
   OUTPUT_NAME seamgen EXPORT_NAME seamgen
@@ -68,18 +80,18 @@ set_target_properties(seamgen_api PROPERTIES
 target_include_directories(seamgen_api PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_compile_features(seamgen_api PUBLIC cxx_std_17)
-target_link_libraries(seamgen_api PRIVATE seamgen_engine seamgen_options TBB::tbb)
+target_link_libraries(seamgen_api PRIVATE seamgen_engine seamgen_weights seamgen_options TBB::tbb)
 target_link_options(seamgen_api PRIVATE "LINKER:--exclude-libs,ALL")
 
-# `cmake --install BUILD --component seamgen_dev`: libseamgen, the two public
-# headers and a CMake package (find_package(seamgen) -> seamgen::seamgen).
+# `cmake --install BUILD --component seamgen_dev`: libseamgen, the three
+# public headers and a CMake package (find_package(seamgen) -> seamgen::seamgen).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS seamgen_api EXPORT seamgenTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT seamgen_dev
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT seamgen_dev
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT seamgen_dev)
-install(FILES include/seamgen/seamgen.h include/seamgen/seamgen_c.h
+install(FILES include/seamgen/seamgen.h include/seamgen/seamgen_c.h include/seamgen/seamgen_io.h
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/seamgen COMPONENT seamgen_dev)
 install(EXPORT seamgenTargets NAMESPACE seamgen::
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/seamgen COMPONENT seamgen_dev)

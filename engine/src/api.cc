@@ -26,6 +26,7 @@
 #include "seamgen/metrics.h"
 #include "seamgen/model.h"
 #include "seamgen/seams.h"
+#include "api_internal.h"
 
 namespace seamgen::api {
 
@@ -55,13 +56,10 @@ const char* stage_string(Stage s) {
 
 const char* version() { return "0.1.0"; }
 
-namespace {
+const char* default_model_name() { return ::seamgen::default_model_source(); }
 
-// Thrown inside cut() and turned into an Error at the boundary.
-struct Failure {
-  Status status;
-  std::string message;
-};
+namespace detail {
+
 [[noreturn]] void fail(Status s, std::string msg) { throw Failure{s, std::move(msg)}; }
 
 Status from_engine(ErrorCode c) {
@@ -74,6 +72,45 @@ Status from_engine(ErrorCode c) {
   }
   return Status::kInternal;
 }
+
+void Reporter::progress(Stage s, double pct) {
+  stage_.store(static_cast<int>(s));
+  if (!o_.progress) return;
+  std::lock_guard<std::mutex> lock(mu_);
+  pct = std::clamp(std::max(pct, last_), 0.0, 100.0);
+  last_ = pct;
+  bool go = false;
+  try {
+    go = o_.progress(s, pct);
+  } catch (...) {
+    go = false;  // a throwing callback cancels
+  }
+  if (!go && s != Stage::kDone) cancelled_.store(true);
+}
+
+void Reporter::check() const {
+  if (cancelled())
+    fail(Status::kCancelled, std::string("cancelled by the progress callback (stage ") +
+                                 stage_string(static_cast<Stage>(stage_.load())) + ")");
+}
+
+void Reporter::log(LogLevel level, const std::string& msg) {
+  if (!o_.log) return;
+  std::lock_guard<std::mutex> lock(mu_);
+  try {
+    o_.log(level, msg);
+  } catch (...) {
+  }
+}
+
+}  // namespace detail
+
+namespace {
+
+using detail::fail;
+using detail::Failure;
+using detail::from_engine;
+using detail::Reporter;
 
 // Runs f, turning every exception into an Error.
 template <class F>
@@ -93,50 +130,6 @@ Error guarded(F&& f) {
     return {Status::kInternal, "unexpected error"};
   }
 }
-
-// Progress and log calls, serialised; cancellation requested by the
-// progress callback is seen by every thread at its next check.
-class Reporter {
- public:
-  explicit Reporter(const CutOptions& o) : o_(o) {}
-
-  void progress(Stage s, double pct) {
-    stage_.store(static_cast<int>(s));
-    if (!o_.progress) return;
-    std::lock_guard<std::mutex> lock(mu_);
-    pct = std::clamp(std::max(pct, last_), 0.0, 100.0);
-    last_ = pct;
-    bool go = false;
-    try {
-      go = o_.progress(s, pct);
-    } catch (...) {
-      go = false;  // a throwing callback cancels
-    }
-    if (!go && s != Stage::kDone) cancelled_.store(true);
-  }
-  bool cancelled() const { return cancelled_.load(std::memory_order_relaxed); }
-  void check() const {
-    if (cancelled())
-      fail(Status::kCancelled, std::string("cancelled by the progress callback (stage ") +
-                                   stage_string(static_cast<Stage>(stage_.load())) + ")");
-  }
-  void log(LogLevel level, const std::string& msg) {
-    if (!o_.log) return;
-    std::lock_guard<std::mutex> lock(mu_);
-    try {
-      o_.log(level, msg);
-    } catch (...) {
-    }
-  }
-  bool logging() const { return static_cast<bool>(o_.log); }
-
- private:
-  const CutOptions& o_;
-  std::mutex mu_;
-  double last_ = 0;
-  std::atomic<bool> cancelled_{false};
-  std::atomic<int> stage_{0};
-};
 
 size_t real_size(RealType t) { return t == RealType::kFloat64 ? 8 : 4; }
 size_t index_size(IndexType t) {
@@ -280,15 +273,16 @@ InputMesh copy_input(const MeshInput& m) {
   return in;
 }
 
-void check_options(const CutOptions& o, const MeshInput& m) {
+}  // namespace
+
+void detail::check_options(const CutOptions& o) {
   auto bad = [](const std::string& s) { fail(Status::kInvalidArgument, s); };
   const int src = static_cast<int>(o.seams);
   if (src < 0 || src > 2) bad("seams " + std::to_string(src) + " is not a SeamSource");
-  if (o.seams == SeamSource::kInputUvs && m.uv_layout == UvLayout::kNone)
-    bad("seams from the input UVs, but the mesh has no UVs");
   if (o.seams == SeamSource::kModel && !o.greedy && !(o.temperature > 0 && std::isfinite(o.temperature)))
     bad("temperature must be > 0 (or use greedy decoding)");
   if (o.threads < 0) bad("threads must be >= 0");
+  if (o.max_patch_tris < 0) bad("max_patch_tris must be >= 0");
   if (!(o.weld_tolerance >= 0 && o.weld_tolerance <= 0.1)) bad("weld_tolerance must be in [0, 0.1]");
   if (!(o.area_tolerance >= 0 && o.area_tolerance <= 0.1)) bad("area_tolerance must be in [0, 0.1]");
   if (!(o.uv_tolerance >= 0 && o.uv_tolerance <= 0.1)) bad("uv_tolerance must be in [0, 0.1]");
@@ -296,6 +290,8 @@ void check_options(const CutOptions& o, const MeshInput& m) {
   if (!(o.max_stretch > 0) || std::isnan(o.max_stretch)) bad("max_stretch must be > 0");
   if (o.flatten_iterations < 0) bad("flatten_iterations must be >= 0");
 }
+
+namespace {
 
 // Undirected Mesh edges as sorted, unique pairs of representative input ids.
 std::vector<uint32_t> input_pairs(const Mesh& mesh, const std::vector<int>& edges) {
@@ -316,8 +312,11 @@ std::vector<uint32_t> input_pairs(const Mesh& mesh, const std::vector<int>& edge
 
 // Mesh edges of the given input vertex id pairs (every edge between copies
 // of the two positions).
+// With names.edges set, messages name that file and the mesh file as
+// `seamgen cut --seams-from` does.
 std::vector<int> edges_from_pairs(const InputMesh& in, const Mesh& mesh,
-                                  const std::vector<std::array<uint32_t, 2>>& pairs) {
+                                  const std::vector<std::array<uint32_t, 2>>& pairs, const detail::Names& names) {
+  const std::string& file = names.edges;
   std::vector<std::vector<int>> by_rep(in.positions.size());
   for (size_t v = 0; v < mesh.num_vertices(); ++v) {
     const int r = mesh.vertex_input[v];
@@ -325,12 +324,17 @@ std::vector<int> edges_from_pairs(const InputMesh& in, const Mesh& mesh,
   }
   auto copies = [&](size_t i, uint32_t v) -> const std::vector<int>& {
     if (v >= in.positions.size())
-      fail(Status::kInvalidArgument, "seam edge " + std::to_string(i) + ": vertex " + std::to_string(v) +
-                                         " is out of range (" + std::to_string(in.positions.size()) + " vertices)");
+      fail(Status::kInvalidArgument,
+           file.empty() ? "seam edge " + std::to_string(i) + ": vertex " + std::to_string(v) + " is out of range (" +
+                              std::to_string(in.positions.size()) + " vertices)"
+                        : file + ": vertex " + std::to_string(v) + " is not a vertex of " + names.input +
+                              " (it has " + std::to_string(in.positions.size()) + ")");
     const int mv = mesh.input_to_vertex[v];
     if (mv < 0)
-      fail(Status::kInvalidArgument, "seam edge " + std::to_string(i) + ": vertex " + std::to_string(v) +
-                                         " is used by no triangle that survived repair");
+      fail(Status::kInvalidArgument,
+           file.empty() ? "seam edge " + std::to_string(i) + ": vertex " + std::to_string(v) +
+                              " is used by no triangle that survived repair"
+                        : file + ": vertex " + std::to_string(v) + " is used by no face that survived repair");
     return by_rep[mesh.vertex_input[mv]];
   };
   std::set<int> edges;
@@ -345,8 +349,9 @@ std::vector<int> edges_from_pairs(const InputMesh& in, const Mesh& mesh,
         }
       }
     if (!found)
-      fail(Status::kInvalidArgument, "seam edge " + std::to_string(i) + " (" + std::to_string(pairs[i][0]) + ", " +
-                                         std::to_string(pairs[i][1]) + ") is not an edge of the mesh");
+      fail(Status::kInvalidArgument,
+           (file.empty() ? "seam edge " + std::to_string(i) + " (" : file + ": seam edge (") +
+               std::to_string(pairs[i][0]) + ", " + std::to_string(pairs[i][1]) + ") is not an edge of the mesh");
   }
   return {edges.begin(), edges.end()};
 }
@@ -373,6 +378,7 @@ std::vector<int> model_seam_edges(const Model& model, const Mesh& mesh, const Cu
     go.temperature = o.temperature;
     go.greedy = o.greedy;
     go.threads = o.threads;  // a part far above the training size is decoded in patches, in parallel
+    go.max_patch_tris = o.max_patch_tris;
     GenerateResult r = generate_seams(model, part, go);
     if (r.stats.hit_t_max) hit_t_max.fetch_add(1);
     std::vector<Chain> cs = r.chains();
@@ -510,38 +516,22 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-struct Engine::Impl {
-  std::shared_ptr<const Model> model;
-  std::string source;
-
-  void run(const MeshInput& m, const CutOptions& o, CutResult& res) const;
-};
-
-void Engine::Impl::run(const MeshInput& m, const CutOptions& o, CutResult& res) const {
-  const auto t0 = std::chrono::steady_clock::now();
-  Reporter rep(o);
-  rep.progress(Stage::kPrepare, 0);
-  rep.check();
-  check_options(o, m);
-  const InputMesh in = copy_input(m);
+void detail::cut_mesh(const Model* model, const InputMesh& in, const CutOptions& o, Reporter& rep,
+                      const Names& names, Cut& out) {
   BuildOptions bo;
   bo.weld_tolerance = o.weld_tolerance;
   bo.area_tolerance = o.area_tolerance;
-  RepairReport rr;
-  const Mesh mesh = build_mesh(in, bo, &rr);
+  RepairReport& rr = out.repairs;
+  out.mesh = build_mesh(in, bo, &rr);
+  const Mesh& mesh = out.mesh;
   rep.log(LogLevel::kInfo, "repairs: " + rr.summary());
   if (rr.changed_topology())
     rep.log(LogLevel::kWarning, "the mesh was not manifold or consistently wound; it was repaired (" +
                                     std::to_string(rr.flipped_faces) + " re-wound, " +
                                     std::to_string(rr.split_vertices) + " vertices split)");
-  res.vertex_count = m.vertex_count;
-  res.triangle_count = m.triangle_count;
-  res.repairs = {rr.unreferenced_vertices, rr.welded_vertices, rr.degenerate_faces, rr.duplicate_faces,
-                 rr.double_sided_faces,     rr.flipped_faces,   rr.nonmanifold_edges, rr.split_vertices,
-                 rr.triangles};
   {
     std::vector<int> comp;
-    res.components = connected_components(mesh, comp);
+    out.components = connected_components(mesh, comp);
   }
   rep.progress(Stage::kPrepare, 5);
   rep.check();
@@ -554,28 +544,7 @@ void Engine::Impl::run(const MeshInput& m, const CutOptions& o, CutResult& res) 
     if (chk.valid()) {
       rep.log(LogLevel::kInfo, "the input UVs form a valid atlas; kept");
       rep.progress(Stage::kAtlas, 60);
-      std::vector<int> tri_chart;
-      res.chart_count = uv_charts(mesh, tri_chart, o.uv_tolerance);
-      const std::vector<int> seams = seam_edges_from_uv(mesh, o.uv_tolerance);
-      std::vector<double> unused;
-      map_uvs(in, mesh, mesh.tri_uv, tri_chart, unused, res.triangle_chart);
-      res.corner_uvs.resize(6 * in.num_faces());
-      for (size_t c = 0; c < in.corner_uv.size(); ++c) {
-        res.corner_uvs[2 * c] = in.corner_uv[c][0];
-        res.corner_uvs[2 * c + 1] = in.corner_uv[c][1];
-      }
-      res.seam_edges = input_pairs(mesh, seams);
-      res.source_seam_edges = res.seam_edges;
-      res.corner_edge_seam = corner_seams(in, mesh, seams);
-      res.reused_input_uvs = true;
-      res.added_edges = 0;
-      rep.check();
-      if (o.compute_metrics) {
-        rep.progress(Stage::kMetrics, 95);
-        res.metrics = metrics_of(compute_metrics(mesh, MetricsOptions{o.uv_tolerance, true}), 0.0);
-      }
-      res.seconds = seconds_since(t0);
-      rep.progress(Stage::kDone, 100);
+      out.reused = true;
       return;
     }
     rep.log(LogLevel::kInfo, "the input UVs are not a valid atlas (" + chk.first_problem + "); cutting anew");
@@ -583,21 +552,23 @@ void Engine::Impl::run(const MeshInput& m, const CutOptions& o, CutResult& res) 
 
   // Seams.
   rep.progress(Stage::kSeams, 5);
-  std::vector<int> seams;
+  std::vector<int>& seams = out.source_seams;
   std::string source;
   switch (o.seams) {
     case SeamSource::kModel: {
+      if (!model) fail(Status::kInvalidArgument, "seams from the model, but no engine was given");
       int n = 0;
       seams = model_seam_edges(*model, mesh, o, rep, &n, 5, 60);
       source = "the model (" + std::to_string(n) + " parts)";
       break;
     }
     case SeamSource::kInputUvs:
+      if (!names.no_uvs.empty() && !mesh.has_uv) fail(Status::kInvalidMesh, names.no_uvs);
       seams = seam_edges_from_uv(mesh, o.uv_tolerance);
       source = "the input UVs";
       break;
     case SeamSource::kEdges:
-      seams = edges_from_pairs(in, mesh, o.seam_edges);
+      seams = edges_from_pairs(in, mesh, o.seam_edges, names);
       source = "the given edges";
       break;
   }
@@ -612,37 +583,87 @@ void Engine::Impl::run(const MeshInput& m, const CutOptions& o, CutResult& res) 
   ao.flatten_iterations = o.flatten_iterations;
   ao.keep_holes = o.keep_holes;
   ao.rotate_charts = o.rotate_charts;
-  AtlasReport arep;
-  const Atlas atlas = build_atlas(mesh, seams, ao, &arep);
+  AtlasReport& arep = out.atlas_report;
+  out.atlas = build_atlas(mesh, seams, ao, &arep);
+  const Atlas& atlas = out.atlas;
   for (const std::string& note : arep.notes) rep.log(LogLevel::kDebug, "atlas: " + note);
-  const int added = arep.added_disk_edges + arep.added_boundary_edges + arep.added_stretch_edges;
-  rep.log(LogLevel::kInfo, "atlas: " + std::to_string(atlas.num_charts) + " charts, " + std::to_string(added) +
-                               " edges added, utilisation " + std::to_string(arep.utilisation));
+  out.added_edges = arep.added_disk_edges + arep.added_boundary_edges + arep.added_stretch_edges;
+  rep.log(LogLevel::kInfo, "atlas: " + std::to_string(atlas.num_charts) + " charts, " +
+                               std::to_string(out.added_edges) + " edges added, utilisation " +
+                               std::to_string(arep.utilisation));
   rep.progress(Stage::kAtlas, 95);
   rep.check();
 
-  Metrics metrics;
   if (o.compute_metrics) {
     Mesh uvd = mesh;
     uvd.tri_uv = atlas.tri_uv;
     uvd.tri_has_uv.assign(mesh.num_tris(), 1);
     uvd.has_uv = true;
-    metrics = metrics_of(compute_metrics(uvd), arep.utilisation);
-    if (!metrics.valid)
-      rep.log(LogLevel::kWarning, "the atlas failed its validity check (flipped " + std::to_string(metrics.flipped) +
-                                      ", overlaps " + std::to_string(metrics.overlap_pairs) + ")");
+    out.metrics = compute_metrics(uvd);
+    if (!out.metrics.valid())
+      rep.log(LogLevel::kWarning, "the atlas failed its validity check (flipped " +
+                                      std::to_string(out.metrics.flipped) + ", overlaps " +
+                                      std::to_string(out.metrics.overlap_pairs) + ")");
     rep.progress(Stage::kMetrics, 100);
     rep.check();
   }
+}
 
+void Engine::Impl::run(const MeshInput& m, const CutOptions& o, CutResult& res) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  Reporter rep(o);
+  rep.progress(Stage::kPrepare, 0);
+  rep.check();
+  detail::check_options(o);
+  if (o.seams == SeamSource::kInputUvs && m.uv_layout == UvLayout::kNone)
+    fail(Status::kInvalidArgument, "seams from the input UVs, but the mesh has no UVs");
+  const InputMesh in = copy_input(m);
+  detail::Cut cut;
+  detail::cut_mesh(model.get(), in, o, rep, {}, cut);
+  const Mesh& mesh = cut.mesh;
+  const RepairReport& rr = cut.repairs;
+  res.vertex_count = m.vertex_count;
+  res.triangle_count = m.triangle_count;
+  res.repairs = {rr.unreferenced_vertices, rr.welded_vertices, rr.degenerate_faces, rr.duplicate_faces,
+                 rr.double_sided_faces,     rr.flipped_faces,   rr.nonmanifold_edges, rr.split_vertices,
+                 rr.triangles};
+  res.components = cut.components;
+
+  if (cut.reused) {
+    std::vector<int> tri_chart;
+    res.chart_count = uv_charts(mesh, tri_chart, o.uv_tolerance);
+    const std::vector<int> seams = seam_edges_from_uv(mesh, o.uv_tolerance);
+    std::vector<double> unused;
+    map_uvs(in, mesh, mesh.tri_uv, tri_chart, unused, res.triangle_chart);
+    res.corner_uvs.resize(6 * in.num_faces());
+    for (size_t c = 0; c < in.corner_uv.size(); ++c) {
+      res.corner_uvs[2 * c] = in.corner_uv[c][0];
+      res.corner_uvs[2 * c + 1] = in.corner_uv[c][1];
+    }
+    res.seam_edges = input_pairs(mesh, seams);
+    res.source_seam_edges = res.seam_edges;
+    res.corner_edge_seam = corner_seams(in, mesh, seams);
+    res.reused_input_uvs = true;
+    res.added_edges = 0;
+    rep.check();
+    if (o.compute_metrics) {
+      rep.progress(Stage::kMetrics, 95);
+      res.metrics = metrics_of(compute_metrics(mesh, MetricsOptions{o.uv_tolerance, true}), 0.0);
+    }
+    res.seconds = seconds_since(t0);
+    rep.progress(Stage::kDone, 100);
+    return;
+  }
+
+  const Atlas& atlas = cut.atlas;
   map_uvs(in, mesh, atlas.tri_uv, atlas.tri_chart, res.corner_uvs, res.triangle_chart);
   res.chart_count = atlas.num_charts;
   res.seam_edges = input_pairs(mesh, atlas.seam_edges);
-  res.source_seam_edges = input_pairs(mesh, seams);
+  res.source_seam_edges = input_pairs(mesh, cut.source_seams);
   res.corner_edge_seam = corner_seams(in, mesh, atlas.seam_edges);
   res.reused_input_uvs = false;
-  res.added_edges = added;
-  res.metrics = metrics;
+  res.added_edges = cut.added_edges;
+  if (o.compute_metrics) res.metrics = metrics_of(cut.metrics, cut.atlas_report.utilisation);
   res.seconds = seconds_since(t0);
   rep.progress(Stage::kDone, 100);
 }

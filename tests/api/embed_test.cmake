@@ -13,12 +13,12 @@ endfunction()
 
 run("install" "${CMAKE_COMMAND}" --install "${BUILD_DIR}" --component seamgen_dev --prefix "${WORK_DIR}/prefix")
 
-# The package holds the library, the two public headers and its CMake files,
-# and names none of seamgen's own dependencies.
+# The package holds the library, the three public headers and its CMake
+# files, and names none of seamgen's own dependencies.
 file(GLOB headers RELATIVE "${WORK_DIR}/prefix/include" "${WORK_DIR}/prefix/include/seamgen/*")
 list(SORT headers)
-if(NOT headers STREQUAL "seamgen/seamgen.h;seamgen/seamgen_c.h")
-  message(FATAL_ERROR "installed headers: ${headers} (expected seamgen.h and seamgen_c.h only)")
+if(NOT headers STREQUAL "seamgen/seamgen.h;seamgen/seamgen_c.h;seamgen/seamgen_io.h")
+  message(FATAL_ERROR "installed headers: ${headers} (expected seamgen.h, seamgen_c.h and seamgen_io.h only)")
 endif()
 file(GLOB_RECURSE targets "${WORK_DIR}/prefix/*/seamgenTargets.cmake")
 if(NOT targets)

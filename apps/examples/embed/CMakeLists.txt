@@ -6,7 +6,7 @@
 #   cmake -S seamgen/apps/examples/embed -B embed-build -DCMAKE_PREFIX_PATH=/opt/seamgen
 #   cmake --build embed-build && embed-build/embed_example
 #
-# Only libseamgen and its two headers are needed; none of seamgen's own
+# Only libseamgen and its headers are needed; none of seamgen's own
 # dependencies (Highway, TBB, Eigen, OpenMesh) show up in this build.
 cmake_minimum_required(VERSION 3.16)
 project(seamgen_embed_example LANGUAGES CXX)

@@ -5,9 +5,11 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "seamgen/seamgen.h"
+#include "seamgen/seamgen_io.h"
 
 namespace {
 
@@ -66,8 +68,14 @@ int main() {
   std::printf("seamgen %s: %zu triangles -> %d charts, %zu seam edges, valid %d, progress %.0f%%\n",
               seamgen::api::version(), res.triangle_count, res.chart_count, res.seam_edge_count(),
               res.metrics.valid ? 1 : 0, last);
+  // The file API (seamgen_io.h) from the same library: a missing file is one
+  // error naming it.
+  seamgen::api::MeshFile file;
+  const seamgen::api::Error missing = seamgen::api::load_mesh_file("no-such-mesh.obj", &file);
+  std::printf("missing file: %s: %s\n", seamgen::api::status_string(missing.status), missing.message.c_str());
   const bool ok = res.metrics.valid && res.corner_uvs.size() == 6 * res.triangle_count && res.seam_edge_count() > 0 &&
-                  log_lines > 0 && last == 100.0;
+                  log_lines > 0 && last == 100.0 && missing &&
+                  missing.message.find("no-such-mesh.obj") != std::string::npos;
   std::printf("%s\n", ok ? "embed: ok" : "embed: FAILED");
   return ok ? 0 : 1;
 }

@@ -152,6 +152,11 @@ struct CutOptions {
   double temperature = 0.1;   // default 0.1; must be > 0 unless greedy
   bool greedy = false;        // default false: sampled; true = argmax decoding
   int threads = 0;            // components decoded in parallel; default 0 = all cores, 1 = the calling thread
+  // Components with more triangles than this are divided into patches of at
+  // most this many, each decoded on its own, the patch boundaries kept as
+  // seams only where needed (divide-and-conquer decoding). Default 2000, the
+  // training bound; 0 = never divide (decode every component whole).
+  int max_patch_tris = 2000;
 
   // Mesh repair.
   double weld_tolerance = 1e-6;  // default 1e-6: positions closer than this × bounding-box diagonal merge; 0 = exact equality
@@ -244,6 +249,9 @@ struct EngineOptions {
   std::string weights_path;
 };
 
+class FileCut;
+class GltfCut;
+
 class SEAMGEN_API Engine {
  public:
   // Loads the model (the embedded default loads once per process). Errors:
@@ -264,6 +272,8 @@ class SEAMGEN_API Engine {
   struct Impl;
 
  private:
+  friend class FileCut;  // seamgen_io.h: files cut with this engine's model
+  friend class GltfCut;
   explicit Engine(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
@@ -273,5 +283,9 @@ SEAMGEN_API Error cut(const MeshInput& mesh, const CutOptions& options, CutResul
 
 // "0.1.0"
 SEAMGEN_API const char* version();
+
+// The file the embedded default model was made from, relative to the seamgen
+// source tree, e.g. "models/default.sgw".
+SEAMGEN_API const char* default_model_name();
 
 }  // namespace seamgen::api
