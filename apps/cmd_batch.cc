@@ -65,14 +65,14 @@
 #include <mutex>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
 #include "commands.h"
 #include "pipeline.h"
-#include "seamgen/error.h"
-#include "seamgen/gltf_io.h"
-#include "seamgen/model.h"
+#include "seamgen/seamgen.h"
+#include "seamgen/seamgen_io.h"
 
 namespace seamgen::cli {
 
@@ -81,7 +81,7 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr int kExitSomeFailed = 2;
-// The extensions load_mesh reads (lower case).
+// The extensions the CLI reads (load_mesh_file and glTF; lower case).
 const char* const kMeshExtensions[] = {".obj", ".off", ".ply", ".stl", ".gltf", ".glb"};
 
 struct BatchArgs {
@@ -124,9 +124,9 @@ std::vector<Item> scan_folder(const fs::path& root, const fs::path& out) {
   std::vector<Item> items;
   std::error_code ec;
   auto it = fs::recursive_directory_iterator(root, fs::directory_options::skip_permission_denied, ec);
-  if (ec) throw Error(ErrorCode::kIo, root.string() + ": cannot list folder (" + ec.message() + ")");
+  if (ec) throw std::runtime_error(root.string() + ": cannot list folder (" + ec.message() + ")");
   for (auto end = fs::recursive_directory_iterator(); it != end; it.increment(ec)) {
-    if (ec) throw Error(ErrorCode::kIo, root.string() + ": cannot list folder (" + ec.message() + ")");
+    if (ec) throw std::runtime_error(root.string() + ": cannot list folder (" + ec.message() + ")");
     const fs::path& p = it->path();
     const bool hidden = !p.filename().empty() && p.filename().string()[0] == '.';
     std::error_code e2;
@@ -142,7 +142,7 @@ std::vector<Item> scan_folder(const fs::path& root, const fs::path& out) {
 
 std::vector<Item> read_list(const fs::path& list) {
   std::ifstream f(list, std::ios::binary);
-  if (!f) throw Error(ErrorCode::kIo, list.string() + ": cannot open for reading");
+  if (!f) throw std::runtime_error(list.string() + ": cannot open for reading");
   const fs::path base = list.parent_path();
   std::vector<Item> items;
   std::set<std::string> seen;
@@ -186,12 +186,12 @@ std::string num(double x) {  // shortest text that reads back as x
 
 std::string options_fingerprint(const CutArgs& c) {
   std::ostringstream o;
-  o << "weights=" << (c.weights.empty() ? std::string("embedded:") + default_model_source() : c.weights)
+  o << "weights=" << (c.weights.empty() ? std::string("embedded:") + api::default_model_name() : c.weights)
     << " seams=" << (c.uv_seams ? "uv" : "model") << " seed=" << c.seed
     << " temperature=" << (c.greedy ? std::string("greedy") : num(c.temperature)) << " margin=" << num(c.margin)
     << " weld=" << num(c.weld) << " uv_tol=" << num(c.uv_tol);
   if (c.uv_set != 0) o << " uv_set=" << c.uv_set;  // absent at defaults: earlier logs stay valid
-  if (c.max_patch_tris != GenerateOptions{}.max_patch_tris) o << " max_patch_tris=" << c.max_patch_tris;
+  if (c.max_patch_tris != api::CutOptions{}.max_patch_tris) o << " max_patch_tris=" << c.max_patch_tris;
   return o.str();
 }
 
@@ -311,14 +311,14 @@ void run_batch(BatchArgs a) {
     std::istringstream s(a.shard);
     if (!(s >> shard_k >> slash >> shard_n) || slash != '/' || (s >> extra) || shard_n < 1 || shard_k < 1 ||
         shard_k > shard_n)
-      throw Error(ErrorCode::kInvalidArgument, "--shard " + a.shard + ": expected K/N with 1 <= K <= N");
+      throw std::runtime_error("--shard " + a.shard + ": expected K/N with 1 <= K <= N");
   }
 
   // Output folder first: a recursive scan must not descend into it.
   const fs::path out(a.out);
   std::error_code ec;
   fs::create_directories(out, ec);
-  if (!fs::is_directory(out, ec)) throw Error(ErrorCode::kIo, a.out + ": cannot create the output folder");
+  if (!fs::is_directory(out, ec)) throw std::runtime_error(a.out + ": cannot create the output folder");
 
   std::vector<Item> items;
   if (fs::is_directory(a.input, ec))
@@ -326,10 +326,9 @@ void run_batch(BatchArgs a) {
   else if (fs::exists(a.input, ec))
     items = read_list(a.input);
   else
-    throw Error(ErrorCode::kIo, a.input + ": no such file or folder");
+    throw std::runtime_error(a.input + ": no such file or folder");
   if (items.empty())
-    throw Error(ErrorCode::kInvalidArgument,
-                a.input + (fs::is_directory(a.input, ec) ? ": no mesh files (.obj .off .ply .stl) in this folder"
+    throw std::runtime_error(a.input + (fs::is_directory(a.input, ec) ? ": no mesh files (.obj .off .ply .stl) in this folder"
                                                           : ": the list names no files"));
   std::sort(items.begin(), items.end(), [](const Item& x, const Item& y) { return x.rel < y.rel; });
   assign_stems(items);
@@ -350,7 +349,7 @@ void run_batch(BatchArgs a) {
       out / (shard_n > 1 ? "batch.shard-" + std::to_string(shard_k) + "-of-" + std::to_string(shard_n) + ".jsonl"
                          : std::string("batch.jsonl"));
   std::FILE* log = std::fopen(log_path.c_str(), a.resume ? "ab" : "wb");
-  if (!log) throw Error(ErrorCode::kIo, log_path.string() + ": cannot open the log for writing");
+  if (!log) throw std::runtime_error(log_path.string() + ": cannot open the log for writing");
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> log_guard(log, std::fclose);
 
   std::mutex mu;  // guards the log, the progress and the counters
@@ -370,9 +369,9 @@ void run_batch(BatchArgs a) {
     const auto t0 = std::chrono::steady_clock::now();
     // glTF in, glTF out (same container): DIR/S.gltf or DIR/S.glb + report; no
     // seams JSON (its vertex ids would name one mesh of a multi-mesh asset).
-    const bool gltf = is_gltf_path(it.input);
+    const bool gltf = api::is_gltf_path(it.input);
     const std::string obj =
-        (out / (it.stem + (gltf ? (is_glb_path(it.input) ? ".glb" : ".gltf") : ".obj"))).string();
+        (out / (it.stem + (gltf ? (api::is_glb_path(it.input) ? ".glb" : ".gltf") : ".obj"))).string();
     const std::string seams = gltf ? std::string() : (out / (it.stem + ".seams.json")).string();
     const std::string report = (out / (it.stem + ".report.json")).string();
     const std::vector<std::string> outputs =
@@ -417,14 +416,15 @@ void run_batch(BatchArgs a) {
         remove_outputs(outputs);
         throw;
       }
-      j["triangles"] = r.triangles;
-      j["charts"] = r.charts;
-      j["seams"] = r.final_seam_edges;
-      j["added_edges"] = r.added_edges;
-      j["valid"] = r.valid;
-      j["validity"] = r.validity;
-      j["distortion"] = r.distortion;
-      j["angle_preservation"] = r.angle_preservation;
+      const api::FileCutSummary& s = r.summary;
+      j["triangles"] = s.triangles;
+      j["charts"] = s.charts;
+      j["seams"] = s.seam_edges;
+      j["added_edges"] = s.added_edges;
+      j["valid"] = s.valid;
+      j["validity"] = s.validity;
+      j["distortion"] = s.distortion;
+      j["angle_preservation"] = s.angle_preservation;
     } catch (const std::exception& e) {
       status = "error";
       error = e.what();
@@ -469,7 +469,7 @@ void run_batch(BatchArgs a) {
                   n_ok, n_err, n_skip, el, el > 0 ? (n_ok + n_err) / el : 0.0);
     std::cerr << "seamgen: batch: " << buf << "; log " << log_path.string() << "\n";
   }
-  if (log_failed) throw Error(ErrorCode::kIo, log_path.string() + ": writing the log failed (disk full?)");
+  if (log_failed) throw std::runtime_error(log_path.string() + ": writing the log failed (disk full?)");
   if (n_err) throw ExitStatus{kExitSomeFailed};
 }
 

@@ -5,9 +5,9 @@
 #include <fstream>
 #include <iostream>
 #include <random>
+#include <stdexcept>
 
 #include "commands.h"
-#include "seamgen/error.h"
 
 namespace seamgen::cli {
 
@@ -20,26 +20,26 @@ void write_output(const std::string& path, const std::string& text) {
   }
   const fs::path target(path);
   std::error_code ec;
-  if (fs::is_directory(target, ec)) throw Error(ErrorCode::kIo, path + ": is a directory");
+  if (fs::is_directory(target, ec)) throw std::runtime_error(path + ": is a directory");
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  if (!fs::is_directory(dir, ec)) throw Error(ErrorCode::kIo, path + ": folder " + dir.string() + " does not exist");
+  if (!fs::is_directory(dir, ec)) throw std::runtime_error(path + ": folder " + dir.string() + " does not exist");
   const fs::path tmp = dir / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()));
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error(ErrorCode::kIo, path + ": cannot write to " + dir.string());
+    if (!out) throw std::runtime_error(path + ": cannot write to " + dir.string());
     out << text;
     out.flush();
     if (!out) {
       out.close();
       fs::remove(tmp, ec);
-      throw Error(ErrorCode::kIo, path + ": write failed (disk full?)");
+      throw std::runtime_error(path + ": write failed (disk full?)");
     }
   }
   fs::rename(tmp, target, ec);
   if (ec) {
     std::error_code ignore;
     fs::remove(tmp, ignore);
-    throw Error(ErrorCode::kIo, path + ": cannot replace file (" + ec.message() + ")");
+    throw std::runtime_error(path + ": cannot replace file (" + ec.message() + ")");
   }
 }
 

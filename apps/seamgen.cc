@@ -4,7 +4,6 @@
 
 #include "commands.h"
 #include "pipeline.h"
-#include "seamgen/error.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"seamgen: UV seams and atlases for low-poly meshes"};
