@@ -5,10 +5,15 @@
 //
 //   bench_kernels                         Google Benchmark run; 5 repetitions,
 //                                         medians, then a SIMD/scalar table.
+//   bench_kernels --seamgen_gemm_table    f32 FMA / vdpbf16ps peak measured in
+//                                         process, then GMAC/s at the
+//                                         encoder's shapes: gemm_packed and
+//                                         gemm_packed_bf16.
 //   bench_kernels --seamgen_speedup_check [--min_ratio=3]
 //                                         short self-timed pass (a few
 //                                         seconds); exits 1 unless SIMD dot,
-//                                         GEMV and gather-dot are >= 3x faster
+//                                         GEMV, gather-dot and the packed encoder
+//                                         GEMM (f32, bf16 products) are >= 3x faster
 //                                         than the scalar references timed in
 //                                         the same run.
 #include <benchmark/benchmark.h>
@@ -120,6 +125,23 @@ std::vector<Case> make_cases(bool core_only) {
     cases.push_back({"gather_dot_bf16_8rows" + ds,
                      [=] { sk::gather_dot(a->data(), Kb->data(), ids->data(), logits->data(), kCandidates, kPointerVertices, d); },
                      [=] { sk::ref::gather_dot(a->data(), Kb->data(), ids->data(), logits->data(), kCandidates, kPointerVertices, d); }});
+    // Encoder GEMM at d = 128 (gated too): 256 rows, [d -> d], pre-packed
+    // weights, f32 and bf16 products.
+    if (d == 128) {
+      const size_t m = 256;
+      auto X = std::make_shared<std::vector<float>>(random_floats(m * d, 7));
+      auto Y = std::make_shared<std::vector<float>>(m * d);
+      auto Pq = std::make_shared<sk::PackedMatrix>(sk::PackedMatrix::pack(W->data(), d, d));
+      const std::string sh = "_256x" + std::to_string(d) + "x" + std::to_string(d) + ds;
+      cases.push_back({"gemm_packed_f32" + sh,
+                       [=] { sk::gemm_packed(X->data(), *Pq, bias->data(), Y->data(), m); },
+                       [=] { sk::ref::gemm(X->data(), W->data(), bias->data(), Y->data(), m, d, d); },
+                       2.0 * m * d * d});
+      cases.push_back({"gemm_packed_bf16prod" + sh,
+                       [=] { sk::gemm_packed_bf16(X->data(), *Pq, bias->data(), Y->data(), m); },
+                       [=] { sk::ref::gemm_bf16_products(X->data(), W->data(), bias->data(), Y->data(), m, d, d); },
+                       2.0 * m * d * d});
+    }
     if (core_only) continue;
 
     // GEMV d x 4d (FFN down).
@@ -154,10 +176,16 @@ std::vector<Case> make_cases(bool core_only) {
     // Pre-packed weights: the first d rows of W as a [d, d] matrix.
     auto Pq = std::make_shared<sk::PackedMatrix>(sk::PackedMatrix::pack(W->data(), d, d));
     auto Pqb = std::make_shared<sk::PackedMatrix>(sk::PackedMatrix::pack(Wb->data(), d, d));
-    cases.push_back({"gemm_packed_f32_256x" + std::to_string(d) + "x" + std::to_string(d) + ds,
-                     [=] { sk::gemm_packed(X->data(), *Pq, bias->data(), Y->data(), m); },
-                     [=] { sk::ref::gemm(X->data(), W->data(), bias->data(), Y->data(), m, d, d); },
-                     2.0 * m * d * d});
+    if (d != 128) {  // d = 128: above, with the gated cases
+      cases.push_back({"gemm_packed_f32_256x" + std::to_string(d) + "x" + std::to_string(d) + ds,
+                       [=] { sk::gemm_packed(X->data(), *Pq, bias->data(), Y->data(), m); },
+                       [=] { sk::ref::gemm(X->data(), W->data(), bias->data(), Y->data(), m, d, d); },
+                       2.0 * m * d * d});
+      cases.push_back({"gemm_packed_bf16prod_256x" + std::to_string(d) + "x" + std::to_string(d) + ds,
+                       [=] { sk::gemm_packed_bf16(X->data(), *Pq, bias->data(), Y->data(), m); },
+                       [=] { sk::ref::gemm_bf16_products(X->data(), W->data(), bias->data(), Y->data(), m, d, d); },
+                       2.0 * m * d * d});
+    }
     cases.push_back({"gemm_packed_bf16_256x" + std::to_string(d) + "x" + std::to_string(d) + ds,
                      [=] { sk::gemm_packed(X->data(), *Pqb, bias->data(), Y->data(), m); },
                      [=] { sk::ref::gemm(X->data(), Wb->data(), bias->data(), Y->data(), m, d, d); },
@@ -185,6 +213,14 @@ std::vector<Case> make_cases(bool core_only) {
       cases.push_back({"gemm_packed_f32" + sh2,
                        [=] { sk::gemm_packed(Xv->data(), *P32t, nullptr, Yv->data(), mv); },
                        [=] { sk::ref::gemm(Xv->data(), W->data(), nullptr, Yv->data(), mv, rows, d); },
+                       2.0 * mv * d * rows});
+      cases.push_back({"gemm_packed_bf16prod" + sh,
+                       [=] { sk::gemm_packed_bf16(Xv->data(), *P, bias->data(), Yv->data(), mv); },
+                       [=] { sk::ref::gemm_bf16_products(Xv->data(), W->data(), bias->data(), Yv->data(), mv, d, rows); },
+                       2.0 * mv * d * rows});
+      cases.push_back({"gemm_packed_bf16prod" + sh2,
+                       [=] { sk::gemm_packed_bf16(Xv->data(), *P32t, nullptr, Yv->data(), mv); },
+                       [=] { sk::ref::gemm_bf16_products(Xv->data(), W->data(), nullptr, Yv->data(), mv, rows, d); },
                        2.0 * mv * d * rows});
     }
 
@@ -401,6 +437,65 @@ int run_speedup_check(double min_ratio) {
   return 0;
 }
 
+// GEMM efficiency table: the in-process f32 FMA peak (and vdpbf16ps peak),
+// then gemm_packed (f32) and gemm_packed_bf16 (f32-FMA path and vdpbf16ps)
+// at the encoder's shapes, interleaved, thread CPU time, median of 7
+// batches.
+int run_gemm_table() {
+  auto peak = [](bool bf16) {
+    const size_t iters = 2000000;
+    std::vector<double> t;
+    for (int r = 0; r < 7; ++r) {
+      const double t0 = thread_seconds();
+      const float v = bf16 ? sk::testing::bf16_dot_peak_loop(iters) : sk::testing::fma_peak_loop(iters);
+      benchmark::DoNotOptimize(v);
+      t.push_back(thread_seconds() - t0);
+    }
+    const double macs = bf16 ? iters * 24.0 * 32.0 : iters * 24.0 * sk::testing::fma_lanes();
+    return macs / median(t) / 1e9;
+  };
+  const double peak_f32 = peak(false);
+  const bool dot = sk::testing::bf16_dot_active();
+  const double peak_bf16 = dot ? peak(true) : 0.0;
+  std::printf("SIMD target %s; f32 FMA peak %.1f GMAC/s", sk::simd_target(), peak_f32);
+  if (dot) std::printf("; vdpbf16ps peak %.1f GMAC/s", peak_bf16);
+  std::printf(" (register-only loops, thread CPU time)\n");
+  std::printf("%-16s %12s %12s %12s   GMAC/s (%% of the f32 peak)\n", "m x k x n", "f32",
+              "bf16 fma", "bf16 dot");
+  struct Shape { size_t m, k, n; };
+  const Shape shapes[] = {{627, 38, 128},  {627, 128, 128}, {627, 128, 64}, {627, 64, 128},
+                          {627, 256, 128}, {627, 128, 512}, {627, 512, 128}, {2000, 128, 512},
+                          {2000, 512, 128}, {256, 38, 128}, {256, 128, 256}, {16, 128, 512}};
+  for (const Shape& s : shapes) {
+    const auto X = random_floats(s.m * s.k, 21);
+    const auto W = random_floats(s.n * s.k, 22);
+    const auto b = random_floats(s.n, 23);
+    std::vector<float> Y(s.m * s.n);
+    const sk::PackedMatrix P = sk::PackedMatrix::pack(W.data(), s.n, s.k);
+    const std::function<void()> fns[3] = {
+        [&] { sk::gemm_packed(X.data(), P, b.data(), Y.data(), s.m); },
+        [&] { sk::testing::use_bf16_dot(false); sk::gemm_packed_bf16(X.data(), P, b.data(), Y.data(), s.m); },
+        [&] { sk::testing::use_bf16_dot(true); sk::gemm_packed_bf16(X.data(), P, b.data(), Y.data(), s.m); }};
+    const int n_fns = dot ? 3 : 2;
+    size_t iters[3];
+    for (int f = 0; f < n_fns; ++f) iters[f] = calibrate(fns[f], 0.01);
+    std::vector<double> t[3];
+    for (int r = 0; r < 7; ++r)
+      for (int f = 0; f < n_fns; ++f) t[f].push_back(seconds_per_call(fns[f], iters[f]));
+    char name[32];
+    std::snprintf(name, sizeof(name), "%zux%zux%zu", s.m, s.k, s.n);
+    std::printf("%-16s", name);
+    const double macs = static_cast<double>(s.m) * s.k * s.n;
+    for (int f = 0; f < n_fns; ++f) {
+      const double g = macs / median(t[f]) / 1e9;
+      std::printf(" %5.1f (%3.0f%%)", g, 100.0 * g / peak_f32);
+    }
+    std::printf("\n");
+  }
+  sk::testing::use_bf16_dot(true);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -410,6 +505,8 @@ int main(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) {
     if (std::strcmp(argv[i], "--seamgen_speedup_check") == 0) {
       check = true;
+    } else if (std::strcmp(argv[i], "--seamgen_gemm_table") == 0) {
+      return run_gemm_table();
     } else if (std::strncmp(argv[i], "--min_ratio=", 12) == 0) {
       min_ratio = std::atof(argv[i] + 12);
     } else {

@@ -78,6 +78,19 @@ void gemm(const float* X, const bf16* W, const float* bias, float* Y, size_t m,
   gemm_t(X, W, bias, Y, m, k, n);
 }
 
+void gemm_bf16_products(const float* X, const float* W, const float* bias, float* Y,
+                        size_t m, size_t k, size_t n) {
+  for (size_t i = 0; i < m; ++i) {
+    for (size_t j = 0; j < n; ++j) {
+      float acc = bias ? bias[j] : 0.0f;
+      for (size_t p = 0; p < k; ++p) {
+        acc += bf16_to_f32(f32_to_bf16(X[i * k + p])) * bf16_to_f32(f32_to_bf16(W[j * k + p]));
+      }
+      Y[i * n + j] = acc;
+    }
+  }
+}
+
 void softmax(float* x, size_t n) {
   if (n == 0) return;
   float m = -HUGE_VALF;

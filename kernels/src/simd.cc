@@ -64,6 +64,146 @@ void GemmPackedF32(const float* X, const float* P, const float* bias, float* Y,
   GemmPacked(X, P, bias, Y, m, k, n);
 }
 
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+// vdpbf16ps (AVX512-BF16) register blocks for GemmPairs; only called after a
+// run-time check of the CPU flag. kPanelVecs = 4 vectors of 16 columns.
+#define SEAMGEN_BF16_DOT_ATTR \
+  __attribute__((target("avx512f,avx512vl,avx512dq,avx512bw,avx512bf16")))
+constexpr bool kHasBF16Dot = true;
+static_assert(kPanelVecs == 4, "the vdpbf16ps block assumes 4 x 16 columns");
+
+template <size_t kR>
+SEAMGEN_BF16_DOT_ATTR HWY_INLINE void DotPairsRows(const uint32_t* HWY_RESTRICT Xb, size_t kp,
+                                                   const uint32_t* HWY_RESTRICT Psub,
+                                                   const float* HWY_RESTRICT bias,
+                                                   float* HWY_RESTRICT Y, size_t n, size_t i0,
+                                                   size_t jc, size_t cols) {
+  __mmask16 mask[4];
+  for (size_t v = 0; v < 4; ++v) {
+    const size_t c0 = 16 * v;
+    const size_t cnt = c0 >= cols ? 0 : HWY_MIN(16, cols - c0);
+    mask[v] = static_cast<__mmask16>((1u << cnt) - 1u);
+  }
+  __m512 acc[kR][4];
+  for (size_t v = 0; v < 4; ++v) {
+    const __m512 b = bias != nullptr ? _mm512_maskz_loadu_ps(mask[v], bias + jc + 16 * v)
+                                     : _mm512_setzero_ps();
+    for (size_t r = 0; r < kR; ++r) acc[r][v] = b;
+  }
+  const uint32_t* HWY_RESTRICT xrow[kR];
+  for (size_t r = 0; r < kR; ++r) xrow[r] = Xb + (i0 + r) * kp;
+  for (size_t q = 0; q < kp; ++q) {
+    __m512bh w[4];
+    HWY_UNROLL(4)
+    for (size_t v = 0; v < 4; ++v) {
+      w[v] = reinterpret_cast<__m512bh>(_mm512_loadu_si512(Psub + q * kPackW + 16 * v));
+    }
+    HWY_UNROLL(6)
+    for (size_t r = 0; r < kR; ++r) {
+      const __m512bh x = reinterpret_cast<__m512bh>(_mm512_set1_epi32(static_cast<int>(xrow[r][q])));
+      HWY_UNROLL(4)
+      for (size_t v = 0; v < 4; ++v) acc[r][v] = _mm512_dpbf16_ps(acc[r][v], x, w[v]);
+    }
+  }
+  for (size_t r = 0; r < kR; ++r) {
+    float* HWY_RESTRICT yrow = Y + (i0 + r) * n + jc;
+    for (size_t v = 0; v < 4; ++v) _mm512_mask_storeu_ps(yrow + 16 * v, mask[v], acc[r][v]);
+  }
+}
+
+// Peak of vdpbf16ps: 24 independent accumulators, register-only.
+SEAMGEN_BF16_DOT_ATTR float BF16DotPeakT(size_t iters) {
+  constexpr size_t kChains = 24;
+  __m512 a[kChains];
+  for (size_t i = 0; i < kChains; ++i) a[i] = _mm512_set1_ps(0.001f * static_cast<float>(i));
+  const __m512bh x = reinterpret_cast<__m512bh>(_mm512_set1_epi16(0x3F80));  // 1.0
+  const __m512bh y = reinterpret_cast<__m512bh>(_mm512_set1_epi16(0x3380));  // 2^-24
+  for (size_t it = 0; it < iters; ++it) {
+    HWY_UNROLL(24)
+    for (size_t i = 0; i < kChains; ++i) a[i] = _mm512_dpbf16_ps(a[i], x, y);
+  }
+  __m512 s = a[0];
+  for (size_t i = 1; i < kChains; ++i) s = _mm512_add_ps(s, a[i]);
+  return _mm512_reduce_add_ps(s);
+}
+
+// RowsToBF16Pairs with vcvtneps2bf16 (nearest even, as f32_to_bf16 except
+// that f32 denormals become 0, which vdpbf16ps would flush anyway).
+SEAMGEN_BF16_DOT_ATTR void RowsToPairsDot(const float* HWY_RESTRICT X, size_t m, size_t k,
+                                          uint16_t* HWY_RESTRICT Xb) {
+  const size_t kp2 = (k + 1) / 2 * 2;
+  for (size_t i = 0; i < m; ++i) {
+    const float* HWY_RESTRICT x = X + i * k;
+    uint16_t* HWY_RESTRICT out = Xb + i * kp2;
+    size_t p = 0;
+    for (; p + 16 <= k; p += 16) {
+      const __m256bh b = _mm512_cvtneps_pbh(_mm512_loadu_ps(x + p));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + p), reinterpret_cast<__m256i>(b));
+    }
+    if (p < k) {
+      const __mmask16 mask = static_cast<__mmask16>((1u << (k - p)) - 1u);
+      const __m256bh b = _mm512_cvtneps_pbh(_mm512_maskz_loadu_ps(mask, x + p));
+      _mm256_mask_storeu_epi16(out + p, mask, reinterpret_cast<__m256i>(b));
+    }
+    if (kp2 > k) out[k] = 0;
+  }
+}
+
+SEAMGEN_BF16_DOT_ATTR void GemmPairsDot(const uint32_t* Xb, const uint32_t* P, const float* bias,
+                                        float* Y, size_t m, size_t kp, size_t n) {
+  GemmPairs(Xb, P, bias, Y, m, kp, n, 64,
+            [](auto tag, const uint32_t* x, size_t kpp, const uint32_t* ps, const float* b, float* y,
+               size_t nn, size_t i, size_t jc, size_t cols) SEAMGEN_BF16_DOT_ATTR {
+              DotPairsRows<decltype(tag)::value>(x, kpp, ps, b, y, nn, i, jc, cols);
+            });
+}
+#else
+constexpr bool kHasBF16Dot = false;
+float BF16DotPeakT(size_t) { return 0.0f; }
+#endif
+
+// bf16-product GEMM: X rounded into pairs (scratch: m * 2 ceil(k / 2)
+// uint16), then vdpbf16ps blocks (use_dot, AVX3 with the CPU flag) or the f32
+// FMA blocks of every target.
+void GemmPackedBF16T(const float* X, const bf16* pairs, const float* bias, float* Y, size_t m,
+                     size_t k, size_t n, uint16_t* scratch, bool use_dot) {
+  const size_t kp = (k + 1) / 2;
+  const uint32_t* xb = reinterpret_cast<const uint32_t*>(scratch);
+  const uint32_t* P = reinterpret_cast<const uint32_t*>(pairs);
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  if (use_dot) {
+    RowsToPairsDot(X, m, k, scratch);
+    GemmPairsDot(xb, P, bias, Y, m, kp, n);
+    return;
+  }
+#endif
+  (void)use_dot;
+  RowsToBF16Pairs(X, m, k, scratch);
+  const DF df;
+  GemmPairs(xb, P, bias, Y, m, kp, n, kPanelVecs * hn::Lanes(df),
+            [](auto tag, const uint32_t* x, size_t kpp, const uint32_t* ps, const float* b, float* y,
+               size_t nn, size_t i, size_t jc, size_t cols) HWY_ATTR {
+              GemmPairsRows<decltype(tag)::value>(x, kpp, ps, b, y, nn, i, jc, cols);
+            });
+}
+bool HasBF16DotT() { return kHasBF16Dot; }
+
+float FmaPeakT(size_t iters) {
+  const DF df;
+  constexpr size_t kChains = 24;
+  VF a[kChains];
+  for (size_t i = 0; i < kChains; ++i) a[i] = hn::Set(df, 0.001f * static_cast<float>(i));
+  const VF x = hn::Set(df, 0.999999f), y = hn::Set(df, 1e-7f);
+  for (size_t it = 0; it < iters; ++it) {
+    HWY_UNROLL(24)
+    for (size_t i = 0; i < kChains; ++i) a[i] = hn::MulAdd(a[i], x, y);
+  }
+  VF s = a[0];
+  for (size_t i = 1; i < kChains; ++i) s = hn::Add(s, a[i]);
+  return ReduceSum(df, s);
+}
+size_t FmaLanesT() { return hn::Lanes(DF()); }
+
 void SoftmaxT(float* x, size_t n) { Softmax(x, n); }
 void LayerNormT(const float* x, const float* gamma, const float* beta, float eps,
                 float* out, size_t n) {
@@ -119,6 +259,11 @@ HWY_EXPORT(GemvTransT);
 HWY_EXPORT(GemvPackedF32);
 HWY_EXPORT(GemvPackedBF16);
 HWY_EXPORT(GemmPackedF32);
+HWY_EXPORT(GemmPackedBF16T);
+HWY_EXPORT(HasBF16DotT);
+HWY_EXPORT(FmaPeakT);
+HWY_EXPORT(FmaLanesT);
+HWY_EXPORT(BF16DotPeakT);
 HWY_EXPORT(SoftmaxT);
 HWY_EXPORT(LayerNormT);
 HWY_EXPORT(SiLUT);
@@ -166,6 +311,26 @@ float* GemmScratch(size_t k) {
   }
   return buf.get();
 }
+// gemm_packed_bf16's pairs of X: m * 2 ceil(k / 2) uint16, per thread, grown.
+uint16_t* PairScratch(size_t m, size_t k) {
+  thread_local hwy::AlignedFreeUniquePtr<uint16_t[]> buf;
+  thread_local size_t cap = 0;
+  const size_t need = m * ((k + 1) / 2 * 2) + 32;
+  if (need > cap) {
+    buf = hwy::AllocateAligned<uint16_t>(need);
+    cap = need;
+  }
+  return buf.get();
+}
+bool g_bf16_dot_allowed = true;  // testing::use_bf16_dot
+bool CpuHasBF16Dot() {
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+  static const bool has = __builtin_cpu_supports("avx512bf16");
+  return has;
+#else
+  return false;
+#endif
+}
 }  // namespace
 
 void gemm(const float* X, const float* W, const float* bias, float* Y, size_t m,
@@ -204,10 +369,32 @@ void pack_panels(const T* W, size_t n, size_t k, T* out, Slot slot) {
   }
 }
 size_t slot_plain(size_t c) { return c; }
+bf16 to_bf16(float v) { return f32_to_bf16(v); }
+bf16 to_bf16(bf16 v) { return v; }
 // 32-column halves, columns i and 16 + i side by side (kernels.h).
 size_t slot_pairs(size_t c) {
   const size_t g = c / 32, r = c % 32;
   return g * 32 + (r < 16 ? 2 * r : 2 * (r - 16) + 1);
+}
+
+// PackedMatrix::pairs(): bf16 panels of [ceil(k / 2), 64] pairs (kernels.h),
+// 64-byte aligned; adds its bytes to *bytes.
+template <typename T>
+void* pack_pairs(const T* W, size_t n, size_t k, size_t* bytes) {
+  const size_t kp = (k + 1) / 2;
+  const size_t elems = (n + kPackedPanel - 1) / kPackedPanel * kp * kPackedPanel * 2;
+  void* out = alloc64(elems * sizeof(bf16));
+  bf16* dst = static_cast<bf16*>(out);
+  std::memset(static_cast<void*>(dst), 0, elems * sizeof(bf16));
+  for (size_t j = 0; j < n; ++j) {
+    bf16* col = dst + (j / kPackedPanel) * kp * kPackedPanel * 2 + 2 * (j % kPackedPanel);
+    for (size_t p = 0; p < k; ++p) {
+      const T v = W[j * k + p];
+      col[(p / 2) * kPackedPanel * 2 + p % 2] = to_bf16(v);
+    }
+  }
+  *bytes += elems * sizeof(bf16);
+  return out;
 }
 }  // namespace
 
@@ -218,6 +405,7 @@ PackedMatrix PackedMatrix::pack(const float* W, size_t n, size_t k) {
   m.bytes_ = panel_elems(n, k) * sizeof(float);
   m.f32_.reset(alloc64(m.bytes_));
   pack_panels(W, n, k, static_cast<float*>(m.f32_.get()), slot_plain);
+  m.pairs_.reset(pack_pairs(W, n, k, &m.bytes_));
   return m;
 }
 
@@ -234,6 +422,7 @@ PackedMatrix PackedMatrix::pack(const bf16* W, size_t n, size_t k) {
   for (size_t i = 0; i < n * k; ++i) wide[i] = bf16_to_f32(W[i]);
   m.f32_.reset(alloc64(elems * sizeof(float)));
   pack_panels(wide.data(), n, k, static_cast<float*>(m.f32_.get()), slot_plain);
+  m.pairs_.reset(pack_pairs(W, n, k, &m.bytes_));
   return m;
 }
 
@@ -254,6 +443,13 @@ void gemm_packed(const float* X, const PackedMatrix& W, const float* bias, float
                  size_t m) {
   if (m == 0 || W.rows() == 0) return;
   HWY_DYNAMIC_DISPATCH(GemmPackedF32)(X, W.f32(), bias, Y, m, W.cols(), W.rows());
+}
+void gemm_packed_bf16(const float* X, const PackedMatrix& W, const float* bias, float* Y,
+                      size_t m) {
+  if (m == 0 || W.rows() == 0) return;
+  const bool dot = g_bf16_dot_allowed && CpuHasBF16Dot();
+  HWY_DYNAMIC_DISPATCH(GemmPackedBF16T)(X, W.pairs(), bias, Y, m, W.cols(), W.rows(),
+                                        PairScratch(m, W.cols()), dot);
 }
 void softmax(float* x, size_t n) { HWY_DYNAMIC_DISPATCH(SoftmaxT)(x, n); }
 void layer_norm(const float* x, const float* gamma, const float* beta, float eps,
@@ -323,6 +519,15 @@ std::vector<int64_t> supported_targets() {
 }
 const char* target_name(int64_t target) { return hwy::TargetName(target); }
 void force_target(int64_t target) { hwy::SetSupportedTargetsForTest(target); }
+bool bf16_dot_active() {
+  return g_bf16_dot_allowed && CpuHasBF16Dot() && HWY_DYNAMIC_DISPATCH(HasBF16DotT)();
+}
+void use_bf16_dot(bool on) { g_bf16_dot_allowed = on; }
+float fma_peak_loop(size_t iters) { return HWY_DYNAMIC_DISPATCH(FmaPeakT)(iters); }
+size_t fma_lanes() { return HWY_DYNAMIC_DISPATCH(FmaLanesT)(); }
+float bf16_dot_peak_loop(size_t iters) {
+  return bf16_dot_active() ? HWY_DYNAMIC_DISPATCH(BF16DotPeakT)(iters) : 0.0f;
+}
 }  // namespace testing
 
 }  // namespace kernels

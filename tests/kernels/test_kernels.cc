@@ -356,6 +356,136 @@ TEST_CASE("kernels: gemv_packed and gemm_packed match the references", "[kernels
   });
 }
 
+TEST_CASE("kernels: gemm_packed over row blocks and odd shapes", "[kernels]") {
+  // m = 0..13 rows (row blocks of 4 and every remainder), then larger m; k
+  // and n odd and even around the vector and panel widths.
+  Rng rng;
+  struct Shape { size_t m, k, n; };
+  std::vector<Shape> shapes;
+  for (size_t m = 0; m <= 13; ++m) {
+    for (size_t k : {1, 2, 17, 33}) {
+      for (size_t n : {1, 16, 17, 33, 64, 65, 130}) shapes.push_back({m, k, n});
+    }
+  }
+  shapes.push_back({100, 512, 65});
+  shapes.push_back({53, 512, 128});
+  shapes.push_back({257, 128, 129});
+  for_each_target([&] {
+    for (const Shape& s : shapes) {
+      INFO("m = " << s.m << " k = " << s.k << " n = " << s.n);
+      Buf W(s.n * s.k), X(s.m * s.k), bias(s.n);
+      rng.fill(W, s.n * s.k);
+      rng.fill(X, s.m * s.k);
+      rng.fill(bias, s.n);
+      const sk::PackedMatrix P = sk::PackedMatrix::pack(W.data(), s.n, s.k);
+      Buf Y0(s.m * s.n + 1, 7.0f), Y_ref(s.m * s.n);
+      sk::ref::gemm(X.data(), W.data(), bias.data(), Y_ref.data(), s.m, s.k, s.n);
+      sk::gemm_packed(X.data(), P, bias.data(), Y0.data(), s.m);
+      for (size_t i = 0; i < s.m; ++i) {
+        for (size_t j = 0; j < s.n; ++j) {
+          const float ref = Y_ref[i * s.n + j];
+          REQUIRE(std::fabs(Y0[i * s.n + j] - ref) <=
+                  dot_tol(X.data() + i * s.k, W.data() + j * s.k, s.k) + 2 * kEps * (std::fabs(ref) + 1.0f));
+        }
+      }
+      REQUIRE(Y0[s.m * s.n] == 7.0f);
+    }
+  });
+}
+
+TEST_CASE("kernels: gemm_packed_bf16 matches the bf16-product reference", "[kernels]") {
+  // Against ref::gemm_bf16_products (X and W rounded to bf16, f32 sums), on
+  // every target, with vdpbf16ps where the CPU has it and with the f32-FMA
+  // path; f32 and bf16 weight sources (the same bf16 values), unaligned X,
+  // bias and Y, nothing written past m * n.
+  Rng rng;
+  struct Shape { size_t m, k, n; };
+  std::vector<Shape> shapes;
+  for (size_t n = 0; n <= 33; ++n) shapes.push_back({n % 8, n, n});
+  for (size_t m = 1; m <= 13; ++m) {
+    for (size_t k : {0, 1, 2, 3, 16, 17, 33}) {
+      for (size_t n : {1, 15, 16, 17, 33, 64, 65, 130}) shapes.push_back({m, k, n});
+    }
+  }
+  for (size_t d : {128, 256}) {
+    shapes.push_back({7, d, 4 * d});
+    shapes.push_back({6, 4 * d, d});
+  }
+  shapes.push_back({100, 512, 65});
+  shapes.push_back({257, 128, 129});
+  shapes.push_back({64, 38, 128});
+  for (const Shape& s : shapes) {
+    INFO("m = " << s.m << " k = " << s.k << " n = " << s.n);
+    Buf W(s.n * s.k), X(s.m * s.k), bias(s.n);
+    rng.fill(W, s.n * s.k);
+    rng.fill(X, s.m * s.k, -3.0f, 3.0f);
+    rng.fill(bias, s.n);
+    const std::vector<sk::bf16> Wb = to_bf16(W, s.n * s.k);
+    Buf Wr(s.n * s.k);  // W rounded to bf16
+    for (size_t i = 0; i < s.n * s.k; ++i) Wr[i] = sk::bf16_to_f32(Wb[1 + i]);
+    const sk::PackedMatrix P32 = sk::PackedMatrix::pack(W.data(), s.n, s.k);
+    const sk::PackedMatrix P16 = sk::PackedMatrix::pack(Wb.data() + 1, s.n, s.k);
+    REQUIRE(reinterpret_cast<uintptr_t>(P32.pairs()) % 64 == 0);
+    Buf Xr(s.m * s.k);  // X rounded to bf16
+    for (size_t i = 0; i < s.m * s.k; ++i) Xr[i] = sk::bf16_to_f32(sk::f32_to_bf16(X[i]));
+    for (const float* pbias : {static_cast<const float*>(nullptr), static_cast<const float*>(bias.data())}) {
+      Buf Y_ref(s.m * s.n);
+      sk::ref::gemm_bf16_products(X.data(), W.data(), pbias, Y_ref.data(), s.m, s.k, s.n);
+      for_each_target([&] {
+        for (int dot = 1; dot >= 0; --dot) {
+          sk::testing::use_bf16_dot(dot != 0);
+          for (const sk::PackedMatrix* P : {&P32, &P16}) {
+            INFO("dot " << dot << (P == &P16 ? " bf16 source" : " f32 source"));
+            Buf Y(s.m * s.n + 1, 7.0f);
+            sk::gemm_packed_bf16(X.data(), *P, pbias, Y.data(), s.m);
+            for (size_t i = 0; i < s.m; ++i) {
+              for (size_t j = 0; j < s.n; ++j) {
+                const float ref = Y_ref[i * s.n + j];
+                REQUIRE(std::fabs(Y[i * s.n + j] - ref) <=
+                        dot_tol(Xr.data() + i * s.k, Wr.data() + j * s.k, s.k) +
+                            2 * kEps * (std::fabs(ref) + 1.0f));
+              }
+            }
+            REQUIRE(Y[s.m * s.n] == 7.0f);
+          }
+        }
+        sk::testing::use_bf16_dot(true);
+      });
+    }
+  }
+}
+
+TEST_CASE("kernels: gemm_packed_bf16 rounds X to nearest even, and vdpbf16ps equals the f32 path", "[kernels]") {
+  // k = 2, one output: y = bf16(x0) w0 + bf16(x1) w1 with ties in x.
+  const float w[2] = {1.0f, 1.0f};
+  const sk::PackedMatrix P = sk::PackedMatrix::pack(w, 1, 2);
+  const float x[2] = {1.00390625f, 1.01171875f};  // ties: to 1 and 1 + 2^-6
+  float y = 0.0f;
+  for_each_target([&] {
+    sk::gemm_packed_bf16(x, P, nullptr, &y, 1);
+    REQUIRE(y == 1.0f + 1.015625f);
+  });
+  // Normal-range random inputs: both paths give the same bits (products are
+  // exact, odd then even added in the same order); only bf16 denormals,
+  // which vdpbf16ps flushes, could differ.
+  if (!sk::testing::bf16_dot_active()) return;
+  Rng rng;
+  const size_t m = 9, k = 70, n = 67;
+  Buf W(n * k), X(m * k);
+  rng.fill(W, n * k);
+  rng.fill(X, m * k);
+  const sk::PackedMatrix Q = sk::PackedMatrix::pack(W.data(), n, k);
+  Buf Y1(m * n), Y0(m * n);
+  sk::gemm_packed_bf16(X.data(), Q, nullptr, Y1.data(), m);
+  sk::testing::use_bf16_dot(false);
+  sk::gemm_packed_bf16(X.data(), Q, nullptr, Y0.data(), m);
+  sk::testing::use_bf16_dot(true);
+  size_t same = 0;
+  for (size_t i = 0; i < m * n; ++i) same += Y1[i] == Y0[i];
+  INFO(same << " of " << m * n << " identical");
+  CHECK(same == m * n);
+}
+
 TEST_CASE("kernels: gather_dot over candidate rows, f32 and bf16", "[kernels]") {
   Rng rng;
   for_each_target([&] {

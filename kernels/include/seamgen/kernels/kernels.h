@@ -160,6 +160,11 @@ SEAMGEN_KERNELS_DECLARE_ALL
 //    is column 16 + i (i < 16), so one 32-bit lane holds two columns and
 //    widens with a shift and a mask (no shuffles). gemv_packed reads it: half
 //    the bytes per decoder step.
+//  - pairs(): every source, the same panels in bf16 (f32 sources rounded to
+//    nearest even) with k taken two at a time: panel j is a [ceil(k/2), 64]
+//    block of 32-bit pairs, pair (q, c) holding W[j * 64 + c, 2q] (low half)
+//    and W[j * 64 + c, 2q + 1] (high half; 0 past k), the operand layout of
+//    AVX512-BF16 vdpbf16ps. gemm_packed_bf16 reads it.
 // The layouts are the same for every SIMD target, so a matrix packed once
 // serves whichever target dispatch picks. Storage is 64-byte aligned; the
 // object is move-only.
@@ -176,7 +181,8 @@ class PackedMatrix {
   bool is_bf16() const { return b16_ != nullptr; }  // the source was bf16
   const float* f32() const { return static_cast<const float*>(f32_.get()); }
   const bf16* b16() const { return static_cast<const bf16*>(b16_.get()); }
-  size_t bytes() const { return bytes_; }  // both layouts together
+  const bf16* pairs() const { return static_cast<const bf16*>(pairs_.get()); }
+  size_t bytes() const { return bytes_; }  // all layouts together
   bool empty() const { return f32_ == nullptr; }
 
  private:
@@ -184,7 +190,7 @@ class PackedMatrix {
     void operator()(void* p) const;
   };
   size_t n_ = 0, k_ = 0, bytes_ = 0;
-  std::unique_ptr<void, Free> f32_, b16_;
+  std::unique_ptr<void, Free> f32_, b16_, pairs_;
 };
 
 // y = W x (+ bias) for a packed W [n, k]: y [n], x [k], bias [n] or nullptr.
@@ -200,6 +206,16 @@ void gemv_panels(const float* P, size_t n, size_t k, const float* x, const float
 // Same result as gemm() up to float rounding (same summation order). No
 // allocation.
 void gemm_packed(const float* X, const PackedMatrix& W, const float* bias, float* Y, size_t m);
+// The same product with bf16 operands: each X[i, p] is rounded to bf16
+// (nearest even) and multiplied by the bf16 weight of W.pairs(); the
+// products (exact in f32) are accumulated in f32, two k at a time (the odd
+// one, then the even one, as vdpbf16ps), one accumulator per output. Uses
+// AVX512-BF16 (vcvtneps2bf16, vdpbf16ps) where the CPU has it, else the same
+// arithmetic in f32 FMAs on every target: equal results except that the
+// AVX512-BF16 path flushes denormal inputs (f32 activations, bf16 weights)
+// and denormal results of each step to zero. Allocates only a per-thread
+// scratch of m * (k + 1) bf16 that grows to the largest product seen.
+void gemm_packed_bf16(const float* X, const PackedMatrix& W, const float* bias, float* Y, size_t m);
 
 // Builds the RoPE tables for positions 0..max_pos-1 (not a hot path; shared
 // by both implementations): with h = d_head / 2 and for i < h,
@@ -216,6 +232,10 @@ const char* simd_target();
 
 namespace ref {
 SEAMGEN_KERNELS_DECLARE_ALL
+// Reference of gemm_packed_bf16: Y[i, j] = bias[j] + sum_p bf16(X[i, p]) *
+// bf16(W[j, p]) in f32, p ascending (W [n, k] as for gemm).
+void gemm_bf16_products(const float* X, const float* W, const float* bias, float* Y,
+                        size_t m, size_t k, size_t n);
 }  // namespace ref
 
 #undef SEAMGEN_KERNELS_DECLARE_ALL
@@ -229,6 +249,21 @@ const char* target_name(int64_t target);
 // Restricts dispatch to `target` (one of supported_targets()); 0 restores the
 // normal choice. Not thread-safe: tests only.
 void force_target(int64_t target);
+// Whether gemm_packed_bf16 uses vdpbf16ps now: the CPU has AVX512-BF16, the
+// dispatched target is AVX3 and use_bf16_dot(false) was not called.
+bool bf16_dot_active();
+// false: gemm_packed_bf16 takes the f32-FMA path even where vdpbf16ps exists
+// (tests compare the two); true restores the normal choice. Not thread-safe.
+void use_bf16_dot(bool on);
+// A register-only loop of `iters` rounds of 24 independent vector FMAs of
+// the dispatched target (peak f32 multiply-add rate); returns a value that
+// depends on every FMA. fma_lanes(): f32 lanes per vector of that target,
+// so one call performs iters * 24 * fma_lanes() multiply-adds.
+float fma_peak_loop(size_t iters);
+size_t fma_lanes();
+// The same with vdpbf16ps (24 chains of 16 lanes x 2 products: iters * 768
+// multiply-adds) where bf16_dot_active(); otherwise does nothing, returns 0.
+float bf16_dot_peak_loop(size_t iters);
 }  // namespace testing
 
 }  // namespace seamgen::kernels

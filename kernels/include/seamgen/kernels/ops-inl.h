@@ -538,6 +538,159 @@ HWY_INLINE void GemmPacked(const float* HWY_RESTRICT X, const T* HWY_RESTRICT P,
   }
 }
 
+// Rows per register block of GemmPairs: kGemmRows rows x kPanelVecs vectors
+// of accumulators plus kPanelVecs weight vectors and a broadcast (6 x 4 + 4 +
+// 1 = 29 of AVX-512's 32 registers), so each weight load feeds kGemmRows
+// multiply-adds. (The f32 GemmPacked keeps 4 rows: measured at 93-98% of the
+// FMA peak, where 6 rows did not help.)
+constexpr size_t kGemmRows = 6;
+
+// body(RowsTag<rows>()) for rows in 1..kGemmRows: a register block of that
+// many rows, its count a compile-time constant.
+template <size_t kN>
+struct RowsTag {
+  static constexpr size_t value = kN;
+};
+template <class Body>
+HWY_INLINE void ForRowBlock(size_t rows, const Body& body) {
+  switch (rows) {
+    case 6: body(RowsTag<6>()); break;
+    case 5: body(RowsTag<5>()); break;
+    case 4: body(RowsTag<4>()); break;
+    case 3: body(RowsTag<3>()); break;
+    case 2: body(RowsTag<2>()); break;
+    default: body(RowsTag<1>()); break;
+  }
+}
+static_assert(kGemmRows == 6, "ForRowBlock covers 1..6 rows");
+
+// Rows of X per cache block of GemmPairs: about 96 KiB of X (L2) per
+// block, which every 64-column panel of W then reuses.
+HWY_INLINE size_t GemmChunkRows(size_t row_bytes) {
+  const size_t rows = (96u << 10) / (row_bytes > 0 ? row_bytes : 1);
+  return HWY_MAX(kGemmRows, rows / kGemmRows * kGemmRows);
+}
+
+// ------------------------------ bf16 products (gemm_packed_bf16)
+//
+// Operands as 32-bit pairs of bf16 along k: activation row i is kp = ceil(k /
+// 2) pairs (x[2q] low, x[2q + 1] high, 0 past k); the weights are
+// PackedMatrix::pairs() panels, [kp, kPackW] pairs each.
+
+// f32 -> bf16 bits, round to nearest even; NaN stays a (quiet) NaN.
+HWY_INLINE hn::Vec<hn::RebindToUnsigned<DF>> RoundToBF16Bits(DF df, VF v) {
+  const hn::RebindToUnsigned<DF> du;
+  const auto u = hn::BitCast(du, v);
+  const auto lsb = hn::And(hn::ShiftRight<16>(u), hn::Set(du, 1u));
+  const auto r = hn::ShiftRight<16>(hn::Add(u, hn::Add(lsb, hn::Set(du, 0x7FFFu))));
+  const auto nan = hn::ShiftRight<16>(hn::Or(u, hn::Set(du, 0x00400000u)));
+  return hn::IfThenElse(hn::RebindMask(du, hn::IsNaN(v)), nan, r);
+}
+
+// Xb[i * 2 kp ..] = bf16(X[i, :]) zero-padded to 2 kp for m rows.
+HWY_INLINE void RowsToBF16Pairs(const float* HWY_RESTRICT X, size_t m, size_t k,
+                                uint16_t* HWY_RESTRICT Xb) {
+  const DF df;
+  const hn::Rebind<uint16_t, DF> du16;
+  const hn::RebindToSigned<DF> di;
+  const size_t N = hn::Lanes(df);
+  const size_t kp2 = (k + 1) / 2 * 2;
+  for (size_t i = 0; i < m; ++i) {
+    const float* HWY_RESTRICT x = X + i * k;
+    uint16_t* HWY_RESTRICT out = Xb + i * kp2;
+    size_t p = 0;
+    for (; p + N <= k; p += N) {
+      const auto b = RoundToBF16Bits(df, hn::LoadU(df, x + p));
+      hn::StoreU(hn::DemoteTo(du16, hn::BitCast(di, b)), du16, out + p);
+    }
+    if (p < k) {
+      alignas(64) uint16_t buf[kMaxLanesF];
+      const auto b = RoundToBF16Bits(df, LoadTailF32(df, x + p, k - p));
+      hn::Store(hn::DemoteTo(du16, hn::BitCast(di, b)), du16, buf);
+      memcpy(out + p, buf, (k - p) * sizeof(uint16_t));
+    }
+    if (kp2 > k) out[k] = 0;
+  }
+}
+
+// Rows [i0, i0 + kR) of Y for the pair sub-panel of kPanelVecs vectors at
+// Psub (row stride kPackW pairs), output columns [jc, jc + cols). f32 FMAs
+// on the widened halves: the odd (high) product first, then the even (low)
+// one, as vdpbf16ps.
+template <size_t kR>
+HWY_INLINE void GemmPairsRows(const uint32_t* HWY_RESTRICT Xb, size_t kp,
+                              const uint32_t* HWY_RESTRICT Psub,
+                              const float* HWY_RESTRICT bias, float* HWY_RESTRICT Y,
+                              size_t n, size_t i0, size_t jc, size_t cols) {
+  const DF df;
+  const hn::RebindToUnsigned<DF> du;
+  const size_t N = hn::Lanes(df);
+  const auto hi_mask = hn::Set(du, 0xFFFF0000u);
+  VF acc[kR][kPanelVecs];
+  for (size_t v = 0; v < kPanelVecs; ++v) {
+    const size_t c0 = v * N;
+    const VF b = (bias != nullptr && c0 < cols) ? LoadUpTo(df, bias + jc + c0, cols - c0)
+                                                : hn::Zero(df);
+    for (size_t r = 0; r < kR; ++r) acc[r][v] = b;
+  }
+  const uint32_t* HWY_RESTRICT xrow[kR];
+  for (size_t r = 0; r < kR; ++r) xrow[r] = Xb + (i0 + r) * kp;
+  for (size_t q = 0; q < kp; ++q) {
+    VF we[kPanelVecs], wo[kPanelVecs];
+    HWY_UNROLL(4)
+    for (size_t v = 0; v < kPanelVecs; ++v) {
+      const auto u = hn::LoadU(du, Psub + q * kPackW + v * N);
+      we[v] = hn::BitCast(df, hn::ShiftLeft<16>(u));
+      wo[v] = hn::BitCast(df, hn::And(u, hi_mask));
+    }
+    HWY_UNROLL(6)
+    for (size_t r = 0; r < kR; ++r) {
+      const uint32_t pair = xrow[r][q];
+      const VF xe = hn::BitCast(df, hn::Set(du, pair << 16));
+      const VF xo = hn::BitCast(df, hn::Set(du, pair & 0xFFFF0000u));
+      HWY_UNROLL(4)
+      for (size_t v = 0; v < kPanelVecs; ++v) {
+        acc[r][v] = hn::MulAdd(xe, we[v], hn::MulAdd(xo, wo[v], acc[r][v]));
+      }
+    }
+  }
+  for (size_t r = 0; r < kR; ++r) {
+    float* HWY_RESTRICT yrow = Y + (i0 + r) * n + jc;
+    for (size_t v = 0; v < kPanelVecs; ++v) {
+      const size_t c0 = v * N;
+      if (c0 >= cols) break;
+      StoreUpTo(df, acc[r][v], yrow + c0, cols - c0);
+    }
+  }
+}
+
+// Y = bf16(X) W^T (+ bias) from pairs Xb [m, kp] and pair panels P: X in
+// chunks of GemmChunkRows rows; per chunk, every sub-panel of `sub` columns
+// of W against the chunk's rows in register blocks of kGemmRows;
+// rows_fn(tag, Xb, kp, Psub, bias, Y, n, i, jc, cols) computes one register
+// block (GemmPairsRows or a vdpbf16ps version).
+template <class RowsFn>
+HWY_INLINE void GemmPairs(const uint32_t* HWY_RESTRICT Xb, const uint32_t* HWY_RESTRICT P,
+                          const float* HWY_RESTRICT bias, float* HWY_RESTRICT Y, size_t m,
+                          size_t kp, size_t n, size_t sub, const RowsFn& rows_fn) {
+  const size_t chunk = GemmChunkRows(kp * sizeof(uint32_t));
+  for (size_t c0 = 0; c0 < m; c0 += chunk) {
+    const size_t c1 = HWY_MIN(m, c0 + chunk);
+    for (size_t j0 = 0; j0 < n; j0 += kPackW) {
+      const uint32_t* HWY_RESTRICT panel = P + (j0 / kPackW) * kp * kPackW;
+      const size_t pcols = HWY_MIN(kPackW, n - j0);
+      for (size_t s = 0; s < pcols; s += sub) {
+        const size_t cols = HWY_MIN(sub, pcols - s);
+        for (size_t i = c0; i < c1; i += kGemmRows) {
+          ForRowBlock(HWY_MIN(kGemmRows, c1 - i), [&](auto tag) HWY_ATTR {
+            rows_fn(tag, Xb, kp, panel + s, bias, Y, n, i, j0 + s, cols);
+          });
+        }
+      }
+    }
+  }
+}
+
 // ------------------------------ Elementwise
 
 HWY_INLINE void Add(const float* a, const float* b, float* out, size_t n) {
