@@ -1,7 +1,8 @@
 // The public API through libseamgen: validation (error + message, nothing
 // written), results in input ids, cancellation, the log sink and silence,
 // reuse and seams-from-UVs round trips, the C API against the C++ API, and
-// the per-component decoding against generate_seams over the whole mesh.
+// the per-component decoding against generate_seams over the whole mesh, and
+// the file API (seamgen_io.h) against cut().
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -23,6 +24,7 @@
 #include "seamgen/mesh.h"
 #include "seamgen/seamgen.h"
 #include "seamgen/seamgen_c.h"
+#include "seamgen/seamgen_io.h"
 #include "seamgen/seams.h"
 
 namespace api = seamgen::api;
@@ -731,4 +733,60 @@ TEST_CASE("one Engine serves cut() from several threads at once", "[api]") {
     CHECK(res[i].corner_uvs == ref.corner_uvs);
     CHECK(res[i].seam_edges == ref.seam_edges);
   }
+}
+
+TEST_CASE("the file API: a mesh file cut as a file agrees with cut() on its triangles", "[api][io]") {
+  const std::string path = std::string(SEAMGEN_SOURCE_DIR) + "/apps/examples/capsule.obj";
+  api::MeshFile file;
+  REQUIRE(api::load_mesh_file(path, &file).ok());
+  REQUIRE(file.face_count() == 600);  // all triangles: the file's faces are its triangles
+  REQUIRE(file.triangles.size() == 3 * file.face_count());
+  CHECK(file.has_uvs);
+  std::unique_ptr<api::Engine> engine;
+  REQUIRE(api::Engine::create({}, &engine).ok());
+  api::FileCutOptions fo;
+  fo.cut.threads = 1;
+  std::unique_ptr<api::FileCut> cut;
+  REQUIRE(api::FileCut::run(engine.get(), file, fo, &cut).ok());
+  api::CutResult r;
+  REQUIRE(engine->cut(file.input(), fo.cut, &r).ok());
+  const api::FileCutSummary& s = cut->summary();
+  CHECK(s.seams_from == "model");
+  CHECK(s.charts == r.chart_count);
+  CHECK(s.added_edges == r.added_edges);
+  CHECK(s.distortion == r.metrics.distortion);
+  CHECK(s.valid == r.metrics.valid);
+  CHECK(s.validity.rfind("valid", 0) == 0);
+
+  std::string obj, seams, parts, report, png;
+  REQUIRE(cut->obj(&obj).ok());
+  CHECK(obj.find("\nvt ") != std::string::npos);
+  REQUIRE(cut->seams_json(&seams).ok());
+  CHECK(seams.find("\"seams_from\":\"model\"") != std::string::npos);
+  REQUIRE(cut->parts_json(&parts).ok());
+  CHECK(parts.find("\"face_part\"") != std::string::npos);
+  REQUIRE(cut->report_json("out.obj", &report).ok());
+  CHECK(report.find("\"output\": \"out.obj\"") != std::string::npos);
+  REQUIRE(cut->preview_png(&png).ok());
+  CHECK(png.compare(1, 3, "PNG") == 0);
+
+  // The model needs an engine; a missing file is kIo naming it.
+  std::unique_ptr<api::FileCut> none;
+  CHECK(api::FileCut::run(nullptr, file, fo, &none).status == api::Status::kInvalidArgument);
+  CHECK(!none);
+  api::MeshFile missing;
+  const api::Error e = api::load_mesh_file(path + ".missing.obj", &missing);
+  CHECK(e.status == api::Status::kIo);
+  CHECK(e.message.find("capsule.obj.missing.obj") != std::string::npos);
+
+  // Seams and metrics of the file's own UVs, a weights file's table.
+  api::UvSeams us;
+  REQUIRE(api::uv_seams_file(path, {}, &us).ok());
+  CHECK(us.seam_edges > 0);
+  CHECK(us.seams_json.find("\"seam_edges\"") != std::string::npos);
+  std::string text;
+  REQUIRE(api::evaluate_file(path, {}, &text).ok());
+  CHECK(text.rfind("seamgen eval: ", 0) == 0);
+  REQUIRE(api::describe_weights(std::string(SEAMGEN_SOURCE_DIR) + "/tests/data/golden/model.sgw", false, &text).ok());
+  CHECK(!text.empty());
 }

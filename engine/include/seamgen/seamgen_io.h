@@ -38,7 +38,7 @@ SEAMGEN_API bool is_glb_path(const std::string& path);
 
 // A mesh file as read: every face and vertex of the file, in file order,
 // nothing merged or dropped (cutting repairs, as cut() does).
-struct MeshFile {
+struct SEAMGEN_API MeshFile {
   std::string path;                    // default "": the file read
   // Vertex i: positions[3i], [3i + 1], [3i + 2]. Default empty.
   std::vector<double> positions;
