@@ -19,7 +19,6 @@ using Action = std::function<void()>;
 
 void register_seams(CLI::App& root, Action& run);
 void register_info(CLI::App& root, Action& run);
-void register_dataset(CLI::App& root, Action& run);
 void register_eval(CLI::App& root, Action& run);
 void register_cut(CLI::App& root, Action& run);
 

@@ -11,7 +11,6 @@ int main(int argc, char** argv) {
   seamgen::cli::Action run;
   seamgen::cli::register_seams(app, run);
   seamgen::cli::register_info(app, run);
-  seamgen::cli::register_dataset(app, run);
   seamgen::cli::register_cut(app, run);
   seamgen::cli::register_batch(app, run);
   seamgen::cli::register_eval(app, run);

@@ -19,12 +19,12 @@ add_test(NAME check_seams_quaternius
           --dir ${SEAMGEN_SHARED_DATA}/quaternius-cc0)
 set_tests_properties(check_seams_quaternius PROPERTIES SKIP_RETURN_CODE 4)
 
-# `seamgen dataset` on the committed fixture meshes (tests/data/fixture, made
+# `seamgen-dataset` on the committed fixture meshes (tests/data/fixture, made
 # by test_core "[.fixture]"): expected counts per filter, every sample a
 # valid walk, and the committed fixture shards (tests/data/fixture_dataset,
 # read by the trainer's tests) still what the build gives.
 add_test(NAME dataset_fixture_build
-  COMMAND $<TARGET_FILE:seamgen> dataset --manifest ${PROJECT_SOURCE_DIR}/tests/data/fixture/manifest.jsonl
+  COMMAND $<TARGET_FILE:seamgen-dataset> --manifest ${PROJECT_SOURCE_DIR}/tests/data/fixture/manifest.jsonl
           --out ${CMAKE_CURRENT_BINARY_DIR}/fixture_dataset --min-triangles 10 -q)
 set_tests_properties(dataset_fixture_build PROPERTIES FIXTURES_SETUP dataset_fixture)
 add_test(NAME dataset_fixture_check
@@ -33,3 +33,16 @@ add_test(NAME dataset_fixture_check
           --stat dropped.closed_no_seam=1 --stat dropped.uv_area_tiny=1 --stat dropped.missing_uv=1
           --same-as ${PROJECT_SOURCE_DIR}/tests/data/fixture_dataset)
 set_tests_properties(dataset_fixture_check PROPERTIES FIXTURES_REQUIRED dataset_fixture)
+
+# The `seamgen` binary uses the public API only: its sources, and the apps/
+# headers they include, include no seamgen header but seamgen.h, seamgen_c.h
+# and seamgen_io.h, and it links no engine library directly.
+get_target_property(_cli_sources seamgen SOURCES)
+get_target_property(_cli_dir seamgen SOURCE_DIR)
+get_target_property(_cli_links seamgen LINK_LIBRARIES)
+string(REPLACE ";" "|" _cli_sources "${_cli_sources}")
+string(REPLACE ";" "|" _cli_links "${_cli_links}")
+add_test(NAME cli_public_headers_only
+  COMMAND ${CMAKE_COMMAND} "-DSOURCES=${_cli_sources}" "-DSOURCE_DIR=${_cli_dir}"
+          "-DPUBLIC=seamgen.h|seamgen_c.h|seamgen_io.h" "-DLINKS=${_cli_links}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_public_includes.cmake)

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Checks a `seamgen dataset` output folder on its own terms.
+"""Checks a `seamgen-dataset` output folder on its own terms.
 
 For every sample: the token grammar ([EOC]=0, [EOS]=1, vertex v -> v+2;
 chains of at least one edge separated by [EOC], one [EOS] at the end), every

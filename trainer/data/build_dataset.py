@@ -16,13 +16,14 @@ The Quaternius CC0 OBJs (--quaternius, default ../shared/data/quaternius-cc0
 from the repository root) are referenced in place.  Then
 data/raw/manifest.jsonl gets one line per converted mesh, with the
 train/validation split by asset family (trainer/data/val_families.txt when
-present).  Then `seamgen dataset --manifest data/raw/manifest.jsonl --out
-data/dataset` (binary build/seamgen) builds the samples, and
+present).  Then `seamgen-dataset --manifest data/raw/manifest.jsonl --out
+data/dataset` (binary build/seamgen-dataset, next to build/seamgen) builds
+the samples, and
 trainer/data/dataset_stats.py writes trainer/data/STATS.md and
 trainer/data/sampling_weights.json from them.
 
 Usage: /usr/bin/python3 trainer/data/build_dataset.py [--sources a,b]
-       [--jobs 2] [--force SOURCE] [--write-split] [--seamgen PATH]
+       [--jobs 2] [--force SOURCE] [--write-split] [--seamgen-dataset PATH]
 Progress goes to stderr.
 """
 
@@ -575,13 +576,13 @@ def dedupe(recs):
 # --- main ---------------------------------------------------------------------
 
 def seamgen_supports_dataset(exe):
-    """True when `exe dataset --help` describes the dataset command.  The
-    exit status alone says nothing: a binary without the subcommand treats
-    `dataset` as an extra argument, prints its main help and exits 0."""
+    """True when `exe --help` describes the dataset builder (its --manifest
+    and --out options): the exit status alone says nothing, as any CLI11
+    binary exits 0 on --help."""
     if not exe or not os.path.exists(exe) or not os.access(exe, os.X_OK):
         return False
     try:
-        r = subprocess.run([exe, "dataset", "--help"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+        r = subprocess.run([exe, "--help"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                            timeout=60)
     except (OSError, subprocess.TimeoutExpired):
         return False
@@ -603,8 +604,10 @@ def main(argv=None):
                     help="committed split file (read when present)")
     ap.add_argument("--write-split", action="store_true",
                     help="(re)write --val-families from the stable-hash rule")
-    ap.add_argument("--seamgen", default=os.path.join(REPO, "build/seamgen"),
-                    help="seamgen binary for the `seamgen dataset` step (default REPO/build/seamgen)")
+    ap.add_argument("--seamgen-dataset", default=os.path.join(REPO, "build/seamgen-dataset"),
+                    help="dataset builder binary (default REPO/build/seamgen-dataset)")
+    ap.add_argument("--seamgen", default=None,
+                    help="a seamgen binary: the seamgen-dataset next to it is used (instead of --seamgen-dataset)")
     ap.add_argument("--no-dataset", action="store_true", help="stop after the manifest")
     ap.add_argument("--stats-out", default=os.path.join(REPO, "trainer/data"),
                     help="folder for STATS.md and sampling_weights.json (dataset_stats.py)")
@@ -695,15 +698,18 @@ def main(argv=None):
 
     if args.no_dataset:
         return 0
-    if not seamgen_supports_dataset(args.seamgen):
-        log("`seamgen dataset` step skipped: %s missing or without the dataset command "
-            "(build it: cmake --build build --target seamgen)" % args.seamgen)
+    builder = args.seamgen_dataset
+    if args.seamgen:
+        builder = os.path.join(os.path.dirname(os.path.abspath(args.seamgen)), "seamgen-dataset")
+    if not seamgen_supports_dataset(builder):
+        log("`seamgen-dataset` step skipped: %s missing or not the dataset builder "
+            "(build it: cmake --build build --target seamgen-dataset)" % builder)
         return 1
     out = os.path.join(args.data, "dataset")
-    r = run([args.seamgen, "dataset", "--manifest", manifest, "--out", out,
+    r = run([builder, "--manifest", manifest, "--out", out,
              "-j", str(max(1, min(2, args.jobs)))])
     if r.returncode != 0:
-        log("seamgen dataset failed (exit %d)" % r.returncode)
+        log("seamgen-dataset failed (exit %d)" % r.returncode)
         return r.returncode
     # Statistics and sampling weights of the new dataset.
     r = run([sys.executable, os.path.join(REPO, "trainer/data/dataset_stats.py"), "--dataset", out,

@@ -1,5 +1,7 @@
-// `seamgen dataset --manifest M.jsonl --out DIR`: training samples from
+// `seamgen-dataset --manifest M.jsonl --out DIR`: training samples from
 // artist-UV'd meshes, with the same mesh core and seam code as inference.
+// A developer tool beside the `seamgen` binary (trainer/data/build_dataset.py
+// runs it); it uses the engine's internals, which `seamgen` does not.
 //
 // Writes DIR/samples-NNNNN.jsonl (one sample per line, schema in
 // trainer/data/README.md) and DIR/stats.json (per source: parts seen, kept,
@@ -8,7 +10,9 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
+#include <CLI/CLI.hpp>
 #include <atomic>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -17,11 +21,10 @@
 #include <nlohmann/json.hpp>
 #include <unordered_set>
 
-#include "commands.h"
 #include "seamgen/dataset.h"
 #include "seamgen/error.h"
 
-namespace seamgen::cli {
+namespace seamgen::dataset_tool {
 
 namespace {
 
@@ -124,7 +127,7 @@ void run_dataset(const Args& a) {
     const size_t d = ++done;
     if (!a.quiet && (d % 500 == 0 || d == entries.size())) {
       std::lock_guard<std::mutex> g(log);
-      std::cerr << "seamgen dataset: " << d << "/" << entries.size() << " meshes\n";
+      std::cerr << "seamgen-dataset: " << d << "/" << entries.size() << " meshes\n";
     }
   });
 
@@ -157,7 +160,7 @@ void run_dataset(const Args& a) {
     s["meshes"] = s["meshes"].get<size_t>() + 1;
     if (!e.error.empty()) {
       s["unreadable"] = s["unreadable"].get<size_t>() + 1;
-      if (!a.quiet) std::cerr << "seamgen dataset: skipped " << e.error << "\n";
+      if (!a.quiet) std::cerr << "seamgen-dataset: skipped " << e.error << "\n";
       continue;
     }
     s["parts"] = s["parts"].get<size_t>() + e.counts.parts;
@@ -196,23 +199,38 @@ void run_dataset(const Args& a) {
   fs::remove_all(out, ec);
   fs::rename(tmp, out, ec);
   if (ec) throw Error(ErrorCode::kIo, out.string() + ": cannot move the dataset into place (" + ec.message() + ")");
-  if (!a.quiet) std::cerr << "seamgen dataset: " << total << " samples in " << shard_no << " shards -> " << a.out << "\n";
+  if (!a.quiet) std::cerr << "seamgen-dataset: " << total << " samples in " << shard_no << " shards -> " << a.out << "\n";
 }
 
 }  // namespace
 
-void register_dataset(CLI::App& root, Action& run) {
-  auto a = std::make_shared<Args>();
-  CLI::App* cmd = root.add_subcommand("dataset", "Build training samples (parts, seams, token sequences) from UV'd meshes");
-  cmd->add_option("--manifest", a->manifest, "JSON lines: {\"obj\": path (relative to the manifest), \"source\", \"source_file\", \"family\", \"split\"}")->required();
-  cmd->add_option("--out", a->out, "Output folder (replaced when the build succeeds)")->required();
-  cmd->add_option("--min-triangles", a->opt.min_triangles, "Drop parts with fewer triangles")->capture_default_str();
-  cmd->add_option("--max-triangles", a->opt.max_triangles, "Drop parts with more triangles")->capture_default_str();
-  cmd->add_option("--max-tokens", a->opt.max_tokens, "Drop parts whose sequence is longer (T_max)")->capture_default_str();
-  cmd->add_option("--shard-size", a->shard_size, "Samples per shard file")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("-j,--jobs", a->jobs, "Worker threads (0 = all cores)")->capture_default_str();
-  cmd->add_flag("-q,--quiet", a->quiet, "No progress lines");
-  cmd->callback([a, &run] { run = [a] { run_dataset(*a); }; });
-}
+}  // namespace seamgen::dataset_tool
 
-}  // namespace seamgen::cli
+int main(int argc, char** argv) {
+  using seamgen::dataset_tool::Args;
+  CLI::App app{"seamgen-dataset: build training samples (parts, seams, token sequences) from UV'd meshes"};
+  Args a;
+  app.add_option("--manifest", a.manifest, "JSON lines: {\"obj\": path (relative to the manifest), \"source\", \"source_file\", \"family\", \"split\"}")->required();
+  app.add_option("--out", a.out, "Output folder (replaced when the build succeeds)")->required();
+  app.add_option("--min-triangles", a.opt.min_triangles, "Drop parts with fewer triangles")->capture_default_str();
+  app.add_option("--max-triangles", a.opt.max_triangles, "Drop parts with more triangles")->capture_default_str();
+  app.add_option("--max-tokens", a.opt.max_tokens, "Drop parts whose sequence is longer (T_max)")->capture_default_str();
+  app.add_option("--shard-size", a.shard_size, "Samples per shard file")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("-j,--jobs", a.jobs, "Worker threads (0 = all cores)")->capture_default_str();
+  app.add_flag("-q,--quiet", a.quiet, "No progress lines");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    seamgen::dataset_tool::run_dataset(a);
+  } catch (const std::exception& e) {
+    std::cerr << "seamgen-dataset: error: " << e.what() << '\n';
+    return 1;
+  } catch (...) {
+    std::cerr << "seamgen-dataset: error: unknown failure\n";
+    return 1;
+  }
+  return 0;
+}
