@@ -41,6 +41,7 @@
 namespace {
 
 std::shared_ptr<const seamgen::Model> g_model;
+std::shared_ptr<const seamgen::Model> g_model_bf16;  // g_model with EncoderMath::kBF16
 std::shared_ptr<const seamgen::Model> g_cue_model;  // --cue-model (pointer.cues = 1)
 
 // A closed, capped and slightly twisted cylinder: `around` x `rings` grid
@@ -196,16 +197,20 @@ void BM_WholePartCues(benchmark::State& state) {
 }
 BENCHMARK(BM_WholePartCues)->ArgName("verts")->Arg(200)->Arg(1000)->Unit(benchmark::kMillisecond);
 
-// Per-part encoder (features excluded) by vertex count.
+// Per-part encoder (features excluded) by vertex count, with f32 GEMMs
+// (bf16:0, the model as loaded) and with bf16 products (bf16:1, the same
+// file loaded with ModelOptions::encoder_math = kBF16).
 void BM_Encode(benchmark::State& state) {
   const seamgen::Mesh mesh = mesh_with_vertices(static_cast<int>(state.range(0)));
-  const auto f = seamgen::part_features(mesh, g_model->config().n_points, 0);
-  seamgen::Session s(*g_model);
+  const seamgen::Model& model = state.range(1) ? *g_model_bf16 : *g_model;
+  const auto f = seamgen::part_features(mesh, model.config().n_points, 0);
+  seamgen::Session s(model);
   for (auto _ : state) s.encode(f.input());
   state.counters["verts"] = static_cast<double>(mesh.num_vertices());
   state.counters["tris"] = static_cast<double>(mesh.num_tris());
 }
-BENCHMARK(BM_Encode)->ArgName("verts")->Arg(50)->Arg(200)->Arg(500)->Arg(1000)->Arg(2000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Encode)->ArgNames({"verts", "bf16"})->ArgsProduct({{50, 200, 500, 1000, 2000}, {0, 1}})
+    ->Unit(benchmark::kMillisecond);
 
 // Features (normalise, normals, surface points) by vertex count.
 void BM_Features(benchmark::State& state) {
@@ -285,6 +290,14 @@ int main(int argc, char** argv) {
                                          std::string("embedded:") + seamgen::default_model_source());
   } else {
     g_model = path.empty() ? seamgen::Model::default_model() : seamgen::Model::load(path, mo);
+  }
+  {
+    seamgen::ModelOptions mb = mo;
+    mb.encoder_math = seamgen::EncoderMath::kBF16;
+    const auto bytes = seamgen::default_model_bytes();
+    g_model_bf16 = path.empty() ? seamgen::Model::from_bytes(bytes.data(), bytes.size(), mb,
+                                                             std::string("embedded:") + seamgen::default_model_source())
+                                : seamgen::Model::load(path, mb);
   }
   benchmark::AddCustomContext("model", path.empty() ? std::string("embedded:") + seamgen::default_model_source() : path);
   benchmark::AddCustomContext("model_config", g_model->summary());

@@ -1,11 +1,12 @@
 // engine_runner: the engine side of bench/vs_pytorch.py, without the CLI.
 //
-//   engine_runner MODEL.sgw [--reps=N] [--threads=T] [--seed=S] [--sampled] MESH.obj...
+//   engine_runner MODEL.sgw [--reps=N] [--threads=T] [--seed=S] [--sampled] [--encoder=f32|bf16] MESH.obj...
 //   engine_runner --bandwidth
 //
 // Per mesh: load + build_mesh (not timed), then generate_seams N times
 // (greedy unless --sampled); prints one JSON object per line with the median
 // wall / process-CPU / encode / decode milliseconds and the chains in input vertex ids.
+// --encoder: ModelOptions::encoder_math (default f32).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -71,7 +72,9 @@ int bandwidth() {
 int main(int argc, char** argv) {
   if (argc == 2 && std::strcmp(argv[1], "--bandwidth") == 0) return bandwidth();
   if (argc < 3) {
-    std::fprintf(stderr, "usage: engine_runner MODEL.sgw [--reps=N] [--threads=T] [--seed=S] [--sampled] MESH...\n");
+    std::fprintf(stderr,
+                 "usage: engine_runner MODEL.sgw [--reps=N] [--threads=T] [--seed=S] [--sampled] "
+                 "[--encoder=f32|bf16] MESH...\n");
     return 2;
   }
   int reps = 5;
@@ -79,15 +82,18 @@ int main(int argc, char** argv) {
   opt.greedy = true;
   opt.threads = 1;
   std::vector<std::string> meshes;
+  seamgen::ModelOptions mo;
   for (int i = 2; i < argc; ++i) {
     if (std::strncmp(argv[i], "--reps=", 7) == 0) reps = std::max(1, std::atoi(argv[i] + 7));
     else if (std::strncmp(argv[i], "--threads=", 10) == 0) opt.threads = std::atoi(argv[i] + 10);
     else if (std::strncmp(argv[i], "--seed=", 7) == 0) opt.seed = std::strtoull(argv[i] + 7, nullptr, 10);
     else if (std::strcmp(argv[i], "--sampled") == 0) opt.greedy = false;
+    else if (std::strcmp(argv[i], "--encoder=bf16") == 0) mo.encoder_math = seamgen::EncoderMath::kBF16;
+    else if (std::strcmp(argv[i], "--encoder=f32") == 0) mo.encoder_math = seamgen::EncoderMath::kF32;
     else meshes.push_back(argv[i]);
   }
   try {
-    auto model = seamgen::Model::load(argv[1]);
+    auto model = seamgen::Model::load(argv[1], mo);
     for (const std::string& path : meshes) {
       const seamgen::Mesh mesh = seamgen::build_mesh(seamgen::load_mesh(path), {}, nullptr);
       std::vector<double> total, cpu, enc, dec;

@@ -2,7 +2,7 @@
 the same weights and meshes, greedy (or --sampled), one thread each.
 
     /usr/bin/python3 bench/vs_pytorch.py [--build build-engine] [--model M.sgw | --ckpt C.pt]
-                                         [--preset d128] [--reps 3]
+                                         [--preset d128] [--reps 3] [--engine-encoder f32|bf16|both]
 
 Without --model/--ckpt a freshly initialised model of --preset (default d128,
 the trainer's default size) is exported; with random weights the sequences
@@ -165,6 +165,9 @@ def main(argv=None):
     ap.add_argument("--data", default=os.path.join(ROOT, "data", "dataset"),
                     help="dataset folder: validation parts near --sizes triangles (synthetic cylinders if absent)")
     ap.add_argument("--sizes", default="50,100,250,500,1000,2000")
+    ap.add_argument("--engine-encoder", choices=["f32", "bf16", "both"], default="f32",
+                    help="engine encoder GEMMs (engine_runner --encoder): f32, bf16 products, or both "
+                         "(bf16 columns added next to f32)")
     a = ap.parse_args(argv)
     torch.set_num_threads(1)
     runner = os.path.join(a.build, "bench", "engine_runner")
@@ -200,9 +203,13 @@ def main(argv=None):
     bw = json.loads(subprocess.run([runner, "--bandwidth"], check=True, capture_output=True,
                                    text=True).stdout.strip().splitlines()[-1])["bandwidth"]
     extra = ["--sampled", f"--seed={a.seed}"] if a.sampled else []
-    eng = subprocess.run([runner, path, f"--reps={a.engine_reps}", "--threads=1"] + extra + [m[1] for m in meshes],
-                         check=True, capture_output=True, text=True).stdout.splitlines()
-    eng = [json.loads(line) for line in eng if line.startswith("{")]
+    def run_engine(encoder):
+        out = subprocess.run([runner, path, f"--reps={a.engine_reps}", "--threads=1", f"--encoder={encoder}"] +
+                             extra + [m[1] for m in meshes], check=True, capture_output=True, text=True)
+        return [json.loads(line) for line in out.stdout.splitlines() if line.startswith("{")]
+
+    eng = run_engine("bf16" if a.engine_encoder == "bf16" else "f32")
+    eng16 = run_engine("bf16") if a.engine_encoder == "both" else None
     cfg = model.cfg
     print(f"model: {path} (d={cfg.d}, dec_layers={cfg.n_dec_layers}, heads={cfg.n_heads}, "
           f"points={cfg.n_points}); engine SIMD {eng[0]['simd']}, threads 1; torch {torch.__version__}, "
@@ -211,10 +218,13 @@ def main(argv=None):
     print("single-core read bandwidth (engine SIMD dot kernel): " +
           ", ".join(f"{r['bytes'] / 1024:.0f} KiB {r['gb_s']:.0f} GB/s" for r in bw))
     print(("sampled, T = 0.1, seed %d; " % a.seed if a.sampled else "greedy; ") + "times: median wall ms (and process CPU ms) per whole mesh; ratio = torch / engine")
+    print(f"engine encoder: {a.engine_encoder}" +
+          ("; bf16 columns: engine ms, encode ms and ratio with bf16 encoder products, same chains" if eng16 else ""))
     print(f"{'tris':>5} {'verts':>5} {'steps':>5} {'torch ms':>9} {'(cpu)':>7} {'engine ms':>9} {'(cpu)':>7} "
-          f"{'enc ms':>7} {'ratio':>7} {'(cpu)':>7} {'torch ms/step':>13} {'eng ms/step':>11}  same chains")
-    ratios, cratios = [], []
-    for (s, obj), e in zip(meshes, eng):
+          f"{'enc ms':>7} {'ratio':>7} {'(cpu)':>7} {'torch ms/step':>13} {'eng ms/step':>11}  same chains" +
+          (f" {'bf16 ms':>8} {'bf16 enc':>8} {'ratio':>7}  same" if eng16 else ""))
+    ratios, cratios, ratios16 = [], [], []
+    for i, ((s, obj), e) in enumerate(zip(meshes, eng)):
         t_ms, t_cpu, out = torch_run(model, s, a.reps, a.sampled, a.seed)
         same = tokens_to_chains(out["tokens"]) == e["chains"]
         ratio, cratio = t_ms / e["total_ms"], t_cpu / e["cpu_ms"]
@@ -224,9 +234,16 @@ def main(argv=None):
         print(f"{len(s.faces):>5} {s.n:>5} {steps:>5} {t_ms:>9.1f} {t_cpu:>7.1f} {e['total_ms']:>9.2f} "
               f"{e['cpu_ms']:>7.2f} {e['encode_ms']:>7.2f} {ratio:>6.1f}x {cratio:>6.1f}x "
               f"{t_ms / max(steps, 1):>13.3f} {e['decode_ms'] / max(e['steps'], 1):>11.4f}  "
-              f"{'yes' if same else 'NO (steps %d vs %d)' % (steps, e['steps'])}")
+              f"{'yes' if same else 'NO (steps %d vs %d)' % (steps, e['steps'])}" +
+              (f" {eng16[i]['total_ms']:>8.2f} {eng16[i]['encode_ms']:>8.2f} {t_ms / eng16[i]['total_ms']:>6.1f}x  "
+               f"{'yes' if tokens_to_chains(out['tokens']) == eng16[i]['chains'] else 'NO'}" if eng16 else ""))
+        if eng16:
+            ratios16.append(t_ms / eng16[i]["total_ms"])
     print(f"wall ratio: min {min(ratios):.1f}x, median {statistics.median(ratios):.1f}x, max {max(ratios):.1f}x; "
           f"CPU ratio: min {min(cratios):.1f}x, median {statistics.median(cratios):.1f}x (target >= 30x)")
+    if eng16:
+        print(f"bf16 encoder wall ratio: min {min(ratios16):.1f}x, median {statistics.median(ratios16):.1f}x, "
+              f"max {max(ratios16):.1f}x")
     # decode step vs the bandwidth bound
     print("decode step vs bandwidth: bytes read per step (weights in their stored dtype + KV cache at the "
           "mean position) / measured bandwidth for that working set")

@@ -232,6 +232,7 @@ void Model::bind(const ModelOptions& options) {
   cfg_ = read_config(f, label_);
   const ModelConfig& c = cfg_;
   Binder B(f, *storage_, label_, options.matrices);
+  encoder_math_ = options.encoder_math;
   ModelWeights& w = w_;
   const int fv = 2 * c.fourier_v + 6, fp = 2 * c.fourier_p + 6;
   w.vert_fourier_B = B.vec("vert_fourier.B", {c.fourier_v, 6});

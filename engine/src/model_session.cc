@@ -27,11 +27,13 @@ float* grow(std::vector<float>& v, size_t n) {
   return v.data();
 }
 
-// Y[m, out] = X[m, in] W^T + b.
-void linear(const Linear& L, const float* X, float* Y, size_t m) {
+// Y[m, out] = X[m, in] W^T + b; bf16: bf16 products for m > 1
+// (EncoderMath::kBF16).
+void linear(const Linear& L, const float* X, float* Y, size_t m, bool bf16 = false) {
   if (m == 0) return;
   if (L.packed != nullptr) {  // always, for a Model's own layers
     if (m == 1) k::gemv_packed(*L.packed, X, L.b, Y);
+    else if (bf16) k::gemm_packed_bf16(X, *L.packed, L.b, Y, m);
     else k::gemm_packed(X, *L.packed, L.b, Y, m);
     return;
   }
@@ -265,6 +267,8 @@ void Session::encode(const PartInput& in) {
         throw Error(ErrorCode::kInvalidArgument, "encode: face vertex index out of range");
   }
   n_ = N;
+  const bool bf16 = model_.encoder_math() == EncoderMath::kBF16;
+  auto enc_linear = [bf16](const Linear& L, const float* X, float* Y, size_t m) { linear(L, X, Y, m, bf16); };
   const size_t d = c.d, Np = c.n_points, M = c.n_latents, Nz = N;
   const size_t rows = std::max({Nz, Np, M});
   size_t wmax = c.d_p;
@@ -308,10 +312,10 @@ void Session::encode(const PartInput& in) {
   fourier6(w.vert_fourier_B, c.fourier_v, vx, feat, N);
   trace("vert_fourier", feat, N, fvw);
   float* hid = B.rhid.data();
-  linear(w.vert_mlp1, feat, hid, N);
+  enc_linear(w.vert_mlp1, feat, hid, N);
   k::gelu(hid, hid, N * c.d_p);
   float* p = grow(B.p, N * c.d_p);
-  linear(w.vert_mlp2, hid, p, N);
+  enc_linear(w.vert_mlp2, hid, p, N);
   trace("p", p, N, c.d_p);
   const float* hcur = p;
   size_t wcur = c.d_p;
@@ -324,8 +328,8 @@ void Session::encode(const PartInput& in) {
     float* out = (l % 2 == 0) ? sa : sb;
     const size_t wo = S.w_self.out;
     k::sage_mean(hcur, B.offsets.data(), B.indices.data(), agg, N, wcur);
-    linear(S.w_self, hcur, out, N);
-    linear(S.w_neigh, agg, y2, N);
+    enc_linear(S.w_self, hcur, out, N);
+    enc_linear(S.w_neigh, agg, y2, N);
     k::add(out, y2, out, N * wo);
     k::silu(out, out, N * wo);
     layer_norm_rows(S.ln, c.ln_eps, out, out, N, wo);
@@ -339,13 +343,13 @@ void Session::encode(const PartInput& in) {
     std::memcpy(cat + v * (w_last + c.d_p) + w_last, p + v * c.d_p, c.d_p * sizeof(float));
   }
   float* h = grow(B.h, N * d);
-  linear(w.fuse, cat, h, N);
+  enc_linear(w.fuse, cat, h, N);
   trace("h_fused", h, N, d);
 
   // --- shape stream: points -> Fourier -> Linear -> Perceiver (encode_shape)
   fourier6(w.point_fourier_B, c.fourier_p, in.points, feat, Np);
   float* X = grow(B.X, Np * d);
-  linear(w.point_in, feat, X, Np);
+  enc_linear(w.point_in, feat, X, Np);
   trace("point_tokens", X, Np, d);
   float* lat = grow(B.lat, M * d);
   std::memcpy(lat, w.latents, M * d * sizeof(float));
@@ -353,29 +357,29 @@ void Session::encode(const PartInput& in) {
   // x <- x + CrossAttn(LN_q(x), LN_kv(mem)); x <- x + FFN(LN(x))   (CrossBlock)
   auto cross_block = [&](const AttnBlockW& W, float* x, size_t m, const float* mem, size_t n_mem) {
     layer_norm_rows(W.ln_kv, c.ln_eps, mem, B.memn.data(), n_mem, d);
-    linear(W.kv, B.memn.data(), B.memkv.data(), n_mem);
+    enc_linear(W.kv, B.memn.data(), B.memkv.data(), n_mem);
     layer_norm_rows(W.ln_q, c.ln_eps, x, B.rn.data(), m, d);
-    linear(W.q, B.rn.data(), B.rq.data(), m);
+    enc_linear(W.q, B.rn.data(), B.rq.data(), m);
     attention_rows(B.rq.data(), d, m, B.memkv.data(), B.memkv.data() + d, 2 * d, n_mem, c.n_heads, c.d_head,
                    B.ratt.data(), d, B.ws);
-    linear(W.out, B.ratt.data(), B.rtmp.data(), m);
+    enc_linear(W.out, B.ratt.data(), B.rtmp.data(), m);
     k::add(x, B.rtmp.data(), x, m * d);
   };
   auto ffn_block = [&](const AttnBlockW& W, float* x, size_t m) {
     layer_norm_rows(W.ln_ffn, c.ln_eps, x, B.rn.data(), m, d);
-    linear(W.fc1, B.rn.data(), B.rhid.data(), m);
+    enc_linear(W.fc1, B.rn.data(), B.rhid.data(), m);
     k::gelu(B.rhid.data(), B.rhid.data(), m * c.ffn_mult * d);
-    linear(W.fc2, B.rhid.data(), B.rtmp.data(), m);
+    enc_linear(W.fc2, B.rhid.data(), B.rtmp.data(), m);
     k::add(x, B.rtmp.data(), x, m * d);
   };
   cross_block(w.pt_cross, lat, M, X, Np);
   ffn_block(w.pt_cross, lat, M);
   for (const AttnBlockW& S : w.pt_self) {  // SelfBlock: no mask, no RoPE
     layer_norm_rows(S.ln_q, c.ln_eps, lat, B.rn.data(), M, d);
-    linear(S.qkv, B.rn.data(), B.memkv.data(), M);  // [M, 3d]
+    enc_linear(S.qkv, B.rn.data(), B.memkv.data(), M);  // [M, 3d]
     attention_rows(B.memkv.data(), 3 * d, M, B.memkv.data() + d, B.memkv.data() + 2 * d, 3 * d, M, c.n_heads,
                    c.d_head, B.ratt.data(), d, B.ws);
-    linear(S.out, B.ratt.data(), B.rtmp.data(), M);
+    enc_linear(S.out, B.ratt.data(), B.rtmp.data(), M);
     k::add(lat, B.rtmp.data(), lat, M * d);
     ffn_block(S, lat, M);
   }
@@ -392,7 +396,7 @@ void Session::encode(const PartInput& in) {
     const AttnBlockW& W = w.vx[l];
     const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(dh)));
     layer_norm_rows(W.ln_kv, c.ln_eps, Z, B.memn.data(), M, d);
-    linear(W.kv, B.memn.data(), B.memkv.data(), M);  // [M, 2d]: K | V
+    enc_linear(W.kv, B.memn.data(), B.memkv.data(), M);  // [M, 2d]: K | V
     const float* kv = B.memkv.data();
     float* kh = B.vx_kh.data();
     float* A = B.vx_a.data();
@@ -432,7 +436,7 @@ void Session::encode(const PartInput& in) {
   layer_norm_rows(w.vert_ln_out, c.ln_eps, h, cand + 2 * d, N, d);
   trace("cand", cand, N + 2, d);
   float* keys = grow(B.keys, (N + 2) * d);
-  linear(w.pointer, cand, keys, N + 2);
+  enc_linear(w.pointer, cand, keys, N + 2);
   trace("keys", keys, N + 2, d);
 
   // --- per decoder layer: cross-attention K/V of the shape tokens (prepare)
@@ -440,7 +444,7 @@ void Session::encode(const PartInput& in) {
   for (int l = 0; l < c.n_dec_layers; ++l) {
     layer_norm_rows(w.dec[l].ln_cross_z, c.ln_eps, Z, Zn, M, d);
     float* kv = B.memkv.data();
-    linear(w.dec[l].cross_kv, Zn, kv, M);  // [M, 2d]: K | V
+    enc_linear(w.dec[l].cross_kv, Zn, kv, M);  // [M, 2d]: K | V
     for (int hd = 0; hd < c.n_heads; ++hd) {
       float* kt = B.cross_kt.data() + (static_cast<size_t>(l) * c.n_heads + hd) * M * dh;
       float* vh = B.cross_v.data() + (static_cast<size_t>(l) * c.n_heads + hd) * M * dh;

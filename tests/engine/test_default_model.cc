@@ -13,6 +13,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -213,6 +214,73 @@ TEST_CASE("default model: greedy and sampled sequences are identical to the refe
               tokens, report.c_str());
   INFO(differ.size() << " of " << 2 * n << " sequences differ:" << report);
   CHECK(differ.empty());
+}
+
+TEST_CASE("default model: bf16 encoder products (EncoderMath::kBF16): deviation and sequences") {
+  // The same file loaded with bf16 encoder GEMMs next to the f32 one: the
+  // encoder's outputs (shape tokens, candidates, pointer keys) against f32,
+  // then how many golden greedy and sampled sequences stay identical.
+  skip_unless_default_model();
+  seamgen::ModelOptions mo;
+  mo.encoder_math = seamgen::EncoderMath::kBF16;
+  auto mb = Model::load(kModelPath, mo);
+  auto mf = default_file_model();
+  Session sb(*mb), sf(*mf);
+  const int n = static_cast<int>(meta_i64("golden.meshes"));
+  const auto seed = static_cast<uint64_t>(meta_i64("golden.decode_seed"));
+  const double temp = *golden().metadata().get_f64("golden.temperature");
+  // max |b - f| / max |f| and RMS(b - f) / RMS(f) over all parts
+  auto dev = [](std::span<const float> b, std::span<const float> f, double* max_rel, double* num, double* den) {
+    double mf = 0.0, md = 0.0;
+    for (size_t i = 0; i < f.size(); ++i) {
+      mf = std::max(mf, std::fabs(double{f[i]}));
+      md = std::max(md, std::fabs(double{b[i]} - f[i]));
+      *num += (double{b[i]} - f[i]) * (double{b[i]} - f[i]);
+      *den += double{f[i]} * f[i];
+    }
+    *max_rel = std::max(*max_rel, md / std::max(mf, 1e-30));
+  };
+  double z_max = 0, z_num = 0, z_den = 0, c_max = 0, c_num = 0, c_den = 0, k_max = 0, k_num = 0, k_den = 0;
+  int same = 0, tokens = 0;
+  std::string differ;
+  for (int i = 0; i < n; ++i) {
+    const std::string p = prefix(i);
+    const GoldenPart g = golden_part(i);
+    sb.encode(g.input());
+    sf.encode(g.input());
+    dev(sb.shape_tokens(), sf.shape_tokens(), &z_max, &z_num, &z_den);
+    dev(sb.candidates(), sf.candidates(), &c_max, &c_num, &c_den);
+    dev(sb.keys(), sf.keys(), &k_max, &k_num, &k_den);
+    seamgen::DecodeOptions o;
+    o.greedy = true;
+    const auto eg = gi(p + "greedy.tokens");
+    const bool gs = sb.decode(o).tokens == eg;
+    o.greedy = false;
+    o.seed = seed;
+    o.temperature = temp;
+    const auto es = gi(p + "sampled.tokens");
+    const bool ss = sb.decode(o).tokens == es;
+    same += gs + ss;
+    tokens += static_cast<int>(eg.size() + es.size());
+    for (const char* kind : {gs ? "" : "greedy", ss ? "" : "sampled"}) {
+      if (*kind == 0) continue;
+      differ += "\n  ";
+      differ += part_name(i);
+      differ += ' ';
+      differ += kind;
+    }
+  }
+  std::printf("[default bf16 encoder] vs f32: shape tokens max %.2e rms %.2e, candidates max %.2e rms %.2e, "
+              "keys max %.2e rms %.2e (relative)\n",
+              z_max, std::sqrt(z_num / z_den), c_max, std::sqrt(c_num / c_den), k_max, std::sqrt(k_num / k_den));
+  std::printf("[default bf16 encoder] %d of %d sequences identical to the reference (%d tokens)%s\n", same, 2 * n,
+              tokens, differ.c_str());
+  // bf16 rounding of activations, ~2^-9 per product. The sequences are
+  // reported, not required: EncoderMath::kBF16 is opt-in because some differ
+  // (2026-12-14: 36 of 42 identical; greedy m9, m13; sampled m10, m11, m13, m20).
+  CHECK(std::sqrt(k_num / k_den) < 1e-2);
+  CHECK(std::sqrt(c_num / c_den) < 1e-2);
+  CHECK(std::sqrt(z_num / z_den) < 1e-2);
 }
 
 TEST_CASE("default model: the golden points are the engine's own for a one-part mesh") {

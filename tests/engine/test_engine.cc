@@ -281,6 +281,46 @@ TEST_CASE("bf16 weights: deviation from the f32 golden and sequences") {
   }
 }
 
+TEST_CASE("bf16 encoder products (EncoderMath::kBF16): deviation from the f32 golden and sequences") {
+  // The f32 and the bf16 file with ModelOptions::encoder_math = kBF16: the
+  // encoder's GEMMs round activations (and f32 weights) to bf16. The decoder
+  // is f32, so only the encoder's rounding shows.
+  seamgen::ModelOptions mo;
+  mo.encoder_math = seamgen::EncoderMath::kBF16;
+  const auto seed = static_cast<uint64_t>(*golden().metadata().get_i64("golden.decode_seed"));
+  const double temp = *golden().metadata().get_f64("golden.temperature");
+  for (const char* file : {"model.sgw", "model_bf16.sgw"}) {
+    auto m = Model::load(kDir + file, mo);
+    REQUIRE(m->encoder_math() == seamgen::EncoderMath::kBF16);
+    Session s(*m);
+    for (int i = 0; i < n_meshes(); ++i) {
+      const GoldenPart g = golden_part(i);
+      const std::string p = "m" + std::to_string(i) + ".";
+      Recorder rec;
+      s.set_trace(rec.fn());
+      s.encode(g.input());
+      s.set_trace(nullptr);
+      const double ek = max_abs_diff(rec.data["keys"], gf(p + "keys"));
+      Forced f = teacher_forced(s, gi(p + "greedy.tokens"));
+      const double el = max_abs_diff(f.logits, gf(p + "greedy.logits"));
+      seamgen::DecodeOptions o;
+      o.greedy = true;
+      const bool greedy_same = s.decode(o).tokens == gi(p + "greedy.tokens");
+      o.greedy = false;
+      o.seed = seed;
+      o.temperature = temp;
+      const bool sampled_same = s.decode(o).tokens == gi(p + "sampled.tokens");
+      std::printf("[parity bf16 encoder %s] mesh %d keys %.2e logits %.2e greedy %s sampled %s\n", file, i, ek, el,
+                  greedy_same ? "same" : "DIFFERS", sampled_same ? "same" : "DIFFERS");
+      // Keys ~7e-3 and logits ~0.1 off (f32: 1e-4), so the sequences are
+      // reported, not required (2026-12-14: model_bf16.sgw mesh 3 sampled
+      // differs; EncoderMath::kBF16 is opt-in).
+      CHECK(ek < 0.03);
+      CHECK(el < 0.3);
+    }
+  }
+}
+
 namespace {
 
 std::vector<uint8_t> read_bytes(const std::string& path) {

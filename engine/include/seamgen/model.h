@@ -156,9 +156,20 @@ enum class MatrixType {
   kBF16,      // rounded to bf16 (nearest even) where the file has f32
 };
 
+// Arithmetic of the per-part encoder's weight GEMMs (Session::encode: vertex
+// MLP, GraphSAGE, fusion, Perceiver, FFNs, pointer keys; the per-part
+// attention products stay f32). Decoder steps are f32 either way.
+enum class EncoderMath {
+  kF32,   // f32 products (the reference numerics up to summation order)
+  kBF16,  // activations rounded to bf16 times bf16 weights, f32 sums
+          // (kernels::gemm_packed_bf16: AVX512-BF16 vdpbf16ps where the CPU
+          // has it, ~1.7x the f32 GEMM rate; f32 FMAs elsewhere)
+};
+
 struct ModelOptions {
   MatrixType matrices = MatrixType::kAsStored;
   bool verify_checksum = true;
+  EncoderMath encoder_math = EncoderMath::kF32;
 };
 
 class Model {
@@ -177,6 +188,7 @@ class Model {
   const ModelConfig& config() const { return cfg_; }
   const ModelWeights& weights() const { return w_; }
   bool has_bf16_matrices() const { return bf16_matrices_ > 0; }
+  EncoderMath encoder_math() const { return encoder_math_; }
   size_t parameter_count() const { return n_params_; }
   const std::string& label() const { return label_; }
   // Unique per Model object in this process (never reused), so caches of
@@ -198,6 +210,7 @@ class Model {
   ModelWeights w_;
   std::unique_ptr<Storage> storage_;  // the mapped file + converted tensors
   size_t bf16_matrices_ = 0;
+  EncoderMath encoder_math_ = EncoderMath::kF32;
   size_t n_params_ = 0;
   std::string label_;
   uint64_t instance_id_ = 0;
