@@ -1,5 +1,6 @@
 // `seamgen eval IN [--json] [-o OUT]`: the paper's UV metrics of any UV'd
-// mesh (ours, an artist's, another tool's); definitions in metrics.h.
+// mesh (ours, an artist's, another tool's), through the public API's
+// evaluate_file (seamgen_io.h); definitions in the engine's metrics.h.
 #include <memory>
 
 #include "commands.h"

@@ -1,7 +1,8 @@
 // The public C++ API (seamgen/seamgen.h) over the engine: copy and validate
 // the caller's arrays, repair (build_mesh), seams (the model per connected
 // component, the input UVs or given edges), atlas, metrics, and every result
-// carried back to input vertex and triangle ids.
+// carried back to input vertex and triangle ids. The pipeline itself
+// (detail::cut_mesh, api_internal.h) also serves the file API (api_io.cc).
 #include "seamgen/seamgen.h"
 
 #include <tbb/parallel_for.h>

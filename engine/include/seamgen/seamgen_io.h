@@ -81,7 +81,8 @@ SEAMGEN_API Error load_mesh_file(const std::string& path, MeshFile* out);
 
 struct FileCutOptions {
   // Seams, decoding, repair and atlas, as for cut() (CutOptions' defaults);
-  // reuse_valid_uvs is not used here. Default CutOptions{}.
+  // reuse_valid_uvs is not used here, and compute_metrics = false leaves the
+  // summary's and the report's metrics zero. Default CutOptions{}.
   CutOptions cut;
   // With SeamSource::kEdges: the file the seam edges came from, named in
   // error messages and as the seams JSON's and report's "seams_from".
