@@ -1,6 +1,6 @@
 """Sample shards -> padded training batches, augmentation, synthetic data.
 
-Shard schema (written by `seamgen dataset`): data/dataset/samples-NNNNN.jsonl,
+Shard schema (written by `seamgen-dataset`): data/dataset/samples-NNNNN.jsonl,
 one JSON object per line with id, source, source_file, family, split,
 positions, normals, faces, ring_offsets, ring, tokens, n_chains, n_loops,
 n_triangles (see trainer/README.md).

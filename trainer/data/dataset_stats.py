@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """seamgen dataset statistics and per-source sampling weights.
 
-Reads the output of `seamgen dataset` (samples-*.jsonl and stats.json) and
+Reads the output of `seamgen-dataset` (samples-*.jsonl and stats.json) and
 writes
 
   STATS.md               samples per source / split (SuperTuxKart by role),
@@ -231,7 +231,7 @@ def render(rows, stats, weights, dataset_label):
     w("# seamgen dataset statistics")
     w("")
     w("Written by `trainer/data/dataset_stats.py` from `%s` (the output of "
-      "`seamgen dataset`); rerun it after rebuilding the dataset. "
+      "`seamgen-dataset`); rerun it after rebuilding the dataset. "
       "Options of that build: %s." % (dataset_label, ", ".join(
           "`%s`=%s" % (k, json.dumps(v)) for k, v in sorted(opts.items()))))
     w("")
@@ -433,7 +433,7 @@ def render(rows, stats, weights, dataset_label):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--dataset", default=os.path.join(REPO, "data", "dataset"),
-                    help="output folder of `seamgen dataset` (default REPO/data/dataset)")
+                    help="output folder of `seamgen-dataset` (default REPO/data/dataset)")
     ap.add_argument("--out", default=os.path.join(REPO, "trainer", "data"),
                     help="folder for STATS.md and sampling_weights.json (default REPO/trainer/data)")
     args = ap.parse_args(argv)
