@@ -2,7 +2,9 @@
 //
 // Every function here is pure: it reads the inputs it is given by pointer and
 // size and writes only its output. No allocation, except gemm() (one packing
-// panel of 64*k floats per call; encoders only). Pointers need no particular
+// panel of 64*k floats per thread, grown and reused; encoders only) and
+// gemm_packed_bf16() (X as bf16, m*(k+1) per thread, grown and reused).
+// Pointers need no particular
 // alignment (PackedMatrix aligns its own storage). Unless a function says
 // otherwise, outputs must not overlap
 // inputs; "may alias" marks the exceptions.
