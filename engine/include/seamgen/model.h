@@ -163,7 +163,8 @@ enum class EncoderMath {
   kF32,   // f32 products (the reference numerics up to summation order)
   kBF16,  // activations rounded to bf16 times bf16 weights, f32 sums
           // (kernels::gemm_packed_bf16: AVX512-BF16 vdpbf16ps where the CPU
-          // has it, ~1.7x the f32 GEMM rate; f32 FMAs elsewhere)
+          // has it, ~1.7x the f32 GEMM rate; elsewhere the same numbers in
+          // f32 FMAs at about half the f32 GEMM rate, so only for checks)
 };
 
 struct ModelOptions {
