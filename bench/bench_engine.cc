@@ -17,10 +17,10 @@
 // with the bonus off (cues:0, the plain pointer logits of the same model)
 // and on (cues:1): a decoder step inside a chain (the 1-ring allowed), a step
 // at a chain start (every vertex allowed), and a whole part. A d128c-shaped
-// model with random weights:
-//   /usr/bin/python3 -c "import torch; from trainer.config import model_config; \
-//     from trainer.model import SeamModel; from trainer.export import export; \
-//     torch.manual_seed(0); m = SeamModel(model_config('d128c')); \
+// model with random weights (one command line, joined):
+//   /usr/bin/python3 -c "import torch; from trainer.config import model_config;
+//     from trainer.model import SeamModel; from trainer.export import export;
+//     torch.manual_seed(0); m = SeamModel(model_config('d128c'));
 //     torch.nn.init.normal_(m.cue_q.weight, std=0.3); export(m, 'out/d128c.sgw', bf16='matrices')"
 #include <benchmark/benchmark.h>
 

@@ -113,24 +113,7 @@ using detail::Failure;
 using detail::from_engine;
 using detail::Reporter;
 
-// Runs f, turning every exception into an Error.
-template <class F>
-Error guarded(F&& f) {
-  try {
-    f();
-    return {};
-  } catch (const Failure& e) {
-    return {e.status, e.message};
-  } catch (const seamgen::Error& e) {
-    return {from_engine(e.code()), e.what()};
-  } catch (const std::bad_alloc&) {
-    return {Status::kInternal, "out of memory"};
-  } catch (const std::exception& e) {
-    return {Status::kInternal, std::string("unexpected error: ") + e.what()};
-  } catch (...) {
-    return {Status::kInternal, "unexpected error"};
-  }
-}
+using detail::guarded;
 
 size_t real_size(RealType t) { return t == RealType::kFloat64 ? 8 : 4; }
 size_t index_size(IndexType t) {

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <atomic>
+#include <exception>
+#include <new>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -74,6 +76,31 @@ struct Cut {
   int added_edges = 0;
   UvMetrics metrics;              // of the atlas, when compute_metrics
 };
+
+// Which words an Error carries for an exception that is not a Failure or a
+// seamgen::Error: the library's own ("out of memory", "unexpected error: …")
+// or the exception's text as it is (the file API speaks the CLI's words).
+enum class ErrorWords { kLibrary, kAsThrown };
+
+// Runs f, turning every exception into an Error.
+template <class F>
+Error guarded(F&& f, ErrorWords words = ErrorWords::kLibrary) {
+  const bool lib = words == ErrorWords::kLibrary;
+  try {
+    f();
+    return {};
+  } catch (const Failure& e) {
+    return {e.status, e.message};
+  } catch (const seamgen::Error& e) {
+    return {from_engine(e.code()), e.what()};
+  } catch (const std::bad_alloc& e) {
+    return {Status::kInternal, lib ? "out of memory" : e.what()};
+  } catch (const std::exception& e) {
+    return {Status::kInternal, lib ? std::string("unexpected error: ") + e.what() : std::string(e.what())};
+  } catch (...) {
+    return {Status::kInternal, lib ? "unexpected error" : "unknown failure"};
+  }
+}
 
 // Checks the options that do not depend on the mesh.
 void check_options(const CutOptions& o);

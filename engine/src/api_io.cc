@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "api_internal.h"
 #include "seamgen/error.h"
@@ -29,24 +30,11 @@ using detail::fail;
 using detail::Failure;
 using nlohmann::json;
 
-// Runs f, turning every exception into an Error whose message is the
-// exception's own (the file API's messages are the CLI's words).
+// Every exception becomes an Error whose message is the exception's own
+// (the file API's messages are the CLI's words).
 template <class F>
 Error guarded_io(F&& f) {
-  try {
-    f();
-    return {};
-  } catch (const Failure& e) {
-    return {e.status, e.message};
-  } catch (const seamgen::Error& e) {
-    return {detail::from_engine(e.code()), e.what()};
-  } catch (const std::bad_alloc& e) {
-    return {Status::kInternal, e.what()};
-  } catch (const std::exception& e) {
-    return {Status::kInternal, e.what()};
-  } catch (...) {
-    return {Status::kInternal, "unknown failure"};
-  }
+  return detail::guarded(std::forward<F>(f), detail::ErrorWords::kAsThrown);
 }
 
 // ─── JSON pieces ───────────────────────────────────────────────────────────
