@@ -26,10 +26,10 @@ compile() {  # src obj
   fi
 }
 export -f compile
-srcs=(engine/src/mesh_io.cc engine/src/mesh_build.cc engine/src/mesh_query.cc
+srcs=(engine/src/mesh_io.cc engine/src/mesh_build.cc engine/src/mesh_query.cc engine/src/gltf_io.cc
       weights_format/src/reader.cc weights_format/src/convert.cc weights_format/src/describe.cc
       tests/fuzz/fuzz_load_obj.cc tests/fuzz/fuzz_load_ply.cc tests/fuzz/fuzz_load_off.cc
-      tests/fuzz/fuzz_load_stl.cc tests/fuzz/fuzz_weights.cc)
+      tests/fuzz/fuzz_load_stl.cc tests/fuzz/fuzz_load_gltf.cc tests/fuzz/fuzz_weights.cc)
 pids=()
 for s in "${srcs[@]}"; do
   o="$out/obj/$(basename "${s%.cc}").o"
@@ -45,6 +45,8 @@ for fmt in obj ply off stl; do
   echo "  LD  fuzz_load_$fmt"
   nice -n 10 "$CXX" "${flags[@]}" "$out/obj/fuzz_load_$fmt.o" "${mesh_objs[@]}" -lOpenMeshCore -o "$out/fuzz_load_$fmt"
 done
+echo "  LD  fuzz_load_gltf"
+nice -n 10 "$CXX" "${flags[@]}" "$out/obj/fuzz_load_gltf.o" "$out/obj/gltf_io.o" "${mesh_objs[@]}" -lOpenMeshCore -o "$out/fuzz_load_gltf"
 echo "  LD  fuzz_weights"
 nice -n 10 "$CXX" "${flags[@]}" "$out/obj/fuzz_weights.o" "${weights_objs[@]}" -o "$out/fuzz_weights"
 echo "built in $out"

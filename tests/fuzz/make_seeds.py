@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes small valid seed inputs for the fuzz targets (no downloads).
 
-    tests/fuzz/make_seeds.py OUT_DIR   ->  OUT_DIR/{obj,ply,off,stl,weights}/...
+    tests/fuzz/make_seeds.py OUT_DIR   ->  OUT_DIR/{obj,ply,off,stl,gltf,weights}/...
 """
 import math
 import os
@@ -119,10 +119,54 @@ def weights_files():
     yield "one_tensor.sgw", weights_image(meta[:1], tensors[:1])
 
 
+def _gltf_json(buffer_uri, n_bytes):
+    import json
+    # Two primitives of one mesh: an indexed quad (uint16 indices) with
+    # TEXCOORD_0 and a non-indexed triangle; one node with a non-uniform scale.
+    return {
+        "asset": {"version": "2.0"},
+        "scene": 0, "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0, "scale": [1, 2, 1]}],
+        "meshes": [{"name": "quad", "primitives": [
+            {"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2, "material": 0},
+            {"attributes": {"POSITION": 3}, "mode": 4}]}],
+        "materials": [{"name": "m"}],
+        "buffers": ([{"byteLength": n_bytes, "uri": buffer_uri}] if buffer_uri else [{"byteLength": n_bytes}]),
+        "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48},
+                        {"buffer": 0, "byteOffset": 48, "byteLength": 32},
+                        {"buffer": 0, "byteOffset": 80, "byteLength": 12},
+                        {"buffer": 0, "byteOffset": 92, "byteLength": 36}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+                       "min": [0, 0, 0], "max": [1, 1, 0]},
+                      {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"},
+                      {"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"},
+                      {"bufferView": 3, "componentType": 5126, "count": 3, "type": "VEC3",
+                       "min": [0, 0, 1], "max": [1, 1, 1]}],
+    }
+
+
+def gltf_files():
+    import base64
+    import json
+    quad = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0)]
+    data = b"".join(struct.pack("<3f", *p) for p in quad)
+    data += b"".join(struct.pack("<2f", p[0], p[1]) for p in quad)
+    data += struct.pack("<6H", 0, 1, 2, 0, 2, 3)
+    data += b"".join(struct.pack("<3f", *p) for p in [(0, 0, 1), (1, 0, 1), (0, 1, 1)])
+    uri = "data:application/octet-stream;base64," + base64.b64encode(data).decode()
+    yield "quad.gltf", json.dumps(_gltf_json(uri, len(data))).encode()
+    js = json.dumps(_gltf_json(None, len(data))).encode()
+    js += b" " * (-len(js) % 4)
+    binc = data + b"\0" * (-len(data) % 4)
+    glb = struct.pack("<4sII", b"glTF", 2, 12 + 8 + len(js) + 8 + len(binc))
+    glb += struct.pack("<I4s", len(js), b"JSON") + js + struct.pack("<I4s", len(binc), b"BIN\0") + binc
+    yield "quad.glb", glb
+
+
 def main():
     out = sys.argv[1]
     for sub, gen in (("obj", obj_files), ("ply", ply_files), ("off", off_files), ("stl", stl_files),
-                     ("weights", weights_files)):
+                     ("gltf", gltf_files), ("weights", weights_files)):
         os.makedirs(os.path.join(out, sub), exist_ok=True)
         for name, data in gen():
             with open(os.path.join(out, sub, name), "wb") as f:

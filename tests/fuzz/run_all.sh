@@ -9,7 +9,7 @@ root="$(cd "$here/../.." && pwd)"
 b="$root/build-fuzz"
 secs="${1:-300}"; shift || true
 targets=("$@")
-(( ${#targets[@]} )) || targets=(fuzz_load_obj fuzz_load_ply fuzz_load_off fuzz_load_stl fuzz_weights)
+(( ${#targets[@]} )) || targets=(fuzz_load_obj fuzz_load_ply fuzz_load_off fuzz_load_stl fuzz_load_gltf fuzz_weights)
 python3 "$here/make_seeds.py" "$b/seeds"
 mkdir -p "$b/logs"
 for t in "${targets[@]}"; do
