@@ -86,16 +86,18 @@ api::CutOptions cut_options(const CutArgs& a) {
   return o;
 }
 
-// The engine of --weights ("" = the embedded model): created once per path
-// for the process and shared by every thread (an Engine is immutable).
-const api::Engine& engine_for(const std::string& weights) {
+// The engine of --weights ("" = the embedded model) and --bf16-encoder:
+// created once per pair for the process and shared by every thread (an
+// Engine is immutable).
+const api::Engine& engine_for(const CutArgs& a) {
   static std::mutex mu;
-  static std::map<std::string, std::unique_ptr<api::Engine>> engines;
+  static std::map<std::pair<std::string, bool>, std::unique_ptr<api::Engine>> engines;
   std::lock_guard<std::mutex> lock(mu);
-  std::unique_ptr<api::Engine>& e = engines[weights];
+  std::unique_ptr<api::Engine>& e = engines[{a.weights, a.bf16_encoder}];
   if (!e) {
     api::EngineOptions eo;
-    eo.weights_path = weights;
+    eo.weights_path = a.weights;
+    eo.bf16_encoder = a.bf16_encoder;
     std::unique_ptr<api::Engine> made;
     throw_if_failed(api::Engine::create(eo, &made));
     e = std::move(made);
@@ -125,7 +127,7 @@ CutResult cut_pipeline_gltf(const CutArgs& a) {
   o.uv_set = a.uv_set;
   o.binary = api::is_glb_path(a.output);
   std::unique_ptr<api::GltfCut> cut;
-  throw_if_failed(api::GltfCut::run(a.uv_seams ? nullptr : &engine_for(a.weights), a.input, o, &cut));
+  throw_if_failed(api::GltfCut::run(a.uv_seams ? nullptr : &engine_for(a), a.input, o, &cut));
   CutResult res;
   res.summary = cut->summary();
   if (!a.output.empty()) res.outputs.push_back({a.output, cut->asset()});
@@ -154,7 +156,7 @@ CutResult cut_pipeline(const CutArgs& a) {
   } else {
     o.cut.seams = api::SeamSource::kModel;
   }
-  const api::Engine* engine = o.cut.seams == api::SeamSource::kModel ? &engine_for(a.weights) : nullptr;
+  const api::Engine* engine = o.cut.seams == api::SeamSource::kModel ? &engine_for(a) : nullptr;
   std::unique_ptr<api::FileCut> cut;
   throw_if_failed(api::FileCut::run(engine, file, o, &cut));
 
@@ -228,6 +230,8 @@ void register_cut(CLI::App& root, Action& run) {
       ->capture_default_str()
       ->check(CLI::Range(1e-3, 10.0));
   cmd->add_flag("--greedy", args->greedy, "Greedy decoding (no sampling)");
+  cmd->add_flag("--bf16-encoder", args->bf16_encoder,
+                "bf16 products in the per-part encoder: faster on CPUs with AVX512-BF16, seams may differ");
   cmd->add_option("--threads", args->threads, "Parts decoded in parallel (0 = all cores)")->capture_default_str();
   cmd->add_option("--max-patch-tris", args->max_patch_tris,
                   "Parts with more triangles are decoded in patches of at most this many (0 = whole parts)")

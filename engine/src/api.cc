@@ -659,11 +659,19 @@ Error Engine::create(const EngineOptions& options, std::unique_ptr<Engine>* out)
   if (!out) return {Status::kInvalidArgument, "out is null"};
   std::unique_ptr<Impl> impl = std::make_unique<Impl>();
   Error e = guarded([&] {
+    ModelOptions mo;
+    if (options.bf16_encoder) mo.encoder_math = EncoderMath::kBF16;
     if (options.weights_path.empty()) {
-      impl->model = Model::default_model();
+      if (options.bf16_encoder) {  // its own copy: the shared default stays f32
+        const auto bytes = default_model_bytes();
+        impl->model = Model::from_bytes(bytes.data(), bytes.size(), mo,
+                                        std::string("embedded:") + default_model_source());
+      } else {
+        impl->model = Model::default_model();
+      }
       impl->source = std::string("embedded: ") + default_model_source();
     } else {
-      impl->model = Model::load(options.weights_path);
+      impl->model = Model::load(options.weights_path, mo);
       impl->source = options.weights_path;
     }
   });

@@ -275,10 +275,13 @@ InputMesh to_input_mesh(const MeshFile& f) {
 }
 
 json model_json(const Engine::Impl& engine, const CutOptions& o) {
-  return {{"weights", engine.source},
-          {"seed", o.seed},
-          {"temperature", o.greedy ? 0.0 : o.temperature},
-          {"greedy", o.greedy}};
+  json j = {{"weights", engine.source},
+            {"seed", o.seed},
+            {"temperature", o.greedy ? 0.0 : o.temperature},
+            {"greedy", o.greedy}};
+  // Only when not the default, so default outputs stay as they were.
+  if (engine.model->encoder_math() == EncoderMath::kBF16) j["encoder"] = "bf16";
+  return j;
 }
 
 std::string seam_source_name(const CutOptions& o, const std::string& seams_name) {

@@ -332,6 +332,7 @@ std::string Model::summary() const {
     << " sage=" << cfg_.sage_widths.size() << " latents=" << cfg_.n_latents << " points=" << cfg_.n_points
     << " params=" << n_params_ << " matrices=" << (bf16_matrices_ ? "bf16" : "f32");
   if (cfg_.cues) o << " cues=" << cfg_.cue_hidden << "x" << cfg_.cue_dim;
+  if (encoder_math_ == EncoderMath::kBF16) o << " encoder=bf16";
   return o.str();
 }
 

@@ -281,6 +281,28 @@ TEST_CASE("a cube cut with the embedded model is valid with every input corner m
   CHECK(r.seconds > 0);
 }
 
+TEST_CASE("EngineOptions::bf16_encoder: its own model copy, named in the summary, a valid atlas", "[api]") {
+  std::unique_ptr<api::Engine> f32, bf16;
+  REQUIRE(api::Engine::create({}, &f32).ok());
+  api::EngineOptions eo;
+  eo.bf16_encoder = true;
+  REQUIRE(api::Engine::create(eo, &bf16).ok());
+  CHECK(f32->model_summary().find("encoder=bf16") == std::string::npos);
+  CHECK(bf16->model_summary().find("encoder=bf16") != std::string::npos);
+  // The f32 default engine made after it is still f32 (the shared default model is not touched).
+  std::unique_ptr<api::Engine> again;
+  REQUIRE(api::Engine::create({}, &again).ok());
+  CHECK(again->model_summary() == f32->model_summary());
+  const Soup c = cube();
+  api::CutOptions o;
+  o.seed = 3;
+  api::CutResult r;
+  REQUIRE(bf16->cut(c.input(), o, &r).ok());
+  CHECK(r.metrics.valid);
+  CHECK(r.corner_uvs.size() == 72);
+  CHECK(r.chart_count >= 1);
+}
+
 TEST_CASE("OBJ-style cube (vertices duplicated per quad): seams and UVs per input corner", "[api]") {
   const Soup s = obj_cube();
   REQUIRE(s.xyz.size() == 24 * 3);

@@ -247,6 +247,13 @@ struct CutResult {
 struct EngineOptions {
   // Model weights file (.sgw). Default "" = the model embedded in seamgen.
   std::string weights_path;
+  // Arithmetic of the per-part encoder's weight products. Default false: f32,
+  // the reference numerics (the trainer's sampler gives the same seams).
+  // true: activations rounded to bf16 for those products, on CPUs with
+  // AVX512-BF16 about 1.45x faster encoding (mostly large parts with few
+  // seams gain); seams may then differ from the reference on some meshes.
+  // Without AVX512-BF16 it is slower than f32: leave it off there.
+  bool bf16_encoder = false;
 };
 
 class FileCut;
