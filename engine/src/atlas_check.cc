@@ -10,33 +10,6 @@ namespace seamgen {
 
 namespace atlas_detail {
 
-namespace {
-
-// Interiors disjoint: some edge line of either triangle has the other one
-// (within tol) on its far side. Separating-axis theorem for convex polygons.
-bool interiors_disjoint(const std::array<Vec2, 3>& a, const std::array<Vec2, 3>& b, double tol) {
-  for (int pass = 0; pass < 2; ++pass) {
-    const auto& p = pass ? b : a;
-    const auto& q = pass ? a : b;
-    const double orient = signed_area2(p[0], p[1], p[2]) >= 0 ? 1 : -1;
-    for (int k = 0; k < 3; ++k) {
-      const Vec2& s = p[k];
-      const Vec2& e = p[(k + 1) % 3];
-      const double ex = e[0] - s[0], ey = e[1] - s[1];
-      const double len = std::hypot(ex, ey);
-      if (!(len > 0)) continue;
-      // Outward normal of p's edge k (p on the inner side).
-      const double nx = orient * ey / len, ny = -orient * ex / len;
-      double qmin = 1e300;
-      for (const Vec2& v : q) qmin = std::min(qmin, (v[0] - s[0]) * nx + (v[1] - s[1]) * ny);
-      if (qmin >= -tol) return true;
-    }
-  }
-  return false;
-}
-
-}  // namespace
-
 double separation(const std::array<Vec2, 3>& a, const std::array<Vec2, 3>& b) {
   double best = -std::numeric_limits<double>::infinity();
   for (int pass = 0; pass < 2; ++pass) {
@@ -57,6 +30,16 @@ double separation(const std::array<Vec2, 3>& a, const std::array<Vec2, 3>& b) {
   }
   return best;
 }
+
+namespace {
+
+// Interiors disjoint: some edge line of either triangle has the other one
+// (within tol) on its far side. Separating-axis theorem for convex polygons.
+bool interiors_disjoint(const std::array<Vec2, 3>& a, const std::array<Vec2, 3>& b, double tol) {
+  return separation(a, b) >= -tol;
+}
+
+}  // namespace
 
 size_t overlapping_pairs(const std::vector<std::array<Vec2, 3>>& tris, size_t max_pairs,
                          std::vector<std::pair<int, int>>* pairs) {

@@ -27,15 +27,20 @@ std::vector<Vec2> convex_hull(std::vector<Vec2> p) {
   return h;
 }
 
-double min_area_rotation(const std::vector<Vec2>& hull) {
-  // The minimal box has a side along a hull edge: try each edge direction
-  // (O(h²) on these small hulls; the calipers' answer without its bookkeeping).
+namespace {
+
+// The rotation that puts the hull's bounding box, taken along one of its
+// edge directions, at the lowest score(width, height), and that score;
+// `fallback` and +inf when no edge has a length. (The best box under these scores has a side along a
+// hull edge: O(h²) on these small hulls, the calipers' answer without its
+// bookkeeping.)
+struct EdgeFrame {
+  double angle, score;
+};
+template <class Score>
+EdgeFrame best_edge_rotation(const std::vector<Vec2>& hull, double fallback, Score score) {
   const size_t n = hull.size();
-  if (n < 3) {
-    if (n == 2) return -std::atan2(hull[1][1] - hull[0][1], hull[1][0] - hull[0][0]);
-    return 0;
-  }
-  double best = std::numeric_limits<double>::infinity(), best_angle = 0;
+  double best = std::numeric_limits<double>::infinity(), best_angle = fallback;
   for (size_t i = 0; i < n; ++i) {
     const Vec2& a = hull[i];
     const Vec2& b = hull[(i + 1) % n];
@@ -48,10 +53,22 @@ double min_area_rotation(const std::vector<Vec2>& hull) {
       lo_u = std::min(lo_u, u), hi_u = std::max(hi_u, u);
       lo_v = std::min(lo_v, v), hi_v = std::max(hi_v, v);
     }
-    const double area = (hi_u - lo_u) * (hi_v - lo_v);
-    if (area < best * (1 - 1e-12)) best = area, best_angle = -std::atan2(cy, cx);
+    const double sc = score(hi_u - lo_u, hi_v - lo_v);
+    if (sc < best * (1 - 1e-12)) best = sc, best_angle = -std::atan2(cy, cx);
   }
-  return best_angle;
+  return {best_angle, best};
+}
+
+}  // namespace
+
+double min_area_rotation(const std::vector<Vec2>& hull) {
+  // The minimal box has a side along a hull edge: try each edge direction.
+  const size_t n = hull.size();
+  if (n < 3) {
+    if (n == 2) return -std::atan2(hull[1][1] - hull[0][1], hull[1][0] - hull[0][0]);
+    return 0;
+  }
+  return best_edge_rotation(hull, 0.0, [](double w, double h) { return w * h; }).angle;
 }
 
 std::vector<double> candidate_rotations(const std::vector<Vec2>& hull) {
@@ -60,22 +77,8 @@ std::vector<double> candidate_rotations(const std::vector<Vec2>& hull) {
   if (n < 3) return out;
   // The box closest to a square (smallest longer side): best for a chart
   // that fills most of the atlas on its own.
-  double best = std::numeric_limits<double>::infinity(), best_angle = out[0];
-  for (size_t i = 0; i < n; ++i) {
-    const Vec2& a = hull[i];
-    const Vec2& b = hull[(i + 1) % n];
-    const double len = std::hypot(b[0] - a[0], b[1] - a[1]);
-    if (!(len > 0)) continue;
-    const double cx = (b[0] - a[0]) / len, cy = (b[1] - a[1]) / len;
-    double lo_u = 1e300, hi_u = -1e300, lo_v = 1e300, hi_v = -1e300;
-    for (const Vec2& p : hull) {
-      const double u = p[0] * cx + p[1] * cy, v = -p[0] * cy + p[1] * cx;
-      lo_u = std::min(lo_u, u), hi_u = std::max(hi_u, u);
-      lo_v = std::min(lo_v, v), hi_v = std::max(hi_v, v);
-    }
-    const double side = std::max(hi_u - lo_u, hi_v - lo_v);
-    if (side < best * (1 - 1e-12)) best = side, best_angle = -std::atan2(cy, cx);
-  }
+  const EdgeFrame square =
+      best_edge_rotation(hull, out[0], [](double w, double h) { return std::max(w, h); });
   // Also the 45° turn of the min-area box's frame (a box whose longer side
   // does not fit along the atlas fits along its diagonal).
   double lo_u = 1e300, hi_u = -1e300, lo_v = 1e300, hi_v = -1e300;
@@ -86,7 +89,7 @@ std::vector<double> candidate_rotations(const std::vector<Vec2>& hull) {
     lo_v = std::min(lo_v, v), hi_v = std::max(hi_v, v);
   }
   const double min_area_side = std::max(hi_u - lo_u, hi_v - lo_v);
-  if (best < min_area_side * (1 - 1e-9)) out.push_back(best_angle);
+  if (square.score < min_area_side * (1 - 1e-9)) out.push_back(square.angle);
   return out;
 }
 
