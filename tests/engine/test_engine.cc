@@ -244,6 +244,40 @@ TEST_CASE("greedy and sampled sequences are identical to the reference (f32)") {
   }
 }
 
+namespace {
+
+// Mesh i of the goldens through a session: max |difference| of the pointer
+// keys, decoder queries and logits (teacher-forced on the greedy tokens)
+// from the f32 golden, and whether greedy and seeded decoding give the
+// golden tokens.
+struct GoldenDeviation {
+  double keys, q, logits;
+  bool greedy_same, sampled_same;
+};
+GoldenDeviation deviation_from_golden(Session& s, int i, uint64_t seed, double temp) {
+  const GoldenPart g = golden_part(i);
+  const std::string p = "m" + std::to_string(i) + ".";
+  Recorder rec;
+  s.set_trace(rec.fn());
+  s.encode(g.input());
+  s.set_trace(nullptr);
+  GoldenDeviation d{};
+  d.keys = max_abs_diff(rec.data["keys"], gf(p + "keys"));
+  Forced f = teacher_forced(s, gi(p + "greedy.tokens"));
+  d.q = max_abs_diff(f.rec.data["q"], gf(p + "greedy.q"));
+  d.logits = max_abs_diff(f.logits, gf(p + "greedy.logits"));
+  seamgen::DecodeOptions o;
+  o.greedy = true;
+  d.greedy_same = s.decode(o).tokens == gi(p + "greedy.tokens");
+  o.greedy = false;
+  o.seed = seed;
+  o.temperature = temp;
+  d.sampled_same = s.decode(o).tokens == gi(p + "sampled.tokens");
+  return d;
+}
+
+}  // namespace
+
 TEST_CASE("bf16 weights: deviation from the f32 golden and sequences") {
   // Both routes to bf16: the bf16 file, and f32 weights rounded at load.
   seamgen::ModelOptions round;
@@ -254,29 +288,13 @@ TEST_CASE("bf16 weights: deviation from the f32 golden and sequences") {
   for (auto m : {model_bf16(), rounded}) {
     Session s(*m);
     for (int i = 0; i < n_meshes(); ++i) {
-      const GoldenPart g = golden_part(i);
-      const std::string p = "m" + std::to_string(i) + ".";
-      Recorder rec;
-      s.set_trace(rec.fn());
-      s.encode(g.input());
-      s.set_trace(nullptr);
-      const double ek = max_abs_diff(rec.data["keys"], gf(p + "keys"));
-      Forced f = teacher_forced(s, gi(p + "greedy.tokens"));
-      const double eq = max_abs_diff(f.rec.data["q"], gf(p + "greedy.q"));
-      const double el = max_abs_diff(f.logits, gf(p + "greedy.logits"));
-      seamgen::DecodeOptions o;
-      o.greedy = true;
-      const bool greedy_same = s.decode(o).tokens == gi(p + "greedy.tokens");
-      o.greedy = false;
-      o.seed = seed;
-      o.temperature = temp;
-      const bool sampled_same = s.decode(o).tokens == gi(p + "sampled.tokens");
+      const GoldenDeviation d = deviation_from_golden(s, i, seed, temp);
       std::printf("[parity bf16 %s] mesh %d keys %.2e q %.2e logits %.2e greedy %s sampled %s\n",
-                  m == rounded ? "rounded" : "file", i, ek, eq, el, greedy_same ? "same" : "DIFFERS",
-                  sampled_same ? "same" : "DIFFERS");
-      CHECK(el < 0.1);  // bf16 has 8 mantissa bits; logits of this model are O(10)
-      CHECK(greedy_same);
-      CHECK(sampled_same);
+                  m == rounded ? "rounded" : "file", i, d.keys, d.q, d.logits, d.greedy_same ? "same" : "DIFFERS",
+                  d.sampled_same ? "same" : "DIFFERS");
+      CHECK(d.logits < 0.1);  // bf16 has 8 mantissa bits; logits of this model are O(10)
+      CHECK(d.greedy_same);
+      CHECK(d.sampled_same);
     }
   }
 }
@@ -294,24 +312,10 @@ TEST_CASE("bf16 encoder products (EncoderMath::kBF16): deviation from the f32 go
     REQUIRE(m->encoder_math() == seamgen::EncoderMath::kBF16);
     Session s(*m);
     for (int i = 0; i < n_meshes(); ++i) {
-      const GoldenPart g = golden_part(i);
-      const std::string p = "m" + std::to_string(i) + ".";
-      Recorder rec;
-      s.set_trace(rec.fn());
-      s.encode(g.input());
-      s.set_trace(nullptr);
-      const double ek = max_abs_diff(rec.data["keys"], gf(p + "keys"));
-      Forced f = teacher_forced(s, gi(p + "greedy.tokens"));
-      const double el = max_abs_diff(f.logits, gf(p + "greedy.logits"));
-      seamgen::DecodeOptions o;
-      o.greedy = true;
-      const bool greedy_same = s.decode(o).tokens == gi(p + "greedy.tokens");
-      o.greedy = false;
-      o.seed = seed;
-      o.temperature = temp;
-      const bool sampled_same = s.decode(o).tokens == gi(p + "sampled.tokens");
+      const GoldenDeviation d = deviation_from_golden(s, i, seed, temp);
+      const double ek = d.keys, el = d.logits;
       std::printf("[parity bf16 encoder %s] mesh %d keys %.2e logits %.2e greedy %s sampled %s\n", file, i, ek, el,
-                  greedy_same ? "same" : "DIFFERS", sampled_same ? "same" : "DIFFERS");
+                  d.greedy_same ? "same" : "DIFFERS", d.sampled_same ? "same" : "DIFFERS");
       // Keys ~7e-3 and logits ~0.1 off (f32: 1e-4), so the sequences are
       // reported, not required (2026-12-14: model_bf16.sgw mesh 3 sampled
       // differs; EncoderMath::kBF16 is opt-in).
