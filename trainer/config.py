@@ -100,6 +100,7 @@ PRESETS = {
     "d96": dict(d=96, n_heads=4, n_dec_layers=2, d_p=96, sage_widths=[64, 96, 96]),
     "d128": dict(d=128, n_heads=4, n_dec_layers=3),
     "d128c": dict(d=128, n_heads=4, n_dec_layers=3, cues=1),
+    "d96c": dict(d=96, n_heads=4, n_dec_layers=2, d_p=96, sage_widths=[64, 96, 96], cues=1),
     "tinyc": dict(d=32, n_heads=2, n_dec_layers=1, ffn_mult=2, fourier_v=4, fourier_p=4,
                   d_p=32, sage_widths=[16, 32], n_vx_layers=1, n_points=32,
                   n_latents=4, n_pt_self_layers=1, chain_pos_max=32, dropout=0.0, cues=1,
