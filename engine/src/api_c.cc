@@ -11,6 +11,7 @@ namespace api = seamgen::api;
 
 struct seamgen_engine {
   std::unique_ptr<api::Engine> engine;
+  std::string summary;  // model_summary(), kept for seamgen_engine_summary
 };
 
 struct seamgen_result {
@@ -86,22 +87,43 @@ void seamgen_options_init(seamgen_options* o) {
   o->progress_user = nullptr;
   o->log = nullptr;
   o->log_user = nullptr;
+  o->max_patch_tris = d.max_patch_tris;
+}
+
+void seamgen_engine_options_init(seamgen_engine_options* o) {
+  if (!o) return;
+  const api::EngineOptions d;
+  o->weights_path = nullptr;
+  o->bf16_encoder = d.bf16_encoder;
 }
 
 seamgen_status seamgen_engine_create(const char* weights_path, seamgen_engine** out) {
+  seamgen_engine_options o;
+  seamgen_engine_options_init(&o);
+  o.weights_path = weights_path;
+  return seamgen_engine_create_with(&o, out);
+}
+
+seamgen_status seamgen_engine_create_with(const seamgen_engine_options* options, seamgen_engine** out) {
   if (!out) return fail(SEAMGEN_ERROR_INVALID_ARGUMENT, "out is NULL");
   try {
     api::EngineOptions eo;
-    if (weights_path) eo.weights_path = weights_path;
+    if (options) {
+      if (options->weights_path) eo.weights_path = options->weights_path;
+      eo.bf16_encoder = options->bf16_encoder != 0;
+    }
     auto h = std::make_unique<seamgen_engine>();
     const api::Error e = api::Engine::create(eo, &h->engine);
     if (e) return finish(e);
+    h->summary = h->engine->model_summary();
     *out = h.release();
     return SEAMGEN_OK;
   } catch (const std::bad_alloc&) {
     return fail(SEAMGEN_ERROR_INTERNAL, "out of memory");
   }
 }
+
+const char* seamgen_engine_summary(const seamgen_engine* engine) { return engine ? engine->summary.c_str() : ""; }
 
 void seamgen_engine_destroy(seamgen_engine* engine) { delete engine; }
 
@@ -152,6 +174,7 @@ seamgen_status seamgen_cut(const seamgen_engine* engine, const seamgen_mesh* mes
     o.keep_holes = options->keep_holes != 0;
     o.rotate_charts = options->rotate_charts != 0;
     o.compute_metrics = options->compute_metrics != 0;
+    o.max_patch_tris = options->max_patch_tris;
     if (options->progress) {
       const seamgen_progress_fn fn = options->progress;
       void* user = options->progress_user;

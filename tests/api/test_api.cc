@@ -591,6 +591,105 @@ TEST_CASE("the log sink gets the messages and nothing reaches stdout or stderr",
   }
 }
 
+// A cube [-1,1]^3 with every side an n x n grid of quads (each side its own
+// vertices; the engine welds the shared edges): 12 n^2 triangles.
+Soup grid_cube(int n) {
+  Soup s;
+  for (int a = 0; a < 3; ++a)
+    for (int sign : {-1, 1}) {
+      int u = (a + 1) % 3, v = (a + 2) % 3;
+      if (sign < 0) std::swap(u, v);  // u x v points outward
+      const uint32_t base = static_cast<uint32_t>(s.xyz.size() / 3);
+      for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) {
+          float p[3];
+          p[a] = static_cast<float>(sign);
+          p[u] = -1.f + 2.f * i / n;
+          p[v] = -1.f + 2.f * j / n;
+          s.xyz.insert(s.xyz.end(), {p[0], p[1], p[2]});
+        }
+      auto id = [&](int i, int j) { return base + static_cast<uint32_t>(j * (n + 1) + i); };
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i)
+          s.tris.insert(s.tris.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return s;
+}
+
+TEST_CASE("the C API's max_patch_tris and engine options reach the engine", "[api][c]") {
+  const Soup s = grid_cube(6);  // 432 triangles
+  api::CutOptions o;
+  o.seed = 2;
+  o.threads = 1;
+  o.max_patch_tris = 60;
+  const api::CutResult divided = cut_ok(s.input(), o);
+  o.max_patch_tris = 0;
+  const api::CutResult whole = cut_ok(s.input(), o);
+  REQUIRE(divided.source_seam_edges != whole.source_seam_edges);  // the option matters on this mesh
+
+  seamgen_engine_options eo;
+  seamgen_engine_options_init(&eo);
+  CHECK(eo.weights_path == nullptr);
+  CHECK(eo.bf16_encoder == 0);
+  seamgen_engine* eng = nullptr;
+  REQUIRE(seamgen_engine_create_with(&eo, &eng) == SEAMGEN_OK);
+  std::unique_ptr<api::Engine> cpp_f32;
+  REQUIRE(api::Engine::create({}, &cpp_f32).ok());
+  CHECK(std::string(seamgen_engine_summary(eng)) == cpp_f32->model_summary());
+  seamgen_mesh m;
+  seamgen_mesh_init(&m);
+  m.positions = s.xyz.data();
+  m.vertex_count = s.xyz.size() / 3;
+  m.indices = s.tris.data();
+  m.triangle_count = s.tris.size() / 3;
+  seamgen_options co;
+  seamgen_options_init(&co);
+  CHECK(co.max_patch_tris == api::CutOptions{}.max_patch_tris);
+  co.seed = 2;
+  co.threads = 1;
+  auto source_seams = [&](int max_patch_tris) {
+    co.max_patch_tris = max_patch_tris;
+    seamgen_result* r = nullptr;
+    REQUIRE(seamgen_cut(eng, &m, &co, &r) == SEAMGEN_OK);
+    size_t n = 0;
+    const uint32_t* e = seamgen_result_source_seam_edges(r, &n);
+    std::vector<uint32_t> out(e, e + 2 * n);
+    seamgen_result_destroy(r);
+    return out;
+  };
+  CHECK(source_seams(60) == divided.source_seam_edges);
+  CHECK(source_seams(0) == whole.source_seam_edges);
+  co.max_patch_tris = -1;
+  seamgen_result* none = nullptr;
+  CHECK(seamgen_cut(eng, &m, &co, &none) == SEAMGEN_ERROR_INVALID_ARGUMENT);
+  CHECK(std::string(seamgen_last_error()).find("max_patch_tris") != std::string::npos);
+  seamgen_engine_destroy(eng);
+
+  eo.bf16_encoder = 1;
+  REQUIRE(seamgen_engine_create_with(&eo, &eng) == SEAMGEN_OK);
+  api::EngineOptions ceo;
+  ceo.bf16_encoder = true;
+  std::unique_ptr<api::Engine> cpp_bf16;
+  REQUIRE(api::Engine::create(ceo, &cpp_bf16).ok());
+  CHECK(std::string(seamgen_engine_summary(eng)) == cpp_bf16->model_summary());
+  CHECK(std::string(seamgen_engine_summary(eng)).find("encoder=bf16") != std::string::npos);
+  api::CutResult cpp_r;
+  o.max_patch_tris = 60;
+  REQUIRE(cpp_bf16->cut(s.input(), o, &cpp_r).ok());
+  CHECK(source_seams(60) == cpp_r.source_seam_edges);
+  seamgen_engine_destroy(eng);
+
+  eo.bf16_encoder = 0;
+  eo.weights_path = "/nonexistent.sgw";
+  seamgen_engine* e2 = nullptr;
+  CHECK(seamgen_engine_create_with(&eo, &e2) == SEAMGEN_ERROR_IO);
+  CHECK(e2 == nullptr);
+  CHECK(seamgen_engine_create_with(nullptr, &e2) == SEAMGEN_OK);  // NULL options = defaults
+  CHECK(std::string(seamgen_engine_summary(e2)) == cpp_f32->model_summary());
+  seamgen_engine_destroy(e2);
+  CHECK(std::string(seamgen_engine_summary(nullptr)).empty());
+}
+
 TEST_CASE("per-component decoding equals generate_seams over the whole mesh whatever the threads", "[api]") {
   // Three parts: two cubes and an OBJ-style cube further out.
   Soup all;

@@ -59,6 +59,7 @@ int main(void) {
     printf("engine: %s\n", seamgen_last_error());
     return 1;
   }
+  printf("model: %s\n", seamgen_engine_summary(engine));
 
   seamgen_mesh_init(&mesh);
   mesh.positions = kCubePositions;

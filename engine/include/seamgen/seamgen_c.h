@@ -123,7 +123,15 @@ typedef struct seamgen_options {
   void* progress_user;          /* default NULL */
   seamgen_log_fn log;           /* default NULL: messages dropped */
   void* log_user;               /* default NULL */
+  int max_patch_tris;           /* default 2000: bigger parts are decoded in patches; 0 = never divide */
 } seamgen_options;
+
+/* Engine options (see seamgen::api::EngineOptions); fill with
+ * seamgen_engine_options_init, then change what you need. */
+typedef struct seamgen_engine_options {
+  const char* weights_path;     /* default NULL = the embedded default model */
+  int bf16_encoder;             /* default 0: f32 encoder (the reference numerics); 1 = bf16 products */
+} seamgen_engine_options;
 
 typedef struct seamgen_metrics {
   int charts;
@@ -167,8 +175,16 @@ SEAMGEN_C_API const char* seamgen_last_error(void);
 SEAMGEN_C_API void seamgen_mesh_init(seamgen_mesh* mesh);
 SEAMGEN_C_API void seamgen_options_init(seamgen_options* options);
 
+SEAMGEN_C_API void seamgen_engine_options_init(seamgen_engine_options* options);
+
 /* weights_path NULL or "" = the embedded default model. */
 SEAMGEN_C_API seamgen_status seamgen_engine_create(const char* weights_path, seamgen_engine** out);
+/* options NULL = defaults (as seamgen_engine_create(NULL, out)). */
+SEAMGEN_C_API seamgen_status seamgen_engine_create_with(const seamgen_engine_options* options,
+                                                        seamgen_engine** out);
+/* One line: the engine's model source and architecture (as the C++
+ * Engine::model_summary); valid until seamgen_engine_destroy. */
+SEAMGEN_C_API const char* seamgen_engine_summary(const seamgen_engine* engine);
 SEAMGEN_C_API void seamgen_engine_destroy(seamgen_engine* engine); /* NULL is fine */
 
 /* options NULL = defaults. *out is set only on success. */
