@@ -115,6 +115,21 @@ def val_parts(data, targets):
     return out
 
 
+def val_even(data, count):
+    """`count` validation parts evenly spaced over all of them (part
+    i * total // count in shard order, as bench/export_val_parts.py picks
+    them), relabelled like the engine numbers a part."""
+    import glob
+    from trainer.dataset import sample_from_json
+    lines = []
+    for fn in sorted(glob.glob(os.path.join(data, "samples-*.jsonl"))):
+        with open(fn) as f:
+            lines.extend(line for line in f if '"split":"val"' in line or '"split": "val"' in line)
+    lines = [l for l in lines if json.loads(l).get("split") == "val"]
+    count = min(count, len(lines))
+    return [first_use_order(sample_from_json(json.loads(lines[i * len(lines) // count]))) for i in range(count)]
+
+
 def step_bytes(path, t_mean):
     """Bytes a decode step reads: the decoder's per-step weights in their
     stored dtype (self-attention QKV/out, cross-attention Q/out, FFN, layer
@@ -165,6 +180,9 @@ def main(argv=None):
     ap.add_argument("--data", default=os.path.join(ROOT, "data", "dataset"),
                     help="dataset folder: validation parts near --sizes triangles (synthetic cylinders if absent)")
     ap.add_argument("--sizes", default="50,100,250,500,1000,2000")
+    ap.add_argument("--val-count", type=int, default=0,
+                    help="instead of --sizes: this many validation parts evenly spaced over the split "
+                         "(the parts bench/export_val_parts.py exports); prints the ratio distribution")
     ap.add_argument("--engine-encoder", choices=["f32", "bf16", "both"], default="f32",
                     help="engine encoder GEMMs (engine_runner --encoder): f32, bf16 products, or both "
                          "(bf16 columns added next to f32)")
@@ -190,8 +208,12 @@ def main(argv=None):
     rng = np.random.default_rng(3)
     meshes = []
     if os.path.isdir(a.data):
-        parts = val_parts(a.data, [int(x) for x in a.sizes.split(",")])
-        source = f"validation parts of {a.data}"
+        if a.val_count > 0:
+            parts = val_even(a.data, a.val_count)
+            source = f"{len(parts)} validation parts of {a.data}, evenly spaced over the split"
+        else:
+            parts = val_parts(a.data, [int(x) for x in a.sizes.split(",")])
+            source = f"validation parts of {a.data}"
     else:
         parts = [first_use_order(synthetic_sample(rng, i, around=(na, na + 1), rings=(nr, nr + 1)))
                  for i, (na, nr) in enumerate(SIZES)]
@@ -223,7 +245,8 @@ def main(argv=None):
     print(f"{'tris':>5} {'verts':>5} {'steps':>5} {'torch ms':>9} {'(cpu)':>7} {'engine ms':>9} {'(cpu)':>7} "
           f"{'enc ms':>7} {'ratio':>7} {'(cpu)':>7} {'torch ms/step':>13} {'eng ms/step':>11}  same chains" +
           (f" {'bf16 ms':>8} {'bf16 enc':>8} {'ratio':>7}  same" if eng16 else ""))
-    ratios, cratios, ratios16 = [], [], []
+    ratios, cratios, ratios16, rows = [], [], [], []
+    quiet = a.val_count > 20  # many parts: the distribution, not one line each
     for i, ((s, obj), e) in enumerate(zip(meshes, eng)):
         t_ms, t_cpu, out = torch_run(model, s, a.reps, a.sampled, a.seed)
         same = tokens_to_chains(out["tokens"]) == e["chains"]
@@ -231,14 +254,35 @@ def main(argv=None):
         ratios.append(ratio)
         cratios.append(cratio)
         steps = len(out["tokens"])
-        print(f"{len(s.faces):>5} {s.n:>5} {steps:>5} {t_ms:>9.1f} {t_cpu:>7.1f} {e['total_ms']:>9.2f} "
-              f"{e['cpu_ms']:>7.2f} {e['encode_ms']:>7.2f} {ratio:>6.1f}x {cratio:>6.1f}x "
-              f"{t_ms / max(steps, 1):>13.3f} {e['decode_ms'] / max(e['steps'], 1):>11.4f}  "
-              f"{'yes' if same else 'NO (steps %d vs %d)' % (steps, e['steps'])}" +
-              (f" {eng16[i]['total_ms']:>8.2f} {eng16[i]['encode_ms']:>8.2f} {t_ms / eng16[i]['total_ms']:>6.1f}x  "
-               f"{'yes' if tokens_to_chains(out['tokens']) == eng16[i]['chains'] else 'NO'}" if eng16 else ""))
+        rows.append((len(s.faces), t_ms, e["total_ms"], same, eng16[i]["total_ms"] if eng16 else None))
+        if not quiet:
+            print(f"{len(s.faces):>5} {s.n:>5} {steps:>5} {t_ms:>9.1f} {t_cpu:>7.1f} {e['total_ms']:>9.2f} "
+                  f"{e['cpu_ms']:>7.2f} {e['encode_ms']:>7.2f} {ratio:>6.1f}x {cratio:>6.1f}x "
+                  f"{t_ms / max(steps, 1):>13.3f} {e['decode_ms'] / max(e['steps'], 1):>11.4f}  "
+                  f"{'yes' if same else 'NO (steps %d vs %d)' % (steps, e['steps'])}" +
+                  (f" {eng16[i]['total_ms']:>8.2f} {eng16[i]['encode_ms']:>8.2f} {t_ms / eng16[i]['total_ms']:>6.1f}x  "
+                   f"{'yes' if tokens_to_chains(out['tokens']) == eng16[i]['chains'] else 'NO'}" if eng16 else ""))
         if eng16:
             ratios16.append(t_ms / eng16[i]["total_ms"])
+    if quiet:
+        def dist(col, name):
+            rs = sorted(r[1] / r[col] for r in rows)
+            q = lambda f: rs[min(len(rs) - 1, int(f * len(rs)))]
+            tot = sum(r[1] for r in rows) / sum(r[col] for r in rows)
+            print(f"{name}: {len(rs)} parts, ratio min {rs[0]:.1f}x, p10 {q(0.1):.1f}x, median {q(0.5):.1f}x, "
+                  f"p90 {q(0.9):.1f}x, max {rs[-1]:.1f}x; {sum(x >= 30 for x in rs)}/{len(rs)} parts >= 30x; "
+                  f"total time torch {sum(r[1] for r in rows) / 1e3:.2f} s / engine {sum(r[col] for r in rows) / 1e3:.3f} s "
+                  f"= {tot:.1f}x")
+            for lo, hi in ((0, 100), (100, 250), (250, 500), (500, 1000), (1000, 10 ** 9)):
+                b = [r for r in rows if lo < r[0] <= hi]
+                if b:
+                    bs = sorted(r[1] / r[col] for r in b)
+                    print(f"   {lo + 1}-{hi if hi < 10 ** 9 else 'max'} triangles: {len(b)} parts, median "
+                          f"{bs[len(bs) // 2]:.1f}x, min {bs[0]:.1f}x, {sum(x >= 30 for x in bs)} >= 30x")
+        dist(2, "engine f32 encoder")
+        if eng16:
+            dist(4, "engine bf16 encoder")
+        print(f"same chains as torch: {sum(r[3] for r in rows)}/{len(rows)}")
     print(f"wall ratio: min {min(ratios):.1f}x, median {statistics.median(ratios):.1f}x, max {max(ratios):.1f}x; "
           f"CPU ratio: min {min(cratios):.1f}x, median {statistics.median(cratios):.1f}x (target >= 30x)")
     if eng16:
@@ -247,6 +291,7 @@ def main(argv=None):
     # decode step vs the bandwidth bound
     print("decode step vs bandwidth: bytes read per step (weights in their stored dtype + KV cache at the "
           "mean position) / measured bandwidth for that working set")
+    over = []
     for (s, obj), e in zip(meshes, eng):
         t_mean = max(e["steps"], 1) // 2
         nb = step_bytes(path, t_mean)
@@ -254,8 +299,14 @@ def main(argv=None):
         g = (fit[0] if fit else bw[-1])["gb_s"]
         bound_ms = nb / (g * 1e9) * 1e3
         step_ms = e["decode_ms"] / max(e["steps"], 1)
-        print(f"{len(s.faces):>5} tris: {nb / 1024:.0f} KiB/step at {g:.0f} GB/s -> bound {1000 * bound_ms:.1f} us; "
-              f"engine {1000 * step_ms:.1f} us/step = {step_ms / bound_ms:.2f}x the bound (target <= 2x)")
+        over.append(step_ms / bound_ms)
+        if not quiet:
+            print(f"{len(s.faces):>5} tris: {nb / 1024:.0f} KiB/step at {g:.0f} GB/s -> bound {1000 * bound_ms:.1f} us; "
+                  f"engine {1000 * step_ms:.1f} us/step = {step_ms / bound_ms:.2f}x the bound (target <= 2x)")
+    if quiet:
+        over.sort()
+        print(f"engine step / bound over {len(over)} parts: median {over[len(over) // 2]:.2f}x, max {over[-1]:.2f}x "
+              f"(target <= 2x)")
     return 0
 
 
