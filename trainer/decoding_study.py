@@ -93,6 +93,7 @@ def main(argv=None):
     ap.add_argument("--tune-n", type=int, default=500)
     ap.add_argument("--tune-exclude", default=None)
     ap.add_argument("--out", default="")
+    ap.add_argument("--dump", default="", help="also write every candidate (JSON) here")
     a = ap.parse_args(argv)
 
     import torch
@@ -118,7 +119,7 @@ def main(argv=None):
     temps = [float(x) for x in a.temps.split(",") if x]
     log(f"{len(parts)} parts, dihedral threshold {thr} (train F1 {thr_f1:.3f}), temps {temps}, k {a.k}")
 
-    methods = {}
+    methods, dump = {}, []
     add = lambda name, rec: methods.setdefault(name, []).append(rec)
     for i, s in enumerate(parts):
         ef = mesh_edge_faces(s.faces)
@@ -139,12 +140,16 @@ def main(argv=None):
                               "n": len(toks), "chains": len(chains_from_tokens(toks)),
                               "dih": f1_sets(E, dih)})
         rec = lambda c: record(c["E"], gt, s.faces, ef, gtc, c["chains"])
+        if a.dump:
+            dump.append({"id": s.id, "source": s.source, "gt_charts": gtc, "gt": sorted(gt),
+                         "cands": [{k: (sorted(v) if k == "E" else v) for k, v in c.items()} for c in cands]})
         greedy = cands[0]
         add("greedy", rec(greedy))
         groups = [(f"T={T:g}", [c for c in cands if c["T"] == T]) for T in temps]
+        groups += [(f"greedy + T={T:g}", [greedy] + [c for c in cands if c["T"] == T]) for T in temps]
         groups.append(("greedy + all samples", cands))
         for g, cs in groups:
-            if g != "greedy + all samples":
+            if not g.startswith("greedy"):
                 add(f"{g}: first sample", rec(cs[0]))
             add(f"{g}: oracle best of {len(cs)}", rec(max(cs, key=lambda c: f1_sets(c["E"], gt))))
             mbr = lambda c: sum(f1_sets(c["E"], o["E"]) for o in cs if o is not c)
@@ -190,6 +195,10 @@ def main(argv=None):
         lines.append(f"| {bold}{name}{bold} | {m['f1']:.3f} | {m['precision']:.3f} | {m['recall']:.3f} | "
                      f"{m['part_f1']:.3f} | {m['mae']:.2f} | {m['charts']:.2f} ({m['gt_charts']:.2f}) |")
     text = "\n".join(lines) + "\n"
+    if a.dump:
+        import json
+        with open(a.dump, "w") as f:
+            json.dump(dump, f)
     if a.out:
         with open(a.out, "w") as f:
             f.write(text)
