@@ -591,6 +591,17 @@ TEST_CASE("the log sink gets the messages and nothing reaches stdout or stderr",
   }
 }
 
+// The soup as the C API's mesh (packed float positions, uint32 indices).
+seamgen_mesh c_mesh(const Soup& s) {
+  seamgen_mesh m;
+  seamgen_mesh_init(&m);
+  m.positions = s.xyz.data();
+  m.vertex_count = s.xyz.size() / 3;
+  m.indices = s.tris.data();
+  m.triangle_count = s.tris.size() / 3;
+  return m;
+}
+
 // A cube [-1,1]^3 with every side an n x n grid of quads (each side its own
 // vertices; the engine welds the shared edges): 12 n^2 triangles.
 Soup grid_cube(int n) {
@@ -636,12 +647,7 @@ TEST_CASE("the C API's max_patch_tris and engine options reach the engine", "[ap
   std::unique_ptr<api::Engine> cpp_f32;
   REQUIRE(api::Engine::create({}, &cpp_f32).ok());
   CHECK(std::string(seamgen_engine_summary(eng)) == cpp_f32->model_summary());
-  seamgen_mesh m;
-  seamgen_mesh_init(&m);
-  m.positions = s.xyz.data();
-  m.vertex_count = s.xyz.size() / 3;
-  m.indices = s.tris.data();
-  m.triangle_count = s.tris.size() / 3;
+  seamgen_mesh m = c_mesh(s);
   seamgen_options co;
   seamgen_options_init(&co);
   CHECK(co.max_patch_tris == api::CutOptions{}.max_patch_tris);
@@ -738,12 +744,7 @@ TEST_CASE("the C API agrees with the C++ API", "[api][c]") {
 
   seamgen_engine* eng = nullptr;
   REQUIRE(seamgen_engine_create(nullptr, &eng) == SEAMGEN_OK);
-  seamgen_mesh m;
-  seamgen_mesh_init(&m);
-  m.positions = s.xyz.data();
-  m.vertex_count = s.xyz.size() / 3;
-  m.indices = s.tris.data();
-  m.triangle_count = s.tris.size() / 3;
+  seamgen_mesh m = c_mesh(s);
   seamgen_options co;
   seamgen_options_init(&co);
   // The defaults are the C++ defaults.
