@@ -3,6 +3,7 @@ the same weights and meshes, greedy (or --sampled), one thread each.
 
     /usr/bin/python3 bench/vs_pytorch.py [--build build-engine] [--model M.sgw | --ckpt C.pt]
                                          [--preset d128] [--reps 3] [--engine-encoder f32|bf16|both]
+                                         [--sizes 50,100,... | --val-count N]
 
 Without --model/--ckpt a freshly initialised model of --preset (default d128,
 the trainer's default size) is exported; with random weights the sequences
@@ -13,7 +14,9 @@ targets). Timed on both sides: surface points + features + encode + decode
 of the whole mesh (not file loading). The PyTorch side is
 trainer.sampler.generate (KV cache, torch.set_num_threads(1)); the engine side
 is generate_seams with threads = 1. Prints per-mesh times, ratios, and whether
-the two produced the same chains (vertex ids of the OBJ).
+the two produced the same chains (vertex ids of the OBJ). With --val-count N
+the meshes are N validation parts evenly spaced over the split and, above 20
+parts, the ratio distribution is printed instead of one line per mesh.
 """
 
 import argparse
