@@ -21,6 +21,35 @@ import os
 import sys
 
 
+def evenly_spaced(dataset, split, count):
+    """(total, samples): the `split` parts of `dataset` (samples-*.jsonl,
+    files in sorted order, lines in file order), `count` of them evenly
+    spaced (part i * total // count for i = 0..count-1), parsed. Two passes
+    over the raw lines; only the chosen ones are parsed."""
+    shards = sorted(glob.glob(os.path.join(dataset, "samples-*.jsonl")))
+    if not shards:
+        sys.exit(f"export_val_parts: no samples-*.jsonl in {dataset}")
+
+    def split_lines():
+        for shard in shards:
+            with open(shard) as f:
+                for line in f:
+                    # Cheap pre-filter on the raw line; the parsed field decides.
+                    if f'"split":"{split}"' in line or f'"split": "{split}"' in line:
+                        yield line
+
+    total = sum(1 for _ in split_lines())
+    count = min(count, total)
+    wanted = {i * total // count for i in range(count)} if count else set()
+    chosen = []
+    for i, line in enumerate(split_lines()):
+        if i in wanted:
+            s = json.loads(line)
+            if s.get("split") == split:
+                chosen.append(s)
+    return total, chosen
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--dataset", default="data/dataset", help="folder with samples-*.jsonl")
@@ -29,31 +58,12 @@ def main():
     ap.add_argument("--split", default="val", help="which split to export")
     args = ap.parse_args()
 
-    shards = sorted(glob.glob(os.path.join(args.dataset, "samples-*.jsonl")))
-    if not shards:
-        sys.exit(f"export_val_parts: no samples-*.jsonl in {args.dataset}")
-
-    def split_lines():
-        for shard in shards:
-            with open(shard) as f:
-                for line in f:
-                    # Cheap pre-filter on the raw line; the parsed field decides.
-                    if f'"split":"{args.split}"' in line or f'"split": "{args.split}"' in line:
-                        yield line
-
-    total = sum(1 for _ in split_lines())
-    count = min(args.count, total)
-    wanted = {i * total // count for i in range(count)} if count else set()
+    total, chosen = evenly_spaced(args.dataset, args.split, args.count)
     os.makedirs(args.out, exist_ok=True)
     n = 0
     tris = 0
     with open(os.path.join(args.out, "index.jsonl"), "w") as index:
-        for i, line in enumerate(split_lines()):
-            if i not in wanted:
-                continue
-            s = json.loads(line)
-            if s.get("split") != args.split:
-                continue
+        for s in chosen:
             name = f"val-{n:04d}.obj"
             with open(os.path.join(args.out, name), "w") as obj:
                 obj.write(f"# {s['id']}\n")

@@ -119,18 +119,11 @@ def val_parts(data, targets):
 
 
 def val_even(data, count):
-    """`count` validation parts evenly spaced over all of them (part
-    i * total // count in shard order, as bench/export_val_parts.py picks
-    them), relabelled like the engine numbers a part."""
-    import glob
+    """`count` validation parts evenly spaced over all of them, the parts
+    bench/export_val_parts.py exports, relabelled like the engine numbers a part."""
+    from bench.export_val_parts import evenly_spaced
     from trainer.dataset import sample_from_json
-    lines = []
-    for fn in sorted(glob.glob(os.path.join(data, "samples-*.jsonl"))):
-        with open(fn) as f:
-            lines.extend(line for line in f if '"split":"val"' in line or '"split": "val"' in line)
-    lines = [l for l in lines if json.loads(l).get("split") == "val"]
-    count = min(count, len(lines))
-    return [first_use_order(sample_from_json(json.loads(lines[i * len(lines) // count]))) for i in range(count)]
+    return [first_use_order(sample_from_json(d)) for d in evenly_spaced(data, "val", count)[1]]
 
 
 def step_bytes(path, t_mean):
