@@ -42,27 +42,23 @@ import time
 import numpy as np
 
 from trainer.evaluate import (chains_from_tokens, count_charts, dihedral_angles, dihedral_seams,
-                              load_split, mesh_edge_faces, seam_edges, select_stratified,
-                              tune_threshold)
+                              edge_counts, load_split, mesh_edge_faces, prf, seam_edges,
+                              select_stratified, tune_threshold)
 
 
 def f1_sets(a, b):
-    if not a and not b:
-        return 1.0
-    return 2 * len(a & b) / max(len(a) + len(b), 1)
+    return prf(*edge_counts(a, b))[2]
 
 
 def record(edges, gt, faces, ef, gt_charts, chains=0):
-    return {"tp": len(edges & gt), "n_pred": len(edges), "n_gt": len(gt), "f1": f1_sets(edges, gt),
+    tp, npred, ngt = edge_counts(edges, gt)
+    return {"tp": tp, "n_pred": npred, "n_gt": ngt, "f1": prf(tp, npred, ngt)[2],
             "charts": count_charts(faces, edges, ef), "gt_charts": gt_charts, "chains": chains}
 
 
 def summarize(recs):
-    tp = sum(r["tp"] for r in recs)
-    npred = sum(r["n_pred"] for r in recs)
-    ngt = sum(r["n_gt"] for r in recs)
-    p, r = tp / max(npred, 1), tp / max(ngt, 1)
-    return {"f1": 2 * p * r / max(p + r, 1e-12), "precision": p, "recall": r,
+    p, r, f = prf(sum(x["tp"] for x in recs), sum(x["n_pred"] for x in recs), sum(x["n_gt"] for x in recs))
+    return {"f1": f, "precision": p, "recall": r,
             "mae": statistics.fmean(abs(x["charts"] - x["gt_charts"]) for x in recs),
             "part_f1": statistics.fmean(x["f1"] for x in recs),
             "charts": statistics.fmean(x["charts"] for x in recs),
