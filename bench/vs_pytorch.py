@@ -155,7 +155,7 @@ def torch_run(model, s, reps, sampled=False, seed=0):
     for k in range(reps + 1):  # the first run warms up (allocator, caches) and is not counted
         t0, c0 = time.perf_counter(), time.process_time()
         pts = sample_surface_pcg(s.positions, s.faces, model.cfg.n_points, seed)  # as generate_seams: one seed
-        out = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, seed=seed,
+        out = generate(model, single_batch(s, pts, bool(model.cfg.vert_cues)), s.n, s.ring_offsets, s.ring, seed=seed,
                        temperature=0.1, greedy=not sampled, faces=s.faces, positions=s.positions)
         if k > 0:
             times.append(1000 * (time.perf_counter() - t0))

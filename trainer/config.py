@@ -34,6 +34,9 @@ class ModelConfig:
     cues: int = 0
     cue_hidden: int = 32
     cue_dim: int = 16
+    # per-vertex crease features appended to the vertex stream's raw input
+    # (trainer/cues.py vertex_cue_features; 0 = (position, normal) only)
+    vert_cues: int = 0
     # decoding: [EOC]/[EOS] compete with the vertex group as a whole (trainer/sampler.py draw_grouped)
     group_stop: int = 0
     eoc_bias: float = 0.0        # with group_stop: log-odds shift of [EOC] / [EOS] (tuned on training parts)
@@ -80,6 +83,7 @@ class TrainConfig:
     aug_tilt_deg: float = 5.0
     aug_scale: float = 0.1        # uniform scale in [1 - s, 1 + s]
     aug_jitter: float = 0.003     # Gaussian sigma on unit-box positions
+    aug_aniso: float = 0.0        # per-axis scale in [1 - a, 1 + a] before the unit-box fit
     aug_permute: bool = True
     patience: int = 8             # epochs without val improvement before stop
     max_hours: float = 0.0        # 0 = no wall-clock cap (hard stop)
@@ -100,6 +104,7 @@ PRESETS = {
     "d96": dict(d=96, n_heads=4, n_dec_layers=2, d_p=96, sage_widths=[64, 96, 96]),
     "d128": dict(d=128, n_heads=4, n_dec_layers=3),
     "d128c": dict(d=128, n_heads=4, n_dec_layers=3, cues=1),
+    "d128cv": dict(d=128, n_heads=4, n_dec_layers=3, cues=1, vert_cues=1),
     "d96c": dict(d=96, n_heads=4, n_dec_layers=2, d_p=96, sage_widths=[64, 96, 96], cues=1),
     "tinyc": dict(d=32, n_heads=2, n_dec_layers=1, ffn_mult=2, fourier_v=4, fourier_p=4,
                   d_p=32, sage_widths=[16, 32], n_vx_layers=1, n_points=32,

@@ -221,6 +221,24 @@ class CueState:
         self.visited[w] = True
 
 
+N_VERT_CUES = 4
+
+
+def vertex_cue_features(positions, faces, ring_offsets, ring):
+    """[N, 4] float64 per-vertex crease features for the vertex stream (model
+    config `vert_cues = 1`): maxth(v), sdeg(v) / 4, bnd(v) and the signed
+    sharp degree ssdeg(v) / 4, where ssdeg(v) = sum over v's ring edges of
+    sign_e * sharp(theta_e) (concave creases count negative)."""
+    tb = CueTables(positions, faces, ring_offsets, ring)
+    n = tb.n
+    e_sg = np.where(tb.ring_eid >= 0, tb.sign[tb.ring_eid] * tb.sharp[tb.ring_eid], 0.0) \
+        if len(tb.ring_eid) else np.zeros(0)
+    ssdeg = np.zeros(n)
+    src = np.repeat(np.arange(n), tb.ro[1:] - tb.ro[:-1])
+    np.add.at(ssdeg, src, e_sg)
+    return np.stack([tb.maxth, tb.sdeg / 4.0, tb.vbnd, ssdeg / 4.0], axis=1)
+
+
 def sequence_cues(positions, faces, ring_offsets, ring, tokens, n_vertices=None):
     """Teacher-forced cue pairs for one sequence: (t, cand, features) arrays
     over every step t and every allowed candidate at that step."""

@@ -284,6 +284,7 @@ class AugConfig:
     permute: bool = True
     start_rule: str = "reapply"    # "reapply" | "keep"
     eos_rule: str = "chain"        # "chain" | "start" (see join_chains)
+    aniso: float = 0.0             # per-axis scale in [1 - a, 1 + a] (before the unit-box fit)
 
 
 def augment(s: Sample, rng: np.random.Generator, cfg: AugConfig) -> Sample:
@@ -296,7 +297,10 @@ def augment(s: Sample, rng: np.random.Generator, cfg: AugConfig) -> Sample:
         ax = np.array([math.cos(phi), 0.0, math.sin(phi)])
         tilt = min(abs(rng.normal(0, cfg.tilt_deg)), 3 * cfg.tilt_deg)
         R = rotation_axis(ax, math.radians(tilt)) @ R
-    pos = normalize_unit_box(pos @ R.T)
+    pos = pos @ R.T
+    if cfg.aniso > 0:
+        pos = pos * rng.uniform(1 - cfg.aniso, 1 + cfg.aniso, size=3)
+    pos = normalize_unit_box(pos)
     if cfg.scale > 0:
         pos = pos * rng.uniform(1 - cfg.scale, 1 + cfg.scale)
     tokens = s.tokens
@@ -324,8 +328,11 @@ def build_allowed(s: Sample, cmax: int):
     return m
 
 
-def collate(samples: List[Sample], points: List[np.ndarray], cues: bool = False):
+def collate(samples: List[Sample], points: List[np.ndarray], cues: bool = False,
+            vert_cues: bool = False):
     """List of samples (+ their [Np, 6] point clouds) -> dict of tensors.
+    With `vert_cues`, "vx" has the crease features of trainer/cues.py
+    vertex_cue_features after (position, normal): [V, 6 + N_VERT_CUES].
     With `cues`, also the teacher-forced cue pairs (trainer/cues.py):
     cue_b, cue_t, cue_c [P] and cue_f [P, 16] for every allowed candidate."""
     B = len(samples)
@@ -335,7 +342,11 @@ def collate(samples: List[Sample], points: List[np.ndarray], cues: bool = False)
     vx, vb, vl, es, ed, deg = [], [], [], [], [], []
     off = 0
     for b, s in enumerate(samples):
-        vx.append(np.concatenate([s.positions, s.normals], axis=1))
+        cols = [s.positions, s.normals]
+        if vert_cues:
+            from trainer.cues import vertex_cue_features
+            cols.append(vertex_cue_features(s.positions, s.faces, s.ring_offsets, s.ring))
+        vx.append(np.concatenate(cols, axis=1))
         vb.append(np.full(s.n, b))
         vl.append(np.arange(s.n))
         d = s.ring_offsets[1:] - s.ring_offsets[:-1]
@@ -387,11 +398,12 @@ def collate(samples: List[Sample], points: List[np.ndarray], cues: bool = False)
     }
 
 
-def single_batch(s: Sample, points: np.ndarray):
+def single_batch(s: Sample, points: np.ndarray, vert_cues: bool = False):
     """Encoder inputs for one mesh (no targets needed), for the sampler
-    (the sampler computes cue features itself, step by step)."""
+    (the sampler computes the pointer's cue features itself, step by step)."""
     b = collate([Sample(s.id, s.source, s.split, s.positions, s.normals, s.faces,
-                        s.ring_offsets, s.ring, np.array([EOS]), s.family)], [points])
+                        s.ring_offsets, s.ring, np.array([EOS]), s.family)], [points],
+                vert_cues=vert_cues)
     return b
 
 

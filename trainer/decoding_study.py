@@ -124,7 +124,8 @@ def main(argv=None):
         ang = dihedral_angles(s.positions, s.faces, ef)
         dih = dihedral_seams(ang, thr)
         add("dihedral", record(dih, gt, s.faces, ef, gtc))
-        b = single_batch(s, sample_surface_pcg(s.positions, s.faces, model.cfg.n_points, 1))
+        b = single_batch(s, sample_surface_pcg(s.positions, s.faces, model.cfg.n_points, 1),
+                         bool(model.cfg.vert_cues))
         cands = []
         for T in [0.0] + temps:
             for k in range(1 if T == 0 else a.k):

@@ -755,7 +755,7 @@ def main(argv=None):
     def run_model(greedy):
         def fn(s):
             pts = sample_surface_pcg(s.positions, s.faces, n_points, a.seed)
-            r = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=s.positions, seed=a.seed,
+            r = generate(model, single_batch(s, pts, bool(model.cfg.vert_cues)), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=s.positions, seed=a.seed,
                          temperature=a.temperature, greedy=greedy)
             return r["tokens"]
         return fn

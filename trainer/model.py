@@ -219,7 +219,11 @@ class SeamModel(nn.Module):
         assert d % H == 0 and (d // H) % 2 == 0
         # vertex stream
         self.vert_fourier = Fourier(cfg.fourier_v, cfg.fourier_sigma_v, fourier_seed)
-        self.vert_mlp1 = nn.Linear(self.vert_fourier.out_dim, cfg.d_p)
+        n_extra = 0
+        if cfg.vert_cues:
+            from trainer.cues import N_VERT_CUES
+            n_extra = N_VERT_CUES
+        self.vert_mlp1 = nn.Linear(self.vert_fourier.out_dim + n_extra, cfg.d_p)
         self.vert_mlp2 = nn.Linear(cfg.d_p, cfg.d_p)
         widths = [cfg.d_p] + list(cfg.sage_widths)
         self.sage = nn.ModuleList([SAGELayer(widths[i], widths[i + 1], eps)
@@ -254,8 +258,12 @@ class SeamModel(nn.Module):
 
     # ----------------------------------------------------------------- encoders
     def encode_vertices(self, vx, edge_src, edge_dst, inv_deg):
-        """vx: [V, 6] (all vertices of the batch, flattened) -> h: [V, d] (before fusion)."""
-        p = self.vert_mlp2(F.gelu(self.vert_mlp1(self.vert_fourier(vx))))
+        """vx: [V, 6 (+ N_VERT_CUES with cfg.vert_cues)] (all vertices of the batch,
+        flattened) -> h: [V, d] (before fusion)."""
+        f = self.vert_fourier(vx[:, :6])
+        if self.cfg.vert_cues:
+            f = torch.cat([f, vx[:, 6:]], dim=-1)
+        p = self.vert_mlp2(F.gelu(self.vert_mlp1(f)))
         h = p
         for layer in self.sage:
             h = layer(h, edge_src, edge_dst, inv_deg)

@@ -209,7 +209,7 @@ def main(argv=None):
     n_steps, t0 = 0, time.time()
     for s in val[:a.n]:
         pts = sample_surface_pcg(s.positions, s.faces, model.cfg.n_points, a.seed)
-        r = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=s.positions, seed=a.seed,
+        r = generate(model, single_batch(s, pts, bool(model.cfg.vert_cues)), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=s.positions, seed=a.seed,
                      temperature=a.temperature, greedy=a.greedy)
         n_steps += len(r["tokens"])
         gt = set(frozenset(e) for c in tokens_to_chains(s.tokens.tolist()) for e in zip(c, c[1:]))

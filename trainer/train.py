@@ -90,9 +90,9 @@ def source_probabilities(samples, tc: TrainConfig):
 _PREP = {}   # per process: samples, aug config, n_points
 
 
-def _init_worker(samples, aug, n_points, cues=False):
+def _init_worker(samples, aug, n_points, cues=False, vert_cues=False):
     torch.set_num_threads(1)
-    _PREP.update(samples=samples, aug=aug, n_points=n_points, cues=cues)
+    _PREP.update(samples=samples, aug=aug, n_points=n_points, cues=cues, vert_cues=vert_cues)
 
 
 def prepare_batch(job):
@@ -101,7 +101,7 @@ def prepare_batch(job):
     rng = np.random.default_rng(seed)
     ss = [augment(_PREP["samples"][k], rng, _PREP["aug"]) for k in idx]
     pts = [sample_surface_numpy(s.positions, s.faces, _PREP["n_points"], rng) for s in ss]
-    b = collate(ss, pts, cues=_PREP.get("cues", False))
+    b = collate(ss, pts, cues=_PREP.get("cues", False), vert_cues=_PREP.get("vert_cues", False))
     b["ids"] = [s.id for s in ss]
     return b
 
@@ -111,12 +111,12 @@ class BatchMaker:
     spawned processes that live for the whole run (spawn, not fork: forking a
     process whose OpenMP pool is running can hang the child)."""
 
-    def __init__(self, samples, aug, n_points, workers, cues=False):
-        _PREP.update(samples=samples, aug=aug, n_points=n_points, cues=cues)
+    def __init__(self, samples, aug, n_points, workers, cues=False, vert_cues=False):
+        _PREP.update(samples=samples, aug=aug, n_points=n_points, cues=cues, vert_cues=vert_cues)
         self.pool = None
         if workers > 0:
             self.pool = mp.get_context("spawn").Pool(
-                workers, initializer=_init_worker, initargs=(samples, aug, n_points, cues))
+                workers, initializer=_init_worker, initargs=(samples, aug, n_points, cues, vert_cues))
 
     def stream(self, jobs, prefetch=6):
         """Yield the prepared batches in order, at most `prefetch` ahead."""
@@ -158,7 +158,8 @@ def evaluate(model, val, val_points, batch_size):
     order = sorted(range(len(val)), key=lambda i: (val[i].n, len(val[i].tokens)))
     for i in range(0, len(order), batch_size):
         idx = order[i:i + batch_size]
-        b = collate([val[k] for k in idx], [val_points[k] for k in idx], cues=bool(model.cfg.cues))
+        b = collate([val[k] for k in idx], [val_points[k] for k in idx], cues=bool(model.cfg.cues),
+                    vert_cues=bool(model.cfg.vert_cues))
         logits = model(b)
         tg = b["targets"]
         valid = tg >= 0
@@ -246,10 +247,11 @@ def train(tc: TrainConfig, mc: ModelConfig, train_set, val_set, log, resume=Fals
     log(f"stored chain starts matching the lexicographic start rule: "
         f"{sum(a for a, _ in agree)}/{sum(b for _, b in agree)}")
     aug = AugConfig(tc.aug_rotate, tc.aug_tilt_deg, tc.aug_scale, tc.aug_jitter, tc.aug_permute,
-                    tc.start_rule, tc.eos_rule)
+                    tc.start_rule, tc.eos_rule, tc.aug_aniso)
     vrng = np.random.default_rng(12345)
     val_points = [sample_surface_numpy(s.positions, s.faces, mc.n_points, vrng) for s in val_set]
-    maker = BatchMaker(train_set, aug, mc.n_points, tc.data_workers, cues=bool(mc.cues))
+    maker = BatchMaker(train_set, aug, mc.n_points, tc.data_workers, cues=bool(mc.cues),
+                       vert_cues=bool(mc.vert_cues))
     steps_per_epoch = math.ceil(len(train_set) / tc.batch_size)
     n_epochs = state.get("planned_epochs") or tc.epochs
     total_steps = steps_per_epoch * n_epochs

@@ -90,6 +90,47 @@ class CueTableTests(unittest.TestCase):
         self.assertAlmostEqual(tb.sdeg[4], 1.0, places=12)
 
 
+class VertexCueTests(unittest.TestCase):
+    """vertex_cue_features (model config vert_cues): each box corner meets
+    three 90-degree creases and its square diagonals."""
+
+    def test_box_corners(self):
+        P, F, ro, ring = box()
+        f = cues.vertex_cue_features(P, F, ro, ring)
+        self.assertEqual(f.shape, (8, cues.N_VERT_CUES))
+        self.assertTrue(np.allclose(f[:, 0], 0.5))          # max theta / pi
+        self.assertTrue(np.allclose(f[:, 1], 3 / 4))        # three sharp edges / 4
+        self.assertTrue(np.all(f[:, 2] == 0))               # closed
+        self.assertTrue(np.allclose(f[:, 3], 3 / 4))        # all convex
+        P, F, ro, ring = box(inward=True)
+        g = cues.vertex_cue_features(P, F, ro, ring)
+        self.assertTrue(np.allclose(g[:, :3], f[:, :3]))
+        self.assertTrue(np.allclose(g[:, 3], -3 / 4))       # concave counts negative
+        P, F, ro, ring = box(open_top=True)
+        h = cues.vertex_cue_features(P, F, ro, ring)
+        self.assertEqual(h[4, 2], 1.0)                      # top rim vertex
+        self.assertEqual(h[0, 2], 0.0)
+        self.assertAlmostEqual(h[4, 1], 1 / 4, places=12)   # one crease left at the rim
+
+    def test_model_reads_the_vertex_cues(self):
+        """With vert_cues the vertex stream sees the extra columns; without it
+        they are absent from the batch and the model's input width is 6."""
+        s = synthetic_set(1, seed=2)[0]
+        torch.manual_seed(0)
+        m = SeamModel(model_config("tinyc", vert_cues=1)).eval()
+        pts = sample_surface_pcg(s.positions, s.faces, m.cfg.n_points, 1)
+        b = single_batch(s, pts, vert_cues=True)
+        self.assertEqual(tuple(b["vx"].shape), (s.n, 6 + cues.N_VERT_CUES))
+        self.assertEqual(tuple(single_batch(s, pts)["vx"].shape), (s.n, 6))
+        with torch.no_grad():
+            c1, _ = m.encode(b)
+            b2 = dict(b)
+            b2["vx"] = b["vx"].clone()
+            b2["vx"][:, 6:] += 0.5
+            c2, _ = m.encode(b2)
+        self.assertGreater(float((c1 - c2).abs().max()), 1e-4)
+
+
 class RecordingCueState(cues.CueState):
     """CueState that records what the sampler asked for at every step."""
     log = []

@@ -112,6 +112,23 @@ class ModelTests(unittest.TestCase):
             self.assertAlmostEqual(float(ext.max()), 2.0, places=6)
             self.assertTrue(np.allclose(np.linalg.norm(a.normals, axis=1), 1.0))
 
+    def test_anisotropic_scale_changes_proportions_only(self):
+        """aug_aniso: per-axis scale before the unit-box fit; the sample stays
+        valid (same tokens up to the start rule, unit box, unit normals)."""
+        from trainer.dataset import validate_sample
+        rng = np.random.default_rng(7)
+        s = self.samples[0]
+        cfg = AugConfig(rotate=False, tilt_deg=0.0, jitter=0.0, scale=0.0, permute=False)
+        plain = augment(s, rng, cfg)
+        cfg.aniso = 0.3
+        a = augment(s, np.random.default_rng(7), cfg)
+        self.assertIsNone(validate_sample(a))
+        ext_p = plain.positions.max(0) - plain.positions.min(0)
+        ext_a = a.positions.max(0) - a.positions.min(0)
+        self.assertAlmostEqual(float(ext_a.max()), 2.0, places=6)
+        self.assertGreater(float(np.abs(ext_a / ext_a.max() - ext_p / ext_p.max()).max()), 1e-3)
+        self.assertTrue(np.allclose(np.linalg.norm(a.normals, axis=1), 1.0))
+
     def test_pcg_point_sampler_deterministic(self):
         s = self.samples[0]
         a = sample_surface_pcg(s.positions, s.faces, 16, seed=3)
