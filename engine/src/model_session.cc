@@ -126,6 +126,19 @@ bool fold_vx_attention(const ModelConfig& c) {
   return static_cast<size_t>(c.n_heads) * c.n_latents <= static_cast<size_t>(c.d);
 }
 
+// The shape stream's first cross block has the reverse shape: its M queries
+// are the learned latents, the same for every part, and its Np keys are the
+// part's surface points. Its query projection folds into the key weights
+// once per Session: per head h and latent j,
+//   a_hj = s Wk_h^T q_hj,  c_hj = s q_hj . bk_h   (q = LN_q(latents) Wq^T + bq)
+//   scores_hj[i] = LN_kv(x_i) . a_hj + c_hj
+//   out_hj = (sum_i softmax(scores_hj)_i LN_kv(x_i)) Wv_h^T + bv_h
+// (the weights sum to 1, so the value bias comes out of the sum): two GEMMs
+// of H*M rows over the Np normalised points and an [M, d] x [d, d_head]
+// product per head, instead of the [Np, 2d] key/value projection and the
+// per-head attention products. Same predicate as fold_vx_attention.
+bool fold_point_attention(const ModelConfig& c) { return fold_vx_attention(c); }
+
 // [sin(x B^T), cos(x B^T), x] for m rows of x [m, 6]; B [F, 6] (2 pi folded in).
 void fourier6(const float* B, int F, const float* X, float* out, size_t m) {
   const size_t w = 2 * F + 6;
@@ -159,6 +172,11 @@ struct Session::Buffers {
   // [d, H*M], and the scores of every vertex [N, H*M]
   std::vector<float> vx_wqt, vx_wo;
   std::vector<float> vx_kh, vx_a, vx_ab, vx_u, vx_ut, vx_s;
+  // folded point cross-attention (fold_point_attention): the folded score
+  // matrix [H*M, d] and bias [H*M] (built with the Session); per part, the
+  // normalised points as column panels [ceil(d / 64), Np, 64], the scores
+  // [H*M, Np] and the weighted point sums [H*M, d]
+  std::vector<float> pt_a, pt_ab, pt_memp, pt_s, pt_pv;
   // per decoder layer and head: cross-attention keys transposed [d_head, M]
   // and values [M, d_head] of the shape tokens
   std::vector<float> cross_kt, cross_v;
@@ -220,6 +238,32 @@ Session::Session(const Model& model, int t_max)
     b_->vx_ab.resize(HM);
     b_->vx_u.resize(d * HM);
     b_->vx_ut.resize(d * c.n_latents);
+  }
+  if (fold_point_attention(c)) {
+    const ModelWeights& w = model.weights();
+    const size_t dh = c.d_head, H = c.n_heads, M = c.n_latents, HM = H * M;
+    const AttnBlockW& W = w.pt_cross;
+    std::vector<float> ln(M * d), q(M * d);
+    layer_norm_rows(W.ln_q, c.ln_eps, w.latents, ln.data(), M, d);
+    linear(W.q, ln.data(), q.data(), M);
+    const double scale = 1.0 / std::sqrt(static_cast<double>(dh));
+    b_->pt_a.assign(HM * d, 0.0f);
+    b_->pt_ab.assign(HM, 0.0f);
+    std::vector<double> acc(d);
+    for (size_t h = 0; h < H; ++h)
+      for (size_t j = 0; j < M; ++j) {
+        std::fill(acc.begin(), acc.end(), 0.0);
+        double cb = 0.0;
+        for (size_t cc = 0; cc < dh; ++cc) {
+          const double qv = q[j * d + h * dh + cc];
+          const size_t r = h * dh + cc;  // key row r of kv [2d, d]
+          for (size_t i = 0; i < d; ++i) acc[i] += qv * weight_at(W.kv, r, i);
+          if (W.kv.b) cb += qv * W.kv.b[r];
+        }
+        float* row = b_->pt_a.data() + (h * M + j) * d;
+        for (size_t i = 0; i < d; ++i) row[i] = static_cast<float>(scale * acc[i]);
+        b_->pt_ab[h * M + j] = static_cast<float>(scale * cb);
+      }
   }
   b_->scores.resize(std::max<size_t>({static_cast<size_t>(t_cap_), static_cast<size_t>(c.n_latents),
                                       static_cast<size_t>(c.n_points)}));
@@ -372,7 +416,45 @@ void Session::encode(const PartInput& in) {
     enc_linear(W.fc2, B.rhid.data(), B.rtmp.data(), m);
     k::add(x, B.rtmp.data(), x, m * d);
   };
-  cross_block(w.pt_cross, lat, M, X, Np);
+  // The folded point cross block (fold_point_attention) on the latents.
+  auto folded_point_block = [&](float* x) {
+    const AttnBlockW& W = w.pt_cross;
+    const size_t H = c.n_heads, dh = c.d_head, HM = H * M;
+    float* memn = B.memn.data();
+    layer_norm_rows(W.ln_kv, c.ln_eps, X, memn, Np, d);
+    // memn as the right-hand side of pv = softmax(S) memn: its column panels
+    // (the PackedMatrix f32 layout of memn^T), one row piece at a time
+    const size_t panels = (d + kKeyPanel - 1) / kKeyPanel;
+    float* memp = grow(B.pt_memp, panels * Np * kKeyPanel);
+    for (size_t j = 0; j < panels; ++j) {
+      const size_t c0 = j * kKeyPanel, w = std::min(kKeyPanel, d - c0);
+      for (size_t i = 0; i < Np; ++i)
+        std::memcpy(memp + (j * Np + i) * kKeyPanel, memn + i * d + c0, w * sizeof(float));
+    }
+    float* S = grow(B.pt_s, HM * Np);
+    k::gemm(B.pt_a.data(), memn, nullptr, S, HM, d, Np);
+    for (size_t r = 0; r < HM; ++r) {
+      float* row = S + r * Np;
+      const float cb = B.pt_ab[r];
+      for (size_t i = 0; i < Np; ++i) row[i] += cb;
+      k::softmax(row, Np);
+    }
+    float* pv = grow(B.pt_pv, HM * d);
+    k::gemm_panels(S, memp, d, Np, nullptr, pv, HM);
+    // out_h = Pv_h Wv_h^T + bv_h: Wv_h is rows d + h d_head .. of kv [2d, d]
+    float* oh = B.rq.data();
+    for (size_t hd = 0; hd < H; ++hd) {
+      const size_t r0 = d + hd * dh;
+      const float* bv = W.kv.b ? W.kv.b + r0 : nullptr;
+      if (W.kv.w16) k::gemm(pv + hd * M * d, as_bf16(W.kv.w16 + r0 * d), bv, oh, M, d, dh);
+      else k::gemm(pv + hd * M * d, W.kv.w32 + r0 * d, bv, oh, M, d, dh);
+      for (size_t j = 0; j < M; ++j) std::memcpy(B.ratt.data() + j * d + hd * dh, oh + j * dh, dh * sizeof(float));
+    }
+    enc_linear(W.out, B.ratt.data(), B.rtmp.data(), M);
+    k::add(x, B.rtmp.data(), x, M * d);
+  };
+  if (fold_point_attention(c)) folded_point_block(lat);
+  else cross_block(w.pt_cross, lat, M, X, Np);
   ffn_block(w.pt_cross, lat, M);
   for (const AttnBlockW& S : w.pt_self) {  // SelfBlock: no mask, no RoPE
     layer_norm_rows(S.ln_q, c.ln_eps, lat, B.rn.data(), M, d);

@@ -444,6 +444,11 @@ void gemm_packed(const float* X, const PackedMatrix& W, const float* bias, float
   if (m == 0 || W.rows() == 0) return;
   HWY_DYNAMIC_DISPATCH(GemmPackedF32)(X, W.f32(), bias, Y, m, W.cols(), W.rows());
 }
+void gemm_panels(const float* X, const float* P, size_t n, size_t k, const float* bias, float* Y,
+                 size_t m) {
+  if (m == 0 || n == 0) return;
+  HWY_DYNAMIC_DISPATCH(GemmPackedF32)(X, P, bias, Y, m, k, n);
+}
 void gemm_packed_bf16(const float* X, const PackedMatrix& W, const float* bias, float* Y,
                       size_t m) {
   if (m == 0 || W.rows() == 0) return;

@@ -324,6 +324,14 @@ TEST_CASE("kernels: gemv_packed and gemm_packed match the references", "[kernels
           sk::gemv_panels(raw.data(), s.n, s.k, c->x.data(), pbias, y2.data());
           for (size_t r = 0; r < s.n; ++r) REQUIRE(y2[r] == y[r]);
           REQUIRE(y2[s.n] == 7.0f);
+          // gemm_panels on the same poisoned panels equals gemm_packed.
+          if (s.m > 0) {
+            Buf Y1(s.m * s.n + 1, 7.0f), Y2(s.m * s.n + 1, 7.0f);
+            sk::gemm_packed(c->X.data(), c->P32, pbias, Y1.data(), s.m);
+            sk::gemm_panels(c->X.data(), raw.data(), s.n, s.k, pbias, Y2.data(), s.m);
+            for (size_t i = 0; i < s.m * s.n; ++i) REQUIRE(Y2[i] == Y1[i]);
+            REQUIRE(Y2[s.m * s.n] == 7.0f);
+          }
         }
         sk::gemv_packed(c->P16, c->x.data(), pbias, y.data());
         sk::ref::gemv(pWb, c->x.data(), pbias, y_ref.data(), s.n, s.k);

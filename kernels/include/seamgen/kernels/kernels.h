@@ -208,6 +208,13 @@ void gemv_panels(const float* P, size_t n, size_t k, const float* x, const float
 // Same result as gemm() up to float rounding (same summation order). No
 // allocation.
 void gemm_packed(const float* X, const PackedMatrix& W, const float* bias, float* Y, size_t m);
+// gemm_packed on raw f32 panels in the PackedMatrix::f32() layout (for a
+// right-hand side made per part, e.g. activations B [k, n] row-major, whose
+// panel j is rows of B's columns j * 64 .. j * 64 + 63: Y = X B with
+// W = B^T): P holds ceil(n / 64) panels of [k, 64] floats, all read
+// (columns past n may hold anything; they are not stored). No allocation.
+void gemm_panels(const float* X, const float* P, size_t n, size_t k, const float* bias, float* Y,
+                 size_t m);
 // The same product with bf16 operands: each X[i, p] is rounded to bf16
 // (nearest even) and multiplied by the bf16 weight of W.pairs(); the
 // products (exact in f32) are accumulated in f32, two k at a time (the odd
