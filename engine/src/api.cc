@@ -664,12 +664,11 @@ Error Engine::create(const EngineOptions& options, std::unique_ptr<Engine>* out)
     if (options.weights_path.empty()) {
       if (options.bf16_encoder) {  // its own copy: the shared default stays f32
         const auto bytes = default_model_bytes();
-        impl->model = Model::from_bytes(bytes.data(), bytes.size(), mo,
-                                        std::string("embedded:") + default_model_source());
+        impl->model = Model::from_bytes(bytes.data(), bytes.size(), mo, default_model_label());
       } else {
         impl->model = Model::default_model();
       }
-      impl->source = std::string("embedded: ") + default_model_source();
+      impl->source = default_model_label();
     } else {
       impl->model = Model::load(options.weights_path, mo);
       impl->source = options.weights_path;

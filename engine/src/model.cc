@@ -316,12 +316,14 @@ std::shared_ptr<const Model> Model::from_bytes(const void* bytes, size_t size, c
   return m;
 }
 
+std::string default_model_label() { return std::string("embedded: ") + default_model_source(); }
+
 std::shared_ptr<const Model> Model::default_model() {
   static std::once_flag once;
   static std::shared_ptr<const Model> model;
   std::call_once(once, [] {
     auto bytes = default_model_bytes();
-    model = from_bytes(bytes.data(), bytes.size(), {}, std::string("embedded:") + default_model_source());
+    model = from_bytes(bytes.data(), bytes.size(), {}, default_model_label());
   });
   return model;
 }

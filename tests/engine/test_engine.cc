@@ -399,6 +399,8 @@ TEST_CASE("the embedded default model loads") {
   REQUIRE(m);
   CHECK(m->config().d > 0);
   CHECK(Model::default_model() == m);  // loaded once
+  CHECK(m->label() == std::string("embedded: ") + seamgen::default_model_source());
+  CHECK(m->label() == seamgen::default_model_label());
 }
 
 namespace {

@@ -222,6 +222,9 @@ class Model {
 // parity model). default_model_source() names which.
 std::span<const uint8_t> default_model_bytes();
 const char* default_model_source();
+// "embedded: " + default_model_source(): how the embedded model is named to
+// users (Model::label(), Engine summaries).
+std::string default_model_label();
 
 // One part, already normalised (positions centred on the bounding box,
 // longest side spanning [-1, 1]; unit area-weighted vertex normals) with its
