@@ -110,6 +110,10 @@ PRESETS = {
                   d_p=32, sage_widths=[16, 32], n_vx_layers=1, n_points=32,
                   n_latents=4, n_pt_self_layers=1, chain_pos_max=32, dropout=0.0, cues=1,
                   cue_hidden=8, cue_dim=4),
+    "tinycv": dict(d=32, n_heads=2, n_dec_layers=1, ffn_mult=2, fourier_v=4, fourier_p=4,
+                   d_p=32, sage_widths=[16, 32], n_vx_layers=1, n_points=32,
+                   n_latents=4, n_pt_self_layers=1, chain_pos_max=32, dropout=0.0, cues=1,
+                   cue_hidden=8, cue_dim=4, vert_cues=1),
     "d192": dict(d=192, n_heads=4, n_dec_layers=3, d_p=192, sage_widths=[64, 128, 192]),
     "d256": dict(d=256, n_heads=4, n_dec_layers=4, d_p=256, sage_widths=[64, 128, 256]),
 }

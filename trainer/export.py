@@ -76,6 +76,12 @@ def metadata_for(cfg: ModelConfig, train_state=None, train_cfg=None):
         "decoding.eoc_bias": float(cfg.eoc_bias),
         "decoding.eos_bias": float(cfg.eos_bias),
     }
+    if cfg.vert_cues:   # written only when used: exports of other models stay byte-identical
+        from trainer.cues import N_VERT_CUES
+        md["vertex.cues"] = int(cfg.vert_cues)
+        md["vertex.cue_features"] = N_VERT_CUES
+        md["conventions.vertex_cues"] = ("vert_mlp1 input = [fourier(pos, normal), maxth, sdeg/4, bnd, ssdeg/4] "
+                                         "(trainer/cues.py vertex_cue_features)")
     if cfg.cues:
         from trainer.cues import N_CUE_FEATURES
         md["pointer.cue_features"] = N_CUE_FEATURES

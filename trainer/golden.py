@@ -1,7 +1,7 @@
 """Golden vectors for the engine's parity tests.
 
     /usr/bin/python3 -m trainer.golden [--ckpt CKPT] [-o out/golden] [--steps 300]
-        [--preset tiny|tinyc] [--prefix NAME_]
+        [--preset tiny|tinyc|tinycv] [--prefix NAME_]
 
 Writes two files in the weights format (weights_format/SPEC.md):
   {prefix}model.sgw   the model (f32), as trainer/export.py writes it
@@ -52,10 +52,13 @@ import torch.nn.functional as F
 @torch.no_grad()
 def activations(model, s, pts):
     """Stage-by-stage encoder outputs (mirrors SeamModel.encode) + checks."""
-    b = single_batch(s, pts)
+    vc = bool(model.cfg.vert_cues)
+    b = single_batch(s, pts, vc)
     out = {}
     vx = b["vx"]
-    f = model.vert_fourier(vx)
+    f = model.vert_fourier(vx[:, :6])
+    if vc:
+        f = torch.cat([f, vx[:, 6:]], -1)
     out["vert_fourier"] = f
     p = model.vert_mlp2(F.gelu(model.vert_mlp1(f)))
     out["p"] = p
@@ -83,7 +86,7 @@ def activations(model, s, pts):
 def decoder_trace(model, s, pts, tokens):
     seq = Sample(s.id, s.source, s.split, s.positions, s.normals, s.faces, s.ring_offsets,
                  s.ring, np.asarray(tokens, dtype=np.int64), s.family)
-    b = collate([seq], [pts])
+    b = collate([seq], [pts], vert_cues=bool(model.cfg.vert_cues))
     cand, Z = model.encode(b)
     x = model.embed_inputs(cand, b["in_ids"], b["in_pos"])
     T = x.shape[1]
@@ -137,7 +140,7 @@ def main(argv=None):
     ap.add_argument("--point-seed", type=int, default=7)
     ap.add_argument("--decode-seed", type=int, default=11)
     ap.add_argument("--temperature", type=float, default=0.1)
-    ap.add_argument("--preset", default="tiny", help="model preset of the quick model (tiny, tinyc)")
+    ap.add_argument("--preset", default="tiny", help="model preset of the quick model (tiny, tinyc, tinycv)")
     ap.add_argument("--prefix", default="", help="file name prefix: PREFIXmodel.sgw, PREFIXgolden.sgw")
     a = ap.parse_args(argv)
     torch.set_num_threads(1)
@@ -153,6 +156,10 @@ def main(argv=None):
     meshes = synthetic_set(a.meshes, seed=99, around=(6, 9), rings=(3, 5), extra_loops=1)
     tensors = {}
     for i, s in enumerate(meshes):
+        if model.cfg.vert_cues:
+            # the crease features from the float32 positions the engine sees
+            s = Sample(s.id, s.source, s.split, s.positions.astype(np.float32).astype(np.float64),
+                       s.normals, s.faces, s.ring_offsets, s.ring, s.tokens, s.family)
         pts = sample_surface_pcg(s.positions, s.faces, model.cfg.n_points, a.point_seed)
         pre = f"m{i}."
         tensors[pre + "positions"] = s.positions.astype(np.float32)
@@ -165,7 +172,7 @@ def main(argv=None):
             tensors[pre + k] = v.numpy().astype(np.float32)
         # cue tables from the positions the encoders (and the engine) see: float32
         pos = s.positions.astype(np.float32).astype(np.float64)
-        g = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=pos,
+        g = generate(model, single_batch(s, pts, bool(model.cfg.vert_cues)), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=pos,
                      greedy=True, return_logits=True)
         tr = decoder_trace(model, s, pts, g["tokens"])
         tensors[pre + "greedy.tokens"] = np.array(g["tokens"], dtype=np.int32)
@@ -175,7 +182,7 @@ def main(argv=None):
         tensors[pre + "greedy.allowed"] = tr["allowed"].numpy().astype(np.uint8)
         for l, x in enumerate(tr["dec"]):
             tensors[pre + f"greedy.dec.{l}"] = x.numpy()
-        r = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=pos,
+        r = generate(model, single_batch(s, pts, bool(model.cfg.vert_cues)), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=pos,
                      seed=a.decode_seed, temperature=a.temperature, return_logits=True)
         tensors[pre + "sampled.tokens"] = np.array(r["tokens"], dtype=np.int32)
         if model.cfg.cues:
@@ -201,6 +208,8 @@ def main(argv=None):
           "golden.t_max": model.cfg.t_max}
     if model.cfg.cues:
         md["golden.cues"] = 1
+    if model.cfg.vert_cues:
+        md["golden.vertex_cues"] = 1
     golden_name = a.prefix + "golden.sgw"
     sw.write(os.path.join(a.out, golden_name), md, tensors)
     print(f"wrote {a.out}/{model_name} and {a.out}/{golden_name} ({len(tensors)} tensors)")

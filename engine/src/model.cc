@@ -100,6 +100,20 @@ ModelConfig read_config(const wf::WeightsFile& f, const std::string& label) {
                       " is not supported (0: plain pointer, 1: cue bonus of trainer/cues.py)");
     c.cues = static_cast<int>(cues);
   }
+  // Vertex crease features (trainer/cues.py vertex_cue_features): absent or 0 = none.
+  if (f.metadata().find("vertex.cues") != nullptr) {
+    const int64_t vc = meta_i64(f, label, "vertex.cues");
+    if (vc != 0 && vc != 1)
+      fail(label, "metadata vertex.cues = " + std::to_string(vc) +
+                      " is not supported (0: position and normal only, 1: crease features of trainer/cues.py)");
+    c.vert_cues = static_cast<int>(vc);
+  }
+  if (c.vert_cues) {
+    const int64_t nf = meta_i64(f, label, "vertex.cue_features");
+    if (nf != kVertexCueFeatures)
+      fail(label, "metadata vertex.cue_features = " + std::to_string(nf) + ", this engine computes " +
+                      std::to_string(kVertexCueFeatures) + " vertex crease features (trainer/cues.py)");
+  }
   if (c.cues) {
     const int64_t nf = meta_i64(f, label, "pointer.cue_features");
     if (nf != kCueFeatures)
@@ -236,7 +250,7 @@ void Model::bind(const ModelOptions& options) {
   ModelWeights& w = w_;
   const int fv = 2 * c.fourier_v + 6, fp = 2 * c.fourier_p + 6;
   w.vert_fourier_B = B.vec("vert_fourier.B", {c.fourier_v, 6});
-  w.vert_mlp1 = B.lin("vert_mlp1", c.d_p, fv);
+  w.vert_mlp1 = B.lin("vert_mlp1", c.d_p, fv + (c.vert_cues ? kVertexCueFeatures : 0));
   w.vert_mlp2 = B.lin("vert_mlp2", c.d_p, c.d_p);
   int width = c.d_p;
   for (size_t l = 0; l < c.sage_widths.size(); ++l) {
@@ -334,6 +348,7 @@ std::string Model::summary() const {
     << " sage=" << cfg_.sage_widths.size() << " latents=" << cfg_.n_latents << " points=" << cfg_.n_points
     << " params=" << n_params_ << " matrices=" << (bf16_matrices_ ? "bf16" : "f32");
   if (cfg_.cues) o << " cues=" << cfg_.cue_hidden << "x" << cfg_.cue_dim;
+  if (cfg_.vert_cues) o << " vertex-cues";
   if (encoder_math_ == EncoderMath::kBF16) o << " encoder=bf16";
   return o.str();
 }

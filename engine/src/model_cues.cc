@@ -35,6 +35,7 @@ void linear_packed(const Linear& L, const float* X, float* Y, size_t m) {
 Session::Cues::Cues(const Model& m) : model(m) {
   const ModelConfig& c = m.config();
   const ModelWeights& w = m.weights();
+  if (!c.cues) return;  // static tables only (vertex crease features)
   hidden = c.cue_hidden;
   dim = c.cue_dim;
   w2t.resize(static_cast<size_t>(hidden) * dim);
@@ -127,8 +128,9 @@ void Session::Cues::build(int n_vertices, const uint32_t* ring_offsets, const ui
   maxth.assign(N, 0.0);
   sdeg.assign(N, 0.0);
   vbnd.assign(N, 0.0);
+  ssdeg.assign(N, 0.0);
   for (size_t v = 0; v < N; ++v) {
-    double mt = 0, sd = 0, bd = 0;
+    double mt = 0, sd = 0, bd = 0, ss = 0;
     for (uint32_t sl = ro[v]; sl < ro[v + 1]; ++sl) {
       const int64_t u = ring[sl];
       const int64_t key = std::min<int64_t>(v, u) * n + std::max<int64_t>(v, u);
@@ -143,6 +145,7 @@ void Session::Cues::build(int n_vertices, const uint32_t* ring_offsets, const ui
       }
       mt = std::max(mt, slot_theta[sl]);
       sd += slot_sharp[sl];
+      ss += slot_sign[sl] * slot_sharp[sl];
       bd = std::max(bd, slot_bnd[sl]);
     }
     if (ro[v + 1] > ro[v]) {
@@ -150,6 +153,7 @@ void Session::Cues::build(int n_vertices, const uint32_t* ring_offsets, const ui
       sdeg[v] = sd;
       vbnd[v] = bd > 0 ? 1.0 : 0.0;
     }
+    ssdeg[v] = ss;
   }
   double tot = 0;
   for (double x : esharp) tot += x;  // ascending key order
@@ -162,6 +166,14 @@ void Session::Cues::build(int n_vertices, const uint32_t* ring_offsets, const ui
   reset();
 }
 
+// vertex_cue_features (np.add.at over the ring slots in order, as above)
+void Session::Cues::vertex_features(int v, float* out) const {
+  out[0] = static_cast<float>(maxth[v]);
+  out[1] = static_cast<float>(sdeg[v] / 4.0);
+  out[2] = static_cast<float>(vbnd[v]);
+  out[3] = static_cast<float>(ssdeg[v] / 4.0);
+}
+
 void Session::Cues::reset() {
   std::copy(sdeg.begin(), sdeg.end(), sfree.begin());
   s_free = s_total;
@@ -172,6 +184,7 @@ void Session::Cues::reset() {
 // b1 + W1 f for the chain-start features of v without [15] (the same float32
 // values as features(): [0] = 1, [10..14] the vertex block)
 void Session::Cues::update_zstart(int v) {
+  if (hidden == 0) return;  // no cue bonus
   const float f10 = static_cast<float>(maxth[v]), f11 = static_cast<float>(sdeg[v] / 4.0),
               f12 = static_cast<float>(vbnd[v]), f13 = visited[v] ? 1.0f : 0.0f,
               f14 = static_cast<float>(sfree[v] / 4.0);

@@ -20,6 +20,9 @@
 namespace seamgen {
 
 struct Session::Cues {
+  // With a model without the cue bonus (vertex crease features only), the
+  // static tables alone: hidden = dim = 0, and features() / bonus() are not
+  // to be called.
   explicit Cues(const Model& model);
 
   // Static tables of a part: N vertices, CSR 1-ring (ring_offsets [N + 1],
@@ -32,6 +35,10 @@ struct Session::Cues {
   // Edge {c, w} (ring slot `slot` of c) emitted for the first time (call
   // before the mask marks it used).
   void on_edge(int c, int w, uint32_t slot);
+
+  // The vertex stream's crease features of vertex v (trainer/cues.py
+  // vertex_cue_features), as float32: maxth, sdeg / 4, bnd, ssdeg / 4.
+  void vertex_features(int v, float* out) const;
 
   // Features [ids.size(), 16] of the allowed list under the mask state
   // (cur, prev: current and previous vertex, -1 if none).
@@ -64,6 +71,7 @@ struct Session::Cues {
   std::vector<uint8_t> slot_edge;
   std::vector<double> slot_theta, slot_sign, slot_bnd, slot_sharp;
   std::vector<double> maxth, sdeg, vbnd;  // per vertex
+  std::vector<double> ssdeg;              // per vertex: sum of sign * sharp over its ring slots
   double s_total = 0;
 
   // --- state

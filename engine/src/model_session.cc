@@ -139,9 +139,10 @@ bool fold_vx_attention(const ModelConfig& c) {
 // per-head attention products. Same predicate as fold_vx_attention.
 bool fold_point_attention(const ModelConfig& c) { return fold_vx_attention(c); }
 
-// [sin(x B^T), cos(x B^T), x] for m rows of x [m, 6]; B [F, 6] (2 pi folded in).
-void fourier6(const float* B, int F, const float* X, float* out, size_t m) {
-  const size_t w = 2 * F + 6;
+// [sin(x B^T), cos(x B^T), x] for m rows of x [m, 6]; B [F, 6] (2 pi folded
+// in). Output rows at stride out_stride >= 2 F + 6 (0: 2 F + 6).
+void fourier6(const float* B, int F, const float* X, float* out, size_t m, size_t out_stride = 0) {
+  const size_t w = out_stride ? out_stride : 2 * F + 6;
   for (size_t i = 0; i < m; ++i) {
     const float* x = X + i * 6;
     float* o = out + i * w;
@@ -214,7 +215,7 @@ Session::Session(const Model& model, int t_max)
   b_->rope_cos.resize(static_cast<size_t>(t_cap_) * (c.d_head / 2));
   b_->rope_sin.resize(static_cast<size_t>(t_cap_) * (c.d_head / 2));
   k::rope_table(t_cap_, c.d_head, b_->rope_cos.data(), b_->rope_sin.data(), c.rope_base);
-  if (c.cues) cues_ = std::make_unique<Cues>(model);
+  if (c.cues || c.vert_cues) cues_ = std::make_unique<Cues>(model);
   b_->cross_kt.resize(static_cast<size_t>(c.n_dec_layers) * c.n_latents * d);
   b_->cross_v.resize(static_cast<size_t>(c.n_dec_layers) * c.n_latents * d);
   if (fold_vx_attention(c)) {
@@ -304,8 +305,9 @@ void Session::encode(const PartInput& in) {
   if (cues_) {
     if (in.faces == nullptr || in.n_faces <= 0)
       throw Error(ErrorCode::kInvalidArgument,
-                  "encode: this model has the pointer cue bonus (pointer.cues = 1) and needs the part's "
-                  "faces (PartInput::faces, n_faces)");
+                  std::string("encode: this model has ") +
+                      (c.cues ? "the pointer cue bonus (pointer.cues = 1)" : "vertex crease features (vertex.cues = 1)") +
+                      " and needs the part's faces (PartInput::faces, n_faces)");
     for (int i = 0; i < 3 * in.n_faces; ++i)
       if (in.faces[i] < 0 || in.faces[i] >= N)
         throw Error(ErrorCode::kInvalidArgument, "encode: face vertex index out of range");
@@ -318,7 +320,8 @@ void Session::encode(const PartInput& in) {
   size_t wmax = c.d_p;
   for (int wl : c.sage_widths) wmax = std::max<size_t>(wmax, wl);
   const size_t w_last = c.sage_widths.empty() ? c.d_p : c.sage_widths.back();
-  const size_t fvw = 2 * c.fourier_v + 6, fpw = 2 * c.fourier_p + 6;
+  // vertex features: Fourier (2 F_v + 6), then the crease features (vertex.cues)
+  const size_t fvw = 2 * c.fourier_v + 6 + (c.vert_cues ? kVertexCueFeatures : 0), fpw = 2 * c.fourier_p + 6;
   grow(B.rn, rows * d);
   grow(B.rq, rows * d);
   grow(B.ratt, rows * d);
@@ -344,7 +347,7 @@ void Session::encode(const PartInput& in) {
   if (cues_) cues_->build(N, B.offsets.data(), B.indices.data(), in.positions, in.faces, in.n_faces);
   B.allowed.resize(N + 2);
   B.logits.resize(N + 2);
-  if (cues_) B.cue_bonus.resize(N + 2);
+  if (c.cues) B.cue_bonus.resize(N + 2);
 
   // --- vertex stream: Fourier -> MLP -> GraphSAGE -> fuse (encode_vertices)
   float* vx = grow(B.vx, N * 6);
@@ -353,7 +356,9 @@ void Session::encode(const PartInput& in) {
     std::memcpy(vx + v * 6 + 3, in.normals + v * 3, 3 * sizeof(float));
   }
   float* feat = grow(B.feat, std::max<size_t>(N * fvw, Np * fpw));
-  fourier6(w.vert_fourier_B, c.fourier_v, vx, feat, N);
+  fourier6(w.vert_fourier_B, c.fourier_v, vx, feat, N, fvw);
+  if (c.vert_cues)
+    for (int v = 0; v < N; ++v) cues_->vertex_features(v, feat + v * fvw + 2 * c.fourier_v + 6);
   trace("vert_fourier", feat, N, fvw);
   float* hid = B.rhid.data();
   enc_linear(w.vert_mlp1, feat, hid, N);
@@ -611,19 +616,19 @@ void Session::logits(const float* q, const uint32_t* ids, float* out, size_t n) 
 
 void Session::step_logits(const float* q, std::span<const uint32_t> ids, float* out) {
   logits(q, ids.data(), out, ids.size());
-  if (!cues_) return;
+  if (!cfg_.cues) return;
   float* bonus = b_->cue_bonus.data();
   cues_->bonus(q, ids, cur_, prev_, bonus);
   for (size_t i = 0; i < ids.size(); ++i) out[i] += bonus[i];
 }
 
 void Session::cue_features(std::span<const uint32_t> ids, float* out) {
-  if (!cues_) throw Error(ErrorCode::kInvalidArgument, "cue_features: the model has no cue bonus (pointer.cues = 0)");
+  if (!cfg_.cues) throw Error(ErrorCode::kInvalidArgument, "cue_features: the model has no cue bonus (pointer.cues = 0)");
   cues_->features(ids, cur_, prev_, out);
 }
 
 void Session::cue_bonus(const float* q, std::span<const uint32_t> ids, float* out) {
-  if (!cues_) throw Error(ErrorCode::kInvalidArgument, "cue_bonus: the model has no cue bonus (pointer.cues = 0)");
+  if (!cfg_.cues) throw Error(ErrorCode::kInvalidArgument, "cue_bonus: the model has no cue bonus (pointer.cues = 0)");
   cues_->bonus(q, ids, cur_, prev_, out);
 }
 

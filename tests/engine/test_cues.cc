@@ -17,6 +17,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <new>
 #include <set>
 #include <string>
@@ -54,20 +55,33 @@ using seamgen::Session;
 
 const std::string kDir = std::string(SEAMGEN_SOURCE_DIR) + "/tests/data/golden/";
 
-const wf::WeightsFile& golden() {
-  static wf::WeightsFile f = [] {
-    auto r = wf::WeightsFile::open(kDir + "cues_golden.sgw");
+// The cue goldens: cues_golden.sgw (preset tinyc) and vcues_golden.sgw
+// (tinycv: the same plus vertex crease features), each opened once.
+const char* const kCueGolden = "cues_golden.sgw";
+const char* const kVertexCueGolden = "vcues_golden.sgw";
+
+const wf::WeightsFile& golden(const std::string& file = kCueGolden) {
+  static std::map<std::string, wf::WeightsFile> files;
+  auto it = files.find(file);
+  if (it == files.end()) {
+    auto r = wf::WeightsFile::open(kDir + file);
     if (!r.ok()) FAIL(r.status().message());
-    return std::move(*r);
-  }();
-  return f;
+    it = files.emplace(file, std::move(*r)).first;
+  }
+  return it->second;
 }
 
-std::vector<float> gf(const std::string& name) { return golden_tensors::f32(golden(), name); }
+std::vector<float> gf(const std::string& name, const std::string& file = kCueGolden) {
+  return golden_tensors::f32(golden(file), name);
+}
 
-std::vector<int> gi(const std::string& name) { return golden_tensors::i32(golden(), name); }
+std::vector<int> gi(const std::string& name, const std::string& file = kCueGolden) {
+  return golden_tensors::i32(golden(file), name);
+}
 
-int n_meshes() { return static_cast<int>(*golden().metadata().get_i64("golden.meshes")); }
+int n_meshes(const std::string& file = kCueGolden) {
+  return static_cast<int>(*golden(file).metadata().get_i64("golden.meshes"));
+}
 
 std::string prefix(int i) {
   std::string s = "m";
@@ -94,10 +108,10 @@ struct GoldenPart {
   }
 };
 
-GoldenPart golden_part(int i) {
+GoldenPart golden_part(int i, const std::string& file = kCueGolden) {
   const std::string p = prefix(i);
-  return {gf(p + "positions"), gf(p + "normals"), gf(p + "points"),
-          gi(p + "ring_offsets"), gi(p + "ring"), gi(p + "faces")};
+  return {gf(p + "positions", file), gf(p + "normals", file), gf(p + "points", file),
+          gi(p + "ring_offsets", file), gi(p + "ring", file), gi(p + "faces", file)};
 }
 
 std::shared_ptr<const Model> cue_model() {
@@ -156,11 +170,11 @@ struct Worst {
 
 // Teacher-forced `tokens` on an encoded Session: per step the allowed list
 // equals the golden candidates, and features / bonus / logits match.
-Worst check_teacher_forced(Session& s, const std::string& p) {
-  const std::vector<int> tokens = gi(p + "tokens");
-  const std::vector<int> gt = gi(p + "cue.t"), gc = gi(p + "cue.cand");
-  const std::vector<float> gfeat = gf(p + "cue.features"), gbonus = gf(p + "cue.bonus"),
-                           glog = gf(p + "cue.logits");
+Worst check_teacher_forced(Session& s, const std::string& p, const std::string& file = kCueGolden) {
+  const std::vector<int> tokens = gi(p + "tokens", file);
+  const std::vector<int> gt = gi(p + "cue.t", file), gc = gi(p + "cue.cand", file);
+  const std::vector<float> gfeat = gf(p + "cue.features", file), gbonus = gf(p + "cue.bonus", file),
+                           glog = gf(p + "cue.logits", file);
   REQUIRE(gfeat.size() == gt.size() * kCueFeatures);
   Worst w;
   std::vector<float> feats((s.n_vertices() + 2) * kCueFeatures), bonus(s.n_vertices() + 2),
@@ -265,6 +279,75 @@ TEST_CASE("cue model: greedy and sampled sequences are identical to the referenc
     r = s.decode(o);
     CHECK(r.tokens == gi(prefix(i) + "sampled.tokens"));
   }
+}
+
+TEST_CASE("vertex crease features: encoder stages, cue logits and sequences match the golden vectors") {
+  // tests/data/golden/vcues_model.sgw and vcues_golden.sgw, written by
+  //   /usr/bin/python3 -m trainer.golden --preset tinycv --prefix vcues_ -o tests/data/golden --meshes 3
+  const std::string file = kVertexCueGolden;
+  auto m = Model::load(kDir + "vcues_model.sgw");
+  const auto& c = m->config();
+  REQUIRE(c.vert_cues == 1);
+  CHECK(m->weights().vert_mlp1.in == 2 * c.fourier_v + 6 + seamgen::kVertexCueFeatures);
+  CHECK_THAT(m->summary(), Catch::Contains("vertex-cues"));
+  CHECK(cue_model()->config().vert_cues == 0);
+  Session s(*m);
+  const auto seed = static_cast<uint64_t>(*golden(file).metadata().get_i64("golden.decode_seed"));
+  const double temp = *golden(file).metadata().get_f64("golden.temperature");
+  for (int i = 0; i < n_meshes(file); ++i) {
+    INFO("mesh " << i);
+    std::map<std::string, std::vector<float>> rec;
+    s.set_trace([&rec](std::string_view name, const float* x, size_t rows, size_t cols) {
+      rec[std::string(name)].assign(x, x + rows * cols);
+    });
+    const GoldenPart g = golden_part(i, file);
+    s.encode(g.input());
+    s.set_trace(nullptr);
+    for (const char* stage : {"vert_fourier", "p", "h_fused", "Z", "cand", "keys"}) {
+      INFO("stage " << stage);
+      const std::vector<float> want = gf(prefix(i) + stage, file);
+      REQUIRE(rec[stage].size() == want.size());
+      double e = 0;
+      for (size_t j = 0; j < want.size(); ++j) e = std::max(e, std::fabs(double(rec[stage][j]) - want[j]));
+      std::printf("[vertex cues] mesh %d %-13s max|err| %.2e\n", i, stage, e);
+      CHECK(e <= 1e-4);
+    }
+    // the crease columns themselves: the last kVertexCueFeatures of each row
+    const size_t w = 2 * c.fourier_v + 6 + seamgen::kVertexCueFeatures;
+    const std::vector<float> want = gf(prefix(i) + "vert_fourier", file);
+    double crease = 0, any = 0;
+    for (size_t r = 0; r * w < want.size(); ++r)
+      for (size_t j = w - seamgen::kVertexCueFeatures; j < w; ++j) {
+        crease = std::max(crease, std::fabs(double(rec["vert_fourier"][r * w + j]) - want[r * w + j]));
+        any = std::max(any, std::fabs(double(want[r * w + j])));
+      }
+    CHECK(crease <= 1e-6);
+    CHECK(any > 0.1);  // the synthetic parts have creases
+    for (const char* seq : {"greedy.", "sampled."}) {
+      const Worst wt = check_teacher_forced(s, prefix(i) + seq, file);
+      CHECK(wt.logits <= 1e-4);
+    }
+    seamgen::DecodeOptions o;
+    o.greedy = true;
+    CHECK(s.decode(o).tokens == gi(prefix(i) + "greedy.tokens", file));
+    o.greedy = false;
+    o.seed = seed;
+    o.temperature = temp;
+    CHECK(s.decode(o).tokens == gi(prefix(i) + "sampled.tokens", file));
+  }
+}
+
+TEST_CASE("vertex crease features: load errors name the key") {
+  auto bytes = read_bytes(kDir + "vcues_model.sgw");
+  auto bad = bytes;
+  patch_i64(bad, "vertex.cues", 2);
+  CHECK_THAT(load_error(bad), Catch::Contains("vertex.cues = 2 is not supported"));
+  bad = bytes;
+  patch_i64(bad, "vertex.cue_features", 5);
+  CHECK_THAT(load_error(bad), Catch::Contains("vertex.cue_features = 5"));
+  bad = bytes;
+  patch_i64(bad, "vertex.cues", 0);  // then vert_mlp1 is 4 columns too wide
+  CHECK_THAT(load_error(bad), Catch::Contains("vert_mlp1.weight has shape"));
 }
 
 TEST_CASE("cue model: the bonus changes the decoded sequence") {

@@ -44,6 +44,10 @@ struct ModelConfig {
   int ffn_mult = 0;           // model.ffn_mult: FFN hidden = ffn_mult * d
   float ln_eps = 1e-5f;       // model.ln_eps
   int fourier_v = 0;          // vertex.fourier_rows: F_v (features 2 F_v + 6)
+  // Crease features of each vertex after its Fourier features (trainer/cues.py
+  // vertex_cue_features; SAMPLING.md "Vertex crease features"): vertex.cues
+  // = 1 widens vert_mlp1's input by kVertexCueFeatures. 0 or absent: none.
+  int vert_cues = 0;          // vertex.cues: 0 or 1
   int d_p = 0;                // vertex.d_p
   std::vector<int> sage_widths;  // vertex.sage_widths
   int n_vx_layers = 0;        // fusion.layers: shape -> vertex cross blocks
@@ -73,6 +77,8 @@ struct ModelConfig {
 
 // Number of cue features per candidate (trainer/cues.py N_CUE_FEATURES).
 inline constexpr int kCueFeatures = 16;
+// Number of crease features per vertex (trainer/cues.py N_VERT_CUES).
+inline constexpr int kVertexCueFeatures = 4;
 
 // A Linear layer y = W x + b with W [out, in] row-major, stored either as f32
 // or as bf16 (bits); exactly one of w32 / w16 is set. b may be null.
@@ -238,8 +244,9 @@ struct PartInput {
   const float* points = nullptr;      // [n_points, 6]: position, normal
   int n_points = 0;                   // must equal config().n_points
   // Triangles [n_faces, 3] (vertex ids), as the part's faces. Needed by a
-  // model with cues (the static cue tables: dihedral angles, convexity,
-  // boundary edges); ignored otherwise, and may then be null.
+  // model with cues or vertex crease features (the static cue tables:
+  // dihedral angles, convexity, boundary edges); ignored otherwise, and may
+  // then be null.
   const int* faces = nullptr;
   int n_faces = 0;
 };
@@ -336,7 +343,7 @@ class Session {
   int t_cap_ = 0;
   int n_ = 0;
   std::unique_ptr<Buffers> b_;
-  std::unique_ptr<Cues> cues_;  // null for a model without cues
+  std::unique_ptr<Cues> cues_;  // null for a model without cues or vertex crease features
   TraceFn trace_;
   // mask state
   int cur_ = -1, prev_ = -1, chain_pos_ = -1;
