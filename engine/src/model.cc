@@ -59,6 +59,26 @@ int meta_int(const wf::WeightsFile& f, const std::string& label, const char* key
   return static_cast<int>(v);
 }
 
+// An optional 0/1 switch: absent = 0; any other value fails, naming what 0
+// and 1 mean (`meaning`, e.g. "0: plain pointer, 1: cue bonus").
+int meta_switch(const wf::WeightsFile& f, const std::string& label, const std::string& key,
+                const std::string& meaning) {
+  if (f.metadata().find(key) == nullptr) return 0;
+  const int64_t v = meta_i64(f, label, key.c_str());
+  if (v != 0 && v != 1)
+    fail(label, "metadata " + key + " = " + std::to_string(v) + " is not supported (" + meaning + ")");
+  return static_cast<int>(v);
+}
+
+// A feature count the engine computes itself: the file's `key` must equal it.
+void meta_count(const wf::WeightsFile& f, const std::string& label, const std::string& key, int64_t want,
+                const std::string& what) {
+  const int64_t nf = meta_i64(f, label, key.c_str());
+  if (nf != want)
+    fail(label, "metadata " + key + " = " + std::to_string(nf) + ", this engine computes " +
+                    std::to_string(want) + " " + what + " (trainer/cues.py)");
+}
+
 ModelConfig read_config(const wf::WeightsFile& f, const std::string& label) {
   auto arch = f.metadata().get_string("general.architecture");
   if (!arch.ok()) fail(label, arch.status().message());
@@ -93,42 +113,21 @@ ModelConfig read_config(const wf::WeightsFile& f, const std::string& label) {
   if (auto layout = f.metadata().get_string("decoder.rope_layout"); layout.ok() && *layout != "rotate_half")
     fail(label, "decoder.rope_layout \"" + *layout + "\" is not supported (rotate_half only)");
   // Pointer cue bonus (trainer/cues.py): absent or 0 = the v1 pointer.
-  if (f.metadata().find("pointer.cues") != nullptr) {
-    const int64_t cues = meta_i64(f, label, "pointer.cues");
-    if (cues != 0 && cues != 1)
-      fail(label, "metadata pointer.cues = " + std::to_string(cues) +
-                      " is not supported (0: plain pointer, 1: cue bonus of trainer/cues.py)");
-    c.cues = static_cast<int>(cues);
-  }
+  c.cues = meta_switch(f, label, "pointer.cues", "0: plain pointer, 1: cue bonus of trainer/cues.py");
   // Vertex crease features (trainer/cues.py vertex_cue_features): absent or 0 = none.
-  if (f.metadata().find("vertex.cues") != nullptr) {
-    const int64_t vc = meta_i64(f, label, "vertex.cues");
-    if (vc != 0 && vc != 1)
-      fail(label, "metadata vertex.cues = " + std::to_string(vc) +
-                      " is not supported (0: position and normal only, 1: crease features of trainer/cues.py)");
-    c.vert_cues = static_cast<int>(vc);
-  }
-  if (c.vert_cues) {
-    const int64_t nf = meta_i64(f, label, "vertex.cue_features");
-    if (nf != kVertexCueFeatures)
-      fail(label, "metadata vertex.cue_features = " + std::to_string(nf) + ", this engine computes " +
-                      std::to_string(kVertexCueFeatures) + " vertex crease features (trainer/cues.py)");
-  }
+  c.vert_cues = meta_switch(f, label, "vertex.cues",
+                            "0: position and normal only, 1: crease features of trainer/cues.py");
+  if (c.vert_cues)
+    meta_count(f, label, "vertex.cue_features", kVertexCueFeatures, "vertex crease features");
   if (c.cues) {
-    const int64_t nf = meta_i64(f, label, "pointer.cue_features");
-    if (nf != kCueFeatures)
-      fail(label, "metadata pointer.cue_features = " + std::to_string(nf) + ", this engine computes " +
-                      std::to_string(kCueFeatures) + " cue features (trainer/cues.py)");
+    meta_count(f, label, "pointer.cue_features", kCueFeatures, "cue features");
     c.cue_features = kCueFeatures;
     c.cue_hidden = meta_int(f, label, "pointer.cue_hidden", 1, 1 << 12);
     c.cue_dim = meta_int(f, label, "pointer.cue_dim", 1, 1 << 12);
   }
   // Grouped stop decision (SAMPLING.md): absent or 0 = plain greedy / draw.
+  c.group_stop = meta_switch(f, label, "decoding.group_stop", "0 or 1");
   if (f.metadata().find("decoding.group_stop") != nullptr) {
-    const int64_t g = meta_i64(f, label, "decoding.group_stop");
-    if (g != 0 && g != 1)
-      fail(label, "metadata decoding.group_stop = " + std::to_string(g) + " is not supported (0 or 1)");
-    c.group_stop = static_cast<int>(g);
     if (f.metadata().find("decoding.eoc_bias") != nullptr) c.eoc_bias = meta_f64(f, label, "decoding.eoc_bias");
     if (f.metadata().find("decoding.eos_bias") != nullptr) c.eos_bias = meta_f64(f, label, "decoding.eos_bias");
     if (!std::isfinite(c.eoc_bias) || !std::isfinite(c.eos_bias))
