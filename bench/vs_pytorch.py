@@ -64,7 +64,8 @@ def model_from_file(path):
     extra = {}
     if int(md.get("pointer.cues", 0)):
         extra = dict(cues=1, cue_hidden=int(md["pointer.cue_hidden"]), cue_dim=int(md["pointer.cue_dim"]))
-    extra.update(group_stop=int(md.get("decoding.group_stop", 0)),
+    extra.update(vert_cues=int(md.get("vertex.cues", 0)),
+                 group_stop=int(md.get("decoding.group_stop", 0)),
                  eoc_bias=float(md.get("decoding.eoc_bias", 0.0)),
                  eos_bias=float(md.get("decoding.eos_bias", 0.0)))
     cfg = ModelConfig(**{k: (list(md[v]) if k == "sage_widths" else md[v]) for k, v in keys.items()},
