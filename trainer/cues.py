@@ -34,7 +34,9 @@ faces F (the same arrays the encoders see):
   sharp(theta) = clamp((theta - pi/9) / (2 pi / 9), 0, 1)  (0 at 20 deg, 1 at 60 deg);
   per vertex v: maxth(v) = max theta/pi over its ring edges (0 if none),
     sdeg(v) = sum of sharp over its ring edges (in ring order),
-    bnd(v) = 1 if any ring edge is a boundary edge.
+    bnd(v) = 1 if any ring edge is a boundary edge,
+    ssdeg(v) = sum of sign * sharp over its ring edges (in ring order; only
+      in the vertex stream's crease features, vertex_cue_features).
 Dynamic state (updated when an edge {c, w} is first emitted, in this order):
   sfree[c] -= sharp, sfree[w] -= sharp, S_free -= sharp (float64; sfree
   starts at sdeg, S_free at S_total = sum of sharp over undirected edges in
@@ -117,9 +119,11 @@ class CueTables:
         e_th = np.where(found, theta[eid] if len(ukey) else 0.0, 0.0)
         e_sh = np.where(found, self.sharp[eid] if len(ukey) else 0.0, 0.0)
         e_bd = np.where(found, bnd[eid] if len(ukey) else 0.0, 0.0)
+        e_sg = np.where(found, sign[eid] * self.sharp[eid] if len(ukey) else 0.0, 0.0)
         self.maxth = np.zeros(n)
         self.sdeg = np.zeros(n)
         self.vbnd = np.zeros(n)
+        self.ssdeg = np.zeros(n)
         for v in range(n):
             s, t = ro[v], ro[v + 1]
             if t > s:
@@ -128,6 +132,10 @@ class CueTables:
                 for x in e_sh[s:t]:
                     acc += float(x)
                 self.sdeg[v] = acc
+                acc = 0.0
+                for x in e_sg[s:t]:
+                    acc += float(x)
+                self.ssdeg[v] = acc
                 self.vbnd[v] = 1.0 if e_bd[s:t].max() > 0 else 0.0
         tot = 0.0
         for x in self.sharp:           # ascending key order
@@ -230,13 +238,7 @@ def vertex_cue_features(positions, faces, ring_offsets, ring):
     sharp degree ssdeg(v) / 4, where ssdeg(v) = sum over v's ring edges of
     sign_e * sharp(theta_e) (concave creases count negative)."""
     tb = CueTables(positions, faces, ring_offsets, ring)
-    n = tb.n
-    e_sg = np.where(tb.ring_eid >= 0, tb.sign[tb.ring_eid] * tb.sharp[tb.ring_eid], 0.0) \
-        if len(tb.ring_eid) else np.zeros(0)
-    ssdeg = np.zeros(n)
-    src = np.repeat(np.arange(n), tb.ro[1:] - tb.ro[:-1])
-    np.add.at(ssdeg, src, e_sg)
-    return np.stack([tb.maxth, tb.sdeg / 4.0, tb.vbnd, ssdeg / 4.0], axis=1)
+    return np.stack([tb.maxth, tb.sdeg / 4.0, tb.vbnd, tb.ssdeg / 4.0], axis=1)
 
 
 def sequence_cues(positions, faces, ring_offsets, ring, tokens, n_vertices=None):

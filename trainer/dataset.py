@@ -341,10 +341,11 @@ def collate(samples: List[Sample], points: List[np.ndarray], cues: bool = False,
     C = nmax + OFFSET
     vx, vb, vl, es, ed, deg = [], [], [], [], [], []
     off = 0
+    if vert_cues:
+        from trainer.cues import vertex_cue_features
     for b, s in enumerate(samples):
         cols = [s.positions, s.normals]
         if vert_cues:
-            from trainer.cues import vertex_cue_features
             cols.append(vertex_cue_features(s.positions, s.faces, s.ring_offsets, s.ring))
         vx.append(np.concatenate(cols, axis=1))
         vb.append(np.full(s.n, b))
