@@ -394,8 +394,10 @@ std::vector<int> model_seam_edges(const Model& model, const Mesh& mesh, const Cu
   return chain_edges(mesh, all);
 }
 
-// Per input triangle: UVs and chart from its Mesh triangle; dropped
-// triangles take, per corner, the UV a kept triangle has at the same vertex,
+// Per input triangle: UVs and chart from its Mesh triangle. A dropped
+// triangle on the vertices of a kept one (a duplicate, or the other side of a
+// double-sided face) takes that triangle's chart and UVs; any other dropped
+// triangle takes, per corner, the UV a kept triangle has at the same vertex,
 // in the chart most of its corners can be found in.
 void map_uvs(const InputMesh& in, const Mesh& mesh, const std::vector<std::array<Vec2, 3>>& tri_uv,
              const std::vector<int>& tri_chart, std::vector<double>& corner_uvs, std::vector<int32_t>& tri_out) {
@@ -422,13 +424,36 @@ void map_uvs(const InputMesh& in, const Mesh& mesh, const std::vector<std::array
       if (std::none_of(list.begin(), list.end(), [c](const auto& e) { return e.first == c; }))
         list.push_back({c, tri_uv[t][k]});
     }
+  std::map<std::array<int, 3>, size_t> by_vertices;  // sorted mesh vertices -> mesh triangle
+  for (size_t t = 0; t < mesh.num_tris(); ++t) {
+    std::array<int, 3> key = mesh.tris[t];
+    std::sort(key.begin(), key.end());
+    by_vertices.emplace(key, t);
+  }
   for (size_t f = 0; f < nt; ++f) {
     if (kept[f]) continue;
+    int mv[3];
+    for (int k = 0; k < 3; ++k) mv[k] = mesh.input_to_vertex[in.corner_vertex[3 * f + k]];
+    if (mv[0] >= 0 && mv[1] >= 0 && mv[2] >= 0) {
+      std::array<int, 3> key{mv[0], mv[1], mv[2]};
+      std::sort(key.begin(), key.end());
+      const auto twin = by_vertices.find(key);
+      if (twin != by_vertices.end()) {
+        const size_t t = twin->second;
+        tri_out[f] = tri_chart[t];
+        for (int k = 0; k < 3; ++k)
+          for (int j = 0; j < 3; ++j)
+            if (mesh.tris[t][j] == mv[k]) {
+              corner_uvs[6 * f + 2 * k] = tri_uv[t][j][0];
+              corner_uvs[6 * f + 2 * k + 1] = tri_uv[t][j][1];
+            }
+        continue;
+      }
+    }
     const std::vector<std::pair<int, Vec2>>* e[3];
     std::map<int, int> votes;
     for (int k = 0; k < 3; ++k) {
-      const int mv = mesh.input_to_vertex[in.corner_vertex[3 * f + k]];
-      e[k] = mv < 0 ? nullptr : &at_vertex[mv];
+      e[k] = mv[k] < 0 ? nullptr : &at_vertex[mv[k]];
       if (e[k])
         for (const auto& [c, u] : *e[k]) ++votes[c];
     }
