@@ -32,6 +32,7 @@ which say how close a decision came to flipping).
 """
 
 import argparse
+import dataclasses
 import glob
 import json
 import math
@@ -203,6 +204,9 @@ def main(argv=None):
         md["golden.checkpoint_val_nll"] = float(state["best_val"])
     tensors = {}
     for i, s in enumerate(parts):
+        if cfg.vert_cues:
+            # the crease features from the float32 positions the engine sees
+            s = dataclasses.replace(s, positions=s.positions.astype(np.float32).astype(np.float64))
         pts = sample_surface_pcg(s.positions, s.faces, cfg.n_points, a.seed)
         pre = f"m{i}."
         tensors[pre + "positions"] = s.positions.astype(np.float32)
@@ -214,9 +218,9 @@ def main(argv=None):
         # A model with cues: its tables from the positions the encoders see and
         # the engine gets (m{i}.positions, float32), widened to float64.
         pos = s.positions.astype(np.float32).astype(np.float64)
-        g = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=pos,
+        g = generate(model, single_batch(s, pts, vert_cues=bool(cfg.vert_cues)), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=pos,
                      greedy=True, return_logits=True)
-        r = generate(model, single_batch(s, pts), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=pos,
+        r = generate(model, single_batch(s, pts, vert_cues=bool(cfg.vert_cues)), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=pos,
                      seed=a.seed, temperature=a.temperature, return_logits=True)
         tensors[pre + "greedy.tokens"] = np.array(g["tokens"], dtype=np.int32)
         tensors[pre + "sampled.tokens"] = np.array(r["tokens"], dtype=np.int32)
