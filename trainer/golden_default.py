@@ -218,10 +218,11 @@ def main(argv=None):
         # A model with cues: its tables from the positions the encoders see and
         # the engine gets (m{i}.positions, float32), widened to float64.
         pos = s.positions.astype(np.float32).astype(np.float64)
-        g = generate(model, single_batch(s, pts, vert_cues=bool(cfg.vert_cues)), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=pos,
-                     greedy=True, return_logits=True)
-        r = generate(model, single_batch(s, pts, vert_cues=bool(cfg.vert_cues)), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=pos,
-                     seed=a.seed, temperature=a.temperature, return_logits=True)
+        vc = bool(cfg.vert_cues)
+        g = generate(model, single_batch(s, pts, vert_cues=vc), s.n, s.ring_offsets, s.ring, faces=s.faces,
+                     positions=pos, greedy=True, return_logits=True)
+        r = generate(model, single_batch(s, pts, vert_cues=vc), s.n, s.ring_offsets, s.ring, faces=s.faces,
+                     positions=pos, seed=a.seed, temperature=a.temperature, return_logits=True)
         tensors[pre + "greedy.tokens"] = np.array(g["tokens"], dtype=np.int32)
         tensors[pre + "sampled.tokens"] = np.array(r["tokens"], dtype=np.int32)
         gm = greedy_margin(g["logits"])
