@@ -435,6 +435,32 @@ TEST_CASE("dropped triangles keep their ids and get UVs", "[api]") {
   for (int k = 0; k < 3; ++k) CHECK(r.corner_edge_seam[3 * 13 + k] == 0);
 }
 
+TEST_CASE("a reversed or rotated copy of a triangle takes its original's chart and UVs, vertex by vertex", "[api]") {
+  Soup s = cube();
+  s.tris.insert(s.tris.end(), {4, 6, 5});  // 12: triangle 2 (4 5 6) reversed
+  s.tris.insert(s.tris.end(), {6, 7, 4});  // 13: triangle 3 (4 6 7) rotated
+  for (uint64_t seed : {1u, 2u, 3u, 4u}) {
+    INFO("seed " << seed);
+    api::CutOptions o;
+    o.seed = seed;
+    const api::CutResult r = cut_ok(s.input(), o);
+    CHECK(r.repairs.double_sided_triangles == 1);
+    CHECK(r.repairs.duplicate_triangles == 1);
+    REQUIRE(r.corner_uvs.size() == 6 * 14);
+    CHECK(r.metrics.valid);
+    auto uv = [&](int t, int k, int c) { return r.corner_uvs[6 * t + 2 * k + c]; };
+    // corner k of the copy sits on the original's corner at[k]
+    const int at12[3] = {0, 2, 1}, at13[3] = {1, 2, 0};
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 2; ++c) {
+        CHECK(uv(12, k, c) == uv(2, at12[k], c));
+        CHECK(uv(13, k, c) == uv(3, at13[k], c));
+      }
+    CHECK(r.triangle_chart[12] == r.triangle_chart[2]);
+    CHECK(r.triangle_chart[13] == r.triangle_chart[3]);
+  }
+}
+
 TEST_CASE("UV round trips: reuse a valid atlas or read seams from UVs", "[api]") {
   const Soup c = cube();
   api::CutOptions o;
