@@ -361,6 +361,28 @@ def evaluate_parts(samples, methods, log=None):
 
 
 # -------------------------------------------------------- training facts
+def last_run_lines(lines):
+    """The log lines of the last training run in a train.log: from its last start, or, when that
+    start resumed an earlier one (train.py --resume: "resumed from ... at epoch E"), from the
+    first start of that chain of resumes. Step lines that a resume redid (epoch E and later,
+    logged before the stop) are left out."""
+    starts = [i for i, l in enumerate(lines) if " threads; BLAS" in l]
+    if not starts:
+        return lines
+    segs = [lines[a:b] for a, b in zip(starts, starts[1:] + [len(lines)])]
+    chain = [segs[-1]]
+    k = len(segs) - 1
+    while k > 0:
+        found = [re.search(r"resumed from .* at epoch (\d+)", l) for l in segs[k] if "resumed from" in l]
+        if not found or not found[0]:
+            break
+        redo = int(found[0].group(1))
+        k -= 1
+        chain.insert(0, [l for l in segs[k]
+                         if not ((m := re.search(r" ep (\d+) step ", l)) and int(m.group(1)) >= redo)])
+    return [l for seg in chain for l in seg]
+
+
 def training_facts(run_dir):
     """Facts of the training run in run_dir (train.log, metrics.jsonl)."""
     facts = {"run_dir": run_dir}
@@ -377,8 +399,7 @@ def training_facts(run_dir):
     if os.path.exists(lpath):
         with open(lpath) as f:
             lines = f.read().splitlines()
-    starts = [i for i, l in enumerate(lines) if " threads; BLAS" in l]
-    run = lines[starts[-1]:] if starts else lines
+    run = last_run_lines(lines)
     for l in run:
         m = re.search(r" ep (\d+) step (\d+) loss ([0-9.]+) .* ([0-9.]+) samples/s", l)
         if m:

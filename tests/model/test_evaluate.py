@@ -8,7 +8,8 @@ import numpy as np
 import _common  # noqa: F401
 from trainer.dataset import sample_from_json
 from trainer.evaluate import (aggregate, aggregate_by_source, count_charts, dihedral_angles,
-                              dihedral_seams, edge_counts, evaluate_parts, mesh_edge_faces, paired_comparison, prf,
+                              dihedral_seams, edge_counts, evaluate_parts, last_run_lines, mesh_edge_faces,
+                              paired_comparison, prf,
                               seam_edges, select_stratified, tokens_from_edges, tune_threshold)
 from trainer.masks import EOC, EOS, OFFSET
 
@@ -203,3 +204,30 @@ class PipelineTests(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class TrainingLogTests(unittest.TestCase):
+    START = "2026-01-01 00:00:0{} torch 1.13.0a0, 1 threads; BLAS: libblas.so.3"
+
+    def step(self, ep, step):
+        return f"2026-01-01 00:01:00 ep {ep} step {step} loss 1.0 lr 1e-04 50.0 samples/s 1000 tokens/s"
+
+    def test_last_run_and_its_resumes(self):
+        first = [self.START.format(0), "2026-01-01 00:00:01 time budget 1 h at 400 s/epoch: planning 9 epochs",
+                 self.step(0, 50), "2026-01-01 00:02:00 epoch 0 done in 60s", self.step(1, 100)]
+        # a separate, earlier run in the same directory is not part of the last one
+        old = [self.START.format(9), self.step(0, 50)]
+        second = [self.START.format(2), "2026-01-01 00:03:00 resumed from x/ckpt_last.pt at epoch 1 step 80",
+                  self.step(1, 100), "2026-01-01 00:04:00 epoch 1 done in 60s"]
+        third = [self.START.format(3), "2026-01-01 00:05:00 resumed from x/ckpt_last.pt at epoch 2 step 160",
+                 self.step(2, 200)]
+        run = last_run_lines(old + first + second + third)
+        # from the first start of the chain; the step of epoch 1 logged before the resume is dropped
+        self.assertEqual(run[0], first[0])
+        self.assertIn(first[1], run)
+        self.assertEqual(sum(1 for l in run if " ep 1 step " in l), 1)
+        self.assertEqual(len(run), len(first) - 1 + len(second) + len(third))
+        self.assertNotIn(old[0], run)
+        # without resumes: the last start only; without any start: everything
+        self.assertEqual(last_run_lines(old + first), first)
+        self.assertEqual(last_run_lines(first[1:]), first[1:])
