@@ -71,6 +71,14 @@ def sharpness(theta):
     return np.clip((np.asarray(theta, dtype=np.float64) - _SHARP_LO) / _SHARP_W, 0.0, 1.0)
 
 
+def _ordered_sum(xs):
+    """Left-to-right float64 sum, the order the engine adds in (so the tables match bit for bit)."""
+    acc = 0.0
+    for x in xs:
+        acc += float(x)
+    return acc
+
+
 class CueTables:
     """Static per-mesh cue tables."""
 
@@ -128,19 +136,10 @@ class CueTables:
             s, t = ro[v], ro[v + 1]
             if t > s:
                 self.maxth[v] = e_th[s:t].max() / math.pi
-                acc = 0.0
-                for x in e_sh[s:t]:
-                    acc += float(x)
-                self.sdeg[v] = acc
-                acc = 0.0
-                for x in e_sg[s:t]:
-                    acc += float(x)
-                self.ssdeg[v] = acc
+                self.sdeg[v] = _ordered_sum(e_sh[s:t])
+                self.ssdeg[v] = _ordered_sum(e_sg[s:t])
                 self.vbnd[v] = 1.0 if e_bd[s:t].max() > 0 else 0.0
-        tot = 0.0
-        for x in self.sharp:           # ascending key order
-            tot += float(x)
-        self.s_total = tot
+        self.s_total = _ordered_sum(self.sharp)  # ascending key order
 
     def edge_of(self, c, w):
         """Undirected edge id of ring neighbour w of c (-1 if not an edge)."""
