@@ -204,9 +204,12 @@ def main(argv=None):
         md["golden.checkpoint_val_nll"] = float(state["best_val"])
     tensors = {}
     for i, s in enumerate(parts):
+        # A model with cues: its tables (and crease features) from the positions
+        # the encoders see and the engine gets (m{i}.positions, float32), widened
+        # to float64.
+        pos = s.positions.astype(np.float32).astype(np.float64)
         if cfg.vert_cues:
-            # the crease features from the float32 positions the engine sees
-            s = dataclasses.replace(s, positions=s.positions.astype(np.float32).astype(np.float64))
+            s = dataclasses.replace(s, positions=pos)
         pts = sample_surface_pcg(s.positions, s.faces, cfg.n_points, a.seed)
         pre = f"m{i}."
         tensors[pre + "positions"] = s.positions.astype(np.float32)
@@ -215,9 +218,6 @@ def main(argv=None):
         tensors[pre + "ring_offsets"] = s.ring_offsets.astype(np.int32)
         tensors[pre + "ring"] = s.ring.astype(np.int32)
         tensors[pre + "points"] = pts
-        # A model with cues: its tables from the positions the encoders see and
-        # the engine gets (m{i}.positions, float32), widened to float64.
-        pos = s.positions.astype(np.float32).astype(np.float64)
         vc = bool(cfg.vert_cues)
         g = generate(model, single_batch(s, pts, vert_cues=vc), s.n, s.ring_offsets, s.ring, faces=s.faces,
                      positions=pos, greedy=True, return_logits=True)
