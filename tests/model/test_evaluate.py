@@ -202,10 +202,6 @@ class PipelineTests(unittest.TestCase):
         self.assertEqual({s.source for s in small}, {"big", "mid", "tiny"})
 
 
-if __name__ == "__main__":
-    unittest.main()
-
-
 class TrainingLogTests(unittest.TestCase):
     START = "2026-01-01 00:00:0{} torch 1.13.0a0, 1 threads; BLAS: libblas.so.3"
 
@@ -231,3 +227,7 @@ class TrainingLogTests(unittest.TestCase):
         # without resumes: the last start only; without any start: everything
         self.assertEqual(last_run_lines(old + first), first)
         self.assertEqual(last_run_lines(first[1:]), first[1:])
+
+
+if __name__ == "__main__":
+    unittest.main()
