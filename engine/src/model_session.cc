@@ -110,6 +110,10 @@ size_t key_panels_floats(size_t t_cap, size_t d_head) {
   return (t_cap + kKeyPanel - 1) / kKeyPanel * kKeyPanel * d_head;
 }
 
+// Floats of the f32 column panels (the PackedMatrix f32 layout) of a
+// right-hand side W [n, k]: ceil(n / 64) panels of [k, 64].
+size_t panels_floats(size_t n, size_t k) { return (n + kKeyPanel - 1) / kKeyPanel * k * kKeyPanel; }
+
 // Element (r, c) of a Linear weight [out, in], f32 or bf16.
 float weight_at(const Linear& L, size_t r, size_t c) {
   const size_t i = r * static_cast<size_t>(L.in) + c;
@@ -172,12 +176,18 @@ struct Session::Buffers {
   // folded score matrix [H*M, d] and bias [H*M], the folded output matrix
   // [d, H*M], and the scores of every vertex [N, H*M]
   std::vector<float> vx_wqt, vx_wo;
-  std::vector<float> vx_kh, vx_a, vx_ab, vx_u, vx_ut, vx_s;
+  std::vector<k::PackedMatrix> vx_wqt_p, vx_wo_p;  // the same, packed, per (layer, head)
+  // per part: A^T and U^T as f32 column panels (gemm_panels right-hand sides)
+  std::vector<float> vx_kh, vx_a, vx_ab, vx_ut, vx_s, vx_at_p, vx_ut_p;
   // folded point cross-attention (fold_point_attention): the folded score
   // matrix [H*M, d] and bias [H*M] (built with the Session); per part, the
   // normalised points as column panels [ceil(d / 64), Np, 64], the scores
   // [H*M, Np] and the weighted point sums [H*M, d]
-  std::vector<float> pt_a, pt_ab, pt_memp, pt_s, pt_pv;
+  // [Np, H*M] (scores transposed, as gemm_packed gives them); pt_a packed
+  // and the value rows Wv_h [d_head, d] of kv packed per head
+  std::vector<float> pt_a, pt_ab, pt_memp, pt_s, pt_st, pt_pv;
+  k::PackedMatrix pt_a_p;
+  std::vector<k::PackedMatrix> pt_wv_p;
   // per decoder layer and head: cross-attention keys transposed [d_head, M]
   // and values [M, d_head] of the shape tokens
   std::vector<float> cross_kt, cross_v;
@@ -233,12 +243,17 @@ Session::Session(const Model& model, int t_max)
             wo[i * dh + cc] = weight_at(w.vx[l].out, i, h * dh + cc);
           }
       }
+    for (size_t lh = 0; lh < L * H; ++lh) {
+      b_->vx_wqt_p.push_back(k::PackedMatrix::pack(b_->vx_wqt.data() + lh * d * dh, d, dh));
+      b_->vx_wo_p.push_back(k::PackedMatrix::pack(b_->vx_wo.data() + lh * d * dh, d, dh));
+    }
     const size_t HM = H * c.n_latents;
     b_->vx_kh.resize(c.n_latents * dh);
     b_->vx_a.resize(HM * d);
     b_->vx_ab.resize(HM);
-    b_->vx_u.resize(d * HM);
     b_->vx_ut.resize(d * c.n_latents);
+    b_->vx_at_p.resize(panels_floats(HM, d));
+    b_->vx_ut_p.resize(panels_floats(d, HM));
   }
   if (fold_point_attention(c)) {
     const ModelWeights& w = model.weights();
@@ -265,6 +280,12 @@ Session::Session(const Model& model, int t_max)
         for (size_t i = 0; i < d; ++i) row[i] = static_cast<float>(scale * acc[i]);
         b_->pt_ab[h * M + j] = static_cast<float>(scale * cb);
       }
+    b_->pt_a_p = k::PackedMatrix::pack(b_->pt_a.data(), HM, d);
+    for (size_t h = 0; h < H; ++h) {
+      const size_t r0 = d + h * dh;  // Wv_h: rows r0 .. r0 + d_head of kv [2d, d]
+      b_->pt_wv_p.push_back(W.kv.w16 ? k::PackedMatrix::pack(as_bf16(W.kv.w16 + r0 * d), dh, d)
+                                     : k::PackedMatrix::pack(W.kv.w32 + r0 * d, dh, d));
+    }
   }
   b_->scores.resize(std::max<size_t>({static_cast<size_t>(t_cap_), static_cast<size_t>(c.n_latents),
                                       static_cast<size_t>(c.n_points)}));
@@ -436,12 +457,15 @@ void Session::encode(const PartInput& in) {
       for (size_t i = 0; i < Np; ++i)
         std::memcpy(memp + (j * Np + i) * kKeyPanel, memn + i * d + c0, w * sizeof(float));
     }
+    // S^T = memn pt_a^T [Np, H*M] (each score the same p-ascending sum as
+    // S = pt_a memn^T), then S row by row with the bias, softmax per row
+    float* St = grow(B.pt_st, Np * HM);
+    k::gemm_packed(memn, B.pt_a_p, nullptr, St, Np);
     float* S = grow(B.pt_s, HM * Np);
-    k::gemm(B.pt_a.data(), memn, nullptr, S, HM, d, Np);
     for (size_t r = 0; r < HM; ++r) {
       float* row = S + r * Np;
       const float cb = B.pt_ab[r];
-      for (size_t i = 0; i < Np; ++i) row[i] += cb;
+      for (size_t i = 0; i < Np; ++i) row[i] = St[i * HM + r] + cb;
       k::softmax(row, Np);
     }
     float* pv = grow(B.pt_pv, HM * d);
@@ -451,8 +475,7 @@ void Session::encode(const PartInput& in) {
     for (size_t hd = 0; hd < H; ++hd) {
       const size_t r0 = d + hd * dh;
       const float* bv = W.kv.b ? W.kv.b + r0 : nullptr;
-      if (W.kv.w16) k::gemm(pv + hd * M * d, as_bf16(W.kv.w16 + r0 * d), bv, oh, M, d, dh);
-      else k::gemm(pv + hd * M * d, W.kv.w32 + r0 * d, bv, oh, M, d, dh);
+      k::gemm_packed(pv + hd * M * d, B.pt_wv_p[hd], bv, oh, M);
       for (size_t j = 0; j < M; ++j) std::memcpy(B.ratt.data() + j * d + hd * dh, oh + j * dh, dh * sizeof(float));
     }
     enc_linear(W.out, B.ratt.data(), B.rtmp.data(), M);
@@ -488,28 +511,36 @@ void Session::encode(const PartInput& in) {
     float* kh = B.vx_kh.data();
     float* A = B.vx_a.data();
     float* ab = B.vx_ab.data();
-    float* U = B.vx_u.data();
     float* ut = B.vx_ut.data();
+    float* at_p = B.vx_at_p.data();  // A [H*M, d] as panels of A^T
+    float* ut_p = B.vx_ut_p.data();  // U [d, H*M] as panels of U^T
     for (size_t hd = 0; hd < H; ++hd) {
       // A rows (h, j) = s K_h[j] Wq_h; ab = s K_h bq_h
       for (size_t j = 0; j < M; ++j) std::memcpy(kh + j * dh, kv + j * 2 * d + hd * dh, dh * sizeof(float));
-      k::gemm(kh, B.vx_wqt.data() + (l * H + hd) * d * dh, nullptr, A + hd * M * d, M, dh, d);
+      k::gemm_packed(kh, B.vx_wqt_p[l * H + hd], nullptr, A + hd * M * d, M);
       for (size_t j = 0; j < M; ++j) {
         float* row = A + (hd * M + j) * d;
         for (size_t i = 0; i < d; ++i) row[i] *= scale;
         ab[hd * M + j] = W.q.b ? scale * k::dot(kh + j * dh, W.q.b + hd * dh, dh) : 0.0f;
       }
-      // U[:, (h, j)] = Wout_h V_h[j], as U_h^T [M, d] = V_h Wout_h^T
+      // U[:, (h, j)] = Wout_h V_h[j], as U_h^T [M, d] = V_h Wout_h^T: rows
+      // (h, j) of U^T, copied into its column panels
       for (size_t j = 0; j < M; ++j)
         std::memcpy(kh + j * dh, kv + j * 2 * d + d + hd * dh, dh * sizeof(float));
-      k::gemm(kh, B.vx_wo.data() + (l * H + hd) * d * dh, nullptr, ut, M, dh, d);
-      for (size_t j = 0; j < M; ++j)
-        for (size_t o = 0; o < d; ++o) U[o * HM + hd * M + j] = ut[j * d + o];
+      k::gemm_packed(kh, B.vx_wo_p[l * H + hd], nullptr, ut, M);
+      for (size_t j = 0; j < M; ++j) {
+        const size_t row = hd * M + j;
+        for (size_t c0 = 0; c0 < d; c0 += kKeyPanel)
+          std::memcpy(ut_p + (c0 / kKeyPanel * HM + row) * kKeyPanel, ut + j * d + c0,
+                      std::min(kKeyPanel, d - c0) * sizeof(float));
+      }
     }
+    for (size_t r = 0; r < HM; ++r)
+      for (size_t i = 0; i < d; ++i) at_p[(r / kKeyPanel * d + i) * kKeyPanel + r % kKeyPanel] = A[r * d + i];
     layer_norm_rows(W.ln_q, c.ln_eps, x, B.rn.data(), m, d);
-    k::gemm(B.rn.data(), A, ab, S, m, d, HM);
+    k::gemm_panels(B.rn.data(), at_p, HM, d, ab, S, m);
     for (size_t i = 0; i < m * H; ++i) k::softmax(S + i * M, M);
-    k::gemm(S, U, W.out.b, B.rtmp.data(), m, HM, d);
+    k::gemm_panels(S, ut_p, d, HM, W.out.b, B.rtmp.data(), m);
     k::add(x, B.rtmp.data(), x, m * d);
   };
   for (size_t l = 0; l < w.vx.size(); ++l) {
