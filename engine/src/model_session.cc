@@ -22,7 +22,8 @@ constexpr uint64_t kDecodeStream = 0xDEC0DE;
 
 const k::bf16* as_bf16(const uint16_t* p) { return reinterpret_cast<const k::bf16*>(p); }
 
-float* grow(std::vector<float>& v, size_t n) {
+template <typename T>
+T* grow(std::vector<T>& v, size_t n) {
   if (v.size() < n) v.resize(n);
   return v.data();
 }
@@ -179,6 +180,9 @@ struct Session::Buffers {
   std::vector<k::PackedMatrix> vx_wqt_p, vx_wo_p;  // the same, packed, per (layer, head)
   // per part: A^T and U^T as f32 column panels (gemm_panels right-hand sides)
   std::vector<float> vx_kh, vx_a, vx_ab, vx_ut, vx_s, vx_at_p, vx_ut_p;
+  // EncoderMath::kBF16: A^T [d, H*M] row-major, and A^T, U^T as bf16 pairs
+  std::vector<float> vx_at;
+  std::vector<k::bf16> vx_at_q, vx_ut_q;
   // folded point cross-attention (fold_point_attention): the folded score
   // matrix [H*M, d] and bias [H*M] (built with the Session); per part, the
   // normalised points as column panels [ceil(d / 64), Np, 64], the scores
@@ -186,6 +190,7 @@ struct Session::Buffers {
   // [Np, H*M] (scores transposed, as gemm_packed gives them); pt_a packed
   // and the value rows Wv_h [d_head, d] of kv packed per head
   std::vector<float> pt_a, pt_ab, pt_memp, pt_s, pt_st, pt_pv;
+  std::vector<k::bf16> pt_memq;  // memn as bf16 pairs (EncoderMath::kBF16)
   k::PackedMatrix pt_a_p;
   std::vector<k::PackedMatrix> pt_wv_p;
   // per decoder layer and head: cross-attention keys transposed [d_head, M]
@@ -251,9 +256,14 @@ Session::Session(const Model& model, int t_max)
     b_->vx_kh.resize(c.n_latents * dh);
     b_->vx_a.resize(HM * d);
     b_->vx_ab.resize(HM);
-    b_->vx_ut.resize(d * c.n_latents);
+    b_->vx_ut.resize(d * HM);  // [M, d] (f32), [H*M, d] (bf16)
     b_->vx_at_p.resize(panels_floats(HM, d));
     b_->vx_ut_p.resize(panels_floats(d, HM));
+    if (model.encoder_math() == EncoderMath::kBF16) {
+      b_->vx_at.resize(d * HM);
+      b_->vx_at_q.resize(k::pairs_elems(HM, d));
+      b_->vx_ut_q.resize(k::pairs_elems(d, HM));
+    }
   }
   if (fold_point_attention(c)) {
     const ModelWeights& w = model.weights();
@@ -449,18 +459,27 @@ void Session::encode(const PartInput& in) {
     float* memn = B.memn.data();
     layer_norm_rows(W.ln_kv, c.ln_eps, X, memn, Np, d);
     // memn as the right-hand side of pv = softmax(S) memn: its column panels
-    // (the PackedMatrix f32 layout of memn^T), one row piece at a time
+    // (the PackedMatrix f32 layout of memn^T), one row piece at a time, or
+    // their bf16 pairs (EncoderMath::kBF16)
     const size_t panels = (d + kKeyPanel - 1) / kKeyPanel;
-    float* memp = grow(B.pt_memp, panels * Np * kKeyPanel);
-    for (size_t j = 0; j < panels; ++j) {
-      const size_t c0 = j * kKeyPanel, w = std::min(kKeyPanel, d - c0);
-      for (size_t i = 0; i < Np; ++i)
-        std::memcpy(memp + (j * Np + i) * kKeyPanel, memn + i * d + c0, w * sizeof(float));
+    float* memp = nullptr;
+    k::bf16* memq = nullptr;
+    if (bf16) {
+      memq = grow(B.pt_memq, k::pairs_elems(d, Np));
+      k::pack_pairs_t(memn, Np, d, memq);
+    } else {
+      memp = grow(B.pt_memp, panels * Np * kKeyPanel);
+      for (size_t j = 0; j < panels; ++j) {
+        const size_t c0 = j * kKeyPanel, w = std::min(kKeyPanel, d - c0);
+        for (size_t i = 0; i < Np; ++i)
+          std::memcpy(memp + (j * Np + i) * kKeyPanel, memn + i * d + c0, w * sizeof(float));
+      }
     }
     // S^T = memn pt_a^T [Np, H*M] (each score the same p-ascending sum as
     // S = pt_a memn^T), then S row by row with the bias, softmax per row
     float* St = grow(B.pt_st, Np * HM);
-    k::gemm_packed(memn, B.pt_a_p, nullptr, St, Np);
+    if (bf16) k::gemm_packed_bf16(memn, B.pt_a_p, nullptr, St, Np);
+    else k::gemm_packed(memn, B.pt_a_p, nullptr, St, Np);
     float* S = grow(B.pt_s, HM * Np);
     for (size_t r = 0; r < HM; ++r) {
       float* row = S + r * Np;
@@ -469,13 +488,15 @@ void Session::encode(const PartInput& in) {
       k::softmax(row, Np);
     }
     float* pv = grow(B.pt_pv, HM * d);
-    k::gemm_panels(S, memp, d, Np, nullptr, pv, HM);
+    if (bf16) k::gemm_pairs(S, memq, d, Np, nullptr, pv, HM);
+    else k::gemm_panels(S, memp, d, Np, nullptr, pv, HM);
     // out_h = Pv_h Wv_h^T + bv_h: Wv_h is rows d + h d_head .. of kv [2d, d]
     float* oh = B.rq.data();
     for (size_t hd = 0; hd < H; ++hd) {
       const size_t r0 = d + hd * dh;
       const float* bv = W.kv.b ? W.kv.b + r0 : nullptr;
-      k::gemm_packed(pv + hd * M * d, B.pt_wv_p[hd], bv, oh, M);
+      if (bf16) k::gemm_packed_bf16(pv + hd * M * d, B.pt_wv_p[hd], bv, oh, M);
+      else k::gemm_packed(pv + hd * M * d, B.pt_wv_p[hd], bv, oh, M);
       for (size_t j = 0; j < M; ++j) std::memcpy(B.ratt.data() + j * d + hd * dh, oh + j * dh, dh * sizeof(float));
     }
     enc_linear(W.out, B.ratt.data(), B.rtmp.data(), M);
@@ -517,7 +538,8 @@ void Session::encode(const PartInput& in) {
     for (size_t hd = 0; hd < H; ++hd) {
       // A rows (h, j) = s K_h[j] Wq_h; ab = s K_h bq_h
       for (size_t j = 0; j < M; ++j) std::memcpy(kh + j * dh, kv + j * 2 * d + hd * dh, dh * sizeof(float));
-      k::gemm_packed(kh, B.vx_wqt_p[l * H + hd], nullptr, A + hd * M * d, M);
+      if (bf16) k::gemm_packed_bf16(kh, B.vx_wqt_p[l * H + hd], nullptr, A + hd * M * d, M);
+      else k::gemm_packed(kh, B.vx_wqt_p[l * H + hd], nullptr, A + hd * M * d, M);
       for (size_t j = 0; j < M; ++j) {
         float* row = A + (hd * M + j) * d;
         for (size_t i = 0; i < d; ++i) row[i] *= scale;
@@ -527,6 +549,10 @@ void Session::encode(const PartInput& in) {
       // (h, j) of U^T, copied into its column panels
       for (size_t j = 0; j < M; ++j)
         std::memcpy(kh + j * dh, kv + j * 2 * d + d + hd * dh, dh * sizeof(float));
+      if (bf16) {  // U^T rows (h, j) for pack_pairs_t
+        k::gemm_packed_bf16(kh, B.vx_wo_p[l * H + hd], nullptr, ut + hd * M * d, M);
+        continue;
+      }
       k::gemm_packed(kh, B.vx_wo_p[l * H + hd], nullptr, ut, M);
       for (size_t j = 0; j < M; ++j) {
         const size_t row = hd * M + j;
@@ -535,12 +561,24 @@ void Session::encode(const PartInput& in) {
                       std::min(kKeyPanel, d - c0) * sizeof(float));
       }
     }
-    for (size_t r = 0; r < HM; ++r)
-      for (size_t i = 0; i < d; ++i) at_p[(r / kKeyPanel * d + i) * kKeyPanel + r % kKeyPanel] = A[r * d + i];
     layer_norm_rows(W.ln_q, c.ln_eps, x, B.rn.data(), m, d);
-    k::gemm_panels(B.rn.data(), at_p, HM, d, ab, S, m);
-    for (size_t i = 0; i < m * H; ++i) k::softmax(S + i * M, M);
-    k::gemm_panels(S, ut_p, d, HM, W.out.b, B.rtmp.data(), m);
+    if (bf16) {
+      // A^T [d, H*M] and U^T [H*M, d] as bf16 pairs
+      float* at = B.vx_at.data();
+      for (size_t r = 0; r < HM; ++r)
+        for (size_t i = 0; i < d; ++i) at[i * HM + r] = A[r * d + i];
+      k::pack_pairs_t(at, d, HM, B.vx_at_q.data());
+      k::pack_pairs_t(ut, HM, d, B.vx_ut_q.data());
+      k::gemm_pairs(B.rn.data(), B.vx_at_q.data(), HM, d, ab, S, m);
+      for (size_t i = 0; i < m * H; ++i) k::softmax(S + i * M, M);
+      k::gemm_pairs(S, B.vx_ut_q.data(), d, HM, W.out.b, B.rtmp.data(), m);
+    } else {
+      for (size_t r = 0; r < HM; ++r)
+        for (size_t i = 0; i < d; ++i) at_p[(r / kKeyPanel * d + i) * kKeyPanel + r % kKeyPanel] = A[r * d + i];
+      k::gemm_panels(B.rn.data(), at_p, HM, d, ab, S, m);
+      for (size_t i = 0; i < m * H; ++i) k::softmax(S + i * M, M);
+      k::gemm_panels(S, ut_p, d, HM, W.out.b, B.rtmp.data(), m);
+    }
     k::add(x, B.rtmp.data(), x, m * d);
   };
   for (size_t l = 0; l < w.vx.size(); ++l) {

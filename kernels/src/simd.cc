@@ -1,6 +1,7 @@
 // Dispatched entry points of seamgen/kernels/kernels.h. This file is compiled
 // once per Highway target (foreach_target.h); HWY_DYNAMIC_DISPATCH picks the
 // best target the CPU supports at the first call.
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -455,6 +456,31 @@ void gemm_packed_bf16(const float* X, const PackedMatrix& W, const float* bias, 
   const bool dot = g_bf16_dot_allowed && CpuHasBF16Dot();
   HWY_DYNAMIC_DISPATCH(GemmPackedBF16T)(X, W.pairs(), bias, Y, m, W.cols(), W.rows(),
                                         PairScratch(m, W.cols()), dot);
+}
+size_t pairs_elems(size_t n, size_t k) {
+  return (n + kPackedPanel - 1) / kPackedPanel * ((k + 1) / 2) * kPackedPanel * 2;
+}
+void pack_pairs_t(const float* B, size_t k, size_t n, bf16* out) {
+  const size_t kp = (k + 1) / 2, panels = (n + kPackedPanel - 1) / kPackedPanel;
+  for (size_t j = 0; j < panels; ++j) {
+    const size_t c0 = j * kPackedPanel, cols = std::min(kPackedPanel, n - c0);
+    for (size_t q = 0; q < kp; ++q) {
+      bf16* dst = out + (j * kp + q) * kPackedPanel * 2;
+      const float* r0 = B + (2 * q) * n + c0;
+      const float* r1 = 2 * q + 1 < k ? B + (2 * q + 1) * n + c0 : nullptr;
+      for (size_t c = 0; c < cols; ++c) {
+        dst[2 * c] = f32_to_bf16(r0[c]);
+        dst[2 * c + 1] = r1 ? f32_to_bf16(r1[c]) : bf16{0};
+      }
+      for (size_t c = cols; c < kPackedPanel; ++c) dst[2 * c] = dst[2 * c + 1] = bf16{0};
+    }
+  }
+}
+void gemm_pairs(const float* X, const bf16* pairs, size_t n, size_t k, const float* bias, float* Y,
+                size_t m) {
+  if (m == 0 || n == 0) return;
+  const bool dot = g_bf16_dot_allowed && CpuHasBF16Dot();
+  HWY_DYNAMIC_DISPATCH(GemmPackedBF16T)(X, pairs, bias, Y, m, k, n, PairScratch(m, k), dot);
 }
 void softmax(float* x, size_t n) { HWY_DYNAMIC_DISPATCH(SoftmaxT)(x, n); }
 void layer_norm(const float* x, const float* gamma, const float* beta, float eps,

@@ -494,6 +494,40 @@ TEST_CASE("kernels: gemm_packed_bf16 rounds X to nearest even, and vdpbf16ps equ
   CHECK(same == m * n);
 }
 
+TEST_CASE("kernels: pack_pairs_t gives PackedMatrix::pairs() of B^T, and gemm_pairs equals gemm_packed_bf16",
+          "[kernels]") {
+  Rng rng;
+  struct Shape {
+    size_t m, k, n;
+  };
+  for (const Shape s : {Shape{1, 1, 1}, Shape{3, 2, 17}, Shape{5, 7, 64}, Shape{16, 128, 256}, Shape{9, 256, 128},
+                        Shape{50, 64, 128}, Shape{4, 33, 65}, Shape{2, 0, 3}}) {
+    INFO("m = " << s.m << " k = " << s.k << " n = " << s.n);
+    Buf W(s.n * s.k + 1), B(s.k * s.n + 1), X(s.m * s.k + 1);
+    rng.fill(W, s.n * s.k);
+    rng.fill(X, s.m * s.k, -3.0f, 3.0f);
+    for (size_t j = 0; j < s.n; ++j)
+      for (size_t p = 0; p < s.k; ++p) B[p * s.n + j] = W[j * s.k + p];
+    const sk::PackedMatrix P = sk::PackedMatrix::pack(W.data(), s.n, s.k);
+    const size_t e = sk::pairs_elems(s.n, s.k);
+    std::vector<sk::bf16> pairs(e + 1, sk::bf16{0x7777});
+    sk::pack_pairs_t(B.data(), s.k, s.n, pairs.data());
+    REQUIRE(pairs[e].bits == 0x7777);  // nothing past pairs_elems
+    REQUIRE(std::memcmp(pairs.data(), P.pairs(), e * sizeof(sk::bf16)) == 0);
+    for_each_target([&] {
+      for (int dot = 1; dot >= 0; --dot) {
+        sk::testing::use_bf16_dot(dot != 0);
+        INFO("dot " << dot);
+        Buf Y0(s.m * s.n + 1, 7.0f), Y1(s.m * s.n + 1, 7.0f);
+        sk::gemm_packed_bf16(X.data(), P, nullptr, Y0.data(), s.m);
+        sk::gemm_pairs(X.data(), pairs.data(), s.n, s.k, nullptr, Y1.data(), s.m);
+        REQUIRE(std::memcmp(Y0.data(), Y1.data(), (s.m * s.n + 1) * sizeof(float)) == 0);
+      }
+      sk::testing::use_bf16_dot(true);
+    });
+  }
+}
+
 TEST_CASE("kernels: gather_dot over candidate rows, f32 and bf16", "[kernels]") {
   Rng rng;
   for_each_target([&] {

@@ -225,6 +225,15 @@ void gemm_panels(const float* X, const float* P, size_t n, size_t k, const float
 // and denormal results of each step to zero. Allocates only a per-thread
 // scratch of m * (k + 1) bf16 that grows to the largest product seen.
 void gemm_packed_bf16(const float* X, const PackedMatrix& W, const float* bias, float* Y, size_t m);
+// The pairs() layout for a right-hand side made per part: pack_pairs_t
+// writes W = B^T [n, k] for B [k, n] row-major (e.g. activations on the right
+// of X B) into pairs_elems(n, k) bf16 at out (rounded to nearest even, zero
+// padding), exactly what PackedMatrix::pack(W, n, k).pairs() holds; no
+// allocation. gemm_pairs is gemm_packed_bf16 on such panels.
+size_t pairs_elems(size_t n, size_t k);
+void pack_pairs_t(const float* B, size_t k, size_t n, bf16* out);
+void gemm_pairs(const float* X, const bf16* pairs, size_t n, size_t k, const float* bias, float* Y,
+                size_t m);
 
 // Builds the RoPE tables for positions 0..max_pos-1 (not a hot path; shared
 // by both implementations): with h = d_head / 2 and for i < h,
