@@ -144,21 +144,21 @@ bool fold_vx_attention(const ModelConfig& c) {
 // per-head attention products. Same predicate as fold_vx_attention.
 bool fold_point_attention(const ModelConfig& c) { return fold_vx_attention(c); }
 
-// [sin(x B^T), cos(x B^T), x] for m rows of x [m, 6]; B [F, 6] (2 pi folded
-// in). Output rows at stride out_stride >= 2 F + 6 (0: 2 F + 6).
-void fourier6(const float* B, int F, const float* X, float* out, size_t m, size_t out_stride = 0) {
+// [sin(x B^T), cos(x B^T), x] for m rows of x [m, 6], with Bt = B^T [6, F]
+// (B [F, 6], 2 pi folded in). Output rows at stride out_stride >= 2 F + 6
+// (0: 2 F + 6).
+void fourier6(const float* Bt, int F, const float* X, float* out, size_t m, size_t out_stride = 0) {
   const size_t w = out_stride ? out_stride : 2 * F + 6;
-  for (size_t i = 0; i < m; ++i) {
-    const float* x = X + i * 6;
-    float* o = out + i * w;
-    for (int f = 0; f < F; ++f) {
-      float t = 0.0f;
-      for (int c = 0; c < 6; ++c) t += x[c] * B[f * 6 + c];
-      o[f] = std::sin(t);
-      o[F + f] = std::cos(t);
-    }
-    std::memcpy(o + 2 * F, x, 6 * sizeof(float));
-  }
+  k::sincos_features(Bt, 6, static_cast<size_t>(F), X, m, out, w);
+  for (size_t i = 0; i < m; ++i) std::memcpy(out + i * w + 2 * F, X + i * 6, 6 * sizeof(float));
+}
+
+// B [F, 6] as B^T [6, F] (sincos_features' layout).
+std::vector<float> transpose_f6(const float* B, int F) {
+  std::vector<float> t(6 * static_cast<size_t>(F));
+  for (int f = 0; f < F; ++f)
+    for (int c = 0; c < 6; ++c) t[static_cast<size_t>(c) * F + f] = B[f * 6 + c];
+  return t;
 }
 
 }  // namespace
@@ -196,6 +196,7 @@ struct Session::Buffers {
   // per decoder layer and head: cross-attention keys transposed [d_head, M]
   // and values [M, d_head] of the shape tokens
   std::vector<float> cross_kt, cross_v;
+  std::vector<float> vert_bt, point_bt;  // the Fourier matrices transposed, [6, F]
   std::vector<float> scores;
   std::vector<uint32_t> offsets, indices;
   // decode mask
@@ -231,6 +232,8 @@ Session::Session(const Model& model, int t_max)
   b_->rope_sin.resize(static_cast<size_t>(t_cap_) * (c.d_head / 2));
   k::rope_table(t_cap_, c.d_head, b_->rope_cos.data(), b_->rope_sin.data(), c.rope_base);
   if (c.cues || c.vert_cues) cues_ = std::make_unique<Cues>(model);
+  b_->vert_bt = transpose_f6(model.weights().vert_fourier_B, c.fourier_v);
+  b_->point_bt = transpose_f6(model.weights().point_fourier_B, c.fourier_p);
   b_->cross_kt.resize(static_cast<size_t>(c.n_dec_layers) * c.n_latents * d);
   b_->cross_v.resize(static_cast<size_t>(c.n_dec_layers) * c.n_latents * d);
   if (fold_vx_attention(c)) {
@@ -387,7 +390,7 @@ void Session::encode(const PartInput& in) {
     std::memcpy(vx + v * 6 + 3, in.normals + v * 3, 3 * sizeof(float));
   }
   float* feat = grow(B.feat, std::max<size_t>(N * fvw, Np * fpw));
-  fourier6(w.vert_fourier_B, c.fourier_v, vx, feat, N, fvw);
+  fourier6(B.vert_bt.data(), c.fourier_v, vx, feat, N, fvw);
   if (c.vert_cues)
     for (int v = 0; v < N; ++v) cues_->vertex_features(v, feat + v * fvw + 2 * c.fourier_v + 6);
   trace("vert_fourier", feat, N, fvw);
@@ -427,7 +430,7 @@ void Session::encode(const PartInput& in) {
   trace("h_fused", h, N, d);
 
   // --- shape stream: points -> Fourier -> Linear -> Perceiver (encode_shape)
-  fourier6(w.point_fourier_B, c.fourier_p, in.points, feat, Np);
+  fourier6(B.point_bt.data(), c.fourier_p, in.points, feat, Np);
   float* X = grow(B.X, Np * d);
   enc_linear(w.point_in, feat, X, Np);
   trace("point_tokens", X, Np, d);

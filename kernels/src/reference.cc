@@ -167,6 +167,20 @@ void fourier_features_batch(const float* B, size_t n_freq, const float* X,
   for (size_t i = 0; i < m; ++i) fourier_features(B, n_freq, X + 3 * i, out + 2 * n_freq * i);
 }
 
+void sincos_features(const float* Bt, size_t dim, size_t n_freq, const float* X, size_t m, float* out,
+                     size_t out_stride) {
+  for (size_t i = 0; i < m; ++i)
+    for (size_t f = 0; f < n_freq; ++f) {
+      float t = 0.0f;
+      for (size_t c = 0; c < dim; ++c) {
+        const float p = X[i * dim + c] * Bt[c * n_freq + f];
+        t = t + p;
+      }
+      out[i * out_stride + f] = std::sin(t);
+      out[i * out_stride + n_freq + f] = std::cos(t);
+    }
+}
+
 void sage_mean(const float* X, const uint32_t* offsets, const uint32_t* indices,
                float* out, size_t n_rows, size_t w) {
   for (size_t i = 0; i < n_rows; ++i) {

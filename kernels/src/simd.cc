@@ -189,6 +189,46 @@ void GemmPackedBF16T(const float* X, const bf16* pairs, const float* bias, float
 }
 bool HasBF16DotT() { return kHasBF16Dot; }
 
+// pack_pairs_t: rows 2q and 2q + 1 of B [k, n], one 64-column panel piece at
+// a time, rounded as f32_to_bf16 (nearest even, NaN kept quiet) into 32-bit
+// pairs (low half row 2q).
+void PackPairsTT(const float* B, size_t k, size_t n, uint32_t* out) {
+  const hn::ScalableTag<uint32_t> du;
+  const size_t L = hn::Lanes(du);
+  const size_t kp = (k + 1) / 2, panels = (n + kPackedPanel - 1) / kPackedPanel;
+  const auto round_hi = [&](auto u) HWY_ATTR {  // bf16 bits in the upper half
+    const auto one = hn::Set(du, 1u);
+    const auto r = hn::Add(u, hn::Add(hn::Set(du, 0x7FFFu), hn::And(hn::ShiftRight<16>(u), one)));
+    const auto nan = hn::Gt(hn::And(u, hn::Set(du, 0x7FFFFFFFu)), hn::Set(du, 0x7F800000u));
+    return hn::And(hn::IfThenElse(nan, hn::Or(u, hn::Set(du, 0x400000u)), r), hn::Set(du, 0xFFFF0000u));
+  };
+  const auto round1 = [](float f) {
+    return static_cast<uint32_t>(f32_to_bf16(f).bits);
+  };
+  for (size_t j = 0; j < panels; ++j) {
+    const size_t c0 = j * kPackedPanel, cols = HWY_MIN(kPackedPanel, n - c0);
+    for (size_t q = 0; q < kp; ++q) {
+      uint32_t* dst = out + (j * kp + q) * kPackedPanel;
+      const uint32_t* r0 = reinterpret_cast<const uint32_t*>(B + (2 * q) * n + c0);
+      const uint32_t* r1 = 2 * q + 1 < k ? reinterpret_cast<const uint32_t*>(B + (2 * q + 1) * n + c0) : nullptr;
+      size_t c = 0;
+      if (r1 != nullptr) {
+        for (; c + L <= cols; c += L) {
+          const auto lo = hn::ShiftRight<16>(round_hi(hn::LoadU(du, r0 + c)));
+          hn::StoreU(hn::Or(lo, round_hi(hn::LoadU(du, r1 + c))), du, dst + c);
+        }
+      }
+      for (; c < cols; ++c) {
+        float f0, f1 = 0.0f;
+        std::memcpy(&f0, r0 + c, sizeof(float));
+        if (r1 != nullptr) std::memcpy(&f1, r1 + c, sizeof(float));
+        dst[c] = round1(f0) | (r1 != nullptr ? round1(f1) << 16 : 0u);
+      }
+      for (; c < kPackedPanel; ++c) dst[c] = 0;
+    }
+  }
+}
+
 float FmaPeakT(size_t iters) {
   const DF df;
   constexpr size_t kChains = 24;
@@ -217,6 +257,10 @@ void AxpyT(float alpha, const float* x, float* y, size_t n) { Axpy(alpha, x, y, 
 void RopeApplyT(float* x, size_t n_heads, size_t d_head, const float* c,
                 const float* s, size_t pos) {
   RopeApply(x, n_heads, d_head, c, s, pos);
+}
+void SinCosFeaturesT(const float* Bt, size_t dim, size_t n_freq, const float* X, size_t m, float* out,
+                     size_t out_stride) {
+  SinCosFeatures(Bt, dim, n_freq, X, m, out, out_stride);
 }
 void FourierBatchT(const float* B, size_t n_freq, const float* X, float* out,
                    size_t m) {
@@ -261,6 +305,7 @@ HWY_EXPORT(GemvPackedF32);
 HWY_EXPORT(GemvPackedBF16);
 HWY_EXPORT(GemmPackedF32);
 HWY_EXPORT(GemmPackedBF16T);
+HWY_EXPORT(PackPairsTT);
 HWY_EXPORT(HasBF16DotT);
 HWY_EXPORT(FmaPeakT);
 HWY_EXPORT(FmaLanesT);
@@ -273,6 +318,7 @@ HWY_EXPORT(AddT);
 HWY_EXPORT(AxpyT);
 HWY_EXPORT(RopeApplyT);
 HWY_EXPORT(FourierBatchT);
+HWY_EXPORT(SinCosFeaturesT);
 HWY_EXPORT(SageMeanT);
 HWY_EXPORT(GatherDotF32);
 HWY_EXPORT(GatherDotBF16);
@@ -461,20 +507,7 @@ size_t pairs_elems(size_t n, size_t k) {
   return (n + kPackedPanel - 1) / kPackedPanel * ((k + 1) / 2) * kPackedPanel * 2;
 }
 void pack_pairs_t(const float* B, size_t k, size_t n, bf16* out) {
-  const size_t kp = (k + 1) / 2, panels = (n + kPackedPanel - 1) / kPackedPanel;
-  for (size_t j = 0; j < panels; ++j) {
-    const size_t c0 = j * kPackedPanel, cols = std::min(kPackedPanel, n - c0);
-    for (size_t q = 0; q < kp; ++q) {
-      bf16* dst = out + (j * kp + q) * kPackedPanel * 2;
-      const float* r0 = B + (2 * q) * n + c0;
-      const float* r1 = 2 * q + 1 < k ? B + (2 * q + 1) * n + c0 : nullptr;
-      for (size_t c = 0; c < cols; ++c) {
-        dst[2 * c] = f32_to_bf16(r0[c]);
-        dst[2 * c + 1] = r1 ? f32_to_bf16(r1[c]) : bf16{0};
-      }
-      for (size_t c = cols; c < kPackedPanel; ++c) dst[2 * c] = dst[2 * c + 1] = bf16{0};
-    }
-  }
+  HWY_DYNAMIC_DISPATCH(PackPairsTT)(B, k, n, reinterpret_cast<uint32_t*>(out));
 }
 void gemm_pairs(const float* X, const bf16* pairs, size_t n, size_t k, const float* bias, float* Y,
                 size_t m) {
@@ -502,6 +535,10 @@ void axpy(float alpha, const float* x, float* y, size_t n) {
 void rope_apply(float* x, size_t n_heads, size_t d_head, const float* cos_table,
                 const float* sin_table, size_t pos) {
   HWY_DYNAMIC_DISPATCH(RopeApplyT)(x, n_heads, d_head, cos_table, sin_table, pos);
+}
+void sincos_features(const float* Bt, size_t dim, size_t n_freq, const float* X, size_t m, float* out,
+                     size_t out_stride) {
+  HWY_DYNAMIC_DISPATCH(SinCosFeaturesT)(Bt, dim, n_freq, X, m, out, out_stride);
 }
 void fourier_features(const float* B, size_t n_freq, const float* x, float* out) {
   HWY_DYNAMIC_DISPATCH(FourierBatchT)(B, n_freq, x, out, 1);

@@ -514,6 +514,20 @@ TEST_CASE("kernels: pack_pairs_t gives PackedMatrix::pairs() of B^T, and gemm_pa
     sk::pack_pairs_t(B.data(), s.k, s.n, pairs.data());
     REQUIRE(pairs[e].bits == 0x7777);  // nothing past pairs_elems
     REQUIRE(std::memcmp(pairs.data(), P.pairs(), e * sizeof(sk::bf16)) == 0);
+    // NaN, infinities, ties and denormals round as f32_to_bf16, on every target
+    Buf Ws(s.n * s.k + 1), Bs(s.k * s.n + 1);
+    const float special[] = {std::nanf(""), -std::nanf(""), HUGE_VALF, -HUGE_VALF, 1.00390625f, 1.01171875f,
+                             -1.00390625f, 1e-40f, -0.0f, 3.4e38f};
+    for (size_t i = 0; i < s.n * s.k; ++i) Ws[i] = i % 3 == 0 ? special[(i / 3) % 10] : W[i];
+    for (size_t j = 0; j < s.n; ++j)
+      for (size_t p = 0; p < s.k; ++p) Bs[p * s.n + j] = Ws[j * s.k + p];
+    const sk::PackedMatrix Ps = sk::PackedMatrix::pack(Ws.data(), s.n, s.k);
+    for_each_target([&] {
+      std::vector<sk::bf16> ps(e + 1, sk::bf16{0x7777});
+      sk::pack_pairs_t(Bs.data(), s.k, s.n, ps.data());
+      REQUIRE(ps[e].bits == 0x7777);
+      REQUIRE(std::memcmp(ps.data(), Ps.pairs(), e * sizeof(sk::bf16)) == 0);
+    });
     for_each_target([&] {
       for (int dot = 1; dot >= 0; --dot) {
         sk::testing::use_bf16_dot(dot != 0);
@@ -724,6 +738,40 @@ TEST_CASE("kernels: rope_apply rotate-half pairs (i, i + d_head/2)", "[kernels]"
   CHECK(x[1] == 0.0f);
   CHECK(std::fabs(x[2] - std::sin(1.0)) < 1e-6);
   CHECK(x[3] == 0.0f);
+}
+
+TEST_CASE("kernels: sincos_features [sin(X B^T), cos(X B^T)] rows at a stride", "[kernels]") {
+  Rng rng;
+  for_each_target([&] {
+    for (size_t n_freq : test_sizes()) {
+      if (n_freq > 256) continue;
+      for (size_t dim : {size_t{1}, size_t{3}, size_t{6}}) {
+        for (size_t m : {size_t{0}, size_t{1}, size_t{5}}) {
+          INFO("n_freq = " << n_freq << " dim = " << dim << " m = " << m);
+          const size_t stride = 2 * n_freq + 3;  // a gap after each row, left alone
+          Buf Bt(dim * n_freq + 1), X(m * dim + 1), out(m * stride + 1, 7.0f), ref(m * stride + 1, 7.0f);
+          rng.fill(Bt, dim * n_freq, -15.0f, 15.0f);  // |t| up to 90, as 2 pi sigma = 12.6 gives
+          rng.fill(X, m * dim);
+          // unaligned: one float in
+          sk::sincos_features(Bt.data() + 1, dim, n_freq, X.data() + 1, m, out.data() + 1, stride);
+          sk::ref::sincos_features(Bt.data() + 1, dim, n_freq, X.data() + 1, m, ref.data() + 1, stride);
+          for (size_t i = 0; i < m * stride + 1; ++i) {
+            const size_t c = (i + stride - 1) % stride;  // column within the row (i = 0: outside)
+            if (i == 0 || c >= 2 * n_freq) {
+              REQUIRE(out[i] == 7.0f);
+              continue;
+            }
+            // t is the same sum on both sides; Highway's sin / cos are within a
+            // few ulp plus its range reduction's error, which grows with |t|
+            const size_t row = (i - 1) / stride, f = c % n_freq;
+            double mag = 0.0;
+            for (size_t q = 0; q < dim; ++q) mag += std::fabs(X[1 + row * dim + q] * Bt[1 + q * n_freq + f]);
+            REQUIRE(std::fabs(out[i] - ref[i]) <= 1e-6 + 4 * kEps * mag);
+          }
+        }
+      }
+    }
+  });
 }
 
 TEST_CASE("kernels: fourier features [sin(2 pi B x), cos(2 pi B x)]", "[kernels]") {

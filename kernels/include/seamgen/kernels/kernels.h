@@ -131,6 +131,16 @@ inline bf16 f32_to_bf16(float f) {
   void fourier_features_batch(const float* B, size_t n_freq, const float* X,  \
                               float* out, size_t m);                          \
                                                                               \
+  /* Sine-cosine features of m rows X [m, dim] (row-major) with Bt [dim,      \
+     n_freq] = B^T (any 2 pi folded into B):                                  \
+       t[f] = (((0 + X[i,0] Bt[0,f]) + X[i,1] Bt[1,f]) + ...), products not   \
+       fused with the sums; out[i * out_stride + f] = sin t[f],               \
+       out[i * out_stride + n_freq + f] = cos t[f]; out_stride >= 2 n_freq.   \
+     The SIMD sin / cos are Highway's (within a few ULP for |t| < 39000).    */ \
+  void sincos_features(const float* Bt, size_t dim, size_t n_freq,            \
+                       const float* X, size_t m, float* out,                  \
+                       size_t out_stride);                                    \
+                                                                              \
   /* GraphSAGE mean aggregation over a CSR adjacency of n_rows rows:          \
      out[i, :] = mean over e in [offsets[i], offsets[i+1]) of                 \
                  X[indices[e], :], and 0 where the row has no neighbours.     \

@@ -912,6 +912,27 @@ HWY_INLINE void FourierFeatures(const float* HWY_RESTRICT B, size_t n_freq,
   }
 }
 
+// Rows of sine-cosine features (kernels.h sincos_features): lanes over the
+// frequencies; t summed left to right with separate multiply and add, as the
+// scalar reference.
+HWY_INLINE void SinCosFeatures(const float* HWY_RESTRICT Bt, size_t dim, size_t n_freq,
+                               const float* HWY_RESTRICT X, size_t m, float* HWY_RESTRICT out,
+                               size_t out_stride) {
+  const DF df;
+  const size_t N = hn::Lanes(df);
+  for (size_t i = 0; i < m; ++i) {
+    const float* HWY_RESTRICT x = X + i * dim;
+    float* HWY_RESTRICT o = out + i * out_stride;
+    for (size_t f = 0; f < n_freq; f += N) {
+      const size_t cnt = HWY_MIN(N, n_freq - f);
+      VF t = hn::Zero(df);
+      for (size_t c = 0; c < dim; ++c) t = hn::Add(t, hn::Mul(hn::Set(df, x[c]), LoadUpTo(df, Bt + c * n_freq + f, cnt)));
+      StoreUpTo(df, hn::Sin(df, t), o + f, cnt);
+      StoreUpTo(df, hn::Cos(df, t), o + n_freq + f, cnt);
+    }
+  }
+}
+
 // ------------------------------ GraphSAGE mean aggregation
 
 HWY_INLINE void SageMean(const float* HWY_RESTRICT X,
