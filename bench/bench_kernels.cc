@@ -439,8 +439,8 @@ int run_speedup_check(double min_ratio) {
 
 // GEMM efficiency table: the in-process f32 FMA peak (and vdpbf16ps peak),
 // then gemm_packed (f32) and gemm_packed_bf16 (f32-FMA path and vdpbf16ps)
-// at the encoder's shapes, interleaved, thread CPU time, median of 7
-// batches.
+// at the encoder's shapes on bf16 weights, interleaved, thread CPU time,
+// median of 7 batches.
 int run_gemm_table() {
   auto peak = [](bool bf16) {
     const size_t iters = 2000000;
@@ -471,7 +471,11 @@ int run_gemm_table() {
     const auto W = random_floats(s.n * s.k, 22);
     const auto b = random_floats(s.n, 23);
     std::vector<float> Y(s.m * s.n);
-    const sk::PackedMatrix P = sk::PackedMatrix::pack(W.data(), s.n, s.k);
+    // bf16 weights, as the shipped model: the f32 path widens them, the
+    // f32-FMA bf16 path takes its f32-panel form
+    std::vector<sk::bf16> Wb(W.size());
+    for (size_t i = 0; i < W.size(); ++i) Wb[i] = sk::f32_to_bf16(W[i]);
+    const sk::PackedMatrix P = sk::PackedMatrix::pack(Wb.data(), s.n, s.k);
     const std::function<void()> fns[3] = {
         [&] { sk::gemm_packed(X.data(), P, b.data(), Y.data(), s.m); },
         [&] { sk::testing::use_bf16_dot(false); sk::gemm_packed_bf16(X.data(), P, b.data(), Y.data(), s.m); },

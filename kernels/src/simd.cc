@@ -187,6 +187,10 @@ void GemmPackedBF16T(const float* X, const bf16* pairs, const float* bias, float
               GemmPairsRows<decltype(tag)::value>(x, kpp, ps, b, y, nn, i, jc, cols);
             });
 }
+void GemmPackedBF16EmuT(const float* X, const float* P, const float* bias, float* Y, size_t m, size_t k,
+                        size_t n, float* scratch) {
+  GemmPackedBF16Emu(X, P, bias, Y, m, k, n, scratch);
+}
 bool HasBF16DotT() { return kHasBF16Dot; }
 
 // pack_pairs_t: rows 2q and 2q + 1 of B [k, n], one 64-column panel piece at
@@ -306,6 +310,7 @@ HWY_EXPORT(GemvPackedBF16);
 HWY_EXPORT(GemmPackedF32);
 HWY_EXPORT(GemmPackedBF16T);
 HWY_EXPORT(PackPairsTT);
+HWY_EXPORT(GemmPackedBF16EmuT);
 HWY_EXPORT(HasBF16DotT);
 HWY_EXPORT(FmaPeakT);
 HWY_EXPORT(FmaLanesT);
@@ -368,6 +373,17 @@ uint16_t* PairScratch(size_t m, size_t k) {
     cap = need;
   }
   return buf.get();
+}
+// Per-thread f32 scratch, grown, 64-byte aligned; slot 0: bf16-rounded X,
+// slot 1: widened pairs (the fast bf16-product form without vdpbf16ps).
+float* FloatScratch(int slot, size_t n) {
+  thread_local hwy::AlignedFreeUniquePtr<float[]> buf[2];
+  thread_local size_t cap[2] = {0, 0};
+  if (n + 16 > cap[slot]) {
+    buf[slot] = hwy::AllocateAligned<float>(n + 16);
+    cap[slot] = n + 16;
+  }
+  return buf[slot].get();
 }
 bool g_bf16_dot_allowed = true;  // testing::use_bf16_dot
 bool CpuHasBF16Dot() {
@@ -500,6 +516,11 @@ void gemm_packed_bf16(const float* X, const PackedMatrix& W, const float* bias, 
                       size_t m) {
   if (m == 0 || W.rows() == 0) return;
   const bool dot = g_bf16_dot_allowed && CpuHasBF16Dot();
+  if (!dot && W.is_bf16()) {  // f32() holds the bf16 weights exactly
+    HWY_DYNAMIC_DISPATCH(GemmPackedBF16EmuT)(X, W.f32(), bias, Y, m, W.cols(), W.rows(),
+                                             FloatScratch(0, m * W.cols()));
+    return;
+  }
   HWY_DYNAMIC_DISPATCH(GemmPackedBF16T)(X, W.pairs(), bias, Y, m, W.cols(), W.rows(),
                                         PairScratch(m, W.cols()), dot);
 }
@@ -513,6 +534,23 @@ void gemm_pairs(const float* X, const bf16* pairs, size_t n, size_t k, const flo
                 size_t m) {
   if (m == 0 || n == 0) return;
   const bool dot = g_bf16_dot_allowed && CpuHasBF16Dot();
+  if (!dot) {  // the pairs widened back to f32 panels, then the fast form
+    const size_t kp = (k + 1) / 2, panels = (n + kPackedPanel - 1) / kPackedPanel;
+    float* P = FloatScratch(1, panels * k * kPackedPanel);
+    const uint32_t* src = reinterpret_cast<const uint32_t*>(pairs);
+    for (size_t j = 0; j < panels; ++j)
+      for (size_t q = 0; q < kp; ++q) {
+        const uint32_t* row = src + (j * kp + q) * kPackedPanel;
+        float* even = P + (j * k + 2 * q) * kPackedPanel;
+        for (size_t c = 0; c < kPackedPanel; ++c) {
+          const uint32_t lo = row[c] << 16, hi = row[c] & 0xFFFF0000u;
+          std::memcpy(even + c, &lo, sizeof(float));
+          if (2 * q + 1 < k) std::memcpy(even + kPackedPanel + c, &hi, sizeof(float));
+        }
+      }
+    HWY_DYNAMIC_DISPATCH(GemmPackedBF16EmuT)(X, P, bias, Y, m, k, n, FloatScratch(0, m * k));
+    return;
+  }
   HWY_DYNAMIC_DISPATCH(GemmPackedBF16T)(X, pairs, bias, Y, m, k, n, PairScratch(m, k), dot);
 }
 void softmax(float* x, size_t n) { HWY_DYNAMIC_DISPATCH(SoftmaxT)(x, n); }

@@ -494,6 +494,53 @@ TEST_CASE("kernels: gemm_packed_bf16 rounds X to nearest even, and vdpbf16ps equ
   CHECK(same == m * n);
 }
 
+TEST_CASE("kernels: bf16 products without vdpbf16ps: the f32-panel form equals the pairs form and vdpbf16ps",
+          "[kernels]") {
+  // W holds bf16 values exactly. A PackedMatrix of the f32 copy takes the
+  // pairs emulation, one of the bf16 copy the f32-panel form, gemm_pairs
+  // widens its pairs to that form: all three (and vdpbf16ps, where the CPU
+  // has it) give the same bits, on every target, for even and odd k.
+  Rng rng;
+  struct Shape {
+    size_t m, k, n;
+  };
+  for (const Shape s : {Shape{1, 1, 1}, Shape{7, 5, 70}, Shape{13, 128, 64}, Shape{6, 129, 130}, Shape{50, 512, 128}}) {
+    INFO("m = " << s.m << " k = " << s.k << " n = " << s.n);
+    Buf W(s.n * s.k), X(s.m * s.k), bias(s.n), B(s.k * s.n);
+    rng.fill(W, s.n * s.k);
+    rng.fill(X, s.m * s.k, -3.0f, 3.0f);
+    rng.fill(bias, s.n);
+    X[0] = 1e-39f;  // a denormal activation: read as zero by every form
+    std::vector<sk::bf16> Wb(s.n * s.k);
+    for (size_t i = 0; i < s.n * s.k; ++i) {
+      Wb[i] = sk::f32_to_bf16(W[i]);
+      W[i] = sk::bf16_to_f32(Wb[i]);
+    }
+    for (size_t j = 0; j < s.n; ++j)
+      for (size_t p = 0; p < s.k; ++p) B[p * s.n + j] = W[j * s.k + p];
+    const sk::PackedMatrix P32 = sk::PackedMatrix::pack(W.data(), s.n, s.k);
+    const sk::PackedMatrix P16 = sk::PackedMatrix::pack(Wb.data(), s.n, s.k);
+    std::vector<sk::bf16> pairs(sk::pairs_elems(s.n, s.k));
+    sk::pack_pairs_t(B.data(), s.k, s.n, pairs.data());
+    std::vector<float> first;
+    for_each_target([&] {
+      for (int dot = 0; dot <= (sk::testing::bf16_dot_active() ? 1 : 0); ++dot) {
+        sk::testing::use_bf16_dot(dot != 0);
+        Buf Y0(s.m * s.n), Y1(s.m * s.n), Y2(s.m * s.n);
+        sk::gemm_packed_bf16(X.data(), P32, bias.data(), Y0.data(), s.m);
+        sk::gemm_packed_bf16(X.data(), P16, bias.data(), Y1.data(), s.m);
+        sk::gemm_pairs(X.data(), pairs.data(), s.n, s.k, bias.data(), Y2.data(), s.m);
+        INFO(sk::simd_target() << " dot " << dot);
+        REQUIRE(std::memcmp(Y0.data(), Y1.data(), s.m * s.n * sizeof(float)) == 0);
+        REQUIRE(std::memcmp(Y0.data(), Y2.data(), s.m * s.n * sizeof(float)) == 0);
+        if (first.empty()) first.assign(Y0.data(), Y0.data() + s.m * s.n);
+        REQUIRE(std::memcmp(first.data(), Y0.data(), s.m * s.n * sizeof(float)) == 0);
+      }
+      sk::testing::use_bf16_dot(true);
+    });
+  }
+}
+
 TEST_CASE("kernels: pack_pairs_t gives PackedMatrix::pairs() of B^T, and gemm_pairs equals gemm_packed_bf16",
           "[kernels]") {
   Rng rng;
