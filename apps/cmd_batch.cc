@@ -191,7 +191,7 @@ std::string options_fingerprint(const CutArgs& c) {
     << " temperature=" << (c.greedy ? std::string("greedy") : num(c.temperature)) << " margin=" << num(c.margin)
     << " weld=" << num(c.weld) << " uv_tol=" << num(c.uv_tol);
   if (c.uv_set != 0) o << " uv_set=" << c.uv_set;  // absent at defaults: earlier logs stay valid
-  if (c.bf16_encoder) o << " encoder=bf16";
+  o << " encoder=" << (c.bf16_encoder ? "bf16" : "f32");  // the default changed to bf16: logs from f32 runs rerun
   if (c.max_patch_tris != api::CutOptions{}.max_patch_tris) o << " max_patch_tris=" << c.max_patch_tris;
   return o.str();
 }
@@ -501,8 +501,10 @@ void register_batch(CLI::App& root, Action& run) {
       ->capture_default_str()
       ->check(CLI::Range(1e-3, 10.0));
   cmd->add_flag("--greedy", c.greedy, "Greedy decoding (no sampling)");
-  cmd->add_flag("--bf16-encoder", c.bf16_encoder,
-                "bf16 products in the per-part encoder: faster on CPUs with AVX512-BF16, seams may differ");
+  cmd->add_flag("!--f32-encoder", c.bf16_encoder,
+                "f32 products in the per-part encoder: the reference numerics (the same seams as the trainer's "
+                "sampler); the default is bf16 products, faster, the same seam quality");
+  cmd->add_flag("--bf16-encoder", c.bf16_encoder, "bf16 products in the per-part encoder (the default)")->group("");
   cmd->add_option("--margin", c.margin, "Gap between charts in the [0,1] square")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.2));

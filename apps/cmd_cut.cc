@@ -86,7 +86,7 @@ api::CutOptions cut_options(const CutArgs& a) {
   return o;
 }
 
-// The engine of --weights ("" = the embedded model) and --bf16-encoder:
+// The engine of --weights ("" = the embedded model) and --f32-encoder:
 // created once per pair for the process and shared by every thread (an
 // Engine is immutable).
 const api::Engine& engine_for(const CutArgs& a) {
@@ -230,8 +230,10 @@ void register_cut(CLI::App& root, Action& run) {
       ->capture_default_str()
       ->check(CLI::Range(1e-3, 10.0));
   cmd->add_flag("--greedy", args->greedy, "Greedy decoding (no sampling)");
-  cmd->add_flag("--bf16-encoder", args->bf16_encoder,
-                "bf16 products in the per-part encoder: faster on CPUs with AVX512-BF16, seams may differ");
+  cmd->add_flag("!--f32-encoder", args->bf16_encoder,
+                "f32 products in the per-part encoder: the reference numerics (the same seams as the trainer's "
+                "sampler); the default is bf16 products, faster, the same seam quality");
+  cmd->add_flag("--bf16-encoder", args->bf16_encoder, "bf16 products in the per-part encoder (the default)")->group("");
   cmd->add_option("--threads", args->threads, "Parts decoded in parallel (0 = all cores)")->capture_default_str();
   cmd->add_option("--max-patch-tris", args->max_patch_tris,
                   "Parts with more triangles are decoded in patches of at most this many (0 = whole parts)")

@@ -23,7 +23,7 @@ struct CutArgs {
   uint64_t seed = 0;
   double temperature = 0.1;
   bool greedy = false;
-  bool bf16_encoder = false;    // EngineOptions::bf16_encoder
+  bool bf16_encoder = true;     // EngineOptions::bf16_encoder (--f32-encoder clears it)
   int threads = 0;
   int max_patch_tris = api::CutOptions{}.max_patch_tris;  // parts above it are decoded in patches
   bool uv_seams = false;

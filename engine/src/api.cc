@@ -687,12 +687,7 @@ Error Engine::create(const EngineOptions& options, std::unique_ptr<Engine>* out)
     ModelOptions mo;
     if (options.bf16_encoder) mo.encoder_math = EncoderMath::kBF16;
     if (options.weights_path.empty()) {
-      if (options.bf16_encoder) {  // its own copy: the shared default stays f32
-        const auto bytes = default_model_bytes();
-        impl->model = Model::from_bytes(bytes.data(), bytes.size(), mo, default_model_label());
-      } else {
-        impl->model = Model::default_model();
-      }
+      impl->model = Model::default_model(mo.encoder_math);
       impl->source = default_model_label();
     } else {
       impl->model = Model::load(options.weights_path, mo);

@@ -279,8 +279,7 @@ json model_json(const Engine::Impl& engine, const CutOptions& o) {
             {"seed", o.seed},
             {"temperature", o.greedy ? 0.0 : o.temperature},
             {"greedy", o.greedy}};
-  // Only when not the default, so default outputs stay as they were.
-  if (engine.model->encoder_math() == EncoderMath::kBF16) j["encoder"] = "bf16";
+  j["encoder"] = engine.model->encoder_math() == EncoderMath::kBF16 ? "bf16" : "f32";
   return j;
 }
 

@@ -331,14 +331,17 @@ std::shared_ptr<const Model> Model::from_bytes(const void* bytes, size_t size, c
 
 std::string default_model_label() { return std::string("embedded: ") + default_model_source(); }
 
-std::shared_ptr<const Model> Model::default_model() {
-  static std::once_flag once;
-  static std::shared_ptr<const Model> model;
-  std::call_once(once, [] {
+std::shared_ptr<const Model> Model::default_model(EncoderMath math) {
+  static std::once_flag once[2];
+  static std::shared_ptr<const Model> model[2];
+  const int i = math == EncoderMath::kBF16 ? 1 : 0;
+  std::call_once(once[i], [i, math] {
     auto bytes = default_model_bytes();
-    model = from_bytes(bytes.data(), bytes.size(), {}, default_model_label());
+    ModelOptions mo;
+    mo.encoder_math = math;
+    model[i] = from_bytes(bytes.data(), bytes.size(), mo, default_model_label());
   });
-  return model;
+  return model[i];
 }
 
 std::string Model::summary() const {

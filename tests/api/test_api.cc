@@ -281,26 +281,31 @@ TEST_CASE("a cube cut with the embedded model is valid with every input corner m
   CHECK(r.seconds > 0);
 }
 
-TEST_CASE("EngineOptions::bf16_encoder: its own model copy, named in the summary, a valid atlas", "[api]") {
+TEST_CASE("EngineOptions::bf16_encoder: bf16 by default, f32 on request, named in the summary, valid atlases",
+          "[api]") {
+  CHECK(api::EngineOptions{}.bf16_encoder);
   std::unique_ptr<api::Engine> f32, bf16;
-  REQUIRE(api::Engine::create({}, &f32).ok());
+  REQUIRE(api::Engine::create({}, &bf16).ok());
   api::EngineOptions eo;
-  eo.bf16_encoder = true;
-  REQUIRE(api::Engine::create(eo, &bf16).ok());
+  eo.bf16_encoder = false;
+  REQUIRE(api::Engine::create(eo, &f32).ok());
   CHECK(f32->model_summary().find("encoder=bf16") == std::string::npos);
   CHECK(bf16->model_summary().find("encoder=bf16") != std::string::npos);
-  // The f32 default engine made after it is still f32 (the shared default model is not touched).
+  // A default engine made after the f32 one is bf16 again (each encoder math
+  // has its own shared copy of the embedded model).
   std::unique_ptr<api::Engine> again;
   REQUIRE(api::Engine::create({}, &again).ok());
-  CHECK(again->model_summary() == f32->model_summary());
+  CHECK(again->model_summary() == bf16->model_summary());
   const Soup c = cube();
   api::CutOptions o;
   o.seed = 3;
-  api::CutResult r;
-  REQUIRE(bf16->cut(c.input(), o, &r).ok());
-  CHECK(r.metrics.valid);
-  CHECK(r.corner_uvs.size() == 72);
-  CHECK(r.chart_count >= 1);
+  for (const api::Engine* e : {bf16.get(), f32.get()}) {
+    api::CutResult r;
+    REQUIRE(e->cut(c.input(), o, &r).ok());
+    CHECK(r.metrics.valid);
+    CHECK(r.corner_uvs.size() == 72);
+    CHECK(r.chart_count >= 1);
+  }
 }
 
 TEST_CASE("OBJ-style cube (vertices duplicated per quad): seams and UVs per input corner", "[api]") {
@@ -667,12 +672,12 @@ TEST_CASE("the C API's max_patch_tris and engine options reach the engine", "[ap
   seamgen_engine_options eo;
   seamgen_engine_options_init(&eo);
   CHECK(eo.weights_path == nullptr);
-  CHECK(eo.bf16_encoder == 0);
+  CHECK(eo.bf16_encoder == 1);
   seamgen_engine* eng = nullptr;
   REQUIRE(seamgen_engine_create_with(&eo, &eng) == SEAMGEN_OK);
-  std::unique_ptr<api::Engine> cpp_f32;
-  REQUIRE(api::Engine::create({}, &cpp_f32).ok());
-  CHECK(std::string(seamgen_engine_summary(eng)) == cpp_f32->model_summary());
+  std::unique_ptr<api::Engine> cpp_default;
+  REQUIRE(api::Engine::create({}, &cpp_default).ok());
+  CHECK(std::string(seamgen_engine_summary(eng)) == cpp_default->model_summary());
   seamgen_mesh m = c_mesh(s);
   seamgen_options co;
   seamgen_options_init(&co);
@@ -697,17 +702,17 @@ TEST_CASE("the C API's max_patch_tris and engine options reach the engine", "[ap
   CHECK(std::string(seamgen_last_error()).find("max_patch_tris") != std::string::npos);
   seamgen_engine_destroy(eng);
 
-  eo.bf16_encoder = 1;
+  eo.bf16_encoder = 0;
   REQUIRE(seamgen_engine_create_with(&eo, &eng) == SEAMGEN_OK);
   api::EngineOptions ceo;
-  ceo.bf16_encoder = true;
-  std::unique_ptr<api::Engine> cpp_bf16;
-  REQUIRE(api::Engine::create(ceo, &cpp_bf16).ok());
-  CHECK(std::string(seamgen_engine_summary(eng)) == cpp_bf16->model_summary());
-  CHECK(std::string(seamgen_engine_summary(eng)).find("encoder=bf16") != std::string::npos);
+  ceo.bf16_encoder = false;
+  std::unique_ptr<api::Engine> cpp_f32;
+  REQUIRE(api::Engine::create(ceo, &cpp_f32).ok());
+  CHECK(std::string(seamgen_engine_summary(eng)) == cpp_f32->model_summary());
+  CHECK(std::string(seamgen_engine_summary(eng)).find("encoder=bf16") == std::string::npos);
   api::CutResult cpp_r;
   o.max_patch_tris = 60;
-  REQUIRE(cpp_bf16->cut(s.input(), o, &cpp_r).ok());
+  REQUIRE(cpp_f32->cut(s.input(), o, &cpp_r).ok());
   CHECK(source_seams(60) == cpp_r.source_seam_edges);
   seamgen_engine_destroy(eng);
 
@@ -717,7 +722,7 @@ TEST_CASE("the C API's max_patch_tris and engine options reach the engine", "[ap
   CHECK(seamgen_engine_create_with(&eo, &e2) == SEAMGEN_ERROR_IO);
   CHECK(e2 == nullptr);
   CHECK(seamgen_engine_create_with(nullptr, &e2) == SEAMGEN_OK);  // NULL options = defaults
-  CHECK(std::string(seamgen_engine_summary(e2)) == cpp_f32->model_summary());
+  CHECK(std::string(seamgen_engine_summary(e2)) == cpp_default->model_summary());
   seamgen_engine_destroy(e2);
   CHECK(std::string(seamgen_engine_summary(nullptr)).empty());
 }

@@ -203,12 +203,15 @@ TEST_CASE("seamgen cut with the model: seams JSON names the model and seed, resu
   CHECK(j1["seam_edges"] == j2["seam_edges"]);  // same seed, any thread count
   CHECK(nlohmann::json::parse(slurp(s3))["model"]["greedy"] == true);
   CHECK(nlohmann::json::parse(slurp(rep))["metrics"]["validity"]["valid"] == true);
-  CHECK_FALSE(j1["model"].contains("encoder"));
-  // --bf16-encoder: named in the seams JSON, still a valid atlas
-  const std::string s4 = dir() + "/m4.json", rep4 = dir() + "/m4_report.json";
-  REQUIRE(run("cut -q " + plain + " --seams " + s4 + " --bf16-encoder --greedy --report " + rep4).code == 0);
-  CHECK(nlohmann::json::parse(slurp(s4))["model"]["encoder"] == "bf16");
+  CHECK(j1["model"]["encoder"] == "bf16");  // the default
+  // --f32-encoder: named in the seams JSON, still a valid atlas; --bf16-encoder
+  // (the default) is still accepted
+  const std::string s4 = dir() + "/m4.json", rep4 = dir() + "/m4_report.json", s5 = dir() + "/m5.json";
+  REQUIRE(run("cut -q " + plain + " --seams " + s4 + " --f32-encoder --greedy --report " + rep4).code == 0);
+  CHECK(nlohmann::json::parse(slurp(s4))["model"]["encoder"] == "f32");
   CHECK(nlohmann::json::parse(slurp(rep4))["metrics"]["validity"]["valid"] == true);
+  REQUIRE(run("cut -q " + plain + " --seams " + s5 + " --bf16-encoder --greedy").code == 0);
+  CHECK(nlohmann::json::parse(slurp(s5))["seam_edges"] == nlohmann::json::parse(slurp(s3))["seam_edges"]);
   // at least one output is required
   CHECK(run("cut -q " + plain).code != 0);
 }

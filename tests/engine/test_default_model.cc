@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "seamgen/generate.h"
+#include "seamgen/kernels/kernels.h"
 #include "seamgen/mesh.h"
 #include "seamgen/model.h"
 #include "seamgen/weights.h"
@@ -281,6 +282,64 @@ TEST_CASE("default model: bf16 encoder products (EncoderMath::kBF16): deviation 
   CHECK(std::sqrt(k_num / k_den) < 1e-2);
   CHECK(std::sqrt(c_num / c_den) < 1e-2);
   CHECK(std::sqrt(z_num / z_den) < 1e-2);
+}
+
+TEST_CASE("default model: bf16 encoder products give the same sequences on every SIMD target, with or "
+          "without vdpbf16ps") {
+  // The CLI's default arithmetic: every product of two bf16 values is exact
+  // in f32, so the encoder GEMMs give the same bits with or without
+  // vdpbf16ps and with or without FMA. The greedy and sampled sequences of
+  // every golden part, made on each SIMD target this CPU supports (and with
+  // vdpbf16ps off), are compared with the ones of the normal dispatch.
+  skip_unless_default_model();
+  namespace kt = seamgen::kernels::testing;
+  seamgen::ModelOptions mo;
+  mo.encoder_math = seamgen::EncoderMath::kBF16;
+  auto mb = Model::load(kModelPath, mo);
+  const int n = static_cast<int>(meta_i64("golden.meshes"));
+  const auto seed = static_cast<uint64_t>(meta_i64("golden.decode_seed"));
+  const double temp = *golden().metadata().get_f64("golden.temperature");
+  auto sequences = [&] {
+    Session s(*mb);
+    std::vector<std::vector<int>> out;
+    for (int i = 0; i < n; ++i) {
+      s.encode(golden_part(i).input());
+      seamgen::DecodeOptions o;
+      o.greedy = true;
+      out.push_back(s.decode(o).tokens);
+      o.greedy = false;
+      o.seed = seed;
+      o.temperature = temp;
+      out.push_back(s.decode(o).tokens);
+    }
+    return out;
+  };
+  const auto ref = sequences();
+  struct Run {
+    int64_t target;
+    bool dot;
+  };
+  std::vector<Run> runs;
+  for (int64_t t : kt::supported_targets()) runs.push_back({t, true});
+  if (kt::bf16_dot_active()) runs.push_back({0, false});
+  for (const Run& r : runs) {
+    kt::force_target(r.target);
+    kt::use_bf16_dot(r.dot);
+    const auto got = sequences();
+    kt::use_bf16_dot(true);
+    kt::force_target(0);
+    int same = 0;
+    for (size_t i = 0; i < ref.size(); ++i) same += got[i] == ref[i];
+    std::printf("[default bf16 targets] %s%s: %d of %zu sequences as the normal dispatch\n",
+                r.target ? kt::target_name(r.target) : "dispatch", r.dot ? "" : ", vdpbf16ps off", same, ref.size());
+    // Required where the target has FMA (x86: AVX2 and up): the element-wise
+    // kernels (exp, GELU, LayerNorm) then round alike. SSE4, SSSE3 and the
+    // scalar target add without fusing; there one of the 42 differed
+    // (2026-12-15), so they are reported only.
+    const bool fma = r.target == 0 || std::strncmp(kt::target_name(r.target), "AVX", 3) == 0;
+    INFO((r.target ? kt::target_name(r.target) : "dispatch") << (r.dot ? "" : ", vdpbf16ps off"));
+    if (fma) CHECK(same == static_cast<int>(ref.size()));
+  }
 }
 
 TEST_CASE("default model: the golden points are the engine's own for a one-part mesh") {

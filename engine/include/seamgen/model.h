@@ -189,8 +189,9 @@ class Model {
   static std::shared_ptr<const Model> from_bytes(const void* bytes, size_t size,
                                                  const ModelOptions& options = {},
                                                  const std::string& label = "<memory>");
-  // The model embedded at build time (default_model_bytes()), loaded once.
-  static std::shared_ptr<const Model> default_model();
+  // The model embedded at build time (default_model_bytes()), loaded once
+  // per encoder math.
+  static std::shared_ptr<const Model> default_model(EncoderMath math = EncoderMath::kF32);
 
   const ModelConfig& config() const { return cfg_; }
   const ModelWeights& weights() const { return w_; }

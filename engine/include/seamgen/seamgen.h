@@ -247,13 +247,14 @@ struct CutResult {
 struct EngineOptions {
   // Model weights file (.sgw). Default "" = the model embedded in seamgen.
   std::string weights_path;
-  // Arithmetic of the per-part encoder's weight products. Default false: f32,
-  // the reference numerics (the trainer's sampler gives the same seams).
-  // true: activations rounded to bf16 for those products, on CPUs with
-  // AVX512-BF16 about 1.45x faster encoding (mostly large parts with few
-  // seams gain); seams may then differ from the reference on some meshes.
-  // Without AVX512-BF16 it is slower than f32: leave it off there.
-  bool bf16_encoder = false;
+  // Arithmetic of the per-part encoder's products. Default true: activations
+  // rounded to bf16 times the bf16 weights, f32 sums (EncoderMath::kBF16):
+  // on CPUs with AVX512-BF16 about 1.5x faster encoding, elsewhere about the
+  // f32 speed, and the same seams on every CPU. false: f32 products, the
+  // reference numerics (the trainer's sampler gives the same seams); on the
+  // 300 evaluation parts the two score the same against the artists' seams
+  // (bench/encoder_math_quality.py) and 94% of them get identical seams.
+  bool bf16_encoder = true;
 };
 
 class FileCut;

@@ -130,7 +130,7 @@ typedef struct seamgen_options {
  * seamgen_engine_options_init, then change what you need. */
 typedef struct seamgen_engine_options {
   const char* weights_path;     /* default NULL = the embedded default model */
-  int bf16_encoder;             /* default 0: f32 encoder (the reference numerics); 1 = bf16 products */
+  int bf16_encoder;             /* default 1: bf16 encoder products; 0 = f32 (the reference numerics) */
 } seamgen_engine_options;
 
 typedef struct seamgen_metrics {
