@@ -288,7 +288,7 @@ def main(argv=None):
     # decode step vs the bandwidth bound
     print("decode step vs bandwidth: bytes read per step (weights in their stored dtype + KV cache at the "
           "mean position) / measured bandwidth for that working set")
-    over = []
+    over, worst = [], []
     for (s, obj), e in zip(meshes, eng):
         t_mean = max(e["steps"], 1) // 2
         nb = step_bytes(path, t_mean)
@@ -297,13 +297,16 @@ def main(argv=None):
         bound_ms = nb / (g * 1e9) * 1e3
         step_ms = e["decode_ms"] / max(e["steps"], 1)
         over.append(step_ms / bound_ms)
+        worst.append((step_ms / bound_ms, len(s.faces), s.n, e["steps"], 1000 * step_ms, 1000 * bound_ms))
         if not quiet:
             print(f"{len(s.faces):>5} tris: {nb / 1024:.0f} KiB/step at {g:.0f} GB/s -> bound {1000 * bound_ms:.1f} us; "
                   f"engine {1000 * step_ms:.1f} us/step = {step_ms / bound_ms:.2f}x the bound (target <= 2x)")
     if quiet:
         over.sort()
         print(f"engine step / bound over {len(over)} parts: median {over[len(over) // 2]:.2f}x, max {over[-1]:.2f}x "
-              f"(target <= 2x)")
+              f"(target <= 2x); {sum(x > 2 for x in over)} parts above 2x")
+        for r in sorted(worst, reverse=True)[:3]:
+            print(f"   {r[0]:.2f}x: {r[1]} tris, {r[2]} verts, {r[3]} steps, {r[4]:.1f} us/step, bound {r[5]:.1f} us")
     return 0
 
 
