@@ -210,8 +210,9 @@ class PackedMatrix {
 void gemv_packed(const PackedMatrix& W, const float* x, const float* bias, float* y);
 // gemv_packed on raw f32 panels in the PackedMatrix::f32() layout (for
 // matrices that grow in place, e.g. a KV cache of keys written one output
-// column at a time): P holds ceil(n / 64) panels of [k, 64] floats, all of
-// which are read (columns past n may hold anything; they are not stored).
+// column at a time): P holds ceil(n / 64) panels of [k, 64] floats; the
+// last panel is read only as far as the vectors holding columns < n (columns
+// past n may hold anything; they are not stored).
 void gemv_panels(const float* P, size_t n, size_t k, const float* x, const float* bias,
                  float* y);
 // Y = X W^T (+ bias) for a packed W [n, k]: X [m, k], Y [m, n] row-major.

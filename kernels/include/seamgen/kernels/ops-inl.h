@@ -289,10 +289,49 @@ HWY_INLINE void StoreUpTo(DF df, VF v, float* HWY_RESTRICT p, size_t count) {
   }
 }
 
+// One sub-panel of kV vectors at `base` (row stride kPackW): columns
+// [c_out, c_out + cols) of y, cols <= kV * Lanes.
+template <size_t kV, typename T>
+HWY_INLINE void GemvPackedSub(const T* HWY_RESTRICT base, const float* HWY_RESTRICT x,
+                              const float* HWY_RESTRICT bias, float* HWY_RESTRICT y,
+                              size_t k, size_t c_out, size_t cols) {
+  const DF df;
+  const size_t N = hn::Lanes(df);
+  VF a[kV], b[kV];
+  for (size_t v = 0; v < kV; ++v) {
+    a[v] = hn::Zero(df);
+    b[v] = hn::Zero(df);
+  }
+  size_t p = 0;
+  for (; p + 2 <= k; p += 2) {
+    const VF x0 = hn::Set(df, x[p]);
+    const VF x1 = hn::Set(df, x[p + 1]);
+    const T* HWY_RESTRICT r0 = base + p * kPackW;
+    const T* HWY_RESTRICT r1 = r0 + kPackW;
+    for (size_t v = 0; v < kV; ++v) a[v] = hn::MulAdd(x0, LoadF32(df, r0 + v * N), a[v]);
+    for (size_t v = 0; v < kV; ++v) b[v] = hn::MulAdd(x1, LoadF32(df, r1 + v * N), b[v]);
+  }
+  if (p < k) {
+    const VF x0 = hn::Set(df, x[p]);
+    const T* HWY_RESTRICT r0 = base + p * kPackW;
+    for (size_t v = 0; v < kV; ++v) a[v] = hn::MulAdd(x0, LoadF32(df, r0 + v * N), a[v]);
+  }
+  for (size_t v = 0; v < kV; ++v) {
+    const size_t c0 = v * N;
+    if (c0 >= cols) break;
+    const size_t cnt = cols - c0;
+    VF r = hn::Add(a[v], b[v]);
+    if (bias != nullptr) r = hn::Add(r, LoadUpTo(df, bias + c_out + c0, cnt));
+    StoreUpTo(df, r, y + c_out + c0, cnt);
+  }
+}
+
 // y = W x (+ bias): every output column of a sub-panel of kV vectors gets
 // y[c] = sum_p x[p] W[c, p] by broadcasting x[p] against the packed row p,
 // so no horizontal reduction. Even and odd p go to two accumulator sets
-// (2 kV independent FMA chains), added at the end.
+// (2 kV independent FMA chains), added at the end. A last, narrower
+// sub-panel reads only the vectors that hold its columns (a growing key
+// cache: the scores of the first positions).
 template <typename T>
 HWY_INLINE void GemvPacked(const T* HWY_RESTRICT P, const float* HWY_RESTRICT x,
                            const float* HWY_RESTRICT bias,
@@ -305,34 +344,12 @@ HWY_INLINE void GemvPacked(const T* HWY_RESTRICT P, const float* HWY_RESTRICT x,
     const T* HWY_RESTRICT panel = P + (j0 / kPackW) * k * kPackW;
     const size_t pcols = HWY_MIN(kPackW, n - j0);
     for (size_t s = 0; s < pcols; s += sub) {
-      const T* HWY_RESTRICT base = panel + s;
-      VF a[kV], b[kV];
-      for (size_t v = 0; v < kV; ++v) {
-        a[v] = hn::Zero(df);
-        b[v] = hn::Zero(df);
-      }
-      size_t p = 0;
-      for (; p + 2 <= k; p += 2) {
-        const VF x0 = hn::Set(df, x[p]);
-        const VF x1 = hn::Set(df, x[p + 1]);
-        const T* HWY_RESTRICT r0 = base + p * kPackW;
-        const T* HWY_RESTRICT r1 = r0 + kPackW;
-        for (size_t v = 0; v < kV; ++v) a[v] = hn::MulAdd(x0, LoadF32(df, r0 + v * N), a[v]);
-        for (size_t v = 0; v < kV; ++v) b[v] = hn::MulAdd(x1, LoadF32(df, r1 + v * N), b[v]);
-      }
-      if (p < k) {
-        const VF x0 = hn::Set(df, x[p]);
-        const T* HWY_RESTRICT r0 = base + p * kPackW;
-        for (size_t v = 0; v < kV; ++v) a[v] = hn::MulAdd(x0, LoadF32(df, r0 + v * N), a[v]);
-      }
-      for (size_t v = 0; v < kV; ++v) {
-        const size_t c0 = s + v * N;
-        if (c0 >= pcols) break;
-        const size_t cnt = pcols - c0;
-        VF r = hn::Add(a[v], b[v]);
-        if (bias != nullptr) r = hn::Add(r, LoadUpTo(df, bias + j0 + c0, cnt));
-        StoreUpTo(df, r, y + j0 + c0, cnt);
-      }
+      const size_t cols = HWY_MIN(sub, pcols - s);
+      const size_t vecs = (cols + N - 1) / N;
+      if (vecs >= kV) GemvPackedSub<kV>(panel + s, x, bias, y, k, j0 + s, cols);
+      else if (vecs == 3) GemvPackedSub<3>(panel + s, x, bias, y, k, j0 + s, cols);
+      else if (vecs == 2) GemvPackedSub<2>(panel + s, x, bias, y, k, j0 + s, cols);
+      else GemvPackedSub<1>(panel + s, x, bias, y, k, j0 + s, cols);
     }
   }
 }
