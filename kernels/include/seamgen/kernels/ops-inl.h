@@ -841,18 +841,26 @@ HWY_INLINE VF SiLUVec(DF df, VF x) {
 
 // erf via Abramowitz & Stegun 7.1.26: |error| <= 1.5e-7.
 HWY_INLINE VF ErfVec(DF df, VF x) {
-  const VF ax = hn::Abs(x);
-  const VF t = hn::Div(hn::Set(df, 1.0f),
-                       hn::MulAdd(hn::Set(df, 0.3275911f), ax, hn::Set(df, 1.0f)));
-  VF poly = hn::Set(df, 1.061405429f);
-  poly = hn::MulAdd(poly, t, hn::Set(df, -1.453152027f));
-  poly = hn::MulAdd(poly, t, hn::Set(df, 1.421413741f));
-  poly = hn::MulAdd(poly, t, hn::Set(df, -0.284496736f));
-  poly = hn::MulAdd(poly, t, hn::Set(df, 0.254829592f));
-  poly = hn::Mul(poly, t);
-  const VF e = hn::Exp(df, hn::Neg(hn::Mul(ax, ax)));
-  const VF y = hn::NegMulAdd(poly, e, hn::Set(df, 1.0f));  // 1 - poly * e
-  return hn::CopySignToAbs(y, x);
+  // erf(x) = x P(x^2) / Q(x^2) on |x| <= 3.92, degree 5 over degree 5 (a
+  // least-squares fit with max-error reweighting; |error| <= 4e-7 evaluated
+  // in float32), and exactly +-1 beyond, where erf rounds to 1 in float32.
+  const VF lim = hn::Set(df, 3.92f);
+  const VF xc = hn::Min(hn::Max(x, hn::Neg(lim)), lim);
+  const VF u = hn::Mul(xc, xc);
+  VF p = hn::Set(df, 2.0379186480568023e-06f);
+  p = hn::MulAdd(p, u, hn::Set(df, 0.0002872094337362796f));
+  p = hn::MulAdd(p, u, hn::Set(df, 0.0038541974499821663f));
+  p = hn::MulAdd(p, u, hn::Set(df, 0.05301695317029953f));
+  p = hn::MulAdd(p, u, hn::Set(df, 0.1924280971288681f));
+  p = hn::MulAdd(p, u, hn::Set(df, 1.128378987312317f));
+  VF q = hn::Set(df, 3.80895689886529e-05f);
+  q = hn::MulAdd(q, u, hn::Set(df, 0.00118478003423661f));
+  q = hn::MulAdd(q, u, hn::Set(df, 0.01514393463730812f));
+  q = hn::MulAdd(q, u, hn::Set(df, 0.11494655162096024f));
+  q = hn::MulAdd(q, u, hn::Set(df, 0.5038667321205139f));
+  q = hn::MulAdd(q, u, hn::Set(df, 1.0f));
+  const VF y = hn::Div(hn::Mul(xc, p), q);
+  return hn::IfThenElse(hn::Gt(hn::Abs(x), lim), hn::CopySignToAbs(hn::Set(df, 1.0f), x), y);
 }
 
 HWY_INLINE VF GeLUVec(DF df, VF x) {
