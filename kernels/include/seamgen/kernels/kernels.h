@@ -100,8 +100,8 @@ inline bf16 f32_to_bf16(float f) {
                                                                               \
   /* EXACT (erf) GELU: out = 0.5 x (1 + erf(x / sqrt 2)), i.e.               \
      torch.nn.GELU() with the default approximate='none' -- NOT the tanh     \
-     approximation. The SIMD erf is Abramowitz-Stegun 7.1.26 (|error| <=    \
-     1.5e-7 in erf). out may alias x. */                                     \
+     approximation. The SIMD erf is a rational fit (|error| <= 4e-7 in     \
+     erf, evaluated in float32). out may alias x. */                         \
   void gelu(const float* x, float* out, size_t n);                            \
                                                                               \
   /* out = a + b (residual add). out may alias a or b. */                     \

@@ -839,7 +839,6 @@ HWY_INLINE VF SiLUVec(DF df, VF x) {
   return hn::Div(x, hn::Add(hn::Set(df, 1.0f), e));
 }
 
-// erf via Abramowitz & Stegun 7.1.26: |error| <= 1.5e-7.
 HWY_INLINE VF ErfVec(DF df, VF x) {
   // erf(x) = x P(x^2) / Q(x^2) on |x| <= 3.92, degree 5 over degree 5 (a
   // least-squares fit with max-error reweighting; |error| <= 4e-7 evaluated
