@@ -699,7 +699,7 @@ TEST_CASE("kernels: silu and exact (erf) gelu", "[kernels]") {
       sk::gelu(x.data(), out.data(), n);
       sk::ref::gelu(x.data(), out_ref.data(), n);
       for (size_t i = 0; i < n; ++i) {
-        // Tolerance: erf approximation error 1.5e-7 times 0.5|x|, plus
+        // Tolerance: the erf fit's error (<= 4e-7) times 0.5|x|, plus
         // rounding: 4e-7 (1 + |x|).
         REQUIRE(std::fabs(out[i] - out_ref[i]) <= 4e-7f * (1.0f + std::fabs(x[i])));
       }
