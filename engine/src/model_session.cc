@@ -808,11 +808,16 @@ size_t draw_grouped(const uint32_t* ids, const float* logits, size_t n, double t
   };
   double m = -HUGE_VAL;
   for (size_t i = 0; i < n; ++i) m = std::max(m, z(i));
-  double tot = 0.0;
-  for (size_t i = 0; i < n; ++i) tot += std::exp(z(i) - m);
-  // groups: each leading special token alone, then all vertices [nv, n)
+  // groups: each leading special token alone, then all vertices [nv, n);
+  // one exp per candidate for the total and the vertex mass (the same sums)
   size_t nv = 0;
   while (nv < n && ids[nv] < static_cast<uint32_t>(kVertexToken)) ++nv;
+  double tot = 0.0, mv = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    const double e = std::exp(z(i) - m);
+    tot += e;
+    if (i >= nv) mv += e;
+  }
   double mass[3];
   size_t lo[3], hi[3], ng = 0;
   for (size_t i = 0; i < nv && ng < 2; ++i) {
@@ -822,8 +827,6 @@ size_t draw_grouped(const uint32_t* ids, const float* logits, size_t n, double t
     ++ng;
   }
   if (nv < n) {
-    double mv = 0.0;
-    for (size_t i = nv; i < n; ++i) mv += std::exp(z(i) - m);
     mass[ng] = mv / tot;
     lo[ng] = nv;
     hi[ng] = n;
