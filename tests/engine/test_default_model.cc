@@ -277,8 +277,9 @@ TEST_CASE("default model: bf16 encoder products (EncoderMath::kBF16): deviation 
   std::printf("[default bf16 encoder] %d of %d sequences identical to the reference (%d tokens)%s\n", same, 2 * n,
               tokens, differ.c_str());
   // bf16 rounding of activations, ~2^-9 per product. The sequences are
-  // reported, not required: EncoderMath::kBF16 is opt-in because some differ
-  // (2026-12-14: 36 of 42 identical; greedy m9, m13; sampled m10, m11, m13, m20).
+  // reported, not required: some differ (2026-12-15: 39 of 42 identical).
+  // kBF16 is the CLI's default; bench/encoder_math_quality.py shows the same
+  // seam quality against the artists' seams on 300 evaluation parts.
   CHECK(std::sqrt(k_num / k_den) < 1e-2);
   CHECK(std::sqrt(c_num / c_den) < 1e-2);
   CHECK(std::sqrt(z_num / z_den) < 1e-2);

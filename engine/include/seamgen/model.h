@@ -162,15 +162,16 @@ enum class MatrixType {
   kBF16,      // rounded to bf16 (nearest even) where the file has f32
 };
 
-// Arithmetic of the per-part encoder's weight GEMMs (Session::encode: vertex
-// MLP, GraphSAGE, fusion, Perceiver, FFNs, pointer keys; the per-part
-// attention products stay f32). Decoder steps are f32 either way.
+// Arithmetic of the per-part encoder's GEMMs (Session::encode: vertex MLP,
+// GraphSAGE, fusion, Perceiver, FFNs, the folded attention products, pointer
+// keys). Decoder steps are f32 either way. ModelOptions defaults to kF32, the
+// reference; seamgen's CLI and api::Engine default to kBF16.
 enum class EncoderMath {
   kF32,   // f32 products (the reference numerics up to summation order)
   kBF16,  // activations rounded to bf16 times bf16 weights, f32 sums
-          // (kernels::gemm_packed_bf16: AVX512-BF16 vdpbf16ps where the CPU
-          // has it, ~1.7x the f32 GEMM rate; elsewhere the same numbers in
-          // f32 FMAs at about half the f32 GEMM rate, so only for checks)
+          // (kernels::gemm_packed_bf16 / gemm_pairs: AVX512-BF16 vdpbf16ps
+          // where the CPU has it, ~1.7x the f32 GEMM rate; elsewhere the
+          // same bits from f32 FMAs, at about the f32 rate for bf16 weights)
 };
 
 struct ModelOptions {
