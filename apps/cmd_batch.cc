@@ -191,7 +191,7 @@ std::string options_fingerprint(const CutArgs& c) {
     << " temperature=" << (c.greedy ? std::string("greedy") : num(c.temperature)) << " margin=" << num(c.margin)
     << " weld=" << num(c.weld) << " uv_tol=" << num(c.uv_tol);
   if (c.uv_set != 0) o << " uv_set=" << c.uv_set;  // absent at defaults: earlier logs stay valid
-  o << " encoder=" << (c.bf16_encoder ? "bf16" : "f32");  // the default changed to bf16: logs from f32 runs rerun
+  o << " encoder=" << (c.bf16_encoder ? "bf16" : "f32");  // always: a run with the other encoder is not done
   if (c.max_patch_tris != api::CutOptions{}.max_patch_tris) o << " max_patch_tris=" << c.max_patch_tris;
   return o.str();
 }

@@ -1,7 +1,6 @@
 // Dispatched entry points of seamgen/kernels/kernels.h. This file is compiled
 // once per Highway target (foreach_target.h); HWY_DYNAMIC_DISPATCH picks the
 // best target the CPU supports at the first call.
-#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -394,6 +393,8 @@ bool CpuHasBF16Dot() {
   return false;
 #endif
 }
+// vdpbf16ps now: allowed, on the CPU, and in the dispatched target's code.
+bool DotNow() { return g_bf16_dot_allowed && CpuHasBF16Dot() && HWY_DYNAMIC_DISPATCH(HasBF16DotT)(); }
 }  // namespace
 
 void gemm(const float* X, const float* W, const float* bias, float* Y, size_t m,
@@ -515,7 +516,7 @@ void gemm_panels(const float* X, const float* P, size_t n, size_t k, const float
 void gemm_packed_bf16(const float* X, const PackedMatrix& W, const float* bias, float* Y,
                       size_t m) {
   if (m == 0 || W.rows() == 0) return;
-  const bool dot = g_bf16_dot_allowed && CpuHasBF16Dot();
+  const bool dot = DotNow();
   if (!dot && W.is_bf16()) {  // f32() holds the bf16 weights exactly
     HWY_DYNAMIC_DISPATCH(GemmPackedBF16EmuT)(X, W.f32(), bias, Y, m, W.cols(), W.rows(),
                                              FloatScratch(0, m * W.cols()));
@@ -533,7 +534,7 @@ void pack_pairs_t(const float* B, size_t k, size_t n, bf16* out) {
 void gemm_pairs(const float* X, const bf16* pairs, size_t n, size_t k, const float* bias, float* Y,
                 size_t m) {
   if (m == 0 || n == 0) return;
-  const bool dot = g_bf16_dot_allowed && CpuHasBF16Dot();
+  const bool dot = DotNow();
   if (!dot) {  // the pairs widened back to f32 panels, then the fast form
     const size_t kp = (k + 1) / 2, panels = (n + kPackedPanel - 1) / kPackedPanel;
     float* P = FloatScratch(1, panels * k * kPackedPanel);

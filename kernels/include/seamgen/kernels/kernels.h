@@ -2,8 +2,10 @@
 //
 // Every function here is pure: it reads the inputs it is given by pointer and
 // size and writes only its output. No allocation, except gemm() (one packing
-// panel of 64*k floats per thread, grown and reused; encoders only) and
-// gemm_packed_bf16() (X as bf16, m*(k+1) per thread, grown and reused).
+// panel of 64*k floats per thread, grown and reused; encoders only),
+// gemm_packed_bf16() and gemm_pairs() (X rounded to bf16, m*(k+1) values per
+// thread, and for gemm_pairs without AVX512-BF16 the pairs widened, grown and
+// reused).
 // Pointers need no particular
 // alignment (PackedMatrix aligns its own storage). Unless a function says
 // otherwise, outputs must not overlap
@@ -231,10 +233,12 @@ void gemm_panels(const float* X, const float* P, size_t n, size_t k, const float
 // products (exact in f32) are accumulated in f32, two k at a time (the odd
 // one, then the even one, as vdpbf16ps), one accumulator per output. Uses
 // AVX512-BF16 (vcvtneps2bf16, vdpbf16ps) where the CPU has it, else the same
-// arithmetic in f32 FMAs on every target: equal results except that the
-// AVX512-BF16 path flushes denormal inputs (f32 activations, bf16 weights)
-// and denormal results of each step to zero. Allocates only a per-thread
-// scratch of m * (k + 1) bf16 that grows to the largest product seen.
+// arithmetic in f32 FMAs on every target (for a bf16 source on its f32()
+// panels, at about the f32 GEMM rate): equal results except for denormals
+// (the AVX512-BF16 path flushes denormal weights and the denormal result of
+// each step to zero; both flush denormal activations, except the emulation
+// for an f32-source matrix). Allocates only per-thread scratch (X rounded:
+// m * (k + 1) values) that grows to the largest product seen.
 void gemm_packed_bf16(const float* X, const PackedMatrix& W, const float* bias, float* Y, size_t m);
 // The pairs() layout for a right-hand side made per part: pack_pairs_t
 // writes W = B^T [n, k] for B [k, n] row-major (e.g. activations on the right
