@@ -498,8 +498,10 @@ HWY_INLINE void GemvTrans(const float* HWY_RESTRICT A, size_t lda,
 }
 
 // Rows [i0, i0 + kR) of Y for the sub-panel of kPanelVecs vectors at Psub
-// (row stride kPackW), output columns [jc, jc + cols), cols > 0.
-template <size_t kR, typename T>
+// (row stride kPackW), output columns [jc, jc + cols), cols > 0. k runs
+// 0, 1, 2, ... or, with kPairOrder, in vdpbf16ps order 1, 0, 3, 2, ... (for
+// odd k the last pair's missing odd term is a zero product, acc + 0).
+template <size_t kR, bool kPairOrder = false, typename T>
 HWY_INLINE void GemmPackedRows(const float* HWY_RESTRICT X, size_t k,
                                const T* HWY_RESTRICT Psub,
                                const float* HWY_RESTRICT bias,
@@ -516,13 +518,27 @@ HWY_INLINE void GemmPackedRows(const float* HWY_RESTRICT X, size_t k,
   }
   const float* HWY_RESTRICT xrow[kR];
   for (size_t r = 0; r < kR; ++r) xrow[r] = X + (i0 + r) * k;
-  for (size_t p = 0; p < k; ++p) {
+  auto step = [&](size_t p) HWY_ATTR {
     VF w[kPanelVecs];
     for (size_t v = 0; v < kPanelVecs; ++v) w[v] = LoadF32(df, Psub + p * kPackW + v * N);
     for (size_t r = 0; r < kR; ++r) {
       const VF xv = hn::Set(df, xrow[r][p]);
       for (size_t v = 0; v < kPanelVecs; ++v) acc[r][v] = hn::MulAdd(xv, w[v], acc[r][v]);
     }
+  };
+  if (kPairOrder) {
+    size_t p = 0;
+    for (; p + 2 <= k; p += 2) {
+      step(p + 1);
+      step(p);
+    }
+    if (p < k) {
+      for (size_t r = 0; r < kR; ++r)
+        for (size_t v = 0; v < kPanelVecs; ++v) acc[r][v] = hn::Add(acc[r][v], hn::Zero(df));
+      step(p);
+    }
+  } else {
+    for (size_t p = 0; p < k; ++p) step(p);
   }
   for (size_t r = 0; r < kR; ++r) {
     float* HWY_RESTRICT yrow = Y + (i0 + r) * n + jc;
@@ -537,7 +553,7 @@ HWY_INLINE void GemmPackedRows(const float* HWY_RESTRICT X, size_t k,
 // Y = X W^T (+ bias) with W pre-packed: no packing, no scratch. Per
 // sub-panel (k x kPanelVecs vectors of weights, L1/L2-resident), all rows of X
 // in blocks of four.
-template <typename T>
+template <bool kPairOrder = false, typename T>
 HWY_INLINE void GemmPacked(const float* HWY_RESTRICT X, const T* HWY_RESTRICT P,
                            const float* HWY_RESTRICT bias, float* HWY_RESTRICT Y,
                            size_t m, size_t k, size_t n) {
@@ -549,8 +565,8 @@ HWY_INLINE void GemmPacked(const float* HWY_RESTRICT X, const T* HWY_RESTRICT P,
     for (size_t s = 0; s < pcols; s += sub) {
       const size_t cols = HWY_MIN(sub, pcols - s);
       size_t i = 0;
-      for (; i + 4 <= m; i += 4) GemmPackedRows<4>(X, k, panel + s, bias, Y, n, i, j0 + s, cols);
-      for (; i < m; ++i) GemmPackedRows<1>(X, k, panel + s, bias, Y, n, i, j0 + s, cols);
+      for (; i + 4 <= m; i += 4) GemmPackedRows<4, kPairOrder>(X, k, panel + s, bias, Y, n, i, j0 + s, cols);
+      for (; i < m; ++i) GemmPackedRows<1, kPairOrder>(X, k, panel + s, bias, Y, n, i, j0 + s, cols);
     }
   }
 }
@@ -716,8 +732,8 @@ HWY_INLINE void GemmPairs(const uint32_t* HWY_RESTRICT Xb, const uint32_t* HWY_R
 // zero, as vdpbf16ps reads them), and each pair of k is taken as vdpbf16ps
 // does, the odd product added first, then the even one. Every product of two
 // bf16 values is exact in f32, so an FMA adds it with the one rounding of
-// the instruction's own step. (vdpbf16ps also flushes denormal results of a
-// step to zero; this form does not.)
+// the instruction's own step. (vdpbf16ps also flushes denormal weights and
+// the denormal result of a step to zero; this form does not.)
 
 // Xr[i, p] = bf16(X[i, p]) as f32, denormals flushed, for m rows of k.
 HWY_INLINE void RowsToBF16F32(const float* HWY_RESTRICT X, size_t m, size_t k,
@@ -736,71 +752,13 @@ HWY_INLINE void RowsToBF16F32(const float* HWY_RESTRICT X, size_t m, size_t k,
   if (i < total) StoreTail(df, round(LoadTailF32(df, X + i, total - i)), Xr + i, total - i);
 }
 
-// GemmPackedRows with k in vdpbf16ps order: 1, 0, 3, 2, ...; for odd k the
-// last pair's missing odd term is a zero product (acc + 0).
-template <size_t kR>
-HWY_INLINE void GemmPackedPairOrderRows(const float* HWY_RESTRICT X, size_t k,
-                                        const float* HWY_RESTRICT Psub,
-                                        const float* HWY_RESTRICT bias,
-                                        float* HWY_RESTRICT Y, size_t n, size_t i0,
-                                        size_t jc, size_t cols) {
-  const DF df;
-  const size_t N = hn::Lanes(df);
-  VF acc[kR][kPanelVecs];
-  for (size_t v = 0; v < kPanelVecs; ++v) {
-    const size_t c0 = v * N;
-    const VF b = (bias != nullptr && c0 < cols) ? LoadUpTo(df, bias + jc + c0, cols - c0)
-                                                : hn::Zero(df);
-    for (size_t r = 0; r < kR; ++r) acc[r][v] = b;
-  }
-  const float* HWY_RESTRICT xrow[kR];
-  for (size_t r = 0; r < kR; ++r) xrow[r] = X + (i0 + r) * k;
-  auto step = [&](size_t p) HWY_ATTR {
-    VF w[kPanelVecs];
-    for (size_t v = 0; v < kPanelVecs; ++v) w[v] = hn::Load(df, Psub + p * kPackW + v * N);
-    for (size_t r = 0; r < kR; ++r) {
-      const VF xv = hn::Set(df, xrow[r][p]);
-      for (size_t v = 0; v < kPanelVecs; ++v) acc[r][v] = hn::MulAdd(xv, w[v], acc[r][v]);
-    }
-  };
-  size_t p = 0;
-  for (; p + 2 <= k; p += 2) {
-    step(p + 1);
-    step(p);
-  }
-  if (p < k) {
-    for (size_t r = 0; r < kR; ++r)
-      for (size_t v = 0; v < kPanelVecs; ++v) acc[r][v] = hn::Add(acc[r][v], hn::Zero(df));
-    step(p);
-  }
-  for (size_t r = 0; r < kR; ++r) {
-    float* HWY_RESTRICT yrow = Y + (i0 + r) * n + jc;
-    for (size_t v = 0; v < kPanelVecs; ++v) {
-      const size_t c0 = v * N;
-      if (c0 >= cols) break;
-      StoreUpTo(df, acc[r][v], yrow + c0, cols - c0);
-    }
-  }
-}
-
 // Y = bf16(X) W^T (+ bias) on f32 panels P of bf16-exact weights; scratch:
 // m * k floats for the rounded X.
 HWY_INLINE void GemmPackedBF16Emu(const float* HWY_RESTRICT X, const float* HWY_RESTRICT P,
                                   const float* HWY_RESTRICT bias, float* HWY_RESTRICT Y,
                                   size_t m, size_t k, size_t n, float* HWY_RESTRICT scratch) {
-  const DF df;
   RowsToBF16F32(X, m, k, scratch);
-  const size_t sub = kPanelVecs * hn::Lanes(df);
-  for (size_t j0 = 0; j0 < n; j0 += kPackW) {
-    const float* HWY_RESTRICT panel = P + (j0 / kPackW) * k * kPackW;
-    const size_t pcols = HWY_MIN(kPackW, n - j0);
-    for (size_t s = 0; s < pcols; s += sub) {
-      const size_t cols = HWY_MIN(sub, pcols - s);
-      size_t i = 0;
-      for (; i + 4 <= m; i += 4) GemmPackedPairOrderRows<4>(scratch, k, panel + s, bias, Y, n, i, j0 + s, cols);
-      for (; i < m; ++i) GemmPackedPairOrderRows<1>(scratch, k, panel + s, bias, Y, n, i, j0 + s, cols);
-    }
-  }
+  GemmPacked<true>(scratch, P, bias, Y, m, k, n);
 }
 
 // ------------------------------ Elementwise
