@@ -254,6 +254,8 @@ struct EngineOptions {
   // reference numerics (the trainer's sampler gives the same seams); on the
   // 300 evaluation parts the two score the same against the artists' seams
   // (bench/encoder_math_quality.py) and 94% of them get identical seams.
+  // With a weights file of f32 matrices, true also rounds those weights to
+  // bf16 for the encoder's products (the embedded model's are bf16 already).
   bool bf16_encoder = true;
 };
 
