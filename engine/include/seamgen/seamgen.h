@@ -250,7 +250,8 @@ struct EngineOptions {
   // Arithmetic of the per-part encoder's products. Default true: activations
   // rounded to bf16 times the bf16 weights, f32 sums (EncoderMath::kBF16):
   // on CPUs with AVX512-BF16 about 1.5x faster encoding, elsewhere about the
-  // f32 speed, and the same seams on every CPU. false: f32 products, the
+  // f32 speed, and the same seams with or without it (on CPUs with FMA: the
+  // x86 AVX2 level and up). false: f32 products, the
   // reference numerics (the trainer's sampler gives the same seams); on the
   // 300 evaluation parts the two score the same against the artists' seams
   // (bench/encoder_math_quality.py) and 94% of them get identical seams.
