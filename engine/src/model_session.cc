@@ -173,11 +173,10 @@ struct Session::Buffers {
   std::vector<float> cand, keys;
   AttnScratch ws;
   // folded vx attention (fold_vx_attention): per vx layer and head, Wq_h^T
-  // and Wout[:, h] as [d, d_head] (built with the Session); per part, the
-  // folded score matrix [H*M, d] and bias [H*M], the folded output matrix
+  // and Wout[:, h] as [d, d_head], packed (built with the Session); per part,
+  // the folded score matrix [H*M, d] and bias [H*M], the folded output matrix
   // [d, H*M], and the scores of every vertex [N, H*M]
-  std::vector<float> vx_wqt, vx_wo;
-  std::vector<k::PackedMatrix> vx_wqt_p, vx_wo_p;  // the same, packed, per (layer, head)
+  std::vector<k::PackedMatrix> vx_wqt_p, vx_wo_p;  // per (layer, head)
   // per part: A^T and U^T as f32 column panels (gemm_panels right-hand sides)
   std::vector<float> vx_kh, vx_a, vx_ab, vx_ut, vx_s, vx_at_p, vx_ut_p;
   // EncoderMath::kBF16: A^T [d, H*M] row-major, and A^T, U^T as bf16 pairs
@@ -239,33 +238,29 @@ Session::Session(const Model& model, int t_max)
   if (fold_vx_attention(c)) {
     const ModelWeights& w = model.weights();
     const size_t dh = c.d_head, H = c.n_heads, L = w.vx.size();
-    b_->vx_wqt.resize(L * H * d * dh);
-    b_->vx_wo.resize(L * H * d * dh);
+    std::vector<float> qt(d * dh), wo(d * dh);
     for (size_t l = 0; l < L; ++l)
       for (size_t h = 0; h < H; ++h) {
-        float* qt = b_->vx_wqt.data() + (l * H + h) * d * dh;
-        float* wo = b_->vx_wo.data() + (l * H + h) * d * dh;
         for (size_t i = 0; i < d; ++i)
           for (size_t cc = 0; cc < dh; ++cc) {
             qt[i * dh + cc] = weight_at(w.vx[l].q, h * dh + cc, i);
             wo[i * dh + cc] = weight_at(w.vx[l].out, i, h * dh + cc);
           }
+        b_->vx_wqt_p.push_back(k::PackedMatrix::pack(qt.data(), d, dh));
+        b_->vx_wo_p.push_back(k::PackedMatrix::pack(wo.data(), d, dh));
       }
-    for (size_t lh = 0; lh < L * H; ++lh) {
-      b_->vx_wqt_p.push_back(k::PackedMatrix::pack(b_->vx_wqt.data() + lh * d * dh, d, dh));
-      b_->vx_wo_p.push_back(k::PackedMatrix::pack(b_->vx_wo.data() + lh * d * dh, d, dh));
-    }
     const size_t HM = H * c.n_latents;
     b_->vx_kh.resize(c.n_latents * dh);
     b_->vx_a.resize(HM * d);
     b_->vx_ab.resize(HM);
     b_->vx_ut.resize(d * HM);  // [M, d] (f32), [H*M, d] (bf16)
-    b_->vx_at_p.resize(panels_floats(HM, d));
-    b_->vx_ut_p.resize(panels_floats(d, HM));
     if (model.encoder_math() == EncoderMath::kBF16) {
       b_->vx_at.resize(d * HM);
       b_->vx_at_q.resize(k::pairs_elems(HM, d));
       b_->vx_ut_q.resize(k::pairs_elems(d, HM));
+    } else {
+      b_->vx_at_p.resize(panels_floats(HM, d));
+      b_->vx_ut_p.resize(panels_floats(d, HM));
     }
   }
   if (fold_point_attention(c)) {
