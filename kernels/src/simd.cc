@@ -196,37 +196,26 @@ bool HasBF16DotT() { return kHasBF16Dot; }
 // a time, rounded as f32_to_bf16 (nearest even, NaN kept quiet) into 32-bit
 // pairs (low half row 2q).
 void PackPairsTT(const float* B, size_t k, size_t n, uint32_t* out) {
-  const hn::ScalableTag<uint32_t> du;
-  const size_t L = hn::Lanes(du);
+  const DF df;
+  const hn::RebindToUnsigned<DF> du;
+  const size_t L = hn::Lanes(df);
   const size_t kp = (k + 1) / 2, panels = (n + kPackedPanel - 1) / kPackedPanel;
-  const auto round_hi = [&](auto u) HWY_ATTR {  // bf16 bits in the upper half
-    const auto one = hn::Set(du, 1u);
-    const auto r = hn::Add(u, hn::Add(hn::Set(du, 0x7FFFu), hn::And(hn::ShiftRight<16>(u), one)));
-    const auto nan = hn::Gt(hn::And(u, hn::Set(du, 0x7FFFFFFFu)), hn::Set(du, 0x7F800000u));
-    return hn::And(hn::IfThenElse(nan, hn::Or(u, hn::Set(du, 0x400000u)), r), hn::Set(du, 0xFFFF0000u));
-  };
-  const auto round1 = [](float f) {
-    return static_cast<uint32_t>(f32_to_bf16(f).bits);
-  };
   for (size_t j = 0; j < panels; ++j) {
     const size_t c0 = j * kPackedPanel, cols = HWY_MIN(kPackedPanel, n - c0);
     for (size_t q = 0; q < kp; ++q) {
       uint32_t* dst = out + (j * kp + q) * kPackedPanel;
-      const uint32_t* r0 = reinterpret_cast<const uint32_t*>(B + (2 * q) * n + c0);
-      const uint32_t* r1 = 2 * q + 1 < k ? reinterpret_cast<const uint32_t*>(B + (2 * q + 1) * n + c0) : nullptr;
+      const float* r0 = B + (2 * q) * n + c0;
+      const float* r1 = 2 * q + 1 < k ? B + (2 * q + 1) * n + c0 : nullptr;
       size_t c = 0;
       if (r1 != nullptr) {
         for (; c + L <= cols; c += L) {
-          const auto lo = hn::ShiftRight<16>(round_hi(hn::LoadU(du, r0 + c)));
-          hn::StoreU(hn::Or(lo, round_hi(hn::LoadU(du, r1 + c))), du, dst + c);
+          const auto lo = RoundToBF16Bits(df, hn::LoadU(df, r0 + c));
+          const auto hi = RoundToBF16Bits(df, hn::LoadU(df, r1 + c));
+          hn::StoreU(hn::Or(lo, hn::ShiftLeft<16>(hi)), du, dst + c);
         }
       }
-      for (; c < cols; ++c) {
-        float f0, f1 = 0.0f;
-        std::memcpy(&f0, r0 + c, sizeof(float));
-        if (r1 != nullptr) std::memcpy(&f1, r1 + c, sizeof(float));
-        dst[c] = round1(f0) | (r1 != nullptr ? round1(f1) << 16 : 0u);
-      }
+      for (; c < cols; ++c)
+        dst[c] = f32_to_bf16(r0[c]).bits | (r1 != nullptr ? uint32_t{f32_to_bf16(r1[c]).bits} << 16 : 0u);
       for (; c < kPackedPanel; ++c) dst[c] = 0;
     }
   }
