@@ -218,11 +218,11 @@ def main(argv=None):
         tensors[pre + "ring_offsets"] = s.ring_offsets.astype(np.int32)
         tensors[pre + "ring"] = s.ring.astype(np.int32)
         tensors[pre + "points"] = pts
-        vc = bool(cfg.vert_cues)
-        g = generate(model, single_batch(s, pts, vert_cues=vc), s.n, s.ring_offsets, s.ring, faces=s.faces,
-                     positions=pos, greedy=True, return_logits=True)
-        r = generate(model, single_batch(s, pts, vert_cues=vc), s.n, s.ring_offsets, s.ring, faces=s.faces,
-                     positions=pos, seed=a.seed, temperature=a.temperature, return_logits=True)
+        batch = single_batch(s, pts, vert_cues=bool(cfg.vert_cues))  # generate only reads it
+        g = generate(model, batch, s.n, s.ring_offsets, s.ring, faces=s.faces, positions=pos, greedy=True,
+                     return_logits=True)
+        r = generate(model, batch, s.n, s.ring_offsets, s.ring, faces=s.faces, positions=pos, seed=a.seed,
+                     temperature=a.temperature, return_logits=True)
         tensors[pre + "greedy.tokens"] = np.array(g["tokens"], dtype=np.int32)
         tensors[pre + "sampled.tokens"] = np.array(r["tokens"], dtype=np.int32)
         gm = greedy_margin(g["logits"])
