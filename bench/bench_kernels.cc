@@ -288,6 +288,17 @@ std::vector<Case> make_cases(bool core_only) {
                      [=] { sk::fourier_features_batch(B->data(), n_freq, P->data(), F->data(), m); },
                      [=] { sk::ref::fourier_features_batch(B->data(), n_freq, P->data(), F->data(), m); }});
   }
+  // The encoder's Fourier features (sincos_features): the 256 surface points,
+  // 6 inputs (position, normal), 16 frequencies, rows of 2 * 16 + 6.
+  {
+    const size_t n_freq = 16, dim = 6, m = 256, stride = 2 * n_freq + dim;
+    auto Bt = std::make_shared<std::vector<float>>(random_floats(dim * n_freq, 15, -12.0f, 12.0f));
+    auto P = std::make_shared<std::vector<float>>(random_floats(m * dim, 16));
+    auto F = std::make_shared<std::vector<float>>(m * stride);
+    cases.push_back({"sincos_features_256pts/n_freq:16",
+                     [=] { sk::sincos_features(Bt->data(), dim, n_freq, P->data(), m, F->data(), stride); },
+                     [=] { sk::ref::sincos_features(Bt->data(), dim, n_freq, P->data(), m, F->data(), stride); }});
+  }
   return cases;
 }
 
