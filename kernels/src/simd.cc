@@ -338,41 +338,27 @@ void gemv_trans(const float* A, size_t lda, const float* x, float* y, size_t k,
 }
 
 namespace {
-// Packing panel for gemm: kGemmPanelMax * (k + 1) floats (see ops-inl.h), one
-// per thread, grown to the largest k seen and then reused (no allocation per
-// call once warm).
-float* GemmScratch(size_t k) {
-  thread_local hwy::AlignedFreeUniquePtr<float[]> buf;
+// Per-thread scratch of n T, 64-byte aligned, one buffer per (T, kSlot),
+// grown to the largest n seen and then reused (no allocation per call once
+// warm).
+template <typename T, int kSlot>
+T* ThreadScratch(size_t n) {
+  thread_local hwy::AlignedFreeUniquePtr<T[]> buf;
   thread_local size_t cap = 0;
-  const size_t need = 64 * (k + 1);
-  if (need > cap) {
-    buf = hwy::AllocateAligned<float>(need);
-    cap = need;
+  if (n > cap) {
+    buf = hwy::AllocateAligned<T>(n);
+    cap = n;
   }
   return buf.get();
 }
-// gemm_packed_bf16's pairs of X: m * 2 ceil(k / 2) uint16, per thread, grown.
-uint16_t* PairScratch(size_t m, size_t k) {
-  thread_local hwy::AlignedFreeUniquePtr<uint16_t[]> buf;
-  thread_local size_t cap = 0;
-  const size_t need = m * ((k + 1) / 2 * 2) + 32;
-  if (need > cap) {
-    buf = hwy::AllocateAligned<uint16_t>(need);
-    cap = need;
-  }
-  return buf.get();
-}
-// Per-thread f32 scratch, grown, 64-byte aligned; slot 0: bf16-rounded X,
-// slot 1: widened pairs (the fast bf16-product form without vdpbf16ps).
-float* FloatScratch(int slot, size_t n) {
-  thread_local hwy::AlignedFreeUniquePtr<float[]> buf[2];
-  thread_local size_t cap[2] = {0, 0};
-  if (n + 16 > cap[slot]) {
-    buf[slot] = hwy::AllocateAligned<float>(n + 16);
-    cap[slot] = n + 16;
-  }
-  return buf[slot].get();
-}
+// Packing panel for gemm: kGemmPanelMax * (k + 1) floats (see ops-inl.h).
+float* GemmScratch(size_t k) { return ThreadScratch<float, 0>(64 * (k + 1)); }
+// gemm_packed_bf16's pairs of X: m * 2 ceil(k / 2) uint16.
+uint16_t* PairScratch(size_t m, size_t k) { return ThreadScratch<uint16_t, 0>(m * ((k + 1) / 2 * 2) + 32); }
+// The fast bf16-product form without vdpbf16ps: X rounded (m * k floats) and
+// widened pairs.
+float* RoundedXScratch(size_t n) { return ThreadScratch<float, 1>(n + 16); }
+float* WidenedPairsScratch(size_t n) { return ThreadScratch<float, 2>(n + 16); }
 bool g_bf16_dot_allowed = true;  // testing::use_bf16_dot
 bool CpuHasBF16Dot() {
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
@@ -508,7 +494,7 @@ void gemm_packed_bf16(const float* X, const PackedMatrix& W, const float* bias, 
   const bool dot = DotNow();
   if (!dot && W.is_bf16()) {  // f32() holds the bf16 weights exactly
     HWY_DYNAMIC_DISPATCH(GemmPackedBF16EmuT)(X, W.f32(), bias, Y, m, W.cols(), W.rows(),
-                                             FloatScratch(0, m * W.cols()));
+                                             RoundedXScratch(m * W.cols()));
     return;
   }
   HWY_DYNAMIC_DISPATCH(GemmPackedBF16T)(X, W.pairs(), bias, Y, m, W.cols(), W.rows(),
@@ -526,7 +512,7 @@ void gemm_pairs(const float* X, const bf16* pairs, size_t n, size_t k, const flo
   const bool dot = DotNow();
   if (!dot) {  // the pairs widened back to f32 panels, then the fast form
     const size_t kp = (k + 1) / 2, panels = (n + kPackedPanel - 1) / kPackedPanel;
-    float* P = FloatScratch(1, panels * k * kPackedPanel);
+    float* P = WidenedPairsScratch(panels * k * kPackedPanel);
     const uint32_t* src = reinterpret_cast<const uint32_t*>(pairs);
     for (size_t j = 0; j < panels; ++j)
       for (size_t q = 0; q < kp; ++q) {
@@ -538,7 +524,7 @@ void gemm_pairs(const float* X, const bf16* pairs, size_t n, size_t k, const flo
           if (2 * q + 1 < k) std::memcpy(even + kPackedPanel + c, &hi, sizeof(float));
         }
       }
-    HWY_DYNAMIC_DISPATCH(GemmPackedBF16EmuT)(X, P, bias, Y, m, k, n, FloatScratch(0, m * k));
+    HWY_DYNAMIC_DISPATCH(GemmPackedBF16EmuT)(X, P, bias, Y, m, k, n, RoundedXScratch(m * k));
     return;
   }
   HWY_DYNAMIC_DISPATCH(GemmPackedBF16T)(X, pairs, bias, Y, m, k, n, PairScratch(m, k), dot);
