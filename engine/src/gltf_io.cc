@@ -96,6 +96,97 @@ bool write_image_as_is(const std::string*, const std::string*, const tg::Image* 
   return true;
 }
 
+// External files (buffer URIs) are confined to the asset's own folder: a URI
+// is resolved against that folder only (tinygltf also tries the working
+// directory, which these callbacks refuse), after percent-decoding (done by
+// tinygltf) and normalising, with symbolic links followed; anything that
+// lands outside the folder, and anything that is not a regular file (a FIFO,
+// a device) or is larger than kMaxExternalBytes, is refused before it is
+// opened. Refusals are recorded so that the error names the URI and the rule,
+// and says nothing about the refused file (whether it exists, its size).
+constexpr uintmax_t kMaxExternalBytes = uintmax_t(1) << 30;
+
+struct Confinement {
+  fs::path root;                   // the asset's folder, canonical
+  std::string prefix;              // the folder as tinygltf joins it ("dir/"): the only search path accepted
+  std::vector<std::string> refused;  // paths refused, as tinygltf asked for them
+};
+
+// The canonical form of p (symbolic links of its existing prefix resolved),
+// or empty when it cannot be formed.
+fs::path resolved(const std::string& p) {
+  std::error_code ec;
+  fs::path abs = fs::absolute(fs::path(p), ec);
+  if (ec) return {};
+  fs::path c = fs::weakly_canonical(abs, ec);
+  if (ec) return {};
+  return c;
+}
+
+bool inside(const fs::path& root, const fs::path& p) {
+  auto r = root.begin(), q = p.begin();
+  for (; r != root.end(); ++r, ++q) {
+    if (r->empty() && std::next(r) == root.end()) break;  // trailing separator
+    if (q == p.end() || *r != *q) return false;
+  }
+  return q != p.end();  // strictly below the folder
+}
+
+// The regular file at `path` inside the confinement, or empty (and recorded).
+fs::path confined_file(const std::string& path, Confinement* c) {
+  const fs::path p = resolved(path);
+  std::error_code ec;
+  if (p.empty() || !inside(c->root, p) || !fs::is_regular_file(p, ec)) {
+    c->refused.push_back(path);
+    return {};
+  }
+  return p;
+}
+
+std::string no_expansion(const std::string& path, void*) { return path; }  // no ~ or $VAR expansion
+
+bool confined_exists(const std::string& path, void* user) {
+  auto* c = static_cast<Confinement*>(user);
+  const fs::path p = resolved(path);
+  std::error_code ec;
+  // Only a file inside the folder, looked up from the folder, "exists":
+  // tinygltf's second search path, the working directory, finds nothing.
+  if (path.rfind(c->prefix, 0) != 0 || p.empty() || !inside(c->root, p)) return false;
+  return fs::is_regular_file(p, ec);
+}
+
+bool confined_read(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+  auto* c = static_cast<Confinement*>(user);
+  const fs::path p = confined_file(path, c);
+  if (p.empty()) {
+    if (err) *err = "not a regular file inside the asset's folder";
+    return false;
+  }
+  std::error_code ec;
+  const uintmax_t size = fs::file_size(p, ec);
+  if (ec || size > kMaxExternalBytes) {
+    if (err) *err = ec ? "cannot be read" : "larger than 1 GiB";
+    return false;
+  }
+  std::ifstream f(p, std::ios::binary);
+  if (!f) {
+    if (err) *err = "cannot be opened";
+    return false;
+  }
+  out->resize(static_cast<size_t>(size));
+  if (size > 0) f.read(reinterpret_cast<char*>(out->data()), static_cast<std::streamsize>(size));
+  if (!f || static_cast<uintmax_t>(f.gcount()) != size) {
+    if (err) *err = "read failed";
+    return false;
+  }
+  return true;
+}
+
+bool refuse_write(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+  if (err) *err = "seamgen does not write files through tinygltf";
+  return false;
+}
+
 size_t component_size(int ctype) {
   const int s = tg::GetComponentSizeInBytes(static_cast<uint32_t>(ctype));
   return s > 0 ? static_cast<size_t>(s) : 0;
@@ -425,6 +516,17 @@ GltfAsset GltfAsset::read(const std::string& path, int uv_set) {
   const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
   tg::TinyGLTF ctx;
   ctx.SetImageLoader(keep_image_bytes, nullptr);
+  Confinement confine;
+  confine.root = resolved(base_dir);
+  if (confine.root.empty()) throw Error(ErrorCode::kIo, path + ": cannot resolve the file's folder");
+  confine.prefix = base_dir.back() == '/' ? base_dir : base_dir + "/";
+  tg::FsCallbacks fs_cb{};
+  fs_cb.FileExists = confined_exists;
+  fs_cb.ExpandFilePath = no_expansion;
+  fs_cb.ReadWholeFile = confined_read;
+  fs_cb.WriteWholeFile = refuse_write;
+  fs_cb.user_data = &confine;
+  ctx.SetFsCallbacks(fs_cb);
   std::string err, warn;
   bool ok = false;
   try {
@@ -437,6 +539,20 @@ GltfAsset GltfAsset::read(const std::string& path, int uv_set) {
     err = e.what();
   }
   if (!ok) {
+    // A buffer that is not a file inside the asset's folder: say which URI and
+    // why, and nothing of what lies outside (no tinygltf message, which would
+    // name the resolved path and, for a size mismatch, the file's size).
+    if (!confine.refused.empty() || err.find("File not found") != std::string::npos) {
+      std::string uri = confine.refused.empty() ? std::string() : confine.refused.front();
+      const std::string tag = "File not found : ";
+      const size_t at = err.find(tag);
+      if (at != std::string::npos) uri = err.substr(at + tag.size(), err.find('\n', at) - at - tag.size());
+      if (uri.size() > 200) uri = uri.substr(0, 200) + "...";
+      throw Error(ErrorCode::kFormat,
+                  path + ": buffer URI '" + uri +
+                      "' is not a regular file inside the asset's folder (external files must lie in that folder "
+                      "or below it; data: URIs are always read)");
+    }
     const std::string msg = one_line(err.empty() ? warn : err);
     throw Error(ErrorCode::kFormat, path + ": not a readable glTF 2.0 " + (binary ? "binary (.glb)" : "file") +
                                         (msg.empty() ? std::string() : ": " + msg));

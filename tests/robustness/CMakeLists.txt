@@ -7,3 +7,7 @@ seamgen_add_test(test_robustness SOURCES test_robustness.cc
 target_compile_definitions(test_robustness PRIVATE
   SEAMGEN_ROBUSTNESS_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/corpus")
 add_dependencies(test_robustness seamgen)
+
+# glTF external URIs confined to the asset's folder (gltf_io.cc).
+seamgen_add_test(test_gltf_uris SOURCES test_gltf_uris.cc
+  LIBS seamgen_engine nlohmann_json::nlohmann_json)
