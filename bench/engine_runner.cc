@@ -1,12 +1,17 @@
 // engine_runner: the engine side of bench/vs_pytorch.py, without the CLI.
 //
-//   engine_runner MODEL.sgw [--reps=N] [--threads=T] [--seed=S] [--sampled] [--encoder=f32|bf16] MESH.obj...
+//   engine_runner MODEL.sgw [--reps=N] [--threads=T] [--seed=S] [--sampled] [--encoder=f32|bf16]
+//                 [--temperature=T] [--samples=K] MESH.obj...
 //   engine_runner --bandwidth
 //
 // Per mesh: load + build_mesh (not timed), then generate_seams N times
 // (greedy unless --sampled); prints one JSON object per line with the median
 // wall / process-CPU / encode / decode milliseconds and the chains in input vertex ids.
 // --encoder: ModelOptions::encoder_math (default f32).
+// --samples=K (trainer/posttrain.py's sampler; K >= 0): per mesh, the greedy chains
+// plus K sampled sequences with seeds S, S+1, ..., S+K-1 at --temperature
+// (default 0.1), printed as {"mesh", "greedy": chains, "samples": [chains...]};
+// no timing.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -74,10 +79,11 @@ int main(int argc, char** argv) {
   if (argc < 3) {
     std::fprintf(stderr,
                  "usage: engine_runner MODEL.sgw [--reps=N] [--threads=T] [--seed=S] [--sampled] "
-                 "[--encoder=f32|bf16] MESH...\n");
+                 "[--encoder=f32|bf16] [--temperature=T] [--samples=K] MESH...\n");
     return 2;
   }
   int reps = 5;
+  int samples = -1;
   seamgen::GenerateOptions opt;
   opt.greedy = true;
   opt.threads = 1;
@@ -88,6 +94,8 @@ int main(int argc, char** argv) {
     else if (std::strncmp(argv[i], "--threads=", 10) == 0) opt.threads = std::atoi(argv[i] + 10);
     else if (std::strncmp(argv[i], "--seed=", 7) == 0) opt.seed = std::strtoull(argv[i] + 7, nullptr, 10);
     else if (std::strcmp(argv[i], "--sampled") == 0) opt.greedy = false;
+    else if (std::strncmp(argv[i], "--temperature=", 14) == 0) opt.temperature = std::atof(argv[i] + 14);
+    else if (std::strncmp(argv[i], "--samples=", 10) == 0) samples = std::max(0, std::atoi(argv[i] + 10));
     else if (std::strcmp(argv[i], "--encoder=bf16") == 0) mo.encoder_math = seamgen::EncoderMath::kBF16;
     else if (std::strcmp(argv[i], "--encoder=f32") == 0) mo.encoder_math = seamgen::EncoderMath::kF32;
     else meshes.push_back(argv[i]);
@@ -96,6 +104,29 @@ int main(int argc, char** argv) {
     auto model = seamgen::Model::load(argv[1], mo);
     for (const std::string& path : meshes) {
       const seamgen::Mesh mesh = seamgen::build_mesh(seamgen::load_mesh(path), {}, nullptr);
+      auto chains_json = [&mesh](const seamgen::GenerateResult& g) {
+        nlohmann::json chains = nlohmann::json::array();
+        for (const auto& c : g.chains()) {
+          nlohmann::json ids = nlohmann::json::array();
+          for (int v : c.verts) ids.push_back(mesh.vertex_input[v]);
+          chains.push_back(ids);
+        }
+        return chains;
+      };
+      if (samples >= 0) {
+        seamgen::GenerateOptions o = opt;
+        o.greedy = true;
+        nlohmann::json out = {{"mesh", path}, {"greedy", chains_json(seamgen::generate_seams(*model, mesh, o))}};
+        nlohmann::json drawn = nlohmann::json::array();
+        o.greedy = false;
+        for (int k = 0; k < samples; ++k) {
+          o.seed = opt.seed + uint64_t(k);
+          drawn.push_back(chains_json(seamgen::generate_seams(*model, mesh, o)));
+        }
+        out["samples"] = drawn;
+        std::cout << out.dump() << std::endl;
+        continue;
+      }
       std::vector<double> total, cpu, enc, dec;
       seamgen::GenerateResult r;
       for (int k = 0; k < reps; ++k) {
@@ -107,12 +138,7 @@ int main(int argc, char** argv) {
         enc.push_back(r.stats.encode_ms);
         dec.push_back(r.stats.decode_ms);
       }
-      nlohmann::json chains = nlohmann::json::array();
-      for (const auto& c : r.chains()) {
-        nlohmann::json ids = nlohmann::json::array();
-        for (int v : c.verts) ids.push_back(mesh.vertex_input[v]);
-        chains.push_back(ids);
-      }
+      const nlohmann::json chains = chains_json(r);
       nlohmann::json out = {{"mesh", path},
                             {"verts", mesh.num_vertices()},
                             {"tris", mesh.num_tris()},

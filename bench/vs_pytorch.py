@@ -41,38 +41,12 @@ import torch  # noqa: E402
 
 from trainer.config import model_config  # noqa: E402
 from trainer.dataset import permute_sample, sample_surface_pcg, single_batch, synthetic_sample  # noqa: E402
-from trainer.export import export, weights_module  # noqa: E402
+from trainer.export import export, load_weights_file, weights_module  # noqa: E402
 from trainer.model import SeamModel  # noqa: E402
 from trainer.sampler import generate, tokens_to_chains  # noqa: E402
 
 # (around, rings): triangles = 2 * around * rings
 SIZES = [(8, 4), (16, 8), (20, 13), (32, 16), (40, 25)]
-
-
-def model_from_file(path):
-    """A SeamModel with the weights of a .sgw file (f32 or bf16 promoted)."""
-    from trainer.config import ModelConfig
-    sw = weights_module()
-    md, tensors = sw.read(path)
-    keys = {"d": "model.d", "n_heads": "model.n_heads", "ffn_mult": "model.ffn_mult",
-            "ln_eps": "model.ln_eps", "fourier_v": "vertex.fourier_rows", "d_p": "vertex.d_p",
-            "sage_widths": "vertex.sage_widths", "n_vx_layers": "fusion.layers",
-            "n_points": "shape.n_points", "fourier_p": "shape.fourier_rows",
-            "n_latents": "shape.latents", "n_pt_self_layers": "shape.self_layers",
-            "n_dec_layers": "decoder.layers", "rope_base": "decoder.rope_theta",
-            "chain_pos_max": "decoder.chain_pos_max", "t_max": "decoding.t_max"}
-    extra = {}
-    if int(md.get("pointer.cues", 0)):
-        extra = dict(cues=1, cue_hidden=int(md["pointer.cue_hidden"]), cue_dim=int(md["pointer.cue_dim"]))
-    extra.update(vert_cues=int(md.get("vertex.cues", 0)),
-                 group_stop=int(md.get("decoding.group_stop", 0)),
-                 eoc_bias=float(md.get("decoding.eoc_bias", 0.0)),
-                 eos_bias=float(md.get("decoding.eos_bias", 0.0)))
-    cfg = ModelConfig(**{k: (list(md[v]) if k == "sage_widths" else md[v]) for k, v in keys.items()},
-                      dropout=0.0, **extra)
-    m = SeamModel(cfg)
-    m.load_state_dict({k: torch.from_numpy(np.asarray(v, dtype=np.float32)) for k, v in tensors.items()})
-    return m.eval()
 
 
 def first_use_order(s):
@@ -191,7 +165,7 @@ def main(argv=None):
     tmp = tempfile.mkdtemp(prefix="seamgen-vs-pytorch-")
     if a.model:
         path = a.model
-        model = model_from_file(path)
+        model = load_weights_file(path)
     else:
         if a.ckpt:
             from trainer.train import load_model

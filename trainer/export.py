@@ -33,6 +33,31 @@ def weights_module():
     return seamgen_weights
 
 
+def load_weights_file(path):
+    """A SeamModel with the weights of a .sgw file (f32 or bf16 promoted)."""
+    sw = weights_module()
+    md, tensors = sw.read(path)
+    keys = {"d": "model.d", "n_heads": "model.n_heads", "ffn_mult": "model.ffn_mult",
+            "ln_eps": "model.ln_eps", "fourier_v": "vertex.fourier_rows", "d_p": "vertex.d_p",
+            "sage_widths": "vertex.sage_widths", "n_vx_layers": "fusion.layers",
+            "n_points": "shape.n_points", "fourier_p": "shape.fourier_rows",
+            "n_latents": "shape.latents", "n_pt_self_layers": "shape.self_layers",
+            "n_dec_layers": "decoder.layers", "rope_base": "decoder.rope_theta",
+            "chain_pos_max": "decoder.chain_pos_max", "t_max": "decoding.t_max"}
+    extra = {}
+    if int(md.get("pointer.cues", 0)):
+        extra = dict(cues=1, cue_hidden=int(md["pointer.cue_hidden"]), cue_dim=int(md["pointer.cue_dim"]))
+    extra.update(vert_cues=int(md.get("vertex.cues", 0)),
+                 group_stop=int(md.get("decoding.group_stop", 0)),
+                 eoc_bias=float(md.get("decoding.eoc_bias", 0.0)),
+                 eos_bias=float(md.get("decoding.eos_bias", 0.0)))
+    cfg = ModelConfig(**{k: (list(md[v]) if k == "sage_widths" else md[v]) for k, v in keys.items()},
+                      dropout=0.0, **extra)
+    m = SeamModel(cfg)
+    m.load_state_dict({k: torch.from_numpy(np.asarray(v, dtype=np.float32)) for k, v in tensors.items()})
+    return m.eval()
+
+
 def metadata_for(cfg: ModelConfig, train_state=None, train_cfg=None):
     md = {
         "general.architecture": cfg.arch,
@@ -100,6 +125,7 @@ def metadata_for(cfg: ModelConfig, train_state=None, train_cfg=None):
         md["training.lr"] = float(train_cfg.get("lr", 0))
         md["training.batch_size"] = int(train_cfg.get("batch_size", 0))
         md["training.start_rule"] = str(train_cfg.get("start_rule", ""))
+        md["training.eos_rule"] = str(train_cfg.get("eos_rule", "chain"))
     md["training.date"] = datetime.datetime.utcnow().strftime("%Y-%m-%dT%H:%M:%SZ")
     try:
         md["training.commit"] = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True,
