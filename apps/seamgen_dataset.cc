@@ -21,8 +21,8 @@
 #include <nlohmann/json.hpp>
 #include <unordered_set>
 
-#include "seamgen/dataset.h"
-#include "seamgen/error.h"
+#include "seams/dataset.h"
+#include "base/error.h"
 
 namespace seamgen::dataset_tool {
 

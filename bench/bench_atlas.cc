@@ -21,9 +21,9 @@
 #include <string>
 #include <vector>
 
-#include "seamgen/atlas.h"
-#include "seamgen/mesh.h"
-#include "seamgen/seams.h"
+#include "atlas/atlas.h"
+#include "mesh/mesh.h"
+#include "seams/seams.h"
 
 using namespace seamgen;
 

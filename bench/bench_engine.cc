@@ -33,10 +33,10 @@
 #include <string>
 #include <vector>
 
-#include "seamgen/generate.h"
+#include "model/generate.h"
 #include "seamgen/kernels/kernels.h"
-#include "seamgen/mesh.h"
-#include "seamgen/model.h"
+#include "mesh/mesh.h"
+#include "model/model.h"
 
 namespace {
 

@@ -25,10 +25,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "seamgen/generate.h"
+#include "model/generate.h"
 #include "seamgen/kernels/kernels.h"
-#include "seamgen/mesh.h"
-#include "seamgen/model.h"
+#include "mesh/mesh.h"
+#include "model/model.h"
 
 namespace {
 double cpu_ms() {

@@ -6,7 +6,7 @@ find_package(TBB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Stb REQUIRED)            # cmake/FindStb.cmake (Debian ships no config)
-# Debian's libtinygltf-dev: only its header is used; engine/src/gltf_io.cc
+# Debian's libtinygltf-dev: only its header is used; engine/src/io/gltf_io.cc
 # compiles the implementation itself (TINYGLTF_IMPLEMENTATION, no stb codecs).
 find_package(TinyGLTF 2.7 REQUIRED)
 find_package(Threads REQUIRED)

@@ -9,7 +9,7 @@ PKGS=(
   libeigen3-dev libopenmesh-dev libhwy-dev libtbb-dev nlohmann-json3-dev
   catch2 libbenchmark-dev libcli11-dev libstb-dev
 )
-# glTF 2.0 in and out (engine/src/gltf_io.cc compiles its implementation).
+# glTF 2.0 in and out (engine/src/io/gltf_io.cc compiles its implementation).
 PKGS+=(libtinygltf-dev)
 # Trainer side and its tests: PyTorch, numpy, scipy from Debian; OpenBLAS so
 # torch does not fall back to the slow reference BLAS.

@@ -1,28 +1,35 @@
-# libseamgen: mesh core, seams/chains, model, atlas.
+# libseamgen's engine, one folder per stage of the data flow (README,
+# "Layout"): mesh/ (build, repair, queries), io/ (mesh files, OBJ and glTF
+# writers, preview), seams/ (seams from UVs, ChainingSeams, dataset), model/
+# (weights, session, cues, generation, divide), atlas/ (charts, disks,
+# flattening, packing, checks), eval/ (metrics), api/ (the public C++ and C
+# API); base/ holds the error type they share. Internal headers live beside
+# their sources and are included by folder ("mesh/mesh.h"); only
+# include/seamgen/ (seamgen.h, seamgen_io.h, seamgen_c.h) is installed.
 add_library(seamgen_engine STATIC
-  src/mesh_io.cc
-  src/mesh_build.cc
-  src/mesh_query.cc
-  src/seams.cc
-  src/dataset.cc
-  src/metrics.cc
-  src/obj_writer.cc
-  src/preview.cc
+  src/io/mesh_io.cc
+  src/mesh/mesh_build.cc
+  src/mesh/mesh_query.cc
+  src/seams/seams.cc
+  src/seams/dataset.cc
+  src/eval/metrics.cc
+  src/io/obj_writer.cc
+  src/io/preview.cc
 )
-target_include_directories(seamgen_engine PUBLIC include)
+target_include_directories(seamgen_engine PUBLIC include $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
 target_link_libraries(seamgen_engine
   PUBLIC seamgen_options
   PRIVATE OpenMeshCore Stb::Stb)
 
 # The learned seam model (model.h, generate.h).
 target_sources(seamgen_engine PRIVATE
-  src/model.cc
-  src/model_session.cc
-  src/model_cues.cc
-  src/generate.cc)
+  src/model/model.cc
+  src/model/model_session.cc
+  src/model/model_cues.cc
+  src/model/generate.cc)
 target_link_libraries(seamgen_engine PRIVATE seamgen_kernels seamgen_weights TBB::tbb)
 # Divide-and-conquer decoding of parts above the patch limit (generate.h).
-target_sources(seamgen_engine PRIVATE src/divide.cc)
+target_sources(seamgen_engine PRIVATE src/model/divide.cc)
 
 # Default model embedded in the library (default_model_bytes()): the
 # SEAMGEN_DEFAULT_MODEL file if set, else models/default.sgw if present, else
@@ -39,7 +46,7 @@ endif()
 file(RELATIVE_PATH SEAMGEN_DEFAULT_MODEL_NAME "${PROJECT_SOURCE_DIR}" "${_seamgen_model}")
 set(SEAMGEN_DEFAULT_MODEL "${_seamgen_model}")
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/models")
-configure_file(src/default_model.cc.in "${CMAKE_CURRENT_BINARY_DIR}/default_model.cc" @ONLY)
+configure_file(src/model/default_model.cc.in "${CMAKE_CURRENT_BINARY_DIR}/default_model.cc" @ONLY)
 unset(SEAMGEN_DEFAULT_MODEL)
 target_sources(seamgen_engine PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/default_model.cc")
 set_source_files_properties("${CMAKE_CURRENT_BINARY_DIR}/default_model.cc" PROPERTIES
@@ -48,17 +55,17 @@ message(STATUS "seamgen: default model ${SEAMGEN_DEFAULT_MODEL_NAME}")
 
 # The atlas: charts, make_disk, flattening (Eigen sparse solvers), packing.
 target_sources(seamgen_engine PRIVATE
-  src/atlas.cc
-  src/atlas_chart.cc
-  src/atlas_flatten.cc
-  src/atlas_pack.cc
-  src/atlas_check.cc)
+  src/atlas/atlas.cc
+  src/atlas/atlas_chart.cc
+  src/atlas/atlas_flatten.cc
+  src/atlas/atlas_pack.cc
+  src/atlas/atlas_check.cc)
 target_link_libraries(seamgen_engine PRIVATE Eigen3::Eigen)
 
 # The public API (include/seamgen/seamgen.h, seamgen_c.h, seamgen_io.h),
 # compiled once: seamgen_api_objects, linked statically into the `seamgen`
 # binary (apps/) and making up libseamgen, below.
-add_library(seamgen_api_objects OBJECT src/api.cc src/api_io.cc src/api_c.cc)
+add_library(seamgen_api_objects OBJECT src/api/api.cc src/api/api_io.cc src/api/api_c.cc)
 set_target_properties(seamgen_api_objects PROPERTIES
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_include_directories(seamgen_api_objects PUBLIC
@@ -106,5 +113,5 @@ install(FILES "${CMAKE_CURRENT_BINARY_DIR}/seamgenConfig.cmake" "${CMAKE_CURRENT
 # glTF 2.0 in and out (gltf_io.h): tinygltf's header (/usr/include/tiny_gltf.h,
 # found by find_package(TinyGLTF)), its implementation compiled in gltf_io.cc
 # against Debian's nlohmann-json; the shared libtinygltf is not linked.
-target_sources(seamgen_engine PRIVATE src/gltf_io.cc)
+target_sources(seamgen_engine PRIVATE src/io/gltf_io.cc)
 target_link_libraries(seamgen_engine PRIVATE nlohmann_json::nlohmann_json)

@@ -16,7 +16,7 @@ decide how much they matter:
 
 (`cue_q` = A, a: [cue_dim, d]; `cue_mlp1`: [cue_hidden, 16]; `cue_mlp2`:
 [cue_dim, cue_hidden]). The engine computes the same features
-(engine/src/model_session.cc); SAMPLING.md, "Cue features", is the spec and
+(engine/src/model/model_session.cc); SAMPLING.md, "Cue features", is the spec and
 this file the reference implementation.
 
 Static tables (per mesh, float64), from the model's input positions P and

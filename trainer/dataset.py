@@ -155,7 +155,7 @@ def sample_surface_numpy(pos, faces, n, rng: np.random.Generator):
 
 def sample_surface_pcg(pos, faces, n, seed):
     """The canonical point sampler, identical to the engine's sample_surface
-    (engine/src/mesh_query.cc); see SAMPLING.md. Per point, three PCG32
+    (engine/src/mesh/mesh_query.cc); see SAMPLING.md. Per point, three PCG32
     uniforms u1, u2, u3 (53-bit, stream STREAM_POINTS = the engine default):
     face = first f with u1 * A_total < cumA_f (float64, last face if none),
     s = sqrt(u2), p = (1-s) a + s (1-u3) b + s u3 c, normal = unit face normal."""

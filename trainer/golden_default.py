@@ -16,7 +16,7 @@ the median of the source's parts with 200-2000 triangles (the nearest to
 that range if it has none); a source with fewer parts gives all of them.
 
 Each part is decoded as the engine decodes a one-part mesh
-(engine/include/seamgen/generate.h: component 0 uses `seed` itself) with
+(engine/src/model/generate.h: component 0 uses `seed` itself) with
 the reference sampler (trainer/sampler.py, SAMPLING.md): surface points
 sample_surface_pcg(positions, faces, n_points, seed) (PCG32 stream 0x5EED),
 greedy decoding, and sampling at `--temperature` with PCG32(seed, 0xDEC0DE).

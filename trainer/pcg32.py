@@ -12,7 +12,7 @@ the same generator bit for bit; see trainer/SAMPLING.md.
                  state = 0; inc = u64(stream << 1) | 1; step()
                  state = u64(state + seed); step()
     uniform    : 53 random bits from two outputs, high word first (as the
-                 engine's Pcg32::next_double in engine/include/seamgen/rng.h):
+                 engine's Pcg32::next_double in engine/src/model/rng.h):
                  hi = next_u32() >> 5; lo = next_u32() >> 6
                  u  = ((hi << 26) | lo) * 2**-53   (float64, in [0, 1))
 """

@@ -20,12 +20,12 @@
 #include <thread>
 #include <vector>
 
-#include "seamgen/generate.h"
-#include "seamgen/mesh.h"
+#include "model/generate.h"
+#include "mesh/mesh.h"
 #include "seamgen/seamgen.h"
 #include "seamgen/seamgen_c.h"
 #include "seamgen/seamgen_io.h"
-#include "seamgen/seams.h"
+#include "seams/seams.h"
 
 namespace api = seamgen::api;
 

@@ -12,13 +12,13 @@
 #include <set>
 #include <sstream>
 
-#include "seamgen/atlas.h"
-#include "seamgen/dataset.h"
-#include "seamgen/error.h"
-#include "seamgen/mesh.h"
-#include "seamgen/metrics.h"
-#include "seamgen/obj_writer.h"
-#include "seamgen/seams.h"
+#include "atlas/atlas.h"
+#include "seams/dataset.h"
+#include "base/error.h"
+#include "mesh/mesh.h"
+#include "eval/metrics.h"
+#include "io/obj_writer.h"
+#include "seams/seams.h"
 #include "test_meshes.h"
 
 using namespace seamgen;

@@ -8,9 +8,9 @@
 #include <map>
 #include <random>
 
-#include "seamgen/error.h"
-#include "seamgen/mesh.h"
-#include "seamgen/rng.h"
+#include "base/error.h"
+#include "mesh/mesh.h"
+#include "model/rng.h"
 #include "test_meshes.h"
 
 using namespace seamgen;

@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "seamgen/mesh.h"
+#include "mesh/mesh.h"
 
 namespace seamgen::testing {
 

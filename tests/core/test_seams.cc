@@ -8,9 +8,9 @@
 #include <fstream>
 #include <set>
 
-#include "seamgen/dataset.h"
-#include "seamgen/mesh.h"
-#include "seamgen/seams.h"
+#include "seams/dataset.h"
+#include "mesh/mesh.h"
+#include "seams/seams.h"
 #include "test_meshes.h"
 
 using namespace seamgen;

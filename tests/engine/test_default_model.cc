@@ -17,10 +17,10 @@
 #include <string>
 #include <vector>
 
-#include "seamgen/generate.h"
+#include "model/generate.h"
 #include "seamgen/kernels/kernels.h"
-#include "seamgen/mesh.h"
-#include "seamgen/model.h"
+#include "mesh/mesh.h"
+#include "model/model.h"
 #include "seamgen/weights.h"
 
 #include "golden_tensors.h"

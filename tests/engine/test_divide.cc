@@ -11,12 +11,12 @@
 #include <set>
 #include <vector>
 
-#include "seamgen/atlas.h"
-#include "seamgen/error.h"
-#include "seamgen/generate.h"
-#include "seamgen/mesh.h"
-#include "seamgen/model.h"
-#include "seamgen/seams.h"
+#include "atlas/atlas.h"
+#include "base/error.h"
+#include "model/generate.h"
+#include "mesh/mesh.h"
+#include "model/model.h"
+#include "seams/seams.h"
 
 namespace {
 

@@ -18,12 +18,12 @@
 #include <string>
 #include <vector>
 
-#include "seamgen/error.h"
-#include "seamgen/generate.h"
+#include "base/error.h"
+#include "model/generate.h"
 #include "seamgen/kernels/kernels.h"
-#include "seamgen/mesh.h"
-#include "seamgen/model.h"
-#include "seamgen/rng.h"
+#include "mesh/mesh.h"
+#include "model/model.h"
+#include "model/rng.h"
 #include "seamgen/weights.h"
 
 #include "golden_tensors.h"

@@ -12,7 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "seamgen/model.h"
+#include "model/model.h"
 
 using seamgen::draw_grouped;
 

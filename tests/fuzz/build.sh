@@ -26,7 +26,7 @@ compile() {  # src obj
   fi
 }
 export -f compile
-srcs=(engine/src/mesh_io.cc engine/src/mesh_build.cc engine/src/mesh_query.cc engine/src/gltf_io.cc
+srcs=(engine/src/io/mesh_io.cc engine/src/mesh/mesh_build.cc engine/src/mesh/mesh_query.cc engine/src/io/gltf_io.cc
       weights_format/src/reader.cc weights_format/src/convert.cc weights_format/src/describe.cc
       tests/fuzz/fuzz_load_obj.cc tests/fuzz/fuzz_load_ply.cc tests/fuzz/fuzz_load_off.cc
       tests/fuzz/fuzz_load_stl.cc tests/fuzz/fuzz_load_gltf.cc tests/fuzz/fuzz_weights.cc)

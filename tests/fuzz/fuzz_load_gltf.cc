@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "fuzz_mesh_common.h"
-#include "seamgen/gltf_io.h"
+#include "io/gltf_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const bool glb = size >= 4 && std::memcmp(data, "glTF", 4) == 0;

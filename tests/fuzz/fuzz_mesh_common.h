@@ -12,8 +12,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "seamgen/error.h"
-#include "seamgen/mesh.h"
+#include "base/error.h"
+#include "mesh/mesh.h"
 
 namespace seamgen_fuzz {
 

@@ -8,8 +8,8 @@
 #include <set>
 
 #include "gltf_fixture.h"
-#include "seamgen/atlas.h"
-#include "seamgen/mesh.h"
+#include "atlas/atlas.h"
+#include "mesh/mesh.h"
 
 namespace gltf_test {
 

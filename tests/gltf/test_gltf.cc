@@ -9,10 +9,10 @@
 
 #include "gltf_fixture.h"
 #include "round_trip.h"
-#include "seamgen/atlas.h"
-#include "seamgen/error.h"
-#include "seamgen/gltf_io.h"
-#include "seamgen/mesh.h"
+#include "atlas/atlas.h"
+#include "base/error.h"
+#include "io/gltf_io.h"
+#include "mesh/mesh.h"
 
 namespace fs = std::filesystem;
 using namespace gltf_test;

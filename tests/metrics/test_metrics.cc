@@ -6,11 +6,11 @@
 #include <sstream>
 
 #include "../core/test_meshes.h"
-#include "seamgen/error.h"
-#include "seamgen/metrics.h"
-#include "seamgen/obj_writer.h"
-#include "seamgen/preview.h"
-#include "seamgen/seams.h"
+#include "base/error.h"
+#include "eval/metrics.h"
+#include "io/obj_writer.h"
+#include "io/preview.h"
+#include "seams/seams.h"
 
 using namespace seamgen;
 using Approx = Catch::Detail::Approx;

@@ -10,8 +10,8 @@
 #include <fstream>
 
 #include "../gltf/gltf_fixture.h"
-#include "seamgen/error.h"
-#include "seamgen/gltf_io.h"
+#include "base/error.h"
+#include "io/gltf_io.h"
 
 namespace fs = std::filesystem;
 using namespace gltf_test;

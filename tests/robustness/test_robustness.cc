@@ -21,8 +21,8 @@
 #include <string>
 #include <vector>
 
-#include "seamgen/error.h"
-#include "seamgen/mesh.h"
+#include "base/error.h"
+#include "mesh/mesh.h"
 #include "seamgen/weights.h"
 
 namespace fs = std::filesystem;

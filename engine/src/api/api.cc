@@ -1,0 +1,728 @@
+// The public C++ API (seamgen/seamgen.h) over the engine: copy and validate
+// the caller's arrays, repair (build_mesh), seams (the model per connected
+// component, the input UVs or given edges), atlas, metrics, and every result
+// carried back to input vertex and triangle ids. The pipeline itself
+// (detail::cut_mesh, api_internal.h) also serves the file API (api_io.cc).
+#include "seamgen/seamgen.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <new>
+#include <set>
+#include <sstream>
+
+#include "atlas/atlas.h"
+#include "base/error.h"
+#include "model/generate.h"
+#include "mesh/mesh.h"
+#include "eval/metrics.h"
+#include "model/model.h"
+#include "seams/seams.h"
+#include "api/api_internal.h"
+
+namespace seamgen::api {
+
+const char* status_string(Status s) {
+  switch (s) {
+    case Status::kOk: return "ok";
+    case Status::kInvalidArgument: return "invalid argument";
+    case Status::kInvalidMesh: return "invalid mesh";
+    case Status::kIo: return "i/o error";
+    case Status::kFormat: return "format error";
+    case Status::kCancelled: return "cancelled";
+    case Status::kInternal: return "internal error";
+  }
+  return "unknown status";
+}
+
+const char* stage_string(Stage s) {
+  switch (s) {
+    case Stage::kPrepare: return "prepare";
+    case Stage::kSeams: return "seams";
+    case Stage::kAtlas: return "atlas";
+    case Stage::kMetrics: return "metrics";
+    case Stage::kDone: return "done";
+  }
+  return "unknown stage";
+}
+
+const char* version() { return "0.1.0"; }
+
+const char* default_model_name() { return ::seamgen::default_model_source(); }
+
+namespace detail {
+
+[[noreturn]] void fail(Status s, std::string msg) { throw Failure{s, std::move(msg)}; }
+
+Status from_engine(ErrorCode c) {
+  switch (c) {
+    case ErrorCode::kIo: return Status::kIo;
+    case ErrorCode::kFormat: return Status::kFormat;
+    case ErrorCode::kInvalidMesh: return Status::kInvalidMesh;
+    case ErrorCode::kInvalidArgument: return Status::kInvalidArgument;
+    case ErrorCode::kInternal: return Status::kInternal;
+  }
+  return Status::kInternal;
+}
+
+void Reporter::progress(Stage s, double pct) {
+  stage_.store(static_cast<int>(s));
+  if (!o_.progress) return;
+  std::lock_guard<std::mutex> lock(mu_);
+  pct = std::clamp(std::max(pct, last_), 0.0, 100.0);
+  last_ = pct;
+  bool go = false;
+  try {
+    go = o_.progress(s, pct);
+  } catch (...) {
+    go = false;  // a throwing callback cancels
+  }
+  if (!go && s != Stage::kDone) cancelled_.store(true);
+}
+
+void Reporter::check() const {
+  if (cancelled())
+    fail(Status::kCancelled, std::string("cancelled by the progress callback (stage ") +
+                                 stage_string(static_cast<Stage>(stage_.load())) + ")");
+}
+
+void Reporter::log(LogLevel level, const std::string& msg) {
+  if (!o_.log) return;
+  std::lock_guard<std::mutex> lock(mu_);
+  try {
+    o_.log(level, msg);
+  } catch (...) {
+  }
+}
+
+}  // namespace detail
+
+namespace {
+
+using detail::fail;
+using detail::Failure;
+using detail::from_engine;
+using detail::Reporter;
+
+using detail::guarded;
+
+size_t real_size(RealType t) { return t == RealType::kFloat64 ? 8 : 4; }
+size_t index_size(IndexType t) {
+  switch (t) {
+    case IndexType::kUInt16: return 2;
+    case IndexType::kInt64: return 8;
+    default: return 4;
+  }
+}
+
+double read_real(const unsigned char* p, RealType t) {
+  if (t == RealType::kFloat64) {
+    double d;
+    std::memcpy(&d, p, 8);
+    return d;
+  }
+  float f;
+  std::memcpy(&f, p, 4);
+  return f;
+}
+
+int64_t read_index(const unsigned char* p, IndexType t) {
+  switch (t) {
+    case IndexType::kUInt16: {
+      uint16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case IndexType::kInt32: {
+      int32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case IndexType::kInt64: {
+      int64_t v;
+      std::memcpy(&v, p, 8);
+      return v;
+    }
+    default: {
+      uint32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+  }
+}
+
+// Stride of `count` elements of `elem` bytes; checks the span fits in memory.
+size_t checked_stride(const char* what, size_t stride, size_t elem, size_t count) {
+  if (stride == 0) stride = elem;
+  if (stride < elem)
+    fail(Status::kInvalidArgument, std::string(what) + " stride " + std::to_string(stride) +
+                                       " is smaller than one element (" + std::to_string(elem) + " bytes)");
+  if (count > 0 && stride > std::numeric_limits<size_t>::max() / count)
+    fail(Status::kInvalidArgument, std::string(what) + ": count × stride overflows");
+  return stride;
+}
+
+std::string fmt3(double a, double b, double c) {
+  std::ostringstream s;
+  s << "(" << a << ", " << b << ", " << c << ")";
+  return s.str();
+}
+
+// The caller's arrays as an InputMesh (one face per triangle, corners 3t+k),
+// validated: types, strides, counts, finite positions and UVs, indices in
+// range.
+InputMesh copy_input(const MeshInput& m) {
+  const int pt = static_cast<int>(m.position_type), it = static_cast<int>(m.index_type),
+            ut = static_cast<int>(m.uv_type), ul = static_cast<int>(m.uv_layout);
+  if (pt < 0 || pt > 1) fail(Status::kInvalidArgument, "position_type " + std::to_string(pt) + " is not a RealType");
+  if (it < 0 || it > 3) fail(Status::kInvalidArgument, "index_type " + std::to_string(it) + " is not an IndexType");
+  if (ul < 0 || ul > 2) fail(Status::kInvalidArgument, "uv_layout " + std::to_string(ul) + " is not a UvLayout");
+  if (ul != 0 && (ut < 0 || ut > 1)) fail(Status::kInvalidArgument, "uv_type " + std::to_string(ut) + " is not a RealType");
+  constexpr size_t kMaxVertices = std::numeric_limits<int32_t>::max() / 2;
+  constexpr size_t kMaxTriangles = std::numeric_limits<int32_t>::max() / 6;
+  if (m.vertex_count > kMaxVertices)
+    fail(Status::kInvalidArgument, "vertex_count " + std::to_string(m.vertex_count) + " is above the limit " +
+                                       std::to_string(kMaxVertices));
+  if (m.triangle_count > kMaxTriangles)
+    fail(Status::kInvalidArgument, "triangle_count " + std::to_string(m.triangle_count) + " is above the limit " +
+                                       std::to_string(kMaxTriangles));
+  if (m.triangle_count == 0) fail(Status::kInvalidMesh, "the mesh has no triangles");
+  if (m.vertex_count == 0) fail(Status::kInvalidMesh, "the mesh has no vertices");
+  if (!m.positions) fail(Status::kInvalidArgument, "positions is null");
+  if (!m.indices) fail(Status::kInvalidArgument, "indices is null");
+  const size_t ps = checked_stride("position", m.position_stride, 3 * real_size(m.position_type), m.vertex_count);
+  const size_t ts = checked_stride("triangle", m.triangle_stride, 3 * index_size(m.index_type), m.triangle_count);
+
+  InputMesh in;
+  in.positions.resize(m.vertex_count);
+  const auto* pp = static_cast<const unsigned char*>(m.positions);
+  const size_t rs = real_size(m.position_type);
+  for (size_t v = 0; v < m.vertex_count; ++v) {
+    const unsigned char* p = pp + v * ps;
+    Vec3 x{read_real(p, m.position_type), read_real(p + rs, m.position_type), read_real(p + 2 * rs, m.position_type)};
+    if (!std::isfinite(x[0]) || !std::isfinite(x[1]) || !std::isfinite(x[2]))
+      fail(Status::kInvalidMesh, "vertex " + std::to_string(v) + ": position " + fmt3(x[0], x[1], x[2]) +
+                                     " is not finite");
+    in.positions[v] = x;
+  }
+
+  const bool with_uv = m.uv_layout != UvLayout::kNone;
+  size_t us = 0;
+  const auto* up = static_cast<const unsigned char*>(m.uvs);
+  if (with_uv) {
+    if (!m.uvs) fail(Status::kInvalidArgument, "uv_layout is set but uvs is null");
+    const size_t n_uv = m.uv_layout == UvLayout::kPerVertex ? m.vertex_count : 3 * m.triangle_count;
+    us = checked_stride("uv", m.uv_stride, 2 * real_size(m.uv_type), n_uv);
+  }
+  auto uv_at = [&](size_t i, const char* what, size_t id) {
+    const unsigned char* p = up + i * us;
+    const Vec2 u{read_real(p, m.uv_type), read_real(p + real_size(m.uv_type), m.uv_type)};
+    if (!std::isfinite(u[0]) || !std::isfinite(u[1]))
+      fail(Status::kInvalidMesh, std::string("uv of ") + what + " " + std::to_string(id) + " is not finite");
+    return u;
+  };
+
+  const auto* ip = static_cast<const unsigned char*>(m.indices);
+  const size_t is = index_size(m.index_type);
+  const size_t nt = m.triangle_count;
+  in.face_offsets.resize(nt + 1);
+  in.corner_vertex.resize(3 * nt);
+  in.corner_uv.assign(3 * nt, Vec2{0, 0});
+  in.corner_has_uv.assign(3 * nt, with_uv ? 1 : 0);
+  in.has_uv = with_uv;
+  for (size_t t = 0; t < nt; ++t) {
+    in.face_offsets[t] = static_cast<uint32_t>(3 * t);
+    for (int k = 0; k < 3; ++k) {
+      const int64_t v = read_index(ip + t * ts + k * is, m.index_type);
+      if (v < 0 || static_cast<uint64_t>(v) >= m.vertex_count)
+        fail(Status::kInvalidMesh, "triangle " + std::to_string(t) + ", corner " + std::to_string(k) +
+                                       ": vertex index " + std::to_string(v) + " is out of range (" +
+                                       std::to_string(m.vertex_count) + " vertices)");
+      in.corner_vertex[3 * t + k] = v;
+      if (with_uv)
+        in.corner_uv[3 * t + k] = m.uv_layout == UvLayout::kPerVertex ? uv_at(static_cast<size_t>(v), "vertex", v)
+                                                                     : uv_at(3 * t + k, "corner", 3 * t + k);
+    }
+  }
+  in.face_offsets[nt] = static_cast<uint32_t>(3 * nt);
+  return in;
+}
+
+}  // namespace
+
+void detail::check_options(const CutOptions& o) {
+  auto bad = [](const std::string& s) { fail(Status::kInvalidArgument, s); };
+  const int src = static_cast<int>(o.seams);
+  if (src < 0 || src > 2) bad("seams " + std::to_string(src) + " is not a SeamSource");
+  if (o.seams == SeamSource::kModel && !o.greedy && !(o.temperature > 0 && std::isfinite(o.temperature)))
+    bad("temperature must be > 0 (or use greedy decoding)");
+  if (o.threads < 0) bad("threads must be >= 0");
+  if (o.max_patch_tris < 0) bad("max_patch_tris must be >= 0");
+  if (!(o.weld_tolerance >= 0 && o.weld_tolerance <= 0.1)) bad("weld_tolerance must be in [0, 0.1]");
+  if (!(o.area_tolerance >= 0 && o.area_tolerance <= 0.1)) bad("area_tolerance must be in [0, 0.1]");
+  if (!(o.uv_tolerance >= 0 && o.uv_tolerance <= 0.1)) bad("uv_tolerance must be in [0, 0.1]");
+  if (!(o.margin >= 0 && o.margin <= 0.2)) bad("margin must be in [0, 0.2]");
+  if (!(o.max_stretch > 0) || std::isnan(o.max_stretch)) bad("max_stretch must be > 0");
+  if (o.flatten_iterations < 0) bad("flatten_iterations must be >= 0");
+}
+
+namespace {
+
+// Undirected Mesh edges as sorted, unique pairs of representative input ids.
+std::vector<uint32_t> input_pairs(const Mesh& mesh, const std::vector<int>& edges) {
+  std::set<std::pair<uint32_t, uint32_t>> s;
+  for (int e : edges) {
+    const uint32_t a = static_cast<uint32_t>(mesh.vertex_input[mesh.edges[e][0]]);
+    const uint32_t b = static_cast<uint32_t>(mesh.vertex_input[mesh.edges[e][1]]);
+    s.insert({std::min(a, b), std::max(a, b)});
+  }
+  std::vector<uint32_t> out;
+  out.reserve(2 * s.size());
+  for (const auto& [a, b] : s) {
+    out.push_back(a);
+    out.push_back(b);
+  }
+  return out;
+}
+
+// Mesh edges of the given input vertex id pairs (every edge between copies
+// of the two positions).
+// With names.edges set, messages name that file and the mesh file as
+// `seamgen cut --seams-from` does.
+std::vector<int> edges_from_pairs(const InputMesh& in, const Mesh& mesh,
+                                  const std::vector<std::array<uint32_t, 2>>& pairs, const detail::Names& names) {
+  const std::string& file = names.edges;
+  std::vector<std::vector<int>> by_rep(in.positions.size());
+  for (size_t v = 0; v < mesh.num_vertices(); ++v) {
+    const int r = mesh.vertex_input[v];
+    if (r >= 0 && static_cast<size_t>(r) < by_rep.size()) by_rep[r].push_back(static_cast<int>(v));
+  }
+  auto copies = [&](size_t i, uint32_t v) -> const std::vector<int>& {
+    if (v >= in.positions.size())
+      fail(Status::kInvalidArgument,
+           file.empty() ? "seam edge " + std::to_string(i) + ": vertex " + std::to_string(v) + " is out of range (" +
+                              std::to_string(in.positions.size()) + " vertices)"
+                        : file + ": vertex " + std::to_string(v) + " is not a vertex of " + names.input +
+                              " (it has " + std::to_string(in.positions.size()) + ")");
+    const int mv = mesh.input_to_vertex[v];
+    if (mv < 0)
+      fail(Status::kInvalidArgument,
+           file.empty() ? "seam edge " + std::to_string(i) + ": vertex " + std::to_string(v) +
+                              " is used by no triangle that survived repair"
+                        : file + ": vertex " + std::to_string(v) + " is used by no face that survived repair");
+    return by_rep[mesh.vertex_input[mv]];
+  };
+  std::set<int> edges;
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    bool found = false;
+    for (int x : copies(i, pairs[i][0]))
+      for (int y : copies(i, pairs[i][1])) {
+        const int e = mesh.find_edge(x, y);
+        if (e >= 0) {
+          edges.insert(e);
+          found = true;
+        }
+      }
+    if (!found)
+      fail(Status::kInvalidArgument,
+           (file.empty() ? "seam edge " + std::to_string(i) + " (" : file + ": seam edge (") +
+               std::to_string(pairs[i][0]) + ", " + std::to_string(pairs[i][1]) + ") is not an edge of the mesh");
+  }
+  return {edges.begin(), edges.end()};
+}
+
+// The model's seams, one connected component at a time (in parallel), with
+// the same per-component seeds as generate_seams over the whole mesh.
+std::vector<int> model_seam_edges(const Model& model, const Mesh& mesh, const CutOptions& o, Reporter& rep,
+                                  int* components, double p0, double p1) {
+  std::vector<int> comp;
+  const int n = connected_components(mesh, comp);
+  *components = n;
+  std::vector<int> comp_tris(n, 0);
+  for (int c : comp) ++comp_tris[c];
+  std::vector<std::vector<Chain>> chains(n);
+  std::atomic<long long> done{0};
+  std::atomic<int> hit_t_max{0};
+  const double total = static_cast<double>(std::max<size_t>(mesh.num_tris(), 1));
+  auto one = [&](int c) {
+    if (rep.cancelled()) return;
+    std::vector<int> to_mesh;
+    const Mesh part = extract_component(mesh, comp, c, &to_mesh);
+    GenerateOptions go;
+    go.seed = component_seed(o.seed, c);
+    go.temperature = o.temperature;
+    go.greedy = o.greedy;
+    go.threads = o.threads;  // a part far above the training size is decoded in patches, in parallel
+    go.max_patch_tris = o.max_patch_tris;
+    GenerateResult r = generate_seams(model, part, go);
+    if (r.stats.hit_t_max) hit_t_max.fetch_add(1);
+    std::vector<Chain> cs = r.chains();
+    for (Chain& ch : cs)
+      for (int& v : ch.verts) v = to_mesh[v];
+    chains[c] = std::move(cs);
+    const long long d = done.fetch_add(comp_tris[c]) + comp_tris[c];
+    rep.progress(Stage::kSeams, p0 + (p1 - p0) * static_cast<double>(d) / total);
+  };
+  const int cores = tbb::this_task_arena::max_concurrency();
+  const int threads = o.threads > 0 ? std::min(o.threads, cores) : cores;
+  if (threads == 1 || n <= 1) {
+    for (int c = 0; c < n; ++c) one(c);
+  } else {
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& r) {
+        for (int c = r.begin(); c != r.end(); ++c) one(c);
+      });
+    });
+  }
+  rep.check();
+  if (hit_t_max.load())
+    rep.log(LogLevel::kWarning, std::to_string(hit_t_max.load()) + " of " + std::to_string(n) +
+                                    " parts stopped at the model's token limit (their seams may be incomplete)");
+  std::vector<Chain> all;
+  for (auto& cs : chains)
+    for (Chain& ch : cs) all.push_back(std::move(ch));
+  return chain_edges(mesh, all);
+}
+
+// Per input triangle: UVs and chart from its Mesh triangle. A dropped
+// triangle on the vertices of a kept one (a duplicate, or the other side of a
+// double-sided face) takes that triangle's chart and UVs; any other dropped
+// triangle takes, per corner, the UV a kept triangle has at the same vertex,
+// in the chart most of its corners can be found in.
+void map_uvs(const InputMesh& in, const Mesh& mesh, const std::vector<std::array<Vec2, 3>>& tri_uv,
+             const std::vector<int>& tri_chart, std::vector<double>& corner_uvs, std::vector<int32_t>& tri_out) {
+  const size_t nt = in.num_faces();
+  corner_uvs.assign(6 * nt, 0.0);
+  tri_out.assign(nt, -1);
+  std::vector<uint8_t> kept(nt, 0);
+  for (size_t t = 0; t < mesh.num_tris(); ++t) {
+    const int f = mesh.tri_input_face[t];
+    kept[f] = 1;
+    tri_out[f] = tri_chart[t];
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t c = mesh.tri_input_corner[t][k];
+      corner_uvs[2 * c] = tri_uv[t][k][0];
+      corner_uvs[2 * c + 1] = tri_uv[t][k][1];
+    }
+  }
+  if (std::all_of(kept.begin(), kept.end(), [](uint8_t k) { return k != 0; })) return;
+  std::vector<std::vector<std::pair<int, Vec2>>> at_vertex(mesh.num_vertices());
+  for (size_t t = 0; t < mesh.num_tris(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      auto& list = at_vertex[mesh.tris[t][k]];
+      const int c = tri_chart[t];
+      if (std::none_of(list.begin(), list.end(), [c](const auto& e) { return e.first == c; }))
+        list.push_back({c, tri_uv[t][k]});
+    }
+  std::map<std::array<int, 3>, size_t> by_vertices;  // sorted mesh vertices -> mesh triangle
+  for (size_t t = 0; t < mesh.num_tris(); ++t) {
+    std::array<int, 3> key = mesh.tris[t];
+    std::sort(key.begin(), key.end());
+    by_vertices.emplace(key, t);
+  }
+  for (size_t f = 0; f < nt; ++f) {
+    if (kept[f]) continue;
+    int mv[3];
+    for (int k = 0; k < 3; ++k) mv[k] = mesh.input_to_vertex[in.corner_vertex[3 * f + k]];
+    if (mv[0] >= 0 && mv[1] >= 0 && mv[2] >= 0) {
+      std::array<int, 3> key{mv[0], mv[1], mv[2]};
+      std::sort(key.begin(), key.end());
+      const auto twin = by_vertices.find(key);
+      if (twin != by_vertices.end()) {
+        const size_t t = twin->second;
+        tri_out[f] = tri_chart[t];
+        for (int k = 0; k < 3; ++k)
+          for (int j = 0; j < 3; ++j)
+            if (mesh.tris[t][j] == mv[k]) {
+              corner_uvs[6 * f + 2 * k] = tri_uv[t][j][0];
+              corner_uvs[6 * f + 2 * k + 1] = tri_uv[t][j][1];
+            }
+        continue;
+      }
+    }
+    const std::vector<std::pair<int, Vec2>>* e[3];
+    std::map<int, int> votes;
+    for (int k = 0; k < 3; ++k) {
+      e[k] = mv[k] < 0 ? nullptr : &at_vertex[mv[k]];
+      if (e[k])
+        for (const auto& [c, u] : *e[k]) ++votes[c];
+    }
+    int chart = -1, best = 0;
+    for (const auto& [c, n] : votes)
+      if (n > best) {
+        best = n;
+        chart = c;
+      }
+    tri_out[f] = chart;
+    Vec2 fallback{0, 0};
+    bool have = false;
+    Vec2 uv[3];
+    bool set[3] = {false, false, false};
+    for (int k = 0; k < 3; ++k) {
+      if (!e[k] || e[k]->empty()) continue;
+      auto it = std::find_if(e[k]->begin(), e[k]->end(), [chart](const auto& x) { return x.first == chart; });
+      uv[k] = (it != e[k]->end() ? *it : e[k]->front()).second;
+      set[k] = true;
+      if (!have) fallback = uv[k], have = true;
+    }
+    for (int k = 0; k < 3; ++k) {
+      const Vec2 u = set[k] ? uv[k] : fallback;
+      corner_uvs[6 * f + 2 * k] = u[0];
+      corner_uvs[6 * f + 2 * k + 1] = u[1];
+    }
+  }
+}
+
+// corner_edge_seam[3f + k]: the input edge corner k → k+1 of triangle f is
+// one of `seams` (Mesh edge ids).
+std::vector<uint8_t> corner_seams(const InputMesh& in, const Mesh& mesh, const std::vector<int>& seams) {
+  std::vector<uint8_t> is_seam(mesh.edges.size(), 0);
+  for (int e : seams) is_seam[e] = 1;
+  std::vector<uint8_t> out(3 * in.num_faces(), 0);
+  for (size_t t = 0; t < mesh.num_tris(); ++t) {
+    const uint32_t base = 3 * static_cast<uint32_t>(mesh.tri_input_face[t]);
+    for (int j = 0; j < 3; ++j) {
+      const uint32_t a = mesh.tri_input_corner[t][j] - base, b = mesh.tri_input_corner[t][(j + 1) % 3] - base;
+      const uint32_t k = (a + 1) % 3 == b ? a : b;  // b → a when the triangle was re-wound
+      out[base + k] = is_seam[mesh.tri_edges[t][j]];
+    }
+  }
+  return out;
+}
+
+Metrics metrics_of(const UvMetrics& m, double utilisation) {
+  Metrics r;
+  r.charts = m.charts;
+  r.distortion = m.distortion;
+  r.angle_preservation = m.angle_preservation;
+  r.compactness = m.compactness;
+  r.convexity = m.convexity;
+  r.seam_length_per_sqrt_area = m.seam_length_per_sqrt_area;
+  r.jaggedness = m.jaggedness;
+  r.utilisation = utilisation;
+  r.faces_without_uv = m.faces_without_uv;
+  r.zero_area_uv = m.zero_area_uv;
+  r.flipped = m.flipped;
+  r.overlap_pairs = m.overlap_pairs;
+  r.non_disk_charts = m.non_disk_charts;
+  r.valid = m.valid();
+  return r;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+void detail::cut_mesh(const Model* model, const InputMesh& in, const CutOptions& o, Reporter& rep,
+                      const Names& names, Cut& out) {
+  BuildOptions bo;
+  bo.weld_tolerance = o.weld_tolerance;
+  bo.area_tolerance = o.area_tolerance;
+  RepairReport& rr = out.repairs;
+  out.mesh = build_mesh(in, bo, &rr);
+  const Mesh& mesh = out.mesh;
+  rep.log(LogLevel::kInfo, "repairs: " + rr.summary());
+  if (rr.changed_topology())
+    rep.log(LogLevel::kWarning, "the mesh was not manifold or consistently wound; it was repaired (" +
+                                    std::to_string(rr.flipped_faces) + " re-wound, " +
+                                    std::to_string(rr.split_vertices) + " vertices split)");
+  {
+    std::vector<int> comp;
+    out.components = connected_components(mesh, comp);
+  }
+  rep.progress(Stage::kPrepare, 5);
+  rep.check();
+
+  // Reuse the input's UVs when they already form a valid atlas.
+  if (o.reuse_valid_uvs && mesh.has_uv &&
+      std::all_of(in.corner_has_uv.begin(), in.corner_has_uv.end(), [](uint8_t h) { return h != 0; }) &&
+      std::all_of(mesh.tri_has_uv.begin(), mesh.tri_has_uv.end(), [](uint8_t h) { return h != 0; })) {
+    const AtlasCheck chk = check_atlas(mesh, mesh.tri_uv);
+    if (chk.valid()) {
+      rep.log(LogLevel::kInfo, "the input UVs form a valid atlas; kept");
+      rep.progress(Stage::kAtlas, 60);
+      out.reused = true;
+      return;
+    }
+    rep.log(LogLevel::kInfo, "the input UVs are not a valid atlas (" + chk.first_problem + "); cutting anew");
+  }
+
+  // Seams.
+  rep.progress(Stage::kSeams, 5);
+  std::vector<int>& seams = out.source_seams;
+  std::string source;
+  switch (o.seams) {
+    case SeamSource::kModel: {
+      if (!model) fail(Status::kInvalidArgument, "seams from the model, but no engine was given");
+      int n = 0;
+      seams = model_seam_edges(*model, mesh, o, rep, &n, 5, 60);
+      source = "the model (" + std::to_string(n) + " parts)";
+      break;
+    }
+    case SeamSource::kInputUvs:
+      if (!names.no_uvs.empty() && !mesh.has_uv) fail(Status::kInvalidMesh, names.no_uvs);
+      seams = seam_edges_from_uv(mesh, o.uv_tolerance);
+      source = "the input UVs";
+      break;
+    case SeamSource::kEdges:
+      seams = edges_from_pairs(in, mesh, o.seam_edges, names);
+      source = "the given edges";
+      break;
+  }
+  rep.log(LogLevel::kInfo, std::to_string(seams.size()) + " seam edges from " + source);
+  rep.progress(Stage::kSeams, 60);
+  rep.check();
+
+  // Atlas.
+  AtlasOptions ao;
+  ao.margin = o.margin;
+  ao.max_stretch = o.max_stretch;
+  ao.flatten_iterations = o.flatten_iterations;
+  ao.keep_holes = o.keep_holes;
+  ao.rotate_charts = o.rotate_charts;
+  AtlasReport& arep = out.atlas_report;
+  out.atlas = build_atlas(mesh, seams, ao, &arep);
+  const Atlas& atlas = out.atlas;
+  for (const std::string& note : arep.notes) rep.log(LogLevel::kDebug, "atlas: " + note);
+  out.added_edges = arep.added_disk_edges + arep.added_boundary_edges + arep.added_stretch_edges;
+  rep.log(LogLevel::kInfo, "atlas: " + std::to_string(atlas.num_charts) + " charts, " +
+                               std::to_string(out.added_edges) + " edges added, utilisation " +
+                               std::to_string(arep.utilisation));
+  rep.progress(Stage::kAtlas, 95);
+  rep.check();
+
+  if (o.compute_metrics) {
+    Mesh uvd = mesh;
+    uvd.tri_uv = atlas.tri_uv;
+    uvd.tri_has_uv.assign(mesh.num_tris(), 1);
+    uvd.has_uv = true;
+    out.metrics = compute_metrics(uvd);
+    if (!out.metrics.valid())
+      rep.log(LogLevel::kWarning, "the atlas failed its validity check (flipped " +
+                                      std::to_string(out.metrics.flipped) + ", overlaps " +
+                                      std::to_string(out.metrics.overlap_pairs) + ")");
+    rep.progress(Stage::kMetrics, 100);
+    rep.check();
+  }
+}
+
+void Engine::Impl::run(const MeshInput& m, const CutOptions& o, CutResult& res) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  Reporter rep(o);
+  rep.progress(Stage::kPrepare, 0);
+  rep.check();
+  detail::check_options(o);
+  if (o.seams == SeamSource::kInputUvs && m.uv_layout == UvLayout::kNone)
+    fail(Status::kInvalidArgument, "seams from the input UVs, but the mesh has no UVs");
+  const InputMesh in = copy_input(m);
+  detail::Cut cut;
+  detail::cut_mesh(model.get(), in, o, rep, {}, cut);
+  const Mesh& mesh = cut.mesh;
+  const RepairReport& rr = cut.repairs;
+  res.vertex_count = m.vertex_count;
+  res.triangle_count = m.triangle_count;
+  res.repairs = {rr.unreferenced_vertices, rr.welded_vertices, rr.degenerate_faces, rr.duplicate_faces,
+                 rr.double_sided_faces,     rr.flipped_faces,   rr.nonmanifold_edges, rr.split_vertices,
+                 rr.triangles};
+  res.components = cut.components;
+
+  if (cut.reused) {
+    std::vector<int> tri_chart;
+    res.chart_count = uv_charts(mesh, tri_chart, o.uv_tolerance);
+    const std::vector<int> seams = seam_edges_from_uv(mesh, o.uv_tolerance);
+    std::vector<double> unused;
+    map_uvs(in, mesh, mesh.tri_uv, tri_chart, unused, res.triangle_chart);
+    res.corner_uvs.resize(6 * in.num_faces());
+    for (size_t c = 0; c < in.corner_uv.size(); ++c) {
+      res.corner_uvs[2 * c] = in.corner_uv[c][0];
+      res.corner_uvs[2 * c + 1] = in.corner_uv[c][1];
+    }
+    res.seam_edges = input_pairs(mesh, seams);
+    res.source_seam_edges = res.seam_edges;
+    res.corner_edge_seam = corner_seams(in, mesh, seams);
+    res.reused_input_uvs = true;
+    res.added_edges = 0;
+    rep.check();
+    if (o.compute_metrics) {
+      rep.progress(Stage::kMetrics, 95);
+      res.metrics = metrics_of(compute_metrics(mesh, MetricsOptions{o.uv_tolerance, true}), 0.0);
+    }
+    res.seconds = seconds_since(t0);
+    rep.progress(Stage::kDone, 100);
+    return;
+  }
+
+  const Atlas& atlas = cut.atlas;
+  map_uvs(in, mesh, atlas.tri_uv, atlas.tri_chart, res.corner_uvs, res.triangle_chart);
+  res.chart_count = atlas.num_charts;
+  res.seam_edges = input_pairs(mesh, atlas.seam_edges);
+  res.source_seam_edges = input_pairs(mesh, cut.source_seams);
+  res.corner_edge_seam = corner_seams(in, mesh, atlas.seam_edges);
+  res.reused_input_uvs = false;
+  res.added_edges = cut.added_edges;
+  if (o.compute_metrics) res.metrics = metrics_of(cut.metrics, cut.atlas_report.utilisation);
+  res.seconds = seconds_since(t0);
+  rep.progress(Stage::kDone, 100);
+}
+
+Engine::Engine(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Engine::~Engine() = default;
+
+Error Engine::create(const EngineOptions& options, std::unique_ptr<Engine>* out) {
+  if (!out) return {Status::kInvalidArgument, "out is null"};
+  std::unique_ptr<Impl> impl = std::make_unique<Impl>();
+  Error e = guarded([&] {
+    ModelOptions mo;
+    if (options.bf16_encoder) mo.encoder_math = EncoderMath::kBF16;
+    if (options.weights_path.empty()) {
+      impl->model = Model::default_model(mo.encoder_math);
+      impl->source = default_model_label();
+    } else {
+      impl->model = Model::load(options.weights_path, mo);
+      impl->source = options.weights_path;
+    }
+  });
+  if (e) return e;
+  out->reset(new Engine(std::move(impl)));
+  return {};
+}
+
+Error Engine::cut(const MeshInput& mesh, const CutOptions& options, CutResult* result) const {
+  if (!result) return {Status::kInvalidArgument, "result is null"};
+  CutResult r;
+  Error e = guarded([&] { impl_->run(mesh, options, r); });
+  if (e) return e;
+  *result = std::move(r);
+  return {};
+}
+
+std::string Engine::model_summary() const { return impl_->source + ": " + impl_->model->summary(); }
+
+Error cut(const MeshInput& mesh, const CutOptions& options, CutResult* result) {
+  static std::mutex mu;
+  static std::unique_ptr<Engine> engine;
+  const Engine* e = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    if (!engine) {
+      Error err = Engine::create({}, &engine);
+      if (err) return err;
+    }
+    e = engine.get();
+  }
+  return e->cut(mesh, options, result);
+}
+
+}  // namespace seamgen::api

@@ -1,0 +1,753 @@
+// The public file API (seamgen/seamgen_io.h) over the engine: mesh files and
+// glTF assets through the cut pipeline of api.cc (detail::cut_mesh), and the
+// files the `seamgen` command writes (OBJ, seams / parts / report JSON,
+// preview PNG, metrics text) as bytes.
+#include "seamgen/seamgen_io.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <new>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <utility>
+
+#include "api/api_internal.h"
+#include "base/error.h"
+#include "io/gltf_io.h"
+#include "io/obj_writer.h"
+#include "io/preview.h"
+#include "seams/seams.h"
+#include "seamgen/weights.h"
+
+namespace seamgen::api {
+
+namespace {
+
+using detail::fail;
+using detail::Failure;
+using nlohmann::json;
+
+// Every exception becomes an Error whose message is the exception's own
+// (the file API's messages are the CLI's words).
+template <class F>
+Error guarded_io(F&& f) {
+  return detail::guarded(std::forward<F>(f), detail::ErrorWords::kAsThrown);
+}
+
+// ─── JSON pieces ───────────────────────────────────────────────────────────
+
+json repair_report_json(const RepairReport& r) {
+  return {{"input_vertices", r.input_vertices},
+          {"input_faces", r.input_faces},
+          {"unreferenced_vertices", r.unreferenced_vertices},
+          {"welded_vertices", r.welded_vertices},
+          {"polygons_triangulated", r.polygons_triangulated},
+          {"degenerate_faces", r.degenerate_faces},
+          {"duplicate_faces", r.duplicate_faces},
+          {"double_sided_faces", r.double_sided_faces},
+          {"flipped_faces", r.flipped_faces},
+          {"nonmanifold_edges", r.nonmanifold_edges},
+          {"split_vertices", r.split_vertices},
+          {"detached_faces", r.detached_faces},
+          {"triangles", r.triangles}};
+}
+
+json metrics_json(const UvMetrics& m, bool per_chart = false) {
+  json j = {
+      {"triangles", m.triangles},
+      {"charts", m.charts},
+      {"distortion", m.distortion},
+      {"angle_preservation", m.angle_preservation},
+      {"compactness", m.compactness},
+      {"convexity", m.convexity},
+      {"seam_edges", m.seam_edges},
+      {"seam_length", m.seam_length},
+      {"surface_area", m.surface_area},
+      {"seam_length_per_area", m.seam_length_per_area},
+      {"seam_length_per_sqrt_area", m.seam_length_per_sqrt_area},
+      {"boundary_loops", m.boundary_loops},
+      {"jaggedness", m.jaggedness},
+      {"boundary_turning", m.boundary_turning},
+      {"validity",
+       {{"valid", m.valid()},
+        {"faces_without_uv", m.faces_without_uv},
+        {"zero_area_uv", m.zero_area_uv},
+        {"flipped", m.flipped},
+        {"overlap_pairs", m.overlap_pairs},
+        {"overlap_pairs_within_charts", m.overlap_pairs_within},
+        {"overlap_pairs_across_charts", m.overlap_pairs_across},
+        {"overlapping_triangles", m.overlapping_triangles},
+        {"overlap_area", m.overlap_area},
+        {"non_disk_charts", m.non_disk_charts}}}};
+  if (per_chart) {
+    json charts = json::array();
+    for (const ChartMetrics& c : m.per_chart)
+      charts.push_back({{"triangles", c.triangles},
+                        {"uv_area", c.uv_area},
+                        {"area_3d", c.area_3d},
+                        {"perimeter", c.perimeter},
+                        {"compactness", c.compactness},
+                        {"convexity", c.convexity},
+                        {"boundary_loops", c.boundary_loops},
+                        {"euler", c.euler},
+                        {"disk", c.disk}});
+    j["per_chart"] = charts;
+  }
+  return j;
+}
+
+std::string validity_summary(const UvMetrics& m) {
+  if (m.valid())
+    return m.non_disk_charts ? "valid (" + std::to_string(m.non_disk_charts) + " charts keep holes)" : "valid";
+  std::string s = "not valid:";
+  auto add = [&](long n, const char* what) {
+    if (n) s += " " + std::to_string(n) + " " + what + ",";
+  };
+  add(m.faces_without_uv, "triangles without UV");
+  add(m.zero_area_uv, "zero-area UV triangles");
+  add(m.flipped, "flipped");
+  add(m.overlap_pairs, "overlapping pairs");
+  add(m.non_disk_charts, "non-disk charts");
+  s.pop_back();
+  return s;
+}
+
+std::string metrics_table(const UvMetrics& m) {
+  std::ostringstream o;
+  auto row = [&](const char* name, const std::string& value, const char* note) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "  %-28s %-12s %s\n", name, value.c_str(), note);
+    o << buf;
+  };
+  auto num = [](double x) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.4f", x);
+    return std::string(b);
+  };
+  auto cnt = [](long x) { return std::to_string(x); };
+  row("triangles", cnt(m.triangles), "");
+  row("charts", cnt(m.charts), "UV islands");
+  row("distortion", num(m.distortion), "area, PartUV (1 = ideal, lower is better)");
+  row("angle preservation", num(m.angle_preservation), "1 - median |cos(Pu,Pv)| (1 = conformal)");
+  row("island compactness", num(m.compactness), "4*pi*A/P^2, mean over charts (higher is better)");
+  row("island convexity", num(m.convexity), "A / hull area, mean over charts (higher is better)");
+  row("seam edges", cnt(m.seam_edges), "");
+  row("seam length / area", num(m.seam_length_per_area), "L/A, mesh scaled to the [-1,1] box");
+  row("seam length / sqrt(area)", num(m.seam_length_per_sqrt_area), "L/sqrt(A), scale-free");
+  row("boundary loops", cnt(m.boundary_loops), "");
+  row("jaggedness", num(m.jaggedness), "mean turning per sample, 64 per loop (lower is smoother)");
+  row("boundary turning", num(m.boundary_turning), "per loop, sum|turn| / 2pi (1 = convex)");
+  o << "  validity: " << validity_summary(m) << "\n";
+  row("faces without UV", cnt(m.faces_without_uv), "");
+  row("zero-area UV triangles", cnt(m.zero_area_uv), "");
+  row("flipped UV triangles", cnt(m.flipped), "against their chart's majority");
+  row("overlapping pairs", cnt(m.overlap_pairs),
+      ("(" + std::to_string(m.overlap_pairs_within) + " within charts, " + std::to_string(m.overlap_pairs_across) +
+       " across)")
+          .c_str());
+  row("overlap area", num(m.overlap_area), "fraction of the UV area");
+  row("non-disk charts", cnt(m.non_disk_charts), "Euler characteristic != 1 or not one boundary loop");
+  return o.str();
+}
+
+// The seams JSON: seam_edges, chains and loops in the input's vertex ids (a
+// welded vertex named by its lowest id).
+json seams_json(const Mesh& mesh, const std::vector<int>& seams, const std::vector<Chain>& chains) {
+  std::set<std::pair<int, int>> edge_set;
+  for (int e : seams) {
+    const int x = mesh.vertex_input[mesh.edges[e][0]], y = mesh.vertex_input[mesh.edges[e][1]];
+    edge_set.insert({std::min(x, y), std::max(x, y)});
+  }
+  json j;
+  j["seam_edges"] = json::array();
+  for (const auto& [x, y] : edge_set) j["seam_edges"].push_back({x, y});
+  j["chains"] = json::array();
+  j["loops"] = json::array();
+  for (const Chain& c : chains) {
+    json verts = json::array();
+    for (int v : c.verts) verts.push_back(mesh.vertex_input[v]);
+    j["chains"].push_back(verts);
+    j["loops"].push_back(c.loop);
+  }
+  return j;
+}
+
+// The loop-induced part segmentation (loop_parts): a part id per input face,
+// numbered coarse to fine; chains are indices into `chains`.
+json parts_json(const InputMesh& in, const Mesh& mesh, const std::vector<Chain>& chains) {
+  const PartSegmentation ps = loop_parts(mesh, chains);
+  const std::vector<int> face_part = input_face_values(in, mesh, ps.tri_part);
+  std::vector<double> area(ps.num_parts, 0.0);
+  std::vector<int> tris(ps.num_parts, 0), faces(ps.num_parts, 0);
+  for (size_t t = 0; t < mesh.num_tris(); ++t) {
+    area[ps.tri_part[t]] += triangle_area(mesh, static_cast<int>(t));
+    ++tris[ps.tri_part[t]];
+  }
+  for (int p : face_part)
+    if (p >= 0) ++faces[p];
+  json parts = json::array();
+  for (int p = 0; p < ps.num_parts; ++p)
+    parts.push_back({{"id", p},
+                     {"created_by_chain", ps.created_by[p]},
+                     {"input_faces", faces[p]},
+                     {"triangles", tris[p]},
+                     {"area", area[p]}});
+  int loops = 0;
+  for (const Chain& c : chains) loops += c.loop;
+  return {{"num_parts", ps.num_parts}, {"loops", loops}, {"face_part", face_part}, {"parts", parts}};
+}
+
+void add_repairs(RepairReport& t, const RepairReport& r) {
+  t.input_vertices += r.input_vertices;
+  t.input_faces += r.input_faces;
+  t.unreferenced_vertices += r.unreferenced_vertices;
+  t.welded_vertices += r.welded_vertices;
+  t.polygons_triangulated += r.polygons_triangulated;
+  t.degenerate_faces += r.degenerate_faces;
+  t.duplicate_faces += r.duplicate_faces;
+  t.double_sided_faces += r.double_sided_faces;
+  t.flipped_faces += r.flipped_faces;
+  t.nonmanifold_edges += r.nonmanifold_edges;
+  t.split_vertices += r.split_vertices;
+  t.detached_faces += r.detached_faces;
+  t.triangles += r.triangles;
+}
+
+// ─── mesh files ────────────────────────────────────────────────────────────
+
+MeshFile to_mesh_file(const InputMesh& in) {
+  MeshFile f;
+  f.path = in.path;
+  f.positions.reserve(3 * in.positions.size());
+  for (const Vec3& p : in.positions) f.positions.insert(f.positions.end(), p.begin(), p.end());
+  f.face_offsets = in.face_offsets;
+  f.corner_vertex = in.corner_vertex;
+  f.corner_uvs.resize(2 * in.corner_uv.size());
+  for (size_t c = 0; c < in.corner_uv.size(); ++c) {
+    f.corner_uvs[2 * c] = in.corner_uv[c][0];
+    f.corner_uvs[2 * c + 1] = in.corner_uv[c][1];
+  }
+  f.corner_has_uv = in.corner_has_uv;
+  f.has_uvs = in.has_uv;
+  f.reader_skipped_faces = in.reader_skipped_faces;
+  for (size_t face = 0; face < in.num_faces(); ++face) {
+    const uint32_t b = in.face_offsets[face], e = in.face_offsets[face + 1];
+    for (uint32_t c = b + 1; c + 1 < e; ++c)
+      for (uint32_t k : {b, c, c + 1}) {
+        f.triangles.push_back(in.corner_vertex[k]);
+        if (f.has_uvs) {
+          const bool has = k < in.corner_has_uv.size() && in.corner_has_uv[k];
+          f.triangle_uvs.push_back(has ? in.corner_uv[k][0] : 0.0);
+          f.triangle_uvs.push_back(has ? in.corner_uv[k][1] : 0.0);
+        }
+      }
+  }
+  return f;
+}
+
+InputMesh to_input_mesh(const MeshFile& f) {
+  const size_t corners = f.corner_vertex.size();
+  if (f.positions.size() % 3 != 0) fail(Status::kInvalidArgument, "positions: not 3 numbers per vertex");
+  if (f.face_offsets.empty() ? corners != 0 : (f.face_offsets.front() != 0 || f.face_offsets.back() != corners))
+    fail(Status::kInvalidArgument, "face_offsets do not span corner_vertex");
+  if (f.corner_uvs.size() != 2 * corners || f.corner_has_uv.size() != corners) {
+    if (f.has_uvs) fail(Status::kInvalidArgument, "corner_uvs / corner_has_uv: not one UV per corner");
+  }
+  InputMesh in;
+  in.path = f.path;
+  in.positions.resize(f.vertex_count());
+  for (size_t v = 0; v < in.positions.size(); ++v)
+    in.positions[v] = {f.positions[3 * v], f.positions[3 * v + 1], f.positions[3 * v + 2]};
+  in.face_offsets = f.face_offsets;
+  in.corner_vertex = f.corner_vertex;
+  in.corner_uv.assign(corners, Vec2{0, 0});
+  in.corner_has_uv.assign(corners, 0);
+  if (f.corner_uvs.size() == 2 * corners && f.corner_has_uv.size() == corners) {
+    for (size_t c = 0; c < corners; ++c) in.corner_uv[c] = {f.corner_uvs[2 * c], f.corner_uvs[2 * c + 1]};
+    in.corner_has_uv = f.corner_has_uv;
+  }
+  in.has_uv = f.has_uvs;
+  in.reader_skipped_faces = f.reader_skipped_faces;
+  return in;
+}
+
+json model_json(const Engine::Impl& engine, const CutOptions& o) {
+  json j = {{"weights", engine.source},
+            {"seed", o.seed},
+            {"temperature", o.greedy ? 0.0 : o.temperature},
+            {"greedy", o.greedy}};
+  j["encoder"] = engine.model->encoder_math() == EncoderMath::kBF16 ? "bf16" : "f32";
+  return j;
+}
+
+std::string seam_source_name(const CutOptions& o, const std::string& seams_name) {
+  switch (o.seams) {
+    case SeamSource::kModel: return "model";
+    case SeamSource::kInputUvs: return "uv";
+    case SeamSource::kEdges: return seams_name.empty() ? "edges" : seams_name;
+  }
+  return "model";
+}
+
+}  // namespace
+
+bool is_gltf_path(const std::string& path) { return ::seamgen::is_gltf_path(path); }
+bool is_glb_path(const std::string& path) { return ::seamgen::is_glb_path(path); }
+
+MeshInput MeshFile::input() const {
+  MeshInput m;
+  m.positions = positions.data();
+  m.position_type = RealType::kFloat64;
+  m.vertex_count = vertex_count();
+  m.indices = triangles.data();
+  m.index_type = IndexType::kInt64;
+  m.triangle_count = triangles.size() / 3;
+  if (has_uvs && triangle_uvs.size() == 2 * triangles.size()) {
+    m.uvs = triangle_uvs.data();
+    m.uv_type = RealType::kFloat64;
+    m.uv_layout = UvLayout::kPerCorner;
+  }
+  return m;
+}
+
+Error load_mesh_file(const std::string& path, MeshFile* out) {
+  if (!out) return {Status::kInvalidArgument, "out is null"};
+  MeshFile f;
+  Error e = guarded_io([&] {
+    // OpenMesh's readers keep their state in process-wide objects: one load
+    // at a time when files are read on several threads.
+    static std::mutex load_mutex;
+    InputMesh in;
+    {
+      std::lock_guard<std::mutex> lock(load_mutex);
+      in = load_mesh(path);
+    }
+    f = to_mesh_file(in);
+  });
+  if (e) return e;
+  *out = std::move(f);
+  return {};
+}
+
+// ─── FileCut ───────────────────────────────────────────────────────────────
+
+struct FileCut::Impl {
+  InputMesh in;
+  detail::Cut cut;
+  FileCutSummary summary;
+  json model;      // null unless the seams came from the model
+  double margin = 0;
+
+  // The OBJ text and its write report, made once (obj() and report_json()).
+  const std::string& obj(ObjWriteReport* report) const {
+    std::call_once(obj_once, [&] {
+      obj_text = obj_with_uvs(in, cut.mesh, cut.atlas.tri_uv, cut.atlas.tri_chart, &obj_report);
+    });
+    if (report) *report = obj_report;
+    return obj_text;
+  }
+  mutable std::once_flag obj_once;
+  mutable std::string obj_text;
+  mutable ObjWriteReport obj_report;
+};
+
+FileCut::FileCut(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+FileCut::~FileCut() = default;
+
+Error FileCut::run(const Engine* engine, const MeshFile& file, const FileCutOptions& options,
+                   std::unique_ptr<FileCut>* out) {
+  if (!out) return {Status::kInvalidArgument, "out is null"};
+  auto impl = std::make_unique<Impl>();
+  Error e = guarded_io([&] {
+    CutOptions o = options.cut;
+    o.reuse_valid_uvs = false;
+    detail::check_options(o);
+    if (o.seams == SeamSource::kModel && !engine)
+      fail(Status::kInvalidArgument, "seams from the model, but no engine was given");
+    impl->in = to_input_mesh(file);
+    detail::Names names;
+    names.input = file.path;
+    names.no_uvs = file.path + ": --uv-seams, but the mesh has no UVs";
+    names.edges = options.seams_name.empty() ? std::string("edges") : options.seams_name;
+    detail::Reporter rep(o);
+    rep.progress(Stage::kPrepare, 0);
+    const Model* model = engine ? engine->impl_->model.get() : nullptr;
+    detail::cut_mesh(model, impl->in, o, rep, names, impl->cut);
+    const detail::Cut& c = impl->cut;
+    FileCutSummary& s = impl->summary;
+    s.repairs = c.repairs.summary();
+    s.seams_from = seam_source_name(o, options.seams_name);
+    s.source_seam_edges = c.source_seams.size();
+    s.seam_edges = c.atlas.seam_edges.size();
+    s.charts = c.atlas.num_charts;
+    s.added_edges = c.added_edges;
+    s.triangles = c.mesh.num_tris();
+    s.distortion = c.metrics.distortion;
+    s.angle_preservation = c.metrics.angle_preservation;
+    s.valid = c.metrics.valid();
+    s.validity = validity_summary(c.metrics);
+    if (o.seams == SeamSource::kModel) impl->model = model_json(*engine->impl_, o);
+    impl->margin = o.margin;
+    rep.progress(Stage::kDone, 100);
+  });
+  if (e) return e;
+  out->reset(new FileCut(std::move(impl)));
+  return {};
+}
+
+const FileCutSummary& FileCut::summary() const { return impl_->summary; }
+
+Error FileCut::obj(std::string* out) const {
+  if (!out) return {Status::kInvalidArgument, "out is null"};
+  return guarded_io([&] {
+    *out = impl_->obj(nullptr);
+  });
+}
+
+Error FileCut::seams_json(std::string* out) const {
+  if (!out) return {Status::kInvalidArgument, "out is null"};
+  return guarded_io([&] {
+    const detail::Cut& c = impl_->cut;
+    json j = ::seamgen::api::seams_json(c.mesh, c.atlas.seam_edges, chaining_seams(c.mesh, c.atlas.seam_edges));
+    j["mesh"] = {{"file", impl_->in.path},         {"vertices", c.mesh.num_vertices()},
+                 {"triangles", c.mesh.num_tris()}, {"edges", c.mesh.edges.size()},
+                 {"repairs", repair_report_json(c.repairs)}};
+    j["seams_from"] = impl_->summary.seams_from;
+    if (!impl_->model.is_null()) j["model"] = impl_->model;
+    *out = j.dump() + "\n";
+  });
+}
+
+Error FileCut::parts_json(std::string* out) const {
+  if (!out) return {Status::kInvalidArgument, "out is null"};
+  return guarded_io([&] {
+    const detail::Cut& c = impl_->cut;
+    const std::vector<Chain> chains = chaining_seams(c.mesh, c.source_seams);
+    json j = ::seamgen::api::parts_json(impl_->in, c.mesh, chains);
+    j["chains"] = ::seamgen::api::seams_json(c.mesh, c.source_seams, chains)["chains"];
+    *out = j.dump() + "\n";
+  });
+}
+
+Error FileCut::report_json(const std::string& output_path, std::string* out) const {
+  if (!out) return {Status::kInvalidArgument, "out is null"};
+  return guarded_io([&] {
+    const detail::Cut& c = impl_->cut;
+    const AtlasReport& arep = c.atlas_report;
+    ObjWriteReport wrep;
+    impl_->obj(&wrep);
+    json atlas_j = {{"charts", arep.charts},
+                    {"input_seam_edges", arep.input_seam_edges},
+                    {"added_disk_edges", arep.added_disk_edges},
+                    {"added_boundary_edges", arep.added_boundary_edges},
+                    {"added_stretch_edges", arep.added_stretch_edges},
+                    {"split_charts", arep.split_charts},
+                    {"tutte_fallbacks", arep.tutte_fallbacks},
+                    {"notes", arep.notes},
+                    {"max_area_stretch", arep.max_area_stretch},
+                    {"mean_area_stretch", arep.mean_area_stretch},
+                    {"utilisation", arep.utilisation},
+                    {"final_seam_edges", c.atlas.seam_edges.size()},
+                    {"margin", impl_->margin}};
+    json j = {{"input", impl_->in.path},
+              {"output", output_path},
+              {"seams_from", impl_->summary.seams_from},
+              {"model", impl_->model},
+              {"repairs", repair_report_json(c.repairs)},
+              {"atlas", atlas_j},
+              {"obj", {{"faces_written", wrep.faces_written},
+                       {"uvs", wrep.uvs},
+                       {"split_polygons", wrep.split_polygons},
+                       {"filled_faces", wrep.filled_faces},
+                       {"copied_source_lines", wrep.copied_source}}},
+              {"metrics", metrics_json(c.metrics)}};
+    *out = j.dump(2) + "\n";
+  });
+}
+
+Error FileCut::preview_png(std::string* out) const {
+  if (!out) return {Status::kInvalidArgument, "out is null"};
+  return guarded_io([&] {
+    const detail::Cut& c = impl_->cut;
+    PreviewOptions po;
+    po.title = std::filesystem::path(impl_->in.path).filename().string();
+    *out = render_preview_png(c.mesh, c.atlas.tri_uv, c.atlas.tri_chart, chaining_seams(c.mesh, c.atlas.seam_edges),
+                              po);
+  });
+}
+
+// ─── GltfCut ───────────────────────────────────────────────────────────────
+
+struct GltfCut::Impl {
+  std::string input;
+  std::string bytes;
+  FileCutSummary summary;
+  RepairReport repairs;  // totals
+  json meshes = json::array();
+  int uv_set = 0;
+  GltfWriteReport write_report;
+};
+
+GltfCut::GltfCut(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+GltfCut::~GltfCut() = default;
+
+Error GltfCut::run(const Engine* engine, const std::string& path, const GltfCutOptions& options,
+                   std::unique_ptr<GltfCut>* out) {
+  if (!out) return {Status::kInvalidArgument, "out is null"};
+  auto impl = std::make_unique<Impl>();
+  Error e = guarded_io([&] {
+    CutOptions o = options.cut;
+    o.reuse_valid_uvs = false;
+    detail::check_options(o);
+    if (o.seams == SeamSource::kEdges)
+      fail(Status::kInvalidArgument,
+           path + ": seam edges name the vertices of one mesh; a glTF asset takes its seams from the model or its UVs");
+    if (o.seams == SeamSource::kModel && !engine)
+      fail(Status::kInvalidArgument, "seams from the model, but no engine was given");
+    GltfAsset asset = GltfAsset::read(path);
+    if (asset.meshes().empty()) fail(Status::kInvalidMesh, path + ": no mesh with triangles");
+    const Model* model = engine ? engine->impl_->model.get() : nullptr;
+    detail::Reporter rep(o);
+    rep.progress(Stage::kPrepare, 0);
+    FileCutSummary& res = impl->summary;
+    impl->input = path;
+    impl->uv_set = options.uv_set;
+    res.seams_from = seam_source_name(o, "");
+    res.valid = true;
+    double distortion = 0, angle = 0;
+    for (size_t i = 0; i < asset.meshes().size(); ++i) {
+      const GltfMesh& gm = asset.meshes()[i];
+      const std::string label = "mesh " + std::to_string(gm.mesh) + (gm.name.empty() ? "" : " \"" + gm.name + "\"");
+      detail::Names names;
+      names.input = path;
+      names.no_uvs = path + ": --uv-seams, but " + label + " has no TEXCOORD_0";
+      detail::Cut c;
+      detail::cut_mesh(model, gm.soup, o, rep, names, c);
+      size_t filled = 0;
+      asset.set_uvs(i, corner_uvs_from_atlas(gm.soup, c.mesh, c.atlas.tri_uv, c.atlas.tri_chart, &filled));
+      const UvMetrics& metrics = c.metrics;
+      impl->meshes.push_back({{"mesh", gm.mesh},
+                              {"name", gm.name},
+                              {"node", gm.node},
+                              {"instances", gm.instances},
+                              {"triangles", c.mesh.num_tris()},
+                              {"repairs", repair_report_json(c.repairs)},
+                              {"seam_edges", c.source_seams.size()},
+                              {"charts", c.atlas.num_charts},
+                              {"added_edges", c.added_edges},
+                              {"final_seam_edges", c.atlas.seam_edges.size()},
+                              {"filled_faces", filled},
+                              {"metrics", metrics_json(metrics)}});
+      add_repairs(impl->repairs, c.repairs);
+      res.source_seam_edges += c.source_seams.size();
+      res.seam_edges += c.atlas.seam_edges.size();
+      res.charts += c.atlas.num_charts;
+      res.added_edges += c.added_edges;
+      res.triangles += c.mesh.num_tris();
+      distortion += metrics.distortion * c.mesh.num_tris();
+      angle += metrics.angle_preservation * c.mesh.num_tris();
+      if (!metrics.valid() && res.valid) res.validity = label + ": " + validity_summary(metrics);
+      res.valid = res.valid && metrics.valid();
+    }
+    res.distortion = res.triangles ? distortion / res.triangles : 0;  // triangle-weighted means
+    res.angle_preservation = res.triangles ? angle / res.triangles : 0;
+    if (res.valid) res.validity = "valid";
+    res.validity = std::to_string(asset.meshes().size()) + " meshes, " + res.validity;
+    res.repairs = impl->repairs.summary();
+    GltfWriteOptions wo;
+    wo.uv_set = options.uv_set;
+    wo.binary = options.binary;
+    impl->bytes = asset.write(wo, &impl->write_report);
+    rep.progress(Stage::kDone, 100);
+  });
+  if (e) return e;
+  out->reset(new GltfCut(std::move(impl)));
+  return {};
+}
+
+const FileCutSummary& GltfCut::summary() const { return impl_->summary; }
+const std::string& GltfCut::asset() const { return impl_->bytes; }
+
+Error GltfCut::report_json(const std::string& output_path, std::string* out) const {
+  if (!out) return {Status::kInvalidArgument, "out is null"};
+  return guarded_io([&] {
+    const GltfWriteReport& w = impl_->write_report;
+    json j = {{"input", impl_->input},
+              {"output", output_path},
+              {"seams_from", impl_->summary.seams_from},
+              {"repairs", repair_report_json(impl_->repairs)},
+              {"meshes", impl_->meshes},
+              {"gltf", {{"uv_set", impl_->uv_set},
+                        {"primitives_rewritten", w.primitives_rewritten},
+                        {"vertices_in", w.vertices_in},
+                        {"vertices_out", w.vertices_out},
+                        {"split_vertices", w.split_vertices},
+                        {"bytes", w.bytes}}}};
+    *out = j.dump(2) + "\n";
+  });
+}
+
+// ─── seams and metrics of existing UVs ─────────────────────────────────────
+
+Error uv_seams_file(const std::string& path, const UvSeamsOptions& options, UvSeams* out) {
+  if (!out) return {Status::kInvalidArgument, "out is null"};
+  UvSeams r;
+  Error e = guarded_io([&] {
+    MeshFile file;
+    if (Error le = load_mesh_file(path, &file)) throw Failure{le.status, le.message};
+    const InputMesh in = to_input_mesh(file);
+    BuildOptions opt;
+    opt.weld_tolerance = options.weld_tolerance;
+    RepairReport rep;
+    const Mesh mesh = build_mesh(in, opt, &rep);
+    if (!mesh.has_uv) fail(Status::kInvalidMesh, path + ": the mesh has no texture coordinates");
+    const std::vector<int> seams = seam_edges_from_uv(mesh, options.uv_tolerance);
+    const std::vector<Chain> chains = chaining_seams(mesh, seams);
+    // In the input's ids (a welded vertex is named by its lowest id).
+    json j = seams_json(mesh, seams, chains);
+    std::vector<int> comp;
+    j["mesh"] = {{"file", path},
+                 {"vertices", mesh.num_vertices()},
+                 {"triangles", mesh.num_tris()},
+                 {"edges", mesh.edges.size()},
+                 {"components", connected_components(mesh, comp)},
+                 {"repairs", repair_report_json(rep)}};
+    if (options.parts) {
+      json p = parts_json(in, mesh, chains);
+      p["chains"] = j["chains"];
+      r.parts_json = p.dump() + "\n";
+    }
+    r.seams_json = j.dump() + "\n";
+    r.repairs = rep.summary();
+    r.seam_edges = seams.size();
+    r.chains = chains.size();
+    r.loops = static_cast<size_t>(std::count_if(chains.begin(), chains.end(), [](const Chain& c) { return c.loop; }));
+  });
+  if (e) return e;
+  *out = std::move(r);
+  return {};
+}
+
+namespace {
+
+// glTF input: the metrics of each glTF mesh's own UV set (each mesh has its
+// own [0,1] square, so meshes are measured one by one).
+std::string evaluate_gltf(const std::string& path, const EvalOptions& a) {
+  const GltfAsset asset = GltfAsset::read(path, a.uv_set);
+  const std::string set = "TEXCOORD_" + std::to_string(a.uv_set);
+  json meshes = json::array();
+  std::ostringstream o;
+  o << "seamgen eval: " << path << " (" << set << ")\n";
+  size_t measured = 0;
+  for (const GltfMesh& gm : asset.meshes()) {
+    const std::string label = "mesh " + std::to_string(gm.mesh) + (gm.name.empty() ? "" : " \"" + gm.name + "\"");
+    if (!gm.soup.has_uv) {
+      meshes.push_back({{"mesh", gm.mesh}, {"name", gm.name}, {"has_uv", false}});
+      o << "\n" << label << ": no " << set << "\n";
+      continue;
+    }
+    BuildOptions opt;
+    opt.weld_tolerance = a.weld_tolerance;
+    RepairReport rep;
+    const Mesh mesh = build_mesh(gm.soup, opt, &rep);
+    MetricsOptions mo;
+    mo.uv_tolerance = a.uv_tolerance;
+    mo.overlaps = a.overlaps;
+    const UvMetrics m = compute_metrics(mesh, mo);
+    size_t without = 0;
+    for (size_t f = 0; f < gm.soup.num_faces(); ++f)
+      for (uint32_t c = gm.soup.face_offsets[f]; c < gm.soup.face_offsets[f + 1]; ++c)
+        if (!gm.soup.corner_has_uv[c]) {
+          ++without;
+          break;
+        }
+    ++measured;
+    meshes.push_back({{"mesh", gm.mesh},
+                      {"name", gm.name},
+                      {"has_uv", true},
+                      {"input_faces", gm.soup.num_faces()},
+                      {"input_faces_without_uv", without},
+                      {"repairs", repair_report_json(rep)},
+                      {"metrics", metrics_json(m, a.per_chart)}});
+    o << "\n" << label << "\n  " << rep.summary() << "\n  input faces without UV: " << without << " of "
+      << gm.soup.num_faces() << "\n" << metrics_table(m);
+  }
+  if (!measured) fail(Status::kInvalidMesh, path + ": no mesh has " + set);
+  if (a.json) return json({{"file", path}, {"uv_set", a.uv_set}, {"meshes", meshes}}).dump(2) + "\n";
+  return o.str();
+}
+
+}  // namespace
+
+Error evaluate_file(const std::string& path, const EvalOptions& a, std::string* out) {
+  if (!out) return {Status::kInvalidArgument, "out is null"};
+  std::string text;
+  Error e = guarded_io([&] {
+    if (::seamgen::is_gltf_path(path)) {
+      text = evaluate_gltf(path, a);
+      return;
+    }
+    MeshFile file;
+    if (Error le = load_mesh_file(path, &file)) throw Failure{le.status, le.message};
+    const InputMesh in = to_input_mesh(file);
+    if (!in.has_uv) fail(Status::kInvalidMesh, path + ": the mesh has no texture coordinates");
+    BuildOptions opt;
+    opt.weld_tolerance = a.weld_tolerance;
+    RepairReport rep;
+    const Mesh mesh = build_mesh(in, opt, &rep);
+    MetricsOptions mo;
+    mo.uv_tolerance = a.uv_tolerance;
+    mo.overlaps = a.overlaps;
+    const UvMetrics m = compute_metrics(mesh, mo);
+    size_t input_faces_without_uv = 0;
+    for (size_t f = 0; f < in.num_faces(); ++f)
+      for (uint32_t c = in.face_offsets[f]; c < in.face_offsets[f + 1]; ++c)
+        if (!in.corner_has_uv[c]) {
+          ++input_faces_without_uv;
+          break;
+        }
+    if (a.json) {
+      json j;
+      j["file"] = path;
+      j["input_faces"] = in.num_faces();
+      j["input_faces_without_uv"] = input_faces_without_uv;
+      j["repairs"] = repair_report_json(rep);
+      j["metrics"] = metrics_json(m, a.per_chart);
+      text = j.dump(2) + "\n";
+      return;
+    }
+    std::ostringstream o;
+    o << "seamgen eval: " << path << "\n";
+    o << "  " << rep.summary() << "\n";
+    o << "  input faces without UV: " << input_faces_without_uv << " of " << in.num_faces() << "\n";
+    o << metrics_table(m);
+    text = o.str();
+  });
+  if (e) return e;
+  *out = std::move(text);
+  return {};
+}
+
+// ─── weights files ─────────────────────────────────────────────────────────
+
+Error describe_weights(const std::string& path, bool verify, std::string* out) {
+  if (!out) return {Status::kInvalidArgument, "out is null"};
+  std::string text;
+  Error e = guarded_io([&] {
+    weights::OpenOptions opt;
+    opt.metadata_only = !verify;
+    auto r = weights::WeightsFile::open(path, opt);
+    if (!r.ok()) fail(Status::kFormat, r.status().message());
+    std::ostringstream o;
+    weights::describe(*r, o);
+    text = o.str();
+  });
+  if (e) return e;
+  *out = std::move(text);
+  return {};
+}
+
+}  // namespace seamgen::api

@@ -1,0 +1,350 @@
+// build_atlas: charts → disks → flattened charts → packed atlas.
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <numeric>
+#include <sstream>
+
+#include "atlas/atlas_internal.h"
+#include "base/error.h"
+
+namespace seamgen {
+
+using namespace atlas_detail;
+
+namespace {
+
+struct Flat {
+  std::vector<Vec2> uv;  // per chart vertex, 3D scale
+  bool flipped = false;
+  bool overlaps = false;
+  bool tutte = false;
+  double max_stretch = 1;
+  bool ok(double limit) const { return !flipped && !overlaps && max_stretch <= limit; }
+};
+
+std::vector<std::array<Vec2, 3>> uv_tris(const ChartMesh& c, const std::vector<Vec2>& uv) {
+  std::vector<std::array<Vec2, 3>> out(c.nt());
+  for (size_t t = 0; t < c.nt(); ++t)
+    for (int k = 0; k < 3; ++k) out[t][k] = uv[c.tris[t][k]];
+  return out;
+}
+
+Flat flatten(const ChartMesh& c, const AtlasOptions& opt) {
+  Flat f;
+  const auto frames = local_frames(c);
+  if (c.nt() == 1) {
+    f.uv.assign(c.nv(), {0, 0});
+    for (int k = 0; k < 3; ++k) f.uv[c.tris[0][k]] = frames[0][k];
+  } else {
+    const bool solved = lscm(c, frames, f.uv);
+    if (!solved || count_non_positive(c, f.uv, 1e-10) > 0) {
+      if (c.is_disk() && tutte(c, f.uv)) {
+        f.tutte = true;
+      } else if (!solved) {
+        f.flipped = true;
+        return f;
+      }
+    }
+    normalise_scale(c, f.uv);
+    if (count_non_positive(c, f.uv, 1e-10) == 0) arap(c, frames, opt.flatten_iterations, f.uv);
+    normalise_scale(c, f.uv);
+  }
+  f.flipped = count_non_positive(c, f.uv, 1e-10) > 0;
+  f.max_stretch = area_stretch(c, f.uv).max;
+  if (!f.flipped) f.overlaps = overlapping_pairs(uv_tris(c, f.uv), 1) > 0;
+  return f;
+}
+
+// A chart with holes keeps them when it lies flat like a panel with a
+// window: every boundary loop keeps its length and the chart fills at least
+// half of its convex hull (a flattened tube is a thin ring around a big hole).
+bool holes_look_flat(const ChartMesh& c, const Flat& f) {
+  for (const auto& loop : c.boundary_loops) {
+    double l3 = 0, l2 = 0;
+    for (size_t i = 0; i < loop.size(); ++i) {
+      const int a = loop[i], b = loop[(i + 1) % loop.size()];
+      l3 += norm3(sub3(c.pos[a], c.pos[b]));
+      l2 += std::hypot(f.uv[a][0] - f.uv[b][0], f.uv[a][1] - f.uv[b][1]);
+    }
+    if (!(l2 >= 0.8 * l3 && l2 <= 1.25 * l3)) return false;
+  }
+  double a2 = 0;
+  for (const auto& t : c.tris) a2 += 0.5 * signed_area2(f.uv[t[0]], f.uv[t[1]], f.uv[t[2]]);
+  const auto hull = convex_hull(f.uv);
+  double ah = 0;
+  if (hull.size() >= 3)
+    for (size_t i = 0; i < hull.size(); ++i) ah += 0.5 * cross2(hull[i], hull[(i + 1) % hull.size()]);
+  return ah > 0 && a2 >= 0.5 * ah;
+}
+
+// Connected pieces (across uncut edges) of a set of mesh triangles.
+std::vector<std::vector<int>> pieces(const Mesh& mesh, const std::vector<uint8_t>& cut,
+                                     const std::vector<int>& tris) {
+  std::vector<std::vector<int>> out;
+  // Small sets: a flood fill through a sorted membership list.
+  std::vector<int> sorted = tris;
+  std::sort(sorted.begin(), sorted.end());
+  auto index = [&](int t) {
+    auto it = std::lower_bound(sorted.begin(), sorted.end(), t);
+    return it != sorted.end() && *it == t ? static_cast<int>(it - sorted.begin()) : -1;
+  };
+  std::vector<uint8_t> seen(sorted.size(), 0);
+  for (int t0 : tris) {
+    if (seen[index(t0)]) continue;
+    std::vector<int> piece{t0}, stack{t0};
+    seen[index(t0)] = 1;
+    while (!stack.empty()) {
+      const int t = stack.back();
+      stack.pop_back();
+      for (int k = 0; k < 3; ++k) {
+        const int e = mesh.tri_edges[t][k];
+        if (cut[e]) continue;
+        const int u = mesh.edge_tris[e][0] == t ? mesh.edge_tris[e][1] : mesh.edge_tris[e][0];
+        if (u < 0) continue;
+        const int iu = index(u);
+        if (iu < 0 || seen[iu]) continue;
+        seen[iu] = 1;
+        piece.push_back(u);
+        stack.push_back(u);
+      }
+    }
+    out.push_back(std::move(piece));
+  }
+  return out;
+}
+
+int add_cuts(const ChartMesh& c, const std::vector<int>& chart_edges, std::vector<uint8_t>& cut) {
+  int added = 0;
+  for (int e : chart_edges) {
+    const int g = c.edge_global[e];
+    if (!cut[g]) cut[g] = 1, ++added;
+  }
+  return added;
+}
+
+}  // namespace
+
+Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const AtlasOptions& opt,
+                  AtlasReport* report) {
+  AtlasReport rep;
+  Atlas atlas;
+  const size_t nt = mesh.num_tris();
+  if (nt == 0) throw Error(ErrorCode::kInvalidArgument, "build_atlas: mesh has no triangles");
+  if (mesh.tri_edges.size() != nt || mesh.edge_tris.size() != mesh.edges.size())
+    throw Error(ErrorCode::kInvalidArgument, "build_atlas: mesh has no connectivity (build_connectivity)");
+  if (!(opt.margin >= 0 && opt.margin < 0.25))
+    throw Error(ErrorCode::kInvalidArgument, "build_atlas: margin must be in [0, 0.25)");
+  std::vector<uint8_t> cut(mesh.edges.size(), 0);
+  for (int e : seam_edges) {
+    if (e < 0 || static_cast<size_t>(e) >= mesh.edges.size())
+      throw Error(ErrorCode::kInvalidArgument, "build_atlas: seam edge id " + std::to_string(e) + " out of range");
+    if (!mesh.is_boundary_edge(e) && !cut[e]) cut[e] = 1, ++rep.input_seam_edges;
+  }
+  const double max_stretch = std::max(opt.max_stretch, 1.0);
+
+  struct Done {
+    ChartMesh c;
+    std::vector<Vec2> uv;
+  };
+  std::vector<Done> done;
+  struct Item {
+    std::vector<int> tris;
+    int id;
+  };
+  std::deque<Item> work;
+  int next_id = 0;
+  for (auto& t : charts_from_cuts(mesh, cut)) work.push_back({std::move(t), next_id++});
+  auto push_pieces = [&](const std::vector<int>& tris, int id) {
+    auto ps = pieces(mesh, cut, tris);
+    for (size_t i = 0; i < ps.size(); ++i) work.push_front({std::move(ps[i]), i == 0 ? id : next_id++});
+  };
+
+  size_t guard = 0;
+  while (!work.empty()) {
+    if (++guard > 8 * nt + 64) throw Error(ErrorCode::kInternal, "build_atlas: chart repair did not converge");
+    Item item = std::move(work.front());
+    work.pop_front();
+    ChartMesh c = build_chart(mesh, cut, item.tris);
+    std::ostringstream note;
+    note << "chart " << item.id << ": ";
+    if (c.genus > 0 || c.closed()) {
+      const int n = add_cuts(c, disk_cut(c), cut);
+      rep.added_disk_edges += n;
+      note << (c.closed() ? "closed" : "with handles") << ", genus " << c.genus << ", " << n
+           << " edges cut to open it";
+      rep.notes.push_back(note.str());
+      push_pieces(item.tris, item.id);
+      continue;
+    }
+    if (c.boundary_loops.size() > 1) {
+      if (opt.keep_holes) {
+        Flat f = flatten(c, opt);
+        if (f.ok(max_stretch) && holes_look_flat(c, f)) {
+          done.push_back({std::move(c), std::move(f.uv)});
+          continue;
+        }
+      }
+      const int n = add_cuts(c, disk_cut(c), cut);
+      rep.added_boundary_edges += n;
+      note << c.boundary_loops.size() << " boundary loops joined by " << n << " cut edges";
+      rep.notes.push_back(note.str());
+      push_pieces(item.tris, item.id);
+      continue;
+    }
+    Flat f = flatten(c, opt);
+    if (f.tutte) ++rep.tutte_fallbacks;
+    if (f.ok(max_stretch) || c.nt() == 1) {
+      if (f.flipped || f.overlaps) throw Error(ErrorCode::kInternal, "build_atlas: a triangle did not flatten");
+      done.push_back({std::move(c), std::move(f.uv)});
+      continue;
+    }
+    auto [a, b] = split_chart(c);
+    std::vector<uint8_t> side(nt, 0);
+    for (int t : b) side[t] = 1;
+    int n = 0;
+    for (int t : a)
+      for (int k = 0; k < 3; ++k) {
+        const int e = mesh.tri_edges[t][k];
+        const int u = mesh.edge_tris[e][0] == t ? mesh.edge_tris[e][1] : mesh.edge_tris[e][0];
+        if (u >= 0 && side[u] && !cut[e]) cut[e] = 1, ++n;
+      }
+    rep.added_stretch_edges += n;
+    ++rep.split_charts;
+    note << "split in two by " << n << " cut edges ("
+         << (f.flipped ? "flipped" : f.overlaps ? "overlaps itself" : "stretch") << ", max stretch "
+         << (f.flipped ? 0.0 : f.max_stretch) << ")";
+    rep.notes.push_back(note.str());
+    const int id = next_id++;
+    push_pieces(b, id);
+    push_pieces(a, item.id);
+  }
+
+  // Pack: each chart's box at its candidate rotations (minimal area, most
+  // square), one scale for all, skyline.
+  std::vector<std::vector<Vec2>> options(done.size());
+  std::vector<std::vector<double>> angles(done.size());
+  for (size_t i = 0; i < done.size(); ++i) {
+    const auto hull = convex_hull(done[i].uv);
+    angles[i] = candidate_rotations(hull);
+    for (double ang : angles[i]) {
+      const double cs = std::cos(ang), sn = std::sin(ang);
+      double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+      for (const Vec2& p0 : hull.size() >= 3 ? hull : done[i].uv) {
+        const Vec2 p{cs * p0[0] - sn * p0[1], sn * p0[0] + cs * p0[1]};
+        for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], p[d]), hi[d] = std::max(hi[d], p[d]);
+      }
+      options[i].push_back({hi[0] - lo[0], hi[1] - lo[1]});
+    }
+  }
+  std::vector<Placement> place;
+  // margin 0 still keeps 16 float steps between charts, so that rounding
+  // the UVs to float32 cannot make touching charts overlap.
+  const double pack_margin = std::max(opt.margin, 16.0 / (1 << 24));
+  const double scale_rect = pack_rectangles(options, pack_margin, opt.rotate_charts, place);
+  if (!(scale_rect > 0)) throw Error(ErrorCode::kInternal, "build_atlas: charts could not be packed");
+  // Packing by shape where it allows a larger scale (concave charts and
+  // small ones fill the gaps boxes leave); charts at their min-area rotation.
+  // Not for one chart (its most square box is the best) nor for hundreds
+  // (cells of 1/128 are then as large as the charts).
+  double scale = scale_rect;
+  if (done.size() > 1 && done.size() <= 256) {
+    std::vector<std::vector<std::array<Vec2, 3>>> shapes(done.size());
+    std::vector<Vec2> box(done.size());
+    for (size_t i = 0; i < done.size(); ++i) {
+      const double cs = std::cos(angles[i][0]), sn = std::sin(angles[i][0]);
+      std::vector<Vec2> p(done[i].uv.size());
+      double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+      for (size_t v = 0; v < p.size(); ++v) {
+        const Vec2& q = done[i].uv[v];
+        p[v] = {cs * q[0] - sn * q[1], sn * q[0] + cs * q[1]};
+        for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], p[v][d]), hi[d] = std::max(hi[d], p[v][d]);
+      }
+      for (Vec2& q : p) q = {q[0] - lo[0], q[1] - lo[1]};
+      box[i] = {hi[0] - lo[0], hi[1] - lo[1]};
+      for (const auto& t : done[i].c.tris) shapes[i].push_back({p[t[0]], p[t[1]], p[t[2]]});
+    }
+    std::vector<Placement> bm;
+    const double s_bm = pack_bitmap(shapes, box, scale_rect, pack_margin, opt.rotate_charts, bm);
+    if (s_bm > scale_rect) scale = s_bm, place = std::move(bm);
+  }
+  std::vector<Vec2> sizes(done.size());
+  for (size_t i = 0; i < done.size(); ++i) {
+    auto& uv = done[i].uv;
+    const double ang = angles[i][place[i].option];
+    const double cs = std::cos(ang), sn = std::sin(ang);
+    double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+    for (Vec2& p : uv) {
+      p = {cs * p[0] - sn * p[1], sn * p[0] + cs * p[1]};
+      for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], p[d]), hi[d] = std::max(hi[d], p[d]);
+    }
+    for (Vec2& p : uv) p = {p[0] - lo[0], p[1] - lo[1]};
+    sizes[i] = {hi[0] - lo[0], hi[1] - lo[1]};
+  }
+
+  atlas.tri_uv.assign(nt, {});
+  atlas.tri_chart.assign(nt, -1);
+  std::vector<std::array<int, 3>> corner_vid(nt);
+  double weighted = 0, area3 = 0, uv_area = 0;
+  for (size_t i = 0; i < done.size(); ++i) {
+    const ChartMesh& c = done[i].c;
+    std::vector<Vec2> uv = done[i].uv;
+    const int quarter = place[i].quarter >= 0 ? place[i].quarter : place[i].turned ? 1 : 0;
+    for (Vec2& p : uv) {
+      const Vec2& sz = sizes[i];
+      const Vec2 q = quarter == 1 ? Vec2{sz[1] - p[1], p[0]}
+                     : quarter == 2 ? Vec2{sz[0] - p[0], sz[1] - p[1]}
+                     : quarter == 3 ? Vec2{p[1], sz[0] - p[0]}
+                                    : p;
+      p = {place[i].x + q[0] * scale, place[i].y + q[1] * scale};
+    }
+    const FloatRepair fr = quantise_to_float(c.tris, uv);
+    if (fr.bad_before || fr.overlaps_before) {
+      rep.float_slivers += fr.bad_before;
+      rep.float_moved_vertices += fr.moved_vertices;
+      std::ostringstream note;
+      note << "chart " << i << ": " << fr.bad_before << " triangles too thin for float32 UVs, "
+           << fr.overlaps_before << " pairs overlapping once rounded, " << fr.moved_vertices
+           << " vertices moved" << (fr.bad_after ? " (not enough)" : "");
+      rep.notes.push_back(note.str());
+    }
+    const Stretch s = area_stretch(c, uv);
+    rep.max_area_stretch = std::max(rep.max_area_stretch, s.max);
+    weighted += s.weighted_sum, area3 += s.area;
+    for (size_t t = 0; t < c.nt(); ++t) {
+      const int g = c.tri_global[t];
+      atlas.tri_chart[g] = static_cast<int>(i);
+      for (int k = 0; k < 3; ++k) {
+        atlas.tri_uv[g][k] = uv[c.tris[t][k]];
+        corner_vid[g][k] = c.tris[t][k];
+      }
+      uv_area += 0.5 * signed_area2(atlas.tri_uv[g][0], atlas.tri_uv[g][1], atlas.tri_uv[g][2]);
+    }
+  }
+  atlas.num_charts = static_cast<int>(done.size());
+  // Final seams: interior edges whose two sides do not share their UVs.
+  for (size_t e = 0; e < mesh.edges.size(); ++e) {
+    const int t0 = mesh.edge_tris[e][0], t1 = mesh.edge_tris[e][1];
+    if (t1 < 0) continue;
+    bool seam = atlas.tri_chart[t0] != atlas.tri_chart[t1];
+    for (int v : mesh.edges[e]) {
+      if (seam) break;
+      int k0 = 0, k1 = 0;
+      while (mesh.tris[t0][k0] != v) ++k0;
+      while (mesh.tris[t1][k1] != v) ++k1;
+      seam = corner_vid[t0][k0] != corner_vid[t1][k1];
+    }
+    if (seam) atlas.seam_edges.push_back(static_cast<int>(e));
+  }
+  rep.charts = atlas.num_charts;
+  rep.mean_area_stretch = area3 > 0 ? weighted / area3 : 1;
+  rep.utilisation = uv_area;
+  // Validity on the float32 values themselves, with a zero-area threshold
+  // above the one of `seamgen eval` (1e-12 · UV diagonal², diagonal ≤ √2).
+  const AtlasCheck check = check_atlas(mesh, atlas, kFloatMinArea2 / 4);
+  if (!check.valid()) throw Error(ErrorCode::kInternal, "build_atlas: invalid atlas: " + check.first_problem);
+  if (report) *report = std::move(rep);
+  return atlas;
+}
+
+}  // namespace seamgen

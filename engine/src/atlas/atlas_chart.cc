@@ -1,0 +1,342 @@
+// Charts: cutting along seams, wedges, topology, make_disk cut graphs, and
+// splitting a chart in two.
+#include <algorithm>
+#include <numeric>
+#include <queue>
+#include <unordered_map>
+
+#include "atlas/atlas_internal.h"
+#include "base/error.h"
+
+namespace seamgen::atlas_detail {
+
+namespace {
+
+struct UnionFind {
+  std::vector<int> p;
+  explicit UnionFind(size_t n) : p(n) { std::iota(p.begin(), p.end(), 0); }
+  int find(int x) {
+    while (p[x] != x) x = p[x] = p[p[x]];
+    return x;
+  }
+  bool unite(int a, int b) {
+    a = find(a), b = find(b);
+    if (a == b) return false;
+    if (a < b) std::swap(a, b);
+    p[a] = b;
+    return true;
+  }
+};
+
+int corner_of(const Mesh& m, int t, int v) {
+  for (int k = 0; k < 3; ++k)
+    if (m.tris[t][k] == v) return k;
+  return -1;
+}
+
+int other_tri(const Mesh& m, int e, int t) {
+  const auto& et = m.edge_tris[e];
+  return et[0] == t ? et[1] : et[0];
+}
+
+}  // namespace
+
+std::vector<std::vector<int>> charts_from_cuts(const Mesh& mesh, const std::vector<uint8_t>& cut) {
+  UnionFind uf(mesh.num_tris());
+  for (size_t e = 0; e < mesh.edges.size(); ++e)
+    if (!cut[e] && mesh.edge_tris[e][1] >= 0) uf.unite(mesh.edge_tris[e][0], mesh.edge_tris[e][1]);
+  std::vector<int> id(mesh.num_tris(), -1);
+  std::vector<std::vector<int>> out;
+  for (size_t t = 0; t < mesh.num_tris(); ++t) {
+    const int r = uf.find(static_cast<int>(t));
+    if (id[r] < 0) {
+      id[r] = static_cast<int>(out.size());
+      out.emplace_back();
+    }
+    out[id[r]].push_back(static_cast<int>(t));
+  }
+  return out;
+}
+
+ChartMesh build_chart(const Mesh& mesh, const std::vector<uint8_t>& cut,
+                      const std::vector<int>& tris) {
+  ChartMesh c;
+  c.tri_global = tris;
+  const int nt = static_cast<int>(tris.size());
+  std::unordered_map<int, int> local;
+  local.reserve(tris.size() * 2);
+  for (int i = 0; i < nt; ++i) local[tris[i]] = i;
+  // Wedges: union the corners of a vertex across uncut edges inside the chart.
+  UnionFind uf(3 * tris.size());
+  for (int i = 0; i < nt; ++i) {
+    const int t = tris[i];
+    for (int k = 0; k < 3; ++k) {
+      const int e = mesh.tri_edges[t][k];
+      if (cut[e]) continue;
+      const int t2 = other_tri(mesh, e, t);
+      if (t2 < 0) continue;
+      auto it = local.find(t2);
+      if (it == local.end()) continue;
+      const int j = it->second;
+      for (int v : {mesh.tris[t][k], mesh.tris[t][(k + 1) % 3]})
+        uf.unite(3 * i + corner_of(mesh, t, v), 3 * j + corner_of(mesh, t2, v));
+    }
+  }
+  std::vector<int> vid(3 * tris.size(), -1);
+  c.tris.resize(nt);
+  for (int i = 0; i < nt; ++i)
+    for (int k = 0; k < 3; ++k) {
+      const int r = uf.find(3 * i + k);
+      if (vid[r] < 0) {
+        vid[r] = static_cast<int>(c.pos.size());
+        const int v = mesh.tris[tris[i]][k];
+        c.pos.push_back(mesh.positions[v]);
+        c.vert_global.push_back(v);
+      }
+      c.tris[i][k] = vid[r];
+    }
+  // Edges.
+  std::unordered_map<int64_t, int> edge_id;
+  edge_id.reserve(tris.size() * 3);
+  c.tri_edges.resize(nt);
+  for (int i = 0; i < nt; ++i)
+    for (int k = 0; k < 3; ++k) {
+      int a = c.tris[i][k], b = c.tris[i][(k + 1) % 3];
+      if (a > b) std::swap(a, b);
+      const int64_t key = (static_cast<int64_t>(a) << 32) | static_cast<uint32_t>(b);
+      auto [it, fresh] = edge_id.emplace(key, static_cast<int>(c.edges.size()));
+      if (fresh) {
+        c.edges.push_back({a, b});
+        c.edge_tris.push_back({i, -1});
+        c.edge_global.push_back(mesh.tri_edges[tris[i]][k]);
+      } else {
+        auto& et = c.edge_tris[it->second];
+        if (et[1] >= 0) throw Error(ErrorCode::kInternal, "atlas: chart edge with three triangles");
+        et[1] = i;
+      }
+      c.tri_edges[i][k] = it->second;
+    }
+  // Boundary loops, following the winding of their triangles.
+  c.on_boundary.assign(c.nv(), 0);
+  std::vector<int> next(c.nv(), -1);
+  size_t boundary_edges = 0;
+  for (int i = 0; i < nt; ++i)
+    for (int k = 0; k < 3; ++k) {
+      const int e = c.tri_edges[i][k];
+      if (c.edge_tris[e][1] >= 0) continue;
+      const int a = c.tris[i][k], b = c.tris[i][(k + 1) % 3];
+      if (next[a] >= 0) throw Error(ErrorCode::kInternal, "atlas: chart vertex with two fans");
+      next[a] = b;
+      c.on_boundary[a] = 1;
+      ++boundary_edges;
+    }
+  std::vector<uint8_t> seen(c.nv(), 0);
+  for (size_t v = 0; v < c.nv(); ++v) {
+    if (next[v] < 0 || seen[v]) continue;
+    std::vector<int> loop;
+    int x = static_cast<int>(v);
+    while (!seen[x]) {
+      seen[x] = 1;
+      loop.push_back(x);
+      x = next[x];
+      if (x < 0) throw Error(ErrorCode::kInternal, "atlas: open chart boundary");
+    }
+    c.boundary_loops.push_back(std::move(loop));
+  }
+  const int chi = static_cast<int>(c.nv()) - static_cast<int>(c.edges.size()) + nt;
+  c.genus = (2 - static_cast<int>(c.boundary_loops.size()) - chi) / 2;
+  (void)boundary_edges;
+  return c;
+}
+
+std::vector<double> cut_weights(const ChartMesh& c) {
+  std::vector<Vec3> n(c.nt());
+  for (size_t t = 0; t < c.nt(); ++t) {
+    const auto& f = c.tris[t];
+    Vec3 x = cross3(sub3(c.pos[f[1]], c.pos[f[0]]), sub3(c.pos[f[2]], c.pos[f[0]]));
+    const double l = norm3(x);
+    n[t] = l > 0 ? Vec3{x[0] / l, x[1] / l, x[2] / l} : Vec3{0, 0, 0};
+  }
+  std::vector<double> w(c.edges.size());
+  for (size_t e = 0; e < c.edges.size(); ++e) {
+    const double len = norm3(sub3(c.pos[c.edges[e][0]], c.pos[c.edges[e][1]]));
+    double factor = 1;
+    const int t0 = c.edge_tris[e][0], t1 = c.edge_tris[e][1];
+    if (t1 >= 0) {
+      const double sharp = std::clamp((1 - dot3(n[t0], n[t1])) / 2, 0.0, 1.0);  // 0 flat .. 1 folded
+      // Concave: the far vertex of t1 lies above t0's plane.
+      int far = -1;
+      for (int k = 0; k < 3; ++k)
+        if (c.tris[t1][k] != c.edges[e][0] && c.tris[t1][k] != c.edges[e][1]) far = c.tris[t1][k];
+      const bool concave =
+          far >= 0 && dot3(n[t0], sub3(c.pos[far], c.pos[c.edges[e][0]])) > 1e-12 * (len + 1e-300);
+      factor = 1 / (1 + 8 * sharp);
+      if (concave) factor *= 0.7;
+    }
+    w[e] = std::max(len, 1e-12) * factor;
+  }
+  return w;
+}
+
+std::vector<int> disk_cut(const ChartMesh& c) {
+  const int nv = static_cast<int>(c.nv());
+  const std::vector<double> w = cut_weights(c);
+  // Vertex adjacency through edges.
+  std::vector<std::vector<int>> ve(nv);
+  for (size_t e = 0; e < c.edges.size(); ++e) {
+    ve[c.edges[e][0]].push_back(static_cast<int>(e));
+    ve[c.edges[e][1]].push_back(static_cast<int>(e));
+  }
+  auto other = [&](int e, int v) { return c.edges[e][0] == v ? c.edges[e][1] : c.edges[e][0]; };
+  // Shortest-path tree (Dijkstra) from all boundary vertices, or from one
+  // root of a closed chart (the lexicographically smallest position).
+  std::vector<double> dist(nv, 1e300);
+  std::vector<int> parent(nv, -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
+  if (c.closed()) {
+    int root = 0;
+    for (int v = 1; v < nv; ++v)
+      if (position_less(c.pos[v], c.pos[root])) root = v;
+    dist[root] = 0;
+    pq.push({0, root});
+  } else {
+    for (int v = 0; v < nv; ++v)
+      if (c.on_boundary[v]) {
+        dist[v] = 0;
+        pq.push({0, v});
+      }
+  }
+  while (!pq.empty()) {
+    auto [d, v] = pq.top();
+    pq.pop();
+    if (d > dist[v]) continue;
+    for (int e : ve[v]) {
+      const int u = other(e, v);
+      const double nd = d + w[e];
+      if (nd < dist[u]) {
+        dist[u] = nd;
+        parent[u] = e;
+        pq.push({nd, u});
+      }
+    }
+  }
+  std::vector<uint8_t> in_tree(c.edges.size(), 0);
+  for (int v = 0; v < nv; ++v)
+    if (parent[v] >= 0) in_tree[parent[v]] = 1;
+  // Greedy dual spanning tree: keep the edges with the longest loops in it,
+  // so the leftover edges close the shortest loops.
+  std::vector<int> cand;
+  for (size_t e = 0; e < c.edges.size(); ++e)
+    if (!in_tree[e] && c.edge_tris[e][1] >= 0) cand.push_back(static_cast<int>(e));
+  std::vector<double> key(c.edges.size(), 0);
+  for (int e : cand) key[e] = dist[c.edges[e][0]] + dist[c.edges[e][1]] + w[e];
+  std::sort(cand.begin(), cand.end(), [&](int a, int b) { return key[a] != key[b] ? key[a] > key[b] : a < b; });
+  UnionFind uf(c.nt());
+  std::vector<uint8_t> cutm(c.edges.size(), 0);
+  std::vector<int> out;
+  auto mark = [&](int e) {
+    if (!cutm[e]) {
+      cutm[e] = 1;
+      out.push_back(e);
+    }
+  };
+  for (int e : cand) {
+    if (uf.unite(c.edge_tris[e][0], c.edge_tris[e][1])) continue;
+    // Leftover edge: its loop through the tree.
+    mark(e);
+    for (int v : {c.edges[e][0], c.edges[e][1]})
+      for (int x = v; parent[x] >= 0; x = other(parent[x], x)) mark(parent[x]);
+  }
+  if (c.closed() && out.empty()) {
+    // Genus 0 and closed: open along a path between two far vertices.
+    auto farthest = [&](int s, std::vector<int>& par) {
+      std::vector<double> d(nv, 1e300);
+      par.assign(nv, -1);
+      d[s] = 0;
+      std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
+      q.push({0, s});
+      while (!q.empty()) {
+        auto [dd, v] = q.top();
+        q.pop();
+        if (dd > d[v]) continue;
+        for (int e : ve[v]) {
+          const int u = other(e, v);
+          if (dd + w[e] < d[u]) {
+            d[u] = dd + w[e];
+            par[u] = e;
+            q.push({d[u], u});
+          }
+        }
+      }
+      int best = s;
+      for (int v = 0; v < nv; ++v)
+        if (d[v] > d[best] && d[v] < 1e300) best = v;
+      return best;
+    };
+    std::vector<int> par;
+    const int a = farthest(0, par);
+    const int b = farthest(a, par);
+    int len = 0;
+    for (int x = b; par[x] >= 0; x = other(par[x], x)) {
+      mark(par[x]);
+      ++len;
+    }
+    if (len < 2) {
+      // One edge does not open a surface: go on by one more edge from b.
+      for (int e : ve[b])
+        if (!cutm[e]) {
+          mark(e);
+          break;
+        }
+    }
+  }
+  return out;
+}
+
+std::pair<std::vector<int>, std::vector<int>> split_chart(const ChartMesh& c) {
+  const int nt = static_cast<int>(c.nt());
+  std::vector<Vec3> centre(nt);
+  for (int t = 0; t < nt; ++t)
+    for (int d = 0; d < 3; ++d)
+      centre[t][d] = (c.pos[c.tris[t][0]][d] + c.pos[c.tris[t][1]][d] + c.pos[c.tris[t][2]][d]) / 3;
+  auto dual_dist = [&](int s, std::vector<double>& d) {
+    d.assign(nt, 1e300);
+    d[s] = 0;
+    using Item = std::pair<double, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
+    q.push({0, s});
+    while (!q.empty()) {
+      auto [dd, t] = q.top();
+      q.pop();
+      if (dd > d[t]) continue;
+      for (int k = 0; k < 3; ++k) {
+        const auto& et = c.edge_tris[c.tri_edges[t][k]];
+        const int u = et[0] == t ? et[1] : et[0];
+        if (u < 0) continue;
+        const double nd = dd + norm3(sub3(centre[t], centre[u]));
+        if (nd < d[u]) {
+          d[u] = nd;
+          q.push({nd, u});
+        }
+      }
+    }
+    int best = s;
+    for (int t = 0; t < nt; ++t)
+      if (d[t] < 1e300 && d[t] > d[best]) best = t;
+    return best;
+  };
+  std::vector<double> da, db;
+  const int a = dual_dist(0, da);
+  const int b = dual_dist(a, da);
+  dual_dist(b, db);
+  std::pair<std::vector<int>, std::vector<int>> out;
+  for (int t = 0; t < nt; ++t) (da[t] <= db[t] ? out.first : out.second).push_back(c.tri_global[t]);
+  if (out.second.empty() && out.first.size() > 1) {  // unreachable parts: split by order
+    out.second.assign(out.first.begin() + out.first.size() / 2, out.first.end());
+    out.first.resize(out.first.size() / 2);
+  }
+  return out;
+}
+
+}  // namespace seamgen::atlas_detail

@@ -1,0 +1,359 @@
+// Packing: convex hull, minimal-area bounding box (rotating calipers),
+// skyline packing of the boxes at one scale into [0,1]².
+#include <algorithm>
+#include <limits>
+#include <numeric>
+
+#include "atlas/atlas_internal.h"
+
+namespace seamgen::atlas_detail {
+
+std::vector<Vec2> convex_hull(std::vector<Vec2> p) {
+  std::sort(p.begin(), p.end());
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  if (p.size() < 3) return p;
+  std::vector<Vec2> h(2 * p.size());
+  size_t k = 0;
+  auto turn = [](const Vec2& o, const Vec2& a, const Vec2& b) { return signed_area2(o, a, b); };
+  for (size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && turn(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && turn(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+namespace {
+
+// The rotation that puts the hull's bounding box, taken along one of its
+// edge directions, at the lowest score(width, height), and that score;
+// `fallback` and +inf when no edge has a length. (The best box under these scores has a side along a
+// hull edge: O(h²) on these small hulls, the calipers' answer without its
+// bookkeeping.)
+struct EdgeFrame {
+  double angle, score;
+};
+template <class Score>
+EdgeFrame best_edge_rotation(const std::vector<Vec2>& hull, double fallback, Score score) {
+  const size_t n = hull.size();
+  double best = std::numeric_limits<double>::infinity(), best_angle = fallback;
+  for (size_t i = 0; i < n; ++i) {
+    const Vec2& a = hull[i];
+    const Vec2& b = hull[(i + 1) % n];
+    const double len = std::hypot(b[0] - a[0], b[1] - a[1]);
+    if (!(len > 0)) continue;
+    const double cx = (b[0] - a[0]) / len, cy = (b[1] - a[1]) / len;
+    double lo_u = 1e300, hi_u = -1e300, lo_v = 1e300, hi_v = -1e300;
+    for (const Vec2& p : hull) {
+      const double u = p[0] * cx + p[1] * cy, v = -p[0] * cy + p[1] * cx;
+      lo_u = std::min(lo_u, u), hi_u = std::max(hi_u, u);
+      lo_v = std::min(lo_v, v), hi_v = std::max(hi_v, v);
+    }
+    const double sc = score(hi_u - lo_u, hi_v - lo_v);
+    if (sc < best * (1 - 1e-12)) best = sc, best_angle = -std::atan2(cy, cx);
+  }
+  return {best_angle, best};
+}
+
+}  // namespace
+
+double min_area_rotation(const std::vector<Vec2>& hull) {
+  // The minimal box has a side along a hull edge: try each edge direction.
+  const size_t n = hull.size();
+  if (n < 3) {
+    if (n == 2) return -std::atan2(hull[1][1] - hull[0][1], hull[1][0] - hull[0][0]);
+    return 0;
+  }
+  return best_edge_rotation(hull, 0.0, [](double w, double h) { return w * h; }).angle;
+}
+
+std::vector<double> candidate_rotations(const std::vector<Vec2>& hull) {
+  std::vector<double> out{min_area_rotation(hull)};
+  const size_t n = hull.size();
+  if (n < 3) return out;
+  // The box closest to a square (smallest longer side): best for a chart
+  // that fills most of the atlas on its own.
+  const EdgeFrame square =
+      best_edge_rotation(hull, out[0], [](double w, double h) { return std::max(w, h); });
+  // Also the 45° turn of the min-area box's frame (a box whose longer side
+  // does not fit along the atlas fits along its diagonal).
+  double lo_u = 1e300, hi_u = -1e300, lo_v = 1e300, hi_v = -1e300;
+  const double c0 = std::cos(out[0]), s0 = std::sin(out[0]);
+  for (const Vec2& p : hull) {
+    const double u = c0 * p[0] - s0 * p[1], v = s0 * p[0] + c0 * p[1];
+    lo_u = std::min(lo_u, u), hi_u = std::max(hi_u, u);
+    lo_v = std::min(lo_v, v), hi_v = std::max(hi_v, v);
+  }
+  const double min_area_side = std::max(hi_u - lo_u, hi_v - lo_v);
+  if (square.score < min_area_side * (1 - 1e-9)) out.push_back(square.angle);
+  return out;
+}
+
+namespace {
+
+struct Segment {
+  double x, y, w;
+};
+
+// Skyline bottom-left packing into a strip of width W starting at x = 0.
+// Returns the height used; out receives lower-left corners.
+double skyline(const std::vector<std::vector<Vec2>>& sizes, const std::vector<int>& order, double W,
+               bool allow_turn, std::vector<Placement>& out) {
+  std::vector<Segment> sky{{0, 0, W}};
+  out.assign(sizes.size(), {});
+  double height = 0;
+  for (int r : order) {
+    double best_top = 1e300, best_x = 1e300;
+    bool best_turn = false, found = false;
+    int best_option = 0;
+    for (size_t o = 0; o < sizes[r].size(); ++o)
+      for (int turn = 0; turn < (allow_turn ? 2 : 1); ++turn) {
+        const double w = turn ? sizes[r][o][1] : sizes[r][o][0];
+        const double h = turn ? sizes[r][o][0] : sizes[r][o][1];
+        if (w > W * (1 + 1e-12)) continue;
+        for (size_t i = 0; i < sky.size(); ++i) {
+          const double x = sky[i].x;
+          if (x + w > W * (1 + 1e-12)) break;
+          double y = 0, covered = 0;
+          for (size_t j = i; j < sky.size() && covered < w; ++j) {
+            y = std::max(y, sky[j].y);
+            covered = sky[j].x + sky[j].w - x;
+          }
+          const double top = y + h;
+          if (top < best_top - 1e-15 || (top <= best_top + 1e-15 && x < best_x)) {
+            best_top = top, best_x = x, best_turn = turn, best_option = static_cast<int>(o), found = true;
+          }
+        }
+      }
+    if (!found) return 1e300;
+    const Vec2& sz = sizes[r][best_option];
+    const double w = best_turn ? sz[1] : sz[0];
+    const double y = best_top - (best_turn ? sz[0] : sz[1]);
+    out[r] = {best_x, y, best_turn, best_option};
+    height = std::max(height, best_top);
+    // Raise the skyline over [x0, x1).
+    const double x0 = best_x, x1 = best_x + w;
+    std::vector<Segment> next;
+    for (const Segment& s : sky) {
+      if (s.x + s.w <= x0) next.push_back(s);
+      else if (s.x < x0) next.push_back({s.x, s.y, x0 - s.x});
+    }
+    next.push_back({x0, best_top, w});
+    for (const Segment& s : sky) {
+      if (s.x >= x1) next.push_back(s);
+      else if (s.x + s.w > x1) next.push_back({x1, s.y, s.x + s.w - x1});
+    }
+    std::vector<Segment> merged;
+    for (const Segment& s : next) {
+      if (s.w <= 0) continue;
+      if (!merged.empty() && merged.back().y == s.y) merged.back().w = s.x + s.w - merged.back().x;
+      else merged.push_back(s);
+    }
+    sky.swap(merged);
+  }
+  return height;
+}
+
+}  // namespace
+
+double pack_rectangles(const std::vector<std::vector<Vec2>>& sizes, double margin, bool allow_turn,
+                       std::vector<Placement>& out) {
+  const size_t n = sizes.size();
+  out.assign(n, {});
+  if (n == 0) return 1;
+  double area = 0, longest = 0;
+  for (const auto& opts : sizes) {
+    area += opts[0][0] * opts[0][1];
+    double shortest_side = 1e300;
+    for (const Vec2& s : opts) shortest_side = std::min(shortest_side, std::max(s[0], s[1]));
+    longest = std::max(longest, shortest_side);
+  }
+  // Each rectangle takes its size × s plus the margin on its right and top;
+  // the strip [margin, 1] holds them all.
+  auto fits = [&](double s, const std::vector<int>& order, std::vector<Placement>& pl) {
+    std::vector<std::vector<Vec2>> sz(n);
+    for (size_t i = 0; i < n; ++i)
+      for (const Vec2& o : sizes[i]) sz[i].push_back({o[0] * s + margin, o[1] * s + margin});
+    const double W = 1 - margin;
+    const double h = skyline(sz, order, W, allow_turn, pl);
+    return h <= W * (1 + 1e-12);
+  };
+  // Several orders (by shorter side, by area, by longer side, by perimeter);
+  // the one that allows the largest common scale wins.
+  auto key = [&](int r, int k) {
+    const Vec2& s = sizes[r][0];
+    const double lo = std::min(s[0], s[1]), hi = std::max(s[0], s[1]);
+    return k == 0 ? lo : k == 1 ? lo * hi : k == 2 ? hi : lo + hi;
+  };
+  double best = 0;
+  std::vector<Placement> best_pl;
+  for (int k = 0; k < (n > 1 ? 4 : 1); ++k) {
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      const double ka = key(a, k), kb = key(b, k);
+      return ka != kb ? ka > kb : (key(a, 0) != key(b, 0) ? key(a, 0) > key(b, 0) : a < b);
+    });
+    double hi = (1 - margin) / std::max(1e-300, std::sqrt(area));
+    hi = std::min(hi, (1 - 2 * margin) / std::max(longest, 1e-300));
+    std::vector<Placement> pl;
+    double lo = hi;
+    int guard = 0;
+    bool ok = true;
+    while (!fits(lo, order, pl)) {
+      lo *= 0.7;
+      if (++guard > 200) {
+        ok = false;
+        break;
+      }
+    }
+    if (!ok || (lo <= best && lo < hi)) {
+      // Cannot beat the best: skip the search unless this order fits at hi.
+      if (!ok || !fits(std::max(best, lo) * (1 + 1e-9), order, pl)) continue;
+      lo = std::max(best, lo) * (1 + 1e-9);
+    }
+    if (lo < hi) {
+      for (int it = 0; it < 24; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        if (fits(mid, order, pl)) lo = mid;
+        else hi = mid;
+      }
+    }
+    if (lo > best) {
+      fits(lo, order, pl);
+      best = lo;
+      best_pl = pl;
+    }
+  }
+  if (!(best > 0)) return 0;
+  for (size_t i = 0; i < n; ++i)
+    out[i] = {best_pl[i].x + margin, best_pl[i].y + margin, best_pl[i].turned, best_pl[i].option};
+  return best;
+}
+
+namespace {
+
+// Does the square [x0, x1] × [y0, y1] meet the triangle? (Separating axes:
+// the two box axes and the triangle's three edge normals.)
+bool box_meets_triangle(double x0, double y0, double x1, double y1, const std::array<Vec2, 3>& t) {
+  double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+  for (const Vec2& p : t)
+    for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], p[d]), hi[d] = std::max(hi[d], p[d]);
+  if (hi[0] < x0 || lo[0] > x1 || hi[1] < y0 || lo[1] > y1) return false;
+  const double orient = signed_area2(t[0], t[1], t[2]) >= 0 ? 1 : -1;
+  const Vec2 corners[4] = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+  for (int k = 0; k < 3; ++k) {
+    const Vec2& a = t[k];
+    const Vec2& b = t[(k + 1) % 3];
+    // Outward normal (a, b) of the triangle's edge: all corners outside → apart.
+    const double nx = orient * (b[1] - a[1]), ny = -orient * (b[0] - a[0]);
+    bool all_out = true;
+    for (const Vec2& c : corners) all_out = all_out && (c[0] - a[0]) * nx + (c[1] - a[1]) * ny > 0;
+    if (all_out) return false;
+  }
+  return true;
+}
+
+using Row = unsigned __int128;
+constexpr int kGrid = 128;
+
+}  // namespace
+
+double pack_bitmap(const std::vector<std::vector<std::array<Vec2, 3>>>& charts, const std::vector<Vec2>& sizes,
+                   double s_lo, double margin, bool allow_turn, std::vector<Placement>& out) {
+  const size_t n = charts.size();
+  if (n == 0) return 0;
+  const double o = margin / 2, d = margin / 2, h = (1 - margin) / kGrid;
+  double area = 0;
+  std::vector<double> chart_area(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    for (const auto& t : charts[i]) chart_area[i] += 0.5 * std::abs(signed_area2(t[0], t[1], t[2]));
+    area += chart_area[i];
+  }
+  if (!(area > 0)) return 0;
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return chart_area[a] != chart_area[b] ? chart_area[a] > chart_area[b] : a < b;
+  });
+  // p turned q quarter turns counter-clockwise inside the chart's box (w, h).
+  auto turn = [](const Vec2& p, const Vec2& sz, int q) -> Vec2 {
+    switch (q & 3) {
+      case 1: return {sz[1] - p[1], p[0]};
+      case 2: return {sz[0] - p[0], sz[1] - p[1]};
+      case 3: return {p[1], sz[0] - p[0]};
+      default: return p;
+    }
+  };
+  // Cells within d (L∞) of the chart at scale s, turn q, its box's corner at
+  // (d, d): rows of bits, bit i = column i.
+  auto raster = [&](int c, int q, double s, std::vector<Row>& rows, int& cw) {
+    const Vec2 sz = sizes[c];
+    const double w = ((q & 1) ? sz[1] : sz[0]) * s + 2 * d, hh = ((q & 1) ? sz[0] : sz[1]) * s + 2 * d;
+    cw = static_cast<int>(std::ceil(w / h));
+    const int ch = static_cast<int>(std::ceil(hh / h));
+    if (cw > kGrid || ch > kGrid) return false;
+    rows.assign(ch, 0);
+    for (const auto& t0 : charts[c]) {
+      std::array<Vec2, 3> t;
+      double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+      for (int k = 0; k < 3; ++k) {
+        const Vec2 p = turn(t0[k], sz, q);
+        t[k] = {p[0] * s + d, p[1] * s + d};
+        for (int e = 0; e < 2; ++e) lo[e] = std::min(lo[e], t[k][e]), hi[e] = std::max(hi[e], t[k][e]);
+      }
+      const int i0 = std::max(0, static_cast<int>((lo[0] - d) / h)), i1 = std::min(cw - 1, static_cast<int>((hi[0] + d) / h));
+      const int j0 = std::max(0, static_cast<int>((lo[1] - d) / h)), j1 = std::min(ch - 1, static_cast<int>((hi[1] + d) / h));
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i)
+          if (!((rows[j] >> i) & 1) && box_meets_triangle(i * h - d, j * h - d, (i + 1) * h + d, (j + 1) * h + d, t))
+            rows[j] |= Row{1} << i;
+    }
+    return true;
+  };
+  std::vector<Placement> pl(n);
+  auto fits = [&](double s) {
+    std::vector<Row> grid(kGrid, 0), rows, best_rows;
+    for (int c : order) {
+      int best_top = kGrid + 1, best_x = 0, best_y = 0, best_q = 0, best_cw = 0;
+      for (int q = 0; q < 4; ++q) {
+        if (!allow_turn && (q & 1)) continue;
+        int cw = 0;
+        if (!raster(c, q, s, rows, cw)) continue;
+        const int ch = static_cast<int>(rows.size());
+        bool found = false;
+        for (int y = 0; y + ch <= kGrid && y + ch < best_top && !found; ++y)
+          for (int x = 0; x + cw <= kGrid; ++x) {
+            bool hit = false;
+            for (int r = 0; r < ch && !hit; ++r) hit = (grid[y + r] & (rows[r] << x)) != 0;
+            if (hit) continue;
+            best_top = y + ch, best_x = x, best_y = y, best_q = q, best_cw = cw;
+            best_rows = rows;
+            found = true;
+            break;
+          }
+      }
+      if (best_top > kGrid) return false;
+      for (size_t r = 0; r < best_rows.size(); ++r) grid[best_y + r] |= best_rows[r] << best_x;
+      (void)best_cw;
+      pl[c] = {o + best_x * h + d, o + best_y * h + d, (best_q & 1) != 0, 0, best_q};
+    }
+    return true;
+  };
+  double lo = s_lo * 1.01;
+  double hi = (1 - 2 * margin) / std::sqrt(area);
+  if (!(lo < hi) || !fits(lo)) return 0;
+  out = pl;
+  for (int it = 0; it < 7; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    if (fits(mid)) lo = mid, out = pl;
+    else hi = mid;
+  }
+  return lo;
+}
+
+}  // namespace seamgen::atlas_detail

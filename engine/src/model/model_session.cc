@@ -1,0 +1,895 @@
+// Session: the per-part encoder, the cached decoder step, the decode mask and
+// the sampling loop. Each function mirrors the trainer/model.py code named in
+// its comment; kernels come from seamgen/kernels/kernels.h.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "model/model_cues.h"
+#include "base/error.h"
+#include "seamgen/kernels/kernels.h"
+#include "model/model.h"
+#include "model/rng.h"
+#include "seams/seams.h"
+
+namespace seamgen {
+
+namespace k = seamgen::kernels;
+
+namespace {
+
+constexpr uint64_t kDecodeStream = 0xDEC0DE;
+
+const k::bf16* as_bf16(const uint16_t* p) { return reinterpret_cast<const k::bf16*>(p); }
+
+template <typename T>
+T* grow(std::vector<T>& v, size_t n) {
+  if (v.size() < n) v.resize(n);
+  return v.data();
+}
+
+// Y[m, out] = X[m, in] W^T + b; bf16: bf16 products for m > 1
+// (EncoderMath::kBF16).
+void linear(const Linear& L, const float* X, float* Y, size_t m, bool bf16 = false) {
+  if (m == 0) return;
+  if (L.packed != nullptr) {  // always, for a Model's own layers
+    if (m == 1) k::gemv_packed(*L.packed, X, L.b, Y);
+    else if (bf16) k::gemm_packed_bf16(X, *L.packed, L.b, Y, m);
+    else k::gemm_packed(X, *L.packed, L.b, Y, m);
+    return;
+  }
+  if (m == 1) {
+    if (L.w16) k::gemv(as_bf16(L.w16), X, L.b, Y, L.out, L.in);
+    else k::gemv(L.w32, X, L.b, Y, L.out, L.in);
+  } else {
+    if (L.w16) k::gemm(X, as_bf16(L.w16), L.b, Y, m, L.in, L.out);
+    else k::gemm(X, L.w32, L.b, Y, m, L.in, L.out);
+  }
+}
+
+void layer_norm_rows(const LayerNormW& ln, float eps, const float* X, float* Y, size_t m, size_t n) {
+  for (size_t i = 0; i < m; ++i) k::layer_norm(X + i * n, ln.gamma, ln.beta, eps, Y + i * n, n);
+}
+
+// Multi-head attention for many query rows (trainer/model.py attend), as two
+// GEMMs per head: for each head h, S = Q_h K_h^T / sqrt(d_head) [m, n_k],
+// softmax per row, O_h = S V_h. Heads are contiguous column blocks of width
+// d_head in Q, K, V. Scratch `ws` holds the packed head blocks and S.
+struct AttnScratch {
+  std::vector<float> qh, kh, vt, s, oh;
+};
+void attention_rows(const float* Q, size_t q_stride, size_t m, const float* K, const float* V, size_t kv_stride,
+                    size_t n_k, int n_heads, int d_head, float* out, size_t out_stride, AttnScratch& ws) {
+  const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(d_head)));
+  const size_t dh = d_head;
+  float* qh = grow(ws.qh, m * dh);
+  float* kh = grow(ws.kh, n_k * dh);
+  float* vt = grow(ws.vt, dh * n_k);
+  float* S = grow(ws.s, m * n_k);
+  float* oh = grow(ws.oh, m * dh);
+  for (int h = 0; h < n_heads; ++h) {
+    const size_t c0 = h * dh;
+    for (size_t i = 0; i < m; ++i) std::memcpy(qh + i * dh, Q + i * q_stride + c0, dh * sizeof(float));
+    for (size_t j = 0; j < n_k; ++j) {
+      std::memcpy(kh + j * dh, K + j * kv_stride + c0, dh * sizeof(float));
+      for (size_t c = 0; c < dh; ++c) vt[c * n_k + j] = V[j * kv_stride + c0 + c];
+    }
+    k::gemm(qh, kh, nullptr, S, m, dh, n_k);
+    for (size_t i = 0; i < m; ++i) {
+      float* row = S + i * n_k;
+      for (size_t j = 0; j < n_k; ++j) row[j] *= scale;
+      k::softmax(row, n_k);
+    }
+    k::gemm(S, vt, nullptr, oh, m, n_k, dh);
+    for (size_t i = 0; i < m; ++i) std::memcpy(out + i * out_stride + c0, oh + i * dh, dh * sizeof(float));
+  }
+}
+
+// Softmax-weighted sum of the value rows V [n, d_head] into out; scores
+// are already scaled by 1/sqrt(d_head) (the query was).
+void attend_values(const float* V, size_t n, int d_head, float* scores, float* out) {
+  k::softmax(scores, n);
+  k::gemv_trans(V, d_head, scores, out, n, d_head);
+}
+
+// One query, one head, over n keys: keys stored transposed (Kt [d_head, n]
+// at row stride kt_stride >= n), values as rows (V [n, d_head]); both
+// products accumulate down columns (gemv_trans), no horizontal sums.
+// q is pre-scaled by 1/sqrt(d_head). scores: n floats.
+void attend_head(const float* q, const float* Kt, size_t kt_stride, const float* V, size_t n, int d_head,
+                 float* scores, float* out) {
+  k::gemv_trans(Kt, kt_stride, q, scores, d_head, n);
+  attend_values(V, n, d_head, scores, out);
+}
+
+// Self-attention key cache of one head in key panels: position t's key goes
+// to column t % 64 of panel t / 64, a [d_head, 64] block (the PackedMatrix
+// f32 layout), so the scores of positions 0..n-1 are one gemv_panels over a
+// contiguous stream.
+constexpr size_t kKeyPanel = k::kPackedPanel;
+size_t key_panels_floats(size_t t_cap, size_t d_head) {
+  return (t_cap + kKeyPanel - 1) / kKeyPanel * kKeyPanel * d_head;
+}
+
+// Floats of the f32 column panels (the PackedMatrix f32 layout) of a
+// right-hand side W [n, k]: ceil(n / 64) panels of [k, 64].
+size_t panels_floats(size_t n, size_t k) { return (n + kKeyPanel - 1) / kKeyPanel * k * kKeyPanel; }
+
+// Element (r, c) of a Linear weight [out, in], f32 or bf16.
+float weight_at(const Linear& L, size_t r, size_t c) {
+  const size_t i = r * static_cast<size_t>(L.in) + c;
+  return L.w16 ? k::bf16_to_f32(k::bf16{L.w16[i]}) : L.w32[i];
+}
+
+// The shape -> vertex cross-attention has only M = n_latents keys, fixed per
+// part, so its query and output projections fold into them: per head h,
+//   scores_h = LN_q(x) (s K_h Wq_h)^T + s K_h bq_h       (s = 1/sqrt(d_head))
+//   out      = sum_h softmax(scores_h) (V_h Wout_h^T) + bout,
+// two GEMMs of H*M columns per vertex instead of d-wide Q and output
+// projections plus the per-head products. Worth it while H*M <= d.
+bool fold_vx_attention(const ModelConfig& c) {
+  return static_cast<size_t>(c.n_heads) * c.n_latents <= static_cast<size_t>(c.d);
+}
+
+// The shape stream's first cross block has the reverse shape: its M queries
+// are the learned latents, the same for every part, and its Np keys are the
+// part's surface points. Its query projection folds into the key weights
+// once per Session: per head h and latent j,
+//   a_hj = s Wk_h^T q_hj,  c_hj = s q_hj . bk_h   (q = LN_q(latents) Wq^T + bq)
+//   scores_hj[i] = LN_kv(x_i) . a_hj + c_hj
+//   out_hj = (sum_i softmax(scores_hj)_i LN_kv(x_i)) Wv_h^T + bv_h
+// (the weights sum to 1, so the value bias comes out of the sum): two GEMMs
+// of H*M rows over the Np normalised points and an [M, d] x [d, d_head]
+// product per head, instead of the [Np, 2d] key/value projection and the
+// per-head attention products. Same predicate as fold_vx_attention.
+bool fold_point_attention(const ModelConfig& c) { return fold_vx_attention(c); }
+
+// [sin(x B^T), cos(x B^T), x] for m rows of x [m, 6], with Bt = B^T [6, F]
+// (B [F, 6], 2 pi folded in). Output rows at stride out_stride >= 2 F + 6
+// (0: 2 F + 6).
+void fourier6(const float* Bt, int F, const float* X, float* out, size_t m, size_t out_stride = 0) {
+  const size_t w = out_stride ? out_stride : 2 * F + 6;
+  k::sincos_features(Bt, 6, static_cast<size_t>(F), X, m, out, w);
+  for (size_t i = 0; i < m; ++i) std::memcpy(out + i * w + 2 * F, X + i * 6, 6 * sizeof(float));
+}
+
+// B [F, 6] as B^T [6, F] (sincos_features' layout).
+std::vector<float> transpose_f6(const float* B, int F) {
+  std::vector<float> t(6 * static_cast<size_t>(F));
+  for (int f = 0; f < F; ++f)
+    for (int c = 0; c < 6; ++c) t[static_cast<size_t>(c) * F + f] = B[f * 6 + c];
+  return t;
+}
+
+}  // namespace
+
+// Every buffer of a Session. Vectors grow in encode() to the largest part seen
+// and are never resized in a decode step.
+struct Session::Buffers {
+  // per part (rows = vertices, points or latents)
+  std::vector<float> vx, feat, p, sage_a, sage_b, agg, y2, cat, h;
+  std::vector<float> rn, rq, ratt, rtmp, rhid, memn, memkv;  // block scratch, rows_max rows
+  std::vector<float> X, lat, Z, Zn;
+  std::vector<float> cand, keys;
+  AttnScratch ws;
+  // folded vx attention (fold_vx_attention): per vx layer and head, Wq_h^T
+  // and Wout[:, h] as [d, d_head], packed (built with the Session); per part,
+  // the folded score matrix [H*M, d] and bias [H*M], the folded output matrix
+  // [d, H*M], and the scores of every vertex [N, H*M]
+  std::vector<k::PackedMatrix> vx_wqt_p, vx_wo_p;  // per (layer, head)
+  // per part: A^T and U^T as f32 column panels (gemm_panels right-hand sides)
+  std::vector<float> vx_kh, vx_a, vx_ab, vx_ut, vx_s, vx_at_p, vx_ut_p;
+  // EncoderMath::kBF16: A^T [d, H*M] row-major, and A^T, U^T as bf16 pairs
+  std::vector<float> vx_at;
+  std::vector<k::bf16> vx_at_q, vx_ut_q;
+  // folded point cross-attention (fold_point_attention): the folded score
+  // matrix [H*M, d] and bias [H*M] (built with the Session); per part, the
+  // normalised points as column panels [ceil(d / 64), Np, 64], the scores
+  // [H*M, Np] and the weighted point sums [H*M, d]
+  // [Np, H*M] (scores transposed, as gemm_packed gives them); pt_a packed
+  // and the value rows Wv_h [d_head, d] of kv packed per head
+  std::vector<float> pt_a, pt_ab, pt_memp, pt_s, pt_st, pt_pv;
+  std::vector<k::bf16> pt_memq;  // memn as bf16 pairs (EncoderMath::kBF16)
+  k::PackedMatrix pt_a_p;
+  std::vector<k::PackedMatrix> pt_wv_p;
+  // per decoder layer and head: cross-attention keys transposed [d_head, M]
+  // and values [M, d_head] of the shape tokens
+  std::vector<float> cross_kt, cross_v;
+  std::vector<float> vert_bt, point_bt;  // the Fourier matrices transposed, [6, F]
+  std::vector<float> scores;
+  std::vector<uint32_t> offsets, indices;
+  // decode mask
+  std::vector<int> twin;          // ring slot of the reverse edge (-1 if none)
+  std::vector<uint8_t> used;      // per ring slot: edge emitted
+  std::vector<int> free_deg;      // per vertex: incident edges not yet emitted
+  std::vector<uint32_t> allowed;  // N + 2
+  std::vector<float> logits;      // N + 2
+  std::vector<float> cue_bonus;   // N + 2 (cue models)
+  // per step
+  std::vector<float> x, xn, qkv, att, tmp, hid, q, qout;
+  std::vector<float> ktcache;  // [L, H] key panels of key_panels_floats(t_cap, d_head) (gemv_panels)
+  std::vector<float> vcache;   // [L, H, t_cap, d_head]
+  std::vector<float> rope_cos, rope_sin;  // [t_cap, d_head / 2]
+};
+
+Session::Session(const Model& model, int t_max)
+    : model_(model), cfg_(model.config()), t_cap_(t_max > 0 ? t_max : model.config().t_max),
+      b_(std::make_unique<Buffers>()) {
+  const ModelConfig& c = cfg_;
+  const size_t d = c.d;
+  b_->x.resize(d);
+  b_->xn.resize(d);
+  b_->qkv.resize(3 * d);
+  b_->att.resize(d);
+  b_->tmp.resize(d);
+  b_->hid.resize(static_cast<size_t>(c.ffn_mult) * d);
+  b_->q.resize(d);
+  b_->qout.resize(d);
+  b_->ktcache.resize(static_cast<size_t>(c.n_dec_layers) * c.n_heads * key_panels_floats(t_cap_, c.d_head));
+  b_->vcache.resize(static_cast<size_t>(c.n_dec_layers) * t_cap_ * d);
+  b_->rope_cos.resize(static_cast<size_t>(t_cap_) * (c.d_head / 2));
+  b_->rope_sin.resize(static_cast<size_t>(t_cap_) * (c.d_head / 2));
+  k::rope_table(t_cap_, c.d_head, b_->rope_cos.data(), b_->rope_sin.data(), c.rope_base);
+  if (c.cues || c.vert_cues) cues_ = std::make_unique<Cues>(model);
+  b_->vert_bt = transpose_f6(model.weights().vert_fourier_B, c.fourier_v);
+  b_->point_bt = transpose_f6(model.weights().point_fourier_B, c.fourier_p);
+  b_->cross_kt.resize(static_cast<size_t>(c.n_dec_layers) * c.n_latents * d);
+  b_->cross_v.resize(static_cast<size_t>(c.n_dec_layers) * c.n_latents * d);
+  if (fold_vx_attention(c)) {
+    const ModelWeights& w = model.weights();
+    const size_t dh = c.d_head, H = c.n_heads, L = w.vx.size();
+    std::vector<float> qt(d * dh), wo(d * dh);
+    for (size_t l = 0; l < L; ++l)
+      for (size_t h = 0; h < H; ++h) {
+        for (size_t i = 0; i < d; ++i)
+          for (size_t cc = 0; cc < dh; ++cc) {
+            qt[i * dh + cc] = weight_at(w.vx[l].q, h * dh + cc, i);
+            wo[i * dh + cc] = weight_at(w.vx[l].out, i, h * dh + cc);
+          }
+        b_->vx_wqt_p.push_back(k::PackedMatrix::pack(qt.data(), d, dh));
+        b_->vx_wo_p.push_back(k::PackedMatrix::pack(wo.data(), d, dh));
+      }
+    const size_t HM = H * c.n_latents;
+    b_->vx_kh.resize(c.n_latents * dh);
+    b_->vx_a.resize(HM * d);
+    b_->vx_ab.resize(HM);
+    b_->vx_ut.resize(d * HM);  // [M, d] (f32), [H*M, d] (bf16)
+    if (model.encoder_math() == EncoderMath::kBF16) {
+      b_->vx_at.resize(d * HM);
+      b_->vx_at_q.resize(k::pairs_elems(HM, d));
+      b_->vx_ut_q.resize(k::pairs_elems(d, HM));
+    } else {
+      b_->vx_at_p.resize(panels_floats(HM, d));
+      b_->vx_ut_p.resize(panels_floats(d, HM));
+    }
+  }
+  if (fold_point_attention(c)) {
+    const ModelWeights& w = model.weights();
+    const size_t dh = c.d_head, H = c.n_heads, M = c.n_latents, HM = H * M;
+    const AttnBlockW& W = w.pt_cross;
+    std::vector<float> ln(M * d), q(M * d);
+    layer_norm_rows(W.ln_q, c.ln_eps, w.latents, ln.data(), M, d);
+    linear(W.q, ln.data(), q.data(), M);
+    const double scale = 1.0 / std::sqrt(static_cast<double>(dh));
+    b_->pt_a.assign(HM * d, 0.0f);
+    b_->pt_ab.assign(HM, 0.0f);
+    std::vector<double> acc(d);
+    for (size_t h = 0; h < H; ++h)
+      for (size_t j = 0; j < M; ++j) {
+        std::fill(acc.begin(), acc.end(), 0.0);
+        double cb = 0.0;
+        for (size_t cc = 0; cc < dh; ++cc) {
+          const double qv = q[j * d + h * dh + cc];
+          const size_t r = h * dh + cc;  // key row r of kv [2d, d]
+          for (size_t i = 0; i < d; ++i) acc[i] += qv * weight_at(W.kv, r, i);
+          if (W.kv.b) cb += qv * W.kv.b[r];
+        }
+        float* row = b_->pt_a.data() + (h * M + j) * d;
+        for (size_t i = 0; i < d; ++i) row[i] = static_cast<float>(scale * acc[i]);
+        b_->pt_ab[h * M + j] = static_cast<float>(scale * cb);
+      }
+    b_->pt_a_p = k::PackedMatrix::pack(b_->pt_a.data(), HM, d);
+    for (size_t h = 0; h < H; ++h) {
+      const size_t r0 = d + h * dh;  // Wv_h: rows r0 .. r0 + d_head of kv [2d, d]
+      b_->pt_wv_p.push_back(W.kv.w16 ? k::PackedMatrix::pack(as_bf16(W.kv.w16 + r0 * d), dh, d)
+                                     : k::PackedMatrix::pack(W.kv.w32 + r0 * d, dh, d));
+    }
+  }
+  b_->scores.resize(std::max<size_t>({static_cast<size_t>(t_cap_), static_cast<size_t>(c.n_latents),
+                                      static_cast<size_t>(c.n_points)}));
+}
+
+Session::~Session() = default;
+
+std::span<const float> Session::candidates() const {
+  return {b_->cand.data(), static_cast<size_t>(n_ + 2) * cfg_.d};
+}
+std::span<const float> Session::keys() const { return {b_->keys.data(), static_cast<size_t>(n_ + 2) * cfg_.d}; }
+std::span<const float> Session::shape_tokens() const {
+  return {b_->Z.data(), static_cast<size_t>(cfg_.n_latents) * cfg_.d};
+}
+
+// ---------------------------------------------------------------------------
+// Encoder (SeamModel.encode)
+
+void Session::encode(const PartInput& in) {
+  const ModelConfig& c = cfg_;
+  const ModelWeights& w = model_.weights();
+  Buffers& B = *b_;
+  const int N = in.n_vertices;
+  if (N <= 0) throw Error(ErrorCode::kInvalidArgument, "encode: a part needs at least one vertex");
+  if (in.n_points != c.n_points)
+    throw Error(ErrorCode::kInvalidArgument, "encode: " + std::to_string(in.n_points) +
+                                                 " surface points given, the model takes " +
+                                                 std::to_string(c.n_points));
+  const int E = in.ring_offsets[N];
+  if (in.ring_offsets[0] != 0 || E < 0)
+    throw Error(ErrorCode::kInvalidArgument, "encode: malformed 1-ring offsets");
+  for (int v = 0; v < N; ++v)
+    if (in.ring_offsets[v + 1] < in.ring_offsets[v])
+      throw Error(ErrorCode::kInvalidArgument, "encode: 1-ring offsets decrease at vertex " + std::to_string(v));
+  for (int e = 0; e < E; ++e)
+    if (in.ring[e] < 0 || in.ring[e] >= N)
+      throw Error(ErrorCode::kInvalidArgument, "encode: 1-ring index out of range");
+  if (cues_) {
+    if (in.faces == nullptr || in.n_faces <= 0)
+      throw Error(ErrorCode::kInvalidArgument,
+                  std::string("encode: this model has ") +
+                      (c.cues ? "the pointer cue bonus (pointer.cues = 1)" : "vertex crease features (vertex.cues = 1)") +
+                      " and needs the part's faces (PartInput::faces, n_faces)");
+    for (int i = 0; i < 3 * in.n_faces; ++i)
+      if (in.faces[i] < 0 || in.faces[i] >= N)
+        throw Error(ErrorCode::kInvalidArgument, "encode: face vertex index out of range");
+  }
+  n_ = N;
+  const bool bf16 = model_.encoder_math() == EncoderMath::kBF16;
+  auto enc_linear = [bf16](const Linear& L, const float* X, float* Y, size_t m) { linear(L, X, Y, m, bf16); };
+  const size_t d = c.d, Np = c.n_points, M = c.n_latents, Nz = N;
+  const size_t rows = std::max({Nz, Np, M});
+  size_t wmax = c.d_p;
+  for (int wl : c.sage_widths) wmax = std::max<size_t>(wmax, wl);
+  const size_t w_last = c.sage_widths.empty() ? c.d_p : c.sage_widths.back();
+  // vertex features: Fourier (2 F_v + 6), then the crease features (vertex.cues)
+  const size_t fvw = 2 * c.fourier_v + 6 + (c.vert_cues ? kVertexCueFeatures : 0), fpw = 2 * c.fourier_p + 6;
+  grow(B.rn, rows * d);
+  grow(B.rq, rows * d);
+  grow(B.ratt, rows * d);
+  grow(B.rtmp, rows * d);
+  grow(B.rhid, rows * c.ffn_mult * d);
+  grow(B.memn, std::max(Np, M) * d);
+  grow(B.memkv, std::max(Np * 2 * d, M * 3 * d));  // cross K|V or self Q|K|V
+
+  // CSR as the kernels take it; twin slots for the edge mask.
+  B.offsets.resize(N + 1);
+  B.indices.resize(E);
+  for (int v = 0; v <= N; ++v) B.offsets[v] = in.ring_offsets[v];
+  for (int e = 0; e < E; ++e) B.indices[e] = in.ring[e];
+  B.twin.assign(E, -1);
+  for (int v = 0; v < N; ++v)
+    for (int s = in.ring_offsets[v]; s < in.ring_offsets[v + 1]; ++s) {
+      const int u = in.ring[s];
+      for (int t = in.ring_offsets[u]; t < in.ring_offsets[u + 1]; ++t)
+        if (in.ring[t] == v) { B.twin[s] = t; break; }
+    }
+  B.used.assign(E, 0);
+  B.free_deg.assign(N, 0);
+  if (cues_) cues_->build(N, B.offsets.data(), B.indices.data(), in.positions, in.faces, in.n_faces);
+  B.allowed.resize(N + 2);
+  B.logits.resize(N + 2);
+  if (c.cues) B.cue_bonus.resize(N + 2);
+
+  // --- vertex stream: Fourier -> MLP -> GraphSAGE -> fuse (encode_vertices)
+  float* vx = grow(B.vx, N * 6);
+  for (int v = 0; v < N; ++v) {
+    std::memcpy(vx + v * 6, in.positions + v * 3, 3 * sizeof(float));
+    std::memcpy(vx + v * 6 + 3, in.normals + v * 3, 3 * sizeof(float));
+  }
+  float* feat = grow(B.feat, std::max<size_t>(N * fvw, Np * fpw));
+  fourier6(B.vert_bt.data(), c.fourier_v, vx, feat, N, fvw);
+  if (c.vert_cues)
+    for (int v = 0; v < N; ++v) cues_->vertex_features(v, feat + v * fvw + 2 * c.fourier_v + 6);
+  trace("vert_fourier", feat, N, fvw);
+  float* hid = B.rhid.data();
+  enc_linear(w.vert_mlp1, feat, hid, N);
+  k::gelu(hid, hid, N * c.d_p);
+  float* p = grow(B.p, N * c.d_p);
+  enc_linear(w.vert_mlp2, hid, p, N);
+  trace("p", p, N, c.d_p);
+  const float* hcur = p;
+  size_t wcur = c.d_p;
+  float* sa = grow(B.sage_a, N * wmax);
+  float* sb = grow(B.sage_b, N * wmax);
+  float* agg = grow(B.agg, N * wmax);
+  float* y2 = grow(B.y2, N * wmax);
+  for (size_t l = 0; l < w.sage.size(); ++l) {
+    const SageLayerW& S = w.sage[l];
+    float* out = (l % 2 == 0) ? sa : sb;
+    const size_t wo = S.w_self.out;
+    k::sage_mean(hcur, B.offsets.data(), B.indices.data(), agg, N, wcur);
+    enc_linear(S.w_self, hcur, out, N);
+    enc_linear(S.w_neigh, agg, y2, N);
+    k::add(out, y2, out, N * wo);
+    k::silu(out, out, N * wo);
+    layer_norm_rows(S.ln, c.ln_eps, out, out, N, wo);
+    trace("sage." + std::to_string(l), out, N, wo);
+    hcur = out;
+    wcur = wo;
+  }
+  float* cat = grow(B.cat, N * (w_last + c.d_p));
+  for (int v = 0; v < N; ++v) {
+    std::memcpy(cat + v * (w_last + c.d_p), hcur + v * w_last, w_last * sizeof(float));
+    std::memcpy(cat + v * (w_last + c.d_p) + w_last, p + v * c.d_p, c.d_p * sizeof(float));
+  }
+  float* h = grow(B.h, N * d);
+  enc_linear(w.fuse, cat, h, N);
+  trace("h_fused", h, N, d);
+
+  // --- shape stream: points -> Fourier -> Linear -> Perceiver (encode_shape)
+  fourier6(B.point_bt.data(), c.fourier_p, in.points, feat, Np);
+  float* X = grow(B.X, Np * d);
+  enc_linear(w.point_in, feat, X, Np);
+  trace("point_tokens", X, Np, d);
+  float* lat = grow(B.lat, M * d);
+  std::memcpy(lat, w.latents, M * d * sizeof(float));
+
+  // x <- x + CrossAttn(LN_q(x), LN_kv(mem)); x <- x + FFN(LN(x))   (CrossBlock)
+  auto cross_block = [&](const AttnBlockW& W, float* x, size_t m, const float* mem, size_t n_mem) {
+    layer_norm_rows(W.ln_kv, c.ln_eps, mem, B.memn.data(), n_mem, d);
+    enc_linear(W.kv, B.memn.data(), B.memkv.data(), n_mem);
+    layer_norm_rows(W.ln_q, c.ln_eps, x, B.rn.data(), m, d);
+    enc_linear(W.q, B.rn.data(), B.rq.data(), m);
+    attention_rows(B.rq.data(), d, m, B.memkv.data(), B.memkv.data() + d, 2 * d, n_mem, c.n_heads, c.d_head,
+                   B.ratt.data(), d, B.ws);
+    enc_linear(W.out, B.ratt.data(), B.rtmp.data(), m);
+    k::add(x, B.rtmp.data(), x, m * d);
+  };
+  auto ffn_block = [&](const AttnBlockW& W, float* x, size_t m) {
+    layer_norm_rows(W.ln_ffn, c.ln_eps, x, B.rn.data(), m, d);
+    enc_linear(W.fc1, B.rn.data(), B.rhid.data(), m);
+    k::gelu(B.rhid.data(), B.rhid.data(), m * c.ffn_mult * d);
+    enc_linear(W.fc2, B.rhid.data(), B.rtmp.data(), m);
+    k::add(x, B.rtmp.data(), x, m * d);
+  };
+  // The folded point cross block (fold_point_attention) on the latents.
+  auto folded_point_block = [&](float* x) {
+    const AttnBlockW& W = w.pt_cross;
+    const size_t H = c.n_heads, dh = c.d_head, HM = H * M;
+    float* memn = B.memn.data();
+    layer_norm_rows(W.ln_kv, c.ln_eps, X, memn, Np, d);
+    // memn as the right-hand side of pv = softmax(S) memn: its column panels
+    // (the PackedMatrix f32 layout of memn^T), one row piece at a time, or
+    // their bf16 pairs (EncoderMath::kBF16)
+    const size_t panels = (d + kKeyPanel - 1) / kKeyPanel;
+    float* memp = nullptr;
+    k::bf16* memq = nullptr;
+    if (bf16) {
+      memq = grow(B.pt_memq, k::pairs_elems(d, Np));
+      k::pack_pairs_t(memn, Np, d, memq);
+    } else {
+      memp = grow(B.pt_memp, panels * Np * kKeyPanel);
+      for (size_t j = 0; j < panels; ++j) {
+        const size_t c0 = j * kKeyPanel, w = std::min(kKeyPanel, d - c0);
+        for (size_t i = 0; i < Np; ++i)
+          std::memcpy(memp + (j * Np + i) * kKeyPanel, memn + i * d + c0, w * sizeof(float));
+      }
+    }
+    // S^T = memn pt_a^T [Np, H*M] (each score the same p-ascending sum as
+    // S = pt_a memn^T), then S row by row with the bias, softmax per row
+    float* St = grow(B.pt_st, Np * HM);
+    if (bf16) k::gemm_packed_bf16(memn, B.pt_a_p, nullptr, St, Np);
+    else k::gemm_packed(memn, B.pt_a_p, nullptr, St, Np);
+    float* S = grow(B.pt_s, HM * Np);
+    for (size_t r = 0; r < HM; ++r) {
+      float* row = S + r * Np;
+      const float cb = B.pt_ab[r];
+      for (size_t i = 0; i < Np; ++i) row[i] = St[i * HM + r] + cb;
+      k::softmax(row, Np);
+    }
+    float* pv = grow(B.pt_pv, HM * d);
+    if (bf16) k::gemm_pairs(S, memq, d, Np, nullptr, pv, HM);
+    else k::gemm_panels(S, memp, d, Np, nullptr, pv, HM);
+    // out_h = Pv_h Wv_h^T + bv_h: Wv_h is rows d + h d_head .. of kv [2d, d]
+    float* oh = B.rq.data();
+    for (size_t hd = 0; hd < H; ++hd) {
+      const size_t r0 = d + hd * dh;
+      const float* bv = W.kv.b ? W.kv.b + r0 : nullptr;
+      if (bf16) k::gemm_packed_bf16(pv + hd * M * d, B.pt_wv_p[hd], bv, oh, M);
+      else k::gemm_packed(pv + hd * M * d, B.pt_wv_p[hd], bv, oh, M);
+      for (size_t j = 0; j < M; ++j) std::memcpy(B.ratt.data() + j * d + hd * dh, oh + j * dh, dh * sizeof(float));
+    }
+    enc_linear(W.out, B.ratt.data(), B.rtmp.data(), M);
+    k::add(x, B.rtmp.data(), x, M * d);
+  };
+  if (fold_point_attention(c)) folded_point_block(lat);
+  else cross_block(w.pt_cross, lat, M, X, Np);
+  ffn_block(w.pt_cross, lat, M);
+  for (const AttnBlockW& S : w.pt_self) {  // SelfBlock: no mask, no RoPE
+    layer_norm_rows(S.ln_q, c.ln_eps, lat, B.rn.data(), M, d);
+    enc_linear(S.qkv, B.rn.data(), B.memkv.data(), M);  // [M, 3d]
+    attention_rows(B.memkv.data(), 3 * d, M, B.memkv.data() + d, B.memkv.data() + 2 * d, 3 * d, M, c.n_heads,
+                   c.d_head, B.ratt.data(), d, B.ws);
+    enc_linear(S.out, B.ratt.data(), B.rtmp.data(), M);
+    k::add(lat, B.rtmp.data(), lat, M * d);
+    ffn_block(S, lat, M);
+  }
+  float* Z = grow(B.Z, M * d);
+  layer_norm_rows(w.pt_ln_out, c.ln_eps, lat, Z, M, d);
+  trace("Z", Z, M, d);
+
+  // --- fusion: shape -> vertex cross blocks, then LN (SeamModel.encode)
+  const bool fold = fold_vx_attention(c);
+  const size_t H = c.n_heads, dh = c.d_head, HM = H * M;
+  float* S = fold ? grow(B.vx_s, Nz * HM) : nullptr;
+  // The folded cross block (fold_vx_attention) of vx layer l on h [N, d].
+  auto folded_cross_block = [&](size_t l, float* x, size_t m) {
+    const AttnBlockW& W = w.vx[l];
+    const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(dh)));
+    layer_norm_rows(W.ln_kv, c.ln_eps, Z, B.memn.data(), M, d);
+    enc_linear(W.kv, B.memn.data(), B.memkv.data(), M);  // [M, 2d]: K | V
+    const float* kv = B.memkv.data();
+    float* kh = B.vx_kh.data();
+    float* A = B.vx_a.data();
+    float* ab = B.vx_ab.data();
+    float* ut = B.vx_ut.data();
+    float* at_p = B.vx_at_p.data();  // A [H*M, d] as panels of A^T
+    float* ut_p = B.vx_ut_p.data();  // U [d, H*M] as panels of U^T
+    for (size_t hd = 0; hd < H; ++hd) {
+      // A rows (h, j) = s K_h[j] Wq_h; ab = s K_h bq_h
+      for (size_t j = 0; j < M; ++j) std::memcpy(kh + j * dh, kv + j * 2 * d + hd * dh, dh * sizeof(float));
+      if (bf16) k::gemm_packed_bf16(kh, B.vx_wqt_p[l * H + hd], nullptr, A + hd * M * d, M);
+      else k::gemm_packed(kh, B.vx_wqt_p[l * H + hd], nullptr, A + hd * M * d, M);
+      for (size_t j = 0; j < M; ++j) {
+        float* row = A + (hd * M + j) * d;
+        for (size_t i = 0; i < d; ++i) row[i] *= scale;
+        ab[hd * M + j] = W.q.b ? scale * k::dot(kh + j * dh, W.q.b + hd * dh, dh) : 0.0f;
+      }
+      // U[:, (h, j)] = Wout_h V_h[j], as U_h^T [M, d] = V_h Wout_h^T: rows
+      // (h, j) of U^T, copied into its column panels
+      for (size_t j = 0; j < M; ++j)
+        std::memcpy(kh + j * dh, kv + j * 2 * d + d + hd * dh, dh * sizeof(float));
+      if (bf16) {  // U^T rows (h, j) for pack_pairs_t
+        k::gemm_packed_bf16(kh, B.vx_wo_p[l * H + hd], nullptr, ut + hd * M * d, M);
+        continue;
+      }
+      k::gemm_packed(kh, B.vx_wo_p[l * H + hd], nullptr, ut, M);
+      for (size_t j = 0; j < M; ++j) {
+        const size_t row = hd * M + j;
+        for (size_t c0 = 0; c0 < d; c0 += kKeyPanel)
+          std::memcpy(ut_p + (c0 / kKeyPanel * HM + row) * kKeyPanel, ut + j * d + c0,
+                      std::min(kKeyPanel, d - c0) * sizeof(float));
+      }
+    }
+    layer_norm_rows(W.ln_q, c.ln_eps, x, B.rn.data(), m, d);
+    if (bf16) {
+      // A^T [d, H*M] and U^T [H*M, d] as bf16 pairs
+      float* at = B.vx_at.data();
+      for (size_t r = 0; r < HM; ++r)
+        for (size_t i = 0; i < d; ++i) at[i * HM + r] = A[r * d + i];
+      k::pack_pairs_t(at, d, HM, B.vx_at_q.data());
+      k::pack_pairs_t(ut, HM, d, B.vx_ut_q.data());
+      k::gemm_pairs(B.rn.data(), B.vx_at_q.data(), HM, d, ab, S, m);
+      for (size_t i = 0; i < m * H; ++i) k::softmax(S + i * M, M);
+      k::gemm_pairs(S, B.vx_ut_q.data(), d, HM, W.out.b, B.rtmp.data(), m);
+    } else {
+      for (size_t r = 0; r < HM; ++r)
+        for (size_t i = 0; i < d; ++i) at_p[(r / kKeyPanel * d + i) * kKeyPanel + r % kKeyPanel] = A[r * d + i];
+      k::gemm_panels(B.rn.data(), at_p, HM, d, ab, S, m);
+      for (size_t i = 0; i < m * H; ++i) k::softmax(S + i * M, M);
+      k::gemm_panels(S, ut_p, d, HM, W.out.b, B.rtmp.data(), m);
+    }
+    k::add(x, B.rtmp.data(), x, m * d);
+  };
+  for (size_t l = 0; l < w.vx.size(); ++l) {
+    if (fold) folded_cross_block(l, h, N);
+    else cross_block(w.vx[l], h, N, Z, M);
+    ffn_block(w.vx[l], h, N);
+    trace("vx." + std::to_string(l), h, N, d);
+  }
+  float* cand = grow(B.cand, (N + 2) * d);
+  std::memcpy(cand, w.special, 2 * d * sizeof(float));
+  layer_norm_rows(w.vert_ln_out, c.ln_eps, h, cand + 2 * d, N, d);
+  trace("cand", cand, N + 2, d);
+  float* keys = grow(B.keys, (N + 2) * d);
+  enc_linear(w.pointer, cand, keys, N + 2);
+  trace("keys", keys, N + 2, d);
+
+  // --- per decoder layer: cross-attention K/V of the shape tokens (prepare)
+  float* Zn = grow(B.Zn, M * d);
+  for (int l = 0; l < c.n_dec_layers; ++l) {
+    layer_norm_rows(w.dec[l].ln_cross_z, c.ln_eps, Z, Zn, M, d);
+    float* kv = B.memkv.data();
+    enc_linear(w.dec[l].cross_kv, Zn, kv, M);  // [M, 2d]: K | V
+    for (int hd = 0; hd < c.n_heads; ++hd) {
+      float* kt = B.cross_kt.data() + (static_cast<size_t>(l) * c.n_heads + hd) * M * dh;
+      float* vh = B.cross_v.data() + (static_cast<size_t>(l) * c.n_heads + hd) * M * dh;
+      for (size_t j = 0; j < M; ++j)
+        for (size_t i = 0; i < dh; ++i) {
+          kt[i * M + j] = kv[j * 2 * d + hd * dh + i];
+          vh[j * dh + i] = kv[j * 2 * d + d + hd * dh + i];
+        }
+    }
+  }
+  mask_reset();
+}
+
+// ---------------------------------------------------------------------------
+// Decoder step (SeamModel.step)
+
+const float* Session::forward(int token, int chain_pos, int pos) {
+  const ModelConfig& c = cfg_;
+  const ModelWeights& w = model_.weights();
+  Buffers& B = *b_;
+  const size_t d = c.d, dh = c.d_head, M = c.n_latents;
+  const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(dh)));
+  float* x = B.x.data();
+  // embed_inputs: start vector, or C[token] + chain_pos[min(k, max - 1)]
+  if (token < 0) {
+    std::memcpy(x, w.start, d * sizeof(float));
+  } else {
+    std::memcpy(x, B.cand.data() + static_cast<size_t>(token) * d, d * sizeof(float));
+    if (chain_pos >= 0) k::add(x, w.chain_pos + std::min(chain_pos, c.chain_pos_max - 1) * d, x, d);
+  }
+  trace("input_embedding", x, 1, d);
+  float* xn = B.xn.data();
+  for (int l = 0; l < c.n_dec_layers; ++l) {
+    const DecoderLayerW& L = w.dec[l];
+    // x <- x + SelfAttn_causal_RoPE(LN(x)); K/V straight into cache slot pos
+    k::layer_norm(x, L.ln_self.gamma, L.ln_self.beta, c.ln_eps, xn, d);
+    linear(L.qkv, xn, B.qkv.data(), 1);
+    float* q = B.qkv.data();
+    k::rope_apply(q, c.n_heads, c.d_head, B.rope_cos.data(), B.rope_sin.data(), pos);
+    k::rope_apply(B.qkv.data() + d, c.n_heads, c.d_head, B.rope_cos.data(), B.rope_sin.data(), pos);
+    for (size_t i = 0; i < d; ++i) q[i] *= scale;  // scores (q / sqrt(d_head)) . k
+    for (int h = 0; h < c.n_heads; ++h) {
+      const size_t lh = static_cast<size_t>(l) * c.n_heads + h;
+      float* kp = B.ktcache.data() + lh * key_panels_floats(t_cap_, dh);  // key panels
+      float* vc = B.vcache.data() + lh * t_cap_ * dh;                      // [t_cap, d_head]
+      const size_t t = static_cast<size_t>(pos);
+      float* kcol = kp + (t / kKeyPanel) * dh * kKeyPanel + t % kKeyPanel;
+      for (size_t i = 0; i < dh; ++i) kcol[i * kKeyPanel] = B.qkv[d + h * dh + i];
+      std::memcpy(vc + t * dh, B.qkv.data() + 2 * d + h * dh, dh * sizeof(float));
+      k::gemv_panels(kp, t + 1, dh, q + h * dh, nullptr, B.scores.data());
+      attend_values(vc, t + 1, c.d_head, B.scores.data(), B.att.data() + h * dh);
+    }
+    linear(L.self_out, B.att.data(), B.tmp.data(), 1);
+    k::add(x, B.tmp.data(), x, d);
+    // x <- x + CrossAttn(LN(x), LN(Z)) with the precomputed K/V
+    k::layer_norm(x, L.ln_cross_q.gamma, L.ln_cross_q.beta, c.ln_eps, xn, d);
+    linear(L.cross_q, xn, B.q.data(), 1);
+    for (size_t i = 0; i < d; ++i) B.q[i] *= scale;
+    for (int h = 0; h < c.n_heads; ++h) {
+      const size_t lh = static_cast<size_t>(l) * c.n_heads + h;
+      attend_head(B.q.data() + h * dh, B.cross_kt.data() + lh * M * dh, M, B.cross_v.data() + lh * M * dh, M,
+                  c.d_head, B.scores.data(), B.att.data() + h * dh);
+    }
+    linear(L.cross_out, B.att.data(), B.tmp.data(), 1);
+    k::add(x, B.tmp.data(), x, d);
+    // x <- x + FFN(LN(x))
+    k::layer_norm(x, L.ln_ffn.gamma, L.ln_ffn.beta, c.ln_eps, xn, d);
+    linear(L.fc1, xn, B.hid.data(), 1);
+    k::gelu(B.hid.data(), B.hid.data(), B.hid.size());
+    linear(L.fc2, B.hid.data(), B.tmp.data(), 1);
+    k::add(x, B.tmp.data(), x, d);
+    if (trace_) trace("dec." + std::to_string(l), x, 1, d);
+  }
+  k::layer_norm(x, w.dec_ln_out.gamma, w.dec_ln_out.beta, c.ln_eps, B.qout.data(), d);
+  trace("q", B.qout.data(), 1, d);
+  return B.qout.data();
+}
+
+void Session::logits(const float* q, const uint32_t* ids, float* out, size_t n) const {
+  k::gather_dot(q, b_->keys.data(), ids, out, n, static_cast<size_t>(n_) + 2, cfg_.d);
+}
+
+void Session::step_logits(const float* q, std::span<const uint32_t> ids, float* out) {
+  logits(q, ids.data(), out, ids.size());
+  if (!cfg_.cues) return;
+  float* bonus = b_->cue_bonus.data();
+  cues_->bonus(q, ids, cur_, prev_, bonus);
+  for (size_t i = 0; i < ids.size(); ++i) out[i] += bonus[i];
+}
+
+void Session::cue_features(std::span<const uint32_t> ids, float* out) {
+  if (!cfg_.cues) throw Error(ErrorCode::kInvalidArgument, "cue_features: the model has no cue bonus (pointer.cues = 0)");
+  cues_->features(ids, cur_, prev_, out);
+}
+
+void Session::cue_bonus(const float* q, std::span<const uint32_t> ids, float* out) {
+  if (!cfg_.cues) throw Error(ErrorCode::kInvalidArgument, "cue_bonus: the model has no cue bonus (pointer.cues = 0)");
+  cues_->bonus(q, ids, cur_, prev_, out);
+}
+
+// ---------------------------------------------------------------------------
+// Decode mask (trainer/masks.py MaskState)
+
+void Session::mask_reset() {
+  Buffers& B = *b_;
+  for (int v = 0; v < n_; ++v) B.free_deg[v] = static_cast<int>(B.offsets[v + 1] - B.offsets[v]);
+  std::fill(B.used.begin(), B.used.end(), 0);
+  if (cues_) cues_->reset();
+  cur_ = prev_ = chain_pos_ = -1;
+  ended_ = false;
+}
+
+std::span<const uint32_t> Session::mask_allowed() {
+  Buffers& B = *b_;
+  uint32_t* ids = B.allowed.data();
+  size_t n = 0;
+  if (ended_) return {ids, 0};
+  if (cur_ < 0) {  // chain start: [EOS] + every vertex with an un-emitted edge
+    ids[n++] = static_cast<uint32_t>(kEOS);
+    for (int v = 0; v < n_; ++v)
+      if (B.free_deg[v] > 0) ids[n++] = static_cast<uint32_t>(v) + static_cast<uint32_t>(kVertexToken);
+    return {ids, n};
+  }
+  if (chain_pos_ > 0) {  // a chain has at least one edge: no [EOC]/[EOS] after its first vertex
+    ids[n++] = static_cast<uint32_t>(kEOC);
+    ids[n++] = static_cast<uint32_t>(kEOS);
+  }
+  const size_t first = n;
+  for (uint32_t s = B.offsets[cur_]; s < B.offsets[cur_ + 1]; ++s) {
+    const int w = static_cast<int>(B.indices[s]);
+    if (w == prev_ || B.used[s]) continue;
+    // insertion in ascending order (a 1-ring has ~6 entries)
+    uint32_t id = static_cast<uint32_t>(w) + static_cast<uint32_t>(kVertexToken);
+    size_t i = n++;
+    while (i > first && ids[i - 1] > id) { ids[i] = ids[i - 1]; --i; }
+    ids[i] = id;
+  }
+  return {ids, n};
+}
+
+void Session::mask_push(int token) {
+  Buffers& B = *b_;
+  if (token == kEOS) {
+    ended_ = true;
+    cur_ = prev_ = chain_pos_ = -1;
+    return;
+  }
+  if (token == kEOC) {
+    cur_ = prev_ = chain_pos_ = -1;
+    return;
+  }
+  const int v = token - kVertexToken;
+  if (cur_ >= 0) {
+    for (uint32_t s = B.offsets[cur_]; s < B.offsets[cur_ + 1]; ++s) {
+      if (static_cast<int>(B.indices[s]) != v) continue;
+      if (!B.used[s]) {
+        if (cues_) cues_->on_edge(cur_, v, s);  // CueState.push: first emission only
+        B.used[s] = 1;
+        if (B.twin[s] >= 0) B.used[B.twin[s]] = 1;
+        --B.free_deg[cur_];
+        --B.free_deg[v];
+      }
+      break;
+    }
+  }
+  prev_ = cur_;
+  cur_ = v;
+  ++chain_pos_;
+}
+
+// ---------------------------------------------------------------------------
+// Sampling (trainer/sampler.py generate, trainer/SAMPLING.md)
+
+size_t argmax_first(const float* logits, size_t n) {
+  size_t bi = 0;
+  for (size_t i = 1; i < n; ++i)
+    if (logits[i] > logits[bi]) bi = i;
+  return bi;
+}
+
+size_t draw_categorical(const float* logits, size_t n, double temperature, double u01) {
+  double m = -HUGE_VAL;
+  for (size_t i = 0; i < n; ++i) m = std::max(m, static_cast<double>(logits[i]) / temperature);
+  double S = 0.0;
+  for (size_t i = 0; i < n; ++i) S += std::exp(static_cast<double>(logits[i]) / temperature - m);
+  const double target = u01 * S;
+  double acc = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    acc += std::exp(static_cast<double>(logits[i]) / temperature - m);
+    if (target < acc) return i;
+  }
+  return n - 1;
+}
+
+size_t draw_grouped(const uint32_t* ids, const float* logits, size_t n, double temperature,
+                    double u01, bool greedy, double eoc_bias, double eos_bias) {
+  auto z = [&](size_t i) {
+    double v = static_cast<double>(logits[i]);
+    if (ids[i] == static_cast<uint32_t>(kEOC)) v += eoc_bias;
+    else if (ids[i] == static_cast<uint32_t>(kEOS)) v += eos_bias;
+    return v;
+  };
+  double m = -HUGE_VAL;
+  for (size_t i = 0; i < n; ++i) m = std::max(m, z(i));
+  // groups: each leading special token alone, then all vertices [nv, n);
+  // one exp per candidate for the total and the vertex mass (the same sums)
+  size_t nv = 0;
+  while (nv < n && ids[nv] < static_cast<uint32_t>(kVertexToken)) ++nv;
+  double tot = 0.0, mv = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    const double e = std::exp(z(i) - m);
+    tot += e;
+    if (i >= nv) mv += e;
+  }
+  double mass[3];
+  size_t lo[3], hi[3], ng = 0;
+  for (size_t i = 0; i < nv && ng < 2; ++i) {
+    mass[ng] = std::exp(z(i) - m) / tot;
+    lo[ng] = i;
+    hi[ng] = i + 1;
+    ++ng;
+  }
+  if (nv < n) {
+    mass[ng] = mv / tot;
+    lo[ng] = nv;
+    hi[ng] = n;
+    ++ng;
+  }
+  size_t g = 0;
+  if (greedy) {
+    for (size_t j = 1; j < ng; ++j)
+      if (mass[j] > mass[g]) g = j;
+    return lo[g] + argmax_first(logits + lo[g], hi[g] - lo[g]);
+  }
+  double w[3], S = 0.0;
+  for (size_t j = 0; j < ng; ++j) {
+    w[j] = mass[j] > 0 ? std::exp(std::log(mass[j]) / temperature) : 0.0;
+    S += w[j];
+  }
+  const double target = u01 * S;
+  double acc = 0.0;
+  g = ng - 1;
+  for (size_t j = 0; j < ng; ++j) {
+    if (target < acc + w[j]) {
+      g = j;
+      break;
+    }
+    acc += w[j];
+  }
+  if (hi[g] - lo[g] == 1) return lo[g];
+  double u2 = w[g] > 0 ? (target - acc) / w[g] : 0.0;
+  u2 = std::min(std::max(u2, 0.0), std::nextafter(1.0, 0.0));
+  return lo[g] + draw_categorical(logits + lo[g], hi[g] - lo[g], temperature, u2);
+}
+
+DecodeResult Session::decode(const DecodeOptions& opt) {
+  const int t_max = opt.t_max > 0 ? opt.t_max : cfg_.t_max;
+  if (t_max > t_cap_)
+    throw Error(ErrorCode::kInvalidArgument, "decode: t_max " + std::to_string(t_max) +
+                                                 " exceeds the session's KV cache of " + std::to_string(t_cap_));
+  if (!opt.greedy && !(opt.temperature > 0))
+    throw Error(ErrorCode::kInvalidArgument, "decode: temperature must be > 0 (or use greedy)");
+  DecodeResult r;
+  r.tokens.reserve(t_max);
+  mask_reset();
+  Pcg32 rng(opt.seed, kDecodeStream);
+  float* lg = b_->logits.data();
+  int in_tok = -1, in_pos = -1;
+  for (int t = 0; t < t_max; ++t) {
+    const float* q = forward(in_tok, in_pos, t);
+    const std::span<const uint32_t> ids = mask_allowed();
+    step_logits(q, ids, lg);
+    size_t i;
+    if (cfg_.group_stop) {
+      const double u = opt.greedy ? 0.0 : rng.next_double();
+      i = draw_grouped(ids.data(), lg, ids.size(), opt.temperature, u, opt.greedy, cfg_.eoc_bias,
+                       cfg_.eos_bias);
+    } else {
+      i = opt.greedy ? argmax_first(lg, ids.size())
+                     : draw_categorical(lg, ids.size(), opt.temperature, rng.next_double());
+    }
+    const int tok = static_cast<int>(ids[i]);
+    r.tokens.push_back(tok);
+    mask_push(tok);
+    if (tok == kEOS) break;
+    in_tok = tok;
+    in_pos = tok >= kVertexToken ? chain_pos_ : -1;
+  }
+  r.hit_t_max = !r.tokens.empty() && r.tokens.back() != kEOS &&
+                static_cast<int>(r.tokens.size()) >= t_max;
+  return r;
+}
+
+}  // namespace seamgen
