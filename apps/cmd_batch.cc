@@ -166,8 +166,19 @@ std::vector<Item> read_list(const fs::path& list) {
   return items;
 }
 
+// The suffixes of an input's outputs: glTF in, glTF out (same container)
+// plus a report; no seams JSON (its vertex ids would name one mesh of a
+// multi-mesh asset). Otherwise OBJ, seams JSON, report.
+std::vector<std::string> output_suffixes(const std::string& input) {
+  if (api::is_gltf_path(input)) return {api::is_glb_path(input) ? ".glb" : ".gltf", ".report.json"};
+  return {".obj", ".seams.json", ".report.json"};
+}
+
 // Output stems: the relative path without its extension, or with it where
-// two inputs would share one stem.
+// two inputs would share one stem; then, where an output name is still
+// taken by another input's output (a.obj and a.obj.obj, or names that differ
+// only in case), "~2", "~3", ... is appended until every output file of the
+// run is distinct. Deterministic: items are in sorted order.
 void assign_stems(std::vector<Item>& items) {
   std::map<std::string, int> uses;
   auto stem_of = [](const std::string& rel) {
@@ -176,6 +187,35 @@ void assign_stems(std::vector<Item>& items) {
   };
   for (const Item& it : items) ++uses[lower(stem_of(it.rel))];
   for (Item& it : items) it.stem = uses[lower(stem_of(it.rel))] > 1 ? it.rel : stem_of(it.rel);
+  std::set<std::string> taken;
+  auto names = [](const std::string& stem, const std::string& input) {
+    std::vector<std::string> n;
+    for (const std::string& suf : output_suffixes(input)) n.push_back(lower(stem + suf));
+    return n;
+  };
+  for (const Item& it : items)  // the plain names first: they keep them
+    for (const std::string& n : names(it.stem, it.input)) taken.insert(n);
+  std::set<std::string> owned;
+  for (Item& it : items) {
+    auto free = [&](const std::string& stem) {
+      for (const std::string& n : names(stem, it.input))
+        if (owned.count(n)) return false;
+      return true;
+    };
+    if (!free(it.stem)) {
+      std::string base = it.stem;
+      for (int k = 2;; ++k) {
+        std::string cand = base + "~" + std::to_string(k);
+        bool ok = free(cand);
+        for (const std::string& n : names(cand, it.input)) ok = ok && !taken.count(n);
+        if (ok) {
+          it.stem = cand;
+          break;
+        }
+      }
+    }
+    for (const std::string& n : names(it.stem, it.input)) owned.insert(n);
+  }
 }
 
 std::string num(double x) {  // shortest text that reads back as x
@@ -333,6 +373,19 @@ void run_batch(BatchArgs a) {
                                                           : ": the list names no files"));
   std::sort(items.begin(), items.end(), [](const Item& x, const Item& y) { return x.rel < y.rel; });
   assign_stems(items);
+  // No output may be an input (batch DIR --out DIR, or a list naming files
+  // inside --out): refused before anything is written or removed.
+  {
+    FileSet inputs;
+    for (const Item& it : items) inputs.add(it.input);
+    for (const Item& it : items)
+      for (const std::string& suf : output_suffixes(it.input)) {
+        const std::string o = (out / (it.stem + suf)).string();
+        if (inputs.contains(o))
+          throw std::runtime_error(a.out + ": output " + o + " would overwrite an input file; choose an --out "
+                                   "folder that holds none of the inputs");
+      }
+  }
   const size_t all = items.size();
   if (shard_n > 1) {
     std::vector<Item> mine;
@@ -371,10 +424,10 @@ void run_batch(BatchArgs a) {
     // glTF in, glTF out (same container): DIR/S.gltf or DIR/S.glb + report; no
     // seams JSON (its vertex ids would name one mesh of a multi-mesh asset).
     const bool gltf = api::is_gltf_path(it.input);
-    const std::string obj =
-        (out / (it.stem + (gltf ? (api::is_glb_path(it.input) ? ".glb" : ".gltf") : ".obj"))).string();
-    const std::string seams = gltf ? std::string() : (out / (it.stem + ".seams.json")).string();
-    const std::string report = (out / (it.stem + ".report.json")).string();
+    const std::vector<std::string> suf = output_suffixes(it.input);
+    const std::string obj = (out / (it.stem + suf[0])).string();
+    const std::string seams = gltf ? std::string() : (out / (it.stem + suf[1])).string();
+    const std::string report = (out / (it.stem + suf.back())).string();
     const std::vector<std::string> outputs =
         gltf ? std::vector<std::string>{obj, report} : std::vector<std::string>{obj, seams, report};
     const Fingerprint fp = input_fingerprint(it.input);

@@ -177,6 +177,12 @@ CutResult cut_pipeline(const CutArgs& a) {
   return res;
 }
 
+void check_cut_outputs(const CutArgs& a) {
+  check_outputs({{"input file", a.input}, {"--seams-from file", a.seams_from}, {"--weights file", a.weights}},
+                {{"-o", a.output}, {"--seams", a.seams_out}, {"--report", a.report_out},
+                 {"--preview", a.preview_out}, {"--parts", a.parts_out}});
+}
+
 void write_cut_outputs(const CutResult& r) {
   for (const auto& [path, text] : r.outputs) {  // a missing folder fails before anything is written
     const std::filesystem::path dir = std::filesystem::path(path).parent_path();
@@ -190,6 +196,7 @@ void write_cut_outputs(const CutResult& r) {
 namespace {
 
 void run_cut(const CutArgs& a) {
+  check_cut_outputs(a);
   const CutResult r = cut_pipeline(a);
   write_cut_outputs(r);
   if (!a.quiet) {

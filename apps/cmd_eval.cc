@@ -22,6 +22,7 @@ struct EvalArgs {
 };
 
 void run_eval(const EvalArgs& a) {
+  check_outputs({{"input file", a.input}}, {{"-o", a.output}});
   api::EvalOptions o;
   o.weld_tolerance = a.weld;
   o.uv_tolerance = a.uv_tol;

@@ -20,6 +20,7 @@ struct SeamsArgs {
 };
 
 void run_seams(const SeamsArgs& a) {
+  check_outputs({{"input file", a.input}}, {{"-o", a.output}, {"--parts", a.parts}});
   api::UvSeamsOptions o;
   o.weld_tolerance = a.weld;
   o.uv_tolerance = a.uv_tol;

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -23,8 +24,34 @@ void register_eval(CLI::App& root, Action& run);
 void register_cut(CLI::App& root, Action& run);
 
 // Writes `text` to `path` atomically: a temporary file next to it, then a
-// rename, so a failure never leaves a half-written output. "-" is stdout.
+// rename, so a failure never leaves a half-written output. "-" is stdout
+// (a failed write is an error); a character device or FIFO is written
+// through, never replaced; a symbolic link is kept and the file it names
+// replaced.
 void write_output(const std::string& path, const std::string& text);
+
+// A path with what it is, for messages ("-o", "--seams", "input file").
+struct NamedPath {
+  std::string what;
+  std::string path;
+};
+// Throws, before anything is written, when an output names one of the
+// inputs or another output: the same file by device and inode where both
+// exist (so ./a.obj, a hard link or a symbolic link are caught), else the
+// same normalised path. Empty paths and "-" are skipped.
+void check_outputs(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs);
+// True when the two paths name the same file (the same test).
+bool names_file(const std::string& a, const std::string& b);
+
+// The identities (device, inode) of existing files, to test many outputs
+// against many inputs at once.
+class FileSet {
+ public:
+  void add(const std::string& path);            // no-op for a path that does not exist
+  bool contains(const std::string& path) const;  // false for a path that does not exist
+ private:
+  std::set<std::pair<unsigned long long, unsigned long long>> ids_;
+};
 
 // Throws a failed call's message (main() prints it as one line).
 inline void throw_if_failed(const api::Error& e) {

@@ -47,6 +47,10 @@ struct CutResult {
 // read-only by all threads.
 CutResult cut_pipeline(const CutArgs& a);
 
+// Refuses (throws) when an output of `a` names its input, its --seams-from
+// or --weights file, or another of its outputs (check_outputs).
+void check_cut_outputs(const CutArgs& a);
+
 // Checks that every output's folder exists, then writes each output
 // atomically (write_output): an error leaves no partial file behind.
 void write_cut_outputs(const CutResult& r);

@@ -11,3 +11,8 @@ add_dependencies(test_robustness seamgen)
 # glTF external URIs confined to the asset's folder (gltf_io.cc).
 seamgen_add_test(test_gltf_uris SOURCES test_gltf_uris.cc
   LIBS seamgen_engine nlohmann_json::nlohmann_json)
+
+# Outputs never destroy inputs (apps/output.cc check_outputs, write_output;
+# batch output names): runs the seamgen binary.
+seamgen_add_test(test_outputs SOURCES test_outputs.cc LIBS nlohmann_json::nlohmann_json)
+add_dependencies(test_outputs seamgen)
