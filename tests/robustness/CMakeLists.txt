@@ -16,3 +16,7 @@ seamgen_add_test(test_gltf_uris SOURCES test_gltf_uris.cc
 # batch output names): runs the seamgen binary.
 seamgen_add_test(test_outputs SOURCES test_outputs.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(test_outputs seamgen)
+
+# No silent misreads (io/mesh_io.cc checks, JSON with non-UTF-8 names).
+seamgen_add_test(test_misreads SOURCES test_misreads.cc LIBS seamgen_engine nlohmann_json::nlohmann_json)
+add_dependencies(test_misreads seamgen)

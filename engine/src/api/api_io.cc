@@ -417,7 +417,7 @@ Error FileCut::seams_json(std::string* out) const {
                  {"repairs", repair_report_json(c.repairs)}};
     j["seams_from"] = impl_->summary.seams_from;
     if (!impl_->model.is_null()) j["model"] = impl_->model;
-    *out = j.dump() + "\n";
+    *out = j.dump(-1, ' ', false, json::error_handler_t::replace) + "\n";
   });
 }
 
@@ -428,7 +428,7 @@ Error FileCut::parts_json(std::string* out) const {
     const std::vector<Chain> chains = chaining_seams(c.mesh, c.source_seams);
     json j = ::seamgen::api::parts_json(impl_->in, c.mesh, chains);
     j["chains"] = ::seamgen::api::seams_json(c.mesh, c.source_seams, chains)["chains"];
-    *out = j.dump() + "\n";
+    *out = j.dump(-1, ' ', false, json::error_handler_t::replace) + "\n";
   });
 }
 
@@ -464,7 +464,7 @@ Error FileCut::report_json(const std::string& output_path, std::string* out) con
                        {"filled_faces", wrep.filled_faces},
                        {"copied_source_lines", wrep.copied_source}}},
               {"metrics", metrics_json(c.metrics)}};
-    *out = j.dump(2) + "\n";
+    *out = j.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
   });
 }
 
@@ -586,7 +586,7 @@ Error GltfCut::report_json(const std::string& output_path, std::string* out) con
                         {"vertices_out", w.vertices_out},
                         {"split_vertices", w.split_vertices},
                         {"bytes", w.bytes}}}};
-    *out = j.dump(2) + "\n";
+    *out = j.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
   });
 }
 
@@ -618,9 +618,9 @@ Error uv_seams_file(const std::string& path, const UvSeamsOptions& options, UvSe
     if (options.parts) {
       json p = parts_json(in, mesh, chains);
       p["chains"] = j["chains"];
-      r.parts_json = p.dump() + "\n";
+      r.parts_json = p.dump(-1, ' ', false, json::error_handler_t::replace) + "\n";
     }
-    r.seams_json = j.dump() + "\n";
+    r.seams_json = j.dump(-1, ' ', false, json::error_handler_t::replace) + "\n";
     r.repairs = rep.summary();
     r.seam_edges = seams.size();
     r.chains = chains.size();
@@ -676,7 +676,7 @@ std::string evaluate_gltf(const std::string& path, const EvalOptions& a) {
       << gm.soup.num_faces() << "\n" << metrics_table(m);
   }
   if (!measured) fail(Status::kInvalidMesh, path + ": no mesh has " + set);
-  if (a.json) return json({{"file", path}, {"uv_set", a.uv_set}, {"meshes", meshes}}).dump(2) + "\n";
+  if (a.json) return json({{"file", path}, {"uv_set", a.uv_set}, {"meshes", meshes}}).dump(2, ' ', false, json::error_handler_t::replace) + "\n";
   return o.str();
 }
 
@@ -716,7 +716,7 @@ Error evaluate_file(const std::string& path, const EvalOptions& a, std::string* 
       j["input_faces_without_uv"] = input_faces_without_uv;
       j["repairs"] = repair_report_json(rep);
       j["metrics"] = metrics_json(m, a.per_chart);
-      text = j.dump(2) + "\n";
+      text = j.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
       return;
     }
     std::ostringstream o;

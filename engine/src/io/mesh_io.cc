@@ -205,28 +205,61 @@ bool finite_number(const std::string& tok) {
                                       "' has no vertex index");
 }
 
-// Returns the number of face records of an OBJ file.
-size_t check_obj(const std::string& path) {
+struct ObjCounts {
+  size_t faces = 0;     // face records
+  size_t vertices = 0;  // vertex ('v') records
+};
+
+bool stream_float(const std::string& t);
+
+// Counts an OBJ file's records and checks every vertex line the way
+// OpenMesh's reader reads it (three `stream >> float`): a line it would drop
+// (a coordinate out of float range, hexadecimal, a word, fewer than three
+// numbers) would renumber every later face, so it is named instead. A UTF-8
+// byte-order mark would hide the first line from the reader the same way.
+ObjCounts check_obj(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::string line, tok;
-  size_t lineno = 0, faces = 0;
+  size_t lineno = 0;
+  ObjCounts n;
   while (std::getline(in, line)) {
     ++lineno;
+    if (lineno == 1 && line.compare(0, 3, "\xEF\xBB\xBF") == 0)
+      throw Error(ErrorCode::kFormat, path + ": line 1: starts with a UTF-8 byte-order mark, which the OBJ reader "
+                                             "cannot skip (save the file without it)");
     const size_t b = line.find_first_not_of(" \t\r\v\f");
     if (b != std::string::npos && b > 0) line.erase(0, b);
     if (line.size() >= 2 && line[0] == 'f' && std::isspace(static_cast<unsigned char>(line[1]))) {
-      ++faces;
+      ++n.faces;
       std::istringstream ls(line.substr(2));
       while (ls >> tok)
         if (tok[0] == '/') bad_face_corner(path, lineno, tok);
       continue;
     }
-    if (line.size() < 2 || line[0] != 'v' || (line[1] != ' ' && line[1] != '\t')) continue;
+    if (line.size() >= 3 && line[0] == 'v' && line[1] == 't' && std::isspace(static_cast<unsigned char>(line[2]))) {
+      // A texture coordinate the reader drops would shift every later vt index.
+      std::istringstream ls(line.substr(3));
+      for (int k = 0; k < 2 && ls >> tok; ++k)
+        if (!finite_number(tok) || !stream_float(tok))
+          throw Error(ErrorCode::kInvalidMesh, path + ": line " + std::to_string(lineno) + ": texture coordinate '" +
+                                                   shown(tok) + "' is not a finite decimal number");
+      continue;
+    }
+    if (line.size() < 2 || line[0] != 'v' || !std::isspace(static_cast<unsigned char>(line[1]))) continue;
+    ++n.vertices;
     std::istringstream ls(line.substr(2));
-    for (int k = 0; k < 3 && ls >> tok; ++k)
+    int k = 0;
+    for (; k < 3 && ls >> tok; ++k) {
       if (!finite_number(tok)) bad_coordinate(path, lineno, tok);
+      if (!stream_float(tok))
+        throw Error(ErrorCode::kInvalidMesh, path + ": line " + std::to_string(lineno) + ": vertex coordinate '" +
+                                                 shown(tok) + "' is not a decimal number within float range");
+    }
+    if (k < 3)
+      throw Error(ErrorCode::kInvalidMesh, path + ": line " + std::to_string(lineno) + ": a vertex needs three "
+                                               "coordinates, this one has " + std::to_string(k));
   }
-  return faces;
+  return n;
 }
 
 // What `stream >> float` reads without failing and leaving nothing behind:
@@ -516,6 +549,11 @@ class PlyChecker {
     while (pos_ < d_.size() && d_[pos_] != '\n') ++pos_;
     if (pos_ < d_.size()) ++pos_, ++line_;
   }
+  // The vertex properties OpenMesh's PLY reader takes as texture coordinates.
+  static bool is_texcoord(const std::string& n) {
+    return n == "u" || n == "v" || n == "s" || n == "t" || n == "texture_u" || n == "texture_v" ||
+           n == "texture_s" || n == "texture_t";
+  }
   void walk_text() {
     std::string tok;
     for (const auto& e : elements_) {
@@ -534,6 +572,9 @@ class PlyChecker {
               if (!token(tok)) ends(e, i);
           } else if (vertex && (pr.name == "x" || pr.name == "y" || pr.name == "z") && !finite_number(tok)) {
             bad_coordinate(path_, line_, tok);
+          } else if (vertex && is_texcoord(pr.name) && !finite_number(tok)) {
+            throw Error(ErrorCode::kInvalidMesh, path_ + ": line " + std::to_string(line_) + ": texture coordinate '" +
+                                                     shown(tok) + "' is not a finite number");
           }
         }
     }
@@ -590,7 +631,16 @@ void check_stl(const std::string& path) {
   if (b != std::string::npos && s.size() - b >= 5) {
     std::string kw = s.substr(b, 5);
     std::transform(kw.begin(), kw.end(), kw.begin(), [](unsigned char c) { return std::tolower(c); });
-    if (kw == "solid") {  // text STL: its reader drops a facet at "nan" without a word
+    // A binary STL's 80-byte header may start with "solid" too: where the
+    // size fits the binary layout the reader takes it as binary, so its
+    // triangles are checked as such.
+    bool binary_size = false;
+    if (s.size() >= 84) {
+      uint32_t nb = 0;
+      std::memcpy(&nb, s.data() + 80, 4);
+      binary_size = 84 + 50 * static_cast<uint64_t>(nb) == s.size();
+    }
+    if (kw == "solid" && !binary_size) {  // text STL: its reader drops a facet at "nan" without a word
       std::istringstream ts(s);
       std::string line, tok;
       for (size_t lineno = 1; std::getline(ts, line); ++lineno) {
@@ -640,8 +690,9 @@ InputMesh load_mesh(const std::string& path) {
     throw Error(ErrorCode::kFormat,
                 path + ": unsupported format '" + ext + "' (expected .obj, .ply, .off or .stl)");
 
-  size_t obj_face_records = 0;
-  if (ext == ".obj") obj_face_records = check_obj(path);
+  ObjCounts obj_counts;
+  if (ext == ".obj") obj_counts = check_obj(path);
+  const size_t obj_face_records = obj_counts.faces;
   if (ext == ".off") check_off(path);
   if (ext == ".ply") check_ply(path);
   if (ext == ".stl") check_stl(path);
@@ -657,6 +708,22 @@ InputMesh load_mesh(const std::string& path) {
   }
   if (!ok) throw Error(ErrorCode::kFormat, path + ": cannot parse mesh");
   if (imp.faces.empty()) throw Error(ErrorCode::kInvalidMesh, path + ": the mesh has no faces");
+
+  // Every vertex record read, or the file refused: a dropped one would
+  // shift every later face onto the wrong vertex.
+  if (ext == ".obj" && imp.positions.size() != obj_counts.vertices)
+    throw Error(ErrorCode::kFormat, path + ": read " + std::to_string(imp.positions.size()) + " of its " +
+                                        std::to_string(obj_counts.vertices) + " vertex lines");
+  for (size_t v = 0; v < imp.vertex_uv.size(); ++v)
+    if (v < imp.vertex_has_uv.size() && imp.vertex_has_uv[v] &&
+        !(std::isfinite(imp.vertex_uv[v][0]) && std::isfinite(imp.vertex_uv[v][1])))
+      throw Error(ErrorCode::kInvalidMesh, path + ": vertex " + std::to_string(v) +
+                                               " has a texture coordinate that is not a finite number");
+  for (size_t f = 0; f < imp.faces.size(); ++f)
+    for (const Vec2& t : imp.faces[f].uvs)
+      if (!(std::isfinite(t[0]) && std::isfinite(t[1])))
+        throw Error(ErrorCode::kInvalidMesh, path + ": face " + std::to_string(f) +
+                                                 " has a texture coordinate that is not a finite number");
 
   InputMesh out;
   out.path = path;
