@@ -49,6 +49,7 @@
 // no files); kExitSomeFailed (2) when any file failed, after all files were
 // processed; 1 when the batch cannot run at all (no inputs, unreadable list,
 // DIR not writable); CLI11's codes for bad arguments.
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -402,9 +403,15 @@ void run_batch(BatchArgs a) {
   const fs::path log_path =
       out / (shard_n > 1 ? "batch.shard-" + std::to_string(shard_k) + "-of-" + std::to_string(shard_n) + ".jsonl"
                          : std::string("batch.jsonl"));
-  std::FILE* log = std::fopen(log_path.c_str(), a.resume ? "ab" : "wb");
+  // Opened without truncating, then locked: a second batch writing the same
+  // log is refused instead of tearing it; only the lock holder truncates.
+  std::FILE* log = std::fopen(log_path.c_str(), "ab");
   if (!log) throw std::runtime_error(log_path.string() + ": cannot open the log for writing");
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> log_guard(log, std::fclose);
+  if (::flock(::fileno(log), LOCK_EX | LOCK_NB) != 0)
+    throw std::runtime_error(log_path.string() + ": another seamgen batch is writing this output folder");
+  if (!a.resume && ::ftruncate(::fileno(log), 0) != 0)
+    throw std::runtime_error(log_path.string() + ": cannot truncate the log");
 
   std::mutex mu;  // guards the log, the progress and the counters
   Progress progress(items.size(), a.quiet);

@@ -20,3 +20,8 @@ add_dependencies(test_outputs seamgen)
 # No silent misreads (io/mesh_io.cc checks, JSON with non-UTF-8 names).
 seamgen_add_test(test_misreads SOURCES test_misreads.cc LIBS seamgen_engine nlohmann_json::nlohmann_json)
 add_dependencies(test_misreads seamgen)
+
+# Limits on nesting, zero-filled accessors, material and weights files, and
+# concurrent batches.
+seamgen_add_test(test_limits SOURCES test_limits.cc LIBS seamgen_engine nlohmann_json::nlohmann_json)
+add_dependencies(test_limits seamgen)

@@ -536,7 +536,8 @@ WeightsFile& WeightsFile::operator=(WeightsFile&&) noexcept = default;
 WeightsFile::~WeightsFile() = default;
 
 Result<WeightsFile> WeightsFile::open(const std::string& path, OpenOptions options) try {
-  Fd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+  // O_NONBLOCK: opening a FIFO must not wait for a writer (it is refused below).
+  Fd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK));
   if (fd.get() < 0) return error(ErrorCode::io, "cannot open " + path + ": " + errno_text());
   struct stat st;
   if (::fstat(fd.get(), &st) != 0)

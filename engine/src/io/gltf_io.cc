@@ -187,6 +187,30 @@ bool refuse_write(std::string* err, const std::string&, const std::vector<unsign
   return false;
 }
 
+// The deepest nesting of arrays and objects in JSON text (strings skipped).
+// tinygltf's parser and its value copies recurse once per level, so a small
+// file of deeply nested "extras" would exhaust the stack (or, nested
+// objects, the memory): such files are refused before parsing. Real assets
+// nest about ten levels; kMaxJsonDepth leaves room for deep extras.
+constexpr int kMaxJsonDepth = 64;
+
+int json_depth(const unsigned char* p, size_t n) {
+  int depth = 0, deepest = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < n; ++i) {
+    const unsigned char c = p[i];
+    if (in_string) {
+      if (c == '\\') ++i;
+      else if (c == '"') in_string = false;
+      continue;
+    }
+    if (c == '"') in_string = true;
+    else if (c == '[' || c == '{') deepest = std::max(deepest, ++depth);
+    else if ((c == ']' || c == '}') && depth > 0) --depth;
+  }
+  return deepest;
+}
+
 size_t component_size(int ctype) {
   const int s = tg::GetComponentSizeInBytes(static_cast<uint32_t>(ctype));
   return s > 0 ? static_cast<size_t>(s) : 0;
@@ -248,6 +272,7 @@ struct Dense {
 class Reader {
  public:
   Reader(const tg::Model& m, const std::string& path) : m_(m), path_(path) {}
+  mutable size_t zero_bytes_ = 0;  // filled by accessors without a buffer view so far
 
   [[noreturn]] void fail(const std::string& what, const std::string& msg) const {
     throw Error(ErrorCode::kFormat, path_ + ": " + what + ": " + msg);
@@ -285,10 +310,18 @@ class Reader {
     d.elem = cs * nc;
     d.count = acc.count;
     // Bounds first, allocation after: a count can only be as large as its
-    // data (an accessor without a buffer view, all zeros, up to 256 MiB).
-    constexpr size_t kMaxBytes = size_t(1) << 32, kMaxZeroBytes = size_t(1) << 28;
-    if (d.count > kMaxBytes / d.elem || (acc.bufferView < 0 && d.count * d.elem > kMaxZeroBytes))
-      fail(w, "count " + std::to_string(d.count) + " is too large");
+    // data. An accessor without a buffer view (zeros, plus sparse values)
+    // has no data to bound it: such accessors may fill at most
+    // kMaxZeroBytes in all, over the whole asset (a tiny file could
+    // otherwise name one huge zero accessor from many primitives).
+    constexpr size_t kMaxBytes = size_t(1) << 32, kMaxZeroBytes = size_t(1) << 26;
+    if (d.count > kMaxBytes / d.elem) fail(w, "count " + std::to_string(d.count) + " is too large");
+    if (acc.bufferView < 0) {
+      zero_bytes_ += d.count * d.elem;
+      if (zero_bytes_ > kMaxZeroBytes)
+        fail(w, "accessors without a buffer view fill more than 64 MiB in all (count " +
+                    std::to_string(d.count) + ")");
+    }
     const unsigned char* src = nullptr;
     size_t stride = d.elem;
     if (acc.bufferView >= 0 && d.count > 0) {
@@ -514,6 +547,19 @@ GltfAsset GltfAsset::read(const std::string& path, int uv_set) {
   const fs::path parent = fs::path(path).parent_path();
   const std::string base_dir = parent.empty() ? std::string(".") : parent.string();
   const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
+  {
+    const unsigned char* js = bytes.data();
+    size_t jn = bytes.size();
+    if (binary && bytes.size() >= 20) {  // the first chunk (JSON) of a .glb
+      uint32_t len = 0;
+      std::memcpy(&len, bytes.data() + 12, 4);
+      js = bytes.data() + 20;
+      jn = std::min<size_t>(len, bytes.size() - 20);
+    }
+    if (json_depth(js, jn) > kMaxJsonDepth)
+      throw Error(ErrorCode::kFormat, path + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
+                                          " levels (a glTF asset needs about ten)");
+  }
   tg::TinyGLTF ctx;
   ctx.SetImageLoader(keep_image_bytes, nullptr);
   Confinement confine;

@@ -205,6 +205,26 @@ bool finite_number(const std::string& tok) {
                                       "' has no vertex index");
 }
 
+// OpenMesh's OBJ reader opens and reads the `mtllib` file itself: a device
+// (/dev/zero) would be read without end and a FIFO would block for ever. A
+// material file that exists must be a regular file of at most 16 MiB; one
+// that is missing is left to the reader (it goes on without materials).
+void check_material_file(const std::string& obj, size_t lineno, std::string name) {
+  namespace fs = std::filesystem;
+  const size_t b = name.find_first_not_of(" \t"), e = name.find_last_not_of(" \t\r");
+  if (b == std::string::npos) return;
+  name = name.substr(b, e - b + 1);
+  const fs::path dir = fs::path(obj).parent_path();
+  for (const fs::path& p : {dir / name, fs::path(name)}) {  // the reader's own lookups
+    std::error_code ec;
+    const fs::file_status st = fs::status(p, ec);
+    if (ec || !fs::exists(st)) continue;
+    if (!fs::is_regular_file(st) || fs::file_size(p, ec) > (uintmax_t(16) << 20))
+      throw Error(ErrorCode::kFormat, obj + ": line " + std::to_string(lineno) + ": mtllib '" + shown(name) +
+                                          "' is not a regular material file of at most 16 MiB");
+  }
+}
+
 struct ObjCounts {
   size_t faces = 0;     // face records
   size_t vertices = 0;  // vertex ('v') records
@@ -234,6 +254,10 @@ ObjCounts check_obj(const std::string& path) {
       std::istringstream ls(line.substr(2));
       while (ls >> tok)
         if (tok[0] == '/') bad_face_corner(path, lineno, tok);
+      continue;
+    }
+    if (line.compare(0, 6, "mtllib") == 0 && line.size() > 6 && std::isspace(static_cast<unsigned char>(line[6]))) {
+      check_material_file(path, lineno, line.substr(7));
       continue;
     }
     if (line.size() >= 3 && line[0] == 'v' && line[1] == 't' && std::isspace(static_cast<unsigned char>(line[2]))) {
