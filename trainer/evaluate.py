@@ -634,10 +634,11 @@ def write_markdown(path, res, facts, args, ckpt_info, tuning, nll):
 
 
 def training_section(facts, ckpt_info, nll):
-    ep = facts.get("epochs", [])
+    ep = [r for r in facts.get("epochs", []) if "samples_per_s" in r]   # pre-training epochs only
     L = []
     if not ep:
-        return "(no metrics.jsonl found in " + facts["run_dir"] + ")"
+        return "(no pre-training epochs in " + facts["run_dir"] + "/metrics.jsonl; a post-training run " \
+               "logs its iterations in train.log)"
     last = ep[-1]
     best = min(ep, key=lambda r: r.get("val_nll", float("inf")))
     sps = [r["samples_per_s"] for r in ep]
@@ -773,20 +774,30 @@ def main(argv=None):
 
     n_points = model.cfg.n_points
 
+    greedy_cache = {}
+
     def run_model(greedy):
         def fn(s):
+            if greedy and s.id in greedy_cache:
+                return greedy_cache[s.id]
             pts = sample_surface_pcg(s.positions, s.faces, n_points, a.seed)
             r = generate(model, single_batch(s, pts, bool(model.cfg.vert_cues)), s.n, s.ring_offsets, s.ring, faces=s.faces, positions=s.positions, seed=a.seed,
                          temperature=a.temperature, greedy=greedy)
+            if greedy:
+                greedy_cache[s.id] = r["tokens"]
             return r["tokens"]
         return fn
 
     def run_dihedral(s):
         return tokens_from_edges(dihedral_seams(dihedral_angles(s.positions, s.faces), thr))
 
+    def run_union(s):   # the greedy model's seams united with the tuned rule's
+        g = seam_edges(run_model(True)(s))
+        return tokens_from_edges(g | dihedral_seams(dihedral_angles(s.positions, s.faces), thr))
+
     methods = {}
     for m in a.methods.split(","):
-        methods[m] = run_model(m == "greedy")
+        methods[m] = run_union if m == "union" else run_model(m == "greedy")
     methods["dihedral"] = run_dihedral
     load_before = os.getloadavg()
     t0 = time.time()

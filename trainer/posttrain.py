@@ -313,6 +313,7 @@ def main(argv=None):
         save_checkpoint(path, model, opt, state, model.cfg, tc)
 
     if state["iter"] == 0 and not state["history"]:
+        save(os.path.join(a.out, "ckpt_init.pt"))   # the start, with the decoding settings, for trainer.evaluate
         v = validate()
         state["best_val_f1"] = v["val_part_f1"]
         state["history"].append({"iter": 0, **v})
