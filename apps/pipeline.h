@@ -21,7 +21,7 @@ struct CutArgs {
   std::string seams_out, report_out, preview_out, parts_out, seams_from;
   std::string weights;          // "" = the embedded default model
   uint64_t seed = 0;
-  double temperature = 0.1;
+  double temperature = api::CutOptions{}.temperature;
   bool greedy = false;
   bool bf16_encoder = true;     // EngineOptions::bf16_encoder (--f32-encoder clears it)
   int threads = 0;

@@ -115,6 +115,13 @@ EdgeKey edge_key(const Soup& s, uint32_t a, uint32_t b) {
 
 }  // namespace
 
+TEST_CASE("one sampling temperature default, from the engine to the API", "[api]") {
+  CHECK(seamgen::kDefaultTemperature == 0.1);
+  CHECK(seamgen::GenerateOptions{}.temperature == seamgen::kDefaultTemperature);
+  CHECK(seamgen::DecodeOptions{}.temperature == seamgen::kDefaultTemperature);
+  CHECK(seamgen::api::CutOptions{}.temperature == seamgen::kDefaultTemperature);
+}
+
 TEST_CASE("status and stage strings", "[api]") {
   CHECK(std::string(api::status_string(api::Status::kCancelled)) == "cancelled");
   CHECK(std::string(api::status_string(api::Status::kInvalidMesh)) == "invalid mesh");

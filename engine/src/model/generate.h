@@ -39,7 +39,7 @@ namespace seamgen {
 
 struct GenerateOptions {
   uint64_t seed = 0;          // base seed; see component_seed()
-  double temperature = 0.1;   // sampling temperature (> 0); ignored when greedy
+  double temperature = kDefaultTemperature;  // sampling temperature (> 0); ignored when greedy
   bool greedy = false;        // argmax decoding, no random draws
   int threads = 0;            // worker threads over components and patches; 0 = all cores, 1 = serial
   int t_max = 0;              // token cap per part; 0 = the model's (400)

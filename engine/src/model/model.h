@@ -253,9 +253,14 @@ struct PartInput {
   int n_faces = 0;
 };
 
+// The sampling temperature every decoding entry point defaults to (the
+// paper's 0.1): DecodeOptions, GenerateOptions, and through them the API's
+// CutOptions and the CLI (tests/api checks the public default equals it).
+inline constexpr double kDefaultTemperature = 0.1;
+
 struct DecodeOptions {
   uint64_t seed = 0;          // PCG32(seed, stream 0xDEC0DE)
-  double temperature = 0.1;   // > 0; ignored when greedy (double, as the reference)
+  double temperature = kDefaultTemperature;  // > 0; ignored when greedy (double, as the reference)
   bool greedy = false;        // argmax (first maximum), no RNG draws
   int t_max = 0;              // 0: the model's decoding.t_max (400)
 };
