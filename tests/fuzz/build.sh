@@ -26,7 +26,7 @@ compile() {  # src obj
   fi
 }
 export -f compile
-srcs=(engine/src/io/mesh_io.cc engine/src/mesh/mesh_build.cc engine/src/mesh/mesh_query.cc engine/src/io/gltf_io.cc
+srcs=(engine/src/io/mesh_io.cc engine/src/mesh/mesh_build.cc engine/src/mesh/mesh_query.cc engine/src/mesh/triangulate.cc engine/src/io/gltf_io.cc
       weights_format/src/reader.cc weights_format/src/convert.cc weights_format/src/describe.cc
       tests/fuzz/fuzz_load_obj.cc tests/fuzz/fuzz_load_ply.cc tests/fuzz/fuzz_load_off.cc
       tests/fuzz/fuzz_load_stl.cc tests/fuzz/fuzz_load_gltf.cc tests/fuzz/fuzz_weights.cc)
@@ -39,7 +39,7 @@ for s in "${srcs[@]}"; do
 done
 for p in "${pids[@]}"; do wait "$p"; done
 
-mesh_objs=("$out/obj/mesh_io.o" "$out/obj/mesh_build.o" "$out/obj/mesh_query.o")
+mesh_objs=("$out/obj/mesh_io.o" "$out/obj/mesh_build.o" "$out/obj/mesh_query.o" "$out/obj/triangulate.o")
 weights_objs=("$out/obj/reader.o" "$out/obj/convert.o" "$out/obj/describe.o")
 for fmt in obj ply off stl; do
   echo "  LD  fuzz_load_$fmt"

@@ -9,6 +9,7 @@
 #include "base/error.h"
 #include "mesh/vec3.h"
 #include "mesh/mesh.h"
+#include "mesh/triangulate.h"
 
 namespace seamgen {
 
@@ -352,18 +353,28 @@ Mesh build_mesh(const InputMesh& in, const BuildOptions& opt, RepairReport* repo
   const std::vector<int> wmap = weld(in.positions, used, opt.weld_tolerance * diag, rep_input);
   rep.welded_vertices = nused - rep_input.size();
 
-  // Triangulate (fan from the first corner), drop degenerate triangles.
+  // Triangulate by shape (a fan for convex polygons, ear clipping for the
+  // rest: triangulate.h), drop degenerate triangles.
   const double min_area = 0.5 * std::pow(opt.area_tolerance * diag, 2);
   std::vector<Tri> tris;
+  std::vector<Vec3> poly;
+  std::vector<std::array<uint32_t, 3>> local;
   for (size_t f = 0; f < nf; ++f) {
     const uint32_t b = in.face_offsets[f], n = in.face_offsets[f + 1] - b;
     if (n < 3) {
       ++rep.degenerate_faces;
       continue;
     }
-    if (n > 3) ++rep.polygons_triangulated;
-    for (uint32_t i = 1; i + 1 < n; ++i) {
-      const uint32_t cs[3] = {b, b + i, b + i + 1};
+    if (n > 3) {
+      ++rep.polygons_triangulated;
+      poly.resize(n);
+      for (uint32_t k = 0; k < n; ++k) poly[k] = in.positions[in.corner_vertex[b + k]];
+      local = triangulate_polygon(poly);
+    } else {
+      local.assign(1, {0, 1, 2});
+    }
+    for (const auto& lt : local) {
+      const uint32_t cs[3] = {b + lt[0], b + lt[1], b + lt[2]};
       Tri t;
       t.has_uv = true;
       t.input_face = static_cast<int>(f);
