@@ -370,7 +370,7 @@ void run_batch(BatchArgs a) {
   else
     throw std::runtime_error(a.input + ": no such file or folder");
   if (items.empty())
-    throw std::runtime_error(a.input + (fs::is_directory(a.input, ec) ? ": no mesh files (.obj .off .ply .stl) in this folder"
+    throw std::runtime_error(a.input + (fs::is_directory(a.input, ec) ? ": no mesh files (.obj .off .ply .stl .gltf .glb) in this folder"
                                                           : ": the list names no files"));
   std::sort(items.begin(), items.end(), [](const Item& x, const Item& y) { return x.rel < y.rel; });
   assign_stems(items);
@@ -543,7 +543,7 @@ void register_batch(CLI::App& root, Action& run) {
       "Run `cut` over a folder or a list of meshes: DIR/<path>.obj + .seams.json + .report.json per file and a "
       "JSON-lines log DIR/batch.jsonl; one failure never stops the run (exit 2 when any file failed)");
   cmd->add_option("input", args->input,
-                  "A folder (searched recursively for .obj .off .ply .stl) or a text file with one path per line")
+                  "A folder (searched recursively for .obj .off .ply .stl .gltf .glb) or a text file with one path per line")
       ->required();
   cmd->add_option("--out", args->out, "Output folder (created)")->required();
   cmd->add_option("-j,--jobs", args->jobs, "Files processed in parallel (0 = one per core)")
@@ -556,7 +556,7 @@ void register_batch(CLI::App& root, Action& run) {
   CutArgs& c = args->cut;
   cmd->add_flag("--uv-seams", c.uv_seams, "Use each mesh's own UV seams instead of the model's");
   cmd->add_option("--weights", c.weights, "Model weights file (default: the model embedded in seamgen)");
-  cmd->add_option("--seed", c.seed, "Sampling seed")->capture_default_str();
+  cmd->add_option("--seed", c.seed, "Sampling seed")->capture_default_str()->check(whole_number);
   cmd->add_option("--temperature", c.temperature, "Sampling temperature")
       ->capture_default_str()
       ->check(CLI::Range(1e-3, 10.0));

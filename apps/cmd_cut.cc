@@ -232,7 +232,9 @@ void register_cut(CLI::App& root, Action& run) {
                   "the model's");
   cmd->add_flag("--uv-seams", args->uv_seams, "Use the mesh's own UV seams instead of the model's");
   cmd->add_option("--weights", args->weights, "Model weights file (default: the model embedded in seamgen)");
-  cmd->add_option("--seed", args->seed, "Sampling seed (part c uses a seed derived from it)")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "Sampling seed (part c uses a seed derived from it)")
+      ->capture_default_str()
+      ->check(whole_number);
   cmd->add_option("--temperature", args->temperature, "Sampling temperature")
       ->capture_default_str()
       ->check(CLI::Range(1e-3, 10.0));

@@ -53,6 +53,12 @@ class FileSet {
   std::set<std::pair<unsigned long long, unsigned long long>> ids_;
 };
 
+// A CLI11 check for unsigned options: digits only ("-3" would wrap around).
+inline std::string whole_number(const std::string& s) {
+  return !s.empty() && s.find_first_not_of("0123456789") == std::string::npos ? std::string()
+                                                                            : "'" + s + "' is not a whole number >= 0";
+}
+
 // Throws a failed call's message (main() prints it as one line).
 inline void throw_if_failed(const api::Error& e) {
   if (e) throw std::runtime_error(e.message);

@@ -5,19 +5,71 @@
 #include "commands.h"
 #include "pipeline.h"
 
+namespace {
+
+// Usage errors follow the convention of command-line tools: one line that
+// names what is wrong and where help is, exit code 2 (file and data errors
+// exit 1).
+int usage_error(const CLI::App& app, const CLI::ParseError& e) {
+  std::string where = "seamgen";
+  for (const CLI::App* sub : app.get_subcommands()) where += " " + sub->get_name();
+  std::string msg = e.what();
+  for (char& c : msg)
+    if (c == '\n') c = ' ';
+  std::cerr << "seamgen: error: " << msg << " (see '" << where << " --help')\n";
+  return 2;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"seamgen: UV seams and atlases for low-poly meshes"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("seamgen ") + seamgen::api::version() +
+                                        " (default model: " + seamgen::api::default_model_name() + ")");
   seamgen::cli::Action run;
   seamgen::cli::register_seams(app, run);
   seamgen::cli::register_info(app, run);
   seamgen::cli::register_cut(app, run);
   seamgen::cli::register_batch(app, run);
   seamgen::cli::register_eval(app, run);
+  // `seamgen help [SUBCOMMAND]`, as git and cargo have it.
+  std::string help_for;
+  CLI::App* help = app.add_subcommand("help", "Print the help of seamgen or of one subcommand");
+  help->add_option("subcommand", help_for, "seams, cut, eval, batch or info");
+  help->callback([&] {
+    if (help_for.empty()) {
+      std::cout << app.help();
+      return;
+    }
+    for (CLI::App* sub : app.get_subcommands({}))
+      if (sub->get_name() == help_for && sub != help) {
+        std::cout << sub->help();
+        return;
+      }
+    throw CLI::ValidationError("help", "no subcommand '" + help_for + "'; the subcommands are seams, cut, "
+                                       "eval, batch and info");
+  });
+  if (argc > 1 && argv[1][0] != '-') {  // CLI11 would only say "A subcommand is required"
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->get_name() == argv[1];
+    if (!known) {
+      std::cerr << "seamgen: error: unknown subcommand '" << argv[1]
+                << "'; the subcommands are seams, cut, eval, batch, info and help (see 'seamgen --help')\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    return usage_error(app, e);
   }
   try {
     if (run) run();

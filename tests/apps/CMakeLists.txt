@@ -46,3 +46,5 @@ add_test(NAME cli_public_headers_only
   COMMAND ${CMAKE_COMMAND} "-DSOURCES=${_cli_sources}" "-DSOURCE_DIR=${_cli_dir}"
           "-DPUBLIC=seamgen.h|seamgen_c.h|seamgen_io.h" "-DLINKS=${_cli_links}"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_public_includes.cmake)
+seamgen_add_test(test_cli_conventions SOURCES test_cli_conventions.cc)
+add_dependencies(test_cli_conventions seamgen)

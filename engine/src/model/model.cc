@@ -307,7 +307,10 @@ std::shared_ptr<const Model> Model::load(const std::string& path, const ModelOpt
   auto f = wf::WeightsFile::open(path, oo);
   if (!f.ok()) {
     const auto code = f.status().code() == wf::ErrorCode::io ? ErrorCode::kIo : ErrorCode::kFormat;
-    throw Error(code, path + ": " + f.status().message());
+    // The reader's messages mostly name the file already ("PATH: not a
+    // seamgen weights file"); name it once.
+    const std::string& msg = f.status().message();
+    throw Error(code, msg.rfind(path + ": ", 0) == 0 || msg.find(path) != std::string::npos ? msg : path + ": " + msg);
   }
   std::shared_ptr<Model> m(new Model());
   m->label_ = path;
