@@ -16,7 +16,10 @@ iteration here:
    `--temperature`: the engine is ~30x faster than the PyTorch sampler;
 3. scores every sequence with the set-level reward
        r = F1(seam edges vs the artist's) - chart_weight * min(1, |charts - artist's| / artist's)
-   (charts: faces joined across non-seam edges, trainer/evaluate.py);
+   (charts: faces joined across non-seam edges, trainer/evaluate.py), minus
+   `--comb-weight` times the share of charts whose 3D compactness
+   4 pi area / boundary^2 is below 0.1 (comb and sliver charts: a label-free
+   geometric term);
 4. updates the model, by one of
    * `rft`  (rejection-sampling fine-tuning): NLL on the best-scoring of the
      K + 1 sequences of each part, when it beats the group mean;
@@ -77,15 +80,57 @@ class PartTruth:
         self.edge_faces = mesh_edge_faces(s.faces)
         self.gt = seam_edges(s.tokens)
         self.gt_charts = count_charts(s.faces, self.gt, self.edge_faces)
+        p = np.asarray(s.positions, dtype=np.float64)
+        f = np.asarray(s.faces, dtype=np.int64)
+        self.face_area = 0.5 * np.linalg.norm(np.cross(p[f[:, 1]] - p[f[:, 0]], p[f[:, 2]] - p[f[:, 0]]), axis=1)
+        self.edge_len = {e: float(np.linalg.norm(p[e[0]] - p[e[1]])) for e in self.edge_faces}
 
 
-def reward(s: Sample, truth: PartTruth, edges, chart_weight):
+def comb_share(s: Sample, truth: PartTruth, seams, threshold=0.1):
+    """Share of the charts the seams make whose 3D compactness 4 pi A / P^2
+    (area over squared boundary length: seams and mesh boundary) is below
+    `threshold`: comb-shaped and sliver charts, measured without flattening.
+    A chart without boundary (a closed surface) counts as compact."""
+    nf = len(s.faces)
+    parent = list(range(nf))
+
+    def find(x):
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    for e, fs in truth.edge_faces.items():
+        if e in seams or len(fs) < 2:
+            continue
+        r0 = find(fs[0])
+        for g in fs[1:]:
+            rg = find(g)
+            if rg != r0:
+                parent[rg] = r0
+    area, perim = {}, {}
+    for fi in range(nf):
+        r = find(fi)
+        area[r] = area.get(r, 0.0) + truth.face_area[fi]
+    for e, fs in truth.edge_faces.items():
+        if len(fs) < 2 or e in seams:
+            for fi in fs:
+                r = find(fi)
+                perim[r] = perim.get(r, 0.0) + truth.edge_len[e]
+    combs = sum(1 for r, a in area.items() if perim.get(r, 0.0) > 0 and 4 * np.pi * a / perim[r] ** 2 < threshold)
+    return combs / max(len(area), 1)
+
+
+def reward(s: Sample, truth: PartTruth, edges, chart_weight, comb_weight=0.0):
     """(reward, f1, charts) of a predicted edge set (see the module docstring)."""
     tp, npred, ngt = edge_counts(edges, truth.gt)
     f1 = prf(tp, npred, ngt)[2]
     charts = count_charts(s.faces, edges, truth.edge_faces)
     dev = min(1.0, abs(charts - truth.gt_charts) / max(truth.gt_charts, 1))
-    return f1 - chart_weight * dev, f1, charts
+    r = f1 - chart_weight * dev
+    if comb_weight:
+        r -= comb_weight * comb_share(s, truth, edges)
+    return r, f1, charts
 
 
 # --------------------------------------------------------------- sampling
@@ -234,6 +279,8 @@ def parse_args(argv=None):
     ap.add_argument("--k", type=int, default=8, help="sampled sequences per part (plus greedy)")
     ap.add_argument("--temperature", type=float, default=0.6)
     ap.add_argument("--chart-weight", type=float, default=0.25)
+    ap.add_argument("--comb-weight", type=float, default=0.0,
+                    help="weight of the share of charts with 3D compactness < 0.1")
     ap.add_argument("--anchor", type=float, default=0.5, help="weight of the artist sequence's NLL")
     ap.add_argument("--lr", type=float, default=3e-5)
     ap.add_argument("--warmup", type=int, default=20)
@@ -297,16 +344,18 @@ def main(argv=None):
     def validate():
         items = [(f"v{i}", s) for i, s in enumerate(val)]
         got = sampler.run(model, items, 0, a.temperature, 0)
-        rs, f1s, tp, npd, ngt = [], [], 0, 0, 0
+        rs, f1s, combs, tp, npd, ngt = [], [], [], 0, 0, 0
         for key, s in items:
             tr = truth(key, s)
             e = chain_edges(got[key][0])
-            r, f1, _ = reward(s, tr, e, a.chart_weight)
+            r, f1, _ = reward(s, tr, e, a.chart_weight, a.comb_weight)
             rs.append(r)
             f1s.append(f1)
+            combs.append(comb_share(s, tr, e))
             x = edge_counts(e, tr.gt)
             tp, npd, ngt = tp + x[0], npd + x[1], ngt + x[2]
         return {"val_reward": statistics.fmean(rs), "val_part_f1": statistics.fmean(f1s),
+                "val_comb_share": statistics.fmean(combs),
                 "val_micro_f1": prf(tp, npd, ngt)[2]}
 
     def save(path):
@@ -346,7 +395,7 @@ def main(argv=None):
                                                                  model.cfg.t_max) is not None:
                     bad += 1
                     continue
-                r, f1, _ = reward(s, tr, chain_edges(chains), a.chart_weight)
+                r, f1, _ = reward(s, tr, chain_edges(chains), a.chart_weight, a.comb_weight)
                 g.append((with_tokens(s, toks), toks, r))
                 if j == 0:
                     f1_greedy.append(f1)

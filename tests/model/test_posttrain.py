@@ -13,7 +13,8 @@ import _common  # noqa: F401
 from trainer.config import TrainConfig, model_config
 from trainer.dataset import join_chains, split_chains, synthetic_set, write_jsonl
 from trainer.model import SeamModel
-from trainer.posttrain import PartTruth, build_losses, chain_edges, main, reward
+from trainer.dataset import Sample
+from trainer.posttrain import PartTruth, build_losses, chain_edges, comb_share, main, reward
 from trainer.train import load_model, make_optimizer, save_checkpoint
 
 RUNNER = os.environ.get("SEAMGEN_ENGINE_RUNNER", os.path.join(_common.ROOT, "build", "bench", "engine_runner"))
@@ -40,6 +41,30 @@ class RewardTests(unittest.TestCase):
         self.assertEqual(f1_none, 0.0)
         self.assertEqual(charts, 1)
         self.assertLess(r_none, r_half)
+
+
+class CombTests(unittest.TestCase):
+    def strip(self, rows, cols):
+        pos = np.array([[x, y, 0.0] for y in range(rows + 1) for x in range(cols + 1)], dtype=np.float64)
+        vid = lambda x, y: y * (cols + 1) + x
+        faces = []
+        for y in range(rows):
+            for x in range(cols):
+                faces += [[vid(x, y), vid(x + 1, y), vid(x + 1, y + 1)], [vid(x, y), vid(x + 1, y + 1), vid(x, y + 1)]]
+        faces = np.array(faces, dtype=np.int64)
+        s = Sample("grid", "test", "train", pos, np.zeros_like(pos), faces, np.zeros(len(pos) + 1, np.int64),
+                   np.zeros(0, np.int64), np.array([1], np.int64))
+        return s, vid
+
+    def test_thin_strips_are_combs(self):
+        s, vid = self.strip(2, 40)
+        tr = PartTruth(s)
+        self.assertEqual(comb_share(s, tr, set()), 0.0)        # one 2 x 40 chart: 4 pi 80 / 84^2 = 0.14
+        middle = {(vid(x, 1), vid(x + 1, 1)) for x in range(40)}
+        self.assertEqual(comb_share(s, tr, middle), 1.0)       # two 1 x 40 strips: 0.075 each
+        r0 = reward(s, tr, set(), 0.0, comb_weight=0.5)[0]
+        r1 = reward(s, tr, middle, 0.0, comb_weight=0.5)[0]
+        self.assertGreater(r0, r1 - 1e-12)
 
 
 class LossTests(unittest.TestCase):
