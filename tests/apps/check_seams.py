@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Independent check of `seamgen seams` on real UV'd OBJ files.
 
-Reads each OBJ itself (v / vt / f only, no OpenMesh), welds vertices closer
+Reads each OBJ itself (v / vt / f only, no OpenMesh; polygons triangulated by
+seamgen's documented rule, re-implemented here), welds vertices closer
 than 1e-6 of the bounding-box diagonal, drops triangles with a repeated vertex, zero area or the
 same vertex set as an earlier one, and counts an edge as a seam when its two
 triangles disagree on the UV of either endpoint (tolerance 1e-5 of the UV
@@ -49,6 +50,76 @@ def read_obj(path):
     return pos, uvs, faces
 
 
+def triangulate(P):
+    """seamgen's documented polygon rule (engine/src/mesh/triangulate.h):
+    project onto Newell's plane; a strictly convex polygon is fanned from
+    its first corner, any other ear-clipped, the best-shaped ear (twice the
+    area over the sum of squared sides) first, flat corners never cut while
+    an ear exists; above 512 corners, the fan."""
+    n = len(P)
+    fan = [(0, i, i + 1) for i in range(1, n - 1)]
+    if n <= 3 or n > 512:
+        return fan
+    N = [0.0, 0.0, 0.0]
+    for i in range(n):
+        a, b = P[i], P[(i + 1) % n]
+        N[0] += (a[1] - b[1]) * (a[2] + b[2])
+        N[1] += (a[2] - b[2]) * (a[0] + b[0])
+        N[2] += (a[0] - b[0]) * (a[1] + b[1])
+    ln = math.sqrt(sum(x * x for x in N))
+    if not ln > 0:
+        return fan
+    N = [x / ln for x in N]
+    ax = min(range(3), key=lambda d: (abs(N[d]), d))
+    e = [0.0, 0.0, 0.0]
+    e[ax] = 1.0
+    cross = lambda x, y: (x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0])
+    u = cross(N, e)
+    ul = math.sqrt(sum(x * x for x in u))
+    u = [x / ul for x in u]
+    v = cross(N, u)
+    q = [(sum((p[k] - P[0][k]) * u[k] for k in range(3)), sum((p[k] - P[0][k]) * v[k] for k in range(3))) for p in P]
+    xs, ys = [0.0] + [x for x, _ in q], [0.0] + [y for _, y in q]
+    eps = 1e-12 * ((max(xs) - min(xs)) ** 2 + (max(ys) - min(ys)) ** 2)
+    orient = lambda a, b, c: (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    if all(orient(q[i - 1], q[i], q[(i + 1) % n]) > eps for i in range(n)):
+        return fan
+    prev = [(i - 1) % n for i in range(n)]
+    nxt = [(i + 1) % n for i in range(n)]
+    co = lambda i: orient(q[prev[i]], q[i], q[nxt[i]])
+    d2 = lambda a, b: (a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2
+    out, start = [], 0
+    for remaining in range(n, 3, -1):
+        best, bq, fb, fo = -1, -math.inf, -1, -math.inf
+        i = start
+        for _ in range(remaining):
+            a, c = prev[i], nxt[i]
+            o = co(i)
+            if o > fo:
+                fb, fo = i, o
+            if o > eps:
+                empty = True
+                j = nxt[c]
+                while j != a and empty:
+                    if co(j) <= eps and q[j] not in (q[a], q[i], q[c]):
+                        x = q[j]
+                        empty = not (orient(q[a], q[i], x) > -eps and orient(q[i], q[c], x) > -eps
+                                     and orient(q[c], q[a], x) > -eps)
+                    j = nxt[j]
+                if empty:
+                    qual = o / (d2(q[a], q[i]) + d2(q[i], q[c]) + d2(q[c], q[a]))
+                    if qual > bq:
+                        best, bq = i, qual
+            i = nxt[i]
+        cut = best if best >= 0 else fb
+        out.append((prev[cut], cut, nxt[cut]))
+        nxt[prev[cut]] = nxt[cut]
+        prev[nxt[cut]] = prev[cut]
+        start = nxt[cut]
+    out.append((prev[start], start, nxt[start]))
+    return out
+
+
 def seams_of(path):
     pos, uvs, faces = read_obj(path)
     used = sorted({v for f in faces for v, _ in f})
@@ -78,8 +149,8 @@ def seams_of(path):
     min_area = 0.5 * (1e-7 * diag) ** 2
     tris, seen = [], set()
     for f in faces:
-        for i in range(1, len(f) - 1):
-            c = [f[0], f[i], f[i + 1]]
+        for i0, i1, i2 in triangulate([pos[v] for v, _ in f]):
+            c = [f[i0], f[i1], f[i2]]
             vs = [weld[v] for v, _ in c]
             if len(set(vs)) < 3:
                 continue
