@@ -109,10 +109,10 @@ def mesh_edge_faces(faces):
     return ef
 
 
-def count_charts(faces, seams, edge_faces=None):
-    """Number of charts: faces joined across every edge that is not a seam
-    (union-find over faces). Boundary edges join nothing; isolated faces
-    are charts of their own."""
+def chart_labels(faces, seams, edge_faces=None):
+    """Chart root per face: faces joined across every edge that is not a
+    seam (union-find over faces). Boundary edges join nothing; isolated
+    faces are charts of their own."""
     nf = len(faces)
     ef = edge_faces if edge_faces is not None else mesh_edge_faces(faces)
     parent = list(range(nf))
@@ -123,7 +123,6 @@ def count_charts(faces, seams, edge_faces=None):
             x = parent[x]
         return x
 
-    n = nf
     for e, fs in ef.items():
         if e in seams or len(fs) < 2:
             continue
@@ -132,8 +131,12 @@ def count_charts(faces, seams, edge_faces=None):
             rg = find(g)
             if rg != r0:
                 parent[rg] = r0
-                n -= 1
-    return n
+    return [find(f) for f in range(nf)]
+
+
+def count_charts(faces, seams, edge_faces=None):
+    """Number of charts (chart_labels)."""
+    return len(set(chart_labels(faces, seams, edge_faces)))
 
 
 # -------------------------------------------------------------- baseline

@@ -55,7 +55,7 @@ import torch
 
 from trainer.config import ModelConfig, TrainConfig
 from trainer.dataset import Sample, collate, join_chains, load_shards, sample_surface_numpy, with_eos_rule
-from trainer.evaluate import count_charts, edge_counts, mesh_edge_faces, prf, seam_edges
+from trainer.evaluate import chart_labels, count_charts, edge_counts, mesh_edge_faces, prf, seam_edges
 from trainer.export import export, load_weights_file
 from trainer.masks import check_sequence
 from trainer.model import SeamModel, nll_loss
@@ -91,32 +91,14 @@ def comb_share(s: Sample, truth: PartTruth, seams, threshold=0.1):
     (area over squared boundary length: seams and mesh boundary) is below
     `threshold`: comb-shaped and sliver charts, measured without flattening.
     A chart without boundary (a closed surface) counts as compact."""
-    nf = len(s.faces)
-    parent = list(range(nf))
-
-    def find(x):
-        while parent[x] != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
-        return x
-
-    for e, fs in truth.edge_faces.items():
-        if e in seams or len(fs) < 2:
-            continue
-        r0 = find(fs[0])
-        for g in fs[1:]:
-            rg = find(g)
-            if rg != r0:
-                parent[rg] = r0
+    label = chart_labels(s.faces, seams, truth.edge_faces)
     area, perim = {}, {}
-    for fi in range(nf):
-        r = find(fi)
+    for fi, r in enumerate(label):
         area[r] = area.get(r, 0.0) + truth.face_area[fi]
     for e, fs in truth.edge_faces.items():
         if len(fs) < 2 or e in seams:
             for fi in fs:
-                r = find(fi)
-                perim[r] = perim.get(r, 0.0) + truth.edge_len[e]
+                perim[label[fi]] = perim.get(label[fi], 0.0) + truth.edge_len[e]
     combs = sum(1 for r, a in area.items() if perim.get(r, 0.0) > 0 and 4 * np.pi * a / perim[r] ** 2 < threshold)
     return combs / max(len(area), 1)
 
