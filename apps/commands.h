@@ -40,9 +40,6 @@ struct NamedPath {
 // exist (so ./a.obj, a hard link or a symbolic link are caught), else the
 // same normalised path. Empty paths and "-" are skipped.
 void check_outputs(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs);
-// True when the two paths name the same file (the same test).
-bool names_file(const std::string& a, const std::string& b);
-
 // The identities (device, inode) of existing files, to test many outputs
 // against many inputs at once.
 class FileSet {

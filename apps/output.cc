@@ -76,8 +76,6 @@ void check_outputs(const std::vector<NamedPath>& inputs, const std::vector<Named
   }
 }
 
-bool names_file(const std::string& a, const std::string& b) { return same_file(a, b); }
-
 void FileSet::add(const std::string& path) {
   FileId id;
   if (file_id(path, &id)) ids_.insert({static_cast<unsigned long long>(id.dev), static_cast<unsigned long long>(id.ino)});

@@ -370,6 +370,7 @@ def main(argv=None):
             tr = truth(key, s)
             points_of[s.id] = sample_surface_numpy(s.positions, s.faces, model.cfg.n_points, rng)
             g = [(s, s.tokens, None)]
+            f1s = []
             greedy, drawn = got[key]
             for j, chains in enumerate([greedy] + drawn):
                 toks = join_chains(chains, eos_rule)
@@ -379,11 +380,12 @@ def main(argv=None):
                     continue
                 r, f1, _ = reward(s, tr, chain_edges(chains), a.chart_weight, a.comb_weight)
                 g.append((with_tokens(s, toks), toks, r))
+                f1s.append(f1)
                 if j == 0:
                     f1_greedy.append(f1)
                 rs_all.append(r)
             if len(g) > 1:
-                f1_best.append(max(reward(s, tr, chain_edges(c), a.chart_weight)[1] for c in [greedy] + drawn))
+                f1_best.append(max(f1s))
                 groups.append(g)
         terms = build_losses(a.method, groups, a.anchor)
         st = update(model, opt, terms, points_of, len(groups), a.micro, a.grad_clip)
