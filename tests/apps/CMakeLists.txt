@@ -18,6 +18,20 @@ add_test(NAME check_seams_quaternius
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_seams.py --seamgen $<TARGET_FILE:seamgen>
           --dir ${SEAMGEN_SHARED_DATA}/quaternius-cc0)
 set_tests_properties(check_seams_quaternius PROPERTIES SKIP_RETURN_CODE 4)
+# `seamgen cut` says what it writes: the written OBJ, read by the same
+# independent checker, has exactly the seams of the seams JSON, and the
+# report's chart, non-disk chart and seam counts (check_seams.py --cut). On
+# the bundled example, the fixture meshes and a polygon-rich prop (concave
+# caps, non-planar quads), and on the shared real assets when present.
+file(GLOB _fixture_objs "${PROJECT_SOURCE_DIR}/tests/data/fixture/*.obj")
+add_test(NAME check_cut_agrees
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_seams.py --cut --seamgen $<TARGET_FILE:seamgen>
+          ${PROJECT_SOURCE_DIR}/apps/examples/capsule.obj ${_fixture_objs}
+          ${PROJECT_SOURCE_DIR}/tests/data/polygons/polygons.obj)
+add_test(NAME check_cut_agrees_quaternius
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_seams.py --cut --seamgen $<TARGET_FILE:seamgen>
+          --dir ${SEAMGEN_SHARED_DATA}/quaternius-cc0)
+set_tests_properties(check_cut_agrees_quaternius PROPERTIES SKIP_RETURN_CODE 4)
 
 # `seamgen-dataset` on the committed fixture meshes (tests/data/fixture, made
 # by test_core "[.fixture]"): expected counts per filter, every sample a

@@ -12,7 +12,11 @@ them); every edge touching such an edge's vertices is left out of the
 comparison on both sides. Then compares with the
 seam_edges seamgen reports, in input vertex ids.
 
-usage: check_seams.py --seamgen BIN [--dir DIR | FILE.obj ...]
+usage: check_seams.py --seamgen BIN [--cut] [--dir DIR | FILE.obj ...]
+
+With --cut it runs `seamgen cut` on each file instead and reads the OBJ it
+wrote the same way: its seams must be exactly those of the seams JSON, and
+its charts, non-disk charts and seam edges those of the report.
 Exit 0 when every file agrees, 1 on a disagreement, 4 when there is no input.
 """
 import argparse
@@ -120,7 +124,7 @@ def triangulate(P):
     return out
 
 
-def seams_of(path):
+def seams_of(path, charts=False):
     pos, uvs, faces = read_obj(path)
     used = sorted({v for f in faces for v, _ in f})
     lo = [min(pos[v][d] for v in used) for d in range(3)]
@@ -195,13 +199,115 @@ def seams_of(path):
         differ = any(abs(x[0] - y[0]) > tol or abs(x[1] - y[1]) > tol for x, y in ((ua0, ub1), (ub0, ua1)))
         if differ:
             seams.add(e)
-    return seams, ambiguous
+    if not charts:
+        return seams, ambiguous
+    return seams, ambiguous, chart_stats(tris, edges, seams)
+
+
+def chart_stats(tris, edges, seams):
+    """(charts, non-disk charts) of the triangles joined across every
+    two-triangle edge that is not a seam. A chart is a disk when its
+    Euler characteristic V - E + F is 1 and its border is one loop; its
+    corners are one vertex where they meet across a joined edge."""
+    parent = list(range(len(tris)))
+
+    def find(x):
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+    tri_of = {}
+    for ti, t in enumerate(tris):
+        for k in range(3):
+            a, b = t[k][0], t[(k + 1) % 3][0]
+            tri_of.setdefault((min(a, b), max(a, b)), []).append(ti)
+    joined = set()
+    for e, ts in tri_of.items():
+        if len(ts) == 2 and e not in seams:
+            parent[find(ts[0])] = find(ts[1])
+            joined.add(e)
+    # corners (triangle, vertex) united across joined edges
+    cp = {}
+
+    def cfind(x):
+        cp.setdefault(x, x)
+        while cp[x] != x:
+            cp[x] = cp[cp[x]]
+            x = cp[x]
+        return x
+    for e in joined:
+        t0, t1 = tri_of[e]
+        for v in e:
+            cp[cfind((t0, v))] = cfind((t1, v))
+    by_chart = {}
+    for ti in range(len(tris)):
+        by_chart.setdefault(find(ti), []).append(ti)
+    non_disk = 0
+    for c, ts in by_chart.items():
+        V = len({cfind((ti, v)) for ti in ts for v, _ in tris[ti]})
+        border = []
+        E = 0
+        for ti in ts:
+            for k in range(3):
+                a, b = tris[ti][k][0], tris[ti][(k + 1) % 3][0]
+                if (min(a, b), max(a, b)) in joined:
+                    E += 0.5
+                else:
+                    E += 1
+                    border.append((cfind((ti, a)), cfind((ti, b))))
+        # border loops: each border corner-vertex starts one half-edge
+        nxt = {}
+        for a, b in border:
+            nxt.setdefault(a, []).append(b)
+        loops, seen = 0, set()
+        for a, b in border:
+            if (a, b) in seen:
+                continue
+            loops += 1
+            cur = (a, b)
+            while cur not in seen:
+                seen.add(cur)
+                succ = [x for x in nxt.get(cur[1], []) if (cur[1], x) not in seen]
+                if not succ:
+                    break
+                cur = (cur[1], succ[0])
+        if not (V - int(E) + len(ts) == 1 and loops == 1):
+            non_disk += 1
+    return len(by_chart), non_disk
+
+
+def check_cut(seamgen, path, tmp):
+    """Problems found between what `seamgen cut` writes and what it says."""
+    obj, sj, rj = (os.path.join(tmp, n) for n in ("cut.obj", "cut-seams.json", "cut-report.json"))
+    r = subprocess.run([seamgen, "cut", path, "-o", obj, "--seams", sj, "--report", rj, "-q", "--threads", "1"],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        return [f"seamgen exit {r.returncode}: {r.stderr.strip()}"], 0, 0
+    want, amb, (charts, non_disk) = seams_of(obj, charts=True)
+    got = {tuple(e) for e in json.load(open(sj))["seam_edges"]} - amb
+    rep = json.load(open(rj))
+    m = rep["metrics"]
+    problems = []
+    if got != want:
+        problems.append(f"seams JSON {len(got)} edges, written file {len(want)}; only JSON {sorted(got - want)[:5]}, "
+                        f"only file {sorted(want - got)[:5]}")
+    if not amb:
+        if m["charts"] != charts:
+            problems.append(f"report {m['charts']} charts, written file {charts}")
+        if m["validity"]["non_disk_charts"] != non_disk:
+            problems.append(f"report {m['validity']['non_disk_charts']} non-disk charts, written file {non_disk}")
+        if m["seam_edges"] != len(want):
+            problems.append(f"report {m['seam_edges']} seam edges, written file {len(want)}")
+    return problems, len(want), len(amb)
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--seamgen", required=True)
     ap.add_argument("--dir")
+    ap.add_argument("--cut", action="store_true",
+                    help="check `seamgen cut` instead: the written OBJ, read here, against the seams JSON "
+                         "and the report written with it (seams, charts, non-disk charts)")
     ap.add_argument("files", nargs="*")
     a = ap.parse_args()
     files = list(a.files)
@@ -215,6 +321,16 @@ def main():
     bad = total = 0
     with tempfile.TemporaryDirectory() as tmp:
         for path in files:
+            if a.cut:
+                problems, n, n_amb = check_cut(a.seamgen, path, tmp)
+                total += n
+                if problems:
+                    bad += 1
+                    print(f"FAIL {path}: " + "; ".join(problems))
+                else:
+                    print(f"ok   {path}: written file, seams JSON and report agree ({n} seam edges, "
+                          f"{n_amb} ambiguous edges left out)")
+                continue
             out = os.path.join(tmp, "seams.json")
             r = subprocess.run([a.seamgen, "seams", path, "-o", out, "-q"], capture_output=True, text=True)
             if r.returncode != 0:

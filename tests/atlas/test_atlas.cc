@@ -154,6 +154,58 @@ TEST_CASE("a plane grid is one chart, without distortion", "[atlas]") {
   CHECK(rep.utilisation > 0.9);
 }
 
+TEST_CASE("a seam slit that flattens closed is no seam in the atlas", "[atlas]") {
+  // A seam from the border of a plane grid three edges into it: the plane
+  // flattens as it is, so both sides of the slit land on the same UVs. The
+  // atlas makes each end vertex one UV point and does not list the slit as a
+  // seam, so a file written from it shows no seam there either.
+  const int n = 8;
+  Shape s = grid(n);
+  auto id = [&](int i, int j) { return j * (n + 1) + i; };
+  s.seams = {{id(4, 0), id(4, 1)}, {id(4, 1), id(4, 2)}, {id(4, 2), id(4, 3)}};
+  const Mesh m = mesh_of(s);
+  const std::vector<int> seams = seams_of(m, s);
+  AtlasReport rep;
+  const Atlas a = build_atlas(m, seams, AtlasOptions{}, &rep);
+  require_valid(m, a);
+  CHECK(a.num_charts == 1);
+  CHECK(rep.input_seam_edges == 3);
+  CHECK(rep.closed_slit_edges == 3);
+  for (int e : seams) CHECK_FALSE(std::binary_search(a.seam_edges.begin(), a.seam_edges.end(), e));
+  CHECK(a.seam_edges.empty());
+  // Every triangle corner at a mesh vertex has the very same UV.
+  std::vector<std::vector<Vec2>> at(m.num_vertices());
+  for (size_t t = 0; t < m.num_tris(); ++t)
+    for (int k = 0; k < 3; ++k) at[m.tris[t][k]].push_back(a.tri_uv[t][k]);
+  for (const auto& list : at)
+    for (const Vec2& u : list) CHECK((u[0] == list[0][0] && u[1] == list[0][1]));
+  // The seam reader agrees: no seam in the UVs.
+  Mesh uvd = m;
+  uvd.tri_uv = a.tri_uv;
+  uvd.tri_has_uv.assign(m.num_tris(), 1);
+  uvd.has_uv = true;
+  CHECK(seam_edges_from_uv(uvd).empty());
+}
+
+TEST_CASE("a seam slit that opens stays a seam", "[atlas]") {
+  // The same slit on a saddle-shaped bump opens as it flattens: it stays a seam.
+  const int n = 8;
+  Shape s = grid(n, 0);
+  for (auto& p : s.positions) {
+    const double x = p[0] - 0.5, y = p[1] - 0.5;
+    p[2] = 0.6 * std::exp(-12 * (x * x + y * y));
+  }
+  auto id = [&](int i, int j) { return j * (n + 1) + i; };
+  s.seams = {{id(4, 0), id(4, 1)}, {id(4, 1), id(4, 2)}, {id(4, 2), id(4, 3)}, {id(4, 3), id(4, 4)}};
+  const Mesh m = mesh_of(s);
+  const std::vector<int> seams = seams_of(m, s);
+  AtlasReport rep;
+  const Atlas a = build_atlas(m, seams, AtlasOptions{}, &rep);
+  require_valid(m, a);
+  CHECK(rep.closed_slit_edges == 0);
+  for (int e : seams) CHECK(std::binary_search(a.seam_edges.begin(), a.seam_edges.end(), e));
+}
+
 TEST_CASE("a cube cut along all 12 edges gives 6 square charts", "[atlas]") {
   Shape s = cube_cross();
   s.seams.clear();

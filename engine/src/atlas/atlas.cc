@@ -123,6 +123,64 @@ int add_cuts(const ChartMesh& c, const std::vector<int>& chart_edges, std::vecto
   return added;
 }
 
+// A seam slit that the flattener left closed: both sides of a seam edge
+// inside one chart within kSlitTolerance of each other at both ends. Its
+// two copies of each end vertex become one (the lower chart vertex id's
+// float32 UV), so the atlas and every file written from it agree that the
+// edge is no seam, whatever the reader's UV tolerance (seamgen's is 1e-5).
+// Returns alias[v] (v itself when kept) and fills uv with the snapped
+// values; a chart where a snap would push a triangle under its float area
+// floor or turn it over keeps its slits open (alias = identity).
+constexpr double kSlitTolerance = 1e-4;
+
+std::vector<int> close_slits(const ChartMesh& c, std::vector<Vec2>& uv, size_t* closed) {
+  std::vector<int> alias(c.nv());
+  std::iota(alias.begin(), alias.end(), 0);
+  std::vector<std::pair<int, int>> by_global;  // (mesh edge, chart edge) of the chart's border edges
+  for (size_t e = 0; e < c.edges.size(); ++e)
+    if (c.edge_tris[e][1] < 0) by_global.push_back({c.edge_global[e], static_cast<int>(e)});
+  std::sort(by_global.begin(), by_global.end());
+  auto find = [&](int x) {
+    while (alias[x] != x) x = alias[x] = alias[alias[x]];
+    return x;
+  };
+  auto near = [&](int a, int b) {
+    return std::abs(uv[a][0] - uv[b][0]) <= kSlitTolerance && std::abs(uv[a][1] - uv[b][1]) <= kSlitTolerance;
+  };
+  size_t n = 0;
+  for (size_t i = 0; i + 1 < by_global.size(); ++i) {
+    if (by_global[i].first != by_global[i + 1].first) continue;
+    const auto& e1 = c.edges[by_global[i].second];
+    auto e2 = c.edges[by_global[i + 1].second];
+    if (c.vert_global[e1[0]] != c.vert_global[e2[0]]) std::swap(e2[0], e2[1]);
+    if (c.vert_global[e1[0]] != c.vert_global[e2[0]] || c.vert_global[e1[1]] != c.vert_global[e2[1]]) continue;
+    if (!near(e1[0], e2[0]) || !near(e1[1], e2[1])) continue;
+    for (int k = 0; k < 2; ++k) {
+      const int a = find(e1[k]), b = find(e2[k]);
+      if (a != b) alias[std::max(a, b)] = std::min(a, b);
+    }
+    ++n;
+  }
+  if (n == 0) return alias;
+  std::vector<Vec2> snapped = uv;
+  for (size_t v = 0; v < c.nv(); ++v) snapped[v] = uv[find(static_cast<int>(v))];
+  for (const auto& t : c.tris) {
+    const int a = t[0], b = t[1], d = t[2];
+    if (alias[a] == a && alias[b] == b && alias[d] == d) continue;
+    const double before = signed_area2(uv[a], uv[b], uv[d]);
+    const double after = signed_area2(snapped[a], snapped[b], snapped[d]);
+    if ((before > 0) != (after > 0) ||
+        std::abs(after) < float_area2_floor(snapped[a], snapped[b], snapped[d])) {
+      std::iota(alias.begin(), alias.end(), 0);
+      return alias;
+    }
+  }
+  for (size_t v = 0; v < c.nv(); ++v) alias[v] = find(static_cast<int>(v));
+  uv = std::move(snapped);
+  *closed += n;
+  return alias;
+}
+
 }  // namespace
 
 Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const AtlasOptions& opt,
@@ -285,6 +343,8 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
   atlas.tri_uv.assign(nt, {});
   atlas.tri_chart.assign(nt, -1);
   std::vector<std::array<int, 3>> corner_vid(nt);
+  std::vector<std::vector<Vec2>> open_uv(done.size());  // per chart, before close_slits
+  std::vector<int> open_charts;                         // charts whose slits were closed
   double weighted = 0, area3 = 0, uv_area = 0;
   for (size_t i = 0; i < done.size(); ++i) {
     const ChartMesh& c = done[i].c;
@@ -308,6 +368,13 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
            << " vertices moved" << (fr.bad_after ? " (not enough)" : "");
       rep.notes.push_back(note.str());
     }
+    const std::vector<Vec2> before = uv;
+    const size_t closed_before = rep.closed_slit_edges;
+    const std::vector<int> alias = close_slits(c, uv, &rep.closed_slit_edges);
+    if (rep.closed_slit_edges != closed_before) {
+      open_uv[i] = before;
+      open_charts.push_back(static_cast<int>(i));
+    }
     const Stretch s = area_stretch(c, uv);
     rep.max_area_stretch = std::max(rep.max_area_stretch, s.max);
     weighted += s.weighted_sum, area3 += s.area;
@@ -316,12 +383,28 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
       atlas.tri_chart[g] = static_cast<int>(i);
       for (int k = 0; k < 3; ++k) {
         atlas.tri_uv[g][k] = uv[c.tris[t][k]];
-        corner_vid[g][k] = c.tris[t][k];
+        corner_vid[g][k] = alias[c.tris[t][k]];
       }
       uv_area += 0.5 * signed_area2(atlas.tri_uv[g][0], atlas.tri_uv[g][1], atlas.tri_uv[g][2]);
     }
   }
   atlas.num_charts = static_cast<int>(done.size());
+  // Closing slits moves vertices by up to kSlitTolerance; should that make
+  // the atlas fail its check (a triangle across the slit now overlapping
+  // another), every slit is left open as flattened.
+  if (!open_charts.empty() && !check_atlas(mesh, atlas, kFloatMinArea2 / 4).valid()) {
+    for (int i : open_charts) {
+      const ChartMesh& c = done[i].c;
+      for (size_t t = 0; t < c.nt(); ++t)
+        for (int k = 0; k < 3; ++k) {
+          atlas.tri_uv[c.tri_global[t]][k] = open_uv[i][c.tris[t][k]];
+          corner_vid[c.tri_global[t]][k] = c.tris[t][k];
+        }
+    }
+    rep.notes.push_back("closing " + std::to_string(rep.closed_slit_edges) +
+                        " closed seam slits failed the atlas check; left open");
+    rep.closed_slit_edges = 0;
+  }
   // Final seams: interior edges whose two sides do not share their UVs.
   for (size_t e = 0; e < mesh.edges.size(); ++e) {
     const int t0 = mesh.edge_tris[e][0], t1 = mesh.edge_tris[e][1];

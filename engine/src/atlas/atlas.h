@@ -78,6 +78,10 @@ struct AtlasReport {
   // on the float grid to repair them.
   size_t float_slivers = 0;
   size_t float_moved_vertices = 0;
+  // Seam edges inside a chart whose slit the flattener left closed (both
+  // sides within 1e-4 at both ends): their sides were made one, so they are
+  // not in Atlas::seam_edges and no written file shows them as seams.
+  size_t closed_slit_edges = 0;
 };
 
 struct Atlas {
@@ -86,7 +90,7 @@ struct Atlas {
   // Final seams (sorted Mesh edge ids): every interior edge whose two
   // triangles do not share both endpoint UVs — the input seams that open
   // (a lone seam edge whose both ends are inside one chart closes up and is
-  // not listed) plus the added cuts.
+  // not listed, nor is a slit the flattener left closed) plus the added cuts.
   std::vector<int> seam_edges;
   int num_charts = 0;
 };
