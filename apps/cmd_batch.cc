@@ -45,12 +45,30 @@
 // each file is decoded on one thread, with that thread's own Session and the
 // one shared, read-only model. The outputs do not depend on N.
 //
+// --file-timeout S, --file-memory MIB (defaults 600 s, 4096 MiB; 0 = no
+// limit): files are cut in worker processes (this binary's hidden
+// `batch-worker` subcommand, started by fork + exec, one per --jobs thread
+// and kept from file to file), each with an address-space limit of MIB; a
+// worker still busy with a file after S seconds is killed. The worker reads
+// the input and returns the outputs' bytes on a pipe; only the batch writes
+// into DIR, so a file that hangs, crashes or runs out of memory leaves
+// nothing there, is logged as an error ("stopped after the time limit",
+// "crashed (signal 11, SIGSEGV)", "ran out of memory"), the next file gets a
+// fresh worker and the batch goes on. With both limits 0 the files are cut inside the batch
+// process (faster for very many tiny files; one bad file can then stall or
+// end the whole run).
+//
 // Exit status: 0 when every file is ok or skipped (also when this shard has
 // no files); kExitSomeFailed (2) when any file failed, after all files were
 // processed; 1 when the batch cannot run at all (no inputs, unreadable list,
 // DIR not writable); CLI11's codes for bad arguments.
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
 #include <sys/file.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -58,6 +76,7 @@
 #include <charconv>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -92,6 +111,8 @@ struct BatchArgs {
   std::string shard;  // "K/N"; "" = all
   bool resume = false;
   bool quiet = false;
+  double file_timeout = 600;  // seconds per file in its worker; 0 = none
+  long file_memory = 4096;    // MiB of address space per worker; 0 = none
   CutArgs cut;        // the cut options; input/outputs are filled per file
 };
 
@@ -338,6 +359,286 @@ class Progress {
   std::chrono::steady_clock::time_point t0_;
 };
 
+// ─── worker processes ─────────────────────────────────────────────────────
+// A job travels as one JSON line on the worker's stdin, every path
+// hex-encoded (paths need not be UTF-8); the worker answers on stdout with one JSON line
+// {"error": msg} or {"summary": {...}, "sizes": [n, ...]} followed by the
+// outputs' bytes, in the order of CutResult::outputs.
+
+std::string hex(const std::string& s) {
+  static const char* d = "0123456789abcdef";
+  std::string h;
+  for (unsigned char c : s) h += d[c >> 4], h += d[c & 15];
+  return h;
+}
+
+std::string unhex(const std::string& h) {
+  auto v = [](char c) { return c <= '9' ? c - '0' : c - 'a' + 10; };
+  std::string s;
+  for (size_t i = 0; i + 1 < h.size(); i += 2) s += static_cast<char>(v(h[i]) * 16 + v(h[i + 1]));
+  return s;
+}
+
+std::string job_json(const CutArgs& c) {
+  nlohmann::json j = {{"input", hex(c.input)},       {"output", hex(c.output)},     {"seams", hex(c.seams_out)},
+                      {"report", hex(c.report_out)}, {"weights", hex(c.weights)},   {"seed", c.seed},
+                      {"temperature", c.temperature}, {"greedy", c.greedy},         {"bf16", c.bf16_encoder},
+                      {"max_patch_tris", c.max_patch_tris}, {"uv_seams", c.uv_seams}, {"margin", c.margin},
+                      {"weld", c.weld},              {"uv_tol", c.uv_tol},          {"uv_set", c.uv_set}};
+  return j.dump();
+}
+
+CutArgs job_from_json(const std::string& text) {
+  const nlohmann::json j = nlohmann::json::parse(text);
+  CutArgs c;
+  c.input = unhex(j.at("input"));
+  c.output = unhex(j.at("output"));
+  c.seams_out = unhex(j.at("seams"));
+  c.report_out = unhex(j.at("report"));
+  c.weights = unhex(j.at("weights"));
+  c.seed = j.at("seed");
+  c.temperature = j.at("temperature");
+  c.greedy = j.at("greedy");
+  c.bf16_encoder = j.at("bf16");
+  c.max_patch_tris = j.at("max_patch_tris");
+  c.uv_seams = j.at("uv_seams");
+  c.margin = j.at("margin");
+  c.weld = j.at("weld");
+  c.uv_tol = j.at("uv_tol");
+  c.uv_set = j.at("uv_set");
+  c.threads = 1;
+  c.quiet = true;
+  return c;
+}
+
+nlohmann::json summary_json(const api::FileCutSummary& s) {
+  return {{"triangles", s.triangles}, {"charts", s.charts},       {"seams", s.seam_edges},
+          {"added_edges", s.added_edges}, {"valid", s.valid},     {"validity", s.validity},
+          {"distortion", s.distortion}, {"angle_preservation", s.angle_preservation}};
+}
+
+bool write_all(int fd, const std::string& bytes) {
+  for (size_t at = 0; at < bytes.size();) {
+    const ssize_t n = ::write(fd, bytes.data() + at, bytes.size() - at);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    at += static_cast<size_t>(n);
+  }
+  return true;
+}
+
+// `seamgen batch-worker`: reads one job (a JSON line) after another from
+// stdin and answers each on stdout (see above), until stdin ends.
+void run_worker() {
+  std::string job;
+  while (std::getline(std::cin, job)) {
+    nlohmann::json head;
+    std::string payload;
+    try {
+      const CutArgs c = job_from_json(job);
+      const CutResult r = cut_pipeline(c);
+      nlohmann::json sizes = nlohmann::json::array();
+      for (const auto& [path, bytes] : r.outputs) {
+        sizes.push_back(bytes.size());
+        payload += bytes;
+      }
+      head = {{"summary", summary_json(r.summary)}, {"sizes", sizes}};
+    } catch (const std::bad_alloc&) {
+      head = {{"error", "out of memory"}, {"oom", true}};
+      payload.clear();
+    } catch (const std::exception& e) {
+      head = {{"error", e.what()}};
+      payload.clear();
+    }
+    if (!write_all(1, dump_line(head)) || !write_all(1, payload)) throw ExitStatus{1};
+  }
+}
+
+// AddressSanitizer reserves terabytes of address space for its shadow
+// memory, so under it (the sanitizer build of the tests) no address-space
+// limit is set.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressLimit = false;
+#else
+constexpr bool kAddressLimit = true;
+#endif
+
+struct WorkerLimits {
+  double seconds = 0;  // 0 = none
+  long mib = 0;        // 0 = none
+};
+
+// One worker process (`exe batch-worker`), started on first use and kept
+// for the next file; a worker that failed a file (time limit, crash, broken
+// answer) is ended, and the next file starts a fresh one. The memory limit
+// is the worker's address space; the time limit runs per file.
+class Worker {
+ public:
+  Worker(std::string exe, WorkerLimits lim) : exe_(std::move(exe)), lim_(lim) {}
+  Worker(const Worker&) = delete;
+  Worker& operator=(const Worker&) = delete;
+  ~Worker() { stop(false); }
+
+  // The answer to job c (head JSON, outputs' bytes in CutResult order), or
+  // throws with the reason, the input named.
+  std::pair<nlohmann::json, std::vector<std::string>> run(const CutArgs& c) {
+    if (pid_ <= 0) start();
+    const std::string job = job_json(c) + "\n";
+    const auto deadline = std::chrono::steady_clock::now() +
+                          std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                              std::chrono::duration<double>(lim_.seconds));
+    std::string fail;  // why the worker is gone, "" while it answers
+    if (!write_all(to_, job)) fail = "gone";
+    std::string head_line;
+    nlohmann::json head;
+    size_t total = 0;
+    bool have_head = false;
+    while (fail.empty()) {
+      if (!have_head) {
+        const size_t nl = buf_.find('\n');
+        if (nl != std::string::npos) {
+          head_line = buf_.substr(0, nl);
+          buf_.erase(0, nl + 1);
+          head = nlohmann::json::parse(head_line, nullptr, false);
+          if (head.is_discarded() || !head.is_object()) {
+            fail = "garbled";
+            break;
+          }
+          have_head = true;
+          if (head.contains("sizes"))
+            for (const auto& n : head["sizes"]) total += n.get<size_t>();
+        }
+      }
+      if (have_head && buf_.size() >= total) break;
+      const int r = read_some(deadline);
+      if (r == 0) fail = "timeout";
+      if (r < 0) fail = "gone";
+    }
+    if (!fail.empty()) {
+      const bool timed_out = fail == "timeout";
+      const int status = stop(true);
+      std::string why;
+      if (timed_out) {
+        char msg[96];
+        std::snprintf(msg, sizeof msg, "stopped after the time limit of %g s (--file-timeout)", lim_.seconds);
+        why = msg;
+      } else if (WIFSIGNALED(status)) {
+        const int sig = WTERMSIG(status);
+        const char* abbrev = sigabbrev_np(sig);
+        why = "crashed (signal " + std::to_string(sig) + (abbrev ? std::string(", SIG") + abbrev : std::string()) + ")";
+        if (lim_.mib > 0 && kAddressLimit) why += "; perhaps out of memory under --file-memory " + std::to_string(lim_.mib) + " MiB";
+      } else if (WIFEXITED(status) && WEXITSTATUS(status) == 127) {
+        why = "the worker process could not start" +
+              (lim_.mib > 0 ? " (is --file-memory " + std::to_string(lim_.mib) + " MiB too small?)" : std::string());
+      } else {
+        why = "the worker process failed (exit " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")";
+      }
+      throw std::runtime_error(c.input + ": " + why);
+    }
+    if (head.contains("error")) {
+      std::string e = head["error"].get<std::string>();
+      buf_.clear();
+      if (head.value("oom", false) || e.find("bad_alloc") != std::string::npos) {
+        stop(true);  // a fresh worker for the next file: this one's heap may be in pieces
+        e = c.input + ": ran out of memory" +
+            (lim_.mib > 0 && kAddressLimit ? " (limit " + std::to_string(lim_.mib) + " MiB, --file-memory)" : std::string());
+      }
+      throw std::runtime_error(e);
+    }
+    std::vector<std::string> bytes;
+    size_t at = 0;
+    for (const auto& n : head.at("sizes")) {
+      const size_t k = n.get<size_t>();
+      bytes.push_back(buf_.substr(at, k));
+      at += k;
+    }
+    buf_.erase(0, at);
+    return {head, bytes};
+  }
+
+ private:
+  void start() {
+    int in[2], out[2];
+    if (::pipe2(in, O_CLOEXEC) != 0) throw std::runtime_error("cannot start a worker process (pipe)");
+    if (::pipe2(out, O_CLOEXEC) != 0) {
+      ::close(in[0]), ::close(in[1]);
+      throw std::runtime_error("cannot start a worker process (pipe)");
+    }
+    const char* argv[] = {exe_.c_str(), "batch-worker", nullptr};
+    const pid_t pid = ::fork();
+    if (pid < 0) {
+      ::close(in[0]), ::close(in[1]), ::close(out[0]), ::close(out[1]);
+      throw std::runtime_error("cannot start a worker process (fork)");
+    }
+    if (pid == 0) {  // only async-signal-safe calls until exec
+      ::dup2(in[0], 0);
+      ::dup2(out[1], 1);
+      const int null = ::open("/dev/null", O_WRONLY);
+      if (null >= 0) ::dup2(null, 2);
+      struct rlimit core {0, 0};
+      ::setrlimit(RLIMIT_CORE, &core);
+      if (lim_.mib > 0 && kAddressLimit) {
+        const rlim_t bytes = static_cast<rlim_t>(lim_.mib) << 20;
+        struct rlimit as {bytes, bytes};
+        ::setrlimit(RLIMIT_AS, &as);
+      }
+      ::execv(exe_.c_str(), const_cast<char* const*>(argv));
+      ::_exit(127);
+    }
+    ::close(in[0]);
+    ::close(out[1]);
+    pid_ = pid;
+    to_ = in[1];
+    from_ = out[0];
+    buf_.clear();
+  }
+
+  // Reads what the worker sent into buf_: > 0 bytes read, 0 at the
+  // deadline, < 0 when the worker closed its end.
+  int read_some(std::chrono::steady_clock::time_point deadline) {
+    char tmp[1 << 16];
+    for (;;) {
+      int wait_ms = -1;
+      if (lim_.seconds > 0) {
+        const double left = std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
+        if (left <= 0) return 0;
+        wait_ms = static_cast<int>(std::min(left * 1000 + 1, 60000.0));
+      }
+      struct pollfd p {from_, POLLIN, 0};
+      const int r = ::poll(&p, 1, wait_ms);
+      if (r < 0 && errno == EINTR) continue;
+      if (r < 0) return -1;
+      if (r == 0) continue;
+      const ssize_t n = ::read(from_, tmp, sizeof tmp);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) return -1;
+      buf_.append(tmp, static_cast<size_t>(n));
+      return 1;
+    }
+  }
+
+  // Ends the worker (killed when `kill`, else by closing its stdin) and
+  // returns its wait status.
+  int stop(bool kill) {
+    if (pid_ <= 0) return 0;
+    if (kill) ::kill(pid_, SIGKILL);
+    ::close(to_);
+    ::close(from_);
+    int status = 0;
+    while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+    pid_ = -1;
+    buf_.clear();
+    return status;
+  }
+
+  std::string exe_;
+  WorkerLimits lim_;
+  pid_t pid_ = -1;
+  int to_ = -1, from_ = -1;
+  std::string buf_;
+};
+
 void remove_outputs(const std::vector<std::string>& paths) {
   for (const std::string& p : paths) {
     std::error_code ec;
@@ -405,13 +706,28 @@ void run_batch(BatchArgs a) {
                          : std::string("batch.jsonl"));
   // Opened without truncating, then locked: a second batch writing the same
   // log is refused instead of tearing it; only the lock holder truncates.
-  std::FILE* log = std::fopen(log_path.c_str(), "ab");
+  std::FILE* log = std::fopen(log_path.c_str(), "abe");  // close-on-exec: workers do not hold the lock
   if (!log) throw std::runtime_error(log_path.string() + ": cannot open the log for writing");
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> log_guard(log, std::fclose);
   if (::flock(::fileno(log), LOCK_EX | LOCK_NB) != 0)
     throw std::runtime_error(log_path.string() + ": another seamgen batch is writing this output folder");
   if (!a.resume && ::ftruncate(::fileno(log), 0) != 0)
     throw std::runtime_error(log_path.string() + ": cannot truncate the log");
+
+  const WorkerLimits limits{a.file_timeout, a.file_memory};
+  const bool isolate = a.file_timeout > 0 || a.file_memory > 0;
+  std::string self_exe;
+  if (isolate) {
+    ::signal(SIGPIPE, SIG_IGN);  // a worker that died shows as a failed write, not the end of the batch
+    std::error_code e2;
+    self_exe = fs::read_symlink("/proc/self/exe", e2).string();
+    if (e2 || self_exe.empty())
+      throw std::runtime_error("cannot find the seamgen binary for worker processes (/proc/self/exe); "
+                               "run with --file-timeout 0 --file-memory 0");
+  }
+
+  // One worker process per job thread (started when first needed).
+  std::vector<std::unique_ptr<Worker>> workers;
 
   std::mutex mu;  // guards the log, the progress and the counters
   Progress progress(items.size(), a.quiet);
@@ -426,7 +742,7 @@ void run_batch(BatchArgs a) {
     progress.file_done(rel, status, detail);
   };
 
-  auto process = [&](const Item& it) {
+  auto process = [&](const Item& it, int slot) {
     const auto t0 = std::chrono::steady_clock::now();
     // glTF in, glTF out (same container): DIR/S.gltf or DIR/S.glb + report; no
     // seams JSON (its vertex ids would name one mesh of a multi-mesh asset).
@@ -469,7 +785,19 @@ void run_batch(BatchArgs a) {
       c.report_out = report;
       c.threads = 1;  // parallel over files, not over one file's parts
       c.quiet = true;
-      const CutResult r = cut_pipeline(c);
+      CutResult r;
+      nlohmann::json summary;
+      if (isolate) {
+        auto [head, bytes] = workers[slot]->run(c);
+        const std::vector<std::string> want =
+            gltf ? std::vector<std::string>{obj, report} : std::vector<std::string>{obj, seams, report};
+        if (bytes.size() != want.size()) throw std::runtime_error(it.input + ": the worker process sent other outputs");
+        for (size_t k = 0; k < want.size(); ++k) r.outputs.push_back({want[k], std::move(bytes[k])});
+        summary = head.at("summary");
+      } else {
+        r = cut_pipeline(c);
+        summary = summary_json(r.summary);
+      }
       fs::create_directories(fs::path(obj).parent_path());
       try {
         write_cut_outputs(r);
@@ -477,15 +805,7 @@ void run_batch(BatchArgs a) {
         remove_outputs(outputs);
         throw;
       }
-      const api::FileCutSummary& s = r.summary;
-      j["triangles"] = s.triangles;
-      j["charts"] = s.charts;
-      j["seams"] = s.seam_edges;
-      j["added_edges"] = s.added_edges;
-      j["valid"] = s.valid;
-      j["validity"] = s.validity;
-      j["distortion"] = s.distortion;
-      j["angle_preservation"] = s.angle_preservation;
+      for (const auto& [k, v] : summary.items()) j[k] = v;
     } catch (const std::exception& e) {
       status = "error";
       error = e.what();
@@ -509,15 +829,16 @@ void run_batch(BatchArgs a) {
 
   int jobs = a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   jobs = static_cast<int>(std::min<size_t>(jobs, std::max<size_t>(items.size(), 1)));
+  for (int t = 0; isolate && t < jobs; ++t) workers.push_back(std::make_unique<Worker>(self_exe, limits));
   std::atomic<size_t> next{0};
-  auto worker = [&] {
-    for (size_t i; (i = next.fetch_add(1)) < items.size();) process(items[i]);
+  auto worker = [&](int slot) {
+    for (size_t i; (i = next.fetch_add(1)) < items.size();) process(items[i], slot);
   };
   if (jobs <= 1) {
-    worker();
+    worker(0);
   } else {
     std::vector<std::thread> pool;
-    for (int t = 0; t < jobs; ++t) pool.emplace_back(worker);
+    for (int t = 0; t < jobs; ++t) pool.emplace_back(worker, t);
     for (std::thread& t : pool) t.join();
   }
   progress.finish();
@@ -579,8 +900,23 @@ void register_batch(CLI::App& root, Action& run) {
       ->check(CLI::Range(0, 1 << 30));
   cmd->add_option("--uv-set", c.uv_set, "glTF inputs: TEXCOORD set of the new UVs (0 replaces TEXCOORD_0)")
       ->check(CLI::Range(0, 31));
+  cmd->add_option("--file-timeout", args->file_timeout,
+                  "Seconds one file may take in its worker process before it is stopped and logged as an error "
+                  "(0 = no limit)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e7));
+  cmd->add_option("--file-memory", args->file_memory,
+                  "MiB of memory one file's worker process may use (0 = no limit; with both limits 0 the files "
+                  "are cut inside the batch process)")
+      ->capture_default_str()
+      ->check(CLI::Range(0L, 1L << 30));
   cmd->add_flag("-q,--quiet", args->quiet, "No progress; print only a summary when a file failed");
   cmd->callback([args, &run] { run = [args] { run_batch(*args); }; });
+
+  // The worker process of one file (see --file-timeout); not for users.
+  CLI::App* w = root.add_subcommand("batch-worker", "");
+  w->group("");
+  w->callback([&run] { run = [] { run_worker(); }; });
 }
 
 }  // namespace seamgen::cli

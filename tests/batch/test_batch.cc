@@ -2,6 +2,7 @@
 // no partial outputs, --resume, --shard, --jobs, lists, exit codes.
 #include <catch2/catch.hpp>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -297,6 +298,90 @@ TEST_CASE("batch over a list file: relative paths, comments, a missing file, exi
   for (const char* opt : {"--out", "--jobs", "--shard", "--resume", "--weights", "--seed", "--greedy", "--margin"})
     CHECK(h.out.find(opt) != std::string::npos);
 }
+
+TEST_CASE("batch: a file over --file-timeout is stopped in its worker, the others go on", "[batch][limits]") {
+  // A flat fan of 20,000 triangles around one vertex takes far longer than
+  // the 3 s allowed; the cube next to it takes a fraction of a second.
+  const fs::path in = fs::path(dir()) / "slow_in";
+  std::ostringstream fan;
+  const int n = 20000;
+  fan << "v 0 0 0\n";
+  for (int i = 0; i <= n; ++i)
+    fan << "v " << std::cos(2 * M_PI * i / (n + 1)) << " " << std::sin(2 * M_PI * i / (n + 1)) << " 0\n";
+  for (int i = 0; i < n; ++i) fan << "f 1 " << i + 2 << " " << i + 3 << "\n";
+  put(in / "fan.obj", fan.str());
+  put(in / "cube.obj", kCube);
+  const fs::path out = fs::path(dir()) / "slow_out";
+  const auto t0 = std::chrono::steady_clock::now();
+  const Run r = run("batch " + in.string() + " --out " + out.string() + " --greedy -q --file-timeout 3 --jobs 1");
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  INFO(r.err);
+  CHECK(r.code == 2);
+  CHECK(secs < 60);
+  const auto log = by_path(read_log(out / "batch.jsonl"));
+  REQUIRE(keys(log) == std::set<std::string>{"cube.obj", "fan.obj"});
+  CHECK(log.at("cube.obj")["status"] == "ok");
+  CHECK(log.at("fan.obj")["status"] == "error");
+  CHECK(log.at("fan.obj")["error"].get<std::string>().find("fan.obj: stopped after the time limit of 3 s") !=
+        std::string::npos);
+  CHECK(log.at("fan.obj")["seconds"].get<double>() < 30);
+  for (const char* ext : {".obj", ".seams.json", ".report.json"}) {
+    CHECK(fs::exists(out / ("cube" + std::string(ext))));
+    CHECK_FALSE(fs::exists(out / ("fan" + std::string(ext))));
+  }
+  CHECK(hidden_files(out) == 0);
+}
+
+TEST_CASE("batch: worker processes write what the batch process writes", "[batch][limits]") {
+  // The default (a worker per file, limits on) and --file-timeout 0
+  // --file-memory 0 (inside the batch process) give byte-identical outputs.
+  const Run a = batch("iso_on", "--jobs 2");
+  const Run b = batch("iso_off", "--jobs 2 --file-timeout 0 --file-memory 0");
+  CHECK(a.code == 2);
+  CHECK(b.code == 2);
+  const auto la = by_path(read_log(fs::path(dir()) / "iso_on" / "batch.jsonl"));
+  const auto lb = by_path(read_log(fs::path(dir()) / "iso_off" / "batch.jsonl"));
+  REQUIRE(keys(la) == kAll);
+  REQUIRE(keys(lb) == kAll);
+  for (const std::string& p : kAll) {
+    INFO(p);
+    CHECK(la.at(p)["status"] == lb.at(p)["status"]);
+    CHECK(la.at(p)["error"] == lb.at(p)["error"]);
+    for (const char* k : {"triangles", "charts", "seams", "valid", "distortion"}) CHECK(la.at(p).value(k, nlohmann::json()) == lb.at(p).value(k, nlohmann::json()));
+  }
+  for (const std::string& p : kGood) {
+    CHECK(slurp((fs::path(dir()) / "iso_on" / (stem(p) + ".obj")).string()) ==
+          slurp((fs::path(dir()) / "iso_off" / (stem(p) + ".obj")).string()));
+    CHECK(slurp((fs::path(dir()) / "iso_on" / (stem(p) + ".seams.json")).string()) ==
+          slurp((fs::path(dir()) / "iso_off" / (stem(p) + ".seams.json")).string()));
+  }
+}
+
+#if !defined(__SANITIZE_ADDRESS__)  // no address-space limit under AddressSanitizer
+TEST_CASE("batch: a file over --file-memory is logged as out of memory, the batch goes on", "[batch][limits]") {
+  const Run r = batch("mem", "--jobs 1 --file-memory 32");
+  INFO(r.err);
+  CHECK(r.code == 2);
+  const auto log = by_path(read_log(fs::path(dir()) / "mem" / "batch.jsonl"));
+  REQUIRE(keys(log) == kAll);
+  // 32 MiB is too little for the model: every good file fails, named, with the reason.
+  for (const std::string& p : kGood) {
+    INFO(p);
+    CHECK(log.at(p)["status"] == "error");
+    const std::string e = log.at(p)["error"].get<std::string>();
+    CHECK(e.find("ran out of memory (limit 32 MiB, --file-memory)") != std::string::npos);
+    CHECK(e.find(fs::path(p).filename().string()) != std::string::npos);
+  }
+  CHECK(hidden_files(fs::path(dir()) / "mem") == 0);
+  // Too little even to start the worker (it cannot load, or dies loading):
+  // logged with the limit named, and the batch still finishes.
+  const Run t = batch("mem_tiny", "--jobs 1 --file-memory 4");
+  CHECK(t.code == 2);
+  const auto lt = by_path(read_log(fs::path(dir()) / "mem_tiny" / "batch.jsonl"));
+  REQUIRE(keys(lt) == kAll);
+  CHECK(lt.at("cube.obj")["error"].get<std::string>().find("--file-memory 4 MiB") != std::string::npos);
+}
+#endif
 
 TEST_CASE("batch does not descend into its own output folder", "[batch]") {
   const fs::path in = fs::path(dir()) / "self";
