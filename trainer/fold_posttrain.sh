@@ -8,6 +8,9 @@
 #
 #   bash trainer/fold_posttrain.sh SRC [ITERS] [COMB_WEIGHT]
 #
+# METHODS="grpo" (default "grpo rft") runs only those post-training methods
+# (one core each); the report then has only their rows.
+#
 # Needs out/loso_SRC/ckpt_best.pt (trainer/RESULTS-loso.md has its
 # pre-training command) and build/bench/engine_runner. A step whose output
 # exists is skipped, so a stopped run continues where it stopped (the
@@ -17,11 +20,12 @@ cd "$(dirname "$0")/.."
 SRC=$1
 ITERS=${2:-150}
 COMB=${3:-0.5}
+METHODS=${METHODS:-grpo rft}
 INIT=out/loso_${SRC}/ckpt_best.pt
 export PYTHONPATH=.
 others=$(echo 0ad megaglest nexuiz openclonk quaternius supertuxkart ufoai | tr ' ' '\n' | grep -vx "$SRC" | paste -sd, -)
 mkdir -p out/eval
-for m in grpo rft; do
+for m in $METHODS; do
   out=out/pt_${SRC}_${m}
   if [[ ! -f $out/done ]]; then
     resume=""; [[ -f $out/ckpt_last.pt ]] && resume="--resume"
@@ -41,19 +45,20 @@ ev() {  # name ckpt
   done
 }
 ev base "$INIT" &
-ev grpo out/pt_${SRC}_grpo/ckpt_best.pt &
+set -- $METHODS
+ev "$1" out/pt_${SRC}_$1/ckpt_best.pt &
 wait
-ev rft out/pt_${SRC}_rft/ckpt_best.pt
+shift
+for m in "$@"; do ev "$m" out/pt_${SRC}_$m/ckpt_best.pt; done
 R=trainer/results/posttrain-${SRC}.md
 mkdir -p trainer/results
 {
   echo "# Post-training, ${SRC} held out"
   echo
-  echo "Made by \`bash trainer/fold_posttrain.sh ${SRC} ${ITERS} ${COMB}\` on $(date -u +%Y-%m-%d), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), one torch thread per run."
+  echo "Made by \`METHODS=\"${METHODS}\" bash trainer/fold_posttrain.sh ${SRC} ${ITERS} ${COMB}\` on $(date -u +%Y-%m-%d), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), one torch thread per run."
   echo
 } > "$R"
-/usr/bin/python3 -m trainer.posttrain_report --title "${SRC} held out" --out "$R" \
-  base=out/eval/${SRC}_base_ho.json grpo=out/eval/${SRC}_grpo_ho.json rft=out/eval/${SRC}_rft_ho.json > /dev/null
-/usr/bin/python3 -m trainer.posttrain_report --title "in source (the other six)" --out "$R" \
-  base=out/eval/${SRC}_base_in.json grpo=out/eval/${SRC}_grpo_in.json rft=out/eval/${SRC}_rft_in.json > /dev/null
+runs() { echo "base=out/eval/${SRC}_base_$1.json"; for m in $METHODS; do echo "$m=out/eval/${SRC}_${m}_$1.json"; done; }
+/usr/bin/python3 -m trainer.posttrain_report --title "${SRC} held out" --out "$R" $(runs ho) > /dev/null
+/usr/bin/python3 -m trainer.posttrain_report --title "in source (the other six)" --out "$R" $(runs in) > /dev/null
 echo "wrote $R"
