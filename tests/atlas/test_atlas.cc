@@ -9,10 +9,12 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <set>
 #include <sstream>
 
 #include "atlas/atlas.h"
+#include "atlas/atlas_internal.h"
 #include "seams/dataset.h"
 #include "base/error.h"
 #include "mesh/mesh.h"
@@ -725,3 +727,94 @@ void validation_run(bool artist_seams) {
 
 TEST_CASE("validation parts: atlas statistics", "[.validation]") { validation_run(true); }
 TEST_CASE("validation parts without seams: atlas statistics", "[.validation]") { validation_run(false); }
+
+namespace {
+
+// Every overlapping pair by testing all pairs (the definition).
+std::set<std::pair<int, int>> brute_overlaps(const std::vector<std::array<Vec2, 3>>& t) {
+  double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+  for (const auto& x : t)
+    for (const Vec2& p : x)
+      for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], p[d]), hi[d] = std::max(hi[d], p[d]);
+  const double tol = 1e-9 * std::max(hi[0] - lo[0], hi[1] - lo[1]);
+  std::set<std::pair<int, int>> s;
+  for (size_t i = 0; i < t.size(); ++i)
+    for (size_t j = i + 1; j < t.size(); ++j)
+      if (atlas_detail::separation(t[i], t[j]) < -tol) s.insert({static_cast<int>(i), static_cast<int>(j)});
+  return s;
+}
+
+std::set<std::pair<int, int>> fast_overlaps(const std::vector<std::array<Vec2, 3>>& t) {
+  std::vector<std::pair<int, int>> v;
+  const size_t n = atlas_detail::overlapping_pairs(t, ~size_t{0}, &v);
+  const std::set<std::pair<int, int>> s(v.begin(), v.end());
+  CHECK(s.size() == n);  // each pair once
+  return s;
+}
+
+// A fan of m triangles around c (counter-clockwise), radius r.
+void add_fan(std::vector<std::array<Vec2, 3>>& t, Vec2 c, double r, int m, double turn = 2 * M_PI) {
+  for (int k = 0; k < m; ++k) {
+    const double a = turn * k / m, b = turn * (k + 1) / m;
+    t.push_back({c, Vec2{c[0] + r * std::cos(a), c[1] + r * std::sin(a)}, Vec2{c[0] + r * std::cos(b), c[1] + r * std::sin(b)}});
+  }
+}
+
+}  // namespace
+
+TEST_CASE("overlapping_pairs finds exactly the pairs a test of all pairs finds", "[atlas][check][overlap]") {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0, 1);
+  SECTION("random small triangles") {
+    std::vector<std::array<Vec2, 3>> t;
+    for (int i = 0; i < 400; ++i) {
+      const Vec2 c{u(rng), u(rng)};
+      const double s = 0.08 * u(rng);
+      t.push_back({c, Vec2{c[0] + s * u(rng), c[1] + s * (u(rng) - 0.5)}, Vec2{c[0] - s * u(rng), c[1] + s * u(rng)}});
+    }
+    const auto want = brute_overlaps(t);
+    CHECK(want.size() > 10);
+    CHECK(fast_overlaps(t) == want);
+  }
+  SECTION("long slivers") {
+    std::vector<std::array<Vec2, 3>> t;
+    for (int i = 0; i < 300; ++i) {
+      const Vec2 a{u(rng), u(rng)}, b{u(rng), u(rng)};
+      t.push_back({a, b, Vec2{b[0] + 1e-3 * u(rng), b[1] + 1e-3}});
+    }
+    CHECK(fast_overlaps(t) == brute_overlaps(t));
+  }
+  SECTION("a valid fan of 2000 slivers has none, and a torn one exactly its overlaps") {
+    std::vector<std::array<Vec2, 3>> t;
+    add_fan(t, {0.5, 0.5}, 0.5, 2000);
+    CHECK(fast_overlaps(t).empty());
+    CHECK(brute_overlaps(t).empty());
+    // Fold three members back over their neighbours, and add triangles
+    // that cross the fan away from its hub.
+    for (int k : {10, 700, 1999}) std::swap(t[k][1], t[k][2]);
+    t[500][2] = {0.5 + 0.5 * std::cos(2 * M_PI * 530 / 2000), 0.5 + 0.5 * std::sin(2 * M_PI * 530 / 2000)};
+    t.push_back({Vec2{0.7, 0.7}, Vec2{0.8, 0.7}, Vec2{0.75, 0.8}});
+    t.push_back({Vec2{0.1, 0.45}, Vec2{0.2, 0.45}, Vec2{0.15, 0.55}});
+    const auto want = brute_overlaps(t);
+    CHECK(want.size() > 30);
+    CHECK(fast_overlaps(t) == want);
+  }
+  SECTION("several hubs side by side, sharing rim points") {
+    std::vector<std::array<Vec2, 3>> t;
+    add_fan(t, {0.25, 0.5}, 0.25, 64);
+    add_fan(t, {0.75, 0.5}, 0.25, 64);
+    add_fan(t, {0.5, 0.5}, 0.1, 40);  // over both
+    const auto want = brute_overlaps(t);
+    CHECK(!want.empty());
+    CHECK(fast_overlaps(t) == want);
+  }
+}
+
+TEST_CASE("the validity check of a 20,000-triangle fan takes well under a second", "[atlas][check][overlap]") {
+  std::vector<std::array<Vec2, 3>> t;
+  add_fan(t, {0.5, 0.5}, 0.5, 20000);
+  const auto t0 = std::chrono::steady_clock::now();
+  CHECK(atlas_detail::overlapping_pairs(t, ~size_t{0}) == 0);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  CHECK(s < 2.0);  // a test of all bounding-box pairs took minutes
+}
