@@ -83,6 +83,15 @@ api::CutOptions cut_options(const CutArgs& a) {
   o.margin = a.margin;
   o.weld_tolerance = a.weld;
   o.uv_tolerance = a.uv_tol;
+  if (!a.quiet) {  // the library's warnings (margin reduced, token limit hit, ...) on stderr
+    const std::string input = a.input;
+    o.log = [input](api::LogLevel level, std::string_view message) {
+      if (level != api::LogLevel::kWarning) return;
+      static std::mutex mu;
+      std::lock_guard<std::mutex> lock(mu);
+      std::cerr << "seamgen: warning: " << input << ": " << message << "\n";
+    };
+  }
   return o;
 }
 
@@ -127,7 +136,7 @@ CutResult cut_pipeline_gltf(const CutArgs& a) {
   o.uv_set = a.uv_set;
   o.binary = api::is_glb_path(a.output);
   std::unique_ptr<api::GltfCut> cut;
-  throw_if_failed(api::GltfCut::run(a.uv_seams ? nullptr : &engine_for(a), a.input, o, &cut));
+  throw_if_failed(api::GltfCut::run(a.uv_seams ? nullptr : &engine_for(a), a.input, o, &cut), a.input);
   CutResult res;
   res.summary = cut->summary();
   if (!a.output.empty()) res.outputs.push_back({a.output, cut->asset()});
@@ -158,7 +167,7 @@ CutResult cut_pipeline(const CutArgs& a) {
   }
   const api::Engine* engine = o.cut.seams == api::SeamSource::kModel ? &engine_for(a) : nullptr;
   std::unique_ptr<api::FileCut> cut;
-  throw_if_failed(api::FileCut::run(engine, file, o, &cut));
+  throw_if_failed(api::FileCut::run(engine, file, o, &cut), a.input);
 
   // Everything is computed before anything is written.
   CutResult res;

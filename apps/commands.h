@@ -61,4 +61,12 @@ inline void throw_if_failed(const api::Error& e) {
   if (e) throw std::runtime_error(e.message);
 }
 
+// The same for work on one file: the message starts with the file's name
+// (prefixed "FILE: " unless the library's message already names it first).
+inline void throw_if_failed(const api::Error& e, const std::string& file) {
+  if (!e) return;
+  if (e.message.compare(0, file.size(), file) == 0) throw std::runtime_error(e.message);
+  throw std::runtime_error(file + ": " + e.message);
+}
+
 }  // namespace seamgen::cli

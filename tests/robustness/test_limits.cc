@@ -9,6 +9,8 @@
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "../apps/cli_util.h"
 #include "../gltf/gltf_fixture.h"
@@ -120,6 +122,38 @@ TEST_CASE("material and weights files must be regular files", "[robust][limits]"
   std::ofstream(d + "/ok.mtl") << "newmtl m\nKd 1 1 1\n";
   std::ofstream(d + "/c.obj") << "mtllib ok.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
   CHECK(seamgen::load_mesh(d + "/c.obj").num_faces() == 1);
+}
+
+TEST_CASE("more charts than the margin leaves room for: packed with a smaller margin, said so", "[robust][limits]") {
+  // 3,000 separate triangles with --margin 0.05: each chart needs at least a
+  // 0.05 x 0.05 square, 7.5 times the atlas. The cut used to fail after
+  // minutes ("charts could not be packed", no file named).
+  const std::string d = dir() + "/many";
+  fs::create_directories(d);
+  {
+    std::ofstream f(d + "/tris.obj");
+    const int n = 3000;
+    for (int i = 0; i < n; ++i) {
+      const double x = (i % 60) * 2.0, y = (i / 60) * 2.0;
+      f << "v " << x << " " << y << " 0\nv " << x + 1 << " " << y << " 0\nv " << x << " " << y + 1 << " 0.3\n";
+    }
+    for (int i = 0; i < n; ++i) f << "f " << 3 * i + 1 << " " << 3 * i + 2 << " " << 3 * i + 3 << "\n";
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const Run r = run("cut '" + d + "/tris.obj' -o '" + d + "/out.obj' --report '" + d + "/r.json' --margin 0.05");
+  CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 60.0);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK(r.err.find("seamgen: warning: " + d + "/tris.obj: atlas: 3000 charts do not fit with margin 0.05; packed with") !=
+        std::string::npos);
+  const auto rep = nlohmann::json::parse(slurp(d + "/r.json"));
+  CHECK(rep["atlas"]["charts"] == 3000);
+  CHECK(rep["atlas"]["margin"] == 0.05);
+  CHECK(rep["atlas"]["margin_used"].get<double>() <= 0.05 / 4);  // 3,000 squares of 0.025 would not fit
+  CHECK(rep["atlas"]["margin_used"].get<double>() > 0.0);
+  CHECK(rep["metrics"]["validity"]["valid"] == true);
+  // No chart is cut: lone triangles have no interior edge (the model is not run on them).
+  CHECK(rep["atlas"]["input_seam_edges"] == 0);
 }
 
 TEST_CASE("a second batch on the same output folder is refused and leaves the log whole", "[robust][limits][batch]") {

@@ -349,12 +349,22 @@ std::vector<int> model_seam_edges(const Model& model, const Mesh& mesh, const Cu
   *components = n;
   std::vector<int> comp_tris(n, 0);
   for (int c : comp) ++comp_tris[c];
+  // A part without an interior edge (a lone triangle, a strip of triangles
+  // meeting only at corners) has nothing to cut: the model is not run on it.
+  std::vector<uint8_t> has_interior(n, 0);
+  for (size_t e = 0; e < mesh.edges.size(); ++e)
+    if (mesh.edge_tris[e][1] >= 0) has_interior[comp[mesh.edge_tris[e][0]]] = 1;
   std::vector<std::vector<Chain>> chains(n);
   std::atomic<long long> done{0};
   std::atomic<int> hit_t_max{0};
   const double total = static_cast<double>(std::max<size_t>(mesh.num_tris(), 1));
   auto one = [&](int c) {
     if (rep.cancelled()) return;
+    if (!has_interior[c]) {
+      const long long d = done.fetch_add(comp_tris[c]) + comp_tris[c];
+      rep.progress(Stage::kSeams, p0 + (p1 - p0) * static_cast<double>(d) / total);
+      return;
+    }
     std::vector<int> to_mesh;
     const Mesh part = extract_component(mesh, comp, c, &to_mesh);
     GenerateOptions go;
@@ -596,6 +606,12 @@ void detail::cut_mesh(const Model* model, const InputMesh& in, const CutOptions&
   out.atlas = build_atlas(mesh, seams, ao, &arep);
   const Atlas& atlas = out.atlas;
   for (const std::string& note : arep.notes) rep.log(LogLevel::kDebug, "atlas: " + note);
+  if (arep.margin_used < o.margin) {
+    std::ostringstream m;
+    m << "atlas: " << atlas.num_charts << " charts do not fit with margin " << o.margin << "; packed with "
+      << arep.margin_used;
+    rep.log(LogLevel::kWarning, m.str());
+  }
   out.added_edges = arep.added_disk_edges + arep.added_boundary_edges + arep.added_stretch_edges;
   rep.log(LogLevel::kInfo, "atlas: " + std::to_string(atlas.num_charts) + " charts, " +
                                std::to_string(out.added_edges) + " edges added, utilisation " +

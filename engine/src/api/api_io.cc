@@ -451,7 +451,8 @@ Error FileCut::report_json(const std::string& output_path, std::string* out) con
                     {"mean_area_stretch", arep.mean_area_stretch},
                     {"utilisation", arep.utilisation},
                     {"final_seam_edges", c.atlas.seam_edges.size()},
-                    {"margin", impl_->margin}};
+                    {"margin", impl_->margin},
+                    {"margin_used", arep.margin_used}};
     json j = {{"input", impl_->in.path},
               {"output", output_path},
               {"seams_from", impl_->summary.seams_from},

@@ -298,9 +298,24 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
   std::vector<Placement> place;
   // margin 0 still keeps 16 float steps between charts, so that rounding
   // the UVs to float32 cannot make touching charts overlap.
-  const double pack_margin = std::max(opt.margin, 16.0 / (1 << 24));
-  const double scale_rect = pack_rectangles(options, pack_margin, opt.rotate_charts, place);
-  if (!(scale_rect > 0)) throw Error(ErrorCode::kInternal, "build_atlas: charts could not be packed");
+  // Too many charts for the margin (each takes a margin × margin square at
+  // least: 40,000 charts fill the square at 0.005): the margin is halved
+  // until they fit, and the report says so.
+  const double margin_floor = 16.0 / (1 << 24);
+  double pack_margin = std::max(opt.margin, margin_floor);
+  double scale_rect = pack_rectangles(options, pack_margin, opt.rotate_charts, place);
+  while (!(scale_rect > 0) && pack_margin > margin_floor) {
+    pack_margin = std::max(margin_floor, pack_margin / 2);
+    scale_rect = pack_rectangles(options, pack_margin, opt.rotate_charts, place);
+  }
+  if (!(scale_rect > 0))
+    throw Error(ErrorCode::kInternal, "build_atlas: " + std::to_string(done.size()) + " charts could not be packed");
+  rep.margin_used = pack_margin;
+  if (pack_margin < std::max(opt.margin, margin_floor)) {
+    std::ostringstream note;
+    note << "margin reduced from " << opt.margin << " to " << pack_margin << " to fit " << done.size() << " charts";
+    rep.notes.push_back(note.str());
+  }
   // Packing by shape where it allows a larger scale (concave charts and
   // small ones fill the gaps boxes leave); charts at their min-area rotation.
   // Not for one chart (its most square box is the best) nor for hundreds

@@ -82,6 +82,9 @@ struct AtlasReport {
   // sides within 1e-4 at both ends): their sides were made one, so they are
   // not in Atlas::seam_edges and no written file shows them as seams.
   size_t closed_slit_edges = 0;
+  // The gap kept between charts: AtlasOptions::margin, or less where that
+  // many charts could not fit with it (halved until they do; a note says so).
+  double margin_used = 0;
 };
 
 struct Atlas {
