@@ -74,6 +74,7 @@ void build_connectivity(Mesh& m) {
   m.ring_offsets.assign(nv + 1, 0);
   m.ring.clear();
   std::vector<std::pair<int, int>> nx;  // (a, b) pairs of one vertex
+  std::vector<int> values;              // their b, sorted
   for (int v = 0; v < nv; ++v) {
     nx.clear();
     for (int i = off[v]; i < off[v + 1]; ++i) {
@@ -90,10 +91,12 @@ void build_connectivity(Mesh& m) {
     for (size_t i = 1; i < nx.size(); ++i)
       if (nx[i].first == nx[i - 1].first) internal("vertex " + std::to_string(v) + " has two fans");
     // Start: a key that is nobody's value (boundary), else the smallest position.
+    values.clear();
+    for (const auto& q : nx) values.push_back(q.second);
+    std::sort(values.begin(), values.end());
     int start = -1;
     for (const auto& [a, b] : nx) {
-      bool is_value = false;
-      for (const auto& q : nx) is_value = is_value || q.second == a;
+      const bool is_value = std::binary_search(values.begin(), values.end(), a);
       if (!is_value) {
         if (start >= 0) internal("vertex " + std::to_string(v) + " has two fans");
         start = a;

@@ -160,6 +160,7 @@ void Session::Cues::build(int n_vertices, const uint32_t* ring_offsets, const ui
   s_total = tot;
   sfree.resize(N);
   visited.resize(N);
+  first_slot.assign(N, -1);
   feats.resize((N + 2) * kCueFeatures);
   hid.resize((N + 2) * static_cast<size_t>(hidden));
   zstart.resize(N * static_cast<size_t>(hidden));
@@ -209,7 +210,7 @@ void Session::Cues::on_edge(int c, int w, uint32_t slot) {
 }
 
 // CueState.features
-void Session::Cues::features(std::span<const uint32_t> ids, int cur, int prev, float* out) const {
+void Session::Cues::features(std::span<const uint32_t> ids, int cur, int prev, float* out) {
   const double g_left = s_total > 0 ? s_free / s_total : 0.0;
   const float g = static_cast<float>(g_left);
   auto vertex_block = [&](float* f, int v) {
@@ -243,6 +244,20 @@ void Session::Cues::features(std::span<const uint32_t> ids, int cur, int prev, f
     for (int j = 0; j < 3; ++j) d1[j] = pc[j] - pp[j];
     n1 = std::sqrt(d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2]);
   }
+  // edge_of(c, w): the first ring slot of c holding w. Scanned per
+  // candidate for a usual vertex; a table for one with a long ring (the hub
+  // of a fan: thousands of candidates, each scan as long).
+  constexpr uint32_t kLongRing = 32;
+  const bool table = ro[c + 1] - ro[c] > kLongRing;
+  if (table)
+    for (uint32_t sl = ro[c + 1]; sl-- > ro[c];) first_slot[ring[sl]] = static_cast<int32_t>(sl);
+  auto set_edge = [&](float* f, uint32_t sl) {
+    if (!slot_edge[sl]) return;
+    f[4] = static_cast<float>(slot_theta[sl] / kPi);
+    f[5] = static_cast<float>(slot_sign[sl] * slot_theta[sl] / kPi);
+    f[6] = static_cast<float>(slot_bnd[sl]);
+    f[9] = static_cast<float>(slot_sharp[sl]);
+  };
   for (size_t i = 0; i < K; ++i) {
     float* f = out + i * kCueFeatures;
     f[15] = g;
@@ -255,15 +270,14 @@ void Session::Cues::features(std::span<const uint32_t> ids, int cur, int prev, f
     const int w = static_cast<int>(id) - kVertexToken;
     f[1] = 1.0f;
     vertex_block(f, w);
-    for (uint32_t sl = ro[c]; sl < ro[c + 1]; ++sl) {  // edge_of: first ring entry w
-      if (static_cast<int>(ring[sl]) != w) continue;
-      if (slot_edge[sl]) {
-        f[4] = static_cast<float>(slot_theta[sl] / kPi);
-        f[5] = static_cast<float>(slot_sign[sl] * slot_theta[sl] / kPi);
-        f[6] = static_cast<float>(slot_bnd[sl]);
-        f[9] = static_cast<float>(slot_sharp[sl]);
-      }
-      break;
+    if (table) {
+      if (first_slot[w] >= 0) set_edge(f, static_cast<uint32_t>(first_slot[w]));
+    } else {
+      for (uint32_t sl = ro[c]; sl < ro[c + 1]; ++sl)  // edge_of: first ring entry w
+        if (static_cast<int>(ring[sl]) == w) {
+          set_edge(f, sl);
+          break;
+        }
     }
     if (prev >= 0) {
       f[7] = 1.0f;
@@ -274,6 +288,8 @@ void Session::Cues::features(std::span<const uint32_t> ids, int cur, int prev, f
         f[8] = static_cast<float>((d1[0] * d2[0] + d1[1] * d2[1] + d1[2] * d2[2]) / (n1 * n2));
     }
   }
+  if (table)
+    for (uint32_t sl = ro[c]; sl < ro[c + 1]; ++sl) first_slot[ring[sl]] = -1;
 }
 
 // SeamModel.cue_bonus: <A q + a, W2 silu(W1 f + b1) + b2>

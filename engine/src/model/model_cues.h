@@ -42,7 +42,7 @@ struct Session::Cues {
 
   // Features [ids.size(), 16] of the allowed list under the mask state
   // (cur, prev: current and previous vertex, -1 if none).
-  void features(std::span<const uint32_t> ids, int cur, int prev, float* out) const;
+  void features(std::span<const uint32_t> ids, int cur, int prev, float* out);
   // bonus[i] = <A q + a, W2 silu(W1 f_i + b1) + b2>, computed as
   // <W2^T r, silu(W1 f_i + b1)> + <r, b2> with r = A q + a (the same sum,
   // reassociated: one [hidden] vector per step instead of a [cue_dim]
@@ -85,6 +85,7 @@ struct Session::Cues {
   void update_zstart(int v);
 
   // --- scratch (N + 2 candidates)
+  std::vector<int32_t> first_slot;  // [N], -1; features() of a high-valence vertex: w -> its first ring slot
   std::vector<float> feats;   // [N + 2, 16]
   std::vector<float> hid;     // [N + 2, hidden]
   std::vector<float> r, s;    // [cue_dim], [hidden]
