@@ -3,15 +3,57 @@
 // every mesh it found, new UVs on every corner and GltfAsset::write in both
 // containers. seamgen::Error is the expected outcome for bad input; anything
 // else (a crash, a sanitizer report, another exception, a hang) is a bug.
+//
+// The asset lies in a folder of its own beside a "secret" file: a buffer URI
+// may name the folder's buf.bin (128 bytes, read) but nothing outside it
+// (../secret.bin, %2e%2e/secret.bin, an absolute path, ...). Should the
+// secret's bytes ever show up in what is written (an image's bufferView into
+// such a buffer is carried through), the target aborts: a confinement hole.
+#include <sys/stat.h>
+
+#include <algorithm>
 #include <cstring>
 #include <vector>
 
 #include "fuzz_mesh_common.h"
 #include "io/gltf_io.h"
 
+namespace {
+
+constexpr char kSecret[] = "SEAMGEN-FUZZ-SECRET-BYTES-OUTSIDE-THE-ASSET-FOLDER";
+
+void put(const std::string& path, const std::string& bytes) {
+  FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f || std::fwrite(bytes.data(), 1, bytes.size(), f) != bytes.size()) std::abort();
+  std::fclose(f);
+}
+
+// <tmp>/seamgen-fuzz-PID.d/{secret.bin, asset/buf.bin}; returns the asset folder.
+const std::string& asset_dir() {
+  static const std::string dir = [] {
+    const std::string root = seamgen_fuzz::temp_path(".d");
+    ::mkdir(root.c_str(), 0700);
+    ::mkdir((root + "/asset").c_str(), 0700);
+    std::string secret;
+    while (secret.size() < 128) secret += kSecret;
+    secret.resize(128);
+    put(root + "/secret.bin", secret);
+    put(root + "/asset/buf.bin", std::string(128, '\x01'));
+    return root + "/asset";
+  }();
+  return dir;
+}
+
+bool leaks_secret(const std::string& bytes) {
+  const size_t n = 24;  // any 24 bytes of the pattern
+  return std::search(bytes.begin(), bytes.end(), kSecret, kSecret + n) != bytes.end();
+}
+
+}  // namespace
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const bool glb = size >= 4 && std::memcmp(data, "glTF", 4) == 0;
-  const std::string path = seamgen_fuzz::temp_path(glb ? ".glb" : ".gltf");
+  const std::string path = asset_dir() + (glb ? "/asset.glb" : "/asset.gltf");
   FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) std::abort();
   if (size && std::fwrite(data, 1, size, f) != size) std::abort();
@@ -49,6 +91,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
           seamgen::GltfWriteReport rep;
           std::string bytes = asset.write(wo, &rep);
           if (rep.bytes != bytes.size()) std::abort();
+          if (leaks_secret(bytes)) std::abort();
         } catch (const seamgen::Error&) {
         }
       }

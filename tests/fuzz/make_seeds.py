@@ -161,6 +161,25 @@ def gltf_files():
     glb = struct.pack("<4sII", b"glTF", 2, 12 + 8 + len(js) + 8 + len(binc))
     glb += struct.pack("<I4s", len(js), b"JSON") + js + struct.pack("<I4s", len(binc), b"BIN\0") + binc
     yield "quad.glb", glb
+    # Buffer URIs: the asset folder's buf.bin (fuzz_load_gltf puts 128 bytes
+    # there) and ways out of the folder to its secret.bin, each with an image
+    # whose bufferView would carry the foreign bytes into the output.
+    for name, u in (("uri_sibling", "buf.bin"), ("uri_dotdot", "../secret.bin"),
+                    ("uri_percent", "%2e%2e/secret.bin"), ("uri_sub", "sub/../../secret.bin"),
+                    ("uri_absolute", "/etc/hostname"), ("uri_missing", "missing.bin"),
+                    ("uri_backslash", "..\\secret.bin"), ("uri_file", "file:///etc/hostname")):
+        j = _gltf_json(uri, len(data))
+        j["buffers"].append({"byteLength": 64, "uri": u})
+        j["bufferViews"].append({"buffer": 1, "byteOffset": 0, "byteLength": 64})
+        j["images"] = [{"bufferView": 4, "mimeType": "image/png"}]
+        yield name + ".gltf", json.dumps(j).encode()
+    # Deep JSON: nested arrays and objects in extras (the reader's depth limit).
+    for depth in (60, 70, 400):
+        j = _gltf_json(uri, len(data))
+        j["extras"] = "__NEST__"
+        text = json.dumps(j)
+        yield f"nest_arrays_{depth}.gltf", text.replace('"__NEST__"', "[" * depth + "]" * depth).encode()
+        yield f"nest_objects_{depth}.gltf", text.replace('"__NEST__"', '{"a":' * depth + "0" + "}" * depth).encode()
 
 
 def main():

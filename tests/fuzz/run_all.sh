@@ -21,4 +21,5 @@ for t in "${targets[@]}"; do
       -artifact_prefix="$b/artifacts/$t/" "$b/corpus/$t" "$seed" >"$b/logs/$t.log" 2>&1)
   grep -E "^#[0-9]+: cov|DONE|crash|timeout|oom" "$b/logs/$t.log" | tail -3
   ls "$b/artifacts/$t"
+  rm -rf "${TMPDIR:-/tmp}"/seamgen-fuzz-*.d  # fuzz_load_gltf's asset folders
 done
