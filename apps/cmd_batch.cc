@@ -489,7 +489,6 @@ class Worker {
                               std::chrono::duration<double>(lim_.seconds));
     std::string fail;  // why the worker is gone, "" while it answers
     if (!write_all(to_, job)) fail = "gone";
-    std::string head_line;
     nlohmann::json head;
     size_t total = 0;
     bool have_head = false;
@@ -497,9 +496,8 @@ class Worker {
       if (!have_head) {
         const size_t nl = buf_.find('\n');
         if (nl != std::string::npos) {
-          head_line = buf_.substr(0, nl);
+          head = nlohmann::json::parse(buf_.substr(0, nl), nullptr, false);
           buf_.erase(0, nl + 1);
-          head = nlohmann::json::parse(head_line, nullptr, false);
           if (head.is_discarded() || !head.is_object()) {
             fail = "garbled";
             break;
@@ -789,10 +787,8 @@ void run_batch(BatchArgs a) {
       nlohmann::json summary;
       if (isolate) {
         auto [head, bytes] = workers[slot]->run(c);
-        const std::vector<std::string> want =
-            gltf ? std::vector<std::string>{obj, report} : std::vector<std::string>{obj, seams, report};
-        if (bytes.size() != want.size()) throw std::runtime_error(it.input + ": the worker process sent other outputs");
-        for (size_t k = 0; k < want.size(); ++k) r.outputs.push_back({want[k], std::move(bytes[k])});
+        if (bytes.size() != outputs.size()) throw std::runtime_error(it.input + ": the worker process sent other outputs");
+        for (size_t k = 0; k < outputs.size(); ++k) r.outputs.push_back({outputs[k], std::move(bytes[k])});
         summary = head.at("summary");
       } else {
         r = cut_pipeline(c);

@@ -156,6 +156,17 @@ TEST_CASE("a plane grid is one chart, without distortion", "[atlas]") {
   CHECK(rep.utilisation > 0.9);
 }
 
+namespace {
+
+// Seams up column n/2 of grid(n), from its border `len` edges into it.
+void add_slit(Shape& s, int n, int len) {
+  auto id = [&](int i, int j) { return j * (n + 1) + i; };
+  s.seams.clear();
+  for (int j = 0; j < len; ++j) s.seams.insert({id(n / 2, j), id(n / 2, j + 1)});
+}
+
+}  // namespace
+
 TEST_CASE("a seam slit that flattens closed is no seam in the atlas", "[atlas]") {
   // A seam from the border of a plane grid three edges into it: the plane
   // flattens as it is, so both sides of the slit land on the same UVs. The
@@ -163,8 +174,7 @@ TEST_CASE("a seam slit that flattens closed is no seam in the atlas", "[atlas]")
   // seam, so a file written from it shows no seam there either.
   const int n = 8;
   Shape s = grid(n);
-  auto id = [&](int i, int j) { return j * (n + 1) + i; };
-  s.seams = {{id(4, 0), id(4, 1)}, {id(4, 1), id(4, 2)}, {id(4, 2), id(4, 3)}};
+  add_slit(s, n, 3);
   const Mesh m = mesh_of(s);
   const std::vector<int> seams = seams_of(m, s);
   AtlasReport rep;
@@ -197,8 +207,7 @@ TEST_CASE("a seam slit that opens stays a seam", "[atlas]") {
     const double x = p[0] - 0.5, y = p[1] - 0.5;
     p[2] = 0.6 * std::exp(-12 * (x * x + y * y));
   }
-  auto id = [&](int i, int j) { return j * (n + 1) + i; };
-  s.seams = {{id(4, 0), id(4, 1)}, {id(4, 1), id(4, 2)}, {id(4, 2), id(4, 3)}, {id(4, 3), id(4, 4)}};
+  add_slit(s, n, 4);
   const Mesh m = mesh_of(s);
   const std::vector<int> seams = seams_of(m, s);
   AtlasReport rep;

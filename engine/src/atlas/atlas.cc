@@ -129,11 +129,12 @@ int add_cuts(const ChartMesh& c, const std::vector<int>& chart_edges, std::vecto
 // float32 UV), so the atlas and every file written from it agree that the
 // edge is no seam, whatever the reader's UV tolerance (seamgen's is 1e-5).
 // Returns alias[v] (v itself when kept) and fills uv with the snapped
-// values; a chart where a snap would push a triangle under its float area
-// floor or turn it over keeps its slits open (alias = identity).
+// values, the flattened ones moved to *open; a chart where a snap would push
+// a triangle under its float area floor or turn it over keeps its slits
+// open (alias = identity, uv and *open untouched).
 constexpr double kSlitTolerance = 1e-4;
 
-std::vector<int> close_slits(const ChartMesh& c, std::vector<Vec2>& uv, size_t* closed) {
+std::vector<int> close_slits(const ChartMesh& c, std::vector<Vec2>& uv, size_t* closed, std::vector<Vec2>* open) {
   std::vector<int> alias(c.nv());
   std::iota(alias.begin(), alias.end(), 0);
   std::vector<std::pair<int, int>> by_global;  // (mesh edge, chart edge) of the chart's border edges
@@ -176,6 +177,7 @@ std::vector<int> close_slits(const ChartMesh& c, std::vector<Vec2>& uv, size_t* 
     }
   }
   for (size_t v = 0; v < c.nv(); ++v) alias[v] = find(static_cast<int>(v));
+  *open = std::move(uv);
   uv = std::move(snapped);
   *closed += n;
   return alias;
@@ -383,13 +385,8 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
            << " vertices moved" << (fr.bad_after ? " (not enough)" : "");
       rep.notes.push_back(note.str());
     }
-    const std::vector<Vec2> before = uv;
-    const size_t closed_before = rep.closed_slit_edges;
-    const std::vector<int> alias = close_slits(c, uv, &rep.closed_slit_edges);
-    if (rep.closed_slit_edges != closed_before) {
-      open_uv[i] = before;
-      open_charts.push_back(static_cast<int>(i));
-    }
+    const std::vector<int> alias = close_slits(c, uv, &rep.closed_slit_edges, &open_uv[i]);
+    if (!open_uv[i].empty()) open_charts.push_back(static_cast<int>(i));
     const Stretch s = area_stretch(c, uv);
     rep.max_area_stretch = std::max(rep.max_area_stretch, s.max);
     weighted += s.weighted_sum, area3 += s.area;
@@ -404,10 +401,13 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
     }
   }
   atlas.num_charts = static_cast<int>(done.size());
+  // Validity on the float32 values themselves, with a zero-area threshold
+  // above the one of `seamgen eval` (1e-12 · UV diagonal², diagonal ≤ √2).
   // Closing slits moves vertices by up to kSlitTolerance; should that make
-  // the atlas fail its check (a triangle across the slit now overlapping
-  // another), every slit is left open as flattened.
-  if (!open_charts.empty() && !check_atlas(mesh, atlas, kFloatMinArea2 / 4).valid()) {
+  // the atlas fail (a triangle across the slit now overlapping another),
+  // every slit is left open as flattened and the atlas checked again.
+  AtlasCheck check = check_atlas(mesh, atlas, kFloatMinArea2 / 4);
+  if (!open_charts.empty() && !check.valid()) {
     for (int i : open_charts) {
       const ChartMesh& c = done[i].c;
       for (size_t t = 0; t < c.nt(); ++t)
@@ -419,6 +419,7 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
     rep.notes.push_back("closing " + std::to_string(rep.closed_slit_edges) +
                         " closed seam slits failed the atlas check; left open");
     rep.closed_slit_edges = 0;
+    check = check_atlas(mesh, atlas, kFloatMinArea2 / 4);
   }
   // Final seams: interior edges whose two sides do not share their UVs.
   for (size_t e = 0; e < mesh.edges.size(); ++e) {
@@ -437,9 +438,6 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
   rep.charts = atlas.num_charts;
   rep.mean_area_stretch = area3 > 0 ? weighted / area3 : 1;
   rep.utilisation = uv_area;
-  // Validity on the float32 values themselves, with a zero-area threshold
-  // above the one of `seamgen eval` (1e-12 · UV diagonal², diagonal ≤ √2).
-  const AtlasCheck check = check_atlas(mesh, atlas, kFloatMinArea2 / 4);
   if (!check.valid()) throw Error(ErrorCode::kInternal, "build_atlas: invalid atlas: " + check.first_problem);
   if (report) *report = std::move(rep);
   return atlas;

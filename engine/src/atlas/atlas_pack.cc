@@ -191,14 +191,6 @@ double pack_rectangles(const std::vector<std::vector<Vec2>>& sizes, double margi
   };
   double best = 0;
   std::vector<Placement> best_pl;
-  {
-    // At scale 0 every rectangle is its margin alone: when even that does
-    // not fit (tens of thousands of charts), no scale does.
-    std::vector<int> order(n);
-    std::iota(order.begin(), order.end(), 0);
-    std::vector<Placement> pl;
-    if (!fits(0, order, pl)) return 0;
-  }
   for (int k = 0; k < (n > 1 ? 4 : 1); ++k) {
     std::vector<int> order(n);
     std::iota(order.begin(), order.end(), 0);
@@ -214,7 +206,10 @@ double pack_rectangles(const std::vector<std::vector<Vec2>>& sizes, double margi
     bool ok = true;
     while (!fits(lo, order, pl)) {
       lo *= 0.7;
-      if (++guard > 200) {
+      // At scale 0 every rectangle is its margin alone: when even that does
+      // not fit (tens of thousands of charts), no scale does, in any order.
+      if (++guard == 10 && !fits(0, order, pl)) return 0;
+      if (guard > 200) {
         ok = false;
         break;
       }
