@@ -833,3 +833,77 @@ TEST_CASE("the validity check of a 20,000-triangle fan takes well under a second
   (void)s;
 #endif
 }
+
+TEST_CASE("packing boxes of large hulls (rotating calipers) match the per-edge scan", "[atlas][pack]") {
+  // The box of each candidate rotation, against the best box found by
+  // scanning every point for every hull edge (what small hulls use).
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  auto box_at = [](const std::vector<Vec2>& hull, double ang) {
+    const double cs = std::cos(ang), sn = std::sin(ang);
+    double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+    for (const Vec2& p0 : hull) {
+      const Vec2 p{cs * p0[0] - sn * p0[1], sn * p0[0] + cs * p0[1]};
+      for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], p[d]), hi[d] = std::max(hi[d], p[d]);
+    }
+    return Vec2{hi[0] - lo[0], hi[1] - lo[1]};
+  };
+  for (int h : {65, 100, 400, 3000}) {
+    for (int trial = 0; trial < 5; ++trial) {
+      std::vector<Vec2> pts;
+      const double ax = 0.2 + u(rng), ay = 0.2 + u(rng), tilt = u(rng) * M_PI;
+      for (int i = 0; i < 4 * h; ++i) {
+        const double a = 2 * M_PI * u(rng), r = trial % 2 ? 1.0 : 1 - 1e-4 * u(rng);
+        const double x = ax * r * std::cos(a), y = ay * r * std::sin(a);
+        pts.push_back({x * std::cos(tilt) - y * std::sin(tilt), x * std::sin(tilt) + y * std::cos(tilt)});
+      }
+      const auto hull = atlas_detail::convex_hull(pts);
+      REQUIRE(hull.size() > 64);
+      double best_area = 1e300, best_side = 1e300;
+      for (size_t i = 0; i < hull.size(); ++i) {
+        const Vec2 &a = hull[i], &b = hull[(i + 1) % hull.size()];
+        const Vec2 wh = box_at(hull, -std::atan2(b[1] - a[1], b[0] - a[0]));
+        best_area = std::min(best_area, wh[0] * wh[1]);
+        best_side = std::min(best_side, std::max(wh[0], wh[1]));
+      }
+      const auto angles = atlas_detail::candidate_rotations(hull);
+      const Vec2 first = box_at(hull, angles[0]);
+      CHECK(first[0] * first[1] <= best_area * (1 + 1e-9));
+      double side = std::max(first[0], first[1]);
+      for (double a : angles) side = std::min(side, std::max(box_at(hull, a)[0], box_at(hull, a)[1]));
+      CHECK(side <= best_side * (1 + 1e-9));
+    }
+  }
+}
+
+TEST_CASE("a 20,000-corner disk without seams flattens into one valid chart quickly", "[atlas][limits]") {
+  const int n = 20000;
+  InputMesh in;
+  for (int i = 0; i < n; ++i) in.positions.push_back({std::cos(2 * M_PI * i / n), std::sin(2 * M_PI * i / n), 0});
+  std::vector<int64_t> poly(n);
+  for (int i = 0; i < n; ++i) poly[i] = i;
+  in.add_face(poly);
+  RepairReport rep;
+  const Mesh m = build_mesh(in, {}, &rep);
+  REQUIRE(m.num_tris() == static_cast<size_t>(n - 2));
+  const auto t0 = std::chrono::steady_clock::now();
+  AtlasReport ar;
+  const Atlas a = build_atlas(m, {}, {}, &ar);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  CHECK(ar.charts == 1);
+  CHECK(a.tri_uv.size() == m.num_tris());
+  Mesh uvd = m;
+  uvd.tri_uv = a.tri_uv;
+  uvd.tri_has_uv.assign(m.num_tris(), 1);
+  uvd.has_uv = true;
+  const UvMetrics r = compute_metrics(uvd);
+  CHECK(r.valid());
+  CHECK(r.charts == 1);
+#if !defined(__SANITIZE_ADDRESS__)
+  // 0.3 s on the 2-core development machine (8 s before the single-hub
+  // overlap shortcut and the calipers).
+  CHECK(s < 3.0);
+#else
+  (void)s;
+#endif
+}

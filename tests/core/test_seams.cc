@@ -177,6 +177,72 @@ TEST_CASE("a walk through a junction twice is split into a simple loop", "[seams
   CHECK(c.chains[1].num_edges() == 4);
 }
 
+// The junction pairing as specified: every pair of ends sorted by cosine,
+// then by the far positions (smaller first within a pair), then in index
+// order (a stable sort of the pairs as generated); greedy below 90°.
+static std::vector<std::pair<int, int>> pair_by_sorting(const std::vector<Vec3>& dir, const std::vector<Vec3>& far) {
+  struct P {
+    double c;
+    int a, b;
+  };
+  std::vector<P> ps;
+  const int k = static_cast<int>(dir.size());
+  for (int i = 0; i < k; ++i)
+    for (int j = i + 1; j < k; ++j) {
+      P p{dir[i][0] * dir[j][0] + dir[i][1] * dir[j][1] + dir[i][2] * dir[j][2], i, j};
+      if (position_less(far[p.b], far[p.a])) std::swap(p.a, p.b);
+      ps.push_back(p);
+    }
+  std::stable_sort(ps.begin(), ps.end(), [&](const P& x, const P& y) {
+    if (x.c != y.c) return x.c < y.c;
+    if (far[x.a] != far[y.a]) return position_less(far[x.a], far[y.a]);
+    return position_less(far[x.b], far[y.b]);
+  });
+  std::vector<uint8_t> used(k, 0);
+  std::vector<std::pair<int, int>> out;
+  for (const P& p : ps) {
+    if (!(p.c < 0)) break;
+    if (used[p.a] || used[p.b]) continue;
+    used[p.a] = used[p.b] = 1;
+    out.push_back({std::min(p.a, p.b), std::max(p.a, p.b)});
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+TEST_CASE("junction pairing equals the greedy over all sorted pairs", "[seams][junction]") {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(-1, 1);
+  auto unit = [](Vec3 d) {
+    const double l = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    return Vec3{d[0] / l, d[1] / l, d[2] / l};
+  };
+  int cases = 0, paired = 0;
+  for (int k : {3, 4, 5, 7, 12, 33, 200, 2000}) {
+    for (int trial = 0; trial < (k > 100 ? 2 : 40); ++trial) {
+      const int kind = trial % 4;  // 0 3D, 1 planar, 2 repeated directions, 3 a fan's half-plane
+      std::vector<Vec3> dir(k), far(k);
+      for (int i = 0; i < k; ++i) {
+        Vec3 d{U(rng), U(rng), kind == 1 || kind == 3 ? 0.0 : U(rng)};
+        if (kind == 2 && i > 0 && i % 3 == 0) d = dir[(i * 7) % i];  // exact ties in cosine
+        if (kind == 3) d = {std::cos(3.14159 * (i + 0.5) / k), std::sin(3.14159 * (i + 0.5) / k), 0};
+        dir[i] = kind == 2 && i > 0 && i % 3 == 0 ? d : unit(d);
+        far[i] = kind == 2 && i % 5 == 0 ? Vec3{0, 0, 1} : Vec3{dir[i][0], dir[i][1], dir[i][2]};
+      }
+      auto got = detail::pair_junction_ends(dir, far);
+      for (auto& p : got)
+        if (p.first > p.second) std::swap(p.first, p.second);
+      std::sort(got.begin(), got.end());
+      const auto want = pair_by_sorting(dir, far);
+      REQUIRE(got == want);
+      ++cases;
+      paired += static_cast<int>(got.size());
+    }
+  }
+  CHECK(cases > 100);
+  CHECK(paired > 2000);  // the cases pair something, not only nothing
+}
+
 TEST_CASE("renumbering the vertices renumbers the sequence and nothing else", "[seams][invariance]") {
   for (const Shape& s : {cube_cross(), cylinder_loop_cut(), capsule_character(), torus_two_loops()}) {
     const InputMesh base = with_uvs(s);

@@ -1,6 +1,7 @@
 // UV metrics with known answers, the loop-induced parts, and the OBJ writer's
 // round trip.
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -159,6 +160,36 @@ TEST_CASE("overlapping UV triangles are found, touching ones are not", "[metrics
   const UvMetrics corner = pair({Vec2{1, 0}, Vec2{2, 0}, Vec2{1, 1}});  // shares a corner
   CHECK(corner.overlap_pairs == 0);
   CHECK(corner.valid());
+}
+
+TEST_CASE("eval and the atlas check share one overlap test: a 20,000-sliver disk", "[metrics][overlap]") {
+  // A flat disk fanned from one rim corner, mapped by its own xy: every
+  // bounding box overlaps near the corner, none of the interiors does.
+  const int n = 20000;
+  InputMesh in;
+  for (int i = 0; i < n; ++i) in.positions.push_back({std::cos(2 * M_PI * i / n), std::sin(2 * M_PI * i / n), 0});
+  auto uv = [&](int i) { return Vec2{0.5 + 0.5 * in.positions[i][0], 0.5 + 0.5 * in.positions[i][1]}; };
+  for (int i = 1; i + 1 < n; ++i) in.add_face({0, i, i + 1}, {uv(0), uv(i), uv(i + 1)});
+  const auto t0 = std::chrono::steady_clock::now();
+  const UvMetrics ok = compute_metrics(build(in));
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  CHECK(ok.triangles == n - 2);
+  CHECK(ok.overlap_pairs == 0);
+  CHECK(ok.flipped == 0);
+  CHECK(ok.valid());
+#if !defined(__SANITIZE_ADDRESS__)
+  // 0.2 s on the 2-core development machine; the metrics' own grid tested
+  // every pair of boxes around the corner (6 s).
+  CHECK(s < 2.0);
+#else
+  (void)s;
+#endif
+  // One sliver laid over its neighbours, seen by both.
+  InputMesh bad = in;
+  bad.corner_uv[3 * 4999 + 2] = uv(5030);  // face (0, 5000, 5001) reaches over to 5030
+  const UvMetrics r = compute_metrics(build(bad));
+  CHECK(r.overlap_pairs >= 29);
+  CHECK_FALSE(r.valid());
 }
 
 TEST_CASE("a cylinder band mapped to an annulus is a non-disk chart", "[metrics]") {

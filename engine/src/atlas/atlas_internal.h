@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "atlas/atlas.h"
+#include "atlas/uv_overlap.h"
 #include "mesh/mesh.h"
 
 namespace seamgen::atlas_detail {
@@ -90,10 +91,6 @@ struct Stretch {
 };
 Stretch area_stretch(const ChartMesh& c, const std::vector<Vec2>& uv);
 
-// Pairs of UV triangles whose interiors overlap (grid prefilter + SAT with a
-// tolerance of eps × extent). Stops after max_pairs.
-size_t overlapping_pairs(const std::vector<std::array<Vec2, 3>>& tris, size_t max_pairs,
-                         std::vector<std::pair<int, int>>* pairs = nullptr);
 
 // The atlas as written: every UV is a float32 value (what an OBJ reader
 // parsing the printed digits as float gets back), and every triangle keeps,
@@ -117,9 +114,6 @@ struct FloatRepair {
   size_t overlaps_before = 0; // overlapping pairs within the chart after rounding
   size_t moved_vertices = 0;
 };
-// How far apart two UV triangles are: the largest gap along an edge normal
-// of either (separating-axis theorem); ≤ 0 when their interiors overlap.
-double separation(const std::array<Vec2, 3>& a, const std::array<Vec2, 3>& b);
 // Rounds uv (in [0,1]², clamped) to float32 and repairs (see above).
 FloatRepair quantise_to_float(const std::vector<std::array<int, 3>>& tris, std::vector<Vec2>& uv);
 

@@ -31,27 +31,47 @@ namespace {
 
 // The rotation that puts the hull's bounding box, taken along one of its
 // edge directions, at the lowest score(width, height), and that score;
-// `fallback` and +inf when no edge has a length. (The best box under these scores has a side along a
-// hull edge: O(h²) on these small hulls, the calipers' answer without its
-// bookkeeping.)
+// `fallback` and +inf when no edge has a length. (The best box under these
+// scores has a side along a hull edge.) Each edge's box takes the hull's
+// extremes along and across it: by scanning every point on small hulls
+// (O(h²)), by rotating calipers above kCaliperHull points (O(h): the three
+// extreme points only move forward around a counter-clockwise hull as the
+// edge turns; a chart with a 100,000-point outline took minutes).
 struct EdgeFrame {
   double angle, score;
 };
+constexpr size_t kCaliperHull = 64;
 template <class Score>
 EdgeFrame best_edge_rotation(const std::vector<Vec2>& hull, double fallback, Score score) {
   const size_t n = hull.size();
   double best = std::numeric_limits<double>::infinity(), best_angle = fallback;
+  size_t far_u = 0, near_u = 0, far_v = 0;  // caliper positions (large hulls)
+  bool started = false;
   for (size_t i = 0; i < n; ++i) {
     const Vec2& a = hull[i];
     const Vec2& b = hull[(i + 1) % n];
     const double len = std::hypot(b[0] - a[0], b[1] - a[1]);
     if (!(len > 0)) continue;
     const double cx = (b[0] - a[0]) / len, cy = (b[1] - a[1]) / len;
+    auto U = [&](size_t k) { return hull[k % n][0] * cx + hull[k % n][1] * cy; };
+    auto V = [&](size_t k) { return -hull[k % n][0] * cy + hull[k % n][1] * cx; };
     double lo_u = 1e300, hi_u = -1e300, lo_v = 1e300, hi_v = -1e300;
-    for (const Vec2& p : hull) {
-      const double u = p[0] * cx + p[1] * cy, v = -p[0] * cy + p[1] * cx;
-      lo_u = std::min(lo_u, u), hi_u = std::max(hi_u, u);
-      lo_v = std::min(lo_v, v), hi_v = std::max(hi_v, v);
+    if (n <= kCaliperHull || !started) {
+      for (size_t k = 0; k < n; ++k) {
+        const double u = U(k), v = V(k);
+        if (u > hi_u) hi_u = u, far_u = k;
+        if (u < lo_u) lo_u = u, near_u = k;
+        if (v > hi_v) hi_v = v, far_v = k;
+        lo_v = std::min(lo_v, v);
+      }
+      started = true;
+    } else {
+      // Advance each caliper while the next point is further out.
+      for (size_t step = 0; step < n && U(far_u + 1) >= U(far_u); ++step) far_u = (far_u + 1) % n;
+      for (size_t step = 0; step < n && U(near_u + 1) <= U(near_u); ++step) near_u = (near_u + 1) % n;
+      for (size_t step = 0; step < n && V(far_v + 1) >= V(far_v); ++step) far_v = (far_v + 1) % n;
+      hi_u = U(far_u), lo_u = U(near_u), hi_v = V(far_v);
+      lo_v = std::min(V(i), V(i + 1));  // the hull lies left of its own edge
     }
     const double sc = score(hi_u - lo_u, hi_v - lo_v);
     if (sc < best * (1 - 1e-12)) best = sc, best_angle = -std::atan2(cy, cx);

@@ -7,6 +7,7 @@
 #include <map>
 #include <numeric>
 
+#include "atlas/uv_overlap.h"
 #include "base/error.h"
 #include "mesh/vec3.h"
 
@@ -103,23 +104,6 @@ double intersection_area(const std::array<Vec2, 3>& a, const std::array<Vec2, 3>
     poly.swap(next);
   }
   return poly.size() < 3 ? 0.0 : std::abs(polygon_area(poly));
-}
-
-// Separating-axis test of two counter-clockwise triangles: their interiors
-// overlap unless an edge line of one has the other on its outer side (within
-// tol, a distance).
-bool triangles_overlap(const std::array<Vec2, 3>& a, const std::array<Vec2, 3>& b, double tol) {
-  auto separates = [tol](const std::array<Vec2, 3>& s, const std::array<Vec2, 3>& o) {
-    for (int k = 0; k < 3; ++k) {
-      const Vec2 &p = s[k], &q = s[(k + 1) % 3];
-      const double len = dist2(p, q);
-      bool all_out = true;
-      for (const Vec2& r : o) all_out = all_out && cross2(p, q, r) <= tol * len;
-      if (all_out) return true;
-    }
-    return false;
-  };
-  return !separates(a, b) && !separates(b, a);
 }
 
 struct UvStats {
@@ -390,7 +374,7 @@ UvMetrics compute_metrics(const Mesh& mesh, const MetricsOptions& opt) {
   if (jag_n) r.jaggedness = jag_sum / jag_n;
   if (r.boundary_loops) r.boundary_turning = turn_sum / r.boundary_loops;
 
-  // --- overlaps: bounding-box grid, then exact tests ------------------------
+  // --- overlaps: the atlas check's own test (atlas/uv_overlap.h) ----------
   if (opt.overlaps && D > 0) {
     std::vector<int> ids;
     std::vector<std::array<Vec2, 3>> ccw;
@@ -401,56 +385,21 @@ UvMetrics compute_metrics(const Mesh& mesh, const MetricsOptions& opt) {
       ids.push_back(t);
       ccw.push_back(uv);
     }
-    const int n = static_cast<int>(ids.size());
-    const double W = std::max(uvs.hi[0] - uvs.lo[0], 1e-300), H = std::max(uvs.hi[1] - uvs.lo[1], 1e-300);
-    // Cells about the size of a typical triangle (and at least the mean area
-    // share), so each triangle lands in a few cells whatever the layout.
-    std::vector<double> sizes;
-    sizes.reserve(n);
-    for (const auto& u : ccw)
-      sizes.push_back(std::max(std::max({u[0][0], u[1][0], u[2][0]}) - std::min({u[0][0], u[1][0], u[2][0]}),
-                               std::max({u[0][1], u[1][1], u[2][1]}) - std::min({u[0][1], u[1][1], u[2][1]})));
-    double typical = 0;
-    if (!sizes.empty()) {
-      std::nth_element(sizes.begin(), sizes.begin() + sizes.size() / 2, sizes.end());
-      typical = sizes[sizes.size() / 2];
-    }
-    const double cell = std::max({std::sqrt(W * H / std::max(n, 1)), typical, D / 2048});
-    const int nx = std::clamp(static_cast<int>(std::ceil(W / cell)), 1, 2048);
-    const int ny = std::clamp(static_cast<int>(std::ceil(H / cell)), 1, 2048);
-    auto cx = [&](double x) { return std::clamp(static_cast<int>((x - uvs.lo[0]) / W * nx), 0, nx - 1); };
-    auto cy = [&](double y) { return std::clamp(static_cast<int>((y - uvs.lo[1]) / H * ny), 0, ny - 1); };
-    std::vector<std::array<double, 4>> box(n);
-    std::map<long, std::vector<int>> grid;
-    for (int i = 0; i < n; ++i) {
-      const auto& u = ccw[i];
-      box[i] = {std::min({u[0][0], u[1][0], u[2][0]}), std::min({u[0][1], u[1][1], u[2][1]}),
-                std::max({u[0][0], u[1][0], u[2][0]}), std::max({u[0][1], u[1][1], u[2][1]})};
-      for (int y = cy(box[i][1]); y <= cy(box[i][3]); ++y)
-        for (int x = cx(box[i][0]); x <= cx(box[i][2]); ++x) grid[static_cast<long>(y) * nx + x].push_back(i);
-    }
-    const double tol = 1e-7 * D;
+    std::vector<std::pair<int, int>> pairs;
+    atlas_detail::overlapping_pairs(ccw, kMaxOverlapPairs, &pairs);
     double total_uv = 0;
     for (double a : auv) total_uv += std::abs(a);
     std::vector<uint8_t> hit(nt, 0);
     double area = 0;
-    for (const auto& [key, list] : grid)
-      for (size_t p = 0; p < list.size(); ++p)
-        for (size_t q = p + 1; q < list.size(); ++q) {
-          const int i = list[p], j = list[q];
-          const auto &bi = box[i], &bj = box[j];
-          if (bi[0] > bj[2] - tol || bj[0] > bi[2] - tol || bi[1] > bj[3] - tol || bj[1] > bi[3] - tol) continue;
-          // test each pair once: in the cell holding its boxes' overlap corner
-          if (static_cast<long>(cy(std::max(bi[1], bj[1]))) * nx + cx(std::max(bi[0], bj[0])) != key) continue;
-          if (!triangles_overlap(ccw[i], ccw[j], tol)) continue;
-          ++r.overlap_pairs;
-          if (chart[ids[i]] == chart[ids[j]])
-            ++r.overlap_pairs_within;
-          else
-            ++r.overlap_pairs_across;
-          hit[ids[i]] = hit[ids[j]] = 1;
-          area += intersection_area(ccw[i], ccw[j]);
-        }
+    for (const auto& [i, j] : pairs) {
+      ++r.overlap_pairs;
+      if (chart[ids[i]] == chart[ids[j]])
+        ++r.overlap_pairs_within;
+      else
+        ++r.overlap_pairs_across;
+      hit[ids[i]] = hit[ids[j]] = 1;
+      area += intersection_area(ccw[i], ccw[j]);
+    }
     r.overlapping_triangles = static_cast<int>(std::count(hit.begin(), hit.end(), 1));
     r.overlap_area = total_uv > 0 ? area / total_uv : 0;
   }

@@ -50,11 +50,12 @@
 //   flipped          : non-zero UV area whose sign disagrees with the
 //                      majority (by UV area) orientation of their chart;
 //   overlap pairs    : pairs of non-degenerate UV triangles whose interiors
-//                      overlap by more than 1e-7 · (UV bbox diagonal)
-//                      (uniform bounding-box grid, then an exact
-//                      separating-axis test), split into within one chart and
+//                      overlap, by the atlas check's definition
+//                      (atlas/uv_overlap.h: by more than 1e-9 × the larger
+//                      side of the UV bounding box), split into within one chart and
 //                      across charts; overlap_area = Σ over those pairs of the
-//                      intersection area / total UV area;
+//                      intersection area / total UV area. Counting stops at
+//                      kMaxOverlapPairs pairs (a layout of stacked copies);
 //   non_disk_charts  : charts that are not a topological disk, i.e. whose
 //                      Euler characteristic V − E + F ≠ 1 or that have other
 //                      than exactly one boundary loop (a band has χ = 0 and
@@ -70,6 +71,7 @@
 namespace seamgen {
 
 constexpr int kJaggedSamples = 64;  // samples per UV boundary loop
+constexpr size_t kMaxOverlapPairs = size_t{1} << 24;  // overlap pairs counted at most
 
 struct MetricsOptions {
   double uv_tolerance = 1e-5;  // as seam_edges_from_uv: UVs closer are equal

@@ -90,6 +90,70 @@ void split_walk(const std::vector<int>& walk, std::vector<Chain>& out) {
 
 }  // namespace
 
+namespace detail {
+
+// Pairs of seam ends at one junction (ChainingSeams): repeatedly join the
+// two unpaired ends whose directions are most opposite (smallest cosine,
+// below 0). Ties go by the far endpoints' positions (the smaller first
+// within a pair), then by the ends' order. This greedy matching under a
+// strict order is the unique matching in which every pair is the best pair
+// of both its ends among the ends still free, so it is found by following
+// best partners until two ends choose each other (a nearest-neighbour
+// chain): O(k^2) time and O(k) memory for k ends, where sorting all pairs
+// took O(k^2 log k) time and memory (a 10,000-edge fan: 1.2 GB).
+std::vector<std::pair<int, int>> pair_junction_ends(const std::vector<Vec3>& dir, const std::vector<Vec3>& far) {
+  const int k = static_cast<int>(dir.size());
+  // key(i, j) < key(x, y): strict order on pairs, symmetric in each pair.
+  auto less = [&](int i, int j, int x, int y) {
+    const double c1 = dot(dir[i], dir[j]), c2 = dot(dir[x], dir[y]);
+    if (c1 != c2) return c1 < c2;
+    auto orient = [&](int& a, int& b) {
+      if (a > b) std::swap(a, b);
+      if (position_less(far[b], far[a])) std::swap(a, b);
+    };
+    orient(i, j);
+    orient(x, y);
+    if (far[i] != far[x]) return position_less(far[i], far[x]);
+    if (far[j] != far[y]) return position_less(far[j], far[y]);
+    if (std::min(i, j) != std::min(x, y)) return std::min(i, j) < std::min(x, y);
+    return std::max(i, j) < std::max(x, y);
+  };
+  std::vector<uint8_t> free(k, 1);
+  auto best_of = [&](int i) {
+    int best = -1;
+    for (int j = 0; j < k; ++j) {
+      if (j == i || !free[j] || !(dot(dir[i], dir[j]) < 0)) continue;
+      if (best < 0 || less(i, j, i, best)) best = j;
+    }
+    return best;
+  };
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<int> chain;
+  for (int s = 0; s < k; ++s) {
+    if (!free[s]) continue;
+    chain.assign(1, s);
+    while (!chain.empty()) {
+      const int top = chain.back();
+      const int b = best_of(top);
+      if (b < 0) {  // no partner left for it, now or later
+        free[top] = 0;
+        chain.pop_back();
+      } else if (chain.size() >= 2 && chain[chain.size() - 2] == b) {
+        pairs.push_back({top, b});
+        free[top] = free[b] = 0;
+        chain.resize(chain.size() - 2);
+      } else if (chain.size() > static_cast<size_t>(k)) {
+        break;  // cannot happen under a strict order; never loop for ever
+      } else {
+        chain.push_back(b);
+      }
+    }
+  }
+  return pairs;
+}
+
+}  // namespace detail
+
 std::vector<int> seam_edges_from_uv(const Mesh& m, double uv_tolerance) {
   std::vector<int> seams;
   if (!m.has_uv) return seams;
@@ -147,34 +211,16 @@ std::vector<Chain> trace_chains(const Mesh& m, const std::vector<int>& seam_edge
       continue;
     }
     if (E.size() < 3) continue;
-    struct Pair {
-      double cosine;
-      int a, b;
-    };
-    std::vector<Pair> pairs;
-    std::vector<Vec3> dir(E.size());
+    std::vector<Vec3> dir(E.size()), far(E.size());
     for (size_t i = 0; i < E.size(); ++i) {
-      Vec3 d = sub(m.positions[far_of(E[i])], m.positions[v]);
+      far[i] = m.positions[far_of(E[i])];
+      Vec3 d = sub(far[i], m.positions[v]);
       const double l = norm(d);
       dir[i] = l > 0 ? Vec3{d[0] / l, d[1] / l, d[2] / l} : Vec3{0, 0, 0};
     }
-    for (size_t i = 0; i < E.size(); ++i)
-      for (size_t j = i + 1; j < E.size(); ++j) pairs.push_back({dot(dir[i], dir[j]), E[i], E[j]});
-    // Order ends within a pair by far-endpoint position, then pairs by cosine
-    // and the two far endpoints' positions.
-    for (auto& p : pairs)
-      if (position_less(m.positions[far_of(p.b)], m.positions[far_of(p.a)])) std::swap(p.a, p.b);
-    std::sort(pairs.begin(), pairs.end(), [&](const Pair& x, const Pair& y) {
-      if (x.cosine != y.cosine) return x.cosine < y.cosine;
-      const Vec3 &xa = m.positions[far_of(x.a)], &ya = m.positions[far_of(y.a)];
-      if (xa != ya) return position_less(xa, ya);
-      return position_less(m.positions[far_of(x.b)], m.positions[far_of(y.b)]);
-    });
-    for (const auto& p : pairs) {
-      if (p.cosine >= 0) break;
-      if (partner[p.a] >= 0 || partner[p.b] >= 0) continue;
-      partner[p.a] = p.b;
-      partner[p.b] = p.a;
+    for (const auto& [i, j] : detail::pair_junction_ends(dir, far)) {
+      partner[E[i]] = E[j];
+      partner[E[j]] = E[i];
     }
   }
   // Walks: open ones from free ends, then the closed rest.

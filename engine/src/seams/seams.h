@@ -12,6 +12,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mesh/mesh.h"
@@ -46,6 +47,14 @@ std::vector<int> seam_edges_from_uv(const Mesh& mesh, double uv_tolerance = 1e-5
 // of start and direction whose sequence of vertex positions is
 // lexicographically smallest.
 std::vector<Chain> trace_chains(const Mesh& mesh, const std::vector<int>& seam_edges);
+
+namespace detail {
+// The junction rule of trace_chains on its own: unit directions of the k
+// seam ends at one vertex and their far endpoints' positions; returns the
+// paired ends (indices into dir). Ties after the cosine and the far
+// positions go to the smaller index pair.
+std::vector<std::pair<int, int>> pair_junction_ends(const std::vector<Vec3>& dir, const std::vector<Vec3>& far);
+}  // namespace detail
 
 // Algorithm 2 of the paper. Patches start as the mesh's connected
 // components. Repeatedly: take the largest patch by 3D area (ties within
