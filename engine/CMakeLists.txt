@@ -50,8 +50,17 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${PROJECT_SOURCE
 configure_file(src/model/default_model.cc.in "${CMAKE_CURRENT_BINARY_DIR}/default_model.cc" @ONLY)
 unset(SEAMGEN_DEFAULT_MODEL)
 target_sources(seamgen_engine PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/default_model.cc")
+# The embedded file is verified in full (checksum included) here, at build
+# time, so a process does not checksum it again (Model::default_model).
+add_custom_command(
+  OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/default_model.verified"
+  COMMAND seamgen_weights_verify "${_seamgen_model}" "${CMAKE_CURRENT_BINARY_DIR}/default_model.verified"
+  DEPENDS "${_seamgen_model}" seamgen_weights_verify
+  COMMENT "Verifying the embedded default model ${SEAMGEN_DEFAULT_MODEL_NAME}")
+add_custom_target(seamgen_default_model_verified DEPENDS "${CMAKE_CURRENT_BINARY_DIR}/default_model.verified")
+add_dependencies(seamgen_engine seamgen_default_model_verified)
 set_source_files_properties("${CMAKE_CURRENT_BINARY_DIR}/default_model.cc" PROPERTIES
-  OBJECT_DEPENDS "${_seamgen_model}")
+  OBJECT_DEPENDS "${_seamgen_model};${CMAKE_CURRENT_BINARY_DIR}/default_model.verified")
 message(STATUS "seamgen: default model ${SEAMGEN_DEFAULT_MODEL_NAME}")
 
 # The atlas: charts, make_disk, flattening (Eigen sparse solvers), packing.

@@ -7,3 +7,7 @@ target_include_directories(seamgen_weights PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_compile_features(seamgen_weights PUBLIC cxx_std_20)
 target_link_libraries(seamgen_weights PRIVATE seamgen_options)
+
+# Build-time check of the embedded default model (engine/CMakeLists.txt).
+add_executable(seamgen_weights_verify src/verify_main.cc)
+target_link_libraries(seamgen_weights_verify PRIVATE seamgen_weights seamgen_options)

@@ -461,7 +461,9 @@ PackedMatrix PackedMatrix::pack(const bf16* W, size_t n, size_t k) {
   for (size_t i = 0; i < n * k; ++i) wide[i] = bf16_to_f32(W[i]);
   m.f32_.reset(alloc64(elems * sizeof(float)));
   pack_panels(wide.data(), n, k, static_cast<float*>(m.f32_.get()), slot_plain);
-  m.pairs_.reset(pack_pairs(W, n, k, &m.bytes_));
+  // Only vdpbf16ps reads a bf16 source's pairs (gemm_packed_bf16 without it
+  // uses f32()): a CPU without AVX512-BF16 skips a third of the packing.
+  if (CpuHasBF16Dot()) m.pairs_.reset(pack_pairs(W, n, k, &m.bytes_));
   return m;
 }
 
@@ -492,7 +494,7 @@ void gemm_packed_bf16(const float* X, const PackedMatrix& W, const float* bias, 
                       size_t m) {
   if (m == 0 || W.rows() == 0) return;
   const bool dot = DotNow();
-  if (!dot && W.is_bf16()) {  // f32() holds the bf16 weights exactly
+  if ((!dot || W.pairs() == nullptr) && W.is_bf16()) {  // f32() holds the bf16 weights exactly
     HWY_DYNAMIC_DISPATCH(GemmPackedBF16EmuT)(X, W.f32(), bias, Y, m, W.cols(), W.rows(),
                                              RoundedXScratch(m * W.cols()));
     return;

@@ -342,6 +342,9 @@ std::shared_ptr<const Model> Model::default_model(EncoderMath math) {
     auto bytes = default_model_bytes();
     ModelOptions mo;
     mo.encoder_math = math;
+    // The build verified this file's checksum (seamgen_weights_verify);
+    // everything else is still checked as for any file.
+    mo.verify_checksum = false;
     model[i] = from_bytes(bytes.data(), bytes.size(), mo, default_model_label());
   });
   return model[i];

@@ -178,7 +178,8 @@ SEAMGEN_KERNELS_DECLARE_ALL
 //    nearest even) with k taken two at a time: panel j is a [ceil(k/2), 64]
 //    block of 32-bit pairs, pair (q, c) holding W[j * 64 + c, 2q] (low half)
 //    and W[j * 64 + c, 2q + 1] (high half; 0 past k), the operand layout of
-//    AVX512-BF16 vdpbf16ps. gemm_packed_bf16 reads it.
+//    AVX512-BF16 vdpbf16ps. gemm_packed_bf16 reads it. For a bf16 source it
+//    is made only where the CPU has AVX512-BF16 (else nullptr).
 // The layouts are the same for every SIMD target, so a matrix packed once
 // serves whichever target dispatch picks. Storage is 64-byte aligned; the
 // object is move-only.
