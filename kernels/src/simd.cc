@@ -398,15 +398,28 @@ void* alloc64(size_t bytes) {
 }
 // Column j of W (row j of [n, k]) to its slot in the panels; `slot(c)` maps
 // the column within the panel (0..63) to its position in a panel row.
-template <typename T, typename Slot>
-void pack_panels(const T* W, size_t n, size_t k, T* out, Slot slot) {
-  std::memset(static_cast<void*>(out), 0, panel_elems(n, k) * sizeof(T));
+// Only the last panel has padding to zero (every other slot is written).
+// `convert` maps a source value to the stored type (bf16 widens exactly).
+template <typename T, typename Slot, typename Convert>
+void pack_panels(const T* W, size_t n, size_t k, decltype(Convert{}(T{}))* out, Slot slot, Convert convert) {
+  using U = decltype(Convert{}(T{}));
+  if (n % kPackedPanel != 0) {
+    U* last = out + (n / kPackedPanel) * k * kPackedPanel;
+    std::memset(static_cast<void*>(last), 0, k * kPackedPanel * sizeof(U));
+  }
   for (size_t j = 0; j < n; ++j) {
-    T* dst = out + (j / kPackedPanel) * k * kPackedPanel + slot(j % kPackedPanel);
+    U* dst = out + (j / kPackedPanel) * k * kPackedPanel + slot(j % kPackedPanel);
     const T* src = W + j * k;
-    for (size_t p = 0; p < k; ++p) dst[p * kPackedPanel] = src[p];
+    for (size_t p = 0; p < k; ++p) dst[p * kPackedPanel] = convert(src[p]);
   }
 }
+struct Same {
+  float operator()(float v) const { return v; }
+  bf16 operator()(bf16 v) const { return v; }
+};
+struct Widen {
+  float operator()(bf16 v) const { return bf16_to_f32(v); }
+};
 size_t slot_plain(size_t c) { return c; }
 bf16 to_bf16(float v) { return f32_to_bf16(v); }
 bf16 to_bf16(bf16 v) { return v; }
@@ -443,7 +456,7 @@ PackedMatrix PackedMatrix::pack(const float* W, size_t n, size_t k) {
   m.k_ = k;
   m.bytes_ = panel_elems(n, k) * sizeof(float);
   m.f32_.reset(alloc64(m.bytes_));
-  pack_panels(W, n, k, static_cast<float*>(m.f32_.get()), slot_plain);
+  pack_panels(W, n, k, static_cast<float*>(m.f32_.get()), slot_plain, Same{});
   m.pairs_.reset(pack_pairs(W, n, k, &m.bytes_));
   return m;
 }
@@ -455,12 +468,10 @@ PackedMatrix PackedMatrix::pack(const bf16* W, size_t n, size_t k) {
   const size_t elems = panel_elems(n, k);
   m.bytes_ = elems * (sizeof(float) + sizeof(bf16));
   m.b16_.reset(alloc64(elems * sizeof(bf16)));
-  pack_panels(W, n, k, static_cast<bf16*>(m.b16_.get()), slot_pairs);
-  // f32 panels: widen (exact), same plain layout as an f32 source.
-  std::vector<float> wide(n * k);
-  for (size_t i = 0; i < n * k; ++i) wide[i] = bf16_to_f32(W[i]);
+  pack_panels(W, n, k, static_cast<bf16*>(m.b16_.get()), slot_pairs, Same{});
+  // f32 panels: widened (exact), same plain layout as an f32 source.
   m.f32_.reset(alloc64(elems * sizeof(float)));
-  pack_panels(wide.data(), n, k, static_cast<float*>(m.f32_.get()), slot_plain);
+  pack_panels(W, n, k, static_cast<float*>(m.f32_.get()), slot_plain, Widen{});
   // Only vdpbf16ps reads a bf16 source's pairs (gemm_packed_bf16 without it
   // uses f32()): a CPU without AVX512-BF16 skips a third of the packing.
   if (CpuHasBF16Dot()) m.pairs_.reset(pack_pairs(W, n, k, &m.bytes_));
