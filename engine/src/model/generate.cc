@@ -210,6 +210,17 @@ struct DecodeOut {
   double encode_ms = 0, decode_ms = 0;
 };
 
+// The longest token sequence the decoder's masks allow on a part: every
+// step takes an undirected edge not taken before, every chain has a step,
+// and each chain adds a start and a separator (then one [EOS]), so at most
+// 3 E + 1 tokens for E edges. A Session needs no more KV cache than that
+// (nor than t_max): a small part no longer allocates and clears a cache of
+// t_max positions.
+int sequence_bound(const Mesh& part, int t_max) {
+  const int64_t bound = 3 * static_cast<int64_t>(part.edges.size()) + 2;
+  return static_cast<int>(std::min<int64_t>(t_max, bound));
+}
+
 DecodeOut decode_part(const Model& model, Session& session, const Mesh& part, uint64_t seed,
                       const GenerateOptions& opt) {
   DecodeOut out;
@@ -222,7 +233,7 @@ DecodeOut decode_part(const Model& model, Session& session, const Mesh& part, ui
   d.seed = seed;
   d.temperature = opt.temperature;
   d.greedy = opt.greedy;
-  d.t_max = opt.t_max;
+  d.t_max = sequence_bound(part, opt.t_max > 0 ? opt.t_max : model.config().t_max);
   DecodeResult r = session.decode(d);
   out.decode_ms = ms_since(t1);
   out.tokens = std::move(r.tokens);
@@ -302,7 +313,7 @@ GenerateResult generate_seams(const Model& model, const Mesh& mesh, const Genera
   std::vector<DecodeOut> decoded(units.size());
   for_each_index(static_cast<int>(units.size()), threads, [&](int u) {
     const auto [c, p] = units[u];
-    Session& s = thread_session(model, t_cap);
+    Session& s = thread_session(model, sequence_bound(p < 0 ? comps[c].part : comps[c].patches[p], t_cap));
     if (p < 0) {
       decoded[u] = decode_part(model, s, comps[c].part, res.parts[c].seed, opt);
       return;
