@@ -448,6 +448,8 @@ void run_worker() {
       payload.clear();
     } catch (const std::exception& e) {
       head = {{"error", e.what()}};
+      // the library's word for a std::bad_alloc it caught (e.g. loading the model)
+      if (std::string(e.what()) == "out of memory") head["oom"] = true;
       payload.clear();
     }
     if (!write_all(1, dump_line(head)) || !write_all(1, payload)) throw ExitStatus{1};

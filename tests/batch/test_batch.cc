@@ -86,6 +86,19 @@ Run batch(const std::string& out, const std::string& extra = "") {
   return run("batch " + inputs().string() + " --out " + (fs::path(dir()) / out).string() + " --greedy " + extra);
 }
 
+// One flat polygon of n corners on a circle: with n = 100,000 its cut
+// takes about 25 s and 170 MB on the development machine (the model's seams
+// on a fan of 100,000 slivers, then as many charts), far above the limits
+// the tests below set, whatever the machine.
+std::string big_polygon(int n) {
+  std::ostringstream s;
+  for (int i = 0; i < n; ++i) s << "v " << std::cos(2 * M_PI * i / n) << " " << std::sin(2 * M_PI * i / n) << " 0\n";
+  s << "f";
+  for (int i = 1; i <= n; ++i) s << " " << i;
+  s << "\n";
+  return s.str();
+}
+
 // Files under `d` whose names start with '.' (temporaries left behind).
 size_t hidden_files(const fs::path& d) {
   size_t n = 0;
@@ -300,16 +313,10 @@ TEST_CASE("batch over a list file: relative paths, comments, a missing file, exi
 }
 
 TEST_CASE("batch: a file over --file-timeout is stopped in its worker, the others go on", "[batch][limits]") {
-  // A flat fan of 20,000 triangles around one vertex takes far longer than
-  // the 3 s allowed; the cube next to it takes a fraction of a second.
+  // A 100,000-corner polygon takes far longer than the 3 s allowed; the
+  // cube next to it takes a fraction of a second.
   const fs::path in = fs::path(dir()) / "slow_in";
-  std::ostringstream fan;
-  const int n = 20000;
-  fan << "v 0 0 0\n";
-  for (int i = 0; i <= n; ++i)
-    fan << "v " << std::cos(2 * M_PI * i / (n + 1)) << " " << std::sin(2 * M_PI * i / (n + 1)) << " 0\n";
-  for (int i = 0; i < n; ++i) fan << "f 1 " << i + 2 << " " << i + 3 << "\n";
-  put(in / "fan.obj", fan.str());
+  put(in / "fan.obj", big_polygon(100000));
   put(in / "cube.obj", kCube);
   const fs::path out = fs::path(dir()) / "slow_out";
   const auto t0 = std::chrono::steady_clock::now();
@@ -359,20 +366,38 @@ TEST_CASE("batch: worker processes write what the batch process writes", "[batch
 
 #if !defined(__SANITIZE_ADDRESS__)  // no address-space limit under AddressSanitizer
 TEST_CASE("batch: a file over --file-memory is logged as out of memory, the batch goes on", "[batch][limits]") {
-  const Run r = batch("mem", "--jobs 1 --file-memory 32");
+  // The 100,000-corner polygon needs far more than 100 MiB; the small files
+  // beside it fit.
+  const fs::path in = fs::path(dir()) / "mem_in";
+  put(in / "big.obj", big_polygon(100000));
+  put(in / "cube.obj", kCube);
+  const fs::path out = fs::path(dir()) / "mem";
+  const Run r = run("batch " + in.string() + " --out " + out.string() + " --greedy -q --jobs 1 --file-memory 100");
   INFO(r.err);
   CHECK(r.code == 2);
-  const auto log = by_path(read_log(fs::path(dir()) / "mem" / "batch.jsonl"));
-  REQUIRE(keys(log) == kAll);
-  // 32 MiB is too little for the model: every good file fails, named, with the reason.
+  const auto log = by_path(read_log(out / "batch.jsonl"));
+  REQUIRE(keys(log) == std::set<std::string>{"big.obj", "cube.obj"});
+  CHECK(log.at("cube.obj")["status"] == "ok");
+  CHECK(log.at("big.obj")["status"] == "error");
+  const std::string e = log.at("big.obj")["error"].get<std::string>();
+  CHECK(e.find("big.obj: ran out of memory (limit 100 MiB, --file-memory)") != std::string::npos);
+  CHECK_FALSE(fs::exists(out / "big.obj"));
+  CHECK(fs::exists(out / "cube.obj"));
+  // Too little for the model itself: every good file of the shared set
+  // fails, named, with the reason.
+  const Run m = batch("mem_model", "--jobs 1 --file-memory 18");
+  CHECK(m.code == 2);
+  const auto lm = by_path(read_log(fs::path(dir()) / "mem_model" / "batch.jsonl"));
+  REQUIRE(keys(lm) == kAll);
   for (const std::string& p : kGood) {
     INFO(p);
-    CHECK(log.at(p)["status"] == "error");
-    const std::string e = log.at(p)["error"].get<std::string>();
-    CHECK(e.find("ran out of memory (limit 32 MiB, --file-memory)") != std::string::npos);
-    CHECK(e.find(fs::path(p).filename().string()) != std::string::npos);
+    CHECK(lm.at(p)["status"] == "error");
+    const std::string em = lm.at(p)["error"].get<std::string>();
+    CHECK((em.find("ran out of memory (limit 18 MiB, --file-memory)") != std::string::npos ||
+           em.find("could not start (is --file-memory 18 MiB too small?)") != std::string::npos));
+    CHECK(em.find(fs::path(p).filename().string()) != std::string::npos);
   }
-  CHECK(hidden_files(fs::path(dir()) / "mem") == 0);
+  CHECK(hidden_files(out) == 0);
   // Too little even to start the worker (it cannot load, or dies loading):
   // logged with the limit named, and the batch still finishes.
   const Run t = batch("mem_tiny", "--jobs 1 --file-memory 4");

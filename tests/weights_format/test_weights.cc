@@ -12,6 +12,9 @@
 #include <random>
 #include <sstream>
 
+#include <cstring>
+#include <vector>
+
 #include "file_builder.h"
 #include "seamgen/weights.h"
 
@@ -145,6 +148,37 @@ TEST_CASE("moved WeightsFile keeps its views valid", "[weights]") {
   CHECK(b.find_tensor("embed") == before);
   CHECK(b.find_tensor("embed")->name == "embed");
   CHECK(static_cast<const float*>(b.find_tensor("embed")->data)[2] == 1.0f);
+}
+
+TEST_CASE("from_bytes with borrow uses aligned bytes in place and copies others", "[weights]") {
+  const Bytes bytes = full_spec().build();
+  // 64-byte aligned copy, and one at an odd address.
+  std::vector<uint8_t> store(bytes.size() + 128);
+  uint8_t* aligned = store.data() + (64 - reinterpret_cast<uintptr_t>(store.data()) % 64) % 64;
+  std::memcpy(aligned, bytes.data(), bytes.size());
+  uint8_t* odd = aligned + 1 + 64 <= store.data() + store.size() - bytes.size() ? aligned + 1 : nullptr;
+  OpenOptions o;
+  o.borrow = true;
+  auto r = WeightsFile::from_bytes(aligned, bytes.size(), o);
+  REQUIRE(r.ok());
+  const TensorView* e = r->find_tensor("embed");
+  REQUIRE(e != nullptr);
+  const auto* d = static_cast<const uint8_t*>(e->data);
+  CHECK((d >= aligned && d < aligned + bytes.size()));  // in place
+  CHECK(r->checksum_verified());
+  // Without borrow the bytes are always copied.
+  auto k = WeightsFile::from_bytes(aligned, bytes.size());
+  REQUIRE(k.ok());
+  const auto* dk = static_cast<const uint8_t*>(k->find_tensor("embed")->data);
+  CHECK_FALSE((dk >= aligned && dk < aligned + bytes.size()));
+  if (odd) {  // (moves the bytes under r: r is not used again)
+    std::memmove(odd, aligned, bytes.size());
+    auto c = WeightsFile::from_bytes(odd, bytes.size(), o);
+    REQUIRE(c.ok());
+    const auto* dc = static_cast<const uint8_t*>(c->find_tensor("embed")->data);
+    CHECK_FALSE((dc >= odd && dc < odd + bytes.size()));  // copied
+    CHECK(static_cast<const float*>(c->find_tensor("embed")->data)[2] == 1.0f);
+  }
 }
 
 TEST_CASE("metadata-only open reads no tensor data", "[weights]") {

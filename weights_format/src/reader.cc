@@ -119,6 +119,11 @@ class Storage {
     size_ = size;
     return buffer_;
   }
+  // Someone else's bytes, used in place (not freed here).
+  void borrow(const uint8_t* p, size_t size) {
+    data_ = p;
+    size_ = size;
+  }
   const uint8_t* data() const { return data_; }
   size_t size() const { return size_; }
 
@@ -578,7 +583,11 @@ Result<WeightsFile> WeightsFile::from_bytes(const void* bytes, size_t size, Open
   if (auto s = parse_header(p, size, size, impl->header); !s.ok()) return s;
   const Header& h = impl->header;
   const uint64_t keep = options.metadata_only ? h.data_offset : size;
-  std::memcpy(impl->storage.allocate(keep, h.alignment), p, keep);
+  const size_t align = std::max<size_t>(h.alignment, kDefaultAlignment);
+  if (options.borrow && reinterpret_cast<uintptr_t>(p) % align == 0)
+    impl->storage.borrow(p, keep);
+  else
+    std::memcpy(impl->storage.allocate(keep, h.alignment), p, keep);
   impl->has_data = !options.metadata_only;
   if (auto s = impl->finish(options.verify_checksum); !s.ok()) return s;
   return WeightsFile(std::move(impl));

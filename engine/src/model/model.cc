@@ -323,6 +323,7 @@ std::shared_ptr<const Model> Model::from_bytes(const void* bytes, size_t size, c
                                                const std::string& label) {
   wf::OpenOptions oo;
   oo.verify_checksum = options.verify_checksum;
+  oo.borrow = options.borrow_bytes;
   auto f = wf::WeightsFile::from_bytes(bytes, size, oo);
   if (!f.ok()) throw Error(ErrorCode::kFormat, label + ": " + f.status().message());
   std::shared_ptr<Model> m(new Model());
@@ -345,6 +346,7 @@ std::shared_ptr<const Model> Model::default_model(EncoderMath math) {
     // The build verified this file's checksum (seamgen_weights_verify);
     // everything else is still checked as for any file.
     mo.verify_checksum = false;
+    mo.borrow_bytes = true;  // in the program's read-only data: used in place
     model[i] = from_bytes(bytes.data(), bytes.size(), mo, default_model_label());
   });
   return model[i];

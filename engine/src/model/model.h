@@ -178,6 +178,9 @@ struct ModelOptions {
   MatrixType matrices = MatrixType::kAsStored;
   bool verify_checksum = true;
   EncoderMath encoder_math = EncoderMath::kF32;
+  // from_bytes: use the bytes in place, not a copy (they must outlive the
+  // Model unchanged: the embedded default model).
+  bool borrow_bytes = false;
 };
 
 class Model {

@@ -172,13 +172,19 @@ struct OpenOptions {
   // Verify the CRC-32 over the whole file. Default true; ignored (treated as
   // false) with metadata_only.
   bool verify_checksum = true;
+  // from_bytes only: use the caller's bytes in place instead of copying them
+  // (they must stay unchanged for the WeightsFile's lifetime, e.g. a blob
+  // compiled into the program). Ignored, and the bytes copied, when they are
+  // not aligned to the file's alignment.
+  bool borrow = false;
 };
 
 class WeightsFile {
  public:
   // Maps (or, if mapping fails, reads) the file and validates it.
   static Result<WeightsFile> open(const std::string& path, OpenOptions options = {});
-  // Validates a file image held in memory; the bytes are copied.
+  // Validates a file image held in memory; the bytes are copied (unless
+  // options.borrow).
   static Result<WeightsFile> from_bytes(const void* bytes, size_t size, OpenOptions options = {});
 
   WeightsFile(WeightsFile&&) noexcept;
