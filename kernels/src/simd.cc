@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <mutex>
 #include <new>
 #include <vector>
 
@@ -385,10 +386,6 @@ void gemm(const float* X, const bf16* W, const float* bias, float* Y, size_t m,
 
 // ------------------------------ PackedMatrix
 
-void PackedMatrix::Free::operator()(void* p) const {
-  ::operator delete(p, std::align_val_t{64});
-}
-
 namespace {
 size_t panel_elems(size_t n, size_t k) {
   return (n + kPackedPanel - 1) / kPackedPanel * k * kPackedPanel;
@@ -430,9 +427,9 @@ size_t slot_pairs(size_t c) {
 }
 
 // PackedMatrix::pairs(): bf16 panels of [ceil(k / 2), 64] pairs (kernels.h),
-// 64-byte aligned; adds its bytes to *bytes.
+// 64-byte aligned.
 template <typename T>
-void* pack_pairs(const T* W, size_t n, size_t k, size_t* bytes) {
+void* pack_pairs(const T* W, size_t n, size_t k) {
   const size_t kp = (k + 1) / 2;
   const size_t elems = (n + kPackedPanel - 1) / kPackedPanel * kp * kPackedPanel * 2;
   void* out = alloc64(elems * sizeof(bf16));
@@ -445,19 +442,50 @@ void* pack_pairs(const T* W, size_t n, size_t k, size_t* bytes) {
       col[(p / 2) * kPackedPanel * 2 + p % 2] = to_bf16(v);
     }
   }
-  *bytes += elems * sizeof(bf16);
   return out;
 }
+
+size_t layout_bytes(int layout, size_t n, size_t k) {
+  if (layout == 0) return panel_elems(n, k) * sizeof(float);
+  if (layout == 1) return panel_elems(n, k) * sizeof(bf16);
+  return pairs_elems(n, k) * sizeof(bf16);
+}
+
+// Layout 0 (f32 panels), 1 (interleaved bf16 panels, bf16 sources only) or
+// 2 (pairs) of W [n, k].
+void* make_layout(const void* src, bool src_bf16, size_t n, size_t k, int layout) {
+  const auto* wb = static_cast<const bf16*>(src);
+  const auto* wf = static_cast<const float*>(src);
+  void* out = nullptr;
+  switch (layout) {
+    case 0:
+      out = alloc64(layout_bytes(0, n, k));
+      if (src_bf16)
+        pack_panels(wb, n, k, static_cast<float*>(out), slot_plain, Widen{});  // exact
+      else
+        pack_panels(wf, n, k, static_cast<float*>(out), slot_plain, Same{});
+      return out;
+    case 1:
+      out = alloc64(layout_bytes(1, n, k));
+      pack_panels(wb, n, k, static_cast<bf16*>(out), slot_pairs, Same{});
+      return out;
+    default:
+      return src_bf16 ? pack_pairs(wb, n, k) : pack_pairs(wf, n, k);
+  }
+}
 }  // namespace
+
+struct PackedMatrix::Lazy {
+  const void* src;
+  std::once_flag once[3];
+};
 
 PackedMatrix PackedMatrix::pack(const float* W, size_t n, size_t k) {
   PackedMatrix m;
   m.n_ = n;
   m.k_ = k;
-  m.bytes_ = panel_elems(n, k) * sizeof(float);
-  m.f32_.reset(alloc64(m.bytes_));
-  pack_panels(W, n, k, static_cast<float*>(m.f32_.get()), slot_plain, Same{});
-  m.pairs_.reset(pack_pairs(W, n, k, &m.bytes_));
+  m.layout_[kF32] = make_layout(W, false, n, k, kF32);
+  m.layout_[kPairs] = make_layout(W, false, n, k, kPairs);
   return m;
 }
 
@@ -465,18 +493,78 @@ PackedMatrix PackedMatrix::pack(const bf16* W, size_t n, size_t k) {
   PackedMatrix m;
   m.n_ = n;
   m.k_ = k;
-  const size_t elems = panel_elems(n, k);
-  m.bytes_ = elems * (sizeof(float) + sizeof(bf16));
-  m.b16_.reset(alloc64(elems * sizeof(bf16)));
-  pack_panels(W, n, k, static_cast<bf16*>(m.b16_.get()), slot_pairs, Same{});
-  // f32 panels: widened (exact), same plain layout as an f32 source.
-  m.f32_.reset(alloc64(elems * sizeof(float)));
-  pack_panels(W, n, k, static_cast<float*>(m.f32_.get()), slot_plain, Widen{});
+  m.src_bf16_ = true;
+  m.layout_[kB16] = make_layout(W, true, n, k, kB16);
+  m.layout_[kF32] = make_layout(W, true, n, k, kF32);
   // Only vdpbf16ps reads a bf16 source's pairs (gemm_packed_bf16 without it
   // uses f32()): a CPU without AVX512-BF16 skips a third of the packing.
-  if (CpuHasBF16Dot()) m.pairs_.reset(pack_pairs(W, n, k, &m.bytes_));
+  if (CpuHasBF16Dot()) m.layout_[kPairs] = make_layout(W, true, n, k, kPairs);
   return m;
 }
+
+PackedMatrix PackedMatrix::pack_lazy(const float* W, size_t n, size_t k) {
+  PackedMatrix m;
+  m.n_ = n;
+  m.k_ = k;
+  m.lazy_ = new Lazy{W, {}};
+  return m;
+}
+
+PackedMatrix PackedMatrix::pack_lazy(const bf16* W, size_t n, size_t k) {
+  PackedMatrix m;
+  m.n_ = n;
+  m.k_ = k;
+  m.src_bf16_ = true;
+  m.lazy_ = new Lazy{W, {}};
+  return m;
+}
+
+const void* PackedMatrix::get(int layout) const {
+  if (lazy_) {
+    std::call_once(lazy_->once[layout], [&] {
+      layout_[layout].store(make_layout(lazy_->src, src_bf16_, n_, k_, layout), std::memory_order_release);
+    });
+    return layout_[layout].load(std::memory_order_acquire);
+  }
+  return layout_[layout].load(std::memory_order_relaxed);
+}
+
+size_t PackedMatrix::bytes() const {
+  size_t b = 0;
+  for (int l = 0; l < 3; ++l)
+    if (layout_[l].load(std::memory_order_acquire)) b += layout_bytes(l, n_, k_);
+  return b;
+}
+
+void PackedMatrix::release() {
+  for (auto& l : layout_) {
+    if (void* p = l.exchange(nullptr)) ::operator delete(p, std::align_val_t{64});
+  }
+  delete lazy_;
+  lazy_ = nullptr;
+}
+
+PackedMatrix::PackedMatrix(PackedMatrix&& o) noexcept : n_(o.n_), k_(o.k_), src_bf16_(o.src_bf16_), lazy_(o.lazy_) {
+  for (int l = 0; l < 3; ++l) layout_[l].store(o.layout_[l].exchange(nullptr));
+  o.lazy_ = nullptr;
+  o.n_ = o.k_ = 0;
+}
+
+PackedMatrix& PackedMatrix::operator=(PackedMatrix&& o) noexcept {
+  if (this != &o) {
+    release();
+    n_ = o.n_;
+    k_ = o.k_;
+    src_bf16_ = o.src_bf16_;
+    lazy_ = o.lazy_;
+    for (int l = 0; l < 3; ++l) layout_[l].store(o.layout_[l].exchange(nullptr));
+    o.lazy_ = nullptr;
+    o.n_ = o.k_ = 0;
+  }
+  return *this;
+}
+
+PackedMatrix::~PackedMatrix() { release(); }
 
 void gemv_packed(const PackedMatrix& W, const float* x, const float* bias, float* y) {
   if (W.rows() == 0) return;

@@ -8,11 +8,13 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <memory>
 #include <random>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "seamgen/kernels/kernels.h"
@@ -899,4 +901,51 @@ TEST_CASE("kernels: report tested SIMD targets", "[kernels]") {
   WARN("SIMD targets tested: " << list << "(dispatch default: " << sk::simd_target() << ")");
   std::printf("seamgen kernels: SIMD targets tested: %s\n", list.c_str());
   CHECK(tested_targets().size() == sk::testing::supported_targets().size());
+}
+
+TEST_CASE("kernels: pack_lazy makes the same layouts on first read, once, from any thread", "[kernels]") {
+  Rng rng;
+  struct Shape {
+    size_t n, k;
+  };
+  for (const Shape s : {Shape{1, 1}, Shape{17, 33}, Shape{64, 128}, Shape{130, 70}}) {
+    INFO("n = " << s.n << " k = " << s.k);
+    Buf W(s.n * s.k);
+    rng.fill(W, s.n * s.k);
+    const std::vector<sk::bf16> Wb = to_bf16(W, s.n * s.k);
+    const size_t f32_bytes = (s.n + 63) / 64 * s.k * 64 * sizeof(float);
+    for (int src = 0; src < 2; ++src) {
+      const sk::PackedMatrix E = src ? sk::PackedMatrix::pack(Wb.data() + 1, s.n, s.k) : sk::PackedMatrix::pack(W.data(), s.n, s.k);
+      sk::PackedMatrix L = src ? sk::PackedMatrix::pack_lazy(Wb.data() + 1, s.n, s.k)
+                               : sk::PackedMatrix::pack_lazy(W.data(), s.n, s.k);
+      CHECK(L.is_bf16() == E.is_bf16());
+      CHECK(L.bytes() == 0);  // nothing made yet
+      // Eight threads read f32() at once: one packing, one pointer.
+      std::vector<const float*> seen(8, nullptr);
+      std::vector<std::thread> ts;
+      for (int t = 0; t < 8; ++t) ts.emplace_back([&, t] { seen[t] = L.f32(); });
+      for (auto& t : ts) t.join();
+      for (const float* p : seen) CHECK(p == seen[0]);
+      CHECK(L.bytes() == f32_bytes);
+      CHECK(std::memcmp(L.f32(), E.f32(), f32_bytes) == 0);
+      if (src) {
+        REQUIRE(L.b16() != nullptr);
+        CHECK(std::memcmp(L.b16(), E.b16(), f32_bytes / 2) == 0);
+      } else {
+        CHECK(L.b16() == nullptr);
+      }
+      const size_t pe = sk::pairs_elems(s.n, s.k);
+      REQUIRE(L.pairs() != nullptr);
+      if (E.pairs()) CHECK(std::memcmp(L.pairs(), E.pairs(), pe * sizeof(sk::bf16)) == 0);
+      // Moved, it keeps what it made and still makes the rest.
+      const float* f = L.f32();
+      sk::PackedMatrix M = std::move(L);
+      CHECK(M.f32() == f);
+      Buf x(s.k), y1(s.n), y2(s.n);
+      rng.fill(x, s.k);
+      sk::gemv_packed(E, x.data(), nullptr, y1.data());
+      sk::gemv_packed(M, x.data(), nullptr, y2.data());
+      for (size_t i = 0; i < s.n; ++i) CHECK(y1[i] == y2[i]);
+    }
+  }
 }

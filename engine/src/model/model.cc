@@ -178,8 +178,8 @@ class Binder {
     if (L.w16) ++bf16_;
     const size_t n = static_cast<size_t>(out), k = static_cast<size_t>(in);
     L.packed = &s_.packed.emplace_back(
-        L.w16 ? kernels::PackedMatrix::pack(reinterpret_cast<const kernels::bf16*>(L.w16), n, k)
-              : kernels::PackedMatrix::pack(L.w32, n, k));
+        L.w16 ? kernels::PackedMatrix::pack_lazy(reinterpret_cast<const kernels::bf16*>(L.w16), n, k)
+              : kernels::PackedMatrix::pack_lazy(L.w32, n, k));
     if (bias) L.b = vec(prefix + ".bias", {out});
     return L;
   }

@@ -26,6 +26,7 @@
 #ifndef SEAMGEN_KERNELS_KERNELS_H_
 #define SEAMGEN_KERNELS_KERNELS_H_
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -178,8 +179,9 @@ SEAMGEN_KERNELS_DECLARE_ALL
 //    nearest even) with k taken two at a time: panel j is a [ceil(k/2), 64]
 //    block of 32-bit pairs, pair (q, c) holding W[j * 64 + c, 2q] (low half)
 //    and W[j * 64 + c, 2q + 1] (high half; 0 past k), the operand layout of
-//    AVX512-BF16 vdpbf16ps. gemm_packed_bf16 reads it. For a bf16 source it
-//    is made only where the CPU has AVX512-BF16 (else nullptr).
+//    AVX512-BF16 vdpbf16ps. gemm_packed_bf16 reads it. pack() of a bf16
+//    source makes it only where the CPU has AVX512-BF16 (else nullptr);
+//    pack_lazy() makes any layout when it is first read.
 // The layouts are the same for every SIMD target, so a matrix packed once
 // serves whichever target dispatch picks. Storage is 64-byte aligned; the
 // object is move-only.
@@ -188,24 +190,38 @@ constexpr size_t kPackedPanel = 64;
 class PackedMatrix {
  public:
   PackedMatrix() = default;
+  // Packs every layout now (W may be freed afterwards).
   static PackedMatrix pack(const float* W, size_t n, size_t k);
   static PackedMatrix pack(const bf16* W, size_t n, size_t k);
+  // Packs each layout the first time it is read (thread-safe), so a process
+  // builds only the layouts its CPU and its calls use (the decoder reads
+  // b16(), the encoder f32()). W must stay valid and unchanged for the
+  // matrix's lifetime (the weights of a loaded model).
+  static PackedMatrix pack_lazy(const float* W, size_t n, size_t k);
+  static PackedMatrix pack_lazy(const bf16* W, size_t n, size_t k);
+
+  PackedMatrix(PackedMatrix&& o) noexcept;
+  PackedMatrix& operator=(PackedMatrix&& o) noexcept;
+  ~PackedMatrix();
 
   size_t rows() const { return n_; }  // n: outputs
   size_t cols() const { return k_; }  // k: inputs
-  bool is_bf16() const { return b16_ != nullptr; }  // the source was bf16
-  const float* f32() const { return static_cast<const float*>(f32_.get()); }
-  const bf16* b16() const { return static_cast<const bf16*>(b16_.get()); }
-  const bf16* pairs() const { return static_cast<const bf16*>(pairs_.get()); }
-  size_t bytes() const { return bytes_; }  // all layouts together
-  bool empty() const { return f32_ == nullptr; }
+  bool is_bf16() const { return src_bf16_; }  // the source was bf16
+  const float* f32() const { return static_cast<const float*>(get(kF32)); }
+  const bf16* b16() const { return src_bf16_ ? static_cast<const bf16*>(get(kB16)) : nullptr; }
+  const bf16* pairs() const { return static_cast<const bf16*>(get(kPairs)); }
+  size_t bytes() const;  // the layouts made so far, together
+  bool empty() const { return lazy_ == nullptr && layout_[kF32].load() == nullptr; }  // default-made
 
  private:
-  struct Free {
-    void operator()(void* p) const;
-  };
-  size_t n_ = 0, k_ = 0, bytes_ = 0;
-  std::unique_ptr<void, Free> f32_, b16_, pairs_;
+  enum Layout { kF32 = 0, kB16 = 1, kPairs = 2 };
+  struct Lazy;
+  const void* get(int layout) const;
+  void release();
+  size_t n_ = 0, k_ = 0;
+  bool src_bf16_ = false;
+  mutable std::atomic<void*> layout_[3] = {nullptr, nullptr, nullptr};
+  Lazy* lazy_ = nullptr;  // source and once-flags of a lazy matrix
 };
 
 // y = W x (+ bias) for a packed W [n, k]: y [n], x [k], bias [n] or nullptr.
