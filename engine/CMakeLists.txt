@@ -70,7 +70,8 @@ target_sources(seamgen_engine PRIVATE
   src/atlas/atlas_flatten.cc
   src/atlas/atlas_pack.cc
   src/atlas/atlas_check.cc
-  src/atlas/uv_overlap.cc)
+  src/atlas/uv_overlap.cc
+  src/atlas/input_uvs.cc)
 target_link_libraries(seamgen_engine PRIVATE Eigen3::Eigen)
 
 # The public API (include/seamgen/seamgen.h, seamgen_c.h, seamgen_io.h),

@@ -16,6 +16,7 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -949,4 +950,81 @@ TEST_CASE("the file API: a mesh file cut as a file agrees with cut() on its tria
   CHECK(text.rfind("seamgen eval: ", 0) == 0);
   REQUIRE(api::describe_weights(std::string(SEAMGEN_SOURCE_DIR) + "/tests/data/golden/model.sgw", false, &text).ok());
   CHECK(!text.empty());
+}
+
+TEST_CASE("dropped faces: CutResult::corner_uvs equals the written OBJ's vt, corner by corner", "[api][io]") {
+  // A cube of 12 triangles plus a duplicate, a reversed (double-sided) and
+  // a rotated copy, and a zero-area face: build_mesh drops the last four,
+  // and the API and the OBJ writer fill their UVs by one rule.
+  const std::string path = (std::filesystem::temp_directory_path() / "seamgen_api_dropped.obj").string();
+  {
+    std::ofstream f(path);
+    for (int v = 0; v < 8; ++v) f << "v " << kCubeXyz[3 * v] << ' ' << kCubeXyz[3 * v + 1] << ' ' << kCubeXyz[3 * v + 2] << '\n';
+    auto face = [&](int a, int b, int c) { f << "f " << a + 1 << ' ' << b + 1 << ' ' << c + 1 << '\n'; };
+    for (int t = 0; t < 12; ++t) face(kCubeTris[3 * t], kCubeTris[3 * t + 1], kCubeTris[3 * t + 2]);
+    face(kCubeTris[6], kCubeTris[7], kCubeTris[8]);     // 12: duplicate of 2
+    face(kCubeTris[6], kCubeTris[8], kCubeTris[7]);     // 13: 2 reversed
+    face(kCubeTris[10], kCubeTris[11], kCubeTris[9]);   // 14: 3 rotated
+    f << "v 0.5 0 0\n";                                 // 8: on the edge 0-1
+    face(0, 8, 1);                                      // 15: zero area (and a vertex no kept face has)
+  }
+  api::MeshFile file;
+  REQUIRE(api::load_mesh_file(path, &file).ok());
+  REQUIRE(file.face_count() == 16);
+  std::unique_ptr<api::Engine> engine;
+  REQUIRE(api::Engine::create({}, &engine).ok());
+  for (uint64_t seed : {1u, 2u, 3u}) {
+    INFO("seed " << seed);
+    api::FileCutOptions fo;
+    fo.cut.threads = 1;
+    fo.cut.seed = seed;
+    std::unique_ptr<api::FileCut> cut;
+    REQUIRE(api::FileCut::run(engine.get(), file, fo, &cut).ok());
+    api::CutResult r;
+    REQUIRE(engine->cut(file.input(), fo.cut, &r).ok());
+    REQUIRE(r.corner_uvs.size() == 6 * 16);
+    CHECK(r.repairs.duplicate_triangles + r.repairs.double_sided_triangles == 3);
+    // The copies sit on their originals' UVs, vertex by vertex.
+    auto uv = [&](int t, int k) { return std::array<double, 2>{r.corner_uvs[6 * t + 2 * k], r.corner_uvs[6 * t + 2 * k + 1]}; };
+    for (int k = 0; k < 3; ++k) CHECK(uv(12, k) == uv(2, k));
+    const int at13[3] = {0, 2, 1}, at14[3] = {1, 2, 0};
+    for (int k = 0; k < 3; ++k) CHECK(uv(13, k) == uv(2, at13[k]));
+    for (int k = 0; k < 3; ++k) CHECK(uv(14, k) == uv(3, at14[k]));
+    // The OBJ: faces in input order, each corner's vt.
+    std::string obj;
+    REQUIRE(cut->obj(&obj).ok());
+    std::istringstream in(obj);
+    std::vector<std::array<double, 2>> vt;
+    std::vector<std::array<long, 3>> faces;
+    for (std::string line; std::getline(in, line);) {
+      std::istringstream ls(line);
+      std::string tag;
+      ls >> tag;
+      if (tag == "vt") {
+        std::array<double, 2> t{};
+        ls >> t[0] >> t[1];
+        vt.push_back(t);
+      } else if (tag == "f") {
+        std::array<long, 3> fv{};
+        for (int k = 0; k < 3; ++k) {
+          std::string c;
+          ls >> c;
+          const size_t s = c.find('/');
+          REQUIRE(s != std::string::npos);
+          fv[k] = std::stol(c.substr(s + 1)) - 1;
+        }
+        faces.push_back(fv);
+      }
+    }
+    REQUIRE(faces.size() == 16);
+    for (int t = 0; t < 16; ++t)
+      for (int k = 0; k < 3; ++k) {
+        INFO("face " << t << " corner " << k);
+        REQUIRE(faces[t][k] >= 0);
+        REQUIRE(static_cast<size_t>(faces[t][k]) < vt.size());
+        CHECK(std::abs(vt[faces[t][k]][0] - uv(t, k)[0]) < 1e-6);
+        CHECK(std::abs(vt[faces[t][k]][1] - uv(t, k)[1]) < 1e-6);
+      }
+  }
+  std::filesystem::remove(path);
 }

@@ -276,3 +276,33 @@ TEST_CASE("glTF: images and extensions on textures are carried through byte for 
   CHECK(fb.j["images"][1]["uri"] == "data:image/png;base64," + base64_encode(png2));
   CHECK(fb.j["images"][2]["uri"] == "textures/albedo%20map.png");
 }
+
+TEST_CASE("glTF: faces build_mesh dropped get their twin's UVs, as in the API and OBJ", "[gltf]") {
+  // corner_uvs_from_atlas (TEXCOORD of the written asset) on a cube with a
+  // reversed copy of one triangle and a duplicate of another.
+  seamgen::InputMesh in;
+  const double xyz[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  for (const auto& p : xyz) in.positions.push_back({p[0], p[1], p[2]});
+  const int tris[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
+                           {3, 7, 6}, {3, 6, 2}, {0, 4, 7}, {0, 7, 3}, {1, 2, 6}, {1, 6, 5}};
+  for (const auto& t : tris) in.add_face({t[0], t[1], t[2]});
+  in.add_face({4, 6, 5});  // 12: triangle 2 reversed
+  in.add_face({6, 7, 4});  // 13: triangle 3 rotated
+  seamgen::RepairReport rep;
+  const seamgen::Mesh m = seamgen::build_mesh(in, {}, &rep);
+  REQUIRE(m.num_tris() == 12);
+  // Seams of a cross: the atlas cuts the cube into one or more charts.
+  std::vector<int> seams;
+  for (size_t e = 0; e < m.edges.size(); e += 3) seams.push_back(static_cast<int>(e));
+  seamgen::AtlasReport ar;
+  const seamgen::Atlas a = seamgen::build_atlas(m, seams, {}, &ar);
+  size_t filled = 0;
+  const std::vector<seamgen::Vec2> uv = seamgen::corner_uvs_from_atlas(in, m, a.tri_uv, a.tri_chart, &filled);
+  REQUIRE(uv.size() == 3 * 14);
+  CHECK(filled == 2);
+  const int at12[3] = {0, 2, 1}, at13[3] = {1, 2, 0};
+  for (int k = 0; k < 3; ++k) {
+    CHECK(uv[3 * 12 + k] == uv[3 * 2 + at12[k]]);
+    CHECK(uv[3 * 13 + k] == uv[3 * 3 + at13[k]]);
+  }
+}

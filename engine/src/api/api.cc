@@ -28,6 +28,7 @@
 #include "model/model.h"
 #include "seams/seams.h"
 #include "api/api_internal.h"
+#include "atlas/input_uvs.h"
 
 namespace seamgen::api {
 
@@ -404,11 +405,9 @@ std::vector<int> model_seam_edges(const Model& model, const Mesh& mesh, const Cu
   return chain_edges(mesh, all);
 }
 
-// Per input triangle: UVs and chart from its Mesh triangle. A dropped
-// triangle on the vertices of a kept one (a duplicate, or the other side of a
-// double-sided face) takes that triangle's chart and UVs; any other dropped
-// triangle takes, per corner, the UV a kept triangle has at the same vertex,
-// in the chart most of its corners can be found in.
+// Per input triangle: UVs and chart from its Mesh triangle; a dropped one
+// gets them by the rule of atlas/input_uvs.h (the same as the OBJ and glTF
+// writers').
 void map_uvs(const InputMesh& in, const Mesh& mesh, const std::vector<std::array<Vec2, 3>>& tri_uv,
              const std::vector<int>& tri_chart, std::vector<double>& corner_uvs, std::vector<int32_t>& tri_out) {
   const size_t nt = in.num_faces();
@@ -426,69 +425,15 @@ void map_uvs(const InputMesh& in, const Mesh& mesh, const std::vector<std::array
     }
   }
   if (std::all_of(kept.begin(), kept.end(), [](uint8_t k) { return k != 0; })) return;
-  std::vector<std::vector<std::pair<int, Vec2>>> at_vertex(mesh.num_vertices());
-  for (size_t t = 0; t < mesh.num_tris(); ++t)
-    for (int k = 0; k < 3; ++k) {
-      auto& list = at_vertex[mesh.tris[t][k]];
-      const int c = tri_chart[t];
-      if (std::none_of(list.begin(), list.end(), [c](const auto& e) { return e.first == c; }))
-        list.push_back({c, tri_uv[t][k]});
-    }
-  std::map<std::array<int, 3>, size_t> by_vertices;  // sorted mesh vertices -> mesh triangle
-  for (size_t t = 0; t < mesh.num_tris(); ++t) {
-    std::array<int, 3> key = mesh.tris[t];
-    std::sort(key.begin(), key.end());
-    by_vertices.emplace(key, t);
-  }
+  const InputUvFill filler(mesh, tri_uv, tri_chart);
   for (size_t f = 0; f < nt; ++f) {
     if (kept[f]) continue;
-    int mv[3];
-    for (int k = 0; k < 3; ++k) mv[k] = mesh.input_to_vertex[in.corner_vertex[3 * f + k]];
-    if (mv[0] >= 0 && mv[1] >= 0 && mv[2] >= 0) {
-      std::array<int, 3> key{mv[0], mv[1], mv[2]};
-      std::sort(key.begin(), key.end());
-      const auto twin = by_vertices.find(key);
-      if (twin != by_vertices.end()) {
-        const size_t t = twin->second;
-        tri_out[f] = tri_chart[t];
-        for (int k = 0; k < 3; ++k)
-          for (int j = 0; j < 3; ++j)
-            if (mesh.tris[t][j] == mv[k]) {
-              corner_uvs[6 * f + 2 * k] = tri_uv[t][j][0];
-              corner_uvs[6 * f + 2 * k + 1] = tri_uv[t][j][1];
-            }
-        continue;
-      }
-    }
-    const std::vector<std::pair<int, Vec2>>* e[3];
-    std::map<int, int> votes;
+    Vec2 uv[3] = {{0, 0}, {0, 0}, {0, 0}};
+    uint8_t set[3] = {0, 0, 0};
+    tri_out[f] = filler.fill(&in.corner_vertex[3 * f], 3, -1, uv, set);
     for (int k = 0; k < 3; ++k) {
-      e[k] = mv[k] < 0 ? nullptr : &at_vertex[mv[k]];
-      if (e[k])
-        for (const auto& [c, u] : *e[k]) ++votes[c];
-    }
-    int chart = -1, best = 0;
-    for (const auto& [c, n] : votes)
-      if (n > best) {
-        best = n;
-        chart = c;
-      }
-    tri_out[f] = chart;
-    Vec2 fallback{0, 0};
-    bool have = false;
-    Vec2 uv[3];
-    bool set[3] = {false, false, false};
-    for (int k = 0; k < 3; ++k) {
-      if (!e[k] || e[k]->empty()) continue;
-      auto it = std::find_if(e[k]->begin(), e[k]->end(), [chart](const auto& x) { return x.first == chart; });
-      uv[k] = (it != e[k]->end() ? *it : e[k]->front()).second;
-      set[k] = true;
-      if (!have) fallback = uv[k], have = true;
-    }
-    for (int k = 0; k < 3; ++k) {
-      const Vec2 u = set[k] ? uv[k] : fallback;
-      corner_uvs[6 * f + 2 * k] = u[0];
-      corner_uvs[6 * f + 2 * k + 1] = u[1];
+      corner_uvs[6 * f + 2 * k] = uv[k][0];
+      corner_uvs[6 * f + 2 * k + 1] = uv[k][1];
     }
   }
 }

@@ -17,6 +17,7 @@
 #include <map>
 #include <sstream>
 
+#include "atlas/input_uvs.h"
 #include "base/error.h"
 
 #define TINYGLTF_IMPLEMENTATION
@@ -988,21 +989,8 @@ std::vector<Vec2> corner_uvs_from_atlas(const InputMesh& in, const Mesh& m,
         set[c] = 1;
       }
     }
-  auto chart_of = [&](size_t t) { return t < tri_chart.size() ? tri_chart[t] : 0; };
-  // (chart, uv) per mesh vertex, one entry per chart.
-  std::vector<std::vector<std::pair<int, Vec2>>> at_vertex(m.num_vertices());
-  for (size_t t = 0; t < m.num_tris() && t < tri_uv.size(); ++t)
-    for (int k = 0; k < 3; ++k) {
-      auto& list = at_vertex[m.tris[t][k]];
-      const int c = chart_of(t);
-      if (std::none_of(list.begin(), list.end(), [c](const auto& e) { return e.first == c; }))
-        list.push_back({c, tri_uv[t][k]});
-    }
-  auto entries = [&](int64_t v) -> const std::vector<std::pair<int, Vec2>>* {
-    if (v < 0 || static_cast<size_t>(v) >= m.input_to_vertex.size()) return nullptr;
-    const int mv = m.input_to_vertex[v];
-    return mv < 0 ? nullptr : &at_vertex[mv];
-  };
+  // Faces build_mesh dropped: atlas/input_uvs.h (as the API and the OBJ writer).
+  const InputUvFill filler(m, tri_uv, tri_chart);
   size_t nfilled = 0;
   for (size_t f = 0; f < in.num_faces(); ++f) {
     const uint32_t c0 = in.face_offsets[f], c1 = in.face_offsets[f + 1];
@@ -1010,31 +998,7 @@ std::vector<Vec2> corner_uvs_from_atlas(const InputMesh& in, const Mesh& m,
     for (uint32_t c = c0; c < c1; ++c) missing = missing || !set[c];
     if (!missing) continue;
     ++nfilled;
-    std::map<int, int> votes;
-    for (uint32_t c = c0; c < c1; ++c)
-      if (const auto* e = entries(in.corner_vertex[c]))
-        for (const auto& [ch, u] : *e) ++votes[ch];
-    int chart = -1, best = 0;
-    for (const auto& [ch, k] : votes)
-      if (k > best) {
-        best = k;
-        chart = ch;
-      }
-    for (uint32_t c = c0; c < c1; ++c) {
-      if (set[c]) continue;
-      const auto* e = entries(in.corner_vertex[c]);
-      if (!e || e->empty()) continue;
-      auto it = std::find_if(e->begin(), e->end(), [chart](const auto& x) { return x.first == chart; });
-      uv[c] = (it != e->end() ? *it : e->front()).second;
-      set[c] = 1;
-    }
-    for (uint32_t c = c0; c < c1; ++c)  // a corner no kept triangle touches: a UV of its own face
-      if (!set[c])
-        for (uint32_t d = c0; d < c1; ++d)
-          if (set[d]) {
-            uv[c] = uv[d];
-            break;
-          }
+    filler.fill(in.corner_vertex.data() + c0, c1 - c0, -1, uv.data() + c0, set.data() + c0);
   }
   if (filled) *filled = nfilled;
   return uv;

@@ -10,6 +10,7 @@
 #include <map>
 #include <sstream>
 
+#include "atlas/input_uvs.h"
 #include "base/error.h"
 
 namespace seamgen {
@@ -55,49 +56,10 @@ std::vector<std::vector<OutFace>> map_faces(const InputMesh& in, const Mesh& m,
     const int f = m.tri_input_face[t];
     if (f >= 0 && static_cast<size_t>(f) < nf) face_tris[f].push_back(static_cast<int>(t));
   }
-  // (chart, uv) per mesh vertex, one entry per chart.
-  std::vector<std::vector<std::pair<int, Vec2>>> at_vertex(m.num_vertices());
-  for (size_t t = 0; t < m.num_tris(); ++t)
-    for (int k = 0; k < 3; ++k) {
-      auto& list = at_vertex[m.tris[t][k]];
-      const int c = chart_of(t);
-      if (std::none_of(list.begin(), list.end(), [c](const auto& e) { return e.first == c; }))
-        list.push_back({c, tri_uv[t][k]});
-    }
-  auto entries = [&](int64_t v) -> const std::vector<std::pair<int, Vec2>>* {
-    if (v < 0 || static_cast<size_t>(v) >= m.input_to_vertex.size()) return nullptr;
-    const int mv = m.input_to_vertex[v];
-    return mv < 0 ? nullptr : &at_vertex[mv];
-  };
-
-  // UVs for the corners not yet set (vertex ids verts[0..n)), from kept
-  // triangles at the same mesh vertex, in the chart most corners can be
-  // found in (own_chart first when given).
+  // Corners not set by the face's own kept triangles: atlas/input_uvs.h.
+  const InputUvFill filler(m, tri_uv, tri_chart);
   auto fill = [&](const int64_t* verts, uint32_t n, int chart, std::vector<Vec2>& uv, std::vector<uint8_t>& set) {
-    if (chart < 0) {
-      std::map<int, int> votes;
-      for (uint32_t i = 0; i < n; ++i)
-        if (const auto* e = entries(verts[i]))
-          for (const auto& [c, u] : *e) ++votes[c];
-      int best = 0;
-      for (const auto& [c, k] : votes)
-        if (k > best) {
-          best = k;
-          chart = c;
-        }
-    }
-    for (uint32_t i = 0; i < n; ++i) {
-      if (set[i]) continue;
-      const auto* e = entries(verts[i]);
-      if (!e || e->empty()) continue;
-      auto it = std::find_if(e->begin(), e->end(), [chart](const auto& x) { return x.first == chart; });
-      uv[i] = (it != e->end() ? *it : e->front()).second;
-      set[i] = 1;
-    }
-    // A corner at a vertex no kept triangle uses: a UV of its own face.
-    const auto any = std::find(set.begin(), set.end(), 1);
-    for (uint32_t i = 0; i < n; ++i)
-      if (!set[i] && any != set.end()) uv[i] = uv[any - set.begin()];
+    filler.fill(verts, n, chart, uv.data(), set.data());
   };
 
   for (size_t p = 0; p < phantoms.size(); ++p) {
