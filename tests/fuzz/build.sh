@@ -27,6 +27,7 @@ compile() {  # src obj
 }
 export -f compile
 srcs=(engine/src/io/mesh_io.cc engine/src/mesh/mesh_build.cc engine/src/mesh/mesh_query.cc engine/src/mesh/triangulate.cc engine/src/io/gltf_io.cc
+      engine/src/atlas/input_uvs.cc
       weights_format/src/reader.cc weights_format/src/convert.cc weights_format/src/describe.cc
       tests/fuzz/fuzz_load_obj.cc tests/fuzz/fuzz_load_ply.cc tests/fuzz/fuzz_load_off.cc
       tests/fuzz/fuzz_load_stl.cc tests/fuzz/fuzz_load_gltf.cc tests/fuzz/fuzz_weights.cc)
@@ -46,7 +47,7 @@ for fmt in obj ply off stl; do
   nice -n 10 "$CXX" "${flags[@]}" "$out/obj/fuzz_load_$fmt.o" "${mesh_objs[@]}" -lOpenMeshCore -o "$out/fuzz_load_$fmt"
 done
 echo "  LD  fuzz_load_gltf"
-nice -n 10 "$CXX" "${flags[@]}" "$out/obj/fuzz_load_gltf.o" "$out/obj/gltf_io.o" "${mesh_objs[@]}" -lOpenMeshCore -o "$out/fuzz_load_gltf"
+nice -n 10 "$CXX" "${flags[@]}" "$out/obj/fuzz_load_gltf.o" "$out/obj/gltf_io.o" "$out/obj/input_uvs.o" "${mesh_objs[@]}" -lOpenMeshCore -o "$out/fuzz_load_gltf"
 echo "  LD  fuzz_weights"
 nice -n 10 "$CXX" "${flags[@]}" "$out/obj/fuzz_weights.o" "${weights_objs[@]}" -o "$out/fuzz_weights"
 echo "built in $out"
