@@ -47,6 +47,7 @@ endif()
 file(RELATIVE_PATH SEAMGEN_DEFAULT_MODEL_NAME "${PROJECT_SOURCE_DIR}" "${_seamgen_model}")
 set(SEAMGEN_DEFAULT_MODEL "${_seamgen_model}")
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/models")
+set(SEAMGEN_DEFAULT_MODEL_PACKED "${CMAKE_CURRENT_BINARY_DIR}/default_model.packed")
 configure_file(src/model/default_model.cc.in "${CMAKE_CURRENT_BINARY_DIR}/default_model.cc" @ONLY)
 unset(SEAMGEN_DEFAULT_MODEL)
 target_sources(seamgen_engine PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/default_model.cc")
@@ -57,10 +58,18 @@ add_custom_command(
   COMMAND seamgen_weights_verify "${_seamgen_model}" "${CMAKE_CURRENT_BINARY_DIR}/default_model.verified"
   DEPENDS "${_seamgen_model}" seamgen_weights_verify
   COMMENT "Verifying the embedded default model ${SEAMGEN_DEFAULT_MODEL_NAME}")
-add_custom_target(seamgen_default_model_verified DEPENDS "${CMAKE_CURRENT_BINARY_DIR}/default_model.verified")
+# Its Linear weights packed into the engine's panel layouts, embedded beside
+# it (seamgen/prepacked.h), so a process reads them in place.
+add_custom_command(
+  OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/default_model.packed"
+  COMMAND seamgen_prepack "${_seamgen_model}" "${CMAKE_CURRENT_BINARY_DIR}/default_model.packed"
+  DEPENDS "${_seamgen_model}" seamgen_prepack
+  COMMENT "Packing the embedded default model ${SEAMGEN_DEFAULT_MODEL_NAME}")
+add_custom_target(seamgen_default_model_verified DEPENDS "${CMAKE_CURRENT_BINARY_DIR}/default_model.verified"
+  "${CMAKE_CURRENT_BINARY_DIR}/default_model.packed")
 add_dependencies(seamgen_engine seamgen_default_model_verified)
 set_source_files_properties("${CMAKE_CURRENT_BINARY_DIR}/default_model.cc" PROPERTIES
-  OBJECT_DEPENDS "${_seamgen_model};${CMAKE_CURRENT_BINARY_DIR}/default_model.verified")
+  OBJECT_DEPENDS "${_seamgen_model};${CMAKE_CURRENT_BINARY_DIR}/default_model.verified;${CMAKE_CURRENT_BINARY_DIR}/default_model.packed")
 message(STATUS "seamgen: default model ${SEAMGEN_DEFAULT_MODEL_NAME}")
 
 # The atlas: charts, make_disk, flattening (Eigen sparse solvers), packing.

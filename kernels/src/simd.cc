@@ -519,7 +519,21 @@ PackedMatrix PackedMatrix::pack_lazy(const bf16* W, size_t n, size_t k) {
   return m;
 }
 
+PackedMatrix PackedMatrix::from_prepacked(const float* W, size_t n, size_t k, const float* f32) {
+  PackedMatrix m = pack_lazy(W, n, k);
+  if (f32) m.layout_[kF32] = const_cast<float*>(f32), m.borrowed_ |= 1u << kF32;
+  return m;
+}
+
+PackedMatrix PackedMatrix::from_prepacked(const bf16* W, size_t n, size_t k, const float* f32, const bf16* b16) {
+  PackedMatrix m = pack_lazy(W, n, k);
+  if (f32) m.layout_[kF32] = const_cast<float*>(f32), m.borrowed_ |= 1u << kF32;
+  if (b16) m.layout_[kB16] = const_cast<bf16*>(b16), m.borrowed_ |= 1u << kB16;
+  return m;
+}
+
 const void* PackedMatrix::get(int layout) const {
+  if (borrowed_ & (1u << layout)) return layout_[layout].load(std::memory_order_relaxed);
   if (lazy_) {
     std::call_once(lazy_->once[layout], [&] {
       layout_[layout].store(make_layout(lazy_->src, src_bf16_, n_, k_, layout), std::memory_order_release);
@@ -537,16 +551,20 @@ size_t PackedMatrix::bytes() const {
 }
 
 void PackedMatrix::release() {
-  for (auto& l : layout_) {
-    if (void* p = l.exchange(nullptr)) ::operator delete(p, std::align_val_t{64});
+  for (int l = 0; l < 3; ++l) {
+    void* p = layout_[l].exchange(nullptr);
+    if (p && !(borrowed_ & (1u << l))) ::operator delete(p, std::align_val_t{64});
   }
+  borrowed_ = 0;
   delete lazy_;
   lazy_ = nullptr;
 }
 
-PackedMatrix::PackedMatrix(PackedMatrix&& o) noexcept : n_(o.n_), k_(o.k_), src_bf16_(o.src_bf16_), lazy_(o.lazy_) {
+PackedMatrix::PackedMatrix(PackedMatrix&& o) noexcept
+    : n_(o.n_), k_(o.k_), src_bf16_(o.src_bf16_), borrowed_(o.borrowed_), lazy_(o.lazy_) {
   for (int l = 0; l < 3; ++l) layout_[l].store(o.layout_[l].exchange(nullptr));
   o.lazy_ = nullptr;
+  o.borrowed_ = 0;
   o.n_ = o.k_ = 0;
 }
 
@@ -556,9 +574,11 @@ PackedMatrix& PackedMatrix::operator=(PackedMatrix&& o) noexcept {
     n_ = o.n_;
     k_ = o.k_;
     src_bf16_ = o.src_bf16_;
+    borrowed_ = o.borrowed_;
     lazy_ = o.lazy_;
     for (int l = 0; l < 3; ++l) layout_[l].store(o.layout_[l].exchange(nullptr));
     o.lazy_ = nullptr;
+    o.borrowed_ = 0;
     o.n_ = o.k_ = 0;
   }
   return *this;

@@ -24,6 +24,7 @@
 #include "mesh/mesh.h"
 #include "model/model.h"
 #include "model/rng.h"
+#include "seamgen/prepacked.h"
 #include "seamgen/weights.h"
 
 #include "golden_tensors.h"
@@ -571,4 +572,40 @@ TEST_CASE("part features: normalisation, normals and surface points match the tr
     CHECK(en < 1e-5);
     CHECK(max_abs_diff(f.points, pts) < 1e-5);
   }
+}
+
+TEST_CASE("the embedded model's prepacked layouts equal what pack() makes, and a foreign blob is ignored",
+          "[engine][prepacked]") {
+  namespace wf = seamgen::weights;
+  namespace k = seamgen::kernels;
+  const auto bytes = seamgen::default_model_bytes();
+  auto f = wf::WeightsFile::from_bytes(bytes.data(), bytes.size());
+  REQUIRE(f.ok());
+  const auto packed = seamgen::default_model_packed_bytes();
+  const auto views = wf::parse_prepacked(packed.data(), packed.size(), f->checksum());
+  REQUIRE(!views.empty());
+  size_t f32_layouts = 0;
+  for (const wf::PrepackedView& v : views) {
+    INFO(std::string(v.name) << " layout " << v.layout);
+    const wf::TensorView* t = f->find_tensor(v.name);
+    REQUIRE(t != nullptr);
+    REQUIRE(t->shape.size() == 2);
+    REQUIRE(static_cast<uint64_t>(t->shape[0]) == v.n);
+    REQUIRE(static_cast<uint64_t>(t->shape[1]) == v.k);
+    const bool b16 = t->dtype == wf::DType::bf16;
+    const k::PackedMatrix P = b16 ? k::PackedMatrix::pack(static_cast<const k::bf16*>(t->data), v.n, v.k)
+                                  : k::PackedMatrix::pack(static_cast<const float*>(t->data), v.n, v.k);
+    const void* want = v.layout == 0 ? static_cast<const void*>(P.f32()) : static_cast<const void*>(P.b16());
+    REQUIRE(want != nullptr);
+    CHECK(std::memcmp(v.data, want, v.nbytes) == 0);
+    f32_layouts += v.layout == 0;
+  }
+  CHECK(f32_layouts >= 10);
+  // Made from another file (another checksum), cut short, or misaligned: not used.
+  CHECK(wf::parse_prepacked(packed.data(), packed.size(), f->checksum() ^ 1u).empty());
+  CHECK(wf::parse_prepacked(packed.data(), 100, f->checksum()).empty());
+  std::vector<uint8_t> copy(packed.begin(), packed.end());
+  copy.insert(copy.begin(), 1, 0);
+  CHECK(wf::parse_prepacked(copy.data() + 1, packed.size(), f->checksum()).empty() ==
+        (reinterpret_cast<uintptr_t>(copy.data() + 1) % 64 != 0));
 }

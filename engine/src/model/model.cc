@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstring>
 #include <deque>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -12,6 +13,7 @@
 #include "base/error.h"
 #include "seamgen/kernels/kernels.h"
 #include "model/model.h"
+#include "seamgen/prepacked.h"
 #include "seamgen/weights.h"
 
 namespace seamgen {
@@ -139,8 +141,13 @@ ModelConfig read_config(const wf::WeightsFile& f, const std::string& label) {
 // Binds tensors by name, checking dtype and shape; converts where needed.
 class Binder {
  public:
-  Binder(const wf::WeightsFile& f, Model::Storage& s, const std::string& label, MatrixType m)
-      : f_(f), s_(s), label_(label), m_(m) {}
+  Binder(const wf::WeightsFile& f, Model::Storage& s, const std::string& label, MatrixType m,
+         std::span<const uint8_t> prepacked)
+      : f_(f), s_(s), label_(label), m_(m) {
+    if (!prepacked.empty())
+      for (const wf::PrepackedView& v : wf::parse_prepacked(prepacked.data(), prepacked.size(), f.checksum()))
+        prepacked_[{v.name, v.layout}] = v;
+  }
 
   const float* vec(const std::string& name, std::vector<int64_t> shape) {
     const wf::TensorView& t = check(name, shape);
@@ -177,9 +184,19 @@ class Binder {
     }
     if (L.w16) ++bf16_;
     const size_t n = static_cast<size_t>(out), k = static_cast<size_t>(in);
+    // Layouts packed at build time apply to the tensor as stored only.
+    const bool as_stored = L.w16 ? L.w16 == t.data : L.w32 == t.data;
+    auto pre = [&](uint32_t layout) -> const void* {
+      if (!as_stored) return nullptr;
+      const auto it = prepacked_.find({t.name, layout});
+      if (it == prepacked_.end() || it->second.n != n || it->second.k != k) return nullptr;
+      return it->second.data;
+    };
+    const auto* f32 = static_cast<const float*>(pre(0));
     L.packed = &s_.packed.emplace_back(
-        L.w16 ? kernels::PackedMatrix::pack_lazy(reinterpret_cast<const kernels::bf16*>(L.w16), n, k)
-              : kernels::PackedMatrix::pack_lazy(L.w32, n, k));
+        L.w16 ? kernels::PackedMatrix::from_prepacked(reinterpret_cast<const kernels::bf16*>(L.w16), n, k, f32,
+                                                      static_cast<const kernels::bf16*>(pre(1)))
+              : kernels::PackedMatrix::from_prepacked(L.w32, n, k, f32));
     if (bias) L.b = vec(prefix + ".bias", {out});
     return L;
   }
@@ -236,6 +253,7 @@ class Binder {
   const std::string& label_;
   MatrixType m_;
   size_t params_ = 0, bf16_ = 0;
+  std::map<std::pair<std::string_view, uint32_t>, wf::PrepackedView> prepacked_;  // (tensor, layout)
 };
 
 }  // namespace
@@ -244,7 +262,7 @@ void Model::bind(const ModelOptions& options) {
   const wf::WeightsFile& f = *storage_->file;
   cfg_ = read_config(f, label_);
   const ModelConfig& c = cfg_;
-  Binder B(f, *storage_, label_, options.matrices);
+  Binder B(f, *storage_, label_, options.matrices, options.prepacked);
   encoder_math_ = options.encoder_math;
   ModelWeights& w = w_;
   const int fv = 2 * c.fourier_v + 6, fp = 2 * c.fourier_p + 6;
@@ -347,6 +365,7 @@ std::shared_ptr<const Model> Model::default_model(EncoderMath math) {
     // everything else is still checked as for any file.
     mo.verify_checksum = false;
     mo.borrow_bytes = true;  // in the program's read-only data: used in place
+    mo.prepacked = default_model_packed_bytes();
     model[i] = from_bytes(bytes.data(), bytes.size(), mo, default_model_label());
   });
   return model[i];

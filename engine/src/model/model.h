@@ -181,6 +181,10 @@ struct ModelOptions {
   // from_bytes: use the bytes in place, not a copy (they must outlive the
   // Model unchanged: the embedded default model).
   bool borrow_bytes = false;
+  // Linear weights packed at build time (seamgen/prepacked.h), used in place
+  // where they match (same weights file, tensor and shape); they must
+  // outlive the Model. Default empty: everything is packed on first use.
+  std::span<const uint8_t> prepacked;
 };
 
 class Model {
@@ -232,6 +236,8 @@ class Model {
 // if it existed at configure time, else tests/data/golden/model.sgw (the tiny
 // parity model). default_model_source() names which.
 std::span<const uint8_t> default_model_bytes();
+// Its prepacked Linear weights (seamgen/prepacked.h), made by the build.
+std::span<const uint8_t> default_model_packed_bytes();
 const char* default_model_source();
 // "embedded: " + default_model_source(): how the embedded model is named to
 // users (Model::label(), Engine summaries).

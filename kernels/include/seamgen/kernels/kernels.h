@@ -199,6 +199,12 @@ class PackedMatrix {
   // matrix's lifetime (the weights of a loaded model).
   static PackedMatrix pack_lazy(const float* W, size_t n, size_t k);
   static PackedMatrix pack_lazy(const bf16* W, size_t n, size_t k);
+  // pack_lazy with layouts made beforehand (f32 panels, and for a bf16 W
+  // the interleaved bf16 panels; either may be nullptr), used in place:
+  // they must stay valid for the matrix's lifetime and hold exactly what
+  // pack() makes (e.g. packed at build time).
+  static PackedMatrix from_prepacked(const float* W, size_t n, size_t k, const float* f32);
+  static PackedMatrix from_prepacked(const bf16* W, size_t n, size_t k, const float* f32, const bf16* b16);
 
   PackedMatrix(PackedMatrix&& o) noexcept;
   PackedMatrix& operator=(PackedMatrix&& o) noexcept;
@@ -221,6 +227,7 @@ class PackedMatrix {
   size_t n_ = 0, k_ = 0;
   bool src_bf16_ = false;
   mutable std::atomic<void*> layout_[3] = {nullptr, nullptr, nullptr};
+  uint8_t borrowed_ = 0;  // bit l: layout l is someone else's (from_prepacked)
   Lazy* lazy_ = nullptr;  // source and once-flags of a lazy matrix
 };
 

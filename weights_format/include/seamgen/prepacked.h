@@ -1,0 +1,41 @@
+// seamgen — the prepacked sidecar of an embedded weights file.
+//
+// The build packs the default model's Linear weights into the panel layouts
+// the engine computes with (seamgen/kernels/kernels.h, PackedMatrix; the
+// same for every SIMD target) and embeds them next to the weights file, so
+// a process reads them in place instead of packing them (seamgen_prepack).
+//
+// Byte layout (little-endian):
+//   0   "SGPACK01"
+//   8   u32 count, u32 0
+//   16  u32 checksum of the weights file it was made from (its header's)
+//   20  u32 0
+//   24  count entries of: u32 name_len, name bytes, pad to 8,
+//       u32 layout (0 = f32 panels, 1 = interleaved bf16 panels),
+//       u32 0, u64 n, u64 k, u64 offset, u64 nbytes
+//   data at 64-byte aligned offsets from the start of the blob.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+namespace seamgen::weights {
+
+inline constexpr char kPrepackedMagic[8] = {'S', 'G', 'P', 'A', 'C', 'K', '0', '1'};
+
+struct PrepackedView {
+  std::string_view name;  // the tensor, e.g. "dec.0.self_attn.qkv.weight"
+  uint32_t layout = 0;    // 0 f32 panels, 1 interleaved bf16 panels
+  uint64_t n = 0, k = 0;  // the matrix [n, k]
+  const void* data = nullptr;
+  uint64_t nbytes = 0;
+};
+
+// The entries of a prepacked blob made from the weights file whose header
+// checksum is `checksum`; empty when the blob is malformed, made from
+// another file, or not 64-byte aligned.
+std::vector<PrepackedView> parse_prepacked(const void* bytes, size_t size, uint32_t checksum);
+
+}  // namespace seamgen::weights

@@ -1,0 +1,95 @@
+// seamgen_prepack IN.sgw OUT.bin: the prepacked sidecar of a weights file
+// (seamgen/prepacked.h), made at build time for the embedded default model.
+// Every 2-D tensor named "*.weight" is packed as kernels::PackedMatrix does
+// (f32 panels; bf16 tensors also their interleaved bf16 panels); the engine
+// uses an entry only where it packs that very tensor, unconverted.
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "seamgen/kernels/kernels.h"
+#include "seamgen/prepacked.h"
+#include "seamgen/weights.h"
+
+namespace {
+
+void put32(std::string& s, uint32_t v) { s.append(reinterpret_cast<const char*>(&v), 4); }
+void put64(std::string& s, uint64_t v) { s.append(reinterpret_cast<const char*>(&v), 8); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace wf = seamgen::weights;
+  namespace k = seamgen::kernels;
+  if (argc != 3) {
+    std::fprintf(stderr, "usage: seamgen_prepack IN.sgw OUT.bin\n");
+    return 2;
+  }
+  auto f = wf::WeightsFile::open(argv[1]);
+  if (!f.ok()) {
+    std::fprintf(stderr, "seamgen_prepack: %s: %s\n", argv[1], f.status().message().c_str());
+    return 1;
+  }
+  struct Item {
+    std::string name;
+    uint32_t layout;
+    uint64_t n, k;
+    std::vector<char> data;
+  };
+  std::vector<Item> items;
+  for (const wf::TensorView& t : f->tensors()) {
+    if (t.shape.size() != 2 || t.name.size() < 7 || t.name.compare(t.name.size() - 7, 7, ".weight") != 0) continue;
+    if (t.dtype != wf::DType::bf16 && t.dtype != wf::DType::f32) continue;
+    const size_t n = static_cast<size_t>(t.shape[0]), kk = static_cast<size_t>(t.shape[1]);
+    const bool b16 = t.dtype == wf::DType::bf16;
+    const k::PackedMatrix P = b16 ? k::PackedMatrix::pack(static_cast<const k::bf16*>(t.data), n, kk)
+                                  : k::PackedMatrix::pack(static_cast<const float*>(t.data), n, kk);
+    const size_t panel = (n + k::kPackedPanel - 1) / k::kPackedPanel * kk * k::kPackedPanel;
+    const char* f32 = reinterpret_cast<const char*>(P.f32());
+    items.push_back({std::string(t.name), 0, n, kk, std::vector<char>(f32, f32 + panel * 4)});
+    if (b16) {
+      const char* h = reinterpret_cast<const char*>(P.b16());
+      items.push_back({std::string(t.name), 1, n, kk, std::vector<char>(h, h + panel * 2)});
+    }
+  }
+  std::string head(wf::kPrepackedMagic, 8);
+  put32(head, static_cast<uint32_t>(items.size()));
+  put32(head, 0);
+  put32(head, f->checksum());
+  put32(head, 0);
+  // Table size first, then the data offsets.
+  size_t table = head.size();
+  for (const Item& it : items) table += (4 + it.name.size() + 7) / 8 * 8 + 40;
+  size_t off = (table + 63) / 64 * 64;
+  std::vector<size_t> offsets;
+  for (const Item& it : items) {
+    offsets.push_back(off);
+    off = (off + it.data.size() + 63) / 64 * 64;
+  }
+  for (size_t i = 0; i < items.size(); ++i) {
+    const Item& it = items[i];
+    put32(head, static_cast<uint32_t>(it.name.size()));
+    head += it.name;
+    while (head.size() % 8) head += '\0';
+    put32(head, it.layout);
+    put32(head, 0);
+    put64(head, it.n);
+    put64(head, it.k);
+    put64(head, offsets[i]);
+    put64(head, it.data.size());
+  }
+  std::string blob = head;
+  for (size_t i = 0; i < items.size(); ++i) {
+    blob.resize(offsets[i], '\0');
+    blob.append(items[i].data.data(), items[i].data.size());
+  }
+  std::ofstream out(argv[2], std::ios::binary | std::ios::trunc);
+  out.write(blob.data(), static_cast<std::streamsize>(blob.size()));
+  if (!out.flush()) {
+    std::fprintf(stderr, "seamgen_prepack: cannot write %s\n", argv[2]);
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,51 @@
+// Reader of the prepacked sidecar (seamgen/prepacked.h).
+#include "seamgen/prepacked.h"
+
+#include <cstring>
+
+namespace seamgen::weights {
+
+std::vector<PrepackedView> parse_prepacked(const void* bytes, size_t size, uint32_t checksum) {
+  const auto* p = static_cast<const uint8_t*>(bytes);
+  std::vector<PrepackedView> out;
+  if (!p || size < 24 || reinterpret_cast<uintptr_t>(p) % 64 != 0) return {};
+  if (std::memcmp(p, kPrepackedMagic, 8) != 0) return {};
+  auto u32 = [&](size_t at) {
+    uint32_t v;
+    std::memcpy(&v, p + at, 4);
+    return v;
+  };
+  auto u64 = [&](size_t at) {
+    uint64_t v;
+    std::memcpy(&v, p + at, 8);
+    return v;
+  };
+  const uint32_t count = u32(8);
+  if (u32(16) != checksum) return {};
+  size_t at = 24;
+  for (uint32_t i = 0; i < count; ++i) {
+    if (at + 4 > size) return {};
+    const uint32_t len = u32(at);
+    at += 4;
+    if (len > size || at + len > size) return {};
+    PrepackedView v;
+    v.name = std::string_view(reinterpret_cast<const char*>(p + at), len);
+    at = (at + len + 7) / 8 * 8;
+    if (at + 40 > size) return {};
+    v.layout = u32(at);
+    v.n = u64(at + 8);
+    v.k = u64(at + 16);
+    const uint64_t off = u64(at + 24);
+    v.nbytes = u64(at + 32);
+    at += 40;
+    if (v.layout > 1 || off % 64 != 0 || off > size || v.nbytes > size - off) return {};
+    const uint64_t panels = (v.n + 63) / 64;
+    if (v.k != 0 && panels > v.nbytes / (v.k * 64)) return {};
+    if (v.nbytes != panels * v.k * 64 * (v.layout == 0 ? 4 : 2)) return {};
+    v.data = p + off;
+    out.push_back(v);
+  }
+  return out;
+}
+
+}  // namespace seamgen::weights
