@@ -502,33 +502,34 @@ PackedMatrix PackedMatrix::pack(const bf16* W, size_t n, size_t k) {
   return m;
 }
 
-PackedMatrix PackedMatrix::pack_lazy(const float* W, size_t n, size_t k) {
+PackedMatrix PackedMatrix::lazy(const void* W, size_t n, size_t k, bool src_bf16) {
   PackedMatrix m;
   m.n_ = n;
   m.k_ = k;
+  m.src_bf16_ = src_bf16;
   m.lazy_ = new Lazy{W, {}};
   return m;
 }
 
-PackedMatrix PackedMatrix::pack_lazy(const bf16* W, size_t n, size_t k) {
-  PackedMatrix m;
-  m.n_ = n;
-  m.k_ = k;
-  m.src_bf16_ = true;
-  m.lazy_ = new Lazy{W, {}};
-  return m;
+PackedMatrix PackedMatrix::pack_lazy(const float* W, size_t n, size_t k) { return lazy(W, n, k, false); }
+PackedMatrix PackedMatrix::pack_lazy(const bf16* W, size_t n, size_t k) { return lazy(W, n, k, true); }
+
+void PackedMatrix::borrow(int layout, const void* p) {
+  if (!p) return;
+  layout_[layout] = const_cast<void*>(p);
+  borrowed_ |= 1u << layout;
 }
 
 PackedMatrix PackedMatrix::from_prepacked(const float* W, size_t n, size_t k, const float* f32) {
   PackedMatrix m = pack_lazy(W, n, k);
-  if (f32) m.layout_[kF32] = const_cast<float*>(f32), m.borrowed_ |= 1u << kF32;
+  m.borrow(kF32, f32);
   return m;
 }
 
 PackedMatrix PackedMatrix::from_prepacked(const bf16* W, size_t n, size_t k, const float* f32, const bf16* b16) {
   PackedMatrix m = pack_lazy(W, n, k);
-  if (f32) m.layout_[kF32] = const_cast<float*>(f32), m.borrowed_ |= 1u << kF32;
-  if (b16) m.layout_[kB16] = const_cast<bf16*>(b16), m.borrowed_ |= 1u << kB16;
+  m.borrow(kF32, f32);
+  m.borrow(kB16, b16);
   return m;
 }
 
@@ -560,26 +561,24 @@ void PackedMatrix::release() {
   lazy_ = nullptr;
 }
 
-PackedMatrix::PackedMatrix(PackedMatrix&& o) noexcept
-    : n_(o.n_), k_(o.k_), src_bf16_(o.src_bf16_), borrowed_(o.borrowed_), lazy_(o.lazy_) {
+void PackedMatrix::steal(PackedMatrix& o) {
+  n_ = o.n_;
+  k_ = o.k_;
+  src_bf16_ = o.src_bf16_;
+  borrowed_ = o.borrowed_;
+  lazy_ = o.lazy_;
   for (int l = 0; l < 3; ++l) layout_[l].store(o.layout_[l].exchange(nullptr));
   o.lazy_ = nullptr;
   o.borrowed_ = 0;
   o.n_ = o.k_ = 0;
 }
 
+PackedMatrix::PackedMatrix(PackedMatrix&& o) noexcept { steal(o); }
+
 PackedMatrix& PackedMatrix::operator=(PackedMatrix&& o) noexcept {
   if (this != &o) {
     release();
-    n_ = o.n_;
-    k_ = o.k_;
-    src_bf16_ = o.src_bf16_;
-    borrowed_ = o.borrowed_;
-    lazy_ = o.lazy_;
-    for (int l = 0; l < 3; ++l) layout_[l].store(o.layout_[l].exchange(nullptr));
-    o.lazy_ = nullptr;
-    o.borrowed_ = 0;
-    o.n_ = o.k_ = 0;
+    steal(o);
   }
   return *this;
 }
@@ -613,7 +612,7 @@ void gemm_packed_bf16(const float* X, const PackedMatrix& W, const float* bias, 
                       size_t m) {
   if (m == 0 || W.rows() == 0) return;
   const bool dot = DotNow();
-  if ((!dot || W.pairs() == nullptr) && W.is_bf16()) {  // f32() holds the bf16 weights exactly
+  if (!dot && W.is_bf16()) {  // f32() holds the bf16 weights exactly
     HWY_DYNAMIC_DISPATCH(GemmPackedBF16EmuT)(X, W.f32(), bias, Y, m, W.cols(), W.rows(),
                                              RoundedXScratch(m * W.cols()));
     return;

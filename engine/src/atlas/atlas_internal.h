@@ -91,7 +91,6 @@ struct Stretch {
 };
 Stretch area_stretch(const ChartMesh& c, const std::vector<Vec2>& uv);
 
-
 // The atlas as written: every UV is a float32 value (what an OBJ reader
 // parsing the printed digits as float gets back), and every triangle keeps,
 // on those values, twice its signed UV area above

@@ -58,15 +58,12 @@ std::vector<std::vector<OutFace>> map_faces(const InputMesh& in, const Mesh& m,
   }
   // Corners not set by the face's own kept triangles: atlas/input_uvs.h.
   const InputUvFill filler(m, tri_uv, tri_chart);
-  auto fill = [&](const int64_t* verts, uint32_t n, int chart, std::vector<Vec2>& uv, std::vector<uint8_t>& set) {
-    filler.fill(verts, n, chart, uv.data(), set.data());
-  };
 
   for (size_t p = 0; p < phantoms.size(); ++p) {
     const uint32_t n = static_cast<uint32_t>(phantoms[p].size());
     std::vector<Vec2> uv(n, Vec2{0, 0});
     std::vector<uint8_t> set(n, 0);
-    fill(phantoms[p].data(), n, -1, uv, set);
+    filler.fill(phantoms[p].data(), n, -1, uv.data(), set.data());
     phantom_uv.push_back(std::move(uv));
   }
 
@@ -107,7 +104,7 @@ std::vector<std::vector<OutFace>> map_faces(const InputMesh& in, const Mesh& m,
     }
     if (std::count(set.begin(), set.end(), 1) < static_cast<long>(n)) {
       ++rep.filled_faces;
-      fill(in.corner_vertex.data() + c0, n, own_chart, uv, set);
+      filler.fill(in.corner_vertex.data() + c0, n, own_chart, uv.data(), set.data());
     }
     OutFace of;
     for (uint32_t i = 0; i < n; ++i) of.corners.push_back(c0 + i);

@@ -221,8 +221,9 @@ int sequence_bound(const Mesh& part, int t_max) {
   return static_cast<int>(std::min<int64_t>(t_max, bound));
 }
 
+// t_max: sequence_bound(part, ...), which the session holds.
 DecodeOut decode_part(const Model& model, Session& session, const Mesh& part, uint64_t seed,
-                      const GenerateOptions& opt) {
+                      const GenerateOptions& opt, int t_max) {
   DecodeOut out;
   const auto t0 = std::chrono::steady_clock::now();
   const PartFeatures f = part_features(part, model.config().n_points, seed);
@@ -233,7 +234,7 @@ DecodeOut decode_part(const Model& model, Session& session, const Mesh& part, ui
   d.seed = seed;
   d.temperature = opt.temperature;
   d.greedy = opt.greedy;
-  d.t_max = sequence_bound(part, opt.t_max > 0 ? opt.t_max : model.config().t_max);
+  d.t_max = t_max;
   DecodeResult r = session.decode(d);
   out.decode_ms = ms_since(t1);
   out.tokens = std::move(r.tokens);
@@ -313,12 +314,11 @@ GenerateResult generate_seams(const Model& model, const Mesh& mesh, const Genera
   std::vector<DecodeOut> decoded(units.size());
   for_each_index(static_cast<int>(units.size()), threads, [&](int u) {
     const auto [c, p] = units[u];
-    Session& s = thread_session(model, sequence_bound(p < 0 ? comps[c].part : comps[c].patches[p], t_cap));
-    if (p < 0) {
-      decoded[u] = decode_part(model, s, comps[c].part, res.parts[c].seed, opt);
-      return;
-    }
-    decoded[u] = decode_part(model, s, comps[c].patches[p], res.parts[c].patches[p].seed, opt);
+    const Mesh& unit = p < 0 ? comps[c].part : comps[c].patches[p];
+    const int t_max = sequence_bound(unit, t_cap);
+    Session& s = thread_session(model, t_max);
+    decoded[u] = decode_part(model, s, unit, p < 0 ? res.parts[c].seed : res.parts[c].patches[p].seed, opt, t_max);
+    if (p < 0) return;
     std::vector<Chain> ch = chains_from_tokens(decoded[u].tokens);
     for (Chain& x : ch)
       for (int& v : x.verts) v = comps[c].patch_to_part[p][v];

@@ -222,8 +222,11 @@ class PackedMatrix {
  private:
   enum Layout { kF32 = 0, kB16 = 1, kPairs = 2 };
   struct Lazy;
+  static PackedMatrix lazy(const void* W, size_t n, size_t k, bool src_bf16);
+  void borrow(int layout, const void* p);  // p (if any) as layout, not freed here
   const void* get(int layout) const;
   void release();
+  void steal(PackedMatrix& o);  // o's layouts and state; o left empty
   size_t n_ = 0, k_ = 0;
   bool src_bf16_ = false;
   mutable std::atomic<void*> layout_[3] = {nullptr, nullptr, nullptr};
