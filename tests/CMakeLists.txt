@@ -22,3 +22,4 @@ foreach(area core atlas metrics kernels weights_format engine apps trainer model
     add_subdirectory(${area})
   endif()
 endforeach()
+add_subdirectory(blender)
