@@ -2,7 +2,19 @@
 # Installs the Debian packages seamgen needs to build, test and train.
 # Idempotent: packages already present are skipped, and `apt-get update`
 # runs only when something is missing (and at most once).
+#
+#   bash cmake/install_deps.sh           build, test and train dependencies
+#   bash cmake/install_deps.sh --tests   the same plus what only the test
+#                                        suite needs (Blender, for the add-on)
 set -euo pipefail
+
+WITH_TESTS=0
+for arg in "$@"; do
+  case "$arg" in
+    --tests) WITH_TESTS=1 ;;
+    *) echo "usage: bash cmake/install_deps.sh [--tests]" >&2; exit 2 ;;
+  esac
+done
 
 PKGS=(
   build-essential cmake pkg-config git
@@ -14,6 +26,12 @@ PKGS+=(libtinygltf-dev)
 # Trainer side and its tests: PyTorch, numpy, scipy from Debian; OpenBLAS so
 # torch does not fall back to the slow reference BLAS.
 PKGS+=(python3-torch python3-numpy python3-scipy libopenblas0-pthread)
+# --tests: Blender (3.4 in Debian 12) runs the Blender add-on's test
+# (tests/blender, apps/blender/seamgen_unwrap); without it CMake leaves that
+# test out. Not needed to build or run seamgen itself.
+if ((WITH_TESTS)); then
+  PKGS+=(blender)
+fi
 
 missing=()
 for p in "${PKGS[@]}"; do
