@@ -10,6 +10,7 @@
 #include "mesh/vec3.h"
 #include "mesh/mesh.h"
 #include "mesh/triangulate.h"
+#include "mesh/union_find.h"
 
 namespace seamgen {
 
@@ -19,22 +20,6 @@ using detail::cross;
 using detail::dot;
 using detail::norm;
 using detail::sub;
-
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  // The smaller index becomes the root, so roots are deterministic.
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a == b) return;
-    if (a < b) parent[b] = a; else parent[a] = b;
-  }
-};
 
 // Greedy weld in input order: each referenced vertex joins the first earlier
 // representative within `tol`, else becomes a representative itself.

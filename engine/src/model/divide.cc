@@ -24,6 +24,7 @@
 
 #include "base/error.h"
 #include "model/generate.h"
+#include "mesh/union_find.h"
 #include "mesh/vec3.h"
 
 namespace seamgen {
@@ -230,22 +231,6 @@ int corner_of(const Mesh& m, int t, int v) {
     if (m.tris[t][k] == v) return k;
   return -1;
 }
-
-struct UnionFind {
-  std::vector<int> parent;
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  bool unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a == b) return false;
-    if (a > b) std::swap(a, b);
-    parent[b] = a;
-    return true;
-  }
-};
 
 // Euler characteristic and integrated |Gaussian curvature| of a chart (a set
 // of triangles) cut along `cut`: vertices are corner wedges joined across
