@@ -83,6 +83,8 @@ api::CutOptions cut_options(const CutArgs& a) {
   o.margin = a.margin;
   o.weld_tolerance = a.weld;
   o.uv_tolerance = a.uv_tol;
+  o.keep_sharp_degrees = a.keep_sharp;
+  o.keep_uv_seams = a.keep_uv_seams;
   if (!a.quiet) {  // the library's warnings (margin reduced, token limit hit, ...) on stderr
     const std::string input = a.input;
     o.log = [input](api::LogLevel level, std::string_view message) {
@@ -125,9 +127,10 @@ std::string bytes_of(Fn&& fn) {
 // glTF input: one atlas per glTF mesh, written back into the asset as
 // TEXCOORD_<uv_set>; the output keeps everything else of the input.
 CutResult cut_pipeline_gltf(const CutArgs& a) {
-  if (!a.seams_out.empty() || !a.parts_out.empty() || !a.preview_out.empty() || !a.seams_from.empty())
-    throw std::runtime_error(a.input + ": --seams, --parts, --preview and --seams-from take one mesh (OBJ, PLY, OFF, "
-                                       "STL), not a glTF asset");
+  if (!a.seams_out.empty() || !a.parts_out.empty() || !a.preview_out.empty() || !a.seams_from.empty() ||
+      !a.keep_seams.empty() || !a.forbid_seams.empty())
+    throw std::runtime_error(a.input + ": --seams, --parts, --preview, --seams-from, --keep-seams and --forbid-seams "
+                                       "take one mesh (OBJ, PLY, OFF, STL), not a glTF asset");
   if (!a.output.empty() && !api::is_gltf_path(a.output))
     throw std::runtime_error(a.output + ": a glTF input is written as .gltf or .glb");
   api::GltfCutOptions o;
@@ -165,6 +168,14 @@ CutResult cut_pipeline(const CutArgs& a) {
   } else {
     o.cut.seams = api::SeamSource::kModel;
   }
+  if (!a.keep_seams.empty()) {
+    o.cut.keep_seams = read_seams(a.keep_seams, file);
+    o.keep_name = a.keep_seams;
+  }
+  if (!a.forbid_seams.empty()) {
+    o.cut.forbid_seams = read_seams(a.forbid_seams, file);
+    o.forbid_name = a.forbid_seams;
+  }
   const api::Engine* engine = o.cut.seams == api::SeamSource::kModel ? &engine_for(a) : nullptr;
   std::unique_ptr<api::FileCut> cut;
   throw_if_failed(api::FileCut::run(engine, file, o, &cut), a.input);
@@ -187,7 +198,11 @@ CutResult cut_pipeline(const CutArgs& a) {
 }
 
 void check_cut_outputs(const CutArgs& a) {
-  check_outputs({{"input file", a.input}, {"--seams-from file", a.seams_from}, {"--weights file", a.weights}},
+  check_outputs({{"input file", a.input},
+                 {"--seams-from file", a.seams_from},
+                 {"--keep-seams file", a.keep_seams},
+                 {"--forbid-seams file", a.forbid_seams},
+                 {"--weights file", a.weights}},
                 {{"-o", a.output}, {"--seams", a.seams_out}, {"--report", a.report_out},
                  {"--preview", a.preview_out}, {"--parts", a.parts_out}});
 }
@@ -215,6 +230,13 @@ void run_cut(const CutArgs& a) {
               << " charts, " << s.added_edges << " edges added; distortion " << s.distortion
               << ", angle preservation " << s.angle_preservation << "; " << s.validity << " -> "
               << r.outputs.front().first << "\n";
+    if (s.kept_edges || s.forbidden_edges)
+      std::cerr << "seamgen: " << s.kept_edges << " kept and " << s.forbidden_edges << " forbidden seam edges"
+                << (s.forced_edges ? "; " + std::to_string(s.forced_edges) +
+                                         " forbidden edges had to be cut (a chart could not be flattened without "
+                                         "them; the report lists them)"
+                                   : std::string())
+                << "\n";
   }
 }
 
@@ -240,6 +262,18 @@ void register_cut(CLI::App& root, Action& run) {
                   "Use these seams (JSON of `seamgen seams`: seam_edges or chains, input vertex ids) instead of "
                   "the model's");
   cmd->add_flag("--uv-seams", args->uv_seams, "Use the mesh's own UV seams instead of the model's");
+  cmd->add_option("--keep-seams", args->keep_seams,
+                  "Seams to keep (seams JSON: seam_edges or chains, input vertex ids): always seams; the model "
+                  "continues around them");
+  cmd->add_option("--forbid-seams", args->forbid_seams,
+                  "Edges never to cut (seams JSON): the model cannot choose them and the atlas cuts one only where "
+                  "a chart cannot be flattened otherwise (the report lists those)");
+  cmd->add_option("--keep-sharp", args->keep_sharp,
+                  "Edges whose faces' normals differ by more than DEG degrees are kept seams (0 = off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 180.0));
+  cmd->add_flag("--keep-uv-seams", args->keep_uv_seams,
+                "Keep the mesh's own UV seams and let the model add to them");
   cmd->add_option("--weights", args->weights, "Model weights file (default: the model embedded in seamgen)");
   cmd->add_option("--seed", args->seed, "Sampling seed (part c uses a seed derived from it)")
       ->capture_default_str()
@@ -274,6 +308,8 @@ void register_cut(CLI::App& root, Action& run) {
       throw CLI::ValidationError("cut", "give at least one output: -o OUT.obj, --seams, --report, --preview or --parts");
     if (!args->seams_from.empty() && args->uv_seams)
       throw CLI::ValidationError("cut", "--seams-from and --uv-seams exclude each other");
+    if (args->keep_uv_seams && args->uv_seams)
+      throw CLI::ValidationError("cut", "--keep-uv-seams adds to the model's seams; --uv-seams uses the UV seams alone");
     run = [args] { run_cut(*args); };
   });
 }

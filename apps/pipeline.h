@@ -27,6 +27,9 @@ struct CutArgs {
   int threads = 0;
   int max_patch_tris = api::CutOptions{}.max_patch_tris;  // parts above it are decoded in patches
   bool uv_seams = false;
+  std::string keep_seams, forbid_seams;  // seams JSON files (one mesh's vertex ids)
+  double keep_sharp = 0;        // degrees; 0 = off
+  bool keep_uv_seams = false;
   double margin = api::CutOptions{}.margin;
   double weld = api::CutOptions{}.weld_tolerance;
   double uv_tol = api::CutOptions{}.uv_tolerance;

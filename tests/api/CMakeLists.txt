@@ -21,3 +21,9 @@ add_test(NAME api_embed_example
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/embed -DCXX=${CMAKE_CXX_COMPILER} -DSANITIZE=${SEAMGEN_SANITIZE}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_test.cmake)
 set_tests_properties(api_embed_example PROPERTIES TIMEOUT 300)
+
+# Kept and forbidden seams, sharp-edge and UV-seam constraints: decoder, C++
+# and C API, on a cylinder, a cube and a torus.
+seamgen_add_test(test_constraints SOURCES test_constraints.cc
+  LIBS seamgen_api seamgen_engine seamgen_test_meshes Threads::Threads)
+target_include_directories(test_constraints PRIVATE "${PROJECT_SOURCE_DIR}/tests/core")

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <set>
+#include <algorithm>
 
 #include "cli_util.h"
 
@@ -319,4 +321,62 @@ TEST_CASE("seamgen cut --max-patch-tris decodes a part in patches; the atlas sta
   CHECK(nlohmann::json::parse(slurp(rep))["metrics"]["validity"]["valid"] == true);
   const Run bad = run("cut -q " + kExample + " --seams " + patched + " --max-patch-tris -5");
   CHECK(bad.code != 0);
+}
+
+TEST_CASE("seamgen cut --keep-seams / --forbid-seams / --keep-sharp steer the seams", "[cli][cut][constraints]") {
+  // The capsule's own UV seams, kept: every one is a final seam.
+  const std::string uv_seams = dir() + "/keep_capsule_seams.json";
+  REQUIRE(run("seams -q " + kExample + " -o " + uv_seams).code == 0);
+  const nlohmann::json kept = nlohmann::json::parse(slurp(uv_seams))["seam_edges"];
+  REQUIRE(kept.size() > 10);
+  const std::string out_seams = dir() + "/kept_final.json", rep = dir() + "/kept_report.json";
+  Run r = run("cut -q " + kExample + " --keep-seams " + uv_seams + " --seams " + out_seams + " --report " + rep);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  auto edge = [](const nlohmann::json& e) {
+    const int a = e[0].get<int>(), b = e[1].get<int>();
+    return std::pair<int, int>{std::min(a, b), std::max(a, b)};
+  };
+  std::set<std::pair<int, int>> final_edges, kept_edges;
+  const nlohmann::json final_json = nlohmann::json::parse(slurp(out_seams));
+  for (const auto& e : final_json["seam_edges"]) final_edges.insert(edge(e));
+  for (const auto& e : kept) kept_edges.insert(edge(e));
+  for (const auto& e : kept_edges) CHECK(final_edges.count(e));
+  const nlohmann::json report = nlohmann::json::parse(slurp(rep));
+  CHECK(report["constraints"]["kept_edges"].get<size_t>() >= kept.size());
+  CHECK(report["metrics"]["validity"]["valid"] == true);
+
+  // The same edges forbidden: none of them is cut, the atlas stays valid.
+  const std::string forbid_seams = dir() + "/forbid_final.json", rep2 = dir() + "/forbid_report.json";
+  r = run("cut -q " + kExample + " --forbid-seams " + uv_seams + " --seams " + forbid_seams + " --report " + rep2);
+  REQUIRE(r.code == 0);
+  const nlohmann::json report2 = nlohmann::json::parse(slurp(rep2));
+  std::set<std::pair<int, int>> forced;
+  for (const auto& e : report2["constraints"]["forced_edges"]) forced.insert(edge(e));
+  const nlohmann::json forbid_json = nlohmann::json::parse(slurp(forbid_seams));
+  for (const auto& e : forbid_json["seam_edges"]) {
+    const std::pair<int, int> p = edge(e);
+    CHECK((!kept_edges.count(p) || forced.count(p)));  // a forbidden edge is cut only when reported as forced
+  }
+  CHECK(report2["metrics"]["validity"]["valid"] == true);
+
+  // Sharp edges kept; glTF input refuses vertex-id constraints.
+  const std::string rep3 = dir() + "/sharp_report.json";
+  REQUIRE(run("cut -q " + kExample + " --keep-sharp 30 --report " + rep3).code == 0);
+  CHECK(nlohmann::json::parse(slurp(rep3))["constraints"]["kept_edges"].get<int>() > 0);
+
+  // Bad constraint files: one line naming the file and the problem.
+  check_one_line_error(run("cut -q " + kExample + " --report " + dir() + "/x.json --keep-seams " +
+                           write("bad_keep.json", "{\"seam_edges\": [[0, 383]]}")),
+                       "bad_keep.json: seam edge (0, 383) is not an edge of the mesh");
+  check_one_line_error(run("cut -q " + kExample + " --report " + dir() + "/x.json --forbid-seams " +
+                           write("bad_forbid.json", "{\"seam_edges\": [[0, 100000]]}")),
+                       "bad_forbid.json: vertex 100000 is not a vertex of");
+  const std::string both = write("both.json", "{\"seam_edges\": [" + kept[0].dump() + "]}");
+  check_one_line_error(run("cut -q " + kExample + " --report " + dir() + "/x.json --keep-seams " + both +
+                           " --forbid-seams " + both),
+                       "is both kept (" );
+  CHECK(!fs::exists(dir() + "/x.json"));
+  const Run usage = run("cut " + kExample + " --report " + dir() + "/y.json --keep-sharp 200");
+  CHECK(usage.code == 2);
 }

@@ -158,6 +158,27 @@ struct CutOptions {
   // training bound; 0 = never divide (decode every component whole).
   int max_patch_tris = 2000;
 
+  // Seams the user steers (any seam source), input vertex id pairs like
+  // seam_edges (an edge between two welded positions takes every mesh edge
+  // between their copies); an edge both kept and forbidden is an error.
+  // keep_seams: always seams of the result. With kModel they enter the
+  // decoder first, in ChainingSeams order, and the model continues around
+  // them; with the other sources they are added. Default empty.
+  std::vector<std::array<uint32_t, 2>> keep_seams;
+  // forbid_seams: never cut. The model cannot choose them, they are taken
+  // out of the other sources' seams, and the atlas cuts one only where a
+  // chart cannot become a flattenable disk otherwise (a handle inside a
+  // forbidden region); CutResult::forced_edges lists those. Default empty.
+  std::vector<std::array<uint32_t, 2>> forbid_seams;
+  // Every interior edge whose faces' normals differ by more than this many
+  // degrees is a kept seam too (the hard edges artists cut first), unless
+  // forbidden. Default 0 = off; in (0, 180].
+  double keep_sharp_degrees = 0;
+  // The seams of the input's own UVs are kept seams too (the model adds to
+  // them; needs MeshInput UVs; SeamSource::kInputUvs uses them alone).
+  // Default false.
+  bool keep_uv_seams = false;
+
   // Mesh repair.
   double weld_tolerance = 1e-6;  // default 1e-6: positions closer than this × bounding-box diagonal merge; 0 = exact equality
   double area_tolerance = 1e-7;  // default 1e-7: triangles with area < (this × diagonal)² are degenerate (dropped, still mapped)
@@ -234,6 +255,13 @@ struct CutResult {
   std::vector<uint32_t> source_seam_edges;
   bool reused_input_uvs = false;  // CutOptions::reuse_valid_uvs applied
   int added_edges = 0;            // cuts the atlas added to the source seams
+  // Constraints (CutOptions::keep_seams, forbid_seams, keep_sharp_degrees,
+  // keep_uv_seams): how many mesh edges were kept and forbidden, and the
+  // forbidden edges the atlas still had to cut (input vertex id pairs like
+  // seam_edges; empty unless a chart could not be flattened without them).
+  size_t kept_edge_count = 0;
+  size_t forbidden_edge_count = 0;
+  std::vector<uint32_t> forced_edges;
   int components = 0;             // edge-connected parts of the repaired mesh
   RepairSummary repairs;
   Metrics metrics;

@@ -124,6 +124,12 @@ typedef struct seamgen_options {
   seamgen_log_fn log;           /* default NULL: messages dropped */
   void* log_user;               /* default NULL */
   int max_patch_tris;           /* default 2000: bigger parts are decoded in patches; 0 = never divide */
+  const uint32_t* keep_seams;   /* 2 input vertex ids per edge: always seams; default NULL */
+  size_t keep_seam_count;       /* default 0 */
+  const uint32_t* forbid_seams; /* 2 input vertex ids per edge: never cut unless forced; default NULL */
+  size_t forbid_seam_count;     /* default 0 */
+  double keep_sharp_degrees;    /* default 0 = off: edges sharper than this are kept seams */
+  int keep_uv_seams;            /* default 0: 1 = the input UVs' seams are kept seams */
 } seamgen_options;
 
 /* Engine options (see seamgen::api::EngineOptions); fill with
@@ -210,6 +216,8 @@ SEAMGEN_C_API void seamgen_result_repairs(const seamgen_result* r, seamgen_repai
 /* Edge-connected parts of the repaired mesh; cuts the atlas added; wall time of the call. */
 SEAMGEN_C_API int seamgen_result_components(const seamgen_result* r);
 SEAMGEN_C_API int seamgen_result_added_edges(const seamgen_result* r);
+/* Forbidden edges the atlas still had to cut (2 input vertex ids each; NULL when none). */
+SEAMGEN_C_API const uint32_t* seamgen_result_forced_edges(const seamgen_result* r, size_t* count);
 SEAMGEN_C_API double seamgen_result_seconds(const seamgen_result* r);
 
 #ifdef __cplusplus

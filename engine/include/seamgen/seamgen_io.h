@@ -88,6 +88,9 @@ struct FileCutOptions {
   // error messages and as the seams JSON's and report's "seams_from".
   // Default "" ("edges").
   std::string seams_name;
+  // The files CutOptions::keep_seams and forbid_seams came from, named in
+  // error messages. Default "" (edges named by their index).
+  std::string keep_name, forbid_name;
 };
 
 // What a cut of a mesh file made, in numbers.
@@ -98,6 +101,9 @@ struct FileCutSummary {
   size_t seam_edges = 0;          // default 0: after the atlas added its cuts
   int charts = 0;                 // default 0
   int added_edges = 0;            // default 0: cuts the atlas added
+  size_t kept_edges = 0;          // default 0: CutOptions' kept seams (keep_seams, sharp, UV seams), as mesh edges
+  size_t forbidden_edges = 0;     // default 0: CutOptions::forbid_seams as mesh edges
+  size_t forced_edges = 0;        // default 0: forbidden edges the atlas had to cut (the report lists them)
   size_t triangles = 0;           // default 0: of the repaired mesh
   double distortion = 0;          // default 0: mean area distortion of the result, 1 = ideal
   double angle_preservation = 0;  // default 0: 1 = conformal

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <mutex>
@@ -274,6 +275,7 @@ void detail::check_options(const CutOptions& o) {
   if (!(o.margin >= 0 && o.margin <= 0.2)) bad("margin must be in [0, 0.2]");
   if (!(o.max_stretch > 0) || std::isnan(o.max_stretch)) bad("max_stretch must be > 0");
   if (o.flatten_iterations < 0) bad("flatten_iterations must be >= 0");
+  if (!(o.keep_sharp_degrees >= 0 && o.keep_sharp_degrees <= 180)) bad("keep_sharp_degrees must be in [0, 180]");
 }
 
 namespace {
@@ -297,11 +299,11 @@ std::vector<uint32_t> input_pairs(const Mesh& mesh, const std::vector<int>& edge
 
 // Mesh edges of the given input vertex id pairs (every edge between copies
 // of the two positions).
-// With names.edges set, messages name that file and the mesh file as
-// `seamgen cut --seams-from` does.
+// With `file` set, messages name that file and the mesh file (`input`) as
+// `seamgen cut --seams-from` does; else the pair by its index and `what`.
 std::vector<int> edges_from_pairs(const InputMesh& in, const Mesh& mesh,
-                                  const std::vector<std::array<uint32_t, 2>>& pairs, const detail::Names& names) {
-  const std::string& file = names.edges;
+                                  const std::vector<std::array<uint32_t, 2>>& pairs, const std::string& file,
+                                  const std::string& input, const std::string& what = "seam edge") {
   std::vector<std::vector<int>> by_rep(in.positions.size());
   for (size_t v = 0; v < mesh.num_vertices(); ++v) {
     const int r = mesh.vertex_input[v];
@@ -310,14 +312,14 @@ std::vector<int> edges_from_pairs(const InputMesh& in, const Mesh& mesh,
   auto copies = [&](size_t i, uint32_t v) -> const std::vector<int>& {
     if (v >= in.positions.size())
       fail(Status::kInvalidArgument,
-           file.empty() ? "seam edge " + std::to_string(i) + ": vertex " + std::to_string(v) + " is out of range (" +
+           file.empty() ? what + " " + std::to_string(i) + ": vertex " + std::to_string(v) + " is out of range (" +
                               std::to_string(in.positions.size()) + " vertices)"
-                        : file + ": vertex " + std::to_string(v) + " is not a vertex of " + names.input +
+                        : file + ": vertex " + std::to_string(v) + " is not a vertex of " + input +
                               " (it has " + std::to_string(in.positions.size()) + ")");
     const int mv = mesh.input_to_vertex[v];
     if (mv < 0)
       fail(Status::kInvalidArgument,
-           file.empty() ? "seam edge " + std::to_string(i) + ": vertex " + std::to_string(v) +
+           file.empty() ? what + " " + std::to_string(i) + ": vertex " + std::to_string(v) +
                               " is used by no triangle that survived repair"
                         : file + ": vertex " + std::to_string(v) + " is used by no face that survived repair");
     return by_rep[mesh.vertex_input[mv]];
@@ -335,74 +337,75 @@ std::vector<int> edges_from_pairs(const InputMesh& in, const Mesh& mesh,
       }
     if (!found)
       fail(Status::kInvalidArgument,
-           (file.empty() ? "seam edge " + std::to_string(i) + " (" : file + ": seam edge (") +
+           (file.empty() ? what + " " + std::to_string(i) + " (" : file + ": seam edge (") +
                std::to_string(pairs[i][0]) + ", " + std::to_string(pairs[i][1]) + ") is not an edge of the mesh");
   }
   return {edges.begin(), edges.end()};
 }
 
-// The model's seams, one connected component at a time (in parallel), with
-// the same per-component seeds as generate_seams over the whole mesh.
+// The model's seams (every connected component decoded on its own, in
+// parallel: generate_seams), the kept seams decoded first and the forbidden
+// ones masked out.
 std::vector<int> model_seam_edges(const Model& model, const Mesh& mesh, const CutOptions& o, Reporter& rep,
-                                  int* components, double p0, double p1) {
-  std::vector<int> comp;
-  const int n = connected_components(mesh, comp);
-  *components = n;
-  std::vector<int> comp_tris(n, 0);
-  for (int c : comp) ++comp_tris[c];
-  // A part without an interior edge (a lone triangle, a strip of triangles
-  // meeting only at corners) has nothing to cut: the model is not run on it.
-  std::vector<uint8_t> has_interior(n, 0);
-  for (size_t e = 0; e < mesh.edges.size(); ++e)
-    if (mesh.edge_tris[e][1] >= 0) has_interior[comp[mesh.edge_tris[e][0]]] = 1;
-  std::vector<std::vector<Chain>> chains(n);
-  std::atomic<long long> done{0};
-  std::atomic<int> hit_t_max{0};
-  const double total = static_cast<double>(std::max<size_t>(mesh.num_tris(), 1));
-  auto one = [&](int c) {
-    if (rep.cancelled()) return;
-    if (!has_interior[c]) {
-      const long long d = done.fetch_add(comp_tris[c]) + comp_tris[c];
-      rep.progress(Stage::kSeams, p0 + (p1 - p0) * static_cast<double>(d) / total);
-      return;
-    }
-    std::vector<int> to_mesh;
-    const Mesh part = extract_component(mesh, comp, c, &to_mesh);
-    GenerateOptions go;
-    go.seed = component_seed(o.seed, c);
-    go.temperature = o.temperature;
-    go.greedy = o.greedy;
-    go.threads = o.threads;  // a part far above the training size is decoded in patches, in parallel
-    go.max_patch_tris = o.max_patch_tris;
-    GenerateResult r = generate_seams(model, part, go);
-    if (r.stats.hit_t_max) hit_t_max.fetch_add(1);
-    std::vector<Chain> cs = r.chains();
-    for (Chain& ch : cs)
-      for (int& v : ch.verts) v = to_mesh[v];
-    chains[c] = std::move(cs);
-    const long long d = done.fetch_add(comp_tris[c]) + comp_tris[c];
-    rep.progress(Stage::kSeams, p0 + (p1 - p0) * static_cast<double>(d) / total);
+                                  const std::vector<int>& keep, const std::vector<int>& forbid, int* components,
+                                  double p0, double p1) {
+  GenerateOptions go;
+  go.seed = o.seed;
+  go.temperature = o.temperature;
+  go.greedy = o.greedy;
+  go.threads = o.threads;
+  go.max_patch_tris = o.max_patch_tris;
+  go.keep_edges = keep;
+  go.forbid_edges = forbid;
+  go.progress = [&](double done) {
+    rep.progress(Stage::kSeams, p0 + (p1 - p0) * done);
+    return !rep.cancelled();
   };
-  const int cores = tbb::this_task_arena::max_concurrency();
-  const int threads = o.threads > 0 ? std::min(o.threads, cores) : cores;
-  if (threads == 1 || n <= 1) {
-    for (int c = 0; c < n; ++c) one(c);
-  } else {
-    tbb::task_arena arena(threads);
-    arena.execute([&] {
-      tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& r) {
-        for (int c = r.begin(); c != r.end(); ++c) one(c);
-      });
-    });
-  }
+  const GenerateResult r = generate_seams(model, mesh, go);
+  *components = r.stats.components;
   rep.check();
-  if (hit_t_max.load())
-    rep.log(LogLevel::kWarning, std::to_string(hit_t_max.load()) + " of " + std::to_string(n) +
+  if (r.stats.hit_t_max)
+    rep.log(LogLevel::kWarning, std::to_string(r.stats.hit_t_max) + " of " + std::to_string(r.stats.components) +
                                     " parts stopped at the model's token limit (their seams may be incomplete)");
-  std::vector<Chain> all;
-  for (auto& cs : chains)
-    for (Chain& ch : cs) all.push_back(std::move(ch));
-  return chain_edges(mesh, all);
+  return chain_edges(mesh, r.chains());
+}
+
+// The user's constraints as Mesh edges: kept (interior edges only: keep_seams,
+// the sharp edges, the input UVs' seams) and forbidden, sorted. An edge both
+// given as kept and as forbidden is an error; a sharp or UV-seam edge that
+// is forbidden is not kept.
+void constraint_edges(const InputMesh& in, const Mesh& mesh, const CutOptions& o, const detail::Names& names,
+                      std::vector<int>& keep, std::vector<int>& forbid) {
+  keep.clear();
+  forbid.clear();
+  if (o.keep_seams.empty() && o.forbid_seams.empty() && !(o.keep_sharp_degrees > 0) && !o.keep_uv_seams) return;
+  std::vector<uint8_t> flag(mesh.edges.size(), 0);  // 1 kept, 2 forbidden
+  for (int e : edges_from_pairs(in, mesh, o.forbid_seams, names.forbid, names.input, "forbidden seam edge"))
+    flag[e] = 2;
+  for (int e : edges_from_pairs(in, mesh, o.keep_seams, names.keep, names.input, "kept seam edge")) {
+    if (flag[e] == 2) {
+      const uint32_t a = static_cast<uint32_t>(mesh.vertex_input[mesh.edges[e][0]]);
+      const uint32_t b = static_cast<uint32_t>(mesh.vertex_input[mesh.edges[e][1]]);
+      fail(Status::kInvalidArgument, "edge (" + std::to_string(std::min(a, b)) + ", " + std::to_string(std::max(a, b)) +
+                                         ") is both kept" + (names.keep.empty() ? "" : " (" + names.keep + ")") +
+                                         " and forbidden" + (names.forbid.empty() ? "" : " (" + names.forbid + ")"));
+    }
+    flag[e] = 1;
+  }
+  if (o.keep_sharp_degrees > 0)
+    for (size_t e = 0; e < mesh.edges.size(); ++e)
+      if (!flag[e] && !mesh.is_boundary_edge(static_cast<int>(e)) &&
+          ::seamgen::dihedral_degrees(mesh, static_cast<int>(e)) > o.keep_sharp_degrees)
+        flag[e] = 1;
+  if (o.keep_uv_seams) {
+    if (!mesh.has_uv) fail(Status::kInvalidMesh, names.no_uvs.empty() ? "keep_uv_seams, but the mesh has no UVs" : names.no_uvs);
+    for (int e : seam_edges_from_uv(mesh, o.uv_tolerance))
+      if (!flag[e]) flag[e] = 1;
+  }
+  for (size_t e = 0; e < mesh.edges.size(); ++e) {
+    if (flag[e] == 1 && !mesh.is_boundary_edge(static_cast<int>(e))) keep.push_back(static_cast<int>(e));
+    if (flag[e] == 2) forbid.push_back(static_cast<int>(e));
+  }
 }
 
 // Per input triangle: UVs and chart from its Mesh triangle; a dropped one
@@ -517,12 +520,13 @@ void detail::cut_mesh(const Model* model, const InputMesh& in, const CutOptions&
   // Seams.
   rep.progress(Stage::kSeams, 5);
   std::vector<int>& seams = out.source_seams;
+  constraint_edges(in, mesh, o, names, out.keep_edges, out.forbid_edges);
   std::string source;
   switch (o.seams) {
     case SeamSource::kModel: {
       if (!model) fail(Status::kInvalidArgument, "seams from the model, but no engine was given");
       int n = 0;
-      seams = model_seam_edges(*model, mesh, o, rep, &n, 5, 60);
+      seams = model_seam_edges(*model, mesh, o, rep, out.keep_edges, out.forbid_edges, &n, 5, 60);
       source = "the model (" + std::to_string(n) + " parts)";
       break;
     }
@@ -532,9 +536,20 @@ void detail::cut_mesh(const Model* model, const InputMesh& in, const CutOptions&
       source = "the input UVs";
       break;
     case SeamSource::kEdges:
-      seams = edges_from_pairs(in, mesh, o.seam_edges, names);
+      seams = edges_from_pairs(in, mesh, o.seam_edges, names.edges, names.input);
       source = "the given edges";
       break;
+  }
+  if (!out.keep_edges.empty() || !out.forbid_edges.empty()) {
+    // Kept seams are seams; forbidden ones are not (the atlas cuts one only
+    // where a chart cannot be flattened otherwise).
+    std::vector<int> merged;
+    std::set_union(seams.begin(), seams.end(), out.keep_edges.begin(), out.keep_edges.end(), std::back_inserter(merged));
+    seams.clear();
+    std::set_difference(merged.begin(), merged.end(), out.forbid_edges.begin(), out.forbid_edges.end(),
+                        std::back_inserter(seams));
+    rep.log(LogLevel::kInfo, std::to_string(out.keep_edges.size()) + " kept and " +
+                                 std::to_string(out.forbid_edges.size()) + " forbidden seam edges");
   }
   rep.log(LogLevel::kInfo, std::to_string(seams.size()) + " seam edges from " + source);
   rep.progress(Stage::kSeams, 60);
@@ -547,6 +562,8 @@ void detail::cut_mesh(const Model* model, const InputMesh& in, const CutOptions&
   ao.flatten_iterations = o.flatten_iterations;
   ao.keep_holes = o.keep_holes;
   ao.rotate_charts = o.rotate_charts;
+  ao.keep_edges = out.keep_edges;
+  ao.forbid_edges = out.forbid_edges;
   AtlasReport& arep = out.atlas_report;
   out.atlas = build_atlas(mesh, seams, ao, &arep);
   const Atlas& atlas = out.atlas;
@@ -633,6 +650,9 @@ void Engine::Impl::run(const MeshInput& m, const CutOptions& o, CutResult& res) 
   res.corner_edge_seam = corner_seams(in, mesh, atlas.seam_edges);
   res.reused_input_uvs = false;
   res.added_edges = cut.added_edges;
+  res.kept_edge_count = cut.keep_edges.size();
+  res.forbidden_edge_count = cut.forbid_edges.size();
+  res.forced_edges = input_pairs(mesh, cut.atlas_report.forced_edges);
   if (o.compute_metrics) res.metrics = metrics_of(cut.metrics, cut.atlas_report.utilisation);
   res.seconds = seconds_since(t0);
   rep.progress(Stage::kDone, 100);

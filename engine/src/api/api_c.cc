@@ -88,6 +88,12 @@ void seamgen_options_init(seamgen_options* o) {
   o->log = nullptr;
   o->log_user = nullptr;
   o->max_patch_tris = d.max_patch_tris;
+  o->keep_seams = nullptr;
+  o->keep_seam_count = 0;
+  o->forbid_seams = nullptr;
+  o->forbid_seam_count = 0;
+  o->keep_sharp_degrees = d.keep_sharp_degrees;
+  o->keep_uv_seams = d.keep_uv_seams;
 }
 
 void seamgen_engine_options_init(seamgen_engine_options* o) {
@@ -160,6 +166,19 @@ seamgen_status seamgen_cut(const seamgen_engine* engine, const seamgen_mesh* mes
       for (size_t i = 0; i < options->seam_edge_count; ++i)
         o.seam_edges[i] = {options->seam_edges[2 * i], options->seam_edges[2 * i + 1]};
     }
+    auto pairs = [](const uint32_t* ids, size_t n, std::vector<std::array<uint32_t, 2>>& to) {
+      if (n == 0) return true;
+      if (!ids) return false;
+      to.resize(n);
+      for (size_t i = 0; i < n; ++i) to[i] = {ids[2 * i], ids[2 * i + 1]};
+      return true;
+    };
+    if (!pairs(options->keep_seams, options->keep_seam_count, o.keep_seams))
+      return fail(SEAMGEN_ERROR_INVALID_ARGUMENT, "keep_seams is NULL");
+    if (!pairs(options->forbid_seams, options->forbid_seam_count, o.forbid_seams))
+      return fail(SEAMGEN_ERROR_INVALID_ARGUMENT, "forbid_seams is NULL");
+    o.keep_sharp_degrees = options->keep_sharp_degrees;
+    o.keep_uv_seams = options->keep_uv_seams != 0;
     o.reuse_valid_uvs = options->reuse_valid_uvs != 0;
     o.seed = options->seed;
     o.temperature = options->temperature;
@@ -263,6 +282,10 @@ void seamgen_result_repairs(const seamgen_result* r, seamgen_repairs* out) {
 
 int seamgen_result_components(const seamgen_result* r) { return r ? r->r.components : 0; }
 int seamgen_result_added_edges(const seamgen_result* r) { return r ? r->r.added_edges : 0; }
+const uint32_t* seamgen_result_forced_edges(const seamgen_result* r, size_t* count) {
+  if (count) *count = r ? r->r.forced_edges.size() / 2 : 0;
+  return r && !r->r.forced_edges.empty() ? r->r.forced_edges.data() : nullptr;
+}
 double seamgen_result_seconds(const seamgen_result* r) { return r ? r->r.seconds : 0.0; }
 
 }  // extern "C"

@@ -62,6 +62,8 @@ struct Names {
   std::string input;     // the mesh file
   std::string no_uvs;    // kInputUvs on a mesh without UVs after repair
   std::string edges;     // kEdges: the file the seam edges came from
+  std::string keep;      // the file the kept seams came from ("" = by index)
+  std::string forbid;    // the file the forbidden seams came from
 };
 
 // What the pipeline made, in engine types.
@@ -71,6 +73,7 @@ struct Cut {
   int components = 0;
   bool reused = false;            // reuse_valid_uvs applied: nothing below is set
   std::vector<int> source_seams;  // Mesh edge ids, from the model, the UVs or the given edges
+  std::vector<int> keep_edges, forbid_edges;  // the user's constraints (sorted Mesh edge ids)
   Atlas atlas;
   AtlasReport atlas_report;
   int added_edges = 0;

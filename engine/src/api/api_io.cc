@@ -372,6 +372,8 @@ Error FileCut::run(const Engine* engine, const MeshFile& file, const FileCutOpti
     names.input = file.path;
     names.no_uvs = file.path + ": --uv-seams, but the mesh has no UVs";
     names.edges = options.seams_name.empty() ? std::string("edges") : options.seams_name;
+    names.keep = options.keep_name;
+    names.forbid = options.forbid_name;
     detail::Reporter rep(o);
     rep.progress(Stage::kPrepare, 0);
     const Model* model = engine ? engine->impl_->model.get() : nullptr;
@@ -384,6 +386,9 @@ Error FileCut::run(const Engine* engine, const MeshFile& file, const FileCutOpti
     s.seam_edges = c.atlas.seam_edges.size();
     s.charts = c.atlas.num_charts;
     s.added_edges = c.added_edges;
+    s.kept_edges = c.keep_edges.size();
+    s.forbidden_edges = c.forbid_edges.size();
+    s.forced_edges = c.atlas_report.forced_edges.size();
     s.triangles = c.mesh.num_tris();
     s.distortion = c.metrics.distortion;
     s.angle_preservation = c.metrics.angle_preservation;
@@ -432,6 +437,23 @@ Error FileCut::parts_json(std::string* out) const {
   });
 }
 
+// The user's seam constraints in a report: kept and forbidden edge counts,
+// the forbidden edges the atlas still cut (input vertex id pairs) and the
+// charts left whole over the stretch bound to spare forbidden edges.
+json constraints_json(const detail::Cut& c) {
+  json forced = json::array();
+  std::set<std::pair<int, int>> pairs;
+  for (int e : c.atlas_report.forced_edges) {
+    const int a = c.mesh.vertex_input[c.mesh.edges[e][0]], b = c.mesh.vertex_input[c.mesh.edges[e][1]];
+    pairs.insert({std::min(a, b), std::max(a, b)});
+  }
+  for (const auto& [a, b] : pairs) forced.push_back({a, b});
+  return {{"kept_edges", c.keep_edges.size()},
+          {"forbidden_edges", c.forbid_edges.size()},
+          {"forced_edges", forced},
+          {"stretched_for_forbidden", c.atlas_report.stretched_for_forbidden}};
+}
+
 Error FileCut::report_json(const std::string& output_path, std::string* out) const {
   if (!out) return {Status::kInvalidArgument, "out is null"};
   return guarded_io([&] {
@@ -459,6 +481,7 @@ Error FileCut::report_json(const std::string& output_path, std::string* out) con
               {"model", impl_->model},
               {"repairs", repair_report_json(c.repairs)},
               {"atlas", atlas_j},
+              {"constraints", constraints_json(c)},
               {"obj", {{"faces_written", wrep.faces_written},
                        {"uvs", wrep.uvs},
                        {"split_polygons", wrep.split_polygons},
@@ -506,6 +529,9 @@ Error GltfCut::run(const Engine* engine, const std::string& path, const GltfCutO
     if (o.seams == SeamSource::kEdges)
       fail(Status::kInvalidArgument,
            path + ": seam edges name the vertices of one mesh; a glTF asset takes its seams from the model or its UVs");
+    if (!o.keep_seams.empty() || !o.forbid_seams.empty())
+      fail(Status::kInvalidArgument, path + ": kept and forbidden seams name the vertices of one mesh; for a glTF "
+                                            "asset use the sharp-edge or UV-seam constraints");
     if (o.seams == SeamSource::kModel && !engine)
       fail(Status::kInvalidArgument, "seams from the model, but no engine was given");
     GltfAsset asset = GltfAsset::read(path);
@@ -540,6 +566,7 @@ Error GltfCut::run(const Engine* engine, const std::string& path, const GltfCutO
                               {"charts", c.atlas.num_charts},
                               {"added_edges", c.added_edges},
                               {"final_seam_edges", c.atlas.seam_edges.size()},
+                              {"constraints", constraints_json(c)},
                               {"filled_faces", filled},
                               {"metrics", metrics_json(metrics)}});
       add_repairs(impl->repairs, c.repairs);
@@ -547,6 +574,9 @@ Error GltfCut::run(const Engine* engine, const std::string& path, const GltfCutO
       res.seam_edges += c.atlas.seam_edges.size();
       res.charts += c.atlas.num_charts;
       res.added_edges += c.added_edges;
+      res.kept_edges += c.keep_edges.size();
+      res.forbidden_edges += c.forbid_edges.size();
+      res.forced_edges += c.atlas_report.forced_edges.size();
       res.triangles += c.mesh.num_tris();
       distortion += metrics.distortion * c.mesh.num_tris();
       angle += metrics.angle_preservation * c.mesh.num_tris();

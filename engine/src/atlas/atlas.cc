@@ -7,6 +7,7 @@
 
 #include "atlas/atlas_internal.h"
 #include "base/error.h"
+#include "mesh/union_find.h"
 
 namespace seamgen {
 
@@ -114,13 +115,65 @@ std::vector<std::vector<int>> pieces(const Mesh& mesh, const std::vector<uint8_t
   return out;
 }
 
-int add_cuts(const ChartMesh& c, const std::vector<int>& chart_edges, std::vector<uint8_t>& cut) {
+// Cuts the chart edges; a forbidden one (forbid[mesh edge]) goes to *forced.
+int add_cuts(const ChartMesh& c, const std::vector<int>& chart_edges, std::vector<uint8_t>& cut,
+             const std::vector<uint8_t>& forbid, std::vector<int>* forced) {
   int added = 0;
   for (int e : chart_edges) {
     const int g = c.edge_global[e];
-    if (!cut[g]) cut[g] = 1, ++added;
+    if (!cut[g]) {
+      cut[g] = 1, ++added;
+      if (forbid[g]) forced->push_back(g);
+    }
   }
   return added;
+}
+
+// Whether the split of a chart into a and the triangles with side[t] = 1
+// would cut a forbidden edge.
+bool split_cuts_forbidden(const Mesh& mesh, const std::vector<uint8_t>& cut, const std::vector<uint8_t>& forbid,
+                          const std::vector<int>& a, const std::vector<uint8_t>& side) {
+  for (int t : a)
+    for (int k = 0; k < 3; ++k) {
+      const int e = mesh.tri_edges[t][k];
+      const int u = mesh.edge_tris[e][0] == t ? mesh.edge_tris[e][1] : mesh.edge_tris[e][0];
+      if (u >= 0 && side[u] && !cut[e] && forbid[e]) return true;
+    }
+  return false;
+}
+
+// The split (a, b) moved so that no forbidden edge is cut: the groups of
+// triangles joined across uncut forbidden edges each go whole to the side
+// that holds most of their triangles (a on ties). Returns false, leaving
+// a, b and side as they were, when one group would take the whole chart.
+bool regroup_across_forbidden(const Mesh& mesh, const std::vector<uint8_t>& cut, const std::vector<uint8_t>& forbid,
+                              std::vector<int>& a, std::vector<int>& b, std::vector<uint8_t>& side) {
+  std::vector<int> tris(a);
+  tris.insert(tris.end(), b.begin(), b.end());
+  std::sort(tris.begin(), tris.end());
+  auto index = [&](int t) {
+    const auto it = std::lower_bound(tris.begin(), tris.end(), t);
+    return it != tris.end() && *it == t ? static_cast<int>(it - tris.begin()) : -1;
+  };
+  UnionFind uf(tris.size());
+  for (size_t i = 0; i < tris.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      const int e = mesh.tri_edges[tris[i]][k];
+      if (cut[e] || !forbid[e]) continue;
+      const int u = mesh.edge_tris[e][0] == tris[i] ? mesh.edge_tris[e][1] : mesh.edge_tris[e][0];
+      const int j = u >= 0 ? index(u) : -1;
+      if (j >= 0) uf.unite(static_cast<int>(i), j);
+    }
+  std::vector<int> votes(tris.size(), 0);  // per root: triangles on side b minus on side a
+  for (size_t i = 0; i < tris.size(); ++i) votes[uf.find(static_cast<int>(i))] += side[tris[i]] ? 1 : -1;
+  std::vector<int> na, nb;
+  for (size_t i = 0; i < tris.size(); ++i) (votes[uf.find(static_cast<int>(i))] > 0 ? nb : na).push_back(tris[i]);
+  if (na.empty() || nb.empty()) return false;
+  for (int t : na) side[t] = 0;
+  for (int t : nb) side[t] = 1;
+  a = std::move(na);
+  b = std::move(nb);
+  return true;
 }
 
 // A seam slit that the flattener left closed: both sides of a seam edge
@@ -134,7 +187,8 @@ int add_cuts(const ChartMesh& c, const std::vector<int>& chart_edges, std::vecto
 // open (alias = identity, uv and *open untouched).
 constexpr double kSlitTolerance = 1e-4;
 
-std::vector<int> close_slits(const ChartMesh& c, std::vector<Vec2>& uv, size_t* closed, std::vector<Vec2>* open) {
+std::vector<int> close_slits(const ChartMesh& c, std::vector<Vec2>& uv, size_t* closed, std::vector<Vec2>* open,
+                             const std::vector<uint8_t>& keep) {
   std::vector<int> alias(c.nv());
   std::iota(alias.begin(), alias.end(), 0);
   std::vector<std::pair<int, int>> by_global;  // (mesh edge, chart edge) of the chart's border edges
@@ -150,7 +204,7 @@ std::vector<int> close_slits(const ChartMesh& c, std::vector<Vec2>& uv, size_t* 
   };
   size_t n = 0;
   for (size_t i = 0; i + 1 < by_global.size(); ++i) {
-    if (by_global[i].first != by_global[i + 1].first) continue;
+    if (by_global[i].first != by_global[i + 1].first || keep[by_global[i].first]) continue;
     const auto& e1 = c.edges[by_global[i].second];
     auto e2 = c.edges[by_global[i + 1].second];
     if (c.vert_global[e1[0]] != c.vert_global[e2[0]]) std::swap(e2[0], e2[1]);
@@ -201,6 +255,14 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
       throw Error(ErrorCode::kInvalidArgument, "build_atlas: seam edge id " + std::to_string(e) + " out of range");
     if (!mesh.is_boundary_edge(e) && !cut[e]) cut[e] = 1, ++rep.input_seam_edges;
   }
+  std::vector<uint8_t> keep(mesh.edges.size(), 0), forbid(mesh.edges.size(), 0);
+  for (auto [ids, flags] : {std::pair{&opt.keep_edges, &keep}, std::pair{&opt.forbid_edges, &forbid}})
+    for (int e : *ids) {
+      if (e < 0 || static_cast<size_t>(e) >= mesh.edges.size())
+        throw Error(ErrorCode::kInvalidArgument, "build_atlas: constraint edge id " + std::to_string(e) + " out of range");
+      (*flags)[e] = 1;
+    }
+  const bool any_forbidden = !opt.forbid_edges.empty();
   const double max_stretch = std::max(opt.max_stretch, 1.0);
 
   struct Done {
@@ -229,10 +291,13 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
     std::ostringstream note;
     note << "chart " << item.id << ": ";
     if (c.genus > 0 || c.closed()) {
-      const int n = add_cuts(c, disk_cut(c), cut);
+      const size_t forced0 = rep.forced_edges.size();
+      const int n = add_cuts(c, disk_cut(c, any_forbidden ? &forbid : nullptr), cut, forbid, &rep.forced_edges);
       rep.added_disk_edges += n;
       note << (c.closed() ? "closed" : "with handles") << ", genus " << c.genus << ", " << n
            << " edges cut to open it";
+      if (rep.forced_edges.size() > forced0)
+        note << ", " << rep.forced_edges.size() - forced0 << " of them forbidden (no other cut opens it)";
       rep.notes.push_back(note.str());
       push_pieces(item.tris, item.id);
       continue;
@@ -245,9 +310,12 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
           continue;
         }
       }
-      const int n = add_cuts(c, disk_cut(c), cut);
+      const size_t forced0 = rep.forced_edges.size();
+      const int n = add_cuts(c, disk_cut(c, any_forbidden ? &forbid : nullptr), cut, forbid, &rep.forced_edges);
       rep.added_boundary_edges += n;
       note << c.boundary_loops.size() << " boundary loops joined by " << n << " cut edges";
+      if (rep.forced_edges.size() > forced0)
+        note << ", " << rep.forced_edges.size() - forced0 << " of them forbidden (no other join)";
       rep.notes.push_back(note.str());
       push_pieces(item.tris, item.id);
       continue;
@@ -262,13 +330,35 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
     auto [a, b] = split_chart(c);
     std::vector<uint8_t> side(nt, 0);
     for (int t : b) side[t] = 1;
+    if (any_forbidden && split_cuts_forbidden(mesh, cut, forbid, a, side)) {
+      // Spare the forbidden edges: triangles joined across them move to one
+      // side together; when they span the chart, a chart that is only
+      // stretched stays whole, and one that flips or overlaps is cut anyway.
+      if (!regroup_across_forbidden(mesh, cut, forbid, a, b, side)) {
+        if (!f.flipped && !f.overlaps) {
+          ++rep.stretched_for_forbidden;
+          note << "kept whole over the stretch bound (max stretch " << f.max_stretch
+               << ") to spare forbidden edges";
+          rep.notes.push_back(note.str());
+          done.push_back({std::move(c), std::move(f.uv)});
+          continue;
+        }
+      }
+    }
     int n = 0;
+    size_t forced0 = rep.forced_edges.size();
     for (int t : a)
       for (int k = 0; k < 3; ++k) {
         const int e = mesh.tri_edges[t][k];
         const int u = mesh.edge_tris[e][0] == t ? mesh.edge_tris[e][1] : mesh.edge_tris[e][0];
-        if (u >= 0 && side[u] && !cut[e]) cut[e] = 1, ++n;
+        if (u >= 0 && side[u] && !cut[e]) {
+          cut[e] = 1, ++n;
+          if (forbid[e]) rep.forced_edges.push_back(e);
+        }
       }
+    if (rep.forced_edges.size() > forced0)
+      note << rep.forced_edges.size() - forced0 << " forbidden edges cut (the whole chart "
+           << (f.flipped ? "flips" : "overlaps itself") << "); ";
     rep.added_stretch_edges += n;
     ++rep.split_charts;
     note << "split in two by " << n << " cut edges ("
@@ -385,7 +475,7 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
            << " vertices moved" << (fr.bad_after ? " (not enough)" : "");
       rep.notes.push_back(note.str());
     }
-    const std::vector<int> alias = close_slits(c, uv, &rep.closed_slit_edges, &open_uv[i]);
+    const std::vector<int> alias = close_slits(c, uv, &rep.closed_slit_edges, &open_uv[i], keep);
     if (!open_uv[i].empty()) open_charts.push_back(static_cast<int>(i));
     const Stretch s = area_stretch(c, uv);
     rep.max_area_stretch = std::max(rep.max_area_stretch, s.max);
@@ -435,6 +525,8 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
     }
     if (seam) atlas.seam_edges.push_back(static_cast<int>(e));
   }
+  std::sort(rep.forced_edges.begin(), rep.forced_edges.end());
+  rep.forced_edges.erase(std::unique(rep.forced_edges.begin(), rep.forced_edges.end()), rep.forced_edges.end());
   rep.charts = atlas.num_charts;
   rep.mean_area_stretch = area3 > 0 ? weighted / area3 : 1;
   rep.utilisation = uv_area;

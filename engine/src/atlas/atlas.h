@@ -59,6 +59,16 @@ struct AtlasOptions {
   bool keep_holes = true;
   // Allow 90° rotation of charts while packing. Default true.
   bool rotate_charts = true;
+  // The user's constraints (Mesh edge ids, any order; default empty).
+  // keep_edges: seams whose slit is never closed up (see closed_slit_edges),
+  // so each kept seam that is cut stays a seam. forbid_edges: never cut by
+  // the repairs below, unless a chart cannot become a flattenable disk
+  // without them (a handle or a closed surface that is forbidden all over,
+  // a chart that flips or overlaps itself when whole); those are listed in
+  // AtlasReport::forced_edges. A chart that would be split for stretch
+  // alone across forbidden edges is kept whole instead.
+  std::vector<int> keep_edges;
+  std::vector<int> forbid_edges;
 };
 
 struct AtlasReport {
@@ -85,6 +95,10 @@ struct AtlasReport {
   // The gap kept between charts: AtlasOptions::margin, or less where that
   // many charts could not fit with it (halved until they do; a note says so).
   double margin_used = 0;
+  // Forbidden edges (AtlasOptions::forbid_edges) cut anyway, sorted, and
+  // charts kept whole, over the stretch bound, to spare forbidden edges.
+  std::vector<int> forced_edges;
+  int stretched_for_forbidden = 0;
 };
 
 struct Atlas {

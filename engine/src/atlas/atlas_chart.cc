@@ -7,26 +7,11 @@
 
 #include "atlas/atlas_internal.h"
 #include "base/error.h"
+#include "mesh/union_find.h"
 
 namespace seamgen::atlas_detail {
 
 namespace {
-
-struct UnionFind {
-  std::vector<int> p;
-  explicit UnionFind(size_t n) : p(n) { std::iota(p.begin(), p.end(), 0); }
-  int find(int x) {
-    while (p[x] != x) x = p[x] = p[p[x]];
-    return x;
-  }
-  bool unite(int a, int b) {
-    a = find(a), b = find(b);
-    if (a == b) return false;
-    if (a < b) std::swap(a, b);
-    p[a] = b;
-    return true;
-  }
-};
 
 int corner_of(const Mesh& m, int t, int v) {
   for (int k = 0; k < 3; ++k)
@@ -149,7 +134,7 @@ ChartMesh build_chart(const Mesh& mesh, const std::vector<uint8_t>& cut,
   return c;
 }
 
-std::vector<double> cut_weights(const ChartMesh& c) {
+std::vector<double> cut_weights(const ChartMesh& c, const std::vector<uint8_t>* forbid) {
   std::vector<Vec3> n(c.nt());
   for (size_t t = 0; t < c.nt(); ++t) {
     const auto& f = c.tris[t];
@@ -174,13 +159,15 @@ std::vector<double> cut_weights(const ChartMesh& c) {
       if (concave) factor *= 0.7;
     }
     w[e] = std::max(len, 1e-12) * factor;
+    if (forbid && (*forbid)[c.edge_global[e]]) w[e] *= kForbiddenWeight;
   }
   return w;
 }
 
-std::vector<int> disk_cut(const ChartMesh& c) {
+std::vector<int> disk_cut(const ChartMesh& c, const std::vector<uint8_t>* forbid) {
   const int nv = static_cast<int>(c.nv());
-  const std::vector<double> w = cut_weights(c);
+  const std::vector<double> w = cut_weights(c, forbid);
+  auto forbidden = [&](int e) { return forbid && (*forbid)[c.edge_global[e]]; };
   // Vertex adjacency through edges.
   std::vector<std::vector<int>> ve(nv);
   for (size_t e = 0; e < c.edges.size(); ++e) {
@@ -250,6 +237,16 @@ std::vector<int> disk_cut(const ChartMesh& c) {
   }
   if (c.closed() && out.empty()) {
     // Genus 0 and closed: open along a path between two far vertices.
+    // The path runs over allowed edges only when any exists (from a vertex
+    // on one); else over all.
+    int start = 0;
+    bool avoid = false;
+    for (size_t e = 0; e < c.edges.size() && forbid; ++e)
+      if (!forbidden(static_cast<int>(e))) {
+        start = c.edges[e][0];
+        avoid = true;
+        break;
+      }
     auto farthest = [&](int s, std::vector<int>& par) {
       std::vector<double> d(nv, 1e300);
       par.assign(nv, -1);
@@ -261,6 +258,7 @@ std::vector<int> disk_cut(const ChartMesh& c) {
         q.pop();
         if (dd > d[v]) continue;
         for (int e : ve[v]) {
+          if (avoid && forbidden(e)) continue;
           const int u = other(e, v);
           if (dd + w[e] < d[u]) {
             d[u] = dd + w[e];
@@ -275,7 +273,7 @@ std::vector<int> disk_cut(const ChartMesh& c) {
       return best;
     };
     std::vector<int> par;
-    const int a = farthest(0, par);
+    const int a = farthest(start, par);
     const int b = farthest(a, par);
     int len = 0;
     for (int x = b; par[x] >= 0; x = other(par[x], x)) {
@@ -284,11 +282,10 @@ std::vector<int> disk_cut(const ChartMesh& c) {
     }
     if (len < 2) {
       // One edge does not open a surface: go on by one more edge from b.
+      int pick = -1;
       for (int e : ve[b])
-        if (!cutm[e]) {
-          mark(e);
-          break;
-        }
+        if (!cutm[e] && (pick < 0 || (forbidden(pick) && !forbidden(e)))) pick = e;
+      if (pick >= 0) mark(pick);
     }
   }
   return out;

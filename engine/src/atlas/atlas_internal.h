@@ -53,15 +53,19 @@ ChartMesh build_chart(const Mesh& mesh, const std::vector<uint8_t>& cut,
 std::vector<std::vector<int>> charts_from_cuts(const Mesh& mesh, const std::vector<uint8_t>& cut);
 
 // Cut weight of each chart edge: its length, lowered for sharp (high
-// dihedral) and concave edges, so cuts prefer them.
-std::vector<double> cut_weights(const ChartMesh& c);
+// dihedral) and concave edges, so cuts prefer them; a forbidden edge
+// (forbid[mesh edge], when given) weighs kForbiddenWeight times more.
+constexpr double kForbiddenWeight = 1e6;
+std::vector<double> cut_weights(const ChartMesh& c, const std::vector<uint8_t>* forbid = nullptr);
 
 // Chart edges to cut so the chart becomes a disk (tree-cotree cut graph:
 // shortest-path tree from the boundary, greedy dual spanning tree, one loop
 // per leftover edge). Handles (2g loops) and joins between boundaries (b-1
 // paths) are cut together; a closed genus-0 chart is opened by a path
 // between two far vertices. Returns chart edge ids.
-std::vector<int> disk_cut(const ChartMesh& c);
+// With forbid (per mesh edge), forbidden edges are cut only where no other
+// cut opens the chart.
+std::vector<int> disk_cut(const ChartMesh& c, const std::vector<uint8_t>* forbid = nullptr);
 
 // Splits a chart in two through the middle: triangles nearer (along the
 // dual graph) to one of two far-apart triangles than to the other. Returns

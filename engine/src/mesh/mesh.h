@@ -127,6 +127,11 @@ Mesh extract_component(const Mesh& mesh, const std::vector<int>& comp, int c,
 
 double triangle_area(const Mesh& mesh, int t);
 Vec3 triangle_normal(const Mesh& mesh, int t);   // unit (0 vector if degenerate)
+// Angle in degrees between the normals of an interior edge's two triangles
+// (0 = flat, 90 = a cube's edge, 180 = folded back; 0 when one is
+// degenerate, and for a boundary edge): the sharp-edge rule's measure
+// (trainer/evaluate.py dihedral_angles).
+double dihedral_degrees(const Mesh& mesh, int e);
 double surface_area(const Mesh& mesh);
 // Area-weighted vertex normals, unit length ((0,0,1) where undefined).
 std::vector<Vec3> vertex_normals(const Mesh& mesh);

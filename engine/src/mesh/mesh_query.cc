@@ -175,6 +175,15 @@ Mesh extract_component(const Mesh& m, const std::vector<int>& comp, int c, std::
   return out;
 }
 
+double dihedral_degrees(const Mesh& m, int e) {
+  const auto& et = m.edge_tris[e];
+  if (et[1] < 0) return 0;
+  const Vec3 a = triangle_normal(m, et[0]), b = triangle_normal(m, et[1]);
+  if ((a[0] == 0 && a[1] == 0 && a[2] == 0) || (b[0] == 0 && b[1] == 0 && b[2] == 0)) return 0;
+  const double d = std::clamp(a[0] * b[0] + a[1] * b[1] + a[2] * b[2], -1.0, 1.0);
+  return std::acos(d) * (180.0 / 3.14159265358979323846);
+}
+
 double triangle_area(const Mesh& m, int t) {
   const auto& T = m.tris[t];
   return 0.5 * norm(cross(sub(m.positions[T[1]], m.positions[T[0]]), sub(m.positions[T[2]], m.positions[T[0]])));

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <chrono>
 #include <map>
@@ -221,10 +222,54 @@ int sequence_bound(const Mesh& part, int t_max) {
   return static_cast<int>(std::min<int64_t>(t_max, bound));
 }
 
+// The user's constraints on one decoded unit (a part or a patch), in its own
+// vertex ids: the kept seams as a forced token prefix (ChainingSeams chains
+// joined by [EOC], as in training data; the model then decides, as after
+// any chain, whether to go on, start another chain or stop) and the
+// forbidden edges as vertex pairs.
+struct UnitConstraints {
+  std::vector<int> prefix;
+  std::vector<std::array<int, 2>> forbidden;
+};
+
+// flag: per Mesh edge, 1 = kept, 2 = forbidden; to_mesh: unit vertex -> Mesh
+// vertex. Only the unit's interior edges are kept (its boundary can be no seam).
+UnitConstraints unit_constraints(const Mesh& unit, const Mesh& mesh, const std::vector<int>& to_mesh,
+                                 const std::vector<uint8_t>& flag) {
+  UnitConstraints u;
+  if (flag.empty()) return u;
+  std::vector<int> keep;
+  for (size_t e = 0; e < unit.edges.size(); ++e) {
+    const int g = mesh.find_edge(to_mesh[unit.edges[e][0]], to_mesh[unit.edges[e][1]]);
+    if (g < 0 || !flag[g]) continue;
+    if (flag[g] == 2) u.forbidden.push_back({unit.edges[e][0], unit.edges[e][1]});
+    else if (unit.edge_tris[e][1] >= 0) keep.push_back(static_cast<int>(e));
+  }
+  if (!keep.empty()) {
+    u.prefix = tokens_from_chains(chaining_seams(unit, keep));
+    u.prefix.pop_back();  // no [EOS]: the model goes on after the last kept chain's last vertex
+  }
+  return u;
+}
+
+bool has_interior_edge(const Mesh& m) {
+  for (const auto& et : m.edge_tris)
+    if (et[1] >= 0) return true;
+  return false;
+}
+
 // t_max: sequence_bound(part, ...), which the session holds.
 DecodeOut decode_part(const Model& model, Session& session, const Mesh& part, uint64_t seed,
-                      const GenerateOptions& opt, int t_max) {
+                      const GenerateOptions& opt, int t_max, const UnitConstraints& uc) {
   DecodeOut out;
+  if (!uc.prefix.empty() && uc.prefix.size() + 1 >= static_cast<size_t>(t_max)) {
+    // The kept seams fill the token budget: they are the part's seams.
+    out.tokens = uc.prefix;
+    out.tokens.push_back(kEOS);
+    out.steps = static_cast<int>(out.tokens.size());
+    out.hit_t_max = true;
+    return out;
+  }
   const auto t0 = std::chrono::steady_clock::now();
   const PartFeatures f = part_features(part, model.config().n_points, seed);
   session.encode(f.input());
@@ -235,6 +280,8 @@ DecodeOut decode_part(const Model& model, Session& session, const Mesh& part, ui
   d.temperature = opt.temperature;
   d.greedy = opt.greedy;
   d.t_max = t_max;
+  d.forced_prefix = uc.prefix;
+  d.forbidden = uc.forbidden;
   DecodeResult r = session.decode(d);
   out.decode_ms = ms_since(t1);
   out.tokens = std::move(r.tokens);
@@ -268,6 +315,22 @@ GenerateResult generate_seams(const Model& model, const Mesh& mesh, const Genera
   if (opt.t_max < 0) throw Error(ErrorCode::kInvalidArgument, "t_max must be >= 0");
   if (opt.max_patch_tris < 0) throw Error(ErrorCode::kInvalidArgument, "max_patch_tris must be >= 0");
   if (std::isnan(opt.max_chart_curvature)) throw Error(ErrorCode::kInvalidArgument, "max_chart_curvature is NaN");
+  // The constraints, one flag per Mesh edge (none: empty).
+  std::vector<uint8_t> flag;
+  if (!opt.keep_edges.empty() || !opt.forbid_edges.empty()) {
+    flag.assign(mesh.edges.size(), 0);
+    auto set = [&](const std::vector<int>& ids, uint8_t f, const char* what) {
+      for (int e : ids) {
+        if (e < 0 || static_cast<size_t>(e) >= mesh.edges.size())
+          throw Error(ErrorCode::kInvalidArgument, std::string(what) + " edge id " + std::to_string(e) + " out of range");
+        if (flag[e] && flag[e] != f)
+          throw Error(ErrorCode::kInvalidArgument, "edge " + std::to_string(e) + " is both kept and forbidden");
+        flag[e] = f;
+      }
+    };
+    set(opt.keep_edges, 1, "kept");
+    set(opt.forbid_edges, 2, "forbidden");
+  }
   GenerateResult res;
   std::vector<int> comp;
   const int n_comp = mesh.num_tris() ? connected_components(mesh, comp) : 0;
@@ -312,12 +375,43 @@ GenerateResult generate_seams(const Model& model, const Mesh& mesh, const Genera
     for (int p = 0; p < static_cast<int>(comps[c].patches.size()); ++p) units.push_back({c, p});
   }
   std::vector<DecodeOut> decoded(units.size());
+  std::mutex progress_mu;
+  std::atomic<bool> cancelled{false};
+  int64_t tris_done = 0;
+  const double tris_total = static_cast<double>(std::max<size_t>(mesh.num_tris(), 1));
   for_each_index(static_cast<int>(units.size()), threads, [&](int u) {
+    if (cancelled.load()) return;
     const auto [c, p] = units[u];
     const Mesh& unit = p < 0 ? comps[c].part : comps[c].patches[p];
-    const int t_max = sequence_bound(unit, t_cap);
-    Session& s = thread_session(model, t_max);
-    decoded[u] = decode_part(model, s, unit, p < 0 ? res.parts[c].seed : res.parts[c].patches[p].seed, opt, t_max);
+    // A unit without an interior edge (a lone triangle, a strip meeting only
+    // at corners) has nothing to cut: the model is not run on it.
+    if (has_interior_edge(unit)) {
+      const int t_max = sequence_bound(unit, t_cap);
+      Session& s = thread_session(model, t_max);
+      std::vector<int> to_mesh;
+      if (!flag.empty()) {
+        if (p < 0) {
+          to_mesh = comps[c].to_mesh;
+        } else {
+          to_mesh.resize(unit.num_vertices());
+          for (size_t v = 0; v < to_mesh.size(); ++v) to_mesh[v] = comps[c].to_mesh[comps[c].patch_to_part[p][v]];
+        }
+      }
+      const UnitConstraints uc = unit_constraints(unit, mesh, to_mesh, flag);
+      decoded[u] = decode_part(model, s, unit, p < 0 ? res.parts[c].seed : res.parts[c].patches[p].seed, opt,
+                               t_max, uc);
+    }
+    if (opt.progress) {
+      std::lock_guard<std::mutex> lock(progress_mu);
+      tris_done += static_cast<int64_t>(unit.num_tris());
+      bool go = false;
+      try {
+        go = opt.progress(static_cast<double>(tris_done) / tris_total);
+      } catch (...) {
+        go = false;  // a throwing callback cancels
+      }
+      if (!go) cancelled.store(true);
+    }
     if (p < 0) return;
     std::vector<Chain> ch = chains_from_tokens(decoded[u].tokens);
     for (Chain& x : ch)
@@ -343,6 +437,12 @@ GenerateResult generate_seams(const Model& model, const Mesh& mesh, const Genera
     }
   }
 
+  if (cancelled.load()) {
+    res.cancelled = true;
+    res.stats.wall_ms = ms_since(t0);
+    return res;
+  }
+
   // 3. Divided parts: the patches' seams plus the patch boundaries still needed.
   for_each_index(n_comp, threads, [&](int c) {
     Component& k = comps[c];
@@ -355,6 +455,11 @@ GenerateResult generate_seams(const Model& model, const Mesh& mesh, const Genera
       out.patches[p].seam_edges = static_cast<int>(e.size());
       model_edges.insert(model_edges.end(), e.begin(), e.end());
     }
+    if (!flag.empty())  // kept seams on the patch boundaries stay seams, as the model's do
+      for (size_t e = 0; e < k.part.edges.size(); ++e) {
+        const int g = mesh.find_edge(k.to_mesh[k.part.edges[e][0]], k.to_mesh[k.part.edges[e][1]]);
+        if (g >= 0 && flag[g] == 1 && k.part.edge_tris[e][1] >= 0) model_edges.push_back(static_cast<int>(e));
+      }
     std::sort(model_edges.begin(), model_edges.end());
     model_edges.erase(std::unique(model_edges.begin(), model_edges.end()), model_edges.end());
     const std::vector<int> seams = merge_patch_seams(k.part, k.patch_of_tri, model_edges, opt.max_chart_curvature);

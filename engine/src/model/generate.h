@@ -28,6 +28,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,21 @@ struct GenerateOptions {
   // interior vertices) stays at or below this. Default pi (a quarter sphere);
   // 0 joins only developable charts; negative keeps every patch boundary.
   double max_chart_curvature = 3.14159265358979323846;
+  // User constraints, Mesh edge ids (any order; both optional; an edge in
+  // both is an error). keep_edges: seams of the result; on every part (or
+  // patch) they are decoded first as a forced prefix, in ChainingSeams
+  // order, and the model continues after them as after any chain of its own
+  // (it may extend the last one, start another or stop; a part whose kept seams
+  // fill its token budget gets no model step: hit_t_max). forbid_edges:
+  // masked out of the model's choices. The patch boundaries of a divided
+  // part may still be forbidden edges (the caller decides what to do).
+  std::vector<int> keep_edges;
+  std::vector<int> forbid_edges;
+  // Called after each decoded part or patch with the share of triangles
+  // done (0..1], from worker threads but never two at once. Returning false
+  // cancels: parts not yet started are skipped and the result says
+  // `cancelled` (its seams are then incomplete).
+  std::function<bool(double done)> progress;
 };
 
 // The seed of component c (see the header comment).
@@ -117,7 +133,10 @@ struct PartSeams {
   int component = 0;             // connected_components() id
   int n_vertices = 0, n_tris = 0;
   uint64_t seed = 0;             // component_seed(options.seed, component)
-  std::vector<int> tokens;       // generated tokens, part-local vertex ids (v + 2); empty when divided
+  // Generated tokens, part-local vertex ids (v + 2), the kept seams' prefix
+  // included; empty when divided or when the part has no interior edge (it
+  // is not decoded: there is nothing to cut).
+  std::vector<int> tokens;
   std::vector<Chain> chains;     // in Mesh vertex ids
   int steps = 0;                 // decoder steps (= tokens.size(); summed over patches when divided)
   bool hit_t_max = false;        // stopped at t_max without [EOS] (any patch)
@@ -125,7 +144,7 @@ struct PartSeams {
   // Divided parts only (n_tris > max_patch_tris), else empty / 0:
   std::vector<PatchSeams> patches;  // by patch id (divide_part numbering)
   int patch_boundary_edges = 0;     // edges between two patches
-  int kept_boundary_edges = 0;      // of those, seams of the result (not model seams)
+  int kept_boundary_edges = 0;      // of those, seams of the result (neither model nor kept seams)
   double divide_ms = 0, merge_ms = 0;
 };
 
@@ -143,6 +162,7 @@ struct GenerateStats {
 struct GenerateResult {
   std::vector<PartSeams> parts;  // by component id
   GenerateStats stats;
+  bool cancelled = false;        // GenerateOptions::progress returned false
   std::vector<Chain> chains() const;  // every part's chains, in component order
 };
 

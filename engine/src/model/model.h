@@ -21,6 +21,7 @@
 // No Highway, TBB or weights-format type appears here.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -272,6 +273,16 @@ struct DecodeOptions {
   double temperature = kDefaultTemperature;  // > 0; ignored when greedy (double, as the reference)
   bool greedy = false;        // argmax (first maximum), no RNG draws
   int t_max = 0;              // 0: the model's decoding.t_max (400)
+  // User constraints (part-local vertex ids), both optional:
+  // forced_prefix: tokens emitted as given before the model samples (kept
+  // seams as ChainingSeams chains joined by [EOC], no [EOS]); each must be
+  // allowed by the mask when it comes (Error(kInvalidArgument) otherwise), and
+  // it must be shorter than t_max. The model then continues around them.
+  // forbidden: undirected edges the model may never emit (masked out as if
+  // already emitted, so a vertex whose only free edges are forbidden is no
+  // chain start); pairs that are not 1-ring edges are ignored.
+  std::span<const int> forced_prefix;
+  std::span<const std::array<int, 2>> forbidden;
 };
 
 struct DecodeResult {
@@ -338,6 +349,9 @@ class Session {
   // span stays valid until the next mask call.
   std::span<const uint32_t> mask_allowed();
   void mask_push(int token);
+  // Marks undirected edges (vertex pairs) as emitted without emitting them
+  // (DecodeOptions::forbidden); pairs that are no 1-ring edge are ignored.
+  void mask_forbid(std::span<const std::array<int, 2>> edges);
   int mask_chain_pos() const { return chain_pos_; }
 
   int n_vertices() const { return n_; }

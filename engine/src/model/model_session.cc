@@ -739,6 +739,23 @@ std::span<const uint32_t> Session::mask_allowed() {
   return {ids, n};
 }
 
+void Session::mask_forbid(std::span<const std::array<int, 2>> edges) {
+  Buffers& B = *b_;
+  for (const auto& [a, b] : edges) {
+    if (a < 0 || b < 0 || a >= n_ || b >= n_) continue;
+    for (uint32_t s = B.offsets[a]; s < B.offsets[a + 1]; ++s) {
+      if (static_cast<int>(B.indices[s]) != b) continue;
+      if (!B.used[s]) {
+        B.used[s] = 1;
+        if (B.twin[s] >= 0) B.used[B.twin[s]] = 1;
+        --B.free_deg[a];
+        --B.free_deg[b];
+      }
+      break;
+    }
+  }
+}
+
 void Session::mask_push(int token) {
   Buffers& B = *b_;
   if (token == kEOS) {
@@ -861,15 +878,31 @@ DecodeResult Session::decode(const DecodeOptions& opt) {
                                                  " exceeds the session's KV cache of " + std::to_string(t_cap_));
   if (!opt.greedy && !(opt.temperature > 0))
     throw Error(ErrorCode::kInvalidArgument, "decode: temperature must be > 0 (or use greedy)");
+  if (opt.forced_prefix.size() >= static_cast<size_t>(t_max))
+    throw Error(ErrorCode::kInvalidArgument, "decode: the forced prefix of " + std::to_string(opt.forced_prefix.size()) +
+                                                 " tokens leaves no step of t_max " + std::to_string(t_max));
   DecodeResult r;
   r.tokens.reserve(t_max);
   mask_reset();
+  mask_forbid(opt.forbidden);
   Pcg32 rng(opt.seed, kDecodeStream);
   float* lg = b_->logits.data();
   int in_tok = -1, in_pos = -1;
   for (int t = 0; t < t_max; ++t) {
     const float* q = forward(in_tok, in_pos, t);
     const std::span<const uint32_t> ids = mask_allowed();
+    if (static_cast<size_t>(t) < opt.forced_prefix.size()) {
+      // A kept seam: emitted as given; the model only reads it (no draw).
+      const int tok = opt.forced_prefix[t];
+      if (tok < 0 || !std::binary_search(ids.begin(), ids.end(), static_cast<uint32_t>(tok)) || tok == kEOS)
+        throw Error(ErrorCode::kInvalidArgument, "decode: forced token " + std::to_string(tok) + " at step " +
+                                                     std::to_string(t) + " is not allowed there");
+      r.tokens.push_back(tok);
+      mask_push(tok);
+      in_tok = tok;
+      in_pos = tok >= kVertexToken ? chain_pos_ : -1;
+      continue;
+    }
     step_logits(q, ids, lg);
     size_t i;
     if (cfg_.group_stop) {
