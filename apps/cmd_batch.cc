@@ -255,6 +255,8 @@ std::string options_fingerprint(const CutArgs& c) {
   if (c.uv_set != 0) o << " uv_set=" << c.uv_set;  // absent at defaults: earlier logs stay valid
   o << " encoder=" << (c.bf16_encoder ? "bf16" : "f32");  // always: a run with the other encoder is not done
   if (c.max_patch_tris != api::CutOptions{}.max_patch_tris) o << " max_patch_tris=" << c.max_patch_tris;
+  if (c.keep_sharp > 0) o << " keep_sharp=" << num(c.keep_sharp);
+  if (c.keep_uv_seams) o << " keep_uv_seams=1";
   return o.str();
 }
 
@@ -384,7 +386,8 @@ std::string job_json(const CutArgs& c) {
                       {"report", hex(c.report_out)}, {"weights", hex(c.weights)},   {"seed", c.seed},
                       {"temperature", c.temperature}, {"greedy", c.greedy},         {"bf16", c.bf16_encoder},
                       {"max_patch_tris", c.max_patch_tris}, {"uv_seams", c.uv_seams}, {"margin", c.margin},
-                      {"weld", c.weld},              {"uv_tol", c.uv_tol},          {"uv_set", c.uv_set}};
+                      {"weld", c.weld},              {"uv_tol", c.uv_tol},          {"uv_set", c.uv_set},
+                      {"keep_sharp", c.keep_sharp},  {"keep_uv_seams", c.keep_uv_seams}};
   return j.dump();
 }
 
@@ -406,6 +409,8 @@ CutArgs job_from_json(const std::string& text) {
   c.weld = j.at("weld");
   c.uv_tol = j.at("uv_tol");
   c.uv_set = j.at("uv_set");
+  c.keep_sharp = j.at("keep_sharp");
+  c.keep_uv_seams = j.at("keep_uv_seams");
   c.threads = 1;
   c.quiet = true;
   return c;
@@ -874,6 +879,11 @@ void register_batch(CLI::App& root, Action& run) {
                 "Skip files whose log line says ok, with unchanged input and options and all outputs present");
   CutArgs& c = args->cut;
   cmd->add_flag("--uv-seams", c.uv_seams, "Use each mesh's own UV seams instead of the model's");
+  cmd->add_option("--keep-sharp", c.keep_sharp,
+                  "Edges whose faces' normals differ by more than DEG degrees are kept seams (0 = off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 180.0));
+  cmd->add_flag("--keep-uv-seams", c.keep_uv_seams, "Keep each mesh's own UV seams and let the model add to them");
   cmd->add_option("--weights", c.weights, "Model weights file (default: the model embedded in seamgen)");
   cmd->add_option("--seed", c.seed, "Sampling seed")->capture_default_str()->check(whole_number);
   cmd->add_option("--temperature", c.temperature, "Sampling temperature")

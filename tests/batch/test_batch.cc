@@ -417,3 +417,30 @@ TEST_CASE("batch does not descend into its own output folder", "[batch]") {
   REQUIRE(log.size() == 1);
   CHECK(log[0]["path"] == "a.obj");
 }
+
+TEST_CASE("batch --keep-sharp keeps every file's hard edges, and re-options --resume", "[batch][constraints]") {
+  const fs::path out = fs::path(dir()) / "sharp";
+  const fs::path in = fs::path(dir()) / "sharp-in";
+  put(in / "cube.obj", kCube);
+  const std::string cmd = "batch " + in.string() + " --out " + out.string() + " --greedy --jobs 1";
+  REQUIRE(run(cmd + " --keep-sharp 45").code == 0);
+  const nlohmann::json rep = nlohmann::json::parse(slurp((out / "cube.report.json").string()));
+  CHECK(rep["constraints"]["kept_edges"] == 12);  // the cube's 12 edges, not its face diagonals
+  CHECK(rep["atlas"]["charts"] == 6);
+  const nlohmann::json seams = nlohmann::json::parse(slurp((out / "cube.seams.json").string()));
+  CHECK(seams["seam_edges"].size() == 12);
+  // Another angle is another option set: --resume redoes the file.
+  REQUIRE(run(cmd + " --keep-sharp 45 --resume").code == 0);
+  auto log = read_log(out / "batch.jsonl");
+  REQUIRE(log.size() == 2);
+  CHECK(log[1]["status"] == "skipped");
+  REQUIRE(run(cmd + " --keep-sharp 100 --resume").code == 0);
+  log = read_log(out / "batch.jsonl");
+  REQUIRE(log.size() == 3);
+  CHECK(log[2]["status"] == "ok");
+  // A mesh without UVs cannot keep UV seams: that file fails, with the reason.
+  CHECK(run(cmd + " --keep-uv-seams").code == 2);
+  log = read_log(out / "batch.jsonl");
+  REQUIRE(log.size() == 1);
+  CHECK(log[0]["error"].get<std::string>().find("no UVs") != std::string::npos);
+}

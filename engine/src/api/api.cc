@@ -398,7 +398,9 @@ void constraint_edges(const InputMesh& in, const Mesh& mesh, const CutOptions& o
           ::seamgen::dihedral_degrees(mesh, static_cast<int>(e)) > o.keep_sharp_degrees)
         flag[e] = 1;
   if (o.keep_uv_seams) {
-    if (!mesh.has_uv) fail(Status::kInvalidMesh, names.no_uvs.empty() ? "keep_uv_seams, but the mesh has no UVs" : names.no_uvs);
+    if (!mesh.has_uv)
+      fail(Status::kInvalidMesh, (names.input.empty() ? std::string() : names.input + ": ") +
+                                     "keeping the UV seams (--keep-uv-seams), but the mesh has no UVs");
     for (int e : seam_edges_from_uv(mesh, o.uv_tolerance))
       if (!flag[e]) flag[e] = 1;
   }
