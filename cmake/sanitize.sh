@@ -10,7 +10,7 @@
 #
 # Subset (ctest -R): the engine (test_engine: model parity, sessions,
 # generation; test_divide: divide-and-conquer decoding), mesh loading and
-# repair (test_core), the robustness corpus (test_robustness), the weights
+# repair (test_mesh), seams and their order (test_seams), the robustness corpus (test_robustness), the weights
 # reader (test_weights), the atlas (test_atlas) and the CLI error paths
 # (test_cli). Excluded (ctest -E), and why:
 #   - every Python-driven test (trainer_*, model_*, weights_python_*,
@@ -30,17 +30,17 @@ t0=$(date +%s)
 "${nice[@]}" cmake -S . -B "$dir" -DSEAMGEN_SANITIZE=ON -DSEAMGEN_BUILD_BENCH=OFF \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
   -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g" >/dev/null
-targets=(seamgen test_engine test_divide test_core test_robustness test_weights test_atlas test_cli)
+targets=(seamgen test_engine test_divide test_mesh test_seams test_robustness test_weights test_atlas test_cli)
 "${nice[@]}" cmake --build "$dir" -j"$jobs" --target "${targets[@]}"
 t1=$(date +%s)
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 # test_engine replaces the global operator new/delete with malloc/free to
-# count allocations (tests/engine/test_engine.cc); ASan then reports objects
+# count allocations (tests/model/test_engine.cc); ASan then reports objects
 # its own operator new made as freed by free() (alloc-dealloc-mismatch), so
 # that one check is off for test_engine only.
 "${nice[@]}" ctest --test-dir "$dir" --output-on-failure -j"$jobs" \
-  -R '^test_(divide|core|robustness|weights|atlas|cli):' -E '50k-triangle'
+  -R '^test_(divide|mesh|seams|robustness|weights|atlas|cli):' -E '50k-triangle'
 ASAN_OPTIONS="$ASAN_OPTIONS:alloc_dealloc_mismatch=0" \
   "${nice[@]}" ctest --test-dir "$dir" --output-on-failure -j"$jobs" -R '^test_engine:'
 t2=$(date +%s)

@@ -26,4 +26,4 @@ set_tests_properties(api_embed_example PROPERTIES TIMEOUT 300)
 # and C API, on a cylinder, a cube and a torus.
 seamgen_add_test(test_constraints SOURCES test_constraints.cc
   LIBS seamgen_api seamgen_engine seamgen_test_meshes Threads::Threads)
-target_include_directories(test_constraints PRIVATE "${PROJECT_SOURCE_DIR}/tests/core")
+target_include_directories(test_constraints PRIVATE "${PROJECT_SOURCE_DIR}/tests/mesh")

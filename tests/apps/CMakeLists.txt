@@ -34,7 +34,7 @@ add_test(NAME check_cut_agrees_quaternius
 set_tests_properties(check_cut_agrees_quaternius PROPERTIES SKIP_RETURN_CODE 4)
 
 # `seamgen-dataset` on the committed fixture meshes (tests/data/fixture, made
-# by test_core "[.fixture]"): expected counts per filter, every sample a
+# by test_seams "[.fixture]"): expected counts per filter, every sample a
 # valid walk, and the committed fixture shards (tests/data/fixture_dataset,
 # read by the trainer's tests) still what the build gives.
 add_test(NAME dataset_fixture_build

@@ -1,24 +1,32 @@
-# Model tests: the PyTorch reference model, masks, sampler, training loop and
-# exporter (tiny model, seconds each). Debian's python3-torch lives under
-# /usr/bin/python3.
-foreach(t masks model sampler train cues posttrain)
-  add_test(NAME model_${t}
-    COMMAND /usr/bin/python3 -m unittest discover -s tests/model -t tests/model -p test_${t}.py -v
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(model_${t} PROPERTIES
-    ENVIRONMENT "OMP_NUM_THREADS=1;OPENBLAS_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1"
-    TIMEOUT 120 LABELS model)
-endforeach()
-# Seam-quality metrics of trainer/evaluate.py (hand-made cases, no checkpoint).
-add_test(NAME model_evaluate
-  COMMAND /usr/bin/python3 -m unittest discover -s tests/model -t tests/model -p test_evaluate.py -v
-  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(model_evaluate PROPERTIES
-  ENVIRONMENT "OMP_NUM_THREADS=1;OPENBLAS_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1"
-  TIMEOUT 120 LABELS model)
-# Post-training samples with the C++ engine (bench/engine_runner, built with
-# the bench targets; the end-to-end case is skipped without them).
-if(SEAMGEN_BUILD_BENCH)
-  set_property(TEST model_posttrain APPEND PROPERTY ENVIRONMENT
-    "SEAMGEN_ENGINE_RUNNER=${PROJECT_BINARY_DIR}/bench/engine_runner")
-endif()
+# Engine tests: model parity against the trainer's golden vectors
+# (tests/data/golden/), bf16 deviation, shape-check errors, generation.
+seamgen_add_test(test_engine
+  SOURCES test_engine.cc
+  LIBS seamgen_engine seamgen_weights seamgen_kernels)
+
+# The shipped default model (models/default.sgw) against the reference
+# sampler on real validation parts (tests/data/golden/default_golden.sgw,
+# trainer/golden_default.py); skipped while the tiny parity model is embedded.
+seamgen_add_test(test_default_model
+  SOURCES test_default_model.cc
+  LIBS seamgen_engine seamgen_weights seamgen_kernels)
+
+# The pointer's cue bonus (pointer.cues = 1): features, bonus, logits and
+# sequences against tests/data/golden/cues_golden.sgw (trainer/golden.py
+# --preset tinyc), known answers on hand-made boxes, load errors.
+seamgen_add_test(test_cues
+  SOURCES test_cues.cc
+  LIBS seamgen_engine seamgen_weights seamgen_kernels)
+
+# The grouped stop decision (decoding.group_stop) against the reference
+# sampler's draw_grouped (tests/data/golden/grouped_draws.json).
+seamgen_add_test(test_grouped
+  SOURCES test_grouped.cc
+  LIBS seamgen_engine nlohmann_json::nlohmann_json)
+
+# Divide-and-conquer decoding of parts above max_patch_tris (divide.cc):
+# known answers on generated grids/spheres/capsules, a 50k-triangle capsule
+# through generate_seams + build_atlas ("[large]").
+seamgen_add_test(test_divide
+  SOURCES test_divide.cc
+  LIBS seamgen_engine)

@@ -1,3 +1,28 @@
+# Trainer tests: the PyTorch reference model, masks, sampler, training loop and
+# exporter (tiny model, seconds each). Debian's python3-torch lives under
+# /usr/bin/python3.
+foreach(t masks model sampler train cues posttrain)
+  add_test(NAME trainer_${t}
+    COMMAND /usr/bin/python3 -m unittest discover -s tests/trainer -t tests/trainer -p test_${t}.py -v
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(trainer_${t} PROPERTIES
+    ENVIRONMENT "OMP_NUM_THREADS=1;OPENBLAS_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1"
+    TIMEOUT 120 LABELS trainer)
+endforeach()
+# Seam-quality metrics of trainer/evaluate.py (hand-made cases, no checkpoint).
+add_test(NAME trainer_evaluate
+  COMMAND /usr/bin/python3 -m unittest discover -s tests/trainer -t tests/trainer -p test_evaluate.py -v
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(trainer_evaluate PROPERTIES
+  ENVIRONMENT "OMP_NUM_THREADS=1;OPENBLAS_NUM_THREADS=1;PYTHONDONTWRITEBYTECODE=1"
+  TIMEOUT 120 LABELS trainer)
+# Post-training samples with the C++ engine (bench/engine_runner, built with
+# the bench targets; the end-to-end case is skipped without them).
+if(SEAMGEN_BUILD_BENCH)
+  set_property(TEST trainer_posttrain APPEND PROPERTY ENVIRONMENT
+    "SEAMGEN_ENGINE_RUNNER=${PROJECT_BINARY_DIR}/bench/engine_runner")
+endif()
+
 # Dataset-build tests (trainer/data): the mesh readers on small files written
 # in each format's byte layout, the OBJ writer, the family split, and
 # dataset_stats.py (tables and sampling weights) on tests/data/fixture_dataset.

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Regenerates the engine's parity goldens (tests/engine/test_engine.cc):
+# Regenerates the engine's parity goldens (tests/model/test_engine.cc):
 #   model.sgw       tiny model (trainer "tiny" preset, 2 decoder layers), f32
 #   model_bf16.sgw  the same with every matrix stored as bfloat16
 #   golden.sgw      inputs, per-stage activations, logits, greedy and sampled

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "../core/test_meshes.h"
+#include "../mesh/test_meshes.h"
 #include "base/error.h"
 #include "eval/metrics.h"
 #include "io/obj_writer.h"

@@ -105,7 +105,7 @@ std::string part_name(int i) {
   return name;
 }
 
-// As tests/engine/test_engine.cc builds the engine's input from the stored arrays.
+// As tests/model/test_engine.cc builds the engine's input from the stored arrays.
 struct GoldenPart {
   std::vector<float> positions, normals, points;
   std::vector<int> ring_offsets, ring, faces;

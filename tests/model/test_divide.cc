@@ -332,7 +332,7 @@ TEST_CASE("a 50k-triangle capsule gets seams and a valid atlas", "[divide][large
 }
 
 // Timing table for the README (not run by ctest):
-//   build/tests/engine/test_divide "[.scale]"
+//   build/tests/model/test_divide "[.scale]"
 TEST_CASE("scaling: capsules of 10k, 50k and 100k triangles at 1 and 2 threads", "[.scale]") {
   // the CLI's default encoder arithmetic
   auto model = seamgen::Model::default_model(seamgen::EncoderMath::kBF16);

@@ -312,7 +312,7 @@ TEST_CASE("the token validator enforces the decoder's grammar and masks", "[seam
 }
 
 // Regenerates the bundled example (hidden; run by hand):
-//   build/tests/core/test_core "[.example]"
+//   build/tests/seams/test_seams "[.example]"
 TEST_CASE("write the bundled example mesh", "[.example]") {
   write_obj(std::string(SEAMGEN_SOURCE_DIR) + "/apps/examples/capsule.obj", capsule_uv_layout());
 }
@@ -339,7 +339,7 @@ TEST_CASE("the capsule's UV layout has the seams it was drawn with", "[seams]") 
 }
 
 // Regenerates the committed dataset fixture meshes (hidden; run by hand):
-//   build/tests/core/test_core "[.fixture]"
+//   build/tests/seams/test_seams "[.fixture]"
 // tests/data/fixture/ then holds OBJ files and manifest.jsonl; the expected
 // outcome per part is written in tests/apps/check_dataset.py.
 TEST_CASE("write the dataset fixture meshes", "[.fixture]") {
