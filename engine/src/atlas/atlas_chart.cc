@@ -27,19 +27,9 @@ int other_tri(const Mesh& m, int e, int t) {
 }  // namespace
 
 std::vector<std::vector<int>> charts_from_cuts(const Mesh& mesh, const std::vector<uint8_t>& cut) {
-  UnionFind uf(mesh.num_tris());
-  for (size_t e = 0; e < mesh.edges.size(); ++e)
-    if (!cut[e] && mesh.edge_tris[e][1] >= 0) uf.unite(mesh.edge_tris[e][0], mesh.edge_tris[e][1]);
-  std::vector<int> id(mesh.num_tris(), -1);
-  std::vector<std::vector<int>> out;
-  for (size_t t = 0; t < mesh.num_tris(); ++t) {
-    const int r = uf.find(static_cast<int>(t));
-    if (id[r] < 0) {
-      id[r] = static_cast<int>(out.size());
-      out.emplace_back();
-    }
-    out[id[r]].push_back(static_cast<int>(t));
-  }
+  std::vector<int> id;
+  std::vector<std::vector<int>> out(label_charts(mesh, cut, id));
+  for (size_t t = 0; t < mesh.num_tris(); ++t) out[id[t]].push_back(static_cast<int>(t));
   return out;
 }
 

@@ -121,27 +121,9 @@ int uv_charts(const Mesh& m, std::vector<int>& tri_chart, double uv_tolerance) {
   if (!m.has_uv) return 0;
   std::vector<uint8_t> cut(m.edges.size(), 0);
   for (int e : seam_edges_from_uv(m, uv_tolerance)) cut[e] = 1;
-  int n = 0;
-  std::vector<int> stack;
-  for (size_t s = 0; s < m.num_tris(); ++s) {
-    if (tri_chart[s] >= 0 || !m.tri_has_uv[s]) continue;
-    tri_chart[s] = n;
-    stack.assign(1, static_cast<int>(s));
-    while (!stack.empty()) {
-      const int t = stack.back();
-      stack.pop_back();
-      for (int e : m.tri_edges[t]) {
-        if (cut[e]) continue;
-        for (int u : m.edge_tris[e])
-          if (u >= 0 && tri_chart[u] < 0 && m.tri_has_uv[u]) {
-            tri_chart[u] = n;
-            stack.push_back(u);
-          }
-      }
-    }
-    ++n;
-  }
-  return n;
+  std::vector<uint8_t> no_uv(m.num_tris());
+  for (size_t t = 0; t < m.num_tris(); ++t) no_uv[t] = !m.tri_has_uv[t];
+  return label_charts(m, cut, tri_chart, &no_uv);
 }
 
 UvMetrics compute_metrics(const Mesh& mesh, const MetricsOptions& opt) {

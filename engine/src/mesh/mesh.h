@@ -114,6 +114,14 @@ Mesh build_mesh(const InputMesh& in, const BuildOptions& opt, RepairReport* repo
 // order depends on geometry only, never on vertex ids.
 void build_connectivity(Mesh& mesh);
 
+// Charts: triangles joined across the interior edges with cut[e] == 0
+// (cut empty: across every interior edge), label[t] numbered in order of
+// their first triangle. Triangles with skip[t] != 0 (skip given) get -1 and
+// join nothing. Returns the number of charts. The one chart flood fill of
+// the engine (components, UV islands, charts of a seam set).
+int label_charts(const Mesh& mesh, const std::vector<uint8_t>& cut, std::vector<int>& label,
+                 const std::vector<uint8_t>* skip = nullptr);
+
 // Edge-connected components: comp[t] per triangle, numbered in order of
 // their first triangle. Returns the number of components.
 int connected_components(const Mesh& mesh, std::vector<int>& comp);

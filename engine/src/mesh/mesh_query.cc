@@ -122,29 +122,34 @@ void build_connectivity(Mesh& m) {
   }
 }
 
-int connected_components(const Mesh& m, std::vector<int>& comp) {
+int label_charts(const Mesh& m, const std::vector<uint8_t>& cut, std::vector<int>& label,
+                 const std::vector<uint8_t>* skip) {
   const int nt = static_cast<int>(m.tris.size());
-  comp.assign(nt, -1);
-  int nc = 0;
+  label.assign(nt, -1);
+  int n = 0;
   std::vector<int> stack;
   for (int s = 0; s < nt; ++s) {
-    if (comp[s] >= 0) continue;
-    comp[s] = nc;
+    if (label[s] >= 0 || (skip && (*skip)[s])) continue;
+    label[s] = n;
     stack.assign(1, s);
     while (!stack.empty()) {
       const int t = stack.back();
       stack.pop_back();
-      for (int e : m.tri_edges[t])
+      for (int e : m.tri_edges[t]) {
+        if (!cut.empty() && cut[e]) continue;
         for (int u : m.edge_tris[e])
-          if (u >= 0 && comp[u] < 0) {
-            comp[u] = nc;
+          if (u >= 0 && label[u] < 0 && !(skip && (*skip)[u])) {
+            label[u] = n;
             stack.push_back(u);
           }
+      }
     }
-    ++nc;
+    ++n;
   }
-  return nc;
+  return n;
 }
+
+int connected_components(const Mesh& m, std::vector<int>& comp) { return label_charts(m, {}, comp); }
 
 Mesh extract_component(const Mesh& m, const std::vector<int>& comp, int c, std::vector<int>* local_to_parent) {
   Mesh out;

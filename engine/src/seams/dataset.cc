@@ -34,27 +34,8 @@ void DatasetCounts::add(const DatasetCounts& o) {
 int count_uv_islands(const Mesh& m, const std::vector<int>& seams) {
   std::vector<uint8_t> cut(m.edges.size(), 0);
   for (int e : seams) cut[e] = 1;
-  std::vector<int> id(m.num_tris(), -1), stack;
-  int n = 0;
-  for (size_t s = 0; s < m.num_tris(); ++s) {
-    if (id[s] >= 0) continue;
-    id[s] = n;
-    stack.assign(1, static_cast<int>(s));
-    while (!stack.empty()) {
-      const int t = stack.back();
-      stack.pop_back();
-      for (int e : m.tri_edges[t]) {
-        if (cut[e]) continue;
-        for (int u : m.edge_tris[e])
-          if (u >= 0 && id[u] < 0) {
-            id[u] = n;
-            stack.push_back(u);
-          }
-      }
-    }
-    ++n;
-  }
-  return n;
+  std::vector<int> id;
+  return label_charts(m, cut, id);
 }
 
 std::vector<PartSample> dataset_parts(const Mesh& mesh, const DatasetOptions& opt, DatasetCounts& counts) {
