@@ -26,6 +26,8 @@ target_link_libraries(seamgen_engine
 target_sources(seamgen_engine PRIVATE
   src/model/model.cc
   src/model/model_session.cc
+  src/model/decode_mask.cc
+  src/model/sampler.cc
   src/model/model_cues.cc
   src/model/generate.cc)
 target_link_libraries(seamgen_engine PRIVATE seamgen_kernels seamgen_weights TBB::tbb)

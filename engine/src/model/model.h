@@ -31,6 +31,9 @@
 #include <string_view>
 #include <vector>
 
+#include "model/decode_mask.h"
+#include "model/sampler.h"
+
 namespace seamgen {
 
 namespace kernels {
@@ -351,8 +354,9 @@ class Session {
   void mask_push(int token);
   // Marks undirected edges (vertex pairs) as emitted without emitting them
   // (DecodeOptions::forbidden); pairs that are no 1-ring edge are ignored.
+  // A cue model also takes their sharp work out of what is left to cut.
   void mask_forbid(std::span<const std::array<int, 2>> edges);
-  int mask_chain_pos() const { return chain_pos_; }
+  int mask_chain_pos() const { return mask_.chain_pos(); }
 
   int n_vertices() const { return n_; }
   // Encoder outputs of the current part.
@@ -375,20 +379,7 @@ class Session {
   std::unique_ptr<Buffers> b_;
   std::unique_ptr<Cues> cues_;  // null for a model without cues or vertex crease features
   TraceFn trace_;
-  // mask state
-  int cur_ = -1, prev_ = -1, chain_pos_ = -1;
-  bool ended_ = false;
+  DecodeMask mask_;
 };
-
-// Chosen index into logits[0..n) by trainer/SAMPLING.md: greedy = first
-// maximum; sampled = inverse CDF of softmax(logits / temperature) in float64
-// with the uniform u01.
-size_t argmax_first(const float* logits, size_t n);
-size_t draw_categorical(const float* logits, size_t n, double temperature, double u01);
-// Grouped stop decision over the allowed candidate ids (ascending; [EOC] = 0,
-// [EOS] = 1 come first): trainer/sampler.py draw_grouped. u01 is ignored
-// when greedy.
-size_t draw_grouped(const uint32_t* ids, const float* logits, size_t n, double temperature,
-                    double u01, bool greedy, double eoc_bias, double eos_bias);
 
 }  // namespace seamgen

@@ -209,6 +209,15 @@ void Session::Cues::on_edge(int c, int w, uint32_t slot) {
   update_zstart(w);
 }
 
+void Session::Cues::on_forbid(int c, int w, uint32_t slot) {
+  const double sh = slot_edge[slot] ? slot_sharp[slot] : 0.0;
+  sfree[c] -= sh;
+  sfree[w] -= sh;
+  s_free -= sh;
+  update_zstart(c);
+  update_zstart(w);
+}
+
 // CueState.features
 void Session::Cues::features(std::span<const uint32_t> ids, int cur, int prev, float* out) {
   const double g_left = s_total > 0 ? s_free / s_total : 0.0;

@@ -32,9 +32,11 @@ struct Session::Cues {
              const int* faces, int n_faces);
   // State at the start of a sequence: sfree = sdeg, S_free = S_total, nothing visited.
   void reset();
-  // Edge {c, w} (ring slot `slot` of c) emitted for the first time (call
-  // before the mask marks it used).
+  // Edge {c, w} (ring slot `slot` of c) emitted for the first time.
   void on_edge(int c, int w, uint32_t slot);
+  // Edge {c, w} forbidden (DecodeOptions::forbidden): it can never be
+  // emitted, so its sharp work leaves sfree and S_free (nothing is visited).
+  void on_forbid(int c, int w, uint32_t slot);
 
   // The vertex stream's crease features of vertex v (trainer/cues.py
   // vertex_cue_features), as float32: maxth, sdeg / 4, bnd, ssdeg / 4.

@@ -10,6 +10,7 @@
 #include "seamgen/kernels/kernels.h"
 #include "model/model.h"
 #include "model/rng.h"
+#include "model/sampler.h"
 #include "seams/seams.h"
 
 namespace seamgen {
@@ -28,23 +29,14 @@ T* grow(std::vector<T>& v, size_t n) {
   return v.data();
 }
 
-// Y[m, out] = X[m, in] W^T + b; bf16: bf16 products for m > 1
+// Y[m, out] = X[m, in] W^T + b on the weight's packed layouts (every Linear
+// of a Model is packed at load); bf16: bf16 products for m > 1
 // (EncoderMath::kBF16).
 void linear(const Linear& L, const float* X, float* Y, size_t m, bool bf16 = false) {
   if (m == 0) return;
-  if (L.packed != nullptr) {  // always, for a Model's own layers
-    if (m == 1) k::gemv_packed(*L.packed, X, L.b, Y);
-    else if (bf16) k::gemm_packed_bf16(X, *L.packed, L.b, Y, m);
-    else k::gemm_packed(X, *L.packed, L.b, Y, m);
-    return;
-  }
-  if (m == 1) {
-    if (L.w16) k::gemv(as_bf16(L.w16), X, L.b, Y, L.out, L.in);
-    else k::gemv(L.w32, X, L.b, Y, L.out, L.in);
-  } else {
-    if (L.w16) k::gemm(X, as_bf16(L.w16), L.b, Y, m, L.in, L.out);
-    else k::gemm(X, L.w32, L.b, Y, m, L.in, L.out);
-  }
+  if (m == 1) k::gemv_packed(*L.packed, X, L.b, Y);
+  else if (bf16) k::gemm_packed_bf16(X, *L.packed, L.b, Y, m);
+  else k::gemm_packed(X, *L.packed, L.b, Y, m);
 }
 
 void layer_norm_rows(const LayerNormW& ln, float eps, const float* X, float* Y, size_t m, size_t n) {
@@ -198,11 +190,6 @@ struct Session::Buffers {
   std::vector<float> vert_bt, point_bt;  // the Fourier matrices transposed, [6, F]
   std::vector<float> scores;
   std::vector<uint32_t> offsets, indices;
-  // decode mask
-  std::vector<int> twin;          // ring slot of the reverse edge (-1 if none)
-  std::vector<uint8_t> used;      // per ring slot: edge emitted
-  std::vector<int> free_deg;      // per vertex: incident edges not yet emitted
-  std::vector<uint32_t> allowed;  // N + 2
   std::vector<float> logits;      // N + 2
   std::vector<float> cue_bonus;   // N + 2 (cue models)
   // per step
@@ -359,22 +346,13 @@ void Session::encode(const PartInput& in) {
   grow(B.memn, std::max(Np, M) * d);
   grow(B.memkv, std::max(Np * 2 * d, M * 3 * d));  // cross K|V or self Q|K|V
 
-  // CSR as the kernels take it; twin slots for the edge mask.
+  // CSR as the kernels and the decode mask take it.
   B.offsets.resize(N + 1);
   B.indices.resize(E);
   for (int v = 0; v <= N; ++v) B.offsets[v] = in.ring_offsets[v];
   for (int e = 0; e < E; ++e) B.indices[e] = in.ring[e];
-  B.twin.assign(E, -1);
-  for (int v = 0; v < N; ++v)
-    for (int s = in.ring_offsets[v]; s < in.ring_offsets[v + 1]; ++s) {
-      const int u = in.ring[s];
-      for (int t = in.ring_offsets[u]; t < in.ring_offsets[u + 1]; ++t)
-        if (in.ring[t] == v) { B.twin[s] = t; break; }
-    }
-  B.used.assign(E, 0);
-  B.free_deg.assign(N, 0);
+  mask_.bind(N, B.offsets.data(), B.indices.data());
   if (cues_) cues_->build(N, B.offsets.data(), B.indices.data(), in.positions, in.faces, in.n_faces);
-  B.allowed.resize(N + 2);
   B.logits.resize(N + 2);
   if (c.cues) B.cue_bonus.resize(N + 2);
 
@@ -685,190 +663,44 @@ void Session::step_logits(const float* q, std::span<const uint32_t> ids, float* 
   logits(q, ids.data(), out, ids.size());
   if (!cfg_.cues) return;
   float* bonus = b_->cue_bonus.data();
-  cues_->bonus(q, ids, cur_, prev_, bonus);
+  cues_->bonus(q, ids, mask_.cur(), mask_.prev(), bonus);
   for (size_t i = 0; i < ids.size(); ++i) out[i] += bonus[i];
 }
 
 void Session::cue_features(std::span<const uint32_t> ids, float* out) {
   if (!cfg_.cues) throw Error(ErrorCode::kInvalidArgument, "cue_features: the model has no cue bonus (pointer.cues = 0)");
-  cues_->features(ids, cur_, prev_, out);
+  cues_->features(ids, mask_.cur(), mask_.prev(), out);
 }
 
 void Session::cue_bonus(const float* q, std::span<const uint32_t> ids, float* out) {
   if (!cfg_.cues) throw Error(ErrorCode::kInvalidArgument, "cue_bonus: the model has no cue bonus (pointer.cues = 0)");
-  cues_->bonus(q, ids, cur_, prev_, out);
+  cues_->bonus(q, ids, mask_.cur(), mask_.prev(), out);
 }
 
 // ---------------------------------------------------------------------------
-// Decode mask (trainer/masks.py MaskState)
+// Decode mask (model/decode_mask.h) and the cue state it drives
 
 void Session::mask_reset() {
-  Buffers& B = *b_;
-  for (int v = 0; v < n_; ++v) B.free_deg[v] = static_cast<int>(B.offsets[v + 1] - B.offsets[v]);
-  std::fill(B.used.begin(), B.used.end(), 0);
+  mask_.reset();
   if (cues_) cues_->reset();
-  cur_ = prev_ = chain_pos_ = -1;
-  ended_ = false;
 }
 
-std::span<const uint32_t> Session::mask_allowed() {
-  Buffers& B = *b_;
-  uint32_t* ids = B.allowed.data();
-  size_t n = 0;
-  if (ended_) return {ids, 0};
-  if (cur_ < 0) {  // chain start: [EOS] + every vertex with an un-emitted edge
-    ids[n++] = static_cast<uint32_t>(kEOS);
-    for (int v = 0; v < n_; ++v)
-      if (B.free_deg[v] > 0) ids[n++] = static_cast<uint32_t>(v) + static_cast<uint32_t>(kVertexToken);
-    return {ids, n};
-  }
-  if (chain_pos_ > 0) {  // a chain has at least one edge: no [EOC]/[EOS] after its first vertex
-    ids[n++] = static_cast<uint32_t>(kEOC);
-    ids[n++] = static_cast<uint32_t>(kEOS);
-  }
-  const size_t first = n;
-  for (uint32_t s = B.offsets[cur_]; s < B.offsets[cur_ + 1]; ++s) {
-    const int w = static_cast<int>(B.indices[s]);
-    if (w == prev_ || B.used[s]) continue;
-    // insertion in ascending order (a 1-ring has ~6 entries)
-    uint32_t id = static_cast<uint32_t>(w) + static_cast<uint32_t>(kVertexToken);
-    size_t i = n++;
-    while (i > first && ids[i - 1] > id) { ids[i] = ids[i - 1]; --i; }
-    ids[i] = id;
-  }
-  return {ids, n};
-}
+std::span<const uint32_t> Session::mask_allowed() { return mask_.allowed(); }
 
 void Session::mask_forbid(std::span<const std::array<int, 2>> edges) {
-  Buffers& B = *b_;
-  for (const auto& [a, b] : edges) {
-    if (a < 0 || b < 0 || a >= n_ || b >= n_) continue;
-    for (uint32_t s = B.offsets[a]; s < B.offsets[a + 1]; ++s) {
-      if (static_cast<int>(B.indices[s]) != b) continue;
-      if (!B.used[s]) {
-        B.used[s] = 1;
-        if (B.twin[s] >= 0) B.used[B.twin[s]] = 1;
-        --B.free_deg[a];
-        --B.free_deg[b];
-      }
-      break;
-    }
+  if (!cues_) {
+    mask_.forbid(edges);
+    return;
   }
+  std::vector<std::array<int, 3>> marked;
+  mask_.forbid(edges, &marked);
+  for (const auto& [a, b, slot] : marked) cues_->on_forbid(a, b, static_cast<uint32_t>(slot));
 }
 
 void Session::mask_push(int token) {
-  Buffers& B = *b_;
-  if (token == kEOS) {
-    ended_ = true;
-    cur_ = prev_ = chain_pos_ = -1;
-    return;
-  }
-  if (token == kEOC) {
-    cur_ = prev_ = chain_pos_ = -1;
-    return;
-  }
-  const int v = token - kVertexToken;
-  if (cur_ >= 0) {
-    for (uint32_t s = B.offsets[cur_]; s < B.offsets[cur_ + 1]; ++s) {
-      if (static_cast<int>(B.indices[s]) != v) continue;
-      if (!B.used[s]) {
-        if (cues_) cues_->on_edge(cur_, v, s);  // CueState.push: first emission only
-        B.used[s] = 1;
-        if (B.twin[s] >= 0) B.used[B.twin[s]] = 1;
-        --B.free_deg[cur_];
-        --B.free_deg[v];
-      }
-      break;
-    }
-  }
-  prev_ = cur_;
-  cur_ = v;
-  ++chain_pos_;
-}
-
-// ---------------------------------------------------------------------------
-// Sampling (trainer/sampler.py generate, trainer/SAMPLING.md)
-
-size_t argmax_first(const float* logits, size_t n) {
-  size_t bi = 0;
-  for (size_t i = 1; i < n; ++i)
-    if (logits[i] > logits[bi]) bi = i;
-  return bi;
-}
-
-size_t draw_categorical(const float* logits, size_t n, double temperature, double u01) {
-  double m = -HUGE_VAL;
-  for (size_t i = 0; i < n; ++i) m = std::max(m, static_cast<double>(logits[i]) / temperature);
-  double S = 0.0;
-  for (size_t i = 0; i < n; ++i) S += std::exp(static_cast<double>(logits[i]) / temperature - m);
-  const double target = u01 * S;
-  double acc = 0.0;
-  for (size_t i = 0; i < n; ++i) {
-    acc += std::exp(static_cast<double>(logits[i]) / temperature - m);
-    if (target < acc) return i;
-  }
-  return n - 1;
-}
-
-size_t draw_grouped(const uint32_t* ids, const float* logits, size_t n, double temperature,
-                    double u01, bool greedy, double eoc_bias, double eos_bias) {
-  auto z = [&](size_t i) {
-    double v = static_cast<double>(logits[i]);
-    if (ids[i] == static_cast<uint32_t>(kEOC)) v += eoc_bias;
-    else if (ids[i] == static_cast<uint32_t>(kEOS)) v += eos_bias;
-    return v;
-  };
-  double m = -HUGE_VAL;
-  for (size_t i = 0; i < n; ++i) m = std::max(m, z(i));
-  // groups: each leading special token alone, then all vertices [nv, n);
-  // one exp per candidate for the total and the vertex mass (the same sums)
-  size_t nv = 0;
-  while (nv < n && ids[nv] < static_cast<uint32_t>(kVertexToken)) ++nv;
-  double tot = 0.0, mv = 0.0;
-  for (size_t i = 0; i < n; ++i) {
-    const double e = std::exp(z(i) - m);
-    tot += e;
-    if (i >= nv) mv += e;
-  }
-  double mass[3];
-  size_t lo[3], hi[3], ng = 0;
-  for (size_t i = 0; i < nv && ng < 2; ++i) {
-    mass[ng] = std::exp(z(i) - m) / tot;
-    lo[ng] = i;
-    hi[ng] = i + 1;
-    ++ng;
-  }
-  if (nv < n) {
-    mass[ng] = mv / tot;
-    lo[ng] = nv;
-    hi[ng] = n;
-    ++ng;
-  }
-  size_t g = 0;
-  if (greedy) {
-    for (size_t j = 1; j < ng; ++j)
-      if (mass[j] > mass[g]) g = j;
-    return lo[g] + argmax_first(logits + lo[g], hi[g] - lo[g]);
-  }
-  double w[3], S = 0.0;
-  for (size_t j = 0; j < ng; ++j) {
-    w[j] = mass[j] > 0 ? std::exp(std::log(mass[j]) / temperature) : 0.0;
-    S += w[j];
-  }
-  const double target = u01 * S;
-  double acc = 0.0;
-  g = ng - 1;
-  for (size_t j = 0; j < ng; ++j) {
-    if (target < acc + w[j]) {
-      g = j;
-      break;
-    }
-    acc += w[j];
-  }
-  if (hi[g] - lo[g] == 1) return lo[g];
-  double u2 = w[g] > 0 ? (target - acc) / w[g] : 0.0;
-  u2 = std::min(std::max(u2, 0.0), std::nextafter(1.0, 0.0));
-  return lo[g] + draw_categorical(logits + lo[g], hi[g] - lo[g], temperature, u2);
+  const int from = mask_.cur();
+  const int slot = mask_.push(token);
+  if (slot >= 0 && cues_) cues_->on_edge(from, token - kVertexToken, static_cast<uint32_t>(slot));  // CueState.push: first emission only
 }
 
 DecodeResult Session::decode(const DecodeOptions& opt) {
@@ -900,7 +732,7 @@ DecodeResult Session::decode(const DecodeOptions& opt) {
       r.tokens.push_back(tok);
       mask_push(tok);
       in_tok = tok;
-      in_pos = tok >= kVertexToken ? chain_pos_ : -1;
+      in_pos = tok >= kVertexToken ? mask_.chain_pos() : -1;
       continue;
     }
     step_logits(q, ids, lg);
@@ -918,7 +750,7 @@ DecodeResult Session::decode(const DecodeOptions& opt) {
     mask_push(tok);
     if (tok == kEOS) break;
     in_tok = tok;
-    in_pos = tok >= kVertexToken ? chain_pos_ : -1;
+    in_pos = tok >= kVertexToken ? mask_.chain_pos() : -1;
   }
   r.hit_t_max = !r.tokens.empty() && r.tokens.back() != kEOS &&
                 static_cast<int>(r.tokens.size()) >= t_max;
