@@ -12,6 +12,7 @@
 
 #include "base/error.h"
 #include "seamgen/kernels/kernels.h"
+#include "model/folded_weights.h"
 #include "model/model.h"
 #include "seamgen/prepacked.h"
 #include "seamgen/weights.h"
@@ -33,6 +34,11 @@ Model::Model() : storage_(std::make_unique<Storage>()) {
   instance_id_ = next_id++;
 }
 Model::~Model() = default;
+
+const FoldedWeights& Model::folded() const {
+  std::call_once(folded_once_, [this] { folded_ = fold_weights(*this); });
+  return *folded_;
+}
 
 namespace {
 

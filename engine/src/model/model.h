@@ -26,6 +26,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <span>
 #include <string>
 #include <string_view>
@@ -191,6 +192,8 @@ struct ModelOptions {
   std::span<const uint8_t> prepacked;
 };
 
+struct FoldedWeights;  // model/folded_weights.h
+
 class Model {
  public:
   // Loads and shape-checks a weights file. Throws seamgen::Error (kIo,
@@ -216,6 +219,9 @@ class Model {
   // allocated at the same address.
   uint64_t instance_id() const { return instance_id_; }
   std::string summary() const;  // one line: architecture, d, layers, dtype, parameters
+  // Constants derived from the weights (folded attention, transposed
+  // matrices), built on first use, once, and shared by every Session.
+  const FoldedWeights& folded() const;
 
   ~Model();
   Model(const Model&) = delete;
@@ -234,6 +240,8 @@ class Model {
   size_t n_params_ = 0;
   std::string label_;
   uint64_t instance_id_ = 0;
+  mutable std::once_flag folded_once_;
+  mutable std::unique_ptr<FoldedWeights> folded_;
 };
 
 // The weights file embedded in the library at build time: models/default.sgw
@@ -376,6 +384,7 @@ class Session {
   const ModelConfig& cfg_;
   int t_cap_ = 0;
   int n_ = 0;
+  const FoldedWeights* fw_;  // model_.folded()
   std::unique_ptr<Buffers> b_;
   std::unique_ptr<Cues> cues_;  // null for a model without cues or vertex crease features
   TraceFn trace_;

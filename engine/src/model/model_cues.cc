@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "base/error.h"
+#include "model/folded_weights.h"
 #include "seamgen/kernels/kernels.h"
 #include "seams/seams.h"
 
@@ -32,26 +33,12 @@ void linear_packed(const Linear& L, const float* X, float* Y, size_t m) {
 
 }  // namespace
 
-Session::Cues::Cues(const Model& m) : model(m) {
+Session::Cues::Cues(const Model& m) : model(m), w2t(m.folded().cue_w2t), w1t(m.folded().cue_w1t) {
   const ModelConfig& c = m.config();
   const ModelWeights& w = m.weights();
   if (!c.cues) return;  // static tables only (vertex crease features)
   hidden = c.cue_hidden;
   dim = c.cue_dim;
-  w2t.resize(static_cast<size_t>(hidden) * dim);
-  for (int o = 0; o < dim; ++o)
-    for (int i = 0; i < hidden; ++i) {
-      const size_t at = static_cast<size_t>(o) * hidden + i;
-      w2t[static_cast<size_t>(i) * dim + o] =
-          w.cue_mlp2.w32 ? w.cue_mlp2.w32[at] : k::bf16_to_f32(k::bf16{w.cue_mlp2.w16[at]});
-    }
-  w1t.resize(static_cast<size_t>(kCueFeatures) * hidden);
-  for (int o = 0; o < hidden; ++o)
-    for (int i = 0; i < kCueFeatures; ++i) {
-      const size_t at = static_cast<size_t>(o) * kCueFeatures + i;
-      w1t[static_cast<size_t>(i) * hidden + o] =
-          w.cue_mlp1.w32 ? w.cue_mlp1.w32[at] : k::bf16_to_f32(k::bf16{w.cue_mlp1.w16[at]});
-    }
   b1.assign(w.cue_mlp1.b, w.cue_mlp1.b + hidden);
   r.resize(dim);
   s.resize(hidden);

@@ -58,8 +58,8 @@ struct Session::Cues {
   // --- weights
   const Model& model;
   int hidden = 0, dim = 0;
-  std::vector<float> w2t;  // cue_mlp2.weight transposed, [hidden, cue_dim], f32
-  std::vector<float> w1t;  // cue_mlp1.weight transposed, [16, hidden], f32
+  const std::vector<float>& w2t;  // cue_mlp2.weight transposed, [hidden, cue_dim], f32 (Model::folded())
+  const std::vector<float>& w1t;  // cue_mlp1.weight transposed, [16, hidden], f32 (Model::folded())
   std::vector<float> b1;   // cue_mlp1.bias [hidden]
 
   // --- static tables

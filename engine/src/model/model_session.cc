@@ -8,6 +8,7 @@
 #include "model/model_cues.h"
 #include "base/error.h"
 #include "seamgen/kernels/kernels.h"
+#include "model/folded_weights.h"
 #include "model/model.h"
 #include "model/rng.h"
 #include "model/sampler.h"
@@ -155,6 +156,72 @@ std::vector<float> transpose_f6(const float* B, int F) {
 
 }  // namespace
 
+std::unique_ptr<FoldedWeights> fold_weights(const Model& model) {
+  auto f = std::make_unique<FoldedWeights>();
+  const ModelConfig& c = model.config();
+  const ModelWeights& w = model.weights();
+  const size_t d = c.d;
+  f->vert_bt = transpose_f6(w.vert_fourier_B, c.fourier_v);
+  f->point_bt = transpose_f6(w.point_fourier_B, c.fourier_p);
+  if (fold_vx_attention(c)) {
+    const size_t dh = c.d_head, H = c.n_heads, L = w.vx.size();
+    std::vector<float> qt(d * dh), wo(d * dh);
+    for (size_t l = 0; l < L; ++l)
+      for (size_t h = 0; h < H; ++h) {
+        for (size_t i = 0; i < d; ++i)
+          for (size_t cc = 0; cc < dh; ++cc) {
+            qt[i * dh + cc] = weight_at(w.vx[l].q, h * dh + cc, i);
+            wo[i * dh + cc] = weight_at(w.vx[l].out, i, h * dh + cc);
+          }
+        f->vx_wqt_p.push_back(k::PackedMatrix::pack(qt.data(), d, dh));
+        f->vx_wo_p.push_back(k::PackedMatrix::pack(wo.data(), d, dh));
+      }
+  }
+  if (fold_point_attention(c)) {
+    const size_t dh = c.d_head, H = c.n_heads, M = c.n_latents, HM = H * M;
+    const AttnBlockW& W = w.pt_cross;
+    std::vector<float> ln(M * d), q(M * d);
+    layer_norm_rows(W.ln_q, c.ln_eps, w.latents, ln.data(), M, d);
+    linear(W.q, ln.data(), q.data(), M);
+    const double scale = 1.0 / std::sqrt(static_cast<double>(dh));
+    std::vector<float> pt_a(HM * d, 0.0f);
+    f->pt_ab.assign(HM, 0.0f);
+    std::vector<double> acc(d);
+    for (size_t h = 0; h < H; ++h)
+      for (size_t j = 0; j < M; ++j) {
+        std::fill(acc.begin(), acc.end(), 0.0);
+        double cb = 0.0;
+        for (size_t cc = 0; cc < dh; ++cc) {
+          const double qv = q[j * d + h * dh + cc];
+          const size_t r = h * dh + cc;  // key row r of kv [2d, d]
+          for (size_t i = 0; i < d; ++i) acc[i] += qv * weight_at(W.kv, r, i);
+          if (W.kv.b) cb += qv * W.kv.b[r];
+        }
+        float* row = pt_a.data() + (h * M + j) * d;
+        for (size_t i = 0; i < d; ++i) row[i] = static_cast<float>(scale * acc[i]);
+        f->pt_ab[h * M + j] = static_cast<float>(scale * cb);
+      }
+    f->pt_a_p = k::PackedMatrix::pack(pt_a.data(), HM, d);
+    for (size_t h = 0; h < H; ++h) {
+      const size_t r0 = d + h * dh;  // Wv_h: rows r0 .. r0 + d_head of kv [2d, d]
+      f->pt_wv_p.push_back(W.kv.w16 ? k::PackedMatrix::pack(as_bf16(W.kv.w16 + r0 * d), dh, d)
+                                    : k::PackedMatrix::pack(W.kv.w32 + r0 * d, dh, d));
+    }
+  }
+  if (c.cues) {
+    const int hidden = c.cue_hidden, dim = c.cue_dim;
+    f->cue_w2t.resize(static_cast<size_t>(hidden) * dim);
+    for (int o = 0; o < dim; ++o)
+      for (int i = 0; i < hidden; ++i)
+        f->cue_w2t[static_cast<size_t>(i) * dim + o] = weight_at(w.cue_mlp2, o, i);
+    f->cue_w1t.resize(static_cast<size_t>(kCueFeatures) * hidden);
+    for (int o = 0; o < hidden; ++o)
+      for (int i = 0; i < kCueFeatures; ++i)
+        f->cue_w1t[static_cast<size_t>(i) * hidden + o] = weight_at(w.cue_mlp1, o, i);
+  }
+  return f;
+}
+
 // Every buffer of a Session. Vectors grow in encode() to the largest part seen
 // and are never resized in a decode step.
 struct Session::Buffers {
@@ -168,7 +235,6 @@ struct Session::Buffers {
   // and Wout[:, h] as [d, d_head], packed (built with the Session); per part,
   // the folded score matrix [H*M, d] and bias [H*M], the folded output matrix
   // [d, H*M], and the scores of every vertex [N, H*M]
-  std::vector<k::PackedMatrix> vx_wqt_p, vx_wo_p;  // per (layer, head)
   // per part: A^T and U^T as f32 column panels (gemm_panels right-hand sides)
   std::vector<float> vx_kh, vx_a, vx_ab, vx_ut, vx_s, vx_at_p, vx_ut_p;
   // EncoderMath::kBF16: A^T [d, H*M] row-major, and A^T, U^T as bf16 pairs
@@ -180,14 +246,11 @@ struct Session::Buffers {
   // [H*M, Np] and the weighted point sums [H*M, d]
   // [Np, H*M] (scores transposed, as gemm_packed gives them); pt_a packed
   // and the value rows Wv_h [d_head, d] of kv packed per head
-  std::vector<float> pt_a, pt_ab, pt_memp, pt_s, pt_st, pt_pv;
+  std::vector<float> pt_memp, pt_s, pt_st, pt_pv;
   std::vector<k::bf16> pt_memq;  // memn as bf16 pairs (EncoderMath::kBF16)
-  k::PackedMatrix pt_a_p;
-  std::vector<k::PackedMatrix> pt_wv_p;
   // per decoder layer and head: cross-attention keys transposed [d_head, M]
   // and values [M, d_head] of the shape tokens
   std::vector<float> cross_kt, cross_v;
-  std::vector<float> vert_bt, point_bt;  // the Fourier matrices transposed, [6, F]
   std::vector<float> scores;
   std::vector<uint32_t> offsets, indices;
   std::vector<float> logits;      // N + 2
@@ -201,7 +264,7 @@ struct Session::Buffers {
 
 Session::Session(const Model& model, int t_max)
     : model_(model), cfg_(model.config()), t_cap_(t_max > 0 ? t_max : model.config().t_max),
-      b_(std::make_unique<Buffers>()) {
+      fw_(&model.folded()), b_(std::make_unique<Buffers>()) {
   const ModelConfig& c = cfg_;
   const size_t d = c.d;
   b_->x.resize(d);
@@ -218,24 +281,10 @@ Session::Session(const Model& model, int t_max)
   b_->rope_sin.resize(static_cast<size_t>(t_cap_) * (c.d_head / 2));
   k::rope_table(t_cap_, c.d_head, b_->rope_cos.data(), b_->rope_sin.data(), c.rope_base);
   if (c.cues || c.vert_cues) cues_ = std::make_unique<Cues>(model);
-  b_->vert_bt = transpose_f6(model.weights().vert_fourier_B, c.fourier_v);
-  b_->point_bt = transpose_f6(model.weights().point_fourier_B, c.fourier_p);
   b_->cross_kt.resize(static_cast<size_t>(c.n_dec_layers) * c.n_latents * d);
   b_->cross_v.resize(static_cast<size_t>(c.n_dec_layers) * c.n_latents * d);
   if (fold_vx_attention(c)) {
-    const ModelWeights& w = model.weights();
-    const size_t dh = c.d_head, H = c.n_heads, L = w.vx.size();
-    std::vector<float> qt(d * dh), wo(d * dh);
-    for (size_t l = 0; l < L; ++l)
-      for (size_t h = 0; h < H; ++h) {
-        for (size_t i = 0; i < d; ++i)
-          for (size_t cc = 0; cc < dh; ++cc) {
-            qt[i * dh + cc] = weight_at(w.vx[l].q, h * dh + cc, i);
-            wo[i * dh + cc] = weight_at(w.vx[l].out, i, h * dh + cc);
-          }
-        b_->vx_wqt_p.push_back(k::PackedMatrix::pack(qt.data(), d, dh));
-        b_->vx_wo_p.push_back(k::PackedMatrix::pack(wo.data(), d, dh));
-      }
+    const size_t dh = c.d_head, H = c.n_heads;
     const size_t HM = H * c.n_latents;
     b_->vx_kh.resize(c.n_latents * dh);
     b_->vx_a.resize(HM * d);
@@ -248,38 +297,6 @@ Session::Session(const Model& model, int t_max)
     } else {
       b_->vx_at_p.resize(panels_floats(HM, d));
       b_->vx_ut_p.resize(panels_floats(d, HM));
-    }
-  }
-  if (fold_point_attention(c)) {
-    const ModelWeights& w = model.weights();
-    const size_t dh = c.d_head, H = c.n_heads, M = c.n_latents, HM = H * M;
-    const AttnBlockW& W = w.pt_cross;
-    std::vector<float> ln(M * d), q(M * d);
-    layer_norm_rows(W.ln_q, c.ln_eps, w.latents, ln.data(), M, d);
-    linear(W.q, ln.data(), q.data(), M);
-    const double scale = 1.0 / std::sqrt(static_cast<double>(dh));
-    b_->pt_a.assign(HM * d, 0.0f);
-    b_->pt_ab.assign(HM, 0.0f);
-    std::vector<double> acc(d);
-    for (size_t h = 0; h < H; ++h)
-      for (size_t j = 0; j < M; ++j) {
-        std::fill(acc.begin(), acc.end(), 0.0);
-        double cb = 0.0;
-        for (size_t cc = 0; cc < dh; ++cc) {
-          const double qv = q[j * d + h * dh + cc];
-          const size_t r = h * dh + cc;  // key row r of kv [2d, d]
-          for (size_t i = 0; i < d; ++i) acc[i] += qv * weight_at(W.kv, r, i);
-          if (W.kv.b) cb += qv * W.kv.b[r];
-        }
-        float* row = b_->pt_a.data() + (h * M + j) * d;
-        for (size_t i = 0; i < d; ++i) row[i] = static_cast<float>(scale * acc[i]);
-        b_->pt_ab[h * M + j] = static_cast<float>(scale * cb);
-      }
-    b_->pt_a_p = k::PackedMatrix::pack(b_->pt_a.data(), HM, d);
-    for (size_t h = 0; h < H; ++h) {
-      const size_t r0 = d + h * dh;  // Wv_h: rows r0 .. r0 + d_head of kv [2d, d]
-      b_->pt_wv_p.push_back(W.kv.w16 ? k::PackedMatrix::pack(as_bf16(W.kv.w16 + r0 * d), dh, d)
-                                     : k::PackedMatrix::pack(W.kv.w32 + r0 * d, dh, d));
     }
   }
   b_->scores.resize(std::max<size_t>({static_cast<size_t>(t_cap_), static_cast<size_t>(c.n_latents),
@@ -363,7 +380,7 @@ void Session::encode(const PartInput& in) {
     std::memcpy(vx + v * 6 + 3, in.normals + v * 3, 3 * sizeof(float));
   }
   float* feat = grow(B.feat, std::max<size_t>(N * fvw, Np * fpw));
-  fourier6(B.vert_bt.data(), c.fourier_v, vx, feat, N, fvw);
+  fourier6(fw_->vert_bt.data(), c.fourier_v, vx, feat, N, fvw);
   if (c.vert_cues)
     for (int v = 0; v < N; ++v) cues_->vertex_features(v, feat + v * fvw + 2 * c.fourier_v + 6);
   trace("vert_fourier", feat, N, fvw);
@@ -403,7 +420,7 @@ void Session::encode(const PartInput& in) {
   trace("h_fused", h, N, d);
 
   // --- shape stream: points -> Fourier -> Linear -> Perceiver (encode_shape)
-  fourier6(B.point_bt.data(), c.fourier_p, in.points, feat, Np);
+  fourier6(fw_->point_bt.data(), c.fourier_p, in.points, feat, Np);
   float* X = grow(B.X, Np * d);
   enc_linear(w.point_in, feat, X, Np);
   trace("point_tokens", X, Np, d);
@@ -454,12 +471,12 @@ void Session::encode(const PartInput& in) {
     // S^T = memn pt_a^T [Np, H*M] (each score the same p-ascending sum as
     // S = pt_a memn^T), then S row by row with the bias, softmax per row
     float* St = grow(B.pt_st, Np * HM);
-    if (bf16) k::gemm_packed_bf16(memn, B.pt_a_p, nullptr, St, Np);
-    else k::gemm_packed(memn, B.pt_a_p, nullptr, St, Np);
+    if (bf16) k::gemm_packed_bf16(memn, fw_->pt_a_p, nullptr, St, Np);
+    else k::gemm_packed(memn, fw_->pt_a_p, nullptr, St, Np);
     float* S = grow(B.pt_s, HM * Np);
     for (size_t r = 0; r < HM; ++r) {
       float* row = S + r * Np;
-      const float cb = B.pt_ab[r];
+      const float cb = fw_->pt_ab[r];
       for (size_t i = 0; i < Np; ++i) row[i] = St[i * HM + r] + cb;
       k::softmax(row, Np);
     }
@@ -471,8 +488,8 @@ void Session::encode(const PartInput& in) {
     for (size_t hd = 0; hd < H; ++hd) {
       const size_t r0 = d + hd * dh;
       const float* bv = W.kv.b ? W.kv.b + r0 : nullptr;
-      if (bf16) k::gemm_packed_bf16(pv + hd * M * d, B.pt_wv_p[hd], bv, oh, M);
-      else k::gemm_packed(pv + hd * M * d, B.pt_wv_p[hd], bv, oh, M);
+      if (bf16) k::gemm_packed_bf16(pv + hd * M * d, fw_->pt_wv_p[hd], bv, oh, M);
+      else k::gemm_packed(pv + hd * M * d, fw_->pt_wv_p[hd], bv, oh, M);
       for (size_t j = 0; j < M; ++j) std::memcpy(B.ratt.data() + j * d + hd * dh, oh + j * dh, dh * sizeof(float));
     }
     enc_linear(W.out, B.ratt.data(), B.rtmp.data(), M);
@@ -514,8 +531,8 @@ void Session::encode(const PartInput& in) {
     for (size_t hd = 0; hd < H; ++hd) {
       // A rows (h, j) = s K_h[j] Wq_h; ab = s K_h bq_h
       for (size_t j = 0; j < M; ++j) std::memcpy(kh + j * dh, kv + j * 2 * d + hd * dh, dh * sizeof(float));
-      if (bf16) k::gemm_packed_bf16(kh, B.vx_wqt_p[l * H + hd], nullptr, A + hd * M * d, M);
-      else k::gemm_packed(kh, B.vx_wqt_p[l * H + hd], nullptr, A + hd * M * d, M);
+      if (bf16) k::gemm_packed_bf16(kh, fw_->vx_wqt_p[l * H + hd], nullptr, A + hd * M * d, M);
+      else k::gemm_packed(kh, fw_->vx_wqt_p[l * H + hd], nullptr, A + hd * M * d, M);
       for (size_t j = 0; j < M; ++j) {
         float* row = A + (hd * M + j) * d;
         for (size_t i = 0; i < d; ++i) row[i] *= scale;
@@ -526,10 +543,10 @@ void Session::encode(const PartInput& in) {
       for (size_t j = 0; j < M; ++j)
         std::memcpy(kh + j * dh, kv + j * 2 * d + d + hd * dh, dh * sizeof(float));
       if (bf16) {  // U^T rows (h, j) for pack_pairs_t
-        k::gemm_packed_bf16(kh, B.vx_wo_p[l * H + hd], nullptr, ut + hd * M * d, M);
+        k::gemm_packed_bf16(kh, fw_->vx_wo_p[l * H + hd], nullptr, ut + hd * M * d, M);
         continue;
       }
-      k::gemm_packed(kh, B.vx_wo_p[l * H + hd], nullptr, ut, M);
+      k::gemm_packed(kh, fw_->vx_wo_p[l * H + hd], nullptr, ut, M);
       for (size_t j = 0; j < M; ++j) {
         const size_t row = hd * M + j;
         for (size_t c0 = 0; c0 < d; c0 += kKeyPanel)

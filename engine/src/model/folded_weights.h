@@ -1,0 +1,35 @@
+// seamgen — constants derived from a Model's weights (folded attention,
+// transposed Fourier and cue matrices): built once per Model, on the first
+// Session, and read by every Session on every thread (Model::folded()).
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "seamgen/kernels/kernels.h"
+
+namespace seamgen {
+
+class Model;
+
+struct FoldedWeights {
+  // The Fourier matrices transposed, [6, F] (sincos_features' layout).
+  std::vector<float> vert_bt, point_bt;
+  // Folded shape -> vertex attention (model_session.cc, fold_vx_attention):
+  // per vx layer and head, Wq_h^T and Wout[:, h] as [d, d_head], packed.
+  std::vector<kernels::PackedMatrix> vx_wqt_p, vx_wo_p;
+  // Folded point cross-attention (fold_point_attention): the score matrix
+  // [H*M, d] packed and its bias [H*M], and the value rows Wv_h [d_head, d]
+  // of kv packed per head.
+  std::vector<float> pt_ab;
+  kernels::PackedMatrix pt_a_p;
+  std::vector<kernels::PackedMatrix> pt_wv_p;
+  // Cue models: cue_mlp2.weight transposed [hidden, cue_dim] and
+  // cue_mlp1.weight transposed [16, hidden], f32.
+  std::vector<float> cue_w2t, cue_w1t;
+};
+
+// Builds them (model_session.cc).
+std::unique_ptr<FoldedWeights> fold_weights(const Model& model);
+
+}  // namespace seamgen
