@@ -377,6 +377,17 @@ class Session {
  private:
   struct Buffers;
   struct Cues;  // model_cues.cc: static cue tables + per-step cue state
+  // encode()'s stages, named as in trainer/model.py, and their blocks.
+  void encode_vertices(const PartInput& part);
+  void encode_shape(const PartInput& part);
+  void fuse_shape_into_vertices();
+  void pointer_keys();
+  void prepare_decoder();
+  void cross_block(const AttnBlockW& W, float* x, size_t m, const float* mem, size_t n_mem);
+  void ffn_block(const AttnBlockW& W, float* x, size_t m);
+  void folded_point_block(float* x);
+  void folded_cross_block(size_t l, float* x, size_t m);
+  void enc_linear(const Linear& L, const float* X, float* Y, size_t m) const;
   void trace(std::string_view name, const float* data, size_t rows, size_t cols) const {
     if (trace_) trace_(name, data, rows, cols);
   }

@@ -318,7 +318,6 @@ std::span<const float> Session::shape_tokens() const {
 
 void Session::encode(const PartInput& in) {
   const ModelConfig& c = cfg_;
-  const ModelWeights& w = model_.weights();
   Buffers& B = *b_;
   const int N = in.n_vertices;
   if (N <= 0) throw Error(ErrorCode::kInvalidArgument, "encode: a part needs at least one vertex");
@@ -346,15 +345,8 @@ void Session::encode(const PartInput& in) {
         throw Error(ErrorCode::kInvalidArgument, "encode: face vertex index out of range");
   }
   n_ = N;
-  const bool bf16 = model_.encoder_math() == EncoderMath::kBF16;
-  auto enc_linear = [bf16](const Linear& L, const float* X, float* Y, size_t m) { linear(L, X, Y, m, bf16); };
   const size_t d = c.d, Np = c.n_points, M = c.n_latents, Nz = N;
   const size_t rows = std::max({Nz, Np, M});
-  size_t wmax = c.d_p;
-  for (int wl : c.sage_widths) wmax = std::max<size_t>(wmax, wl);
-  const size_t w_last = c.sage_widths.empty() ? c.d_p : c.sage_widths.back();
-  // vertex features: Fourier (2 F_v + 6), then the crease features (vertex.cues)
-  const size_t fvw = 2 * c.fourier_v + 6 + (c.vert_cues ? kVertexCueFeatures : 0), fpw = 2 * c.fourier_p + 6;
   grow(B.rn, rows * d);
   grow(B.rq, rows * d);
   grow(B.ratt, rows * d);
@@ -373,7 +365,56 @@ void Session::encode(const PartInput& in) {
   B.logits.resize(N + 2);
   if (c.cues) B.cue_bonus.resize(N + 2);
 
-  // --- vertex stream: Fourier -> MLP -> GraphSAGE -> fuse (encode_vertices)
+  encode_vertices(in);
+  encode_shape(in);
+  fuse_shape_into_vertices();
+  pointer_keys();
+  prepare_decoder();
+  mask_reset();
+}
+
+void Session::enc_linear(const Linear& L, const float* X, float* Y, size_t m) const {
+  linear(L, X, Y, m, model_.encoder_math() == EncoderMath::kBF16);
+}
+
+// x <- x + CrossAttn(LN_q(x), LN_kv(mem)); x <- x + FFN(LN(x))   (CrossBlock)
+void Session::cross_block(const AttnBlockW& W, float* x, size_t m, const float* mem, size_t n_mem) {
+  const ModelConfig& c = cfg_;
+  Buffers& B = *b_;
+  const size_t d = c.d;
+  layer_norm_rows(W.ln_kv, c.ln_eps, mem, B.memn.data(), n_mem, d);
+  enc_linear(W.kv, B.memn.data(), B.memkv.data(), n_mem);
+  layer_norm_rows(W.ln_q, c.ln_eps, x, B.rn.data(), m, d);
+  enc_linear(W.q, B.rn.data(), B.rq.data(), m);
+  attention_rows(B.rq.data(), d, m, B.memkv.data(), B.memkv.data() + d, 2 * d, n_mem, c.n_heads, c.d_head,
+                 B.ratt.data(), d, B.ws);
+  enc_linear(W.out, B.ratt.data(), B.rtmp.data(), m);
+  k::add(x, B.rtmp.data(), x, m * d);
+}
+
+void Session::ffn_block(const AttnBlockW& W, float* x, size_t m) {
+  const ModelConfig& c = cfg_;
+  Buffers& B = *b_;
+  const size_t d = c.d;
+  layer_norm_rows(W.ln_ffn, c.ln_eps, x, B.rn.data(), m, d);
+  enc_linear(W.fc1, B.rn.data(), B.rhid.data(), m);
+  k::gelu(B.rhid.data(), B.rhid.data(), m * c.ffn_mult * d);
+  enc_linear(W.fc2, B.rhid.data(), B.rtmp.data(), m);
+  k::add(x, B.rtmp.data(), x, m * d);
+}
+
+// SeamModel.encode_vertices: Fourier -> MLP -> GraphSAGE -> fuse, into h [N, d].
+void Session::encode_vertices(const PartInput& in) {
+  const ModelConfig& c = cfg_;
+  const ModelWeights& w = model_.weights();
+  Buffers& B = *b_;
+  const int N = n_;
+  const size_t d = c.d, Np = c.n_points;
+  size_t wmax = c.d_p;
+  for (int wl : c.sage_widths) wmax = std::max<size_t>(wmax, wl);
+  const size_t w_last = c.sage_widths.empty() ? c.d_p : c.sage_widths.back();
+  // vertex features: Fourier (2 F_v + 6), then the crease features (vertex.cues)
+  const size_t fvw = 2 * c.fourier_v + 6 + (c.vert_cues ? kVertexCueFeatures : 0), fpw = 2 * c.fourier_p + 6;
   float* vx = grow(B.vx, N * 6);
   for (int v = 0; v < N; ++v) {
     std::memcpy(vx + v * 6, in.positions + v * 3, 3 * sizeof(float));
@@ -419,7 +460,16 @@ void Session::encode(const PartInput& in) {
   enc_linear(w.fuse, cat, h, N);
   trace("h_fused", h, N, d);
 
-  // --- shape stream: points -> Fourier -> Linear -> Perceiver (encode_shape)
+}
+
+// SeamModel.encode_shape: points -> Fourier -> Linear -> Perceiver, into the
+// shape tokens Z [M, d].
+void Session::encode_shape(const PartInput& in) {
+  const ModelConfig& c = cfg_;
+  const ModelWeights& w = model_.weights();
+  Buffers& B = *b_;
+  const size_t d = c.d, Np = c.n_points, M = c.n_latents;
+  float* feat = B.feat.data();  // sized by encode_vertices for the points too
   fourier6(fw_->point_bt.data(), c.fourier_p, in.points, feat, Np);
   float* X = grow(B.X, Np * d);
   enc_linear(w.point_in, feat, X, Np);
@@ -427,74 +477,6 @@ void Session::encode(const PartInput& in) {
   float* lat = grow(B.lat, M * d);
   std::memcpy(lat, w.latents, M * d * sizeof(float));
 
-  // x <- x + CrossAttn(LN_q(x), LN_kv(mem)); x <- x + FFN(LN(x))   (CrossBlock)
-  auto cross_block = [&](const AttnBlockW& W, float* x, size_t m, const float* mem, size_t n_mem) {
-    layer_norm_rows(W.ln_kv, c.ln_eps, mem, B.memn.data(), n_mem, d);
-    enc_linear(W.kv, B.memn.data(), B.memkv.data(), n_mem);
-    layer_norm_rows(W.ln_q, c.ln_eps, x, B.rn.data(), m, d);
-    enc_linear(W.q, B.rn.data(), B.rq.data(), m);
-    attention_rows(B.rq.data(), d, m, B.memkv.data(), B.memkv.data() + d, 2 * d, n_mem, c.n_heads, c.d_head,
-                   B.ratt.data(), d, B.ws);
-    enc_linear(W.out, B.ratt.data(), B.rtmp.data(), m);
-    k::add(x, B.rtmp.data(), x, m * d);
-  };
-  auto ffn_block = [&](const AttnBlockW& W, float* x, size_t m) {
-    layer_norm_rows(W.ln_ffn, c.ln_eps, x, B.rn.data(), m, d);
-    enc_linear(W.fc1, B.rn.data(), B.rhid.data(), m);
-    k::gelu(B.rhid.data(), B.rhid.data(), m * c.ffn_mult * d);
-    enc_linear(W.fc2, B.rhid.data(), B.rtmp.data(), m);
-    k::add(x, B.rtmp.data(), x, m * d);
-  };
-  // The folded point cross block (fold_point_attention) on the latents.
-  auto folded_point_block = [&](float* x) {
-    const AttnBlockW& W = w.pt_cross;
-    const size_t H = c.n_heads, dh = c.d_head, HM = H * M;
-    float* memn = B.memn.data();
-    layer_norm_rows(W.ln_kv, c.ln_eps, X, memn, Np, d);
-    // memn as the right-hand side of pv = softmax(S) memn: its column panels
-    // (the PackedMatrix f32 layout of memn^T), one row piece at a time, or
-    // their bf16 pairs (EncoderMath::kBF16)
-    const size_t panels = (d + kKeyPanel - 1) / kKeyPanel;
-    float* memp = nullptr;
-    k::bf16* memq = nullptr;
-    if (bf16) {
-      memq = grow(B.pt_memq, k::pairs_elems(d, Np));
-      k::pack_pairs_t(memn, Np, d, memq);
-    } else {
-      memp = grow(B.pt_memp, panels * Np * kKeyPanel);
-      for (size_t j = 0; j < panels; ++j) {
-        const size_t c0 = j * kKeyPanel, w = std::min(kKeyPanel, d - c0);
-        for (size_t i = 0; i < Np; ++i)
-          std::memcpy(memp + (j * Np + i) * kKeyPanel, memn + i * d + c0, w * sizeof(float));
-      }
-    }
-    // S^T = memn pt_a^T [Np, H*M] (each score the same p-ascending sum as
-    // S = pt_a memn^T), then S row by row with the bias, softmax per row
-    float* St = grow(B.pt_st, Np * HM);
-    if (bf16) k::gemm_packed_bf16(memn, fw_->pt_a_p, nullptr, St, Np);
-    else k::gemm_packed(memn, fw_->pt_a_p, nullptr, St, Np);
-    float* S = grow(B.pt_s, HM * Np);
-    for (size_t r = 0; r < HM; ++r) {
-      float* row = S + r * Np;
-      const float cb = fw_->pt_ab[r];
-      for (size_t i = 0; i < Np; ++i) row[i] = St[i * HM + r] + cb;
-      k::softmax(row, Np);
-    }
-    float* pv = grow(B.pt_pv, HM * d);
-    if (bf16) k::gemm_pairs(S, memq, d, Np, nullptr, pv, HM);
-    else k::gemm_panels(S, memp, d, Np, nullptr, pv, HM);
-    // out_h = Pv_h Wv_h^T + bv_h: Wv_h is rows d + h d_head .. of kv [2d, d]
-    float* oh = B.rq.data();
-    for (size_t hd = 0; hd < H; ++hd) {
-      const size_t r0 = d + hd * dh;
-      const float* bv = W.kv.b ? W.kv.b + r0 : nullptr;
-      if (bf16) k::gemm_packed_bf16(pv + hd * M * d, fw_->pt_wv_p[hd], bv, oh, M);
-      else k::gemm_packed(pv + hd * M * d, fw_->pt_wv_p[hd], bv, oh, M);
-      for (size_t j = 0; j < M; ++j) std::memcpy(B.ratt.data() + j * d + hd * dh, oh + j * dh, dh * sizeof(float));
-    }
-    enc_linear(W.out, B.ratt.data(), B.rtmp.data(), M);
-    k::add(x, B.rtmp.data(), x, M * d);
-  };
   if (fold_point_attention(c)) folded_point_block(lat);
   else cross_block(w.pt_cross, lat, M, X, Np);
   ffn_block(w.pt_cross, lat, M);
@@ -511,69 +493,77 @@ void Session::encode(const PartInput& in) {
   layer_norm_rows(w.pt_ln_out, c.ln_eps, lat, Z, M, d);
   trace("Z", Z, M, d);
 
-  // --- fusion: shape -> vertex cross blocks, then LN (SeamModel.encode)
-  const bool fold = fold_vx_attention(c);
+}
+
+// The folded point cross block (fold_point_attention) on the latents x [M, d].
+void Session::folded_point_block(float* x) {
+  const ModelConfig& c = cfg_;
+  const ModelWeights& w = model_.weights();
+  Buffers& B = *b_;
+  const size_t d = c.d, Np = c.n_points, M = c.n_latents;
+  const bool bf16 = model_.encoder_math() == EncoderMath::kBF16;
+  const float* X = B.X.data();
+  const AttnBlockW& W = w.pt_cross;
   const size_t H = c.n_heads, dh = c.d_head, HM = H * M;
-  float* S = fold ? grow(B.vx_s, Nz * HM) : nullptr;
-  // The folded cross block (fold_vx_attention) of vx layer l on h [N, d].
-  auto folded_cross_block = [&](size_t l, float* x, size_t m) {
-    const AttnBlockW& W = w.vx[l];
-    const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(dh)));
-    layer_norm_rows(W.ln_kv, c.ln_eps, Z, B.memn.data(), M, d);
-    enc_linear(W.kv, B.memn.data(), B.memkv.data(), M);  // [M, 2d]: K | V
-    const float* kv = B.memkv.data();
-    float* kh = B.vx_kh.data();
-    float* A = B.vx_a.data();
-    float* ab = B.vx_ab.data();
-    float* ut = B.vx_ut.data();
-    float* at_p = B.vx_at_p.data();  // A [H*M, d] as panels of A^T
-    float* ut_p = B.vx_ut_p.data();  // U [d, H*M] as panels of U^T
-    for (size_t hd = 0; hd < H; ++hd) {
-      // A rows (h, j) = s K_h[j] Wq_h; ab = s K_h bq_h
-      for (size_t j = 0; j < M; ++j) std::memcpy(kh + j * dh, kv + j * 2 * d + hd * dh, dh * sizeof(float));
-      if (bf16) k::gemm_packed_bf16(kh, fw_->vx_wqt_p[l * H + hd], nullptr, A + hd * M * d, M);
-      else k::gemm_packed(kh, fw_->vx_wqt_p[l * H + hd], nullptr, A + hd * M * d, M);
-      for (size_t j = 0; j < M; ++j) {
-        float* row = A + (hd * M + j) * d;
-        for (size_t i = 0; i < d; ++i) row[i] *= scale;
-        ab[hd * M + j] = W.q.b ? scale * k::dot(kh + j * dh, W.q.b + hd * dh, dh) : 0.0f;
-      }
-      // U[:, (h, j)] = Wout_h V_h[j], as U_h^T [M, d] = V_h Wout_h^T: rows
-      // (h, j) of U^T, copied into its column panels
-      for (size_t j = 0; j < M; ++j)
-        std::memcpy(kh + j * dh, kv + j * 2 * d + d + hd * dh, dh * sizeof(float));
-      if (bf16) {  // U^T rows (h, j) for pack_pairs_t
-        k::gemm_packed_bf16(kh, fw_->vx_wo_p[l * H + hd], nullptr, ut + hd * M * d, M);
-        continue;
-      }
-      k::gemm_packed(kh, fw_->vx_wo_p[l * H + hd], nullptr, ut, M);
-      for (size_t j = 0; j < M; ++j) {
-        const size_t row = hd * M + j;
-        for (size_t c0 = 0; c0 < d; c0 += kKeyPanel)
-          std::memcpy(ut_p + (c0 / kKeyPanel * HM + row) * kKeyPanel, ut + j * d + c0,
-                      std::min(kKeyPanel, d - c0) * sizeof(float));
-      }
+  float* memn = B.memn.data();
+  layer_norm_rows(W.ln_kv, c.ln_eps, X, memn, Np, d);
+  // memn as the right-hand side of pv = softmax(S) memn: its column panels
+  // (the PackedMatrix f32 layout of memn^T), one row piece at a time, or
+  // their bf16 pairs (EncoderMath::kBF16)
+  const size_t panels = (d + kKeyPanel - 1) / kKeyPanel;
+  float* memp = nullptr;
+  k::bf16* memq = nullptr;
+  if (bf16) {
+    memq = grow(B.pt_memq, k::pairs_elems(d, Np));
+    k::pack_pairs_t(memn, Np, d, memq);
+  } else {
+    memp = grow(B.pt_memp, panels * Np * kKeyPanel);
+    for (size_t j = 0; j < panels; ++j) {
+      const size_t c0 = j * kKeyPanel, w = std::min(kKeyPanel, d - c0);
+      for (size_t i = 0; i < Np; ++i)
+        std::memcpy(memp + (j * Np + i) * kKeyPanel, memn + i * d + c0, w * sizeof(float));
     }
-    layer_norm_rows(W.ln_q, c.ln_eps, x, B.rn.data(), m, d);
-    if (bf16) {
-      // A^T [d, H*M] and U^T [H*M, d] as bf16 pairs
-      float* at = B.vx_at.data();
-      for (size_t r = 0; r < HM; ++r)
-        for (size_t i = 0; i < d; ++i) at[i * HM + r] = A[r * d + i];
-      k::pack_pairs_t(at, d, HM, B.vx_at_q.data());
-      k::pack_pairs_t(ut, HM, d, B.vx_ut_q.data());
-      k::gemm_pairs(B.rn.data(), B.vx_at_q.data(), HM, d, ab, S, m);
-      for (size_t i = 0; i < m * H; ++i) k::softmax(S + i * M, M);
-      k::gemm_pairs(S, B.vx_ut_q.data(), d, HM, W.out.b, B.rtmp.data(), m);
-    } else {
-      for (size_t r = 0; r < HM; ++r)
-        for (size_t i = 0; i < d; ++i) at_p[(r / kKeyPanel * d + i) * kKeyPanel + r % kKeyPanel] = A[r * d + i];
-      k::gemm_panels(B.rn.data(), at_p, HM, d, ab, S, m);
-      for (size_t i = 0; i < m * H; ++i) k::softmax(S + i * M, M);
-      k::gemm_panels(S, ut_p, d, HM, W.out.b, B.rtmp.data(), m);
-    }
-    k::add(x, B.rtmp.data(), x, m * d);
-  };
+  }
+  // S^T = memn pt_a^T [Np, H*M] (each score the same p-ascending sum as
+  // S = pt_a memn^T), then S row by row with the bias, softmax per row
+  float* St = grow(B.pt_st, Np * HM);
+  if (bf16) k::gemm_packed_bf16(memn, fw_->pt_a_p, nullptr, St, Np);
+  else k::gemm_packed(memn, fw_->pt_a_p, nullptr, St, Np);
+  float* S = grow(B.pt_s, HM * Np);
+  for (size_t r = 0; r < HM; ++r) {
+    float* row = S + r * Np;
+    const float cb = fw_->pt_ab[r];
+    for (size_t i = 0; i < Np; ++i) row[i] = St[i * HM + r] + cb;
+    k::softmax(row, Np);
+  }
+  float* pv = grow(B.pt_pv, HM * d);
+  if (bf16) k::gemm_pairs(S, memq, d, Np, nullptr, pv, HM);
+  else k::gemm_panels(S, memp, d, Np, nullptr, pv, HM);
+  // out_h = Pv_h Wv_h^T + bv_h: Wv_h is rows d + h d_head .. of kv [2d, d]
+  float* oh = B.rq.data();
+  for (size_t hd = 0; hd < H; ++hd) {
+    const size_t r0 = d + hd * dh;
+    const float* bv = W.kv.b ? W.kv.b + r0 : nullptr;
+    if (bf16) k::gemm_packed_bf16(pv + hd * M * d, fw_->pt_wv_p[hd], bv, oh, M);
+    else k::gemm_packed(pv + hd * M * d, fw_->pt_wv_p[hd], bv, oh, M);
+    for (size_t j = 0; j < M; ++j) std::memcpy(B.ratt.data() + j * d + hd * dh, oh + j * dh, dh * sizeof(float));
+  }
+  enc_linear(W.out, B.ratt.data(), B.rtmp.data(), M);
+  k::add(x, B.rtmp.data(), x, M * d);
+}
+
+// SeamModel.encode, after the two streams: the shape -> vertex cross blocks
+// on h, then LN, into the candidates cand [N + 2, d] ([EOC], [EOS], vertices).
+void Session::fuse_shape_into_vertices() {
+  const ModelConfig& c = cfg_;
+  const ModelWeights& w = model_.weights();
+  Buffers& B = *b_;
+  const size_t d = c.d, M = c.n_latents;
+  const int N = n_;
+  float* h = B.h.data();
+  const float* Z = B.Z.data();
+  const bool fold = fold_vx_attention(c);
+  if (fold) grow(B.vx_s, static_cast<size_t>(N) * c.n_heads * M);  // every vertex's scores (folded_cross_block)
   for (size_t l = 0; l < w.vx.size(); ++l) {
     if (fold) folded_cross_block(l, h, N);
     else cross_block(w.vx[l], h, N, Z, M);
@@ -584,11 +574,97 @@ void Session::encode(const PartInput& in) {
   std::memcpy(cand, w.special, 2 * d * sizeof(float));
   layer_norm_rows(w.vert_ln_out, c.ln_eps, h, cand + 2 * d, N, d);
   trace("cand", cand, N + 2, d);
+}
+
+// The folded cross block (fold_vx_attention) of vx layer l on x [m, d].
+void Session::folded_cross_block(size_t l, float* x, size_t m) {
+  const ModelConfig& c = cfg_;
+  const ModelWeights& w = model_.weights();
+  Buffers& B = *b_;
+  const size_t d = c.d, M = c.n_latents;
+  const bool bf16 = model_.encoder_math() == EncoderMath::kBF16;
+  const size_t H = c.n_heads, dh = c.d_head, HM = H * M;
+  const float* Z = B.Z.data();
+  float* S = B.vx_s.data();
+  const AttnBlockW& W = w.vx[l];
+  const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(dh)));
+  layer_norm_rows(W.ln_kv, c.ln_eps, Z, B.memn.data(), M, d);
+  enc_linear(W.kv, B.memn.data(), B.memkv.data(), M);  // [M, 2d]: K | V
+  const float* kv = B.memkv.data();
+  float* kh = B.vx_kh.data();
+  float* A = B.vx_a.data();
+  float* ab = B.vx_ab.data();
+  float* ut = B.vx_ut.data();
+  float* at_p = B.vx_at_p.data();  // A [H*M, d] as panels of A^T
+  float* ut_p = B.vx_ut_p.data();  // U [d, H*M] as panels of U^T
+  for (size_t hd = 0; hd < H; ++hd) {
+    // A rows (h, j) = s K_h[j] Wq_h; ab = s K_h bq_h
+    for (size_t j = 0; j < M; ++j) std::memcpy(kh + j * dh, kv + j * 2 * d + hd * dh, dh * sizeof(float));
+    if (bf16) k::gemm_packed_bf16(kh, fw_->vx_wqt_p[l * H + hd], nullptr, A + hd * M * d, M);
+    else k::gemm_packed(kh, fw_->vx_wqt_p[l * H + hd], nullptr, A + hd * M * d, M);
+    for (size_t j = 0; j < M; ++j) {
+      float* row = A + (hd * M + j) * d;
+      for (size_t i = 0; i < d; ++i) row[i] *= scale;
+      ab[hd * M + j] = W.q.b ? scale * k::dot(kh + j * dh, W.q.b + hd * dh, dh) : 0.0f;
+    }
+    // U[:, (h, j)] = Wout_h V_h[j], as U_h^T [M, d] = V_h Wout_h^T: rows
+    // (h, j) of U^T, copied into its column panels
+    for (size_t j = 0; j < M; ++j)
+      std::memcpy(kh + j * dh, kv + j * 2 * d + d + hd * dh, dh * sizeof(float));
+    if (bf16) {  // U^T rows (h, j) for pack_pairs_t
+      k::gemm_packed_bf16(kh, fw_->vx_wo_p[l * H + hd], nullptr, ut + hd * M * d, M);
+      continue;
+    }
+    k::gemm_packed(kh, fw_->vx_wo_p[l * H + hd], nullptr, ut, M);
+    for (size_t j = 0; j < M; ++j) {
+      const size_t row = hd * M + j;
+      for (size_t c0 = 0; c0 < d; c0 += kKeyPanel)
+        std::memcpy(ut_p + (c0 / kKeyPanel * HM + row) * kKeyPanel, ut + j * d + c0,
+                    std::min(kKeyPanel, d - c0) * sizeof(float));
+    }
+  }
+  layer_norm_rows(W.ln_q, c.ln_eps, x, B.rn.data(), m, d);
+  if (bf16) {
+    // A^T [d, H*M] and U^T [H*M, d] as bf16 pairs
+    float* at = B.vx_at.data();
+    for (size_t r = 0; r < HM; ++r)
+      for (size_t i = 0; i < d; ++i) at[i * HM + r] = A[r * d + i];
+    k::pack_pairs_t(at, d, HM, B.vx_at_q.data());
+    k::pack_pairs_t(ut, HM, d, B.vx_ut_q.data());
+    k::gemm_pairs(B.rn.data(), B.vx_at_q.data(), HM, d, ab, S, m);
+    for (size_t i = 0; i < m * H; ++i) k::softmax(S + i * M, M);
+    k::gemm_pairs(S, B.vx_ut_q.data(), d, HM, W.out.b, B.rtmp.data(), m);
+  } else {
+    for (size_t r = 0; r < HM; ++r)
+      for (size_t i = 0; i < d; ++i) at_p[(r / kKeyPanel * d + i) * kKeyPanel + r % kKeyPanel] = A[r * d + i];
+    k::gemm_panels(B.rn.data(), at_p, HM, d, ab, S, m);
+    for (size_t i = 0; i < m * H; ++i) k::softmax(S + i * M, M);
+    k::gemm_panels(S, ut_p, d, HM, W.out.b, B.rtmp.data(), m);
+  }
+  k::add(x, B.rtmp.data(), x, m * d);
+}
+
+// SeamModel.pointer_keys: keys [N + 2, d] = W_ptr cand.
+void Session::pointer_keys() {
+  const ModelConfig& c = cfg_;
+  const ModelWeights& w = model_.weights();
+  Buffers& B = *b_;
+  const int N = n_;
+  const size_t d = c.d;
+  const float* cand = B.cand.data();
   float* keys = grow(B.keys, (N + 2) * d);
   enc_linear(w.pointer, cand, keys, N + 2);
   trace("keys", keys, N + 2, d);
+}
 
-  // --- per decoder layer: cross-attention K/V of the shape tokens (prepare)
+// SeamModel.prepare: every decoder layer's cross-attention K/V of the shape
+// tokens, per head (keys transposed [d_head, M], values [M, d_head]).
+void Session::prepare_decoder() {
+  const ModelConfig& c = cfg_;
+  const ModelWeights& w = model_.weights();
+  Buffers& B = *b_;
+  const size_t d = c.d, M = c.n_latents, dh = c.d_head;
+  const float* Z = B.Z.data();
   float* Zn = grow(B.Zn, M * d);
   for (int l = 0; l < c.n_dec_layers; ++l) {
     layer_norm_rows(w.dec[l].ln_cross_z, c.ln_eps, Z, Zn, M, d);
@@ -604,7 +680,6 @@ void Session::encode(const PartInput& in) {
         }
     }
   }
-  mask_reset();
 }
 
 // ---------------------------------------------------------------------------
