@@ -86,6 +86,25 @@ TEST_CASE("a uniformly scaled and moved map is still ideal (R normalises)", "[me
   CHECK(r.valid());
 }
 
+TEST_CASE("utilisation: UV area against the unit square and against the UVs' box", "[metrics]") {
+  // The unit square mapped onto [0.25, 0.75]² (a quarter of the square), then
+  // onto [2, 4] x [0, 1] (outside the square: its box is filled).
+  const UvMetrics a = compute_metrics(build(grid(4, [](double x, double y) { return Vec2{0.25 + x / 2, 0.25 + y / 2}; })));
+  CHECK(a.uv_area == Approx(0.25));
+  CHECK(a.utilisation == Approx(0.25));
+  CHECK(a.utilisation_bbox == Approx(1.0));
+  const UvMetrics b = compute_metrics(build(grid(4, [](double x, double y) { return Vec2{2 + 2 * x, y}; })));
+  CHECK(b.uv_area == Approx(2.0));
+  CHECK(b.utilisation_bbox == Approx(1.0));
+  // A right triangle of UVs in the lower-left half of its box: half of it.
+  InputMesh in;
+  in.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  in.add_face({0, 1, 2}, {Vec2{0, 0}, Vec2{0.5, 0}, Vec2{0, 0.5}});
+  const UvMetrics c = compute_metrics(build(in));
+  CHECK(c.utilisation == Approx(0.125));
+  CHECK(c.utilisation_bbox == Approx(0.5));
+}
+
 TEST_CASE("a sheared map keeps areas but not angles", "[metrics]") {
   const Mesh m = build(grid(3, [](double x, double y) { return Vec2{x + 0.5 * y, y}; }));
   const UvMetrics r = compute_metrics(m);

@@ -71,6 +71,9 @@ json metrics_json(const UvMetrics& m, bool per_chart = false) {
       {"boundary_loops", m.boundary_loops},
       {"jaggedness", m.jaggedness},
       {"boundary_turning", m.boundary_turning},
+      {"uv_area", m.uv_area},
+      {"utilisation", m.utilisation},
+      {"utilisation_bbox", m.utilisation_bbox},
       {"validity",
        {{"valid", m.valid()},
         {"faces_without_uv", m.faces_without_uv},
@@ -140,6 +143,8 @@ std::string metrics_table(const UvMetrics& m) {
   row("boundary loops", cnt(m.boundary_loops), "");
   row("jaggedness", num(m.jaggedness), "mean turning per sample, 64 per loop (lower is smoother)");
   row("boundary turning", num(m.boundary_turning), "per loop, sum|turn| / 2pi (1 = convex)");
+  row("utilisation", num(m.utilisation), "UV area / area of the [0,1] square (higher is tighter)");
+  row("utilisation (UV box)", num(m.utilisation_bbox), "UV area / area of the UVs' bounding box");
   o << "  validity: " << validity_summary(m) << "\n";
   row("faces without UV", cnt(m.faces_without_uv), "");
   row("zero-area UV triangles", cnt(m.zero_area_uv), "");

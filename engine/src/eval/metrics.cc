@@ -166,6 +166,12 @@ UvMetrics compute_metrics(const Mesh& mesh, const MetricsOptions& opt) {
   }
   const double D = uvs.diagonal();
   const double zero_area = 1e-12 * D * D;
+  // Packing: the UV area of every mapped triangle (overlaps count twice)
+  // against the unit square and against the UVs' bounding box.
+  for (int t = 0; t < nt; ++t) r.uv_area += std::abs(auv[t]);
+  r.utilisation = r.uv_area;
+  const double box = (uvs.hi[0] - uvs.lo[0]) * (uvs.hi[1] - uvs.lo[1]);
+  r.utilisation_bbox = box > 0 && std::isfinite(box) ? r.uv_area / box : 0;
   auto degenerate = [&](int t) { return std::abs(auv[t]) <= zero_area; };
 
   // --- distortion ---------------------------------------------------------

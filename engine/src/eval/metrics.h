@@ -105,6 +105,14 @@ struct UvMetrics {
   double boundary_turning = 0;
   int seam_edges = 0;
   int boundary_loops = 0;
+  // Packing: uv_area = sum of |UV area| over the mapped triangles
+  // (overlapping ones count twice); utilisation = uv_area / area of [0,1]²
+  // (what `seamgen cut --report` calls utilisation, for UVs in the square);
+  // utilisation_bbox = uv_area / area of the UVs' bounding box (for layouts
+  // in any range, e.g. another tool's).
+  double uv_area = 0;
+  double utilisation = 0;
+  double utilisation_bbox = 0;
   // validity
   int faces_without_uv = 0;
   int zero_area_uv = 0;
