@@ -58,7 +58,7 @@ std::vector<sk::bf16> to_bf16(const std::vector<float>& v) {
 
 // A kernel invocation at a fixed shape: simd and ref variants share inputs.
 struct Case {
-  std::string name;  // e.g. "gemv_bf16/d:256"
+  std::string name;  // e.g. "gemv_packed_bf16_4dxd/d:256"
   std::function<void()> simd;
   std::function<void()> ref;
   double flops = 0;  // 2 per multiply-add (GEMV / GEMM), for the GFLOPS column
@@ -75,13 +75,9 @@ std::vector<Case> make_cases(bool core_only) {
     const std::string ds = "/d:" + std::to_string(d);
     auto a = std::make_shared<std::vector<float>>(random_floats(d, 1));
     auto b = std::make_shared<std::vector<float>>(random_floats(d, 2));
-    auto bb = std::make_shared<std::vector<sk::bf16>>(to_bf16(*b));
     cases.push_back({"dot_f32" + ds,
                      [=] { benchmark::DoNotOptimize(sink = sk::dot(a->data(), b->data(), d)); },
                      [=] { benchmark::DoNotOptimize(sink = sk::ref::dot(a->data(), b->data(), d)); }});
-    cases.push_back({"dot_bf16" + ds,
-                     [=] { benchmark::DoNotOptimize(sink = sk::dot(a->data(), bb->data(), d)); },
-                     [=] { benchmark::DoNotOptimize(sink = sk::ref::dot(a->data(), bb->data(), d)); }});
 
     // GEMV 4d x d (FFN up projection), with bias.
     const size_t rows = 4 * d;
@@ -91,11 +87,8 @@ std::vector<Case> make_cases(bool core_only) {
     auto y = std::make_shared<std::vector<float>>(rows);
     cases.push_back({"gemv_f32_4dxd" + ds,
                      [=] { sk::gemv(W->data(), a->data(), bias->data(), y->data(), rows, d); },
-                     [=] { sk::ref::gemv(W->data(), a->data(), bias->data(), y->data(), rows, d); }});
-    cases.push_back({"gemv_bf16_4dxd" + ds,
-                     [=] { sk::gemv(Wb->data(), a->data(), bias->data(), y->data(), rows, d); },
-                     [=] { sk::ref::gemv(Wb->data(), a->data(), bias->data(), y->data(), rows, d); }});
-    cases[cases.size() - 2].flops = cases.back().flops = 2.0 * rows * d;
+                     [=] { sk::ref::gemv(W->data(), a->data(), bias->data(), y->data(), rows, d); },
+                     2.0 * rows * d});
     // The same with the weights pre-packed (PackedMatrix, as the engine does).
     auto P = std::make_shared<sk::PackedMatrix>(sk::PackedMatrix::pack(W->data(), rows, d));
     auto Pb = std::make_shared<sk::PackedMatrix>(sk::PackedMatrix::pack(Wb->data(), rows, d));
@@ -145,10 +138,6 @@ std::vector<Case> make_cases(bool core_only) {
     if (core_only) continue;
 
     // GEMV d x 4d (FFN down).
-    cases.push_back({"gemv_bf16_dx4d" + ds,
-                     [=] { sk::gemv(Wb->data(), y->data(), nullptr, a->data(), d, rows); },
-                     [=] { sk::ref::gemv(Wb->data(), y->data(), nullptr, a->data(), d, rows); },
-                     2.0 * rows * d});
     cases.push_back({"gemv_f32_dx4d" + ds,
                      [=] { sk::gemv(W->data(), y->data(), nullptr, a->data(), d, rows); },
                      [=] { sk::ref::gemv(W->data(), y->data(), nullptr, a->data(), d, rows); },
@@ -168,11 +157,8 @@ std::vector<Case> make_cases(bool core_only) {
     auto Y = std::make_shared<std::vector<float>>(m * d);
     cases.push_back({"gemm_f32_256x" + std::to_string(d) + "x" + std::to_string(d) + ds,
                      [=] { sk::gemm(X->data(), W->data(), bias->data(), Y->data(), m, d, d); },
-                     [=] { sk::ref::gemm(X->data(), W->data(), bias->data(), Y->data(), m, d, d); }});
-    cases.push_back({"gemm_bf16_256x" + std::to_string(d) + "x" + std::to_string(d) + ds,
-                     [=] { sk::gemm(X->data(), Wb->data(), bias->data(), Y->data(), m, d, d); },
-                     [=] { sk::ref::gemm(X->data(), Wb->data(), bias->data(), Y->data(), m, d, d); }});
-    cases[cases.size() - 2].flops = cases.back().flops = 2.0 * m * d * d;
+                     [=] { sk::ref::gemm(X->data(), W->data(), bias->data(), Y->data(), m, d, d); },
+                     2.0 * m * d * d});
     // Pre-packed weights: the first d rows of W as a [d, d] matrix.
     auto Pq = std::make_shared<sk::PackedMatrix>(sk::PackedMatrix::pack(W->data(), d, d));
     auto Pqb = std::make_shared<sk::PackedMatrix>(sk::PackedMatrix::pack(Wb->data(), d, d));
@@ -224,7 +210,7 @@ std::vector<Case> make_cases(bool core_only) {
                        2.0 * mv * d * rows});
     }
 
-    // LayerNorm over d, SiLU / GELU over 4d, residual add and axpy over d.
+    // LayerNorm over d, SiLU / GELU over 4d, residual add over d.
     auto gamma = std::make_shared<std::vector<float>>(random_floats(d, 8, 0.5f, 1.5f));
     auto out = std::make_shared<std::vector<float>>(rows);
     cases.push_back({"layer_norm" + ds,
@@ -240,9 +226,6 @@ std::vector<Case> make_cases(bool core_only) {
     cases.push_back({"add" + ds,
                      [=] { sk::add(a->data(), b->data(), out->data(), d); },
                      [=] { sk::ref::add(a->data(), b->data(), out->data(), d); }});
-    cases.push_back({"axpy" + ds,
-                     [=] { sk::axpy(0.5f, a->data(), out->data(), d); },
-                     [=] { sk::ref::axpy(0.5f, a->data(), out->data(), d); }});
 
     // RoPE on q of d = 8 heads * d/8, position 399.
     const size_t n_heads = 8, d_head = d / n_heads, max_pos = 400;
@@ -277,16 +260,6 @@ std::vector<Case> make_cases(bool core_only) {
     cases.push_back({"softmax/n:400",
                      [=] { std::memcpy(work->data(), logits->data(), 400 * sizeof(float)); sk::softmax(work->data(), 400); },
                      [=] { std::memcpy(work->data(), logits->data(), 400 * sizeof(float)); sk::ref::softmax(work->data(), 400); }});
-  }
-  // Fourier features: 400 points, 32 frequencies -> 64 features each.
-  {
-    const size_t n_freq = 32, m = 400;
-    auto B = std::make_shared<std::vector<float>>(random_floats(n_freq * 3, 13, -8.0f, 8.0f));
-    auto P = std::make_shared<std::vector<float>>(random_floats(m * 3, 14));
-    auto F = std::make_shared<std::vector<float>>(m * 2 * n_freq);
-    cases.push_back({"fourier_400pts/n_freq:32",
-                     [=] { sk::fourier_features_batch(B->data(), n_freq, P->data(), F->data(), m); },
-                     [=] { sk::ref::fourier_features_batch(B->data(), n_freq, P->data(), F->data(), m); }});
   }
   // The encoder's Fourier features (sincos_features): the 256 surface points,
   // 6 inputs (position, normal), 16 frequencies, rows of 2 * 16 + 6.

@@ -49,12 +49,13 @@ void gather_dot_t(const float* q, const T* K, const uint32_t* ids, float* logits
 }  // namespace
 
 float dot(const float* a, const float* b, size_t n) { return dot_t(a, b, n); }
-float dot(const float* a, const bf16* b, size_t n) { return dot_t(a, b, n); }
 
 void gemv(const float* W, const float* x, const float* bias, float* y,
           size_t rows, size_t cols) {
   gemv_t(W, x, bias, y, rows, cols);
 }
+// ref only (no dispatched bf16 gemv): the reference of gemv_packed on bf16
+// weights.
 void gemv(const bf16* W, const float* x, const float* bias, float* y,
           size_t rows, size_t cols) {
   gemv_t(W, x, bias, y, rows, cols);
@@ -73,6 +74,8 @@ void gemm(const float* X, const float* W, const float* bias, float* Y, size_t m,
           size_t k, size_t n) {
   gemm_t(X, W, bias, Y, m, k, n);
 }
+// ref only (no dispatched bf16 gemm): the reference of gemm_packed on bf16
+// weights.
 void gemm(const float* X, const bf16* W, const float* bias, float* Y, size_t m,
           size_t k, size_t n) {
   gemm_t(X, W, bias, Y, m, k, n);
@@ -134,10 +137,6 @@ void add(const float* a, const float* b, float* out, size_t n) {
   for (size_t i = 0; i < n; ++i) out[i] = a[i] + b[i];
 }
 
-void axpy(float alpha, const float* x, float* y, size_t n) {
-  for (size_t i = 0; i < n; ++i) y[i] += alpha * x[i];
-}
-
 void rope_apply(float* x, size_t n_heads, size_t d_head, const float* cos_table,
                 const float* sin_table, size_t pos) {
   const size_t h = d_head / 2;
@@ -151,20 +150,6 @@ void rope_apply(float* x, size_t n_heads, size_t d_head, const float* cos_table,
       v[i + h] = b * c[i] + a * s[i];
     }
   }
-}
-
-void fourier_features(const float* B, size_t n_freq, const float* x, float* out) {
-  constexpr double kTwoPi = 6.283185307179586476925;
-  for (size_t f = 0; f < n_freq; ++f) {
-    const float t = B[3 * f] * x[0] + B[3 * f + 1] * x[1] + B[3 * f + 2] * x[2];
-    out[f] = static_cast<float>(std::sin(kTwoPi * t));
-    out[n_freq + f] = static_cast<float>(std::cos(kTwoPi * t));
-  }
-}
-
-void fourier_features_batch(const float* B, size_t n_freq, const float* X,
-                            float* out, size_t m) {
-  for (size_t i = 0; i < m; ++i) fourier_features(B, n_freq, X + 3 * i, out + 2 * n_freq * i);
 }
 
 void sincos_features(const float* Bt, size_t dim, size_t n_freq, const float* X, size_t m, float* out,

@@ -28,24 +28,15 @@ inline const BF* AsHwy(const bf16* p) { return reinterpret_cast<const BF*>(p); }
 static_assert(kPackW == kPackedPanel, "ops-inl.h and kernels.h panel widths differ");
 
 float DotF32(const float* a, const float* b, size_t n) { return Dot(a, b, n); }
-float DotBF16(const float* a, const bf16* b, size_t n) { return Dot(a, AsHwy(b), n); }
 
 void GemvF32(const float* W, const float* x, const float* bias, float* y,
              size_t rows, size_t cols) {
   Gemv(W, x, bias, y, rows, cols);
 }
-void GemvBF16(const bf16* W, const float* x, const float* bias, float* y,
-              size_t rows, size_t cols) {
-  Gemv(AsHwy(W), x, bias, y, rows, cols);
-}
 
 void GemmF32(const float* X, const float* W, const float* bias, float* Y,
              size_t m, size_t k, size_t n, float* scratch) {
   Gemm(X, W, bias, Y, m, k, n, scratch);
-}
-void GemmBF16(const float* X, const bf16* W, const float* bias, float* Y,
-              size_t m, size_t k, size_t n, float* scratch) {
-  Gemm(X, AsHwy(W), bias, Y, m, k, n, scratch);
 }
 
 void GemvTransT(const float* A, size_t lda, const float* x, float* y, size_t k,
@@ -246,7 +237,6 @@ void LayerNormT(const float* x, const float* gamma, const float* beta, float eps
 void SiLUT(const float* x, float* out, size_t n) { SiLU(x, out, n); }
 void GeLUT(const float* x, float* out, size_t n) { GeLU(x, out, n); }
 void AddT(const float* a, const float* b, float* out, size_t n) { Add(a, b, out, n); }
-void AxpyT(float alpha, const float* x, float* y, size_t n) { Axpy(alpha, x, y, n); }
 void RopeApplyT(float* x, size_t n_heads, size_t d_head, const float* c,
                 const float* s, size_t pos) {
   RopeApply(x, n_heads, d_head, c, s, pos);
@@ -254,12 +244,6 @@ void RopeApplyT(float* x, size_t n_heads, size_t d_head, const float* c,
 void SinCosFeaturesT(const float* Bt, size_t dim, size_t n_freq, const float* X, size_t m, float* out,
                      size_t out_stride) {
   SinCosFeatures(Bt, dim, n_freq, X, m, out, out_stride);
-}
-void FourierBatchT(const float* B, size_t n_freq, const float* X, float* out,
-                   size_t m) {
-  for (size_t i = 0; i < m; ++i) {
-    FourierFeatures(B, n_freq, X + 3 * i, out + 2 * n_freq * i);
-  }
 }
 void SageMeanT(const float* X, const uint32_t* offsets, const uint32_t* indices,
                float* out, size_t n_rows, size_t w) {
@@ -288,11 +272,8 @@ namespace seamgen {
 namespace kernels {
 
 HWY_EXPORT(DotF32);
-HWY_EXPORT(DotBF16);
 HWY_EXPORT(GemvF32);
-HWY_EXPORT(GemvBF16);
 HWY_EXPORT(GemmF32);
-HWY_EXPORT(GemmBF16);
 HWY_EXPORT(GemvTransT);
 HWY_EXPORT(GemvPackedF32);
 HWY_EXPORT(GemvPackedBF16);
@@ -309,9 +290,7 @@ HWY_EXPORT(LayerNormT);
 HWY_EXPORT(SiLUT);
 HWY_EXPORT(GeLUT);
 HWY_EXPORT(AddT);
-HWY_EXPORT(AxpyT);
 HWY_EXPORT(RopeApplyT);
-HWY_EXPORT(FourierBatchT);
 HWY_EXPORT(SinCosFeaturesT);
 HWY_EXPORT(SageMeanT);
 HWY_EXPORT(GatherDotF32);
@@ -321,16 +300,9 @@ HWY_EXPORT(TargetNameT);
 float dot(const float* a, const float* b, size_t n) {
   return HWY_DYNAMIC_DISPATCH(DotF32)(a, b, n);
 }
-float dot(const float* a, const bf16* b, size_t n) {
-  return HWY_DYNAMIC_DISPATCH(DotBF16)(a, b, n);
-}
 void gemv(const float* W, const float* x, const float* bias, float* y,
           size_t rows, size_t cols) {
   HWY_DYNAMIC_DISPATCH(GemvF32)(W, x, bias, y, rows, cols);
-}
-void gemv(const bf16* W, const float* x, const float* bias, float* y,
-          size_t rows, size_t cols) {
-  HWY_DYNAMIC_DISPATCH(GemvBF16)(W, x, bias, y, rows, cols);
 }
 void gemv_trans(const float* A, size_t lda, const float* x, float* y, size_t k,
                 size_t n) {
@@ -377,11 +349,6 @@ void gemm(const float* X, const float* W, const float* bias, float* Y, size_t m,
           size_t k, size_t n) {
   if (m == 0 || n == 0) return;
   HWY_DYNAMIC_DISPATCH(GemmF32)(X, W, bias, Y, m, k, n, GemmScratch(k));
-}
-void gemm(const float* X, const bf16* W, const float* bias, float* Y, size_t m,
-          size_t k, size_t n) {
-  if (m == 0 || n == 0) return;
-  HWY_DYNAMIC_DISPATCH(GemmBF16)(X, W, bias, Y, m, k, n, GemmScratch(k));
 }
 
 // ------------------------------ PackedMatrix
@@ -663,9 +630,6 @@ void gelu(const float* x, float* out, size_t n) {
 void add(const float* a, const float* b, float* out, size_t n) {
   HWY_DYNAMIC_DISPATCH(AddT)(a, b, out, n);
 }
-void axpy(float alpha, const float* x, float* y, size_t n) {
-  HWY_DYNAMIC_DISPATCH(AxpyT)(alpha, x, y, n);
-}
 void rope_apply(float* x, size_t n_heads, size_t d_head, const float* cos_table,
                 const float* sin_table, size_t pos) {
   HWY_DYNAMIC_DISPATCH(RopeApplyT)(x, n_heads, d_head, cos_table, sin_table, pos);
@@ -673,13 +637,6 @@ void rope_apply(float* x, size_t n_heads, size_t d_head, const float* cos_table,
 void sincos_features(const float* Bt, size_t dim, size_t n_freq, const float* X, size_t m, float* out,
                      size_t out_stride) {
   HWY_DYNAMIC_DISPATCH(SinCosFeaturesT)(Bt, dim, n_freq, X, m, out, out_stride);
-}
-void fourier_features(const float* B, size_t n_freq, const float* x, float* out) {
-  HWY_DYNAMIC_DISPATCH(FourierBatchT)(B, n_freq, x, out, 1);
-}
-void fourier_features_batch(const float* B, size_t n_freq, const float* X,
-                            float* out, size_t m) {
-  HWY_DYNAMIC_DISPATCH(FourierBatchT)(B, n_freq, X, out, m);
 }
 void sage_mean(const float* X, const uint32_t* offsets, const uint32_t* indices,
                float* out, size_t n_rows, size_t w) {

@@ -114,7 +114,7 @@ TEST_CASE("kernels: bf16 conversion rounds to nearest even", "[kernels]") {
   CHECK(std::isnan(sk::bf16_to_f32(sk::f32_to_bf16(NAN))));
 }
 
-TEST_CASE("kernels: dot f32 and f32*bf16", "[kernels]") {
+TEST_CASE("kernels: dot f32", "[kernels]") {
   Rng rng;
   for_each_target([&] {
     for (size_t n : test_sizes()) {
@@ -125,15 +125,11 @@ TEST_CASE("kernels: dot f32 and f32*bf16", "[kernels]") {
       // Tolerance: 2 (n + 2) eps sum|a_i b_i| (two summation orders).
       CHECK(std::fabs(sk::dot(a.data(), b.data(), n) - sk::ref::dot(a.data(), b.data(), n)) <=
             dot_tol(a.data(), b.data(), n));
-      const auto bb = to_bf16(b, n);
-      const sk::bf16* pb = bb.data() + 1;
-      CHECK(std::fabs(sk::dot(a.data(), pb, n) - sk::ref::dot(a.data(), pb, n)) <=
-            dot_tol_bf16(a.data(), pb, n));
     }
   });
 }
 
-TEST_CASE("kernels: gemv f32 and bf16, with and without bias", "[kernels]") {
+TEST_CASE("kernels: gemv, with and without bias", "[kernels]") {
   Rng rng;
   std::vector<std::pair<size_t, size_t>> shapes;  // rows, cols
   for (size_t n = 0; n <= 33; ++n) shapes.push_back({n, n});
@@ -150,8 +146,6 @@ TEST_CASE("kernels: gemv f32 and bf16, with and without bias", "[kernels]") {
       rng.fill(W, rows * cols);
       rng.fill(x, cols);
       rng.fill(bias, rows);
-      const auto Wb = to_bf16(W, rows * cols);
-      const sk::bf16* pWb = Wb.data() + 1;
       for (const float* pbias : {static_cast<const float*>(nullptr), static_cast<const float*>(bias.data())}) {
         sk::gemv(W.data(), x.data(), pbias, y.data(), rows, cols);
         sk::ref::gemv(W.data(), x.data(), pbias, y_ref.data(), rows, cols);
@@ -160,18 +154,12 @@ TEST_CASE("kernels: gemv f32 and bf16, with and without bias", "[kernels]") {
           REQUIRE(std::fabs(y[r] - y_ref[r]) <=
                   dot_tol(W.data() + r * cols, x.data(), cols) + 2 * kEps * std::fabs(y_ref[r]));
         }
-        sk::gemv(pWb, x.data(), pbias, y.data(), rows, cols);
-        sk::ref::gemv(pWb, x.data(), pbias, y_ref.data(), rows, cols);
-        for (size_t r = 0; r < rows; ++r) {
-          REQUIRE(std::fabs(y[r] - y_ref[r]) <=
-                  dot_tol_bf16(x.data(), pWb + r * cols, cols) + 2 * kEps * std::fabs(y_ref[r]));
-        }
       }
     }
   });
 }
 
-TEST_CASE("kernels: gemm Y = X W^T + bias, f32 and bf16", "[kernels]") {
+TEST_CASE("kernels: gemm Y = X W^T + bias", "[kernels]") {
   Rng rng;
   struct Shape { size_t m, k, n; };
   std::vector<Shape> shapes;
@@ -190,8 +178,6 @@ TEST_CASE("kernels: gemm Y = X W^T + bias, f32 and bf16", "[kernels]") {
       rng.fill(X, s.m * s.k);
       rng.fill(W, s.n * s.k);
       rng.fill(bias, s.n);
-      const auto Wb = to_bf16(W, s.n * s.k);
-      const sk::bf16* pWb = Wb.data() + 1;
       for (const float* pbias : {static_cast<const float*>(nullptr), static_cast<const float*>(bias.data())}) {
         sk::gemm(X.data(), W.data(), pbias, Y.data(), s.m, s.k, s.n);
         sk::ref::gemm(X.data(), W.data(), pbias, Y_ref.data(), s.m, s.k, s.n);
@@ -201,16 +187,6 @@ TEST_CASE("kernels: gemm Y = X W^T + bias, f32 and bf16", "[kernels]") {
             // Tolerance: dot bound (k + bias terms) of that output.
             REQUIRE(std::fabs(Y[i * s.n + j] - ref) <=
                     dot_tol(X.data() + i * s.k, W.data() + j * s.k, s.k) +
-                        2 * kEps * (std::fabs(ref) + 1.0f));
-          }
-        }
-        sk::gemm(X.data(), pWb, pbias, Y.data(), s.m, s.k, s.n);
-        sk::ref::gemm(X.data(), pWb, pbias, Y_ref.data(), s.m, s.k, s.n);
-        for (size_t i = 0; i < s.m; ++i) {
-          for (size_t j = 0; j < s.n; ++j) {
-            const float ref = Y_ref[i * s.n + j];
-            REQUIRE(std::fabs(Y[i * s.n + j] - ref) <=
-                    dot_tol_bf16(X.data() + i * s.k, pWb + j * s.k, s.k) +
                         2 * kEps * (std::fabs(ref) + 1.0f));
           }
         }
@@ -714,7 +690,7 @@ TEST_CASE("kernels: silu and exact (erf) gelu", "[kernels]") {
   });
 }
 
-TEST_CASE("kernels: add and axpy", "[kernels]") {
+TEST_CASE("kernels: add", "[kernels]") {
   Rng rng;
   for_each_target([&] {
     for (size_t n : test_sizes()) {
@@ -725,14 +701,6 @@ TEST_CASE("kernels: add and axpy", "[kernels]") {
       sk::add(a.data(), b.data(), out.data(), n);
       sk::ref::add(a.data(), b.data(), out_ref.data(), n);
       for (size_t i = 0; i < n; ++i) REQUIRE(out[i] == out_ref[i]);  // exact
-      for (size_t i = 0; i < n; ++i) out[i] = out_ref[i] = b[i];
-      sk::axpy(0.37f, a.data(), out.data(), n);
-      sk::ref::axpy(0.37f, a.data(), out_ref.data(), n);
-      for (size_t i = 0; i < n; ++i) {
-        // Tolerance: FMA vs mul+add, 2 eps (|y| + |alpha x|).
-        REQUIRE(std::fabs(out[i] - out_ref[i]) <=
-                2 * kEps * (std::fabs(b[i]) + 0.37f * std::fabs(a[i])) + 1e-30f);
-      }
     }
   });
 }
@@ -821,50 +789,6 @@ TEST_CASE("kernels: sincos_features [sin(X B^T), cos(X B^T)] rows at a stride", 
       }
     }
   });
-}
-
-TEST_CASE("kernels: fourier features [sin(2 pi B x), cos(2 pi B x)]", "[kernels]") {
-  Rng rng;
-  for_each_target([&] {
-    for (size_t n_freq : test_sizes()) {
-      if (n_freq > 256) continue;
-      const size_t m = 5;
-      INFO("n_freq = " << n_freq);
-      Buf B(n_freq * 3), X(m * 3), out(m * 2 * n_freq), out_ref(m * 2 * n_freq);
-      rng.fill(B, n_freq * 3, -10.0f, 10.0f);
-      rng.fill(X, m * 3);
-      sk::fourier_features_batch(B.data(), n_freq, X.data(), out.data(), m);
-      sk::ref::fourier_features_batch(B.data(), n_freq, X.data(), out_ref.data(), m);
-      for (size_t p = 0; p < m; ++p) {
-        for (size_t f = 0; f < n_freq; ++f) {
-          const float* b = B.data() + 3 * f;
-          const float* x = X.data() + 3 * p;
-          const double mag =
-              std::fabs(b[0] * x[0]) + std::fabs(b[1] * x[1]) + std::fabs(b[2] * x[2]);
-          // Tolerance: 2e-6 (sin/cos 3 ulp, phase reduction) plus the phase
-          // rounding of t: 2 pi * 3 eps * sum|b_i x_i|.
-          const double tol = 2e-6 + 6.2832 * 3 * kEps * mag;
-          REQUIRE(std::fabs(out[p * 2 * n_freq + f] - out_ref[p * 2 * n_freq + f]) <= tol);
-          REQUIRE(std::fabs(out[p * 2 * n_freq + n_freq + f] -
-                            out_ref[p * 2 * n_freq + n_freq + f]) <= tol);
-        }
-      }
-      // Single point = first row of the batch.
-      Buf one(2 * n_freq);
-      sk::fourier_features(B.data(), n_freq, X.data(), one.data());
-      for (size_t i = 0; i < 2 * n_freq; ++i) REQUIRE(one[i] == out[i]);
-    }
-  });
-  // Layout: B = [[1, 0, 0], [0.25, 0, 0]], x = (0.25, 0, 0):
-  // t = (0.25, 0.0625) -> [sin(pi/2), sin(pi/8), cos(pi/2), cos(pi/8)].
-  const float B[6] = {1, 0, 0, 0.25f, 0, 0};
-  const float x[3] = {0.25f, 0, 0};
-  float out[4];
-  sk::fourier_features(B, 2, x, out);
-  CHECK(std::fabs(out[0] - 1.0) < 1e-6);
-  CHECK(std::fabs(out[1] - std::sin(M_PI / 8)) < 1e-6);
-  CHECK(std::fabs(out[2] - 0.0) < 1e-6);
-  CHECK(std::fabs(out[3] - std::cos(M_PI / 8)) < 1e-6);
 }
 
 TEST_CASE("kernels: sage_mean over CSR neighbours", "[kernels]") {

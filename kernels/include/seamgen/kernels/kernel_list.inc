@@ -7,14 +7,11 @@
 
 // sum_i a[i] * b[i]. n may be 0 (returns 0).
 float dot(const float* a, const float* b, size_t n);
-float dot(const float* a, const bf16* b, size_t n);
 
 // y[r] = sum_c W[r*cols + c] * x[c] (+ bias[r]); W is [rows, cols]
 // row-major (PyTorch nn.Linear weight layout [out, in]). bias may be
-// nullptr. bf16 weights are widened to f32; accumulation is f32.
+// nullptr.
 void gemv(const float* W, const float* x, const float* bias, float* y,
-          size_t rows, size_t cols);
-void gemv(const bf16* W, const float* x, const float* bias, float* y,
           size_t rows, size_t cols);
 
 // y = A^T x: y[c] = sum_{p<k} x[p] * A[p * lda + c] for c < n, with A
@@ -27,8 +24,6 @@ void gemv_trans(const float* A, size_t lda, const float* x, float* y,
 // Y = X W^T (+ bias): X [m, k], W [n, k] (nn.Linear [out, in]),
 // bias [n] or nullptr, Y [m, n]; all row-major.
 void gemm(const float* X, const float* W, const float* bias, float* Y,
-          size_t m, size_t k, size_t n);
-void gemm(const float* X, const bf16* W, const float* bias, float* Y,
           size_t m, size_t k, size_t n);
 
 // In place x = softmax(x) over n entries, max-subtracted. Entries may be
@@ -53,9 +48,6 @@ void gelu(const float* x, float* out, size_t n);
 // out = a + b (residual add). out may alias a or b.
 void add(const float* a, const float* b, float* out, size_t n);
 
-// y += alpha * x.
-void axpy(float alpha, const float* x, float* y, size_t n);
-
 // Rotary embedding, rotate-half convention (Hugging Face / LLaMA PyTorch):
 // with h = d_head / 2 (d_head even), element i is paired with i + h:
 //   out[i]     = x[i]     * cos[p, i] - x[i + h] * sin[p, i]
@@ -65,17 +57,6 @@ void axpy(float alpha, const float* x, float* y, size_t n);
 // are [max_pos, d_head / 2] from rope_table(); p = pos < max_pos.
 void rope_apply(float* x, size_t n_heads, size_t d_head,
                 const float* cos_table, const float* sin_table, size_t pos);
-
-// Fourier features of one point x[3] with B [n_freq, 3] row-major:
-//   t[f] = B[f,0] x[0] + B[f,1] x[1] + B[f,2] x[2]
-//   out[f] = sin(2 pi t[f]),  out[n_freq + f] = cos(2 pi t[f])
-// i.e. out = torch.cat([sin(2 pi x @ B.T), cos(2 pi x @ B.T)], -1),
-// 2 * n_freq floats: all sines first, then all cosines.
-void fourier_features(const float* B, size_t n_freq, const float* x,
-                      float* out);
-// The same for m points: X [m, 3] -> out [m, 2 * n_freq].
-void fourier_features_batch(const float* B, size_t n_freq, const float* X,
-                            float* out, size_t m);
 
 // Sine-cosine features of m rows X [m, dim] (row-major) with Bt [dim,
 // n_freq] = B^T (any 2 pi folded into B):

@@ -17,6 +17,9 @@
 //  - seamgen::kernels::ref::*  plain scalar C++ in sequential order, compiled
 //                              without auto-vectorisation. Tests and
 //                              benchmarks compare the two.
+// ref has a few functions more than the dispatched side: the references of
+// the packed kernels on bf16 weights and of gemm_packed_bf16 (namespace ref
+// below).
 //
 // Code that runs a whole forward pass per SIMD target should include
 // seamgen/kernels/ops-inl.h inside its own foreach_target translation unit
@@ -192,11 +195,19 @@ void rope_table(size_t max_pos, size_t d_head, float* cos_table,
 // Name of the Highway target the dispatched kernels use now ("AVX3", ...).
 const char* simd_target();
 
-// The scalar references: the same kernels (kernel_list.inc again), and one
-// more.
+// The scalar references: the same kernels (kernel_list.inc again), and
+// three with no dispatched SIMD version, kept as the references that the
+// tests and benchmarks of the packed kernels compare against.
 namespace ref {
 #include "seamgen/kernels/kernel_list.inc"  // IWYU pragma: export
 
+// gemv and gemm with bf16 weights W (widened to f32, f32 accumulation):
+// the references of gemv_packed and gemm_packed on a PackedMatrix of a bf16
+// source.
+void gemv(const bf16* W, const float* x, const float* bias, float* y,
+          size_t rows, size_t cols);
+void gemm(const float* X, const bf16* W, const float* bias, float* Y,
+          size_t m, size_t k, size_t n);
 // Reference of gemm_packed_bf16: Y[i, j] = bias[j] + sum_p bf16(X[i, p]) *
 // bf16(W[j, p]) in f32, p ascending (W [n, k] as for gemm).
 void gemm_bf16_products(const float* X, const float* W, const float* bias, float* Y,

@@ -776,21 +776,6 @@ HWY_INLINE void Add(const float* a, const float* b, float* out, size_t n) {
   }
 }
 
-HWY_INLINE void Axpy(float alpha, const float* HWY_RESTRICT x,
-                     float* HWY_RESTRICT y, size_t n) {
-  const DF df;
-  const size_t N = hn::Lanes(df);
-  const VF va = hn::Set(df, alpha);
-  size_t i = 0;
-  for (; i + N <= n; i += N) {
-    hn::StoreU(hn::MulAdd(va, hn::LoadU(df, x + i), hn::LoadU(df, y + i)), df, y + i);
-  }
-  if (i < n) {
-    StoreTail(df, hn::MulAdd(va, LoadTailF32(df, x + i, n - i), LoadTailF32(df, y + i, n - i)),
-              y + i, n - i);
-  }
-}
-
 // x * sigmoid(x). exp argument clamped to 88 (float exp overflows above).
 HWY_INLINE VF SiLUVec(DF df, VF x) {
   const VF e = hn::Exp(df, hn::Min(hn::Neg(x), hn::Set(df, 88.0f)));
@@ -952,42 +937,7 @@ HWY_INLINE void RopeApply(float* HWY_RESTRICT x, size_t n_heads, size_t d_head,
   }
 }
 
-// ------------------------------ Fourier features
-
-// t = B x per frequency; the phase is reduced to [-0.5, 0.5] (exact in
-// float) before multiplying by 2 pi, so sin/cos see |arg| <= pi.
-HWY_INLINE void FourierFeatures(const float* HWY_RESTRICT B, size_t n_freq,
-                                const float* HWY_RESTRICT x,
-                                float* HWY_RESTRICT out) {
-  const DF df;
-  const size_t N = hn::Lanes(df);
-  const VF x0 = hn::Set(df, x[0]), x1 = hn::Set(df, x[1]), x2 = hn::Set(df, x[2]);
-  const VF two_pi = hn::Set(df, 6.283185307179586f);
-  float* HWY_RESTRICT out_sin = out;
-  float* HWY_RESTRICT out_cos = out + n_freq;
-  size_t f = 0;
-  auto angle = [&](VF b0, VF b1, VF b2) HWY_ATTR {
-    const VF t = hn::MulAdd(b2, x2, hn::MulAdd(b1, x1, hn::Mul(b0, x0)));
-    return hn::Mul(hn::Sub(t, hn::Round(t)), two_pi);
-  };
-  for (; f + N <= n_freq; f += N) {
-    VF b0, b1, b2;
-    hn::LoadInterleaved3(df, B + 3 * f, b0, b1, b2);
-    const VF a = angle(b0, b1, b2);
-    hn::StoreU(hn::Sin(df, a), df, out_sin + f);
-    hn::StoreU(hn::Cos(df, a), df, out_cos + f);
-  }
-  if (f < n_freq) {
-    const size_t rem = n_freq - f;
-    alignas(64) float buf[3 * kMaxLanesF] = {};
-    memcpy(buf, B + 3 * f, 3 * rem * sizeof(float));
-    VF b0, b1, b2;
-    hn::LoadInterleaved3(df, buf, b0, b1, b2);
-    const VF a = angle(b0, b1, b2);
-    StoreTail(df, hn::Sin(df, a), out_sin + f, rem);
-    StoreTail(df, hn::Cos(df, a), out_cos + f, rem);
-  }
-}
+// ------------------------------ Sine-cosine features
 
 // Rows of sine-cosine features (kernels.h sincos_features): lanes over the
 // frequencies; t summed left to right with separate multiply and add, as the
