@@ -71,6 +71,13 @@ std::vector<std::array<uint32_t, 2>> read_seams(const std::string& path, const a
   return edges;
 }
 
+// The folder an output file goes to ("." for a bare name; "" without one).
+std::string output_folder(const std::string& output) {
+  if (output.empty() || output == "-") return "";
+  const std::filesystem::path dir = std::filesystem::path(output).parent_path();
+  return dir.empty() ? "." : dir.string();
+}
+
 // The cut options of CutArgs (OBJ and glTF paths alike); the seam source is
 // set by the caller.
 api::CutOptions cut_options(const CutArgs& a) {
@@ -138,6 +145,7 @@ CutResult cut_pipeline_gltf(const CutArgs& a) {
   o.cut.seams = a.uv_seams ? api::SeamSource::kInputUvs : api::SeamSource::kModel;
   o.uv_set = a.uv_set;
   o.binary = api::is_glb_path(a.output);
+  o.output_dir = output_folder(a.output);
   std::unique_ptr<api::GltfCut> cut;
   throw_if_failed(api::GltfCut::run(a.uv_seams ? nullptr : &engine_for(a), a.input, o, &cut), a.input);
   CutResult res;
@@ -159,6 +167,7 @@ CutResult cut_pipeline(const CutArgs& a) {
   throw_if_failed(api::load_mesh_file(a.input, &file));
   api::FileCutOptions o;
   o.cut = cut_options(a);
+  o.output_dir = output_folder(a.output);
   if (!a.seams_from.empty()) {
     o.cut.seams = api::SeamSource::kEdges;
     o.cut.seam_edges = read_seams(a.seams_from, file);

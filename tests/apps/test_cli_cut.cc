@@ -380,3 +380,31 @@ TEST_CASE("seamgen cut --keep-seams / --forbid-seams / --keep-sharp steer the se
   const Run usage = run("cut " + kExample + " --report " + dir() + "/y.json --keep-sharp 200");
   CHECK(usage.code == 2);
 }
+
+TEST_CASE("an OBJ written into another folder keeps its materials: mtllib rebased", "[cli][cut][materials]") {
+  const fs::path in_dir = fs::path(dir()) / "mtl-in", out_dir = fs::path(dir()) / "mtl-out";
+  fs::create_directories(in_dir / "tex");
+  fs::create_directories(out_dir);
+  std::ofstream(in_dir / "tex" / "wood.png") << "texture";
+  std::ofstream(in_dir / "box.mtl") << "newmtl wood\nmap_Kd tex/wood.png\n";
+  std::ofstream(in_dir / "box.obj")
+      << "mtllib box.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+         "usemtl wood\nf 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+  // Next to the input: the OBJ's mtllib line as it was.
+  REQUIRE(run("cut -q " + (in_dir / "box.obj").string() + " -o " + (in_dir / "box_uv.obj").string()).code == 0);
+  CHECK(slurp((in_dir / "box_uv.obj").string()).find("mtllib box.mtl\n") != std::string::npos);
+  // In another folder: the line resolves from there, and so does the texture.
+  const Run r = run("cut -q " + (in_dir / "box.obj").string() + " -o " + (out_dir / "box_uv.obj").string());
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const std::string text = slurp((out_dir / "box_uv.obj").string());
+  std::istringstream s(text);
+  std::string line, mtllib;
+  while (std::getline(s, line))
+    if (line.rfind("mtllib ", 0) == 0) mtllib = line.substr(7);
+  CHECK(mtllib == "../mtl-in/box.mtl");
+  const fs::path mtl = out_dir / mtllib;
+  REQUIRE(fs::exists(mtl));
+  CHECK(fs::exists(mtl.parent_path() / "tex" / "wood.png"));
+  CHECK(text.find("usemtl wood") != std::string::npos);
+}

@@ -110,3 +110,40 @@ TEST_CASE("seamgen cut on glTF: errors are one line and leave no output", "[gltf
   nouv.j["meshes"][0]["primitives"][0]["attributes"].erase("TEXCOORD_0");
   check_one_line_error(run("eval " + write("nouv.gltf", nouv.gltf())), "no mesh has TEXCOORD_0");
 }
+
+TEST_CASE("a glTF written into another folder keeps its textures: image URIs rebased", "[gltf][cli][materials]") {
+  const fs::path in_dir = fs::path(dir()) / "tex-in", out_dir = fs::path(dir()) / "tex-out" / "deep";
+  fs::create_directories(in_dir / "textures");
+  fs::create_directories(out_dir);
+  write("tex-in/textures/wood grain.png", "not really a png");
+  Builder b = test_scene(kUShort);
+  b.j["images"] = json::array({{{"uri", "textures/wood%20grain.png"}},
+                               {{"uri", "data:image/png;base64,AAAA"}}});
+  b.j["textures"] = json::array({{{"source", 0}}, {{"source", 1}}});
+  const fs::path in = in_dir / "asset.gltf";
+  std::ofstream(in) << b.gltf();
+  // Next to the input: the URIs as they were.
+  const fs::path same = in_dir / "asset_uv.gltf";
+  REQUIRE(run("cut -q " + in.string() + " -o " + same.string()).code == 0);
+  const json j_same = json::parse(slurp_file(same.string()));
+  CHECK(j_same["images"][0]["uri"] == "textures/wood%20grain.png");
+  // Elsewhere: the relative URI resolves from the new folder; data: URIs stay.
+  const fs::path moved = out_dir / "asset_uv.gltf";
+  const Run r = run("cut -q " + in.string() + " -o " + moved.string());
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const json j = json::parse(slurp_file(moved.string()));
+  const std::string uri = j["images"][0]["uri"];
+  CHECK(uri == "../../tex-in/textures/wood%20grain.png");
+  std::string decoded;
+  for (size_t i = 0; i < uri.size(); ++i) {
+    if (uri[i] == '%' && i + 2 < uri.size()) {
+      decoded += static_cast<char>(std::stoi(uri.substr(i + 1, 2), nullptr, 16));
+      i += 2;
+    } else {
+      decoded += uri[i];
+    }
+  }
+  CHECK(fs::exists(out_dir / decoded));
+  CHECK(j["images"][1]["uri"].get<std::string>().rfind("data:image/png;base64,", 0) == 0);
+}

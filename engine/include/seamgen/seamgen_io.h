@@ -91,6 +91,11 @@ struct FileCutOptions {
   // The files CutOptions::keep_seams and forbid_seams came from, named in
   // error messages. Default "" (edges named by their index).
   std::string keep_name, forbid_name;
+  // The folder the OBJ will be written to. Default "" = the input's own
+  // folder. When it is another folder, every relative `mtllib` path is
+  // rewritten to resolve from there, so the materials and their textures
+  // are found.
+  std::string output_dir;
 };
 
 // What a cut of a mesh file made, in numbers.
@@ -160,6 +165,10 @@ struct GltfCutOptions {
   // Default 0.
   int uv_set = 0;
   bool binary = false;  // default false: the asset as .gltf JSON; true = .glb
+  // The folder the asset will be written to. Default "" = the input's own
+  // folder. When it is another folder, relative image URIs are rewritten to
+  // resolve from there (buffers are always written into the asset).
+  std::string output_dir;
 };
 
 // One atlas per glTF mesh (its triangle primitives together, in the world

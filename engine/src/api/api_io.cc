@@ -339,17 +339,91 @@ Error load_mesh_file(const std::string& path, MeshFile* out) {
 
 // ─── FileCut ───────────────────────────────────────────────────────────────
 
+// The relative path from folder `from` to `to` ('/'-separated), "" when
+// they are the same folder, or `to` itself when no relative path exists.
+static std::string relative_folder(const std::filesystem::path& to, const std::filesystem::path& from) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path f = fs::weakly_canonical(fs::absolute(from), ec);
+  const fs::path t = fs::weakly_canonical(fs::absolute(to), ec);
+  if (ec || f == t) return "";
+  fs::path rel = t.lexically_relative(f);
+  if (rel.empty()) rel = t;
+  const std::string r = rel.generic_string();
+  return r == "." ? "" : r;
+}
+
+// An OBJ written into `output_dir` instead of next to `input`: each
+// `mtllib` name that is a relative path is rewritten to resolve from the new
+// folder (the .mtl's own texture paths are relative to the .mtl, so they
+// still resolve). Other lines are left as they are.
+static std::string rebase_mtllib(const std::string& text, const std::string& input, const std::string& output_dir) {
+  if (output_dir.empty()) return text;
+  const std::string rel = relative_folder(std::filesystem::path(input).parent_path(), output_dir);
+  if (rel.empty()) return text;
+  std::string out;
+  out.reserve(text.size() + 64);
+  size_t i = 0;
+  while (i < text.size()) {
+    size_t j = text.find('\n', i);
+    if (j == std::string::npos) j = text.size();
+    const std::string line = text.substr(i, j - i);
+    if (line.rfind("mtllib ", 0) == 0 || line.rfind("mtllib\t", 0) == 0) {
+      // names after the keyword; a name with spaces is one name when that file exists
+      std::string names = line.substr(7);
+      while (!names.empty() && (names.back() == '\r' || names.back() == ' ')) names.pop_back();
+      const std::filesystem::path dir = std::filesystem::path(input).parent_path();
+      std::vector<std::string> parts;
+      std::error_code ec;
+      if (std::filesystem::exists(dir / names, ec)) {
+        parts.push_back(names);
+      } else {
+        std::istringstream ss(names);
+        for (std::string n; ss >> n;) parts.push_back(n);
+      }
+      std::string rewritten = "mtllib";
+      for (const std::string& n : parts) {
+        const bool absolute = !n.empty() && (n[0] == '/' || n[0] == '\\');
+        rewritten += " " + (absolute ? n : rel + "/" + n);
+      }
+      out += rewritten;
+    } else {
+      out += line;
+    }
+    if (j < text.size()) out += '\n';
+    i = j + 1;
+  }
+  return out;
+}
+
+// The prefix that makes an image URI relative to the asset at `input`
+// resolve from `output_dir` ("" when it is the asset's own folder).
+static std::string image_uri_prefix(const std::string& input, const std::string& output_dir) {
+  if (output_dir.empty()) return "";
+  const std::string rel = relative_folder(std::filesystem::path(input).parent_path(), output_dir);
+  if (rel.empty()) return "";
+  std::string out;
+  for (char ch : rel) {
+    if (ch == ' ') out += "%20";
+    else if (ch == '%') out += "%25";
+    else out += ch;
+  }
+  return out + "/";
+}
+
 struct FileCut::Impl {
   InputMesh in;
   detail::Cut cut;
   FileCutSummary summary;
   json model;      // null unless the seams came from the model
   double margin = 0;
+  std::string output_dir;  // FileCutOptions::output_dir
 
   // The OBJ text and its write report, made once (obj() and report_json()).
   const std::string& obj(ObjWriteReport* report) const {
     std::call_once(obj_once, [&] {
-      obj_text = obj_with_uvs(in, cut.mesh, cut.atlas.tri_uv, cut.atlas.tri_chart, &obj_report);
+      obj_text = rebase_mtllib(obj_with_uvs(in, cut.mesh, cut.atlas.tri_uv, cut.atlas.tri_chart, &obj_report),
+                               in.path, output_dir);
     });
     if (report) *report = obj_report;
     return obj_text;
@@ -401,6 +475,7 @@ Error FileCut::run(const Engine* engine, const MeshFile& file, const FileCutOpti
     s.validity = validity_summary(c.metrics);
     if (o.seams == SeamSource::kModel) impl->model = model_json(*engine->impl_, o);
     impl->margin = o.margin;
+    impl->output_dir = options.output_dir;
     rep.progress(Stage::kDone, 100);
   });
   if (e) return e;
@@ -596,6 +671,7 @@ Error GltfCut::run(const Engine* engine, const std::string& path, const GltfCutO
     GltfWriteOptions wo;
     wo.uv_set = options.uv_set;
     wo.binary = options.binary;
+    wo.image_uri_prefix = image_uri_prefix(path, options.output_dir);
     impl->bytes = asset.write(wo, &impl->write_report);
     rep.progress(Stage::kDone, 100);
   });

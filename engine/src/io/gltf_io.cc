@@ -84,10 +84,19 @@ std::string base64(const std::vector<unsigned char>& d) {
   return s;
 }
 
+// Whether an image URI names a file relative to the asset (no scheme such
+// as data: or http:, not an absolute path).
+bool relative_uri(const std::string& uri) {
+  if (uri.empty() || uri[0] == '/' || uri[0] == '\\') return false;
+  const size_t colon = uri.find(':'), slash = uri.find('/');
+  return colon == std::string::npos || (slash != std::string::npos && slash < colon);
+}
+
 bool write_image_as_is(const std::string*, const std::string*, const tg::Image* image, bool, std::string* out_uri,
-                       void*) {
+                       void* user) {
   if (!image->uri.empty()) {  // an external file (or a URI tinygltf did not decode): as it was
-    *out_uri = image->uri;
+    const std::string& prefix = *static_cast<const std::string*>(user);
+    *out_uri = relative_uri(image->uri) ? prefix + image->uri : image->uri;
     return true;
   }
   if (image->bufferView >= 0) return false;  // stays in its buffer view
@@ -966,7 +975,8 @@ std::string GltfAsset::write(const GltfWriteOptions& opt, GltfWriteReport* repor
   if (!buf.data.empty()) out.buffers.push_back(std::move(buf));
 
   tg::TinyGLTF ctx;
-  ctx.SetImageWriter(write_image_as_is, nullptr);
+  std::string prefix = opt.image_uri_prefix;
+  ctx.SetImageWriter(write_image_as_is, &prefix);
   std::ostringstream s;
   if (!ctx.WriteGltfSceneToStream(&out, s, true, opt.binary))
     throw Error(ErrorCode::kInternal, path + ": writing the glTF failed");

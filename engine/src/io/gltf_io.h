@@ -76,6 +76,11 @@ struct GltfWriteOptions {
   int uv_set = 0;
   // .glb (true) or .gltf JSON (false). Default false.
   bool binary = false;
+  // Prepended to every relative image URI (not data:, not absolute, no
+  // scheme), so the images of an asset written into another folder still
+  // resolve: the path from the new folder to the asset's own, with '/' and
+  // a trailing '/', spaces and '%' percent-encoded. Default "" (URIs as read).
+  std::string image_uri_prefix;
 };
 
 struct GltfWriteReport {
