@@ -16,6 +16,10 @@ part F1, chart-count error):
   union    the model's seams united with the rule's
   prefix   the rule's edges decoded first as kept seams (seamgen cut
            --keep-sharp DEG): the model reads them and adds what it wants
+and with --forbid-flat F also
+  forbid         the model with every interior edge at most F degrees sharp
+                 forbidden (seamgen cut --forbid-seams)
+  prefix+forbid  both
 Paired bootstrap intervals (over parts) of each method against the rule.
 """
 
@@ -47,6 +51,9 @@ def main(argv=None):
     ap.add_argument("--min-per-source", type=int, default=20)
     ap.add_argument("--seed", type=int, default=1, help="surface points seed")
     ap.add_argument("--json", default="", help="also write the per-part records here")
+    ap.add_argument("--forbid-flat", type=float, default=None,
+                    help="also: the model with interior edges at most this many degrees sharp forbidden "
+                         "(alone and with the rule as kept seams)")
     a = ap.parse_args(argv)
     runner = os.path.join(a.build, "bench", "engine_runner")
     if not os.path.exists(runner):
@@ -77,6 +84,9 @@ def main(argv=None):
     prefix = engine([f"--keep-sharp={a.threshold}"])
     union = [tokens_from_edges(seam_edges(m) | seam_edges(r)) for m, r in zip(model, rule)]
     methods = {"rule": rule, "model": model, "union": union, "prefix": prefix}
+    if a.forbid_flat is not None:
+        methods["forbid"] = engine([f"--forbid-flat={a.forbid_flat}"])
+        methods["prefix+forbid"] = engine([f"--keep-sharp={a.threshold}", f"--forbid-flat={a.forbid_flat}"])
     recs = {}
     for name, toks in methods.items():
         rs = []
@@ -96,7 +106,7 @@ def main(argv=None):
     print()
     print("| difference | micro F1 (95 % bootstrap) | per-part F1 better/tie/worse | chart MAE |")
     print("|---|---|---|---|")
-    for name in ("model", "union", "prefix"):
+    for name in [m for m in methods if m != "rule"]:
         c = paired_comparison(recs[name], recs["rule"])
         d = aggregate(recs[name])["f1"] - aggregate(recs["rule"])["f1"]
         dm = aggregate(recs[name])["chart_mae"] - aggregate(recs["rule"])["chart_mae"]

@@ -1,7 +1,7 @@
 // engine_runner: the engine side of bench/vs_pytorch.py, without the CLI.
 //
 //   engine_runner MODEL.sgw [--reps=N] [--threads=T] [--seed=S] [--sampled] [--encoder=f32|bf16]
-//                 [--temperature=T] [--samples=K] [--keep-sharp=DEG] MESH.obj...
+//                 [--temperature=T] [--samples=K] [--keep-sharp=DEG] [--forbid-flat=DEG] MESH.obj...
 //   engine_runner --bandwidth
 //
 // Per mesh: load + build_mesh (not timed), then generate_seams N times
@@ -10,7 +10,8 @@
 // --encoder: ModelOptions::encoder_math (default f32).
 // --keep-sharp=DEG: every edge whose faces' normals differ by more than DEG
 // degrees is a kept seam (GenerateOptions::keep_edges: decoded first, the
-// model continues after them).
+// model continues after them). --forbid-flat=DEG: every interior edge at
+// most DEG degrees sharp is forbidden (GenerateOptions::forbid_edges).
 // --samples=K (trainer/posttrain.py's sampler; K >= 0): per mesh, the greedy chains
 // plus K sampled sequences with seeds S, S+1, ..., S+K-1 at --temperature
 // (default 0.1), printed as {"mesh", "greedy": chains, "samples": [chains...]};
@@ -82,7 +83,7 @@ int main(int argc, char** argv) {
   if (argc < 3) {
     std::fprintf(stderr,
                  "usage: engine_runner MODEL.sgw [--reps=N] [--threads=T] [--seed=S] [--sampled] "
-                 "[--encoder=f32|bf16] [--temperature=T] [--samples=K] [--keep-sharp=DEG] MESH...\n");
+                 "[--encoder=f32|bf16] [--temperature=T] [--samples=K] [--keep-sharp=DEG] [--forbid-flat=DEG] MESH...\n");
     return 2;
   }
   int reps = 5;
@@ -92,7 +93,8 @@ int main(int argc, char** argv) {
   opt.threads = 1;
   std::vector<std::string> meshes;
   seamgen::ModelOptions mo;
-  double keep_sharp = 0;  // > 0: edges sharper than this are kept seams (a forced prefix)
+  double keep_sharp = 0;   // > 0: edges sharper than this are kept seams (a forced prefix)
+  double forbid_flat = -1;  // >= 0: interior edges at most this sharp are forbidden
   for (int i = 2; i < argc; ++i) {
     if (std::strncmp(argv[i], "--reps=", 7) == 0) reps = std::max(1, std::atoi(argv[i] + 7));
     else if (std::strncmp(argv[i], "--threads=", 10) == 0) opt.threads = std::atoi(argv[i] + 10);
@@ -103,6 +105,7 @@ int main(int argc, char** argv) {
     else if (std::strcmp(argv[i], "--encoder=bf16") == 0) mo.encoder_math = seamgen::EncoderMath::kBF16;
     else if (std::strcmp(argv[i], "--encoder=f32") == 0) mo.encoder_math = seamgen::EncoderMath::kF32;
     else if (std::strncmp(argv[i], "--keep-sharp=", 13) == 0) keep_sharp = std::atof(argv[i] + 13);
+    else if (std::strncmp(argv[i], "--forbid-flat=", 14) == 0) forbid_flat = std::atof(argv[i] + 14);
     else meshes.push_back(argv[i]);
   }
   try {
@@ -110,6 +113,12 @@ int main(int argc, char** argv) {
     for (const std::string& path : meshes) {
       const seamgen::Mesh mesh = seamgen::build_mesh(seamgen::load_mesh(path), {}, nullptr);
       opt.keep_edges.clear();
+      opt.forbid_edges.clear();
+      if (forbid_flat >= 0)
+        for (size_t e = 0; e < mesh.edges.size(); ++e)
+          if (!mesh.is_boundary_edge(static_cast<int>(e)) &&
+              seamgen::dihedral_degrees(mesh, static_cast<int>(e)) <= forbid_flat)
+            opt.forbid_edges.push_back(static_cast<int>(e));
       if (keep_sharp > 0)
         for (size_t e = 0; e < mesh.edges.size(); ++e)
           if (seamgen::dihedral_degrees(mesh, static_cast<int>(e)) > keep_sharp) opt.keep_edges.push_back(static_cast<int>(e));
