@@ -59,6 +59,7 @@ void GemmPackedF32(const float* X, const float* P, const float* bias, float* Y,
 #if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
 // vdpbf16ps (AVX512-BF16) register blocks for GemmPairs; only called after a
 // run-time check of the CPU flag. kPanelVecs = 4 vectors of 16 columns.
+// Intrinsics: Highway 1.0.3 has no avx512bf16 target; its bf16 ReorderWidenMulAccumulate is shifts + 2 FMAs.
 #define SEAMGEN_BF16_DOT_ATTR \
   __attribute__((target("avx512f,avx512vl,avx512dq,avx512bw,avx512bf16")))
 constexpr bool kHasBF16Dot = true;
