@@ -254,6 +254,20 @@ TEST_CASE("batch --shard 1/2 and 2/2 together take every file exactly once, the 
   // --shard 1/1 is everything, logged as batch.jsonl.
   REQUIRE(batch("shards-one", "--shard 1/1").code == 2);
   CHECK(keys(by_path(read_log(fs::path(dir()) / "shards-one" / "batch.jsonl"))) == kAll);
+  // N = 3 shards over one output folder (as a job array writes them): every
+  // file exactly once, each shard's outputs next to the others'.
+  std::set<std::string> three;
+  size_t total = 0;
+  for (int k = 1; k <= 3; ++k) {
+    REQUIRE(batch("shards-three", "--shard " + std::to_string(k) + "/3").code != 1);
+    const auto s = keys(by_path(read_log(fs::path(dir()) / "shards-three" /
+                                         ("batch.shard-" + std::to_string(k) + "-of-3.jsonl"))));
+    three.insert(s.begin(), s.end());
+    total += s.size();
+  }
+  CHECK(three == kAll);
+  CHECK(total == kAll.size());
+  for (const std::string& good : kGood) CHECK(fs::exists(fs::path(dir()) / "shards-three" / (stem(good) + ".obj")));
   for (const char* bad : {"3/2", "0/2", "1/0", "1-2", "1/2x"}) {
     INFO(bad);
     check_one_line_error(batch("shards-bad", std::string("--shard ") + bad), "--shard");
