@@ -168,6 +168,7 @@ CutResult cut_pipeline(const CutArgs& a) {
   api::FileCutOptions o;
   o.cut = cut_options(a);
   o.output_dir = output_folder(a.output);
+  o.preview_up_axis = a.up_axis;
   if (!a.seams_from.empty()) {
     o.cut.seams = api::SeamSource::kEdges;
     o.cut.seam_edges = read_seams(a.seams_from, file);
@@ -266,6 +267,7 @@ void register_cut(CLI::App& root, Action& run) {
   cmd->add_option("--seams", args->seams_out, "Write the final seams (input + added) as seams JSON");
   cmd->add_option("--report", args->report_out, "Write a JSON report: repairs, atlas, metrics of the result");
   cmd->add_option("--preview", args->preview_out, "Write a preview PNG (four views with seams, UV layout)");
+  add_up_option(cmd, args->up_axis);
   cmd->add_option("--parts", args->parts_out, "Write the loop-induced part segmentation (part id per input face)");
   cmd->add_option("--seams-from", args->seams_from,
                   "Use these seams (JSON of `seamgen seams`: seam_edges or chains, input vertex ids) instead of "

@@ -19,10 +19,12 @@ struct EvalArgs {
   double weld = api::EvalOptions{}.weld_tolerance;
   double uv_tol = api::EvalOptions{}.uv_tolerance;
   int uv_set = 0;  // glTF input: the TEXCOORD set measured
+  std::string preview;  // --preview PNG ("" = none)
+  int up_axis = 1;
 };
 
 void run_eval(const EvalArgs& a) {
-  check_outputs({{"input file", a.input}}, {{"-o", a.output}});
+  check_outputs({{"input file", a.input}}, {{"-o", a.output}, {"--preview", a.preview}});
   api::EvalOptions o;
   o.weld_tolerance = a.weld;
   o.uv_tolerance = a.uv_tol;
@@ -30,9 +32,19 @@ void run_eval(const EvalArgs& a) {
   o.json = a.json;
   o.per_chart = a.per_chart;
   o.uv_set = a.uv_set;
-  std::string text;
+  std::string text, png;
   throw_if_failed(api::evaluate_file(a.input, o, &text));
+  if (!a.preview.empty()) {
+    api::PreviewFileOptions po;
+    po.weld_tolerance = a.weld;
+    po.uv_tolerance = a.uv_tol;
+    po.uv_set = a.uv_set;
+    po.up_axis = a.up_axis;
+    throw_if_failed(api::preview_file(a.input, po, &png));
+  }
+  // Everything is computed before anything is written.
   write_output(a.output, text);
+  if (!a.preview.empty()) write_output(a.preview, png);
 }
 
 }  // namespace
@@ -50,6 +62,9 @@ void register_eval(CLI::App& root, Action& run) {
   cmd->add_flag("--per-chart", args->per_chart, "With --json: add the metrics of every chart");
   cmd->add_flag("--no-overlaps", args->no_overlaps, "Skip the UV overlap test");
   cmd->add_option("-o,--output", args->output, "Output file ('-' = stdout)")->capture_default_str();
+  cmd->add_option("--preview", args->preview,
+                  "Also write a preview PNG: four views with the UV seams and the UV layout (any UV'd mesh)");
+  add_up_option(cmd, args->up_axis);
   cmd->add_option("--weld-tolerance", args->weld,
                   "Merge vertices closer than this fraction of the bounding-box diagonal")
       ->capture_default_str()

@@ -408,3 +408,48 @@ TEST_CASE("an OBJ written into another folder keeps its materials: mtllib rebase
   CHECK(fs::exists(mtl.parent_path() / "tex" / "wood.png"));
   CHECK(text.find("usemtl wood") != std::string::npos);
 }
+
+TEST_CASE("seamgen eval --preview draws any UV'd mesh; --up z stands a z-up mesh upright", "[cli][eval][preview]") {
+  // The capsule as exported (y up), and the same capsule turned z-up
+  // ((x, y, z) -> (x, -z, y)) under the same file name in another folder.
+  const fs::path y_dir = fs::path(dir()) / "up-y", z_dir = fs::path(dir()) / "up-z";
+  fs::create_directories(y_dir);
+  fs::create_directories(z_dir);
+  fs::copy_file(kExample, y_dir / "capsule.obj", fs::copy_options::overwrite_existing);
+  {
+    std::istringstream s(slurp(kExample));
+    std::ofstream out(z_dir / "capsule.obj");
+    std::string line;
+    while (std::getline(s, line)) {
+      if (line.rfind("v ", 0) == 0) {
+        std::istringstream v(line.substr(2));
+        std::string x, y, z;
+        v >> x >> y >> z;
+        const std::string neg_z = z[0] == '-' ? z.substr(1) : "-" + z;
+        out << "v " << x << " " << neg_z << " " << y << "\n";
+      } else {
+        out << line << "\n";
+      }
+    }
+  }
+  const std::string py = dir() + "/prev_y.png", pz = dir() + "/prev_z.png", pz_wrong = dir() + "/prev_z_wrong.png";
+  Run r = run("eval " + (y_dir / "capsule.obj").string() + " -o " + dir() + "/ev_y.txt --preview " + py);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  REQUIRE(run("eval " + (z_dir / "capsule.obj").string() + " -o " + dir() + "/ev_z.txt --preview " + pz + " --up z")
+              .code == 0);
+  REQUIRE(run("eval " + (z_dir / "capsule.obj").string() + " -o " + dir() + "/ev_z2.txt --preview " + pz_wrong)
+              .code == 0);
+  const std::string a = slurp(py), b = slurp(pz), c = slurp(pz_wrong);
+  CHECK(a.rfind("\x89PNG", 0) == 0);
+  CHECK(a.size() > 10000);
+  CHECK(a == b);  // turned upright: the same picture
+  CHECK(a != c);  // drawn as if y were up: lying on its side
+  // The eval text is not changed by --preview.
+  CHECK(slurp(dir() + "/ev_y.txt").find("utilisation") != std::string::npos);
+  // A mesh without UVs: one line of error, no PNG.
+  const std::string bare = write("bare_prev.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  check_one_line_error(run("eval " + bare + " -o " + dir() + "/ev_bare.txt --preview " + dir() + "/bare.png"),
+                       "no texture coordinates");
+  CHECK(!fs::exists(dir() + "/bare.png"));
+}

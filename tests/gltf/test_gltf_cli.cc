@@ -147,3 +147,14 @@ TEST_CASE("a glTF written into another folder keeps its textures: image URIs reb
   CHECK(fs::exists(out_dir / decoded));
   CHECK(j["images"][1]["uri"].get<std::string>().rfind("data:image/png;base64,", 0) == 0);
 }
+
+TEST_CASE("seamgen eval --preview draws a glTF asset's meshes together", "[gltf][cli][preview]") {
+  const std::string in = write("prev_scene.gltf", scene_with_uvs().gltf());
+  const std::string png = dir() + "/prev_scene.png";
+  const Run r = run("eval " + in + " -o " + dir() + "/prev_scene.txt --preview " + png);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const std::string bytes = slurp_file(png);
+  CHECK(bytes.rfind("\x89PNG", 0) == 0);
+  CHECK(bytes.size() > 5000);
+}

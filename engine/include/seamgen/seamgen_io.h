@@ -91,6 +91,9 @@ struct FileCutOptions {
   // The files CutOptions::keep_seams and forbid_seams came from, named in
   // error messages. Default "" (edges named by their index).
   std::string keep_name, forbid_name;
+  // The up axis of preview_png()'s views (PreviewFileOptions::up_axis).
+  // Default 1 (+y).
+  int preview_up_axis = 1;
   // The folder the OBJ will be written to. Default "" = the input's own
   // folder. When it is another folder, every relative `mtllib` path is
   // rewritten to resolve from there, so the materials and their textures
@@ -242,6 +245,20 @@ struct EvalOptions {
 // with UVs, as text. Errors as load_mesh_file, and kInvalidMesh when no
 // mesh has UVs. *out is written only on success.
 SEAMGEN_API Error evaluate_file(const std::string& path, const EvalOptions& options, std::string* out);
+
+struct PreviewFileOptions {
+  double weld_tolerance = 1e-6;  // default 1e-6, as CutOptions
+  double uv_tolerance = 1e-5;    // default 1e-5, as CutOptions
+  int uv_set = 0;                // default 0: glTF input, the TEXCOORD set shown
+  int up_axis = 1;               // default 1 (+y); 0 = +x, 2 = +z: which way is up in the views
+};
+
+// A preview PNG of any mesh file or glTF asset with UVs (ours, an artist's,
+// another tool's), as `seamgen cut --preview` draws seamgen's own: four
+// views with the seams (edges whose two faces disagree on a UV) and the UV
+// layout with its charts. A glTF asset's meshes are drawn together. Errors
+// as evaluate_file. *png is written only on success.
+SEAMGEN_API Error preview_file(const std::string& path, const PreviewFileOptions& options, std::string* png);
 
 // ─── weights files ─────────────────────────────────────────────────────────
 

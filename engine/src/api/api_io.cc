@@ -418,6 +418,7 @@ struct FileCut::Impl {
   json model;      // null unless the seams came from the model
   double margin = 0;
   std::string output_dir;  // FileCutOptions::output_dir
+  int preview_up_axis = 1;  // FileCutOptions::preview_up_axis
 
   // The OBJ text and its write report, made once (obj() and report_json()).
   const std::string& obj(ObjWriteReport* report) const {
@@ -476,6 +477,9 @@ Error FileCut::run(const Engine* engine, const MeshFile& file, const FileCutOpti
     if (o.seams == SeamSource::kModel) impl->model = model_json(*engine->impl_, o);
     impl->margin = o.margin;
     impl->output_dir = options.output_dir;
+    if (options.preview_up_axis < 0 || options.preview_up_axis > 2)
+      fail(Status::kInvalidArgument, "preview_up_axis must be 0, 1 or 2");
+    impl->preview_up_axis = options.preview_up_axis;
     rep.progress(Stage::kDone, 100);
   });
   if (e) return e;
@@ -578,6 +582,7 @@ Error FileCut::preview_png(std::string* out) const {
     const detail::Cut& c = impl_->cut;
     PreviewOptions po;
     po.title = std::filesystem::path(impl_->in.path).filename().string();
+    po.up_axis = impl_->preview_up_axis;
     *out = render_preview_png(c.mesh, c.atlas.tri_uv, c.atlas.tri_chart, chaining_seams(c.mesh, c.atlas.seam_edges),
                               po);
   });
@@ -840,6 +845,51 @@ Error evaluate_file(const std::string& path, const EvalOptions& a, std::string* 
   });
   if (e) return e;
   *out = std::move(text);
+  return {};
+}
+
+Error preview_file(const std::string& path, const PreviewFileOptions& a, std::string* out) {
+  if (!out) return {Status::kInvalidArgument, "out is null"};
+  std::string png;
+  Error e = guarded_io([&] {
+    if (a.up_axis < 0 || a.up_axis > 2) fail(Status::kInvalidArgument, "up_axis must be 0, 1 or 2");
+    InputMesh in;
+    if (::seamgen::is_gltf_path(path)) {
+      const GltfAsset asset = GltfAsset::read(path, a.uv_set);
+      for (const GltfMesh& gm : asset.meshes()) {  // all meshes, one soup
+        if (!gm.soup.has_uv) continue;
+        const int64_t base = static_cast<int64_t>(in.positions.size());
+        in.positions.insert(in.positions.end(), gm.soup.positions.begin(), gm.soup.positions.end());
+        for (size_t f = 0; f < gm.soup.num_faces(); ++f) {
+          std::vector<int64_t> verts;
+          std::vector<Vec2> uvs;
+          for (uint32_t c = gm.soup.face_offsets[f]; c < gm.soup.face_offsets[f + 1]; ++c) {
+            verts.push_back(base + gm.soup.corner_vertex[c]);
+            uvs.push_back(gm.soup.corner_uv[c]);
+          }
+          in.add_face(verts, uvs);
+        }
+      }
+    } else {
+      MeshFile file;
+      if (Error le = load_mesh_file(path, &file)) throw Failure{le.status, le.message};
+      in = to_input_mesh(file);
+    }
+    if (!in.has_uv) fail(Status::kInvalidMesh, path + ": the mesh has no texture coordinates");
+    BuildOptions opt;
+    opt.weld_tolerance = a.weld_tolerance;
+    RepairReport rep;
+    const Mesh mesh = build_mesh(in, opt, &rep);
+    std::vector<int> chart;
+    uv_charts(mesh, chart, a.uv_tolerance);
+    PreviewOptions po;
+    po.title = std::filesystem::path(path).filename().string();
+    po.up_axis = a.up_axis;
+    png = render_preview_png(mesh, mesh.tri_uv, chart, chaining_seams(mesh, seam_edges_from_uv(mesh, a.uv_tolerance)),
+                             po);
+  });
+  if (e) return e;
+  *out = std::move(png);
   return {};
 }
 

@@ -292,9 +292,20 @@ void render_uv(const Scene& sc, Canvas& cv, int ss) {
 
 }  // namespace
 
-std::string render_preview_png(const Mesh& m, const std::vector<std::array<Vec2, 3>>& tri_uv,
+std::string render_preview_png(const Mesh& mesh, const std::vector<std::array<Vec2, 3>>& tri_uv,
                                const std::vector<int>& tri_chart, const std::vector<Chain>& chains,
                                const PreviewOptions& opt) {
+  if (opt.up_axis < 0 || opt.up_axis > 2) throw Error(ErrorCode::kInvalidArgument, "preview: up axis must be 0, 1 or 2");
+  // The views look at a y-up scene: a z-up or x-up mesh is turned (a
+  // rotation, so windings and normals stay right) to stand upright.
+  Mesh turned;
+  if (opt.up_axis != 1) {
+    turned = mesh;
+    for (Vec3& p : turned.positions)
+      p = opt.up_axis == 2 ? Vec3{p[0], p[2], -p[1]}   // -90 deg about x: +z -> +y
+                           : Vec3{-p[1], p[0], p[2]};  // +90 deg about z: +x -> +y
+  }
+  const Mesh& m = opt.up_axis != 1 ? turned : mesh;
   if (tri_uv.size() != m.num_tris())
     throw Error(ErrorCode::kInvalidArgument, "preview: one UV triple per triangle expected");
   const int ss = std::clamp(opt.supersample, 1, 4);

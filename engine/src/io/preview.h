@@ -25,6 +25,9 @@ struct PreviewOptions {
   int supersample = 3;      // anti-aliasing: render at this factor, then box-filter
   int checker = 16;         // checker squares across the UV extent
   std::string title;        // printed at the top left ("" = none)
+  // The mesh's up axis: 0 = +x, 1 = +y (the default; glTF's), 2 = +z (the
+  // convention of many CAD and DCC tools): the views turn it upright.
+  int up_axis = 1;
 };
 
 // The preview as PNG bytes. tri_uv / tri_chart per Mesh triangle (tri_chart
