@@ -27,3 +27,11 @@ set_tests_properties(api_embed_example PROPERTIES TIMEOUT 300)
 seamgen_add_test(test_constraints SOURCES test_constraints.cc
   LIBS seamgen_api seamgen_engine seamgen_test_meshes Threads::Threads)
 target_include_directories(test_constraints PRIVATE "${PROJECT_SOURCE_DIR}/tests/mesh")
+
+# The Python package (apps/python/seamgen, ctypes over the C API) against
+# libseamgen and the seamgen binary: /usr/bin/python3 with numpy.
+add_test(NAME api_python
+  COMMAND /usr/bin/python3 -m unittest discover -v -s tests/api -t tests/api -p test_python.py
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(api_python PROPERTIES TIMEOUT 120 LABELS api
+  ENVIRONMENT "SEAMGEN_LIBRARY=$<TARGET_FILE:seamgen_api>;SEAMGEN_BINARY=$<TARGET_FILE:seamgen>;PYTHONPATH=${PROJECT_SOURCE_DIR}/apps/python;PYTHONDONTWRITEBYTECODE=1")
