@@ -32,3 +32,6 @@ endif()
 if(SEAMGEN_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# `cpack -G DEB`: the Debian package seamgen (cmake/SeamgenPackaging.cmake).
+include(SeamgenPackaging)

@@ -21,3 +21,39 @@ add_executable(seamgen-dataset seamgen_dataset.cc)
 target_link_libraries(seamgen-dataset PRIVATE seamgen_engine seamgen_options CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 # Next to seamgen: build/seamgen-dataset.
 set_target_properties(seamgen-dataset PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
+
+# `cmake --install BUILD` (and the .deb, cmake/SeamgenPackaging.cmake): the
+# binary to bin/, its man pages to share/man/man1 (component seamgen_cli).
+include(GNUInstallDirs)
+install(TARGETS seamgen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT seamgen_cli)
+# Man pages generated from the built binary's help by Debian's help2man
+# (cmake/SeamgenManPages.cmake): seamgen.1 from `seamgen --help` and
+# `--version`, seamgen-SUB.1 from `seamgen SUB --help` for each subcommand;
+# gzipped as Debian ships them. Part of `all`; left out without help2man.
+find_program(HELP2MAN_EXECUTABLE help2man)
+find_program(GZIP_EXECUTABLE gzip)
+if(HELP2MAN_EXECUTABLE AND GZIP_EXECUTABLE)
+  set(_man_dir "${CMAKE_CURRENT_BINARY_DIR}/man")
+  add_custom_command(
+    OUTPUT "${_man_dir}/seamgen.1.gz"
+    COMMAND ${CMAKE_COMMAND} -DSEAMGEN=$<TARGET_FILE:seamgen> -DHELP2MAN=${HELP2MAN_EXECUTABLE}
+            -DGZIP=${GZIP_EXECUTABLE} -DOUT_DIR=${_man_dir} -DVERSION=${PROJECT_VERSION}
+            -P "${PROJECT_SOURCE_DIR}/cmake/SeamgenManPages.cmake"
+    DEPENDS seamgen "${PROJECT_SOURCE_DIR}/cmake/SeamgenManPages.cmake"
+    COMMENT "Generating the seamgen man pages with help2man")
+  add_custom_target(seamgen_man ALL DEPENDS "${_man_dir}/seamgen.1.gz")
+  install(DIRECTORY "${_man_dir}/" DESTINATION ${CMAKE_INSTALL_MANDIR}/man1
+    COMPONENT seamgen_cli FILES_MATCHING PATTERN "*.1.gz")
+else()
+  message(STATUS "seamgen: help2man (or gzip) not found: no man pages are built or installed "
+                 "(apt-get install help2man, or bash cmake/install_deps.sh)")
+endif()
+
+# The Python package apps/python/seamgen/, when present at configure time, to
+# lib/python3/dist-packages/seamgen (where Debian's python3 finds it under
+# /usr; component seamgen_python).
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/python/seamgen")
+  install(DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/python/seamgen/"
+    DESTINATION lib/python3/dist-packages/seamgen COMPONENT seamgen_python
+    PATTERN "__pycache__" EXCLUDE PATTERN "*.pyc" EXCLUDE)
+endif()

@@ -23,6 +23,9 @@ PKGS=(
 )
 # glTF 2.0 in and out (engine/src/io/gltf_io.cc compiles its implementation).
 PKGS+=(libtinygltf-dev)
+# Man pages: help2man writes them from `seamgen --help` at build time
+# (apps/CMakeLists.txt; without it the build leaves them out).
+PKGS+=(help2man)
 # Trainer side and its tests: PyTorch, numpy, scipy from Debian; OpenBLAS so
 # torch does not fall back to the slow reference BLAS.
 PKGS+=(python3-torch python3-numpy python3-scipy libopenblas0-pthread)

@@ -17,7 +17,7 @@ function(seamgen_add_test name)
     PROPERTIES SKIP_RETURN_CODE 4)
 endfunction()
 
-foreach(area mesh seams atlas eval kernels weights_format model apps trainer robustness batch api gltf)
+foreach(area mesh seams atlas eval kernels weights_format model apps trainer robustness batch api gltf install)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt")
     add_subdirectory(${area})
   endif()
