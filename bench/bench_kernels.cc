@@ -7,8 +7,8 @@
 //                                         medians, then a SIMD/scalar table.
 //   bench_kernels --seamgen_gemm_table    f32 FMA / vdpbf16ps peak measured in
 //                                         process, then GMAC/s at the
-//                                         encoder's shapes: gemm_packed and
-//                                         gemm_packed_bf16.
+//                                         encoder's shapes: the packed gemm,
+//                                         f32 and bf16 products.
 //   bench_kernels --seamgen_speedup_check [--min_ratio=3]
 //                                         short self-timed pass (a few
 //                                         seconds); exits 1 unless SIMD dot,
@@ -95,11 +95,11 @@ std::vector<Case> make_cases(bool core_only) {
     auto Pbt = std::make_shared<sk::PackedMatrix>(sk::PackedMatrix::pack(Wb->data(), d, rows));
     auto P32t = std::make_shared<sk::PackedMatrix>(sk::PackedMatrix::pack(W->data(), d, rows));
     cases.push_back({"gemv_packed_f32_4dxd" + ds,
-                     [=] { sk::gemv_packed(*P, a->data(), bias->data(), y->data()); },
+                     [=] { sk::gemv(P->panels(), a->data(), bias->data(), y->data()); },
                      [=] { sk::ref::gemv(W->data(), a->data(), bias->data(), y->data(), rows, d); },
                      2.0 * rows * d});
     cases.push_back({"gemv_packed_bf16_4dxd" + ds,
-                     [=] { sk::gemv_packed(*Pb, a->data(), bias->data(), y->data()); },
+                     [=] { sk::gemv(Pb->panels(), a->data(), bias->data(), y->data()); },
                      [=] { sk::ref::gemv(Wb->data(), a->data(), bias->data(), y->data(), rows, d); },
                      2.0 * rows * d});
 
@@ -127,11 +127,11 @@ std::vector<Case> make_cases(bool core_only) {
       auto Pq = std::make_shared<sk::PackedMatrix>(sk::PackedMatrix::pack(W->data(), d, d));
       const std::string sh = "_256x" + std::to_string(d) + "x" + std::to_string(d) + ds;
       cases.push_back({"gemm_packed_f32" + sh,
-                       [=] { sk::gemm_packed(X->data(), *Pq, bias->data(), Y->data(), m); },
+                       [=] { sk::gemm(X->data(), Pq->panels(), bias->data(), Y->data(), m); },
                        [=] { sk::ref::gemm(X->data(), W->data(), bias->data(), Y->data(), m, d, d); },
                        2.0 * m * d * d});
       cases.push_back({"gemm_packed_bf16prod" + sh,
-                       [=] { sk::gemm_packed_bf16(X->data(), *Pq, bias->data(), Y->data(), m); },
+                       [=] { sk::gemm(X->data(), Pq->panels(), bias->data(), Y->data(), m, sk::Products::kBF16); },
                        [=] { sk::ref::gemm_bf16_products(X->data(), W->data(), bias->data(), Y->data(), m, d, d); },
                        2.0 * m * d * d});
     }
@@ -143,11 +143,11 @@ std::vector<Case> make_cases(bool core_only) {
                      [=] { sk::ref::gemv(W->data(), y->data(), nullptr, a->data(), d, rows); },
                      2.0 * rows * d});
     cases.push_back({"gemv_packed_bf16_dx4d" + ds,
-                     [=] { sk::gemv_packed(*Pbt, y->data(), nullptr, a->data()); },
+                     [=] { sk::gemv(Pbt->panels(), y->data(), nullptr, a->data()); },
                      [=] { sk::ref::gemv(Wb->data(), y->data(), nullptr, a->data(), d, rows); },
                      2.0 * rows * d});
     cases.push_back({"gemv_packed_f32_dx4d" + ds,
-                     [=] { sk::gemv_packed(*P32t, y->data(), nullptr, a->data()); },
+                     [=] { sk::gemv(P32t->panels(), y->data(), nullptr, a->data()); },
                      [=] { sk::ref::gemv(W->data(), y->data(), nullptr, a->data(), d, rows); },
                      2.0 * rows * d});
 
@@ -164,16 +164,16 @@ std::vector<Case> make_cases(bool core_only) {
     auto Pqb = std::make_shared<sk::PackedMatrix>(sk::PackedMatrix::pack(Wb->data(), d, d));
     if (d != 128) {  // d = 128: above, with the gated cases
       cases.push_back({"gemm_packed_f32_256x" + std::to_string(d) + "x" + std::to_string(d) + ds,
-                       [=] { sk::gemm_packed(X->data(), *Pq, bias->data(), Y->data(), m); },
+                       [=] { sk::gemm(X->data(), Pq->panels(), bias->data(), Y->data(), m); },
                        [=] { sk::ref::gemm(X->data(), W->data(), bias->data(), Y->data(), m, d, d); },
                        2.0 * m * d * d});
       cases.push_back({"gemm_packed_bf16prod_256x" + std::to_string(d) + "x" + std::to_string(d) + ds,
-                       [=] { sk::gemm_packed_bf16(X->data(), *Pq, bias->data(), Y->data(), m); },
+                       [=] { sk::gemm(X->data(), Pq->panels(), bias->data(), Y->data(), m, sk::Products::kBF16); },
                        [=] { sk::ref::gemm_bf16_products(X->data(), W->data(), bias->data(), Y->data(), m, d, d); },
                        2.0 * m * d * d});
     }
     cases.push_back({"gemm_packed_bf16_256x" + std::to_string(d) + "x" + std::to_string(d) + ds,
-                     [=] { sk::gemm_packed(X->data(), *Pqb, bias->data(), Y->data(), m); },
+                     [=] { sk::gemm(X->data(), Pqb->panels(), bias->data(), Y->data(), m); },
                      [=] { sk::ref::gemm(X->data(), Wb->data(), bias->data(), Y->data(), m, d, d); },
                      2.0 * m * d * d});
     // Encoder shapes at d = 128: 2000 vertex rows, d -> 4d (FFN up) and
@@ -189,7 +189,7 @@ std::vector<Case> make_cases(bool core_only) {
                        [=] { sk::ref::gemm(Xv->data(), W->data(), bias->data(), Yv->data(), mv, d, rows); },
                        2.0 * mv * d * rows});
       cases.push_back({"gemm_packed_f32" + sh,
-                       [=] { sk::gemm_packed(Xv->data(), *P, bias->data(), Yv->data(), mv); },
+                       [=] { sk::gemm(Xv->data(), P->panels(), bias->data(), Yv->data(), mv); },
                        [=] { sk::ref::gemm(Xv->data(), W->data(), bias->data(), Yv->data(), mv, d, rows); },
                        2.0 * mv * d * rows});
       cases.push_back({"gemm_f32" + sh2,
@@ -197,15 +197,15 @@ std::vector<Case> make_cases(bool core_only) {
                        [=] { sk::ref::gemm(Xv->data(), W->data(), nullptr, Yv->data(), mv, rows, d); },
                        2.0 * mv * d * rows});
       cases.push_back({"gemm_packed_f32" + sh2,
-                       [=] { sk::gemm_packed(Xv->data(), *P32t, nullptr, Yv->data(), mv); },
+                       [=] { sk::gemm(Xv->data(), P32t->panels(), nullptr, Yv->data(), mv); },
                        [=] { sk::ref::gemm(Xv->data(), W->data(), nullptr, Yv->data(), mv, rows, d); },
                        2.0 * mv * d * rows});
       cases.push_back({"gemm_packed_bf16prod" + sh,
-                       [=] { sk::gemm_packed_bf16(Xv->data(), *P, bias->data(), Yv->data(), mv); },
+                       [=] { sk::gemm(Xv->data(), P->panels(), bias->data(), Yv->data(), mv, sk::Products::kBF16); },
                        [=] { sk::ref::gemm_bf16_products(Xv->data(), W->data(), bias->data(), Yv->data(), mv, d, rows); },
                        2.0 * mv * d * rows});
       cases.push_back({"gemm_packed_bf16prod" + sh2,
-                       [=] { sk::gemm_packed_bf16(Xv->data(), *P32t, nullptr, Yv->data(), mv); },
+                       [=] { sk::gemm(Xv->data(), P32t->panels(), nullptr, Yv->data(), mv, sk::Products::kBF16); },
                        [=] { sk::ref::gemm_bf16_products(Xv->data(), W->data(), nullptr, Yv->data(), mv, rows, d); },
                        2.0 * mv * d * rows});
     }
@@ -422,7 +422,7 @@ int run_speedup_check(double min_ratio) {
 }
 
 // GEMM efficiency table: the in-process f32 FMA peak (and vdpbf16ps peak),
-// then gemm_packed (f32) and gemm_packed_bf16 (f32-FMA path and vdpbf16ps)
+// then the packed gemm, f32 and bf16 products (f32-FMA path and vdpbf16ps),
 // at the encoder's shapes on bf16 weights, interleaved, thread CPU time,
 // median of 7 batches.
 int run_gemm_table() {
@@ -461,9 +461,9 @@ int run_gemm_table() {
     for (size_t i = 0; i < W.size(); ++i) Wb[i] = sk::f32_to_bf16(W[i]);
     const sk::PackedMatrix P = sk::PackedMatrix::pack(Wb.data(), s.n, s.k);
     const std::function<void()> fns[3] = {
-        [&] { sk::gemm_packed(X.data(), P, b.data(), Y.data(), s.m); },
-        [&] { sk::testing::use_bf16_dot(false); sk::gemm_packed_bf16(X.data(), P, b.data(), Y.data(), s.m); },
-        [&] { sk::testing::use_bf16_dot(true); sk::gemm_packed_bf16(X.data(), P, b.data(), Y.data(), s.m); }};
+        [&] { sk::gemm(X.data(), P.panels(), b.data(), Y.data(), s.m); },
+        [&] { sk::testing::use_bf16_dot(false); sk::gemm(X.data(), P.panels(), b.data(), Y.data(), s.m, sk::Products::kBF16); },
+        [&] { sk::testing::use_bf16_dot(true); sk::gemm(X.data(), P.panels(), b.data(), Y.data(), s.m, sk::Products::kBF16); }};
     const int n_fns = dot ? 3 : 2;
     size_t iters[3];
     for (int f = 0; f < n_fns; ++f) iters[f] = calibrate(fns[f], 0.01);

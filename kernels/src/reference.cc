@@ -54,7 +54,7 @@ void gemv(const float* W, const float* x, const float* bias, float* y,
           size_t rows, size_t cols) {
   gemv_t(W, x, bias, y, rows, cols);
 }
-// ref only (no dispatched bf16 gemv): the reference of gemv_packed on bf16
+// ref only (no dispatched bf16 gemv): the reference of the packed gemv on bf16
 // weights.
 void gemv(const bf16* W, const float* x, const float* bias, float* y,
           size_t rows, size_t cols) {
@@ -74,7 +74,7 @@ void gemm(const float* X, const float* W, const float* bias, float* Y, size_t m,
           size_t k, size_t n) {
   gemm_t(X, W, bias, Y, m, k, n);
 }
-// ref only (no dispatched bf16 gemm): the reference of gemm_packed on bf16
+// ref only (no dispatched bf16 gemm): the reference of the packed gemm on bf16
 // weights.
 void gemm(const float* X, const bf16* W, const float* bias, float* Y, size_t m,
           size_t k, size_t n) {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <mutex>
 #include <new>
@@ -327,7 +329,7 @@ T* ThreadScratch(size_t n) {
 }
 // Packing panel for gemm: kGemmPanelMax * (k + 1) floats (see ops-inl.h).
 float* GemmScratch(size_t k) { return ThreadScratch<float, 0>(64 * (k + 1)); }
-// gemm_packed_bf16's pairs of X: m * 2 ceil(k / 2) uint16.
+// Products::kBF16's pairs of X: m * 2 ceil(k / 2) uint16.
 uint16_t* PairScratch(size_t m, size_t k) { return ThreadScratch<uint16_t, 0>(m * ((k + 1) / 2 * 2) + 32); }
 // The fast bf16-product form without vdpbf16ps: X rounded (m * k floats) and
 // widened pairs.
@@ -464,7 +466,7 @@ PackedMatrix PackedMatrix::pack(const bf16* W, size_t n, size_t k) {
   m.src_bf16_ = true;
   m.layout_[kB16] = make_layout(W, true, n, k, kB16);
   m.layout_[kF32] = make_layout(W, true, n, k, kF32);
-  // Only vdpbf16ps reads a bf16 source's pairs (gemm_packed_bf16 without it
+  // Only vdpbf16ps reads a bf16 source's pairs (Products::kBF16 without it
   // uses f32()): a CPU without AVX512-BF16 skips a third of the packing.
   if (CpuHasBF16Dot()) m.layout_[kPairs] = make_layout(W, true, n, k, kPairs);
   return m;
@@ -553,55 +555,30 @@ PackedMatrix& PackedMatrix::operator=(PackedMatrix&& o) noexcept {
 
 PackedMatrix::~PackedMatrix() { release(); }
 
-void gemv_packed(const PackedMatrix& W, const float* x, const float* bias, float* y) {
-  if (W.rows() == 0) return;
-  if (W.is_bf16()) {
-    HWY_DYNAMIC_DISPATCH(GemvPackedBF16)(W.b16(), x, bias, y, W.rows(), W.cols());
-  } else {
-    HWY_DYNAMIC_DISPATCH(GemvPackedF32)(W.f32(), x, bias, y, W.rows(), W.cols());
-  }
+namespace {
+[[noreturn]] void missing_layout(const char* what) {
+  std::fprintf(stderr, "seamgen::kernels: %s\n", what);
+  std::abort();
 }
-void gemv_panels(const float* P, size_t n, size_t k, const float* x, const float* bias,
-                 float* y) {
-  if (n == 0) return;
-  HWY_DYNAMIC_DISPATCH(GemvPackedF32)(P, x, bias, y, n, k);
-}
-void gemm_packed(const float* X, const PackedMatrix& W, const float* bias, float* Y,
-                 size_t m) {
-  if (m == 0 || W.rows() == 0) return;
-  HWY_DYNAMIC_DISPATCH(GemmPackedF32)(X, W.f32(), bias, Y, m, W.cols(), W.rows());
-}
-void gemm_panels(const float* X, const float* P, size_t n, size_t k, const float* bias, float* Y,
-                 size_t m) {
-  if (m == 0 || n == 0) return;
-  HWY_DYNAMIC_DISPATCH(GemmPackedF32)(X, P, bias, Y, m, k, n);
-}
-void gemm_packed_bf16(const float* X, const PackedMatrix& W, const float* bias, float* Y,
-                      size_t m) {
-  if (m == 0 || W.rows() == 0) return;
+// Products::kBF16 (kernels.h): vdpbf16ps on the pairs where DotNow(), else
+// the f32-FMA form on the f32 panels of a bf16 source, the pairs of an f32
+// source, or raw pairs widened to f32 panels.
+void gemm_bf16_products(const float* X, const Panels& W, const float* bias, float* Y, size_t m) {
+  const size_t n = W.n, k = W.k;
   const bool dot = DotNow();
-  if (!dot && W.is_bf16()) {  // f32() holds the bf16 weights exactly
-    HWY_DYNAMIC_DISPATCH(GemmPackedBF16EmuT)(X, W.f32(), bias, Y, m, W.cols(), W.rows(),
-                                             RoundedXScratch(m * W.cols()));
+  if (const PackedMatrix* M = W.packed) {
+    if (!dot && M->is_bf16()) {  // f32() holds the bf16 weights exactly
+      HWY_DYNAMIC_DISPATCH(GemmPackedBF16EmuT)(X, M->f32(), bias, Y, m, k, n, RoundedXScratch(m * k));
+      return;
+    }
+    HWY_DYNAMIC_DISPATCH(GemmPackedBF16T)(X, M->pairs(), bias, Y, m, k, n, PairScratch(m, k), dot);
     return;
   }
-  HWY_DYNAMIC_DISPATCH(GemmPackedBF16T)(X, W.pairs(), bias, Y, m, W.cols(), W.rows(),
-                                        PairScratch(m, W.cols()), dot);
-}
-size_t pairs_elems(size_t n, size_t k) {
-  return (n + kPackedPanel - 1) / kPackedPanel * ((k + 1) / 2) * kPackedPanel * 2;
-}
-void pack_pairs_t(const float* B, size_t k, size_t n, bf16* out) {
-  HWY_DYNAMIC_DISPATCH(PackPairsTT)(B, k, n, reinterpret_cast<uint32_t*>(out));
-}
-void gemm_pairs(const float* X, const bf16* pairs, size_t n, size_t k, const float* bias, float* Y,
-                size_t m) {
-  if (m == 0 || n == 0) return;
-  const bool dot = DotNow();
+  if (!W.pairs) missing_layout("gemm with Products::kBF16 needs the pairs layout (Panels::of_pairs)");
   if (!dot) {  // the pairs widened back to f32 panels, then the fast form
     const size_t kp = (k + 1) / 2, panels = (n + kPackedPanel - 1) / kPackedPanel;
     float* P = WidenedPairsScratch(panels * k * kPackedPanel);
-    const uint32_t* src = reinterpret_cast<const uint32_t*>(pairs);
+    const uint32_t* src = reinterpret_cast<const uint32_t*>(W.pairs);
     for (size_t j = 0; j < panels; ++j)
       for (size_t q = 0; q < kp; ++q) {
         const uint32_t* row = src + (j * kp + q) * kPackedPanel;
@@ -615,7 +592,35 @@ void gemm_pairs(const float* X, const bf16* pairs, size_t n, size_t k, const flo
     HWY_DYNAMIC_DISPATCH(GemmPackedBF16EmuT)(X, P, bias, Y, m, k, n, RoundedXScratch(m * k));
     return;
   }
-  HWY_DYNAMIC_DISPATCH(GemmPackedBF16T)(X, pairs, bias, Y, m, k, n, PairScratch(m, k), dot);
+  HWY_DYNAMIC_DISPATCH(GemmPackedBF16T)(X, W.pairs, bias, Y, m, k, n, PairScratch(m, k), dot);
+}
+}  // namespace
+
+void gemv(const Panels& W, const float* x, const float* bias, float* y) {
+  if (W.n == 0) return;
+  if (W.packed && W.packed->is_bf16()) {
+    HWY_DYNAMIC_DISPATCH(GemvPackedBF16)(W.packed->b16(), x, bias, y, W.n, W.k);
+    return;
+  }
+  const float* P = W.packed ? W.packed->f32() : W.f32;
+  if (!P) missing_layout("gemv needs f32 panels (Panels::of_f32) or a PackedMatrix");
+  HWY_DYNAMIC_DISPATCH(GemvPackedF32)(P, x, bias, y, W.n, W.k);
+}
+void gemm(const float* X, const Panels& W, const float* bias, float* Y, size_t m, Products p) {
+  if (m == 0 || W.n == 0) return;
+  if (p == Products::kBF16) {
+    gemm_bf16_products(X, W, bias, Y, m);
+    return;
+  }
+  const float* P = W.packed ? W.packed->f32() : W.f32;
+  if (!P) missing_layout("gemm with Products::kF32 needs f32 panels (Panels::of_f32) or a PackedMatrix");
+  HWY_DYNAMIC_DISPATCH(GemmPackedF32)(X, P, bias, Y, m, W.k, W.n);
+}
+size_t pairs_elems(size_t n, size_t k) {
+  return (n + kPackedPanel - 1) / kPackedPanel * ((k + 1) / 2) * kPackedPanel * 2;
+}
+void pack_pairs_t(const float* B, size_t k, size_t n, bf16* out) {
+  HWY_DYNAMIC_DISPATCH(PackPairsTT)(B, k, n, reinterpret_cast<uint32_t*>(out));
 }
 void softmax(float* x, size_t n) { HWY_DYNAMIC_DISPATCH(SoftmaxT)(x, n); }
 void layer_norm(const float* x, const float* gamma, const float* beta, float eps,

@@ -233,7 +233,7 @@ TEST_CASE("kernels: gemv_trans y = A^T x at a row stride", "[kernels]") {
   });
 }
 
-TEST_CASE("kernels: gemv_packed and gemm_packed match the references", "[kernels]") {
+TEST_CASE("kernels: packed gemv and gemm (Panels) match the references", "[kernels]") {
   Rng rng;
   struct Shape { size_t m, k, n; };
   std::vector<Shape> shapes;
@@ -283,14 +283,14 @@ TEST_CASE("kernels: gemv_packed and gemm_packed match the references", "[kernels
       Buf y(s.n + 1, 7.0f), y_ref(s.n), Y(s.m * s.n + 1, 7.0f), Y_ref(s.m * s.n);
       for (const float* pbias : {static_cast<const float*>(nullptr), static_cast<const float*>(c->bias.data())}) {
         // GEMV, f32 then bf16 weights.
-        sk::gemv_packed(c->P32, c->x.data(), pbias, y.data());
+        sk::gemv(c->P32.panels(), c->x.data(), pbias, y.data());
         sk::ref::gemv(c->W.data(), c->x.data(), pbias, y_ref.data(), s.n, s.k);
         for (size_t r = 0; r < s.n; ++r) {
           REQUIRE(std::fabs(y[r] - y_ref[r]) <=
                   dot_tol(c->W.data() + r * s.k, c->x.data(), s.k) + 2 * kEps * std::fabs(y_ref[r]));
         }
         REQUIRE(y[s.n] == 7.0f);  // nothing written past n
-        // The same panels through the raw-pointer entry point, with NaN in
+        // The same panels as raw panels (Panels::of_f32), with NaN in
         // the padding columns (read, never stored).
         if (s.k > 0 && s.n % sk::kPackedPanel != 0) {
           const size_t panels = (s.n + sk::kPackedPanel - 1) / sk::kPackedPanel;
@@ -299,19 +299,19 @@ TEST_CASE("kernels: gemv_packed and gemm_packed match the references", "[kernels
             for (size_t col = s.n % sk::kPackedPanel; col < sk::kPackedPanel; ++col)
               raw[(panels - 1) * s.k * sk::kPackedPanel + p * sk::kPackedPanel + col] = std::nanf("");
           Buf y2(s.n + 1, 7.0f);
-          sk::gemv_panels(raw.data(), s.n, s.k, c->x.data(), pbias, y2.data());
+          sk::gemv(sk::Panels::of_f32(raw.data(), s.n, s.k), c->x.data(), pbias, y2.data());
           for (size_t r = 0; r < s.n; ++r) REQUIRE(y2[r] == y[r]);
           REQUIRE(y2[s.n] == 7.0f);
-          // gemm_panels on the same poisoned panels equals gemm_packed.
+          // gemm on the same poisoned raw panels equals gemm on the matrix.
           if (s.m > 0) {
             Buf Y1(s.m * s.n + 1, 7.0f), Y2(s.m * s.n + 1, 7.0f);
-            sk::gemm_packed(c->X.data(), c->P32, pbias, Y1.data(), s.m);
-            sk::gemm_panels(c->X.data(), raw.data(), s.n, s.k, pbias, Y2.data(), s.m);
+            sk::gemm(c->X.data(), c->P32.panels(), pbias, Y1.data(), s.m);
+            sk::gemm(c->X.data(), sk::Panels::of_f32(raw.data(), s.n, s.k), pbias, Y2.data(), s.m);
             for (size_t i = 0; i < s.m * s.n; ++i) REQUIRE(Y2[i] == Y1[i]);
             REQUIRE(Y2[s.m * s.n] == 7.0f);
           }
         }
-        sk::gemv_packed(c->P16, c->x.data(), pbias, y.data());
+        sk::gemv(c->P16.panels(), c->x.data(), pbias, y.data());
         sk::ref::gemv(pWb, c->x.data(), pbias, y_ref.data(), s.n, s.k);
         for (size_t r = 0; r < s.n; ++r) {
           REQUIRE(std::fabs(y[r] - y_ref[r]) <=
@@ -321,10 +321,10 @@ TEST_CASE("kernels: gemv_packed and gemm_packed match the references", "[kernels
         // GEMM, f32 then bf16 weights.
         for (int is_bf16 = 0; is_bf16 < 2; ++is_bf16) {
           if (is_bf16) {
-            sk::gemm_packed(c->X.data(), c->P16, pbias, Y.data(), s.m);
+            sk::gemm(c->X.data(), c->P16.panels(), pbias, Y.data(), s.m);
             sk::ref::gemm(c->X.data(), pWb, pbias, Y_ref.data(), s.m, s.k, s.n);
           } else {
-            sk::gemm_packed(c->X.data(), c->P32, pbias, Y.data(), s.m);
+            sk::gemm(c->X.data(), c->P32.panels(), pbias, Y.data(), s.m);
             sk::ref::gemm(c->X.data(), c->W.data(), pbias, Y_ref.data(), s.m, s.k, s.n);
           }
           for (size_t i = 0; i < s.m; ++i) {
@@ -342,7 +342,7 @@ TEST_CASE("kernels: gemv_packed and gemm_packed match the references", "[kernels
   });
 }
 
-TEST_CASE("kernels: gemm_packed over row blocks and odd shapes", "[kernels]") {
+TEST_CASE("kernels: packed gemm over row blocks and odd shapes", "[kernels]") {
   // m = 0..13 rows (row blocks of 4 and every remainder), then larger m; k
   // and n odd and even around the vector and panel widths.
   Rng rng;
@@ -366,7 +366,7 @@ TEST_CASE("kernels: gemm_packed over row blocks and odd shapes", "[kernels]") {
       const sk::PackedMatrix P = sk::PackedMatrix::pack(W.data(), s.n, s.k);
       Buf Y0(s.m * s.n + 1, 7.0f), Y_ref(s.m * s.n);
       sk::ref::gemm(X.data(), W.data(), bias.data(), Y_ref.data(), s.m, s.k, s.n);
-      sk::gemm_packed(X.data(), P, bias.data(), Y0.data(), s.m);
+      sk::gemm(X.data(), P.panels(), bias.data(), Y0.data(), s.m);
       for (size_t i = 0; i < s.m; ++i) {
         for (size_t j = 0; j < s.n; ++j) {
           const float ref = Y_ref[i * s.n + j];
@@ -379,7 +379,7 @@ TEST_CASE("kernels: gemm_packed over row blocks and odd shapes", "[kernels]") {
   });
 }
 
-TEST_CASE("kernels: gemm_packed_bf16 matches the bf16-product reference", "[kernels]") {
+TEST_CASE("kernels: packed gemm, Products::kBF16, matches the bf16-product reference", "[kernels]") {
   // Against ref::gemm_bf16_products (X and W rounded to bf16, f32 sums), on
   // every target, with vdpbf16ps where the CPU has it and with the f32-FMA
   // path; f32 and bf16 weight sources (the same bf16 values), unaligned X,
@@ -423,7 +423,7 @@ TEST_CASE("kernels: gemm_packed_bf16 matches the bf16-product reference", "[kern
           for (const sk::PackedMatrix* P : {&P32, &P16}) {
             INFO("dot " << dot << (P == &P16 ? " bf16 source" : " f32 source"));
             Buf Y(s.m * s.n + 1, 7.0f);
-            sk::gemm_packed_bf16(X.data(), *P, pbias, Y.data(), s.m);
+            sk::gemm(X.data(), P->panels(), pbias, Y.data(), s.m, sk::Products::kBF16);
             for (size_t i = 0; i < s.m; ++i) {
               for (size_t j = 0; j < s.n; ++j) {
                 const float ref = Y_ref[i * s.n + j];
@@ -441,14 +441,14 @@ TEST_CASE("kernels: gemm_packed_bf16 matches the bf16-product reference", "[kern
   }
 }
 
-TEST_CASE("kernels: gemm_packed_bf16 rounds X to nearest even, and vdpbf16ps equals the f32 path", "[kernels]") {
+TEST_CASE("kernels: Products::kBF16 rounds X to nearest even, and vdpbf16ps equals the f32 path", "[kernels]") {
   // k = 2, one output: y = bf16(x0) w0 + bf16(x1) w1 with ties in x.
   const float w[2] = {1.0f, 1.0f};
   const sk::PackedMatrix P = sk::PackedMatrix::pack(w, 1, 2);
   const float x[2] = {1.00390625f, 1.01171875f};  // ties: to 1 and 1 + 2^-6
   float y = 0.0f;
   for_each_target([&] {
-    sk::gemm_packed_bf16(x, P, nullptr, &y, 1);
+    sk::gemm(x, P.panels(), nullptr, &y, 1, sk::Products::kBF16);
     REQUIRE(y == 1.0f + 1.015625f);
   });
   // Normal-range random inputs: both paths give the same bits (products are
@@ -462,9 +462,9 @@ TEST_CASE("kernels: gemm_packed_bf16 rounds X to nearest even, and vdpbf16ps equ
   rng.fill(X, m * k);
   const sk::PackedMatrix Q = sk::PackedMatrix::pack(W.data(), n, k);
   Buf Y1(m * n), Y0(m * n);
-  sk::gemm_packed_bf16(X.data(), Q, nullptr, Y1.data(), m);
+  sk::gemm(X.data(), Q.panels(), nullptr, Y1.data(), m, sk::Products::kBF16);
   sk::testing::use_bf16_dot(false);
-  sk::gemm_packed_bf16(X.data(), Q, nullptr, Y0.data(), m);
+  sk::gemm(X.data(), Q.panels(), nullptr, Y0.data(), m, sk::Products::kBF16);
   sk::testing::use_bf16_dot(true);
   size_t same = 0;
   for (size_t i = 0; i < m * n; ++i) same += Y1[i] == Y0[i];
@@ -475,7 +475,7 @@ TEST_CASE("kernels: gemm_packed_bf16 rounds X to nearest even, and vdpbf16ps equ
 TEST_CASE("kernels: bf16 products without vdpbf16ps: the f32-panel form equals the pairs form and vdpbf16ps",
           "[kernels]") {
   // W holds bf16 values exactly. A PackedMatrix of the f32 copy takes the
-  // pairs emulation, one of the bf16 copy the f32-panel form, gemm_pairs
+  // pairs emulation, one of the bf16 copy the f32-panel form, of_pairs
   // widens its pairs to that form: all three (and vdpbf16ps, where the CPU
   // has it) give the same bits, on every target, for even and odd k.
   Rng rng;
@@ -505,9 +505,9 @@ TEST_CASE("kernels: bf16 products without vdpbf16ps: the f32-panel form equals t
       for (int dot = 0; dot <= (sk::testing::bf16_dot_active() ? 1 : 0); ++dot) {
         sk::testing::use_bf16_dot(dot != 0);
         Buf Y0(s.m * s.n), Y1(s.m * s.n), Y2(s.m * s.n);
-        sk::gemm_packed_bf16(X.data(), P32, bias.data(), Y0.data(), s.m);
-        sk::gemm_packed_bf16(X.data(), P16, bias.data(), Y1.data(), s.m);
-        sk::gemm_pairs(X.data(), pairs.data(), s.n, s.k, bias.data(), Y2.data(), s.m);
+        sk::gemm(X.data(), P32.panels(), bias.data(), Y0.data(), s.m, sk::Products::kBF16);
+        sk::gemm(X.data(), P16.panels(), bias.data(), Y1.data(), s.m, sk::Products::kBF16);
+        sk::gemm(X.data(), sk::Panels::of_pairs(pairs.data(), s.n, s.k), bias.data(), Y2.data(), s.m, sk::Products::kBF16);
         INFO(sk::simd_target() << " dot " << dot);
         REQUIRE(std::memcmp(Y0.data(), Y1.data(), s.m * s.n * sizeof(float)) == 0);
         REQUIRE(std::memcmp(Y0.data(), Y2.data(), s.m * s.n * sizeof(float)) == 0);
@@ -519,7 +519,7 @@ TEST_CASE("kernels: bf16 products without vdpbf16ps: the f32-panel form equals t
   }
 }
 
-TEST_CASE("kernels: pack_pairs_t gives PackedMatrix::pairs() of B^T, and gemm_pairs equals gemm_packed_bf16",
+TEST_CASE("kernels: pack_pairs_t gives PackedMatrix::pairs() of B^T, and of_pairs equals the matrix in gemm",
           "[kernels]") {
   Rng rng;
   struct Shape {
@@ -558,8 +558,8 @@ TEST_CASE("kernels: pack_pairs_t gives PackedMatrix::pairs() of B^T, and gemm_pa
         sk::testing::use_bf16_dot(dot != 0);
         INFO("dot " << dot);
         Buf Y0(s.m * s.n + 1, 7.0f), Y1(s.m * s.n + 1, 7.0f);
-        sk::gemm_packed_bf16(X.data(), P, nullptr, Y0.data(), s.m);
-        sk::gemm_pairs(X.data(), pairs.data(), s.n, s.k, nullptr, Y1.data(), s.m);
+        sk::gemm(X.data(), P.panels(), nullptr, Y0.data(), s.m, sk::Products::kBF16);
+        sk::gemm(X.data(), sk::Panels::of_pairs(pairs.data(), s.n, s.k), nullptr, Y1.data(), s.m, sk::Products::kBF16);
         REQUIRE(std::memcmp(Y0.data(), Y1.data(), (s.m * s.n + 1) * sizeof(float)) == 0);
       }
       sk::testing::use_bf16_dot(true);
@@ -867,9 +867,45 @@ TEST_CASE("kernels: pack_lazy makes the same layouts on first read, once, from a
       CHECK(M.f32() == f);
       Buf x(s.k), y1(s.n), y2(s.n);
       rng.fill(x, s.k);
-      sk::gemv_packed(E, x.data(), nullptr, y1.data());
-      sk::gemv_packed(M, x.data(), nullptr, y2.data());
+      sk::gemv(E.panels(), x.data(), nullptr, y1.data());
+      sk::gemv(M.panels(), x.data(), nullptr, y2.data());
       for (size_t i = 0; i < s.n; ++i) CHECK(y1[i] == y2[i]);
     }
+  }
+}
+
+TEST_CASE("kernels: Panels of a lazy PackedMatrix make only the layout a product reads", "[kernels]") {
+  // A decoder step (gemv) makes b16() of a bf16 source, f32() of an f32
+  // one; gemm with f32 products f32(); bf16 products without vdpbf16ps
+  // f32() of a bf16 source, pairs() of an f32 one; with vdpbf16ps pairs().
+  Rng rng;
+  const size_t n = 70, k = 33, m = 5;
+  Buf W(n * k), x(k), X(m * k), y(n), Y(m * n);
+  rng.fill(W, n * k);
+  rng.fill(x, k);
+  rng.fill(X, m * k);
+  const std::vector<sk::bf16> Wb = to_bf16(W, n * k);
+  const size_t f32_bytes = (n + 63) / 64 * k * 64 * sizeof(float);
+  const size_t b16_bytes = f32_bytes / 2, pairs_bytes = sk::pairs_elems(n, k) * sizeof(sk::bf16);
+  const bool dot = sk::testing::bf16_dot_active();
+  for (int src = 0; src < 2; ++src) {
+    INFO((src ? "bf16 source" : "f32 source"));
+    auto lazy = [&] {
+      return src ? sk::PackedMatrix::pack_lazy(Wb.data() + 1, n, k) : sk::PackedMatrix::pack_lazy(W.data(), n, k);
+    };
+    const sk::PackedMatrix A = lazy(), B = lazy(), C = lazy();
+    const sk::Panels v = A.panels();
+    CHECK(v.n == n);
+    CHECK(v.k == k);
+    CHECK(v.f32 == nullptr);
+    CHECK(v.pairs == nullptr);
+    CHECK(v.packed == &A);
+    CHECK(A.bytes() == 0);  // a view makes nothing
+    sk::gemv(v, x.data(), nullptr, y.data());
+    CHECK(A.bytes() == (src ? b16_bytes : f32_bytes));
+    sk::gemm(X.data(), B.panels(), nullptr, Y.data(), m);
+    CHECK(B.bytes() == f32_bytes);
+    sk::gemm(X.data(), C.panels(), nullptr, Y.data(), m, sk::Products::kBF16);
+    CHECK(C.bytes() == (src && !dot ? f32_bytes : pairs_bytes));
   }
 }

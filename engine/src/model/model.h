@@ -174,7 +174,7 @@ enum class MatrixType {
 enum class EncoderMath {
   kF32,   // f32 products (the reference numerics up to summation order)
   kBF16,  // activations rounded to bf16 times bf16 weights, f32 sums
-          // (kernels::gemm_packed_bf16 / gemm_pairs: AVX512-BF16 vdpbf16ps
+          // (kernels::gemm with Products::kBF16: AVX512-BF16 vdpbf16ps
           // where the CPU has it, ~1.7x the f32 GEMM rate; elsewhere the
           // same bits from f32 FMAs, at about the f32 rate for bf16 weights)
 };

@@ -27,8 +27,8 @@ double sharpness(double theta) { return std::clamp((theta - kSharpLo) / kSharpW,
 // Y[m, out] = X[m, in] W^T + b with the Model's packed weights.
 void linear_packed(const Linear& L, const float* X, float* Y, size_t m) {
   if (m == 0) return;
-  if (m == 1) k::gemv_packed(*L.packed, X, L.b, Y);
-  else k::gemm_packed(X, *L.packed, L.b, Y, m);
+  if (m == 1) k::gemv(L.packed->panels(), X, L.b, Y);
+  else k::gemm(X, L.packed->panels(), L.b, Y, m);
 }
 
 }  // namespace

@@ -35,9 +35,8 @@ T* grow(std::vector<T>& v, size_t n) {
 // (EncoderMath::kBF16).
 void linear(const Linear& L, const float* X, float* Y, size_t m, bool bf16 = false) {
   if (m == 0) return;
-  if (m == 1) k::gemv_packed(*L.packed, X, L.b, Y);
-  else if (bf16) k::gemm_packed_bf16(X, *L.packed, L.b, Y, m);
-  else k::gemm_packed(X, *L.packed, L.b, Y, m);
+  if (m == 1) k::gemv(L.packed->panels(), X, L.b, Y);
+  else k::gemm(X, L.packed->panels(), L.b, Y, m, bf16 ? k::Products::kBF16 : k::Products::kF32);
 }
 
 void layer_norm_rows(const LayerNormW& ln, float eps, const float* X, float* Y, size_t m, size_t n) {
@@ -97,8 +96,8 @@ void attend_head(const float* q, const float* Kt, size_t kt_stride, const float*
 
 // Self-attention key cache of one head in key panels: position t's key goes
 // to column t % 64 of panel t / 64, a [d_head, 64] block (the PackedMatrix
-// f32 layout), so the scores of positions 0..n-1 are one gemv_panels over a
-// contiguous stream.
+// f32 layout), so the scores of positions 0..n-1 are one gemv of
+// Panels::of_f32 over a contiguous stream.
 constexpr size_t kKeyPanel = k::kPackedPanel;
 size_t key_panels_floats(size_t t_cap, size_t d_head) {
   return (t_cap + kKeyPanel - 1) / kKeyPanel * kKeyPanel * d_head;
@@ -235,7 +234,7 @@ struct Session::Buffers {
   // and Wout[:, h] as [d, d_head], packed (built with the Session); per part,
   // the folded score matrix [H*M, d] and bias [H*M], the folded output matrix
   // [d, H*M], and the scores of every vertex [N, H*M]
-  // per part: A^T and U^T as f32 column panels (gemm_panels right-hand sides)
+  // per part: A^T and U^T as f32 column panels (Panels::of_f32 right-hand sides)
   std::vector<float> vx_kh, vx_a, vx_ab, vx_ut, vx_s, vx_at_p, vx_ut_p;
   // EncoderMath::kBF16: A^T [d, H*M] row-major, and A^T, U^T as bf16 pairs
   std::vector<float> vx_at;
@@ -244,7 +243,7 @@ struct Session::Buffers {
   // matrix [H*M, d] and bias [H*M] (built with the Session); per part, the
   // normalised points as column panels [ceil(d / 64), Np, 64], the scores
   // [H*M, Np] and the weighted point sums [H*M, d]
-  // [Np, H*M] (scores transposed, as gemm_packed gives them); pt_a packed
+  // [Np, H*M] (scores transposed, as the packed gemm gives them); pt_a packed
   // and the value rows Wv_h [d_head, d] of kv packed per head
   std::vector<float> pt_memp, pt_s, pt_st, pt_pv;
   std::vector<k::bf16> pt_memq;  // memn as bf16 pairs (EncoderMath::kBF16)
@@ -257,7 +256,7 @@ struct Session::Buffers {
   std::vector<float> cue_bonus;   // N + 2 (cue models)
   // per step
   std::vector<float> x, xn, qkv, att, tmp, hid, q, qout;
-  std::vector<float> ktcache;  // [L, H] key panels of key_panels_floats(t_cap, d_head) (gemv_panels)
+  std::vector<float> ktcache;  // [L, H] key panels of key_panels_floats(t_cap, d_head) (Panels::of_f32)
   std::vector<float> vcache;   // [L, H, t_cap, d_head]
   std::vector<float> rope_cos, rope_sin;  // [t_cap, d_head / 2]
 };
@@ -502,6 +501,7 @@ void Session::folded_point_block(float* x) {
   Buffers& B = *b_;
   const size_t d = c.d, Np = c.n_points, M = c.n_latents;
   const bool bf16 = model_.encoder_math() == EncoderMath::kBF16;
+  const k::Products prod = bf16 ? k::Products::kBF16 : k::Products::kF32;
   const float* X = B.X.data();
   const AttnBlockW& W = w.pt_cross;
   const size_t H = c.n_heads, dh = c.d_head, HM = H * M;
@@ -527,8 +527,7 @@ void Session::folded_point_block(float* x) {
   // S^T = memn pt_a^T [Np, H*M] (each score the same p-ascending sum as
   // S = pt_a memn^T), then S row by row with the bias, softmax per row
   float* St = grow(B.pt_st, Np * HM);
-  if (bf16) k::gemm_packed_bf16(memn, fw_->pt_a_p, nullptr, St, Np);
-  else k::gemm_packed(memn, fw_->pt_a_p, nullptr, St, Np);
+  k::gemm(memn, fw_->pt_a_p.panels(), nullptr, St, Np, prod);
   float* S = grow(B.pt_s, HM * Np);
   for (size_t r = 0; r < HM; ++r) {
     float* row = S + r * Np;
@@ -537,15 +536,14 @@ void Session::folded_point_block(float* x) {
     k::softmax(row, Np);
   }
   float* pv = grow(B.pt_pv, HM * d);
-  if (bf16) k::gemm_pairs(S, memq, d, Np, nullptr, pv, HM);
-  else k::gemm_panels(S, memp, d, Np, nullptr, pv, HM);
+  if (bf16) k::gemm(S, k::Panels::of_pairs(memq, d, Np), nullptr, pv, HM, k::Products::kBF16);
+  else k::gemm(S, k::Panels::of_f32(memp, d, Np), nullptr, pv, HM);
   // out_h = Pv_h Wv_h^T + bv_h: Wv_h is rows d + h d_head .. of kv [2d, d]
   float* oh = B.rq.data();
   for (size_t hd = 0; hd < H; ++hd) {
     const size_t r0 = d + hd * dh;
     const float* bv = W.kv.b ? W.kv.b + r0 : nullptr;
-    if (bf16) k::gemm_packed_bf16(pv + hd * M * d, fw_->pt_wv_p[hd], bv, oh, M);
-    else k::gemm_packed(pv + hd * M * d, fw_->pt_wv_p[hd], bv, oh, M);
+    k::gemm(pv + hd * M * d, fw_->pt_wv_p[hd].panels(), bv, oh, M, prod);
     for (size_t j = 0; j < M; ++j) std::memcpy(B.ratt.data() + j * d + hd * dh, oh + j * dh, dh * sizeof(float));
   }
   enc_linear(W.out, B.ratt.data(), B.rtmp.data(), M);
@@ -583,6 +581,7 @@ void Session::folded_cross_block(size_t l, float* x, size_t m) {
   Buffers& B = *b_;
   const size_t d = c.d, M = c.n_latents;
   const bool bf16 = model_.encoder_math() == EncoderMath::kBF16;
+  const k::Products prod = bf16 ? k::Products::kBF16 : k::Products::kF32;
   const size_t H = c.n_heads, dh = c.d_head, HM = H * M;
   const float* Z = B.Z.data();
   float* S = B.vx_s.data();
@@ -600,8 +599,7 @@ void Session::folded_cross_block(size_t l, float* x, size_t m) {
   for (size_t hd = 0; hd < H; ++hd) {
     // A rows (h, j) = s K_h[j] Wq_h; ab = s K_h bq_h
     for (size_t j = 0; j < M; ++j) std::memcpy(kh + j * dh, kv + j * 2 * d + hd * dh, dh * sizeof(float));
-    if (bf16) k::gemm_packed_bf16(kh, fw_->vx_wqt_p[l * H + hd], nullptr, A + hd * M * d, M);
-    else k::gemm_packed(kh, fw_->vx_wqt_p[l * H + hd], nullptr, A + hd * M * d, M);
+    k::gemm(kh, fw_->vx_wqt_p[l * H + hd].panels(), nullptr, A + hd * M * d, M, prod);
     for (size_t j = 0; j < M; ++j) {
       float* row = A + (hd * M + j) * d;
       for (size_t i = 0; i < d; ++i) row[i] *= scale;
@@ -612,10 +610,10 @@ void Session::folded_cross_block(size_t l, float* x, size_t m) {
     for (size_t j = 0; j < M; ++j)
       std::memcpy(kh + j * dh, kv + j * 2 * d + d + hd * dh, dh * sizeof(float));
     if (bf16) {  // U^T rows (h, j) for pack_pairs_t
-      k::gemm_packed_bf16(kh, fw_->vx_wo_p[l * H + hd], nullptr, ut + hd * M * d, M);
+      k::gemm(kh, fw_->vx_wo_p[l * H + hd].panels(), nullptr, ut + hd * M * d, M, k::Products::kBF16);
       continue;
     }
-    k::gemm_packed(kh, fw_->vx_wo_p[l * H + hd], nullptr, ut, M);
+    k::gemm(kh, fw_->vx_wo_p[l * H + hd].panels(), nullptr, ut, M);
     for (size_t j = 0; j < M; ++j) {
       const size_t row = hd * M + j;
       for (size_t c0 = 0; c0 < d; c0 += kKeyPanel)
@@ -631,15 +629,15 @@ void Session::folded_cross_block(size_t l, float* x, size_t m) {
       for (size_t i = 0; i < d; ++i) at[i * HM + r] = A[r * d + i];
     k::pack_pairs_t(at, d, HM, B.vx_at_q.data());
     k::pack_pairs_t(ut, HM, d, B.vx_ut_q.data());
-    k::gemm_pairs(B.rn.data(), B.vx_at_q.data(), HM, d, ab, S, m);
+    k::gemm(B.rn.data(), k::Panels::of_pairs(B.vx_at_q.data(), HM, d), ab, S, m, k::Products::kBF16);
     for (size_t i = 0; i < m * H; ++i) k::softmax(S + i * M, M);
-    k::gemm_pairs(S, B.vx_ut_q.data(), d, HM, W.out.b, B.rtmp.data(), m);
+    k::gemm(S, k::Panels::of_pairs(B.vx_ut_q.data(), d, HM), W.out.b, B.rtmp.data(), m, k::Products::kBF16);
   } else {
     for (size_t r = 0; r < HM; ++r)
       for (size_t i = 0; i < d; ++i) at_p[(r / kKeyPanel * d + i) * kKeyPanel + r % kKeyPanel] = A[r * d + i];
-    k::gemm_panels(B.rn.data(), at_p, HM, d, ab, S, m);
+    k::gemm(B.rn.data(), k::Panels::of_f32(at_p, HM, d), ab, S, m);
     for (size_t i = 0; i < m * H; ++i) k::softmax(S + i * M, M);
-    k::gemm_panels(S, ut_p, d, HM, W.out.b, B.rtmp.data(), m);
+    k::gemm(S, k::Panels::of_f32(ut_p, d, HM), W.out.b, B.rtmp.data(), m);
   }
   k::add(x, B.rtmp.data(), x, m * d);
 }
@@ -718,7 +716,7 @@ const float* Session::forward(int token, int chain_pos, int pos) {
       float* kcol = kp + (t / kKeyPanel) * dh * kKeyPanel + t % kKeyPanel;
       for (size_t i = 0; i < dh; ++i) kcol[i * kKeyPanel] = B.qkv[d + h * dh + i];
       std::memcpy(vc + t * dh, B.qkv.data() + 2 * d + h * dh, dh * sizeof(float));
-      k::gemv_panels(kp, t + 1, dh, q + h * dh, nullptr, B.scores.data());
+      k::gemv(k::Panels::of_f32(kp, t + 1, dh), q + h * dh, nullptr, B.scores.data());
       attend_values(vc, t + 1, c.d_head, B.scores.data(), B.att.data() + h * dh);
     }
     linear(L.self_out, B.att.data(), B.tmp.data(), 1);

@@ -1,11 +1,11 @@
 // seamgen kernels: model-agnostic numeric kernels for the transformer engine.
 //
 // Every function here is pure: it reads the inputs it is given by pointer and
-// size and writes only its output. No allocation, except gemm() (one packing
-// panel of 64*k floats per thread, grown and reused; encoders only),
-// gemm_packed_bf16() and gemm_pairs() (X rounded to bf16, m*(k+1) values per
-// thread, and for gemm_pairs without AVX512-BF16 the pairs widened, grown and
-// reused).
+// size and writes only its output. No allocation, except the unpacked gemm()
+// (one packing panel of 64*k floats per thread, grown and reused; encoders
+// only) and the packed gemm() with Products::kBF16 (X rounded to bf16,
+// m*(k+1) values per thread, and for Panels::of_pairs without AVX512-BF16 the
+// pairs widened, grown and reused).
 // Pointers need no particular
 // alignment (PackedMatrix aligns its own storage). Unless a function says
 // otherwise, outputs must not overlap
@@ -18,8 +18,8 @@
 //                              without auto-vectorisation. Tests and
 //                              benchmarks compare the two.
 // ref has a few functions more than the dispatched side: the references of
-// the packed kernels on bf16 weights and of gemm_packed_bf16 (namespace ref
-// below).
+// the packed kernels on bf16 weights and of the packed gemm's bf16 products
+// (namespace ref below).
 //
 // Code that runs a whole forward pass per SIMD target should include
 // seamgen/kernels/ops-inl.h inside its own foreach_target translation unit
@@ -68,29 +68,32 @@ inline bf16 f32_to_bf16(float f) {
 #include "seamgen/kernels/kernel_list.inc"  // IWYU pragma: export
 
 // ---------------------------------------------------------------------------
-// Pre-packed weights for the hot paths: gemv_packed (decoder steps) and
-// gemm_packed (encoder). A Linear weight W [n, k] (nn.Linear [out, in]) is
-// repacked once, at model load, into column panels of kPackedPanel outputs:
+// Pre-packed weights for the hot paths: the packed gemv (decoder steps) and
+// gemm (encoder) on a Panels view (below). A Linear weight W [n, k]
+// (nn.Linear [out, in]) is repacked once, at model load, into column panels
+// of kPackedPanel outputs:
 // panel j is a [k, 64] block whose row p holds W[j * 64 + c, p] for c < 64
 // (blocks back to back, the last one zero-padded past n).
 //  - f32(): that layout in f32, always present (bf16 sources widened
-//    exactly); gemm_packed reads it, and gemv_packed for f32 sources.
+//    exactly); gemm reads it, and gemv for f32 sources.
 //  - b16(): bf16 sources only, the same panels kept in bf16 with each
 //    32-column half-row interleaved: element 2i is column i, element 2i + 1
 //    is column 16 + i (i < 16), so one 32-bit lane holds two columns and
-//    widens with a shift and a mask (no shuffles). gemv_packed reads it: half
+//    widens with a shift and a mask (no shuffles). gemv reads it: half
 //    the bytes per decoder step.
 //  - pairs(): every source, the same panels in bf16 (f32 sources rounded to
 //    nearest even) with k taken two at a time: panel j is a [ceil(k/2), 64]
 //    block of 32-bit pairs, pair (q, c) holding W[j * 64 + c, 2q] (low half)
 //    and W[j * 64 + c, 2q + 1] (high half; 0 past k), the operand layout of
-//    AVX512-BF16 vdpbf16ps. gemm_packed_bf16 reads it. pack() of a bf16
+//    AVX512-BF16 vdpbf16ps. gemm with Products::kBF16 reads it. pack() of a bf16
 //    source makes it only where the CPU has AVX512-BF16 (else nullptr);
 //    pack_lazy() makes any layout when it is first read.
 // The layouts are the same for every SIMD target, so a matrix packed once
 // serves whichever target dispatch picks. Storage is 64-byte aligned; the
 // object is move-only.
 constexpr size_t kPackedPanel = 64;
+
+struct Panels;
 
 class PackedMatrix {
  public:
@@ -121,6 +124,10 @@ class PackedMatrix {
   const float* f32() const { return static_cast<const float*>(get(kF32)); }
   const bf16* b16() const { return src_bf16_ ? static_cast<const bf16*>(get(kB16)) : nullptr; }
   const bf16* pairs() const { return static_cast<const bf16*>(get(kPairs)); }
+  // This matrix as the operand of the packed gemv / gemm (defined below): a
+  // view that reads each layout through the getters above, so only the
+  // layout a product reads is made.
+  Panels panels() const;
   size_t bytes() const;  // the layouts made so far, together
   bool empty() const { return lazy_ == nullptr && layout_[kF32].load() == nullptr; }  // default-made
 
@@ -139,48 +146,79 @@ class PackedMatrix {
   Lazy* lazy_ = nullptr;  // source and once-flags of a lazy matrix
 };
 
-// y = W x (+ bias) for a packed W [n, k]: y [n], x [k], bias [n] or nullptr.
-// Same result as gemv() up to float summation order (f32 accumulation).
-void gemv_packed(const PackedMatrix& W, const float* x, const float* bias, float* y);
-// gemv_packed on raw f32 panels in the PackedMatrix::f32() layout (for
-// matrices that grow in place, e.g. a KV cache of keys written one output
-// column at a time): P holds ceil(n / 64) panels of [k, 64] floats; the
-// last panel is read only as far as the vectors holding columns < n (columns
-// past n may hold anything; they are not stored).
-void gemv_panels(const float* P, size_t n, size_t k, const float* x, const float* bias,
-                 float* y);
-// Y = X W^T (+ bias) for a packed W [n, k]: X [m, k], Y [m, n] row-major.
-// Same result as gemm() up to float rounding (same summation order). No
-// allocation.
-void gemm_packed(const float* X, const PackedMatrix& W, const float* bias, float* Y, size_t m);
-// gemm_packed on raw f32 panels in the PackedMatrix::f32() layout (for a
-// right-hand side made per part, e.g. activations B [k, n] row-major, whose
-// panel j is rows of B's columns j * 64 .. j * 64 + 63: Y = X B with
-// W = B^T): P holds ceil(n / 64) panels of [k, 64] floats, all read
-// (columns past n may hold anything; they are not stored). No allocation.
-void gemm_panels(const float* X, const float* P, size_t n, size_t k, const float* bias, float* Y,
-                 size_t m);
-// The same product with bf16 operands: each X[i, p] is rounded to bf16
-// (nearest even) and multiplied by the bf16 weight of W.pairs(); the
-// products (exact in f32) are accumulated in f32, two k at a time (the odd
-// one, then the even one, as vdpbf16ps), one accumulator per output. Uses
-// AVX512-BF16 (vcvtneps2bf16, vdpbf16ps) where the CPU has it, else the same
-// arithmetic in f32 FMAs on every target (for a bf16 source on its f32()
-// panels, at about the f32 GEMM rate): equal results except for denormals
-// (the AVX512-BF16 path flushes denormal weights and the denormal result of
-// each step to zero; both flush denormal activations, except the emulation
-// for an f32-source matrix). Allocates only per-thread scratch (X rounded:
-// m * (k + 1) values) that grows to the largest product seen.
-void gemm_packed_bf16(const float* X, const PackedMatrix& W, const float* bias, float* Y, size_t m);
+// The packed products take W as a Panels view: the layouts above of one W
+// [n, k], either a PackedMatrix's (PackedMatrix::panels(): each layout made
+// when a product first reads it, as PackedMatrix's own getters) or raw
+// panels made per part (of_f32, of_pairs). A view neither owns nor copies;
+// what it points to must outlive the calls that read it. Each product reads
+// exactly one layout (gemv and gemm say which), so a decoder step packs and
+// touches only b16() (f32() for an f32 source) and an encoder GEMM only f32()
+// or pairs().
+struct Panels {
+  size_t n = 0, k = 0;  // W [n, k]: n outputs, k inputs
+  // Raw panels (packed == nullptr); nullptr = that layout is absent.
+  const float* f32 = nullptr;   // ceil(n / 64) panels of [k, 64] floats
+  const bf16* pairs = nullptr;  // pairs_elems(n, k) bf16 (pack_pairs_t)
+  // A PackedMatrix's layouts (f32 and pairs above stay nullptr).
+  const PackedMatrix* packed = nullptr;
+
+  // f32 panels in the PackedMatrix::f32() layout, for matrices that grow in
+  // place or are made per part: e.g. a KV cache of keys written one output
+  // column at a time, or activations B [k, n] row-major on the right of
+  // X B (W = B^T: panel j is rows of B's columns j * 64 .. j * 64 + 63).
+  // Columns past n may hold anything (they are not stored); gemv reads the
+  // last panel only as far as the vectors holding columns < n, gemm all of it.
+  static Panels of_f32(const float* P, size_t n, size_t k) { return {n, k, P, nullptr, nullptr}; }
+  // bf16 pairs in the PackedMatrix::pairs() layout (pack_pairs_t).
+  static Panels of_pairs(const bf16* pairs, size_t n, size_t k) { return {n, k, nullptr, pairs, nullptr}; }
+};
+
+inline Panels PackedMatrix::panels() const { return {n_, k_, nullptr, nullptr, this}; }
+
+// y = W x (+ bias): y [n], x [k], bias [n] or nullptr. Same result as the
+// unpacked gemv() up to float summation order (f32 accumulation). Reads
+// b16() of a bf16-source PackedMatrix (half the bytes per decoder step), else
+// the f32 panels (a PackedMatrix's f32(), or of_f32). A view of pairs only
+// is an error (aborts).
+void gemv(const Panels& W, const float* x, const float* bias, float* y);
+
+// Products of the packed gemm.
+enum class Products {
+  kF32,   // f32 X times the f32 panels
+  kBF16,  // bf16 X times bf16 weights (see gemm)
+};
+
+// Y = X W^T (+ bias): X [m, k], Y [m, n] row-major, bias [n] or nullptr.
+//  - Products::kF32: reads the f32 panels (a PackedMatrix's f32(), or
+//    of_f32). Same result as the unpacked gemm() up to float rounding (same
+//    summation order). No allocation. A view of pairs only is an error
+//    (aborts).
+//  - Products::kBF16: each X[i, p] is rounded to bf16 (nearest even) and
+//    multiplied by the bf16 weight of W; the products (exact in f32) are
+//    accumulated in f32, two k at a time (the odd one, then the even one, as
+//    vdpbf16ps), one accumulator per output. Uses AVX512-BF16 (vcvtneps2bf16,
+//    vdpbf16ps) on the pairs layout where the CPU has it, else the same
+//    arithmetic in f32 FMAs on every target: on f32() for a bf16-source
+//    PackedMatrix (its f32 panels hold the bf16 weights exactly, at about the
+//    f32 GEMM rate), on pairs() for an f32 source, and on the pairs widened
+//    into per-thread f32 panels for of_pairs. Equal results except for
+//    denormals (the AVX512-BF16 path flushes denormal weights and the
+//    denormal result of each step to zero; both flush denormal activations,
+//    except the emulation for an f32-source PackedMatrix). Allocates only
+//    per-thread scratch (X rounded: m * (k + 1) values; widened pairs) that
+//    grows to the largest product seen. Needs the pairs layout (a
+//    PackedMatrix, or of_pairs; of_f32 is an error, and aborts).
+// The unpacked gemm() (W [n, k] row-major) keeps its own signature.
+void gemm(const float* X, const Panels& W, const float* bias, float* Y, size_t m,
+          Products p = Products::kF32);
+
 // The pairs() layout for a right-hand side made per part: pack_pairs_t
 // writes W = B^T [n, k] for B [k, n] row-major (e.g. activations on the right
 // of X B) into pairs_elems(n, k) bf16 at out (rounded to nearest even, zero
 // padding), exactly what PackedMatrix::pack(W, n, k).pairs() holds; no
-// allocation. gemm_pairs is gemm_packed_bf16 on such panels.
+// allocation. Panels::of_pairs(out, n, k) is the view gemm reads.
 size_t pairs_elems(size_t n, size_t k);
 void pack_pairs_t(const float* B, size_t k, size_t n, bf16* out);
-void gemm_pairs(const float* X, const bf16* pairs, size_t n, size_t k, const float* bias, float* Y,
-                size_t m);
 
 // Builds the RoPE tables for positions 0..max_pos-1 (not a hot path; shared
 // by both implementations): with h = d_head / 2 and for i < h,
@@ -202,13 +240,13 @@ namespace ref {
 #include "seamgen/kernels/kernel_list.inc"  // IWYU pragma: export
 
 // gemv and gemm with bf16 weights W (widened to f32, f32 accumulation):
-// the references of gemv_packed and gemm_packed on a PackedMatrix of a bf16
+// the references of the packed gemv and gemm on a PackedMatrix of a bf16
 // source.
 void gemv(const bf16* W, const float* x, const float* bias, float* y,
           size_t rows, size_t cols);
 void gemm(const float* X, const bf16* W, const float* bias, float* Y,
           size_t m, size_t k, size_t n);
-// Reference of gemm_packed_bf16: Y[i, j] = bias[j] + sum_p bf16(X[i, p]) *
+// Reference of the packed gemm with Products::kBF16: Y[i, j] = bias[j] + sum_p bf16(X[i, p]) *
 // bf16(W[j, p]) in f32, p ascending (W [n, k] as for gemm).
 void gemm_bf16_products(const float* X, const float* W, const float* bias, float* Y,
                         size_t m, size_t k, size_t n);
@@ -223,10 +261,10 @@ const char* target_name(int64_t target);
 // Restricts dispatch to `target` (one of supported_targets()); 0 restores the
 // normal choice. Not thread-safe: tests only.
 void force_target(int64_t target);
-// Whether gemm_packed_bf16 uses vdpbf16ps now: the CPU has AVX512-BF16, the
+// Whether the packed gemm's Products::kBF16 uses vdpbf16ps now: the CPU has AVX512-BF16, the
 // dispatched target is AVX3 and use_bf16_dot(false) was not called.
 bool bf16_dot_active();
-// false: gemm_packed_bf16 takes the f32-FMA path even where vdpbf16ps exists
+// false: Products::kBF16 takes the f32-FMA path even where vdpbf16ps exists
 // (tests compare the two); true restores the normal choice. Not thread-safe.
 void use_bf16_dot(bool on);
 // A register-only loop of `iters` rounds of 24 independent vector FMAs of

@@ -604,7 +604,7 @@ HWY_INLINE size_t GemmChunkRows(size_t row_bytes) {
   return HWY_MAX(kGemmRows, rows / kGemmRows * kGemmRows);
 }
 
-// ------------------------------ bf16 products (gemm_packed_bf16)
+// ------------------------------ bf16 products (gemm, Products::kBF16)
 //
 // Operands as 32-bit pairs of bf16 along k: activation row i is kp = ceil(k /
 // 2) pairs (x[2q] low, x[2q + 1] high, 0 past k); the weights are
