@@ -10,6 +10,7 @@ add_library(seamgen_engine STATIC
   src/io/mesh_io.cc
   src/mesh/mesh_build.cc
   src/mesh/mesh_query.cc
+  src/mesh/chart_topology.cc
   src/mesh/triangulate.cc
   src/seams/seams.cc
   src/seams/dataset.cc
