@@ -453,3 +453,21 @@ TEST_CASE("seamgen eval --preview draws any UV'd mesh; --up z stands a z-up mesh
                        "no texture coordinates");
   CHECK(!fs::exists(dir() + "/bare.png"));
 }
+
+TEST_CASE("seamgen cut with bare file names (in the working directory)", "[cli][cut][materials]") {
+  // Input and output named without a folder, and an output in a subfolder:
+  // the working directory is their folder.
+  const fs::path d = fs::path(dir()) / "bare-names";
+  fs::create_directories(d / "sub");
+  std::ofstream(d / "box.mtl") << "newmtl wood\n";
+  std::ofstream(d / "box.obj") << "mtllib box.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+                                  "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+  const std::string cmd = "cd " + d.string() + " && " + kBin + " cut -q box.obj -o box_uv.obj && " + kBin +
+                          " cut -q box.obj -o sub/box_uv.obj 2>" + (d / "err.txt").string();
+  const int st = std::system(cmd.c_str());
+  INFO(slurp((d / "err.txt").string()));
+  REQUIRE(WIFEXITED(st));
+  CHECK(WEXITSTATUS(st) == 0);
+  CHECK(slurp((d / "box_uv.obj").string()).find("mtllib box.mtl\n") != std::string::npos);
+  CHECK(slurp((d / "sub" / "box_uv.obj").string()).find("mtllib ../box.mtl\n") != std::string::npos);
+}

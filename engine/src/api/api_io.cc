@@ -344,8 +344,10 @@ Error load_mesh_file(const std::string& path, MeshFile* out) {
 static std::string relative_folder(const std::filesystem::path& to, const std::filesystem::path& from) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  const fs::path f = fs::weakly_canonical(fs::absolute(from), ec);
-  const fs::path t = fs::weakly_canonical(fs::absolute(to), ec);
+  // A bare file name's folder is the working directory ("" is no path).
+  const fs::path f = fs::weakly_canonical(fs::absolute(from.empty() ? fs::path(".") : from, ec), ec);
+  if (ec) return "";
+  const fs::path t = fs::weakly_canonical(fs::absolute(to.empty() ? fs::path(".") : to, ec), ec);
   if (ec || f == t) return "";
   fs::path rel = t.lexically_relative(f);
   if (rel.empty()) rel = t;
