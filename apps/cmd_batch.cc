@@ -257,6 +257,7 @@ std::string options_fingerprint(const CutArgs& c) {
   if (c.max_patch_tris != api::CutOptions{}.max_patch_tris) o << " max_patch_tris=" << c.max_patch_tris;
   if (c.keep_sharp > 0) o << " keep_sharp=" << num(c.keep_sharp);
   if (c.keep_uv_seams) o << " keep_uv_seams=1";
+  if (c.merge_slivers > 0) o << " merge_slivers=" << num(c.merge_slivers);
   return o.str();
 }
 
@@ -387,7 +388,8 @@ std::string job_json(const CutArgs& c) {
                       {"temperature", c.temperature}, {"greedy", c.greedy},         {"bf16", c.bf16_encoder},
                       {"max_patch_tris", c.max_patch_tris}, {"uv_seams", c.uv_seams}, {"margin", c.margin},
                       {"weld", c.weld},              {"uv_tol", c.uv_tol},          {"uv_set", c.uv_set},
-                      {"keep_sharp", c.keep_sharp},  {"keep_uv_seams", c.keep_uv_seams}};
+                      {"keep_sharp", c.keep_sharp},  {"keep_uv_seams", c.keep_uv_seams},
+                      {"merge_slivers", c.merge_slivers}};
   return j.dump();
 }
 
@@ -411,6 +413,7 @@ CutArgs job_from_json(const std::string& text) {
   c.uv_set = j.at("uv_set");
   c.keep_sharp = j.at("keep_sharp");
   c.keep_uv_seams = j.at("keep_uv_seams");
+  c.merge_slivers = j.at("merge_slivers");
   c.threads = 1;
   c.quiet = true;
   return c;
@@ -884,6 +887,9 @@ void register_batch(CLI::App& root, Action& run) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 180.0));
   cmd->add_flag("--keep-uv-seams", c.keep_uv_seams, "Keep each mesh's own UV seams and let the model add to them");
+  cmd->add_option("--merge-slivers", c.merge_slivers,
+                  "Join charts less compact than C (0.1 = slivers and combs) to a neighbour when the union flattens")
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--weights", c.weights, "Model weights file (default: the model embedded in seamgen)");
   cmd->add_option("--seed", c.seed, "Sampling seed")->capture_default_str()->check(whole_number);
   cmd->add_option("--temperature", c.temperature, "Sampling temperature")

@@ -92,6 +92,7 @@ api::CutOptions cut_options(const CutArgs& a) {
   o.uv_tolerance = a.uv_tol;
   o.keep_sharp_degrees = a.keep_sharp;
   o.keep_uv_seams = a.keep_uv_seams;
+  o.merge_slivers = a.merge_slivers;
   if (!a.quiet) {  // the library's warnings (margin reduced, token limit hit, ...) on stderr
     const std::string input = a.input;
     o.log = [input](api::LogLevel level, std::string_view message) {
@@ -285,6 +286,11 @@ void register_cut(CLI::App& root, Action& run) {
       ->check(CLI::Range(0.0, 180.0));
   cmd->add_flag("--keep-uv-seams", args->keep_uv_seams,
                 "Keep the mesh's own UV seams and let the model add to them");
+  cmd->add_option("--merge-slivers", args->merge_slivers,
+                  "Join charts less compact than C (4 pi area / perimeter^2; 0.1 = slivers and combs) to a "
+                  "neighbour when the union is a disk that flattens (0 = off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--weights", args->weights, "Model weights file (default: the model embedded in seamgen)");
   cmd->add_option("--seed", args->seed, "Sampling seed (part c uses a seed derived from it)")
       ->capture_default_str()

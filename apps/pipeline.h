@@ -30,6 +30,7 @@ struct CutArgs {
   std::string keep_seams, forbid_seams;  // seams JSON files (one mesh's vertex ids)
   double keep_sharp = 0;        // degrees; 0 = off
   int up_axis = 1;              // --up: the preview's up axis (0 x, 1 y, 2 z)
+  double merge_slivers = 0;     // --merge-slivers C (0 = off)
   bool keep_uv_seams = false;
   double margin = api::CutOptions{}.margin;
   double weld = api::CutOptions{}.weld_tolerance;

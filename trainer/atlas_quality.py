@@ -1,7 +1,8 @@
 """Atlas quality of models through the whole product path, side by side.
 
     /usr/bin/python3 -m trainer.atlas_quality --weights models/default.sgw out/new.sgw \
-        [--data data/dataset] [--count 200] [--seamgen build/seamgen] [--out results.md]
+        [--data data/dataset] [--count 200] [--seamgen build/seamgen] [--out results.md] \
+        [--variants '' '--merge-slivers 0.1']
 
 On --count validation parts (evenly spaced over the split, the parts
 bench/export_val_parts.py picks; each written as a plain OBJ) every weights
@@ -36,11 +37,11 @@ def write_obj(path, d):
             f.write(f"f {a + 1} {b + 1} {c + 1}\n")
 
 
-def run_model(seamgen, weights, objs, work):
+def run_model(seamgen, weights, objs, work, extra=()):
     rows, failed = [], 0
     for p in objs:
         out = os.path.join(work, "cut.obj")
-        r = subprocess.run([seamgen, "cut", p, "-o", out, "--weights", weights, "--threads", "1", "-q"],
+        r = subprocess.run([seamgen, "cut", p, "-o", out, "--weights", weights, "--threads", "1", "-q"] + list(extra),
                            capture_output=True, text=True)
         if r.returncode != 0:
             failed += 1
@@ -64,7 +65,10 @@ def summary(rows, failed):
             "compactness_mean": statistics.fmean(r["compactness"] for r in rows),
             "convexity_mean": statistics.fmean(r["convexity"] for r in rows),
             "jaggedness_mean": statistics.fmean(r["jaggedness"] for r in rows),
-            "all_disks_share": statistics.fmean(float(all(c["disk"] for c in r["per_chart"])) for r in rows)}
+            "all_disks_share": statistics.fmean(float(all(c["disk"] for c in r["per_chart"])) for r in rows),
+            "distortion_mean": statistics.fmean(r["distortion"] for r in rows),
+            "angle_preservation_mean": statistics.fmean(r["angle_preservation"] for r in rows),
+            "utilisation_mean": statistics.fmean(r.get("utilisation", 0.0) for r in rows)}
 
 
 def main(argv=None):
@@ -74,6 +78,8 @@ def main(argv=None):
     ap.add_argument("--count", type=int, default=200)
     ap.add_argument("--seamgen", default="build/seamgen")
     ap.add_argument("--out", default="", help="also write a Markdown table here")
+    ap.add_argument("--variants", nargs="+", default=[""],
+                    help="extra `seamgen cut` arguments, one string per variant (e.g. '' '--merge-slivers 0.1')")
     a = ap.parse_args(argv)
     _, samples = evenly_spaced(a.data, "val", a.count)
     res = {}
@@ -84,12 +90,15 @@ def main(argv=None):
             write_obj(p, d)
             objs.append(p)
         for w in a.weights:
-            rows, failed = run_model(a.seamgen, w, objs, work)
-            res[w] = summary(rows, failed)
-            print(json.dumps({w: res[w]}), flush=True)
+            for v in a.variants:
+                name = f"{w} {v}".strip()
+                rows, failed = run_model(a.seamgen, w, objs, work, v.split())
+                res[name] = summary(rows, failed)
+                print(json.dumps({name: res[name]}), flush=True)
     if a.out:
         keys = ["parts", "failed", "charts_median", "charts_mean", "comb_share_0.1", "comb_share_0.2",
-                "compactness_mean", "convexity_mean", "jaggedness_mean", "all_disks_share"]
+                "compactness_mean", "convexity_mean", "jaggedness_mean", "all_disks_share", "distortion_mean",
+                "angle_preservation_mean", "utilisation_mean"]
         with open(a.out, "w") as f:
             f.write("| weights | " + " | ".join(keys) + " |\n|---|" + "---|" * len(keys) + "\n")
             for w, s in res.items():

@@ -907,3 +907,73 @@ TEST_CASE("a 20,000-corner disk without seams flattens into one valid chart quic
   (void)s;
 #endif
 }
+
+TEST_CASE("merge_slivers joins a comb strip back into its neighbour, never across kept seams", "[atlas][slivers]") {
+  // A flat 30 x 4 strip of quads; the seam along its bottom row cuts off a
+  // 30 x 1 sliver (3D compactness 4 pi 30 / 62^2 = 0.098).
+  const int W = 30, H = 4;
+  Shape s;
+  for (int j = 0; j <= H; ++j)
+    for (int i = 0; i <= W; ++i) s.positions.push_back({double(i), double(j), 0.0});
+  auto id = [&](int i, int j) { return j * (W + 1) + i; };
+  for (int j = 0; j < H; ++j)
+    for (int i = 0; i < W; ++i) {
+      s.tris.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      s.tris.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  const Mesh m = mesh_of(s);
+  std::vector<int> seams;
+  for (int i = 0; i < W; ++i) seams.push_back(m.find_edge(id(i, 1), id(i + 1, 1)));
+  for (int e : seams) REQUIRE(e >= 0);
+  AtlasOptions off;
+  AtlasReport r0;
+  const Atlas a0 = build_atlas(m, seams, off, &r0);
+  CHECK(a0.num_charts == 2);
+  CHECK(r0.merged_slivers == 0);
+  AtlasOptions on;
+  on.merge_slivers = 0.1;
+  AtlasReport r1;
+  const Atlas a1 = build_atlas(m, seams, on, &r1);
+  CHECK(a1.num_charts == 1);
+  CHECK(r1.merged_slivers == 1);
+  CHECK(r1.removed_seam_edges == W);
+  CHECK(a1.seam_edges.empty());
+  CHECK(check_atlas(m, a1).valid());
+  // Below the threshold only: at 0.05 the strip (0.098) stays.
+  AtlasOptions low = on;
+  low.merge_slivers = 0.05;
+  CHECK(build_atlas(m, seams, low, nullptr).num_charts == 2);
+  // Kept seams are never removed.
+  AtlasOptions kept = on;
+  kept.keep_edges = seams;
+  AtlasReport r2;
+  CHECK(build_atlas(m, seams, kept, &r2).num_charts == 2);
+  CHECK(r2.merged_slivers == 0);
+}
+
+TEST_CASE("merge_slivers never makes a tube: a band cut in two along two lines stays two", "[atlas][slivers]") {
+  // A thin cylinder band (circumference 2 pi, height 0.1) cut along two
+  // vertical lines: two long thin disks whose union would be a tube.
+  const int N = 24;
+  Shape s;
+  for (int j = 0; j <= 1; ++j)
+    for (int k = 0; k < N; ++k) {
+      const double a = 2 * M_PI * k / N;
+      s.positions.push_back({std::cos(a), 0.1 * j, std::sin(a)});
+    }
+  auto id = [&](int k, int j) { return j * N + (k % N); };
+  for (int k = 0; k < N; ++k) {
+    s.tris.push_back({id(k, 0), id(k, 1), id(k + 1, 1)});
+    s.tris.push_back({id(k, 0), id(k + 1, 1), id(k + 1, 0)});
+  }
+  const Mesh m = mesh_of(s);
+  const std::vector<int> seams = {m.find_edge(id(0, 0), id(0, 1)), m.find_edge(id(N / 2, 0), id(N / 2, 1))};
+  for (int e : seams) REQUIRE(e >= 0);
+  AtlasOptions on;
+  on.merge_slivers = 0.2;
+  AtlasReport r;
+  const Atlas a = build_atlas(m, seams, on, &r);
+  CHECK(r.merged_slivers == 0);
+  CHECK(a.num_charts == 2);
+  CHECK(check_atlas(m, a).valid());
+}

@@ -97,6 +97,7 @@ class Options(ctypes.Structure):
         ("forbid_seam_count", ctypes.c_size_t),
         ("keep_sharp_degrees", ctypes.c_double),
         ("keep_uv_seams", ctypes.c_int),
+        ("merge_slivers", ctypes.c_double),
     ]
 
 

@@ -190,6 +190,12 @@ struct CutOptions {
   int flatten_iterations = 20;    // default 20: distortion-lowering (ARAP) steps after LSCM; 0 = LSCM only
   bool keep_holes = true;         // default true: a chart with holes keeps them when it flattens well
   bool rotate_charts = true;      // default true: charts may turn 90° while packing
+  // Seam clean-up: charts whose 3D compactness (4 pi area / perimeter^2) is
+  // below this are joined to the neighbour they share the longest seam run
+  // with, when the union stays a disk of at most pi integrated |Gaussian
+  // curvature| (kept seams stay). Default 0 = off; 0.1 takes the slivers and
+  // combs of the compactness metric.
+  double merge_slivers = 0;
 
   // Metrics.
   bool compute_metrics = true;    // default true; false leaves CutResult::metrics zero (faster on big meshes)

@@ -276,6 +276,7 @@ void detail::check_options(const CutOptions& o) {
   if (!(o.max_stretch > 0) || std::isnan(o.max_stretch)) bad("max_stretch must be > 0");
   if (o.flatten_iterations < 0) bad("flatten_iterations must be >= 0");
   if (!(o.keep_sharp_degrees >= 0 && o.keep_sharp_degrees <= 180)) bad("keep_sharp_degrees must be in [0, 180]");
+  if (!(o.merge_slivers >= 0 && o.merge_slivers <= 1)) bad("merge_slivers must be in [0, 1]");
 }
 
 namespace {
@@ -564,6 +565,7 @@ void detail::cut_mesh(const Model* model, const InputMesh& in, const CutOptions&
   ao.flatten_iterations = o.flatten_iterations;
   ao.keep_holes = o.keep_holes;
   ao.rotate_charts = o.rotate_charts;
+  ao.merge_slivers = o.merge_slivers;
   ao.keep_edges = out.keep_edges;
   ao.forbid_edges = out.forbid_edges;
   AtlasReport& arep = out.atlas_report;

@@ -94,6 +94,7 @@ void seamgen_options_init(seamgen_options* o) {
   o->forbid_seam_count = 0;
   o->keep_sharp_degrees = d.keep_sharp_degrees;
   o->keep_uv_seams = d.keep_uv_seams;
+  o->merge_slivers = d.merge_slivers;
 }
 
 void seamgen_engine_options_init(seamgen_engine_options* o) {
@@ -179,6 +180,7 @@ seamgen_status seamgen_cut(const seamgen_engine* engine, const seamgen_mesh* mes
       return fail(SEAMGEN_ERROR_INVALID_ARGUMENT, "forbid_seams is NULL");
     o.keep_sharp_degrees = options->keep_sharp_degrees;
     o.keep_uv_seams = options->keep_uv_seams != 0;
+    o.merge_slivers = options->merge_slivers;
     o.reuse_valid_uvs = options->reuse_valid_uvs != 0;
     o.seed = options->seed;
     o.temperature = options->temperature;

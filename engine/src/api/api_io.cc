@@ -553,6 +553,8 @@ Error FileCut::report_json(const std::string& output_path, std::string* out) con
                     {"added_boundary_edges", arep.added_boundary_edges},
                     {"added_stretch_edges", arep.added_stretch_edges},
                     {"split_charts", arep.split_charts},
+                    {"merged_slivers", arep.merged_slivers},
+                    {"removed_seam_edges", arep.removed_seam_edges},
                     {"tutte_fallbacks", arep.tutte_fallbacks},
                     {"notes", arep.notes},
                     {"max_area_stretch", arep.max_area_stretch},

@@ -1,5 +1,6 @@
 // build_atlas: charts → disks → flattened charts → packed atlas.
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <deque>
 #include <numeric>
@@ -7,6 +8,7 @@
 
 #include "atlas/atlas_internal.h"
 #include "base/error.h"
+#include "mesh/chart_topology.h"
 #include "mesh/union_find.h"
 
 namespace seamgen {
@@ -127,6 +129,95 @@ int add_cuts(const ChartMesh& c, const std::vector<int>& chart_edges, std::vecto
     }
   }
   return added;
+}
+
+// The seam clean-up of AtlasOptions::merge_slivers on the cut flags.
+// Returns (charts merged, seam edges removed).
+std::pair<int, int> merge_sliver_charts(const Mesh& mesh, std::vector<uint8_t>& cut, const std::vector<uint8_t>& keep,
+                                        double max_compactness) {
+  constexpr double kPi = 3.14159265358979323846;
+  const double max_curvature = kPi;
+  ChartTopology topo(mesh);
+  std::vector<double> len(mesh.edges.size());
+  for (size_t e = 0; e < mesh.edges.size(); ++e)
+    len[e] = norm3(sub3(mesh.positions[mesh.edges[e][0]], mesh.positions[mesh.edges[e][1]]));
+  int merged = 0, removed = 0;
+  std::vector<uint8_t> shared(mesh.edges.size(), 0);
+  auto joined = [&](int e) { return !mesh.is_boundary_edge(e) && (!cut[e] || shared[e]); };
+  for (int pass = 0; pass < 8; ++pass) {
+    std::vector<int> label;
+    const int nc = label_charts(mesh, cut, label);
+    std::vector<std::vector<int>> faces(nc);
+    std::vector<double> area(nc, 0.0), perim(nc, 0.0);
+    for (size_t t = 0; t < mesh.num_tris(); ++t) {
+      faces[label[t]].push_back(static_cast<int>(t));
+      area[label[t]] += triangle_area(mesh, static_cast<int>(t));
+    }
+    for (size_t e = 0; e < mesh.edges.size(); ++e) {
+      const int t0 = mesh.edge_tris[e][0], t1 = mesh.edge_tris[e][1];
+      if (t1 < 0) {
+        perim[label[t0]] += len[e];
+      } else if (cut[e]) {
+        perim[label[t0]] += len[e];
+        perim[label[t1]] += len[e];
+      }
+    }
+    std::vector<std::pair<double, int>> slivers;
+    for (int c = 0; c < nc; ++c) {
+      const double comp = perim[c] > 0 ? 4 * kPi * area[c] / (perim[c] * perim[c]) : 1.0;
+      if (comp < max_compactness) slivers.push_back({comp, c});
+    }
+    if (slivers.empty()) break;
+    std::sort(slivers.begin(), slivers.end());
+    // Removable seam edges of each chart, by neighbour chart.
+    std::vector<std::vector<int>> seam_of(nc);
+    for (size_t e = 0; e < mesh.edges.size(); ++e) {
+      const int t0 = mesh.edge_tris[e][0], t1 = mesh.edge_tris[e][1];
+      if (t1 < 0 || !cut[e] || keep[e] || label[t0] == label[t1]) continue;
+      seam_of[label[t0]].push_back(static_cast<int>(e));
+      seam_of[label[t1]].push_back(static_cast<int>(e));
+    }
+    std::vector<uint8_t> touched(nc, 0);
+    int merged_now = 0;
+    for (const auto& [comp, c] : slivers) {
+      if (touched[c]) continue;
+      std::map<int, double> run;  // neighbour -> shared removable length
+      for (int e : seam_of[c]) {
+        const int t0 = mesh.edge_tris[e][0], t1 = mesh.edge_tris[e][1];
+        const int n = label[t0] == c ? label[t1] : label[t0];
+        if (!touched[n]) run[n] += len[e];
+      }
+      // Neighbours by shared length, longest first; the first that joins well.
+      std::vector<std::pair<double, int>> order;
+      for (const auto& [n, l] : run) order.push_back({-l, n});
+      std::sort(order.begin(), order.end());
+      const auto [chi_c, curv_c] = topo.eval(faces[c], joined);
+      (void)curv_c;
+      for (const auto& [neg_len, n] : order) {
+        const auto [chi_n, curv_n] = topo.eval(faces[n], joined);
+        (void)curv_n;
+        std::vector<int> both(faces[c]);
+        both.insert(both.end(), faces[n].begin(), faces[n].end());
+        std::vector<int> between;
+        for (int e : seam_of[c]) {
+          const int t0 = mesh.edge_tris[e][0], t1 = mesh.edge_tris[e][1];
+          if ((label[t0] == c && label[t1] == n) || (label[t0] == n && label[t1] == c)) between.push_back(e);
+        }
+        for (int e : between) shared[e] = 1;
+        const auto [chi_m, curv_m] = topo.eval(both, joined);
+        for (int e : between) shared[e] = 0;
+        if (chi_m != 1 || chi_m < chi_c + chi_n - 1 || curv_m > max_curvature) continue;
+        for (int e : between) cut[e] = 0;
+        removed += static_cast<int>(between.size());
+        touched[c] = touched[n] = 1;
+        ++merged_now;
+        break;
+      }
+    }
+    merged += merged_now;
+    if (merged_now == 0) break;
+  }
+  return {merged, removed};
 }
 
 // Whether the split of a chart into a and the triangles with side[t] = 1
@@ -264,6 +355,13 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
     }
   const bool any_forbidden = !opt.forbid_edges.empty();
   const double max_stretch = std::max(opt.max_stretch, 1.0);
+  if (opt.merge_slivers > 0) {
+    const auto [m, r] = merge_sliver_charts(mesh, cut, keep, opt.merge_slivers);
+    rep.merged_slivers = m;
+    rep.removed_seam_edges = r;
+    if (m) rep.notes.push_back(std::to_string(m) + " sliver or comb charts joined to a neighbour (" +
+                               std::to_string(r) + " seam edges removed)");
+  }
 
   struct Done {
     ChartMesh c;

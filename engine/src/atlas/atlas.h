@@ -69,6 +69,15 @@ struct AtlasOptions {
   // alone across forbidden edges is kept whole instead.
   std::vector<int> keep_edges;
   std::vector<int> forbid_edges;
+  // Seam clean-up before flattening: a chart whose 3D compactness
+  // (4 pi area / perimeter^2) is below merge_slivers is joined to the
+  // neighbour it shares the longest seam run with (kept seams are never
+  // removed), when the union is still a disk whose integrated |Gaussian
+  // curvature| (sum of |angle deficit| over its interior vertices) is at
+  // most pi; smallest first, in passes, until none is left. The flattening
+  // below splits the union again if it stretches too much. Default 0 = off;
+  // 0.1 takes the slivers and combs of the paper's metric.
+  double merge_slivers = 0;
 };
 
 struct AtlasReport {
@@ -99,6 +108,10 @@ struct AtlasReport {
   // charts kept whole, over the stretch bound, to spare forbidden edges.
   std::vector<int> forced_edges;
   int stretched_for_forbidden = 0;
+  // AtlasOptions::merge_slivers: charts joined to a neighbour, and the
+  // input seam edges that removed.
+  int merged_slivers = 0;
+  int removed_seam_edges = 0;
 };
 
 struct Atlas {
