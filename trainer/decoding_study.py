@@ -2,7 +2,7 @@
 
     /usr/bin/python3 -m trainer.decoding_study --ckpt out/loso_megaglest/ckpt_best.pt \
         --sources megaglest --pool all --n 100 --k 8 --temps 0.1,0.3,0.6 \
-        --out trainer/RESULTS-decoding-megaglest.md
+        --out trainer/results/decoding-megaglest.md
 
 For each of N parts (selected as trainer/evaluate.py selects them) it draws
 K sequences per temperature with the reference sampler (seeds 1..K, the

@@ -11,7 +11,7 @@
 # METHODS="grpo" (default "grpo rft") runs only those post-training methods
 # (one core each); the report then has only their rows.
 #
-# Needs out/loso_SRC/ckpt_best.pt (trainer/RESULTS-loso.md has its
+# Needs out/loso_SRC/ckpt_best.pt (trainer/results/loso.md has its
 # pre-training command) and build/bench/engine_runner. A step whose output
 # exists is skipped, so a stopped run continues where it stopped (the
 # post-training runs resume from their ckpt_last.pt).
