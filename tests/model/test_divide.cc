@@ -331,7 +331,7 @@ TEST_CASE("a 50k-triangle capsule gets seams and a valid atlas", "[divide][large
                     << " patch-boundary edges kept, max area stretch " << rep.max_area_stretch);
 }
 
-// Timing table for the README (not run by ctest):
+// Timing table for bench/RESULTS.md, "Meshes far above the training size" (not run by ctest):
 //   build/tests/model/test_divide "[.scale]"
 TEST_CASE("scaling: capsules of 10k, 50k and 100k triangles at 1 and 2 threads", "[.scale]") {
   // the CLI's default encoder arithmetic
