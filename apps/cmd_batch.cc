@@ -258,6 +258,7 @@ std::string options_fingerprint(const CutArgs& c) {
   if (c.keep_sharp > 0) o << " keep_sharp=" << num(c.keep_sharp);
   if (c.keep_uv_seams) o << " keep_uv_seams=1";
   if (c.merge_slivers > 0) o << " merge_slivers=" << num(c.merge_slivers);
+  if (!c.rotate_charts) o << " rotate=0";
   return o.str();
 }
 
@@ -389,7 +390,7 @@ std::string job_json(const CutArgs& c) {
                       {"max_patch_tris", c.max_patch_tris}, {"uv_seams", c.uv_seams}, {"margin", c.margin},
                       {"weld", c.weld},              {"uv_tol", c.uv_tol},          {"uv_set", c.uv_set},
                       {"keep_sharp", c.keep_sharp},  {"keep_uv_seams", c.keep_uv_seams},
-                      {"merge_slivers", c.merge_slivers}};
+                      {"merge_slivers", c.merge_slivers}, {"rotate", c.rotate_charts}};
   return j.dump();
 }
 
@@ -414,6 +415,7 @@ CutArgs job_from_json(const std::string& text) {
   c.keep_sharp = j.at("keep_sharp");
   c.keep_uv_seams = j.at("keep_uv_seams");
   c.merge_slivers = j.at("merge_slivers");
+  c.rotate_charts = j.at("rotate");
   c.threads = 1;
   c.quiet = true;
   return c;
@@ -900,6 +902,7 @@ void register_batch(CLI::App& root, Action& run) {
                 "f32 products in the per-part encoder: the reference numerics (the same seams as the trainer's "
                 "sampler); the default is bf16 products, faster, the same seam quality");
   cmd->add_flag("--bf16-encoder", c.bf16_encoder, "bf16 products in the per-part encoder (the default)")->group("");
+  add_packing_options(cmd, c);
   cmd->add_option("--margin", c.margin, "Gap between charts in the [0,1] square")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.2));
@@ -925,7 +928,10 @@ void register_batch(CLI::App& root, Action& run) {
       ->capture_default_str()
       ->check(CLI::Range(0L, 1L << 30));
   cmd->add_flag("-q,--quiet", args->quiet, "No progress; print only a summary when a file failed");
-  cmd->callback([args, &run] { run = [args] { run_batch(*args); }; });
+  cmd->callback([cmd, args, &run] {
+    resolve_packing_options(cmd, args->cut);
+    run = [args] { run_batch(*args); };
+  });
 
   // The worker process of one file (see --file-timeout); not for users.
   CLI::App* w = root.add_subcommand("batch-worker", "");

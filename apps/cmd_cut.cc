@@ -88,6 +88,7 @@ api::CutOptions cut_options(const CutArgs& a) {
   o.threads = a.threads;
   o.max_patch_tris = a.max_patch_tris;
   o.margin = a.margin;
+  o.rotate_charts = a.rotate_charts;
   o.weld_tolerance = a.weld;
   o.uv_tolerance = a.uv_tol;
   o.keep_sharp_degrees = a.keep_sharp;
@@ -208,6 +209,30 @@ CutResult cut_pipeline(const CutArgs& a) {
   return res;
 }
 
+void add_packing_options(CLI::App* cmd, CutArgs& a) {
+  cmd->add_option("--resolution", a.resolution, "Texture size in texels (PX x PX), for --padding")
+      ->check(CLI::Range(1, 1 << 16));
+  cmd->add_option("--padding", a.padding,
+                  "Gap between charts and to the border in texels of a --resolution texture (so mip-maps do not "
+                  "bleed); instead of --margin")
+      ->check(CLI::Range(0, 1 << 14));
+  cmd->add_flag("!--no-rotate", a.rotate_charts,
+                "No 90 degree turns while packing (each chart stays in the orientation of its smallest box)");
+}
+
+void resolve_packing_options(CLI::App* cmd, CutArgs& a) {
+  if (a.padding < 0) {
+    if (a.resolution > 0) throw CLI::ValidationError("--resolution", "needs --padding (the gap in texels)");
+    return;
+  }
+  if (a.resolution <= 0) throw CLI::ValidationError("--padding", "needs --resolution (the texture size in texels)");
+  if (cmd->count("--margin") > 0) throw CLI::ValidationError("--padding", "give either --padding or --margin");
+  a.margin = static_cast<double>(a.padding) / a.resolution;
+  if (a.margin > 0.2)
+    throw CLI::ValidationError("--padding", std::to_string(a.padding) + " texels of " + std::to_string(a.resolution) +
+                                                " is more than the largest margin (0.2 of the square)");
+}
+
 void check_cut_outputs(const CutArgs& a) {
   check_outputs({{"input file", a.input},
                  {"--seams-from file", a.seams_from},
@@ -311,6 +336,7 @@ void register_cut(CLI::App& root, Action& run) {
   cmd->add_option("--margin", args->margin, "Gap between charts in the [0,1] square")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.2));
+  add_packing_options(cmd, *args);
   cmd->add_option("--weld-tolerance", args->weld,
                   "Merge vertices closer than this fraction of the bounding-box diagonal")
       ->capture_default_str()
@@ -319,7 +345,8 @@ void register_cut(CLI::App& root, Action& run) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.1));
   cmd->add_flag("-q,--quiet", args->quiet, "Print nothing on success");
-  cmd->callback([args, &run] {
+  cmd->callback([cmd, args, &run] {
+    resolve_packing_options(cmd, *args);
     if (args->output.empty() && args->seams_out.empty() && args->report_out.empty() && args->preview_out.empty() &&
         args->parts_out.empty())
       throw CLI::ValidationError("cut", "give at least one output: -o OUT.obj, --seams, --report, --preview or --parts");

@@ -31,6 +31,9 @@ struct CutArgs {
   double keep_sharp = 0;        // degrees; 0 = off
   int up_axis = 1;              // --up: the preview's up axis (0 x, 1 y, 2 z)
   double merge_slivers = 0;     // --merge-slivers C (0 = off)
+  int resolution = 0;           // --resolution PX (with --padding: the margin in texels)
+  int padding = -1;             // --padding PX (-1 = not given)
+  bool rotate_charts = true;    // --no-rotate clears it
   bool keep_uv_seams = false;
   double margin = api::CutOptions{}.margin;
   double weld = api::CutOptions{}.weld_tolerance;
@@ -51,6 +54,14 @@ struct CutResult {
 // the API, and every --weights file is loaded once into an Engine shared
 // read-only by all threads.
 CutResult cut_pipeline(const CutArgs& a);
+
+// The packing options shared by cut and batch: --resolution PX --padding PX
+// (the gap between charts and to the border, in texels of a PX x PX
+// texture: margin = padding / resolution) and --no-rotate.
+void add_packing_options(CLI::App* cmd, CutArgs& a);
+// After parsing: turns --resolution / --padding into the margin; throws
+// CLI::ValidationError on a padding without a resolution or with --margin.
+void resolve_packing_options(CLI::App* cmd, CutArgs& a);
 
 // Refuses (throws) when an output of `a` names its input, its --seams-from
 // or --weights file, or another of its outputs (check_outputs).

@@ -471,3 +471,26 @@ TEST_CASE("seamgen cut with bare file names (in the working directory)", "[cli][
   CHECK(slurp((d / "box_uv.obj").string()).find("mtllib box.mtl\n") != std::string::npos);
   CHECK(slurp((d / "sub" / "box_uv.obj").string()).find("mtllib ../box.mtl\n") != std::string::npos);
 }
+
+TEST_CASE("seamgen cut --resolution/--padding set the gap in texels; --no-rotate", "[cli][cut][packing]") {
+  const std::string rep = dir() + "/pad_report.json";
+  Run r = run("cut -q " + kExample + " --report " + rep + " --resolution 512 --padding 8");
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const nlohmann::json j = nlohmann::json::parse(slurp(rep));
+  CHECK(j["atlas"]["margin"].get<double>() == 8.0 / 512);
+  CHECK(j["atlas"]["margin_used"].get<double>() == 8.0 / 512);
+  // Usage errors: a padding needs a resolution, and excludes --margin.
+  CHECK(run("cut -q " + kExample + " --report " + rep + " --padding 8").code == 2);
+  CHECK(run("cut -q " + kExample + " --report " + rep + " --resolution 512 --padding 8 --margin 0.01").code == 2);
+  CHECK(run("cut -q " + kExample + " --report " + rep + " --resolution 16 --padding 8").code == 2);  // half the square
+  // --no-rotate changes the packing of a file whose charts turn, and stays valid.
+  const std::string cubes = std::string(SEAMGEN_SOURCE_DIR) + "/tests/data/fixture/cubes.obj";
+  const std::string a = dir() + "/rot.obj", b = dir() + "/norot.obj";
+  REQUIRE(run("cut -q " + cubes + " -o " + a).code == 0);
+  REQUIRE(run("cut -q " + cubes + " -o " + b + " --no-rotate").code == 0);
+  CHECK(slurp(a) != slurp(b));
+  const Run e = run("eval " + b + " --json");
+  REQUIRE(e.code == 0);
+  CHECK(nlohmann::json::parse(e.out)["metrics"]["validity"]["valid"] == true);
+}
