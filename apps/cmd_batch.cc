@@ -259,6 +259,7 @@ std::string options_fingerprint(const CutArgs& c) {
   if (c.keep_uv_seams) o << " keep_uv_seams=1";
   if (c.merge_slivers > 0) o << " merge_slivers=" << num(c.merge_slivers);
   if (!c.rotate_charts) o << " rotate=0";
+  if (c.uv_scale > 0) o << " uv_scale=" << num(c.uv_scale);
   return o.str();
 }
 
@@ -390,7 +391,8 @@ std::string job_json(const CutArgs& c) {
                       {"max_patch_tris", c.max_patch_tris}, {"uv_seams", c.uv_seams}, {"margin", c.margin},
                       {"weld", c.weld},              {"uv_tol", c.uv_tol},          {"uv_set", c.uv_set},
                       {"keep_sharp", c.keep_sharp},  {"keep_uv_seams", c.keep_uv_seams},
-                      {"merge_slivers", c.merge_slivers}, {"rotate", c.rotate_charts}};
+                      {"merge_slivers", c.merge_slivers}, {"rotate", c.rotate_charts},
+                      {"uv_scale", c.uv_scale}};
   return j.dump();
 }
 
@@ -416,6 +418,7 @@ CutArgs job_from_json(const std::string& text) {
   c.keep_uv_seams = j.at("keep_uv_seams");
   c.merge_slivers = j.at("merge_slivers");
   c.rotate_charts = j.at("rotate");
+  c.uv_scale = j.at("uv_scale");
   c.threads = 1;
   c.quiet = true;
   return c;

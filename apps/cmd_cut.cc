@@ -89,6 +89,7 @@ api::CutOptions cut_options(const CutArgs& a) {
   o.max_patch_tris = a.max_patch_tris;
   o.margin = a.margin;
   o.rotate_charts = a.rotate_charts;
+  o.uv_scale = a.uv_scale;
   o.weld_tolerance = a.weld;
   o.uv_tolerance = a.uv_tol;
   o.keep_sharp_degrees = a.keep_sharp;
@@ -216,13 +217,22 @@ void add_packing_options(CLI::App* cmd, CutArgs& a) {
                   "Gap between charts and to the border in texels of a --resolution texture (so mip-maps do not "
                   "bleed); instead of --margin")
       ->check(CLI::Range(0, 1 << 14));
+  cmd->add_option("--texel-density", a.texel_density,
+                  "Texels per unit of mesh length in a --resolution texture, the same for every asset (default: "
+                  "the charts fill the square)")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("!--no-rotate", a.rotate_charts,
                 "No 90 degree turns while packing (each chart stays in the orientation of its smallest box)");
 }
 
 void resolve_packing_options(CLI::App* cmd, CutArgs& a) {
+  if (a.texel_density > 0) {
+    if (a.resolution <= 0) throw CLI::ValidationError("--texel-density", "needs --resolution (the texture size)");
+    a.uv_scale = a.texel_density / a.resolution;
+  }
   if (a.padding < 0) {
-    if (a.resolution > 0) throw CLI::ValidationError("--resolution", "needs --padding (the gap in texels)");
+    if (a.resolution > 0 && a.texel_density <= 0)
+      throw CLI::ValidationError("--resolution", "needs --padding or --texel-density");
     return;
   }
   if (a.resolution <= 0) throw CLI::ValidationError("--padding", "needs --resolution (the texture size in texels)");

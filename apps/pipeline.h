@@ -34,6 +34,8 @@ struct CutArgs {
   int resolution = 0;           // --resolution PX (with --padding: the margin in texels)
   int padding = -1;             // --padding PX (-1 = not given)
   bool rotate_charts = true;    // --no-rotate clears it
+  double texel_density = 0;     // --texel-density T (texels per unit, with --resolution)
+  double uv_scale = 0;          // from --texel-density / --resolution (0 = fit)
   bool keep_uv_seams = false;
   double margin = api::CutOptions{}.margin;
   double weld = api::CutOptions{}.weld_tolerance;

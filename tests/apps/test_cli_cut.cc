@@ -494,3 +494,30 @@ TEST_CASE("seamgen cut --resolution/--padding set the gap in texels; --no-rotate
   REQUIRE(e.code == 0);
   CHECK(nlohmann::json::parse(e.out)["metrics"]["validity"]["valid"] == true);
 }
+
+TEST_CASE("seamgen cut --texel-density: one density for every asset, or a clear error", "[cli][cut][packing]") {
+  const std::string rep = dir() + "/density_report.json", obj = dir() + "/density.obj";
+  Run r = run("cut -q " + kExample + " --report " + rep + " -o " + obj + " --resolution 1024 --texel-density 20");
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const nlohmann::json j = nlohmann::json::parse(slurp(rep));
+  CHECK(j["atlas"]["uv_scale"].get<double>() == 20.0 / 1024);
+  CHECK(j["atlas"]["max_uv_scale"].get<double>() > 20.0 / 1024);
+  // Half the density: the same charts at half the size, a quarter of the UV area.
+  const std::string obj10 = dir() + "/density10.obj";
+  REQUIRE(run("cut -q " + kExample + " -o " + obj10 + " --resolution 1024 --texel-density 10").code == 0);
+  const Run e20 = run("eval " + obj + " --json"), e10 = run("eval " + obj10 + " --json");
+  REQUIRE(e20.code == 0);
+  REQUIRE(e10.code == 0);
+  const nlohmann::json m20 = nlohmann::json::parse(e20.out)["metrics"], m10 = nlohmann::json::parse(e10.out)["metrics"];
+  CHECK(m20["validity"]["valid"] == true);
+  CHECK(m10["validity"]["valid"] == true);
+  CHECK(m20["charts"] == m10["charts"]);
+  CHECK(m20["uv_area"].get<double>() / m10["uv_area"].get<double>() == Approx(4.0).epsilon(1e-4));
+  // Too dense for the texture: one line of error, exit 1, nothing written.
+  const std::string too = dir() + "/too_dense.obj";
+  check_one_line_error(run("cut -q " + kExample + " -o " + too + " --resolution 1024 --texel-density 5000"),
+                       "do not fit in the square");
+  CHECK(!fs::exists(too));
+  CHECK(run("cut -q " + kExample + " -o " + too + " --texel-density 20").code == 2);  // needs --resolution
+}

@@ -301,8 +301,8 @@ class Engine:
             keep_seams=None, forbid_seams=None, keep_sharp=0.0, keep_uv_seams=False, margin=0.005,
             max_patch_tris=2000, compute_metrics=True, seams=None, reuse_valid_uvs=False,
             weld_tolerance=None, area_tolerance=None, uv_tolerance=None, max_stretch=None,
-            flatten_iterations=None, keep_holes=None, rotate_charts=None, merge_slivers=None, progress=None,
-            log=None):
+            flatten_iterations=None, keep_holes=None, rotate_charts=None, merge_slivers=None, uv_scale=None,
+            progress=None, log=None):
         """Cuts seams and builds a UV atlas; returns a Result.
 
         positions: (N, 3) float32/float64; triangles: (F, 3) integers (vertex
@@ -393,7 +393,7 @@ class Engine:
         o.reuse_valid_uvs = 1 if reuse_valid_uvs else 0
         for name, v in (("weld_tolerance", weld_tolerance), ("area_tolerance", area_tolerance),
                         ("uv_tolerance", uv_tolerance), ("max_stretch", max_stretch),
-                        ("merge_slivers", merge_slivers)):
+                        ("merge_slivers", merge_slivers), ("uv_scale", uv_scale)):
             if v is not None:
                 setattr(o, name, float(v))
         if flatten_iterations is not None:

@@ -98,6 +98,7 @@ class Options(ctypes.Structure):
         ("keep_sharp_degrees", ctypes.c_double),
         ("keep_uv_seams", ctypes.c_int),
         ("merge_slivers", ctypes.c_double),
+        ("uv_scale", ctypes.c_double),
     ]
 
 

@@ -196,6 +196,11 @@ struct CutOptions {
   // curvature| (kept seams stay). Default 0 = off; 0.1 takes the slivers and
   // combs of the compactness metric.
   double merge_slivers = 0;
+  // A fixed texel density for every asset: UV units of [0,1] per unit of
+  // mesh length (texels per unit / texture size in texels). Default 0 = the
+  // largest scale that fits; a scale at which the charts do not fit is
+  // kInvalidArgument.
+  double uv_scale = 0;
 
   // Metrics.
   bool compute_metrics = true;    // default true; false leaves CutResult::metrics zero (faster on big meshes)

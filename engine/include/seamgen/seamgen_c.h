@@ -131,6 +131,7 @@ typedef struct seamgen_options {
   double keep_sharp_degrees;    /* default 0 = off: edges sharper than this are kept seams */
   int keep_uv_seams;            /* default 0: 1 = the input UVs' seams are kept seams */
   double merge_slivers;         /* default 0 = off: join charts less compact than this to a neighbour */
+  double uv_scale;              /* default 0 = largest that fits: UV units per unit of mesh length */
 } seamgen_options;
 
 /* Engine options (see seamgen::api::EngineOptions); fill with

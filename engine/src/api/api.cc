@@ -277,6 +277,7 @@ void detail::check_options(const CutOptions& o) {
   if (o.flatten_iterations < 0) bad("flatten_iterations must be >= 0");
   if (!(o.keep_sharp_degrees >= 0 && o.keep_sharp_degrees <= 180)) bad("keep_sharp_degrees must be in [0, 180]");
   if (!(o.merge_slivers >= 0 && o.merge_slivers <= 1)) bad("merge_slivers must be in [0, 1]");
+  if (!(o.uv_scale >= 0) || !std::isfinite(o.uv_scale)) bad("uv_scale must be >= 0");
 }
 
 namespace {
@@ -566,6 +567,7 @@ void detail::cut_mesh(const Model* model, const InputMesh& in, const CutOptions&
   ao.keep_holes = o.keep_holes;
   ao.rotate_charts = o.rotate_charts;
   ao.merge_slivers = o.merge_slivers;
+  ao.uv_scale = o.uv_scale;
   ao.keep_edges = out.keep_edges;
   ao.forbid_edges = out.forbid_edges;
   AtlasReport& arep = out.atlas_report;

@@ -554,6 +554,8 @@ Error FileCut::report_json(const std::string& output_path, std::string* out) con
                     {"added_stretch_edges", arep.added_stretch_edges},
                     {"split_charts", arep.split_charts},
                     {"merged_slivers", arep.merged_slivers},
+                    {"uv_scale", arep.uv_scale},
+                    {"max_uv_scale", arep.max_uv_scale},
                     {"removed_seam_edges", arep.removed_seam_edges},
                     {"tutte_fallbacks", arep.tutte_fallbacks},
                     {"notes", arep.notes},

@@ -531,6 +531,19 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
     const double s_bm = pack_bitmap(shapes, box, scale_rect, pack_margin, opt.rotate_charts, bm);
     if (s_bm > scale_rect) scale = s_bm, place = std::move(bm);
   }
+  rep.max_uv_scale = scale;
+  if (opt.uv_scale > 0) {
+    // A fixed density: the placements found at `scale`, each chart drawn
+    // smaller about its own corner (the gaps only grow).
+    if (opt.uv_scale > scale * (1 + 1e-12)) {
+      std::ostringstream m;
+      m << "at " << opt.uv_scale << " UV units per unit of length the " << done.size()
+        << " charts do not fit in the square (at most " << scale << " does): use a lower texel density or a larger texture";
+      throw Error(ErrorCode::kInvalidArgument, m.str());
+    }
+    scale = std::min(scale, opt.uv_scale);
+  }
+  rep.uv_scale = scale;
   std::vector<Vec2> sizes(done.size());
   for (size_t i = 0; i < done.size(); ++i) {
     auto& uv = done[i].uv;

@@ -78,6 +78,13 @@ struct AtlasOptions {
   // below splits the union again if it stretches too much. Default 0 = off;
   // 0.1 takes the slivers and combs of the paper's metric.
   double merge_slivers = 0;
+  // One fixed texel density for every asset: UV units ([0,1]) per unit of
+  // mesh length (e.g. texels per unit / texture size). The charts are
+  // packed as for the default and then drawn at this scale instead of the
+  // largest that fits; a scale above that largest one is an error
+  // (kInvalidArgument: the charts need a larger texture). Default 0 = the
+  // largest scale that fits.
+  double uv_scale = 0;
 };
 
 struct AtlasReport {
@@ -112,6 +119,10 @@ struct AtlasReport {
   // input seam edges that removed.
   int merged_slivers = 0;
   int removed_seam_edges = 0;
+  // UV units per unit of mesh length of the result (AtlasOptions::uv_scale,
+  // or the largest that fits), and that largest one.
+  double uv_scale = 0;
+  double max_uv_scale = 0;
 };
 
 struct Atlas {
