@@ -490,6 +490,19 @@ def case_new_flags(seamgen, cap):
         check(len(seam_keys(cube.data)) == 12, "keep-sharp 60 on a cube: all 12 edges are seams (%d)"
               % len(seam_keys(cube.data)))
         check_object(seamgen, cube, seams, "keep_sharp")
+    if check("--merge-slivers" in text, "seamgen cut --help lists --merge-slivers (the add-on's Merge Slivers)"):
+        clear_scene()
+        bpy.ops.mesh.primitive_uv_sphere_add(segments=16, ring_count=8)
+        sphere = bpy.context.object
+        select_only([sphere])
+        res = bpy.ops.seamgen.unwrap(keep_seams=False, merge_slivers=0.1)
+        (args, seams), = cap.take()
+        check(res == {'FINISHED'} and args[args.index("--merge-slivers") + 1] == "0.1",
+              "Merge Slivers 0.1 passes --merge-slivers 0.1")
+        check_object(seamgen, sphere, seams, "merge_slivers")
+        res = bpy.ops.seamgen.unwrap(keep_seams=False)
+        (args, seams), = cap.take()
+        check("--merge-slivers" not in args, "Merge Slivers 0 passes no --merge-slivers")
     if missing:
         print("  seamgen cut has no %s yet: the add-on's options that need them cannot work with %s"
               % (", ".join(missing), seamgen))

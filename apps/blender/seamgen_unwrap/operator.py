@@ -156,6 +156,12 @@ class SEAMGEN_OT_unwrap(bpy.types.Operator):
                     "(seamgen cut --keep-sharp; 0 = off)",
         subtype='ANGLE', default=0.0, min=0.0, max=math.pi, options={'SKIP_SAVE'},
     )
+    merge_slivers: FloatProperty(
+        name="Merge Slivers",
+        description="Join charts less compact than this (4 pi area / perimeter^2; 0.1 = slivers and combs) "
+                    "into a neighbour when the union still flattens (seamgen cut --merge-slivers; 0 = off)",
+        default=0.0, min=0.0, max=1.0, options={'SKIP_SAVE'},
+    )
     seed: IntProperty(
         name="Seed",
         description="Sampling seed of seamgen's model (seamgen cut --seed)",
@@ -248,7 +254,8 @@ class SEAMGEN_OT_unwrap(bpy.types.Operator):
             try:
                 result, rep = seamgen_io.cut(
                     binary, positions, polygons, keep_edges=keep, forbid_edges=forbid,
-                    keep_sharp_deg=math.degrees(self.keep_sharp_angle), seed=self.seed, timeout=timeout)
+                    keep_sharp_deg=math.degrees(self.keep_sharp_angle), merge_slivers=self.merge_slivers,
+                    seed=self.seed, timeout=timeout)
             except SeamgenError as e:
                 raise SeamgenError("%s: %s" % (obj.name, e))
             jobs.append((obj, result, rep))

@@ -247,11 +247,11 @@ class CutResult:
 
 
 def cut(binary, positions, polygons, keep_edges=None, forbid_edges=None, keep_sharp_deg=0.0, seed=0,
-        timeout=120.0, workdir=None):
+        timeout=120.0, workdir=None, merge_slivers=0.0):
     """Runs `seamgen cut` on one mesh and reads its results back.
 
     keep_edges / forbid_edges: lists of (a, b) vertex ids or None; a flag is
-    passed only when its list is non-empty (keep_sharp_deg only when > 0),
+    passed only when its list is non-empty (keep_sharp_deg and merge_slivers only when > 0),
     after checking that the binary has it.
     """
     text, vlines = obj_text(positions, polygons)
@@ -278,6 +278,8 @@ def cut(binary, positions, polygons, keep_edges=None, forbid_edges=None, keep_sh
             wanted.append(("--forbid-seams", path, "Forbid Cuts (seamgen_forbid)"))
         if keep_sharp_deg and keep_sharp_deg > 0:
             wanted.append(("--keep-sharp", "%.6g" % keep_sharp_deg, "Keep Sharp Angle"))
+        if merge_slivers and merge_slivers > 0:
+            wanted.append(("--merge-slivers", "%.6g" % merge_slivers, "Merge Slivers"))
         for flag, value, option in wanted:
             if not supports(binary, flag, timeout):
                 raise SeamgenError("this seamgen (%s) has no %s option: update seamgen or turn off '%s'"
