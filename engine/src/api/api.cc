@@ -5,11 +5,7 @@
 // (detail::cut_mesh, api_internal.h) also serves the file API (api_io.cc).
 #include "seamgen/seamgen.h"
 
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstring>

@@ -103,7 +103,7 @@ std::vector<std::vector<int>> pieces(const Mesh& mesh, const std::vector<uint8_t
       for (int k = 0; k < 3; ++k) {
         const int e = mesh.tri_edges[t][k];
         if (cut[e]) continue;
-        const int u = mesh.edge_tris[e][0] == t ? mesh.edge_tris[e][1] : mesh.edge_tris[e][0];
+        const int u = mesh.other_tri(e, t);
         if (u < 0) continue;
         const int iu = index(u);
         if (iu < 0 || seen[iu]) continue;
@@ -191,11 +191,9 @@ std::pair<int, int> merge_sliver_charts(const Mesh& mesh, std::vector<uint8_t>& 
       std::vector<std::pair<double, int>> order;
       for (const auto& [n, l] : run) order.push_back({-l, n});
       std::sort(order.begin(), order.end());
-      const auto [chi_c, curv_c] = topo.eval(faces[c], joined);
-      (void)curv_c;
+      const int chi_c = topo.eval(faces[c], joined).first;
       for (const auto& [neg_len, n] : order) {
-        const auto [chi_n, curv_n] = topo.eval(faces[n], joined);
-        (void)curv_n;
+        const int chi_n = topo.eval(faces[n], joined).first;
         std::vector<int> both(faces[c]);
         both.insert(both.end(), faces[n].begin(), faces[n].end());
         std::vector<int> between;
@@ -227,7 +225,7 @@ bool split_cuts_forbidden(const Mesh& mesh, const std::vector<uint8_t>& cut, con
   for (int t : a)
     for (int k = 0; k < 3; ++k) {
       const int e = mesh.tri_edges[t][k];
-      const int u = mesh.edge_tris[e][0] == t ? mesh.edge_tris[e][1] : mesh.edge_tris[e][0];
+      const int u = mesh.other_tri(e, t);
       if (u >= 0 && side[u] && !cut[e] && forbid[e]) return true;
     }
   return false;
@@ -251,7 +249,7 @@ bool regroup_across_forbidden(const Mesh& mesh, const std::vector<uint8_t>& cut,
     for (int k = 0; k < 3; ++k) {
       const int e = mesh.tri_edges[tris[i]][k];
       if (cut[e] || !forbid[e]) continue;
-      const int u = mesh.edge_tris[e][0] == tris[i] ? mesh.edge_tris[e][1] : mesh.edge_tris[e][0];
+      const int u = mesh.other_tri(e, tris[i]);
       const int j = u >= 0 ? index(u) : -1;
       if (j >= 0) uf.unite(static_cast<int>(i), j);
     }
@@ -448,7 +446,7 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
     for (int t : a)
       for (int k = 0; k < 3; ++k) {
         const int e = mesh.tri_edges[t][k];
-        const int u = mesh.edge_tris[e][0] == t ? mesh.edge_tris[e][1] : mesh.edge_tris[e][0];
+        const int u = mesh.other_tri(e, t);
         if (u >= 0 && side[u] && !cut[e]) {
           cut[e] = 1, ++n;
           if (forbid[e]) rep.forced_edges.push_back(e);

@@ -11,21 +11,6 @@
 
 namespace seamgen::atlas_detail {
 
-namespace {
-
-int corner_of(const Mesh& m, int t, int v) {
-  for (int k = 0; k < 3; ++k)
-    if (m.tris[t][k] == v) return k;
-  return -1;
-}
-
-int other_tri(const Mesh& m, int e, int t) {
-  const auto& et = m.edge_tris[e];
-  return et[0] == t ? et[1] : et[0];
-}
-
-}  // namespace
-
 std::vector<std::vector<int>> charts_from_cuts(const Mesh& mesh, const std::vector<uint8_t>& cut) {
   std::vector<int> id;
   std::vector<std::vector<int>> out(label_charts(mesh, cut, id));
@@ -48,13 +33,13 @@ ChartMesh build_chart(const Mesh& mesh, const std::vector<uint8_t>& cut,
     for (int k = 0; k < 3; ++k) {
       const int e = mesh.tri_edges[t][k];
       if (cut[e]) continue;
-      const int t2 = other_tri(mesh, e, t);
+      const int t2 = mesh.other_tri(e, t);
       if (t2 < 0) continue;
       auto it = local.find(t2);
       if (it == local.end()) continue;
       const int j = it->second;
       for (int v : {mesh.tris[t][k], mesh.tris[t][(k + 1) % 3]})
-        uf.unite(3 * i + corner_of(mesh, t, v), 3 * j + corner_of(mesh, t2, v));
+        uf.unite(3 * i + mesh.corner_of(t, v), 3 * j + mesh.corner_of(t2, v));
     }
   }
   std::vector<int> vid(3 * tris.size(), -1);

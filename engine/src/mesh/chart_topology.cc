@@ -17,18 +17,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Corner index of vertex v in triangle t.
-int corner_of(const Mesh& m, int t, int v) {
-  for (int k = 0; k < 3; ++k)
-    if (m.tris[t][k] == v) return k;
-  return -1;
-}
-
-int other_tri(const Mesh& m, int e, int t) {
-  const auto& et = m.edge_tris[e];
-  return et[0] == t ? et[1] : et[0];
-}
-
 }  // namespace
 
 
@@ -61,11 +49,11 @@ std::pair<int, double> ChartTopology::eval(const std::vector<int>& faces, const 
   for (int t : faces)
     for (int k = 0; k < 3; ++k) {
       const int e = m_.tri_edges[t][k];
-      const int g = other_tri(m_, e, t);
+      const int g = m_.other_tri(e, t);
       if (g < t || !joined(e)) continue;  // each joined edge once, from its lower triangle
       ++J;
       for (int v : {m_.edges[e][0], m_.edges[e][1]}) {
-        uf_.unite(3 * t + corner_of(m_, t, v), 3 * g + corner_of(m_, g, v));
+        uf_.unite(3 * t + m_.corner_of(t, v), 3 * g + m_.corner_of(g, v));
         ++joined_at_[v];
       }
     }

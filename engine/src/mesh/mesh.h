@@ -97,6 +97,14 @@ struct Mesh {
   size_t num_tris() const { return tris.size(); }
   bool is_boundary_edge(int e) const { return edge_tris[e][1] < 0; }
   int find_edge(int a, int b) const;           // edge id or -1
+  // The triangle across edge e from triangle t (-1 on the boundary).
+  int other_tri(int e, int t) const { return edge_tris[e][0] == t ? edge_tris[e][1] : edge_tris[e][0]; }
+  // Corner index (0..2) of vertex v in triangle t, or -1.
+  int corner_of(int t, int v) const {
+    for (int k = 0; k < 3; ++k)
+      if (tris[t][k] == v) return k;
+    return -1;
+  }
 };
 
 // Weld, clean, triangulate, orient and make manifold. Throws Error on

@@ -91,8 +91,8 @@ int DecodeMask::push(int token) {
     return -1;
   }
   const int v = token - kVertexToken;
-  int slot = -1;
-  if (cur_ >= 0 && !mark(cur_, v, &slot)) slot = -1;
+  int slot = -1;  // set by mark() only when {cur, v} is emitted now
+  if (cur_ >= 0) mark(cur_, v, &slot);
   prev_ = cur_;
   cur_ = v;
   ++chain_pos_;

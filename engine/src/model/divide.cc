@@ -62,18 +62,6 @@ double cut_weight(const Mesh& m, int e) {
   return len * (1.0 - 0.8 * sharp);
 }
 
-int other_tri(const Mesh& m, int e, int t) {
-  const auto& et = m.edge_tris[e];
-  return et[0] == t ? et[1] : et[0];
-}
-
-// Corner index of vertex v in triangle t.
-int corner_of(const Mesh& m, int t, int v) {
-  for (int k = 0; k < 3; ++k)
-    if (m.tris[t][k] == v) return k;
-  return -1;
-}
-
 class Divider {
  public:
   Divider(const Mesh& m, int max_tris) : m_(m), max_(max_tris), local_(m.num_tris(), -1), side_(m.num_tris(), 0) {
@@ -120,7 +108,7 @@ class Divider {
         const int t = faces[order[i]];
         for (int k = 0; k < 3; ++k) {
           const int e = m_.tri_edges[t][k];
-          const int g = other_tri(m_, e, t);
+          const int g = m_.other_tri(e, t);
           if (g < 0 || local_[g] < 0) continue;
           cost += rank[local_[g]] < i ? -w_[e] : w_[e];
         }
@@ -212,7 +200,7 @@ class Divider {
         stack.pop_back();
         piece.push_back(t);
         for (int k = 0; k < 3; ++k) {
-          const int g = other_tri(m_, m_.tri_edges[t][k], t);
+          const int g = m_.other_tri(m_.tri_edges[t][k], t);
           if (g < 0 || local_[g] < 0 || seen[local_[g]] || side_[g] != side_[t]) continue;
           seen[local_[g]] = 1;
           stack.push_back(g);
@@ -309,7 +297,7 @@ std::vector<int> merge_patch_seams(const Mesh& m, const std::vector<int>& patch_
         faces[c].push_back(t);
         for (int k = 0; k < 3; ++k) {
           const int e = m.tri_edges[t][k];
-          const int g = other_tri(m, e, t);
+          const int g = m.other_tri(e, t);
           if (g < 0 || cut[e] || label[g] >= 0) continue;
           label[g] = c;
           stack.push_back(g);
@@ -347,7 +335,7 @@ std::vector<int> merge_patch_seams(const Mesh& m, const std::vector<int>& patch_
     double sum = 0;
     for (int i = vt_off[v]; i < vt_off[v + 1]; ++i) {
       const auto& T = m.tris[vt[i]];
-      const int k = corner_of(m, vt[i], static_cast<int>(v));
+      const int k = m.corner_of(vt[i], static_cast<int>(v));
       const Vec3 x = sub(m.positions[T[(k + 1) % 3]], m.positions[T[k]]);
       const Vec3 y = sub(m.positions[T[(k + 2) % 3]], m.positions[T[k]]);
       const double nx = norm(x), ny = norm(y);
@@ -388,7 +376,7 @@ std::vector<int> merge_patch_seams(const Mesh& m, const std::vector<int>& patch_
       for (int k = 0; k < 3; ++k) {
         const int e = m.tri_edges[t][k];
         if (m.edges[e][0] != v && m.edges[e][1] != v) continue;
-        const int g = other_tri(m, e, t);
+        const int g = m.other_tri(e, t);
         if (g < t || !joined_now(e)) continue;  // once per edge
         const int cg = chart_of(g);
         if (cg != a && cg != b) continue;
