@@ -28,16 +28,14 @@ import json
 import os
 import subprocess
 import sys
-import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
-from bench.encoder_math_quality import chains_to_tokens  # noqa: E402
-from bench.vs_pytorch import first_use_order, write_obj  # noqa: E402
-from trainer.evaluate import (aggregate, count_charts, dihedral_angles, dihedral_seams,  # noqa: E402
-                              load_split, mesh_edge_faces, paired_comparison, score_part, seam_edges,
-                              select_stratified, tokens_from_edges)
+from bench.encoder_math_quality import artist_truth, chains_to_tokens, part_objs  # noqa: E402
+from bench.vs_pytorch import first_use_order  # noqa: E402
+from trainer.evaluate import (aggregate, dihedral_angles, dihedral_seams, load_split,  # noqa: E402
+                              paired_comparison, score_part, seam_edges, select_stratified, tokens_from_edges)
 
 
 def main(argv=None):
@@ -61,16 +59,8 @@ def main(argv=None):
     train, val = load_split(a.data)
     pool = [s for s in val + train if s.source == a.source]
     parts = [first_use_order(s) for s in select_stratified(pool, a.n, a.min_per_source)]
-    tmp = tempfile.mkdtemp(prefix="seamgen-constraints-")
-    objs = []
-    for i, s in enumerate(parts):
-        objs.append(os.path.join(tmp, f"part{i}.obj"))
-        write_obj(objs[-1], s)
-    truth = []
-    for s in parts:
-        ef = mesh_edge_faces(s.faces)
-        gt = seam_edges(s.tokens)
-        truth.append((ef, gt, count_charts(s.faces, gt, ef)))
+    objs = part_objs(parts, "seamgen-constraints-")
+    truth = artist_truth(parts)
 
     def engine(extra):
         out = subprocess.run([runner, a.model, "--reps=1", "--threads=1", f"--seed={a.seed}", "--encoder=f32"]
@@ -97,8 +87,8 @@ def main(argv=None):
         recs[name] = rs
     print(f"{a.source} held out: {len(parts)} parts; model {a.model}; rule threshold {a.threshold} deg; "
           f"engine {runner}, greedy, one thread")
-    print(f"| seams | micro F1 | P | R | mean part F1 | chart MAE | charts mean (artist) |")
-    print(f"|---|---:|---:|---:|---:|---:|---:|")
+    print("| seams | micro F1 | P | R | mean part F1 | chart MAE | charts mean (artist) |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
     for name, rs in recs.items():
         g = aggregate(rs)
         print(f"| {name} | {g['f1']:.3f} | {g['precision']:.3f} | {g['recall']:.3f} | {g['mean_part_f1']:.3f} | "

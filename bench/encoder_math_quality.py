@@ -42,6 +42,28 @@ def chains_to_tokens(chains):
     return toks
 
 
+def part_objs(parts, prefix):
+    """Writes each part (first_use_order) as a plain OBJ in a new temporary
+    folder; returns their paths, in order."""
+    tmp = tempfile.mkdtemp(prefix=prefix)
+    objs = []
+    for i, s in enumerate(parts):
+        objs.append(os.path.join(tmp, f"part{i}.obj"))
+        write_obj(objs[-1], s)
+    return objs
+
+
+def artist_truth(parts):
+    """Per part, what score_part compares with: (edge -> faces, the artist's
+    seam edges, the artist's chart count)."""
+    truth = []
+    for s in parts:
+        ef = mesh_edge_faces(s.faces)
+        gt = seam_edges(s.tokens)
+        truth.append((ef, gt, count_charts(s.faces, gt, ef)))
+    return truth
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
@@ -58,16 +80,8 @@ def main(argv=None):
         sys.exit(f"{runner} not found: cmake --build {a.build} --target engine_runner")
     _, val = load_split(a.data)
     parts = [first_use_order(s) for s in select_stratified(val, a.n, a.min_per_source)]
-    tmp = tempfile.mkdtemp(prefix="seamgen-encoder-math-")
-    objs = []
-    for i, s in enumerate(parts):
-        objs.append(os.path.join(tmp, f"part{i}.obj"))
-        write_obj(objs[-1], s)
-    truth = []
-    for s in parts:
-        ef = mesh_edge_faces(s.faces)
-        gt = seam_edges(s.tokens)
-        truth.append((ef, gt, count_charts(s.faces, gt, ef)))
+    objs = part_objs(parts, "seamgen-encoder-math-")
+    truth = artist_truth(parts)
 
     def run(encoder, sampled):
         extra = ["--sampled"] if sampled else []

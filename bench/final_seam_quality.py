@@ -20,14 +20,14 @@ import json
 import os
 import subprocess
 import sys
-import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
-from bench.vs_pytorch import first_use_order, write_obj  # noqa: E402
-from trainer.evaluate import (aggregate, count_charts, load_split, mesh_edge_faces,  # noqa: E402
-                              paired_comparison, score_part, seam_edges, select_stratified, tokens_from_edges)
+from bench.encoder_math_quality import artist_truth, part_objs  # noqa: E402
+from bench.vs_pytorch import first_use_order  # noqa: E402
+from trainer.evaluate import (aggregate, load_split, paired_comparison, score_part,  # noqa: E402
+                              select_stratified, tokens_from_edges)
 
 
 def main(argv=None):
@@ -46,22 +46,18 @@ def main(argv=None):
     if srcs:
         pool = [s for s in pool if s.source in srcs]
     parts = [first_use_order(s) for s in select_stratified(pool, a.n, a.min_per_source)]
-    tmp = tempfile.mkdtemp(prefix="seamgen-final-seams-")
+    objs = part_objs(parts, "seamgen-final-seams-")
+    truth = artist_truth(parts)
+    out = os.path.join(os.path.dirname(objs[0]), "seams.json") if objs else ""
     recs = {}
     for v in a.variants:
         rs = []
-        for i, s in enumerate(parts):
-            obj = os.path.join(tmp, f"part{i}.obj")
-            if not os.path.exists(obj):
-                write_obj(obj, s)
-            out = os.path.join(tmp, "seams.json")
+        for s, obj, (ef, gt, gtc) in zip(parts, objs, truth):
             subprocess.run([a.seamgen, "cut", obj, "--seams", out, "--threads", "1", "-q"] + v.split(),
                            check=True)
             with open(out) as f:
                 edges = {(min(x, y), max(x, y)) for x, y in json.load(f)["seam_edges"]}
-            ef = mesh_edge_faces(s.faces)
-            gt = seam_edges(s.tokens)
-            rec = score_part(s, tokens_from_edges(edges), ef, gt, count_charts(s.faces, gt, ef))
+            rec = score_part(s, tokens_from_edges(edges), ef, gt, gtc)
             rec.update(id=s.id, source=s.source)
             rs.append(rec)
         recs[v] = rs
