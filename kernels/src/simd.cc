@@ -53,6 +53,10 @@ void GemvPackedBF16(const bf16* P, const float* x, const float* bias, float* y,
                     size_t n, size_t k) {
   GemvPackedPairs(reinterpret_cast<const uint16_t*>(P), x, bias, y, n, k);
 }
+void GemvRowsPackedBF16(const bf16* P, const float* X, const float* bias, float* Y,
+                        size_t m, size_t n, size_t k) {
+  GemvRowsPairs(reinterpret_cast<const uint16_t*>(P), X, bias, Y, m, n, k);
+}
 void GemmPackedF32(const float* X, const float* P, const float* bias, float* Y,
                    size_t m, size_t k, size_t n) {
   GemmPacked(X, P, bias, Y, m, k, n);
@@ -280,6 +284,7 @@ HWY_EXPORT(GemmF32);
 HWY_EXPORT(GemvTransT);
 HWY_EXPORT(GemvPackedF32);
 HWY_EXPORT(GemvPackedBF16);
+HWY_EXPORT(GemvRowsPackedBF16);
 HWY_EXPORT(GemmPackedF32);
 HWY_EXPORT(GemmPackedBF16T);
 HWY_EXPORT(PackPairsTT);
@@ -605,6 +610,14 @@ void gemv(const Panels& W, const float* x, const float* bias, float* y) {
   const float* P = W.packed ? W.packed->f32() : W.f32;
   if (!P) missing_layout("gemv needs f32 panels (Panels::of_f32) or a PackedMatrix");
   HWY_DYNAMIC_DISPATCH(GemvPackedF32)(P, x, bias, y, W.n, W.k);
+}
+void gemv_rows(const Panels& W, const float* X, const float* bias, float* Y, size_t m) {
+  if (m == 0 || W.n == 0) return;
+  if (W.packed && W.packed->is_bf16()) {
+    HWY_DYNAMIC_DISPATCH(GemvRowsPackedBF16)(W.packed->b16(), X, bias, Y, m, W.n, W.k);
+    return;
+  }
+  for (size_t i = 0; i < m; ++i) gemv(W, X + i * W.k, bias, Y + i * W.n);
 }
 void gemm(const float* X, const Panels& W, const float* bias, float* Y, size_t m, Products p) {
   if (m == 0 || W.n == 0) return;

@@ -342,6 +342,48 @@ TEST_CASE("kernels: packed gemv and gemm (Panels) match the references", "[kerne
   });
 }
 
+TEST_CASE("kernels: gemv_rows equals one gemv per row, bit for bit", "[kernels]") {
+  // The decoder steps of several sequences side by side (Session::forward_rows)
+  // must give each sequence the numbers it gets alone, so the comparison is
+  // exact: every row count up to two row groups and a remainder, n around the
+  // panel and half-panel widths, k odd and even, with and without bias.
+  Rng rng;
+  struct Shape { size_t k, n; };
+  std::vector<Shape> shapes;
+  for (size_t k : {1, 2, 7, 33, 128})
+    for (size_t n : {1, 8, 15, 16, 17, 31, 32, 33, 40, 48, 63, 64, 65, 100, 129}) shapes.push_back({k, n});
+  shapes.push_back({128, 384});  // the decoder's fused QKV
+  shapes.push_back({128, 512});  // FFN up
+  shapes.push_back({512, 128});  // FFN down
+  constexpr size_t kMaxRows = 14;
+  for (const Shape& s : shapes) {
+    Buf W(s.n * s.k), X(kMaxRows * s.k), bias(s.n);
+    rng.fill(W, s.n * s.k);
+    rng.fill(X, kMaxRows * s.k);
+    rng.fill(bias, s.n);
+    const std::vector<sk::bf16> Wb = to_bf16(W, s.n * s.k);
+    const sk::PackedMatrix P16 = sk::PackedMatrix::pack(Wb.data() + 1, s.n, s.k);
+    const sk::PackedMatrix P32 = sk::PackedMatrix::pack(W.data(), s.n, s.k);
+    for_each_target([&] {
+      for (const sk::PackedMatrix* P : {&P16, &P32}) {
+        for (const float* pbias : {static_cast<const float*>(nullptr), static_cast<const float*>(bias.data())}) {
+          for (size_t m = 1; m <= kMaxRows; ++m) {
+            INFO("k = " << s.k << " n = " << s.n << " m = " << m << (P == &P16 ? " bf16" : " f32")
+                        << (pbias ? " bias" : ""));
+            Buf Y(m * s.n + 1, 7.0f), y(s.n);
+            sk::gemv_rows(P->panels(), X.data(), pbias, Y.data(), m);
+            REQUIRE(Y[m * s.n] == 7.0f);  // nothing written past m rows
+            for (size_t i = 0; i < m; ++i) {
+              sk::gemv(P->panels(), X.data() + i * s.k, pbias, y.data());
+              REQUIRE(std::memcmp(Y.data() + i * s.n, y.data(), s.n * sizeof(float)) == 0);
+            }
+          }
+        }
+      }
+    });
+  }
+}
+
 TEST_CASE("kernels: packed gemm over row blocks and odd shapes", "[kernels]") {
   // m = 0..13 rows (row blocks of 4 and every remainder), then larger m; k
   // and n odd and even around the vector and panel widths.

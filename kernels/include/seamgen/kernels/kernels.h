@@ -182,6 +182,14 @@ inline Panels PackedMatrix::panels() const { return {n_, k_, nullptr, nullptr, t
 // is an error (aborts).
 void gemv(const Panels& W, const float* x, const float* bias, float* y);
 
+// m GEMVs on one W: Y [m, n] = X [m, k] W^T (+ bias), row-major, where row
+// i equals gemv(W, X + i k, bias, Y + i n) bit for bit (decoder steps of m
+// sequences side by side give each the same numbers as alone). A
+// bf16-source PackedMatrix's b16() panels are read once for all m rows
+// (the weights widened once per k for a group of rows); f32 panels run m
+// gemv calls.
+void gemv_rows(const Panels& W, const float* X, const float* bias, float* Y, size_t m);
+
 // Products of the packed gemm.
 enum class Products {
   kF32,   // f32 X times the f32 panels

@@ -431,6 +431,117 @@ HWY_INLINE void GemvPackedPairs(const uint16_t* HWY_RESTRICT P,
   }
 }
 
+// kR rows of Y = X W^T on one load column of the interleaved bf16 panels
+// (GemvPackedPairs' layout): `base` is that load's first 32-bit lane in panel
+// row 0; its two f32 vectors are output columns c0 and c0 + 16 of each row
+// (cnt0 / cnt1 of them valid; cnt1 = 0: none). Each output vector keeps
+// GemvPackedPairs' two FMA chains (even p into a, odd p into b, in p order,
+// then a + b + bias), so row r equals the single-row GEMV bit for bit. The
+// weights are widened once per p for all kR rows. Not inlined: inlined into
+// GemvRowsPairs' row-count switch, GCC 12 spilled an accumulator of the
+// smaller instantiations to the stack (a store-load chain per FMA, 2-3x
+// slower).
+template <size_t kR>
+HWY_NOINLINE void GemvRowsPairsSub(const uint32_t* HWY_RESTRICT base, const float* HWY_RESTRICT X,
+                                 size_t ldx, const float* HWY_RESTRICT bias, float* HWY_RESTRICT Y,
+                                 size_t ldy, size_t k, size_t c0, size_t cnt0, size_t cnt1) {
+  const DF df;
+  const hn::RebindToUnsigned<DF> du;
+  using VU = hn::Vec<decltype(du)>;
+  constexpr size_t kRow32 = kPackW / 2;
+  const VU hi_mask = hn::Set(du, 0xFFFF0000u);
+  VF a0[kR], a1[kR], b0[kR], b1[kR];
+  for (size_t r = 0; r < kR; ++r) {
+    a0[r] = hn::Zero(df);
+    a1[r] = hn::Zero(df);
+    b0[r] = hn::Zero(df);
+    b1[r] = hn::Zero(df);
+  }
+  size_t p = 0;
+  for (; p + 2 <= k; p += 2) {
+    const VU u0 = hn::LoadU(du, base + p * kRow32);
+    const VF w0 = hn::BitCast(df, hn::ShiftLeft<16>(u0));
+    const VF w1 = hn::BitCast(df, hn::And(u0, hi_mask));
+    for (size_t r = 0; r < kR; ++r) {
+      const VF x0 = hn::Set(df, X[r * ldx + p]);
+      a0[r] = hn::MulAdd(x0, w0, a0[r]);
+      a1[r] = hn::MulAdd(x0, w1, a1[r]);
+    }
+    const VU u1 = hn::LoadU(du, base + (p + 1) * kRow32);
+    const VF v0 = hn::BitCast(df, hn::ShiftLeft<16>(u1));
+    const VF v1 = hn::BitCast(df, hn::And(u1, hi_mask));
+    for (size_t r = 0; r < kR; ++r) {
+      const VF x1 = hn::Set(df, X[r * ldx + p + 1]);
+      b0[r] = hn::MulAdd(x1, v0, b0[r]);
+      b1[r] = hn::MulAdd(x1, v1, b1[r]);
+    }
+  }
+  if (p < k) {
+    const VU u0 = hn::LoadU(du, base + p * kRow32);
+    const VF w0 = hn::BitCast(df, hn::ShiftLeft<16>(u0));
+    const VF w1 = hn::BitCast(df, hn::And(u0, hi_mask));
+    for (size_t r = 0; r < kR; ++r) {
+      const VF x0 = hn::Set(df, X[r * ldx + p]);
+      a0[r] = hn::MulAdd(x0, w0, a0[r]);
+      a1[r] = hn::MulAdd(x0, w1, a1[r]);
+    }
+  }
+  for (size_t r = 0; r < kR; ++r) {
+    VF s0 = hn::Add(a0[r], b0[r]);
+    if (bias != nullptr) s0 = hn::Add(s0, LoadUpTo(df, bias + c0, cnt0));
+    StoreUpTo(df, s0, Y + r * ldy + c0, cnt0);
+    if (cnt1 == 0) continue;
+    VF s1 = hn::Add(a1[r], b1[r]);
+    if (bias != nullptr) s1 = hn::Add(s1, LoadUpTo(df, bias + c0 + 16, cnt1));
+    StoreUpTo(df, s1, Y + r * ldy + c0 + 16, cnt1);
+  }
+}
+
+// Y = X W^T (+ bias) for m rows of X [m, k] (Y [m, n]) on the interleaved
+// bf16 panels: m GEMVs in one pass over the weights (a decoder step of m
+// sequences side by side). Row i equals GemvPackedPairs(P, X + i k, ...)
+// bit for bit. Per load column of a panel, rows go in groups of kRows
+// (4 accumulators each, so 16-register targets take 3 rows and 32-register
+// ones 6), the group's weights widened once per p and re-read from L1 by the
+// next group.
+HWY_INLINE void GemvRowsPairs(const uint16_t* HWY_RESTRICT P, const float* HWY_RESTRICT X,
+                              const float* HWY_RESTRICT bias, float* HWY_RESTRICT Y, size_t m,
+                              size_t n, size_t k) {
+  const DF df;
+  const size_t N = hn::Lanes(df);
+#if HWY_ARCH_X86 && HWY_TARGET <= HWY_AVX3
+  constexpr size_t kRows = 4;
+#else
+  constexpr size_t kRows = 3;
+#endif
+  const size_t loads_per_half = 16 / N;
+  const size_t loads_per_row = 2 * loads_per_half;
+  for (size_t j0 = 0; j0 < n; j0 += kPackW) {
+    const uint32_t* HWY_RESTRICT panel =
+        reinterpret_cast<const uint32_t*>(P + (j0 / kPackW) * k * kPackW);
+    const size_t pcols = HWY_MIN(kPackW, n - j0);
+    for (size_t L = 0; L < loads_per_row; ++L) {
+      const size_t lo = 32 * (L / loads_per_half) + N * (L % loads_per_half);
+      if (lo >= pcols) continue;
+      const size_t cnt0 = pcols - lo;
+      const size_t cnt1 = lo + 16 < pcols ? pcols - lo - 16 : 0;
+      const uint32_t* HWY_RESTRICT base = panel + L * N;
+      const float* b = bias != nullptr ? bias + j0 : nullptr;
+      size_t i = 0;
+      for (; i + kRows <= m; i += kRows)
+        GemvRowsPairsSub<kRows>(base, X + i * k, k, b, Y + i * n + j0, n, k, lo, cnt0, cnt1);
+      switch (m - i) {
+        case 5: GemvRowsPairsSub<5>(base, X + i * k, k, b, Y + i * n + j0, n, k, lo, cnt0, cnt1); break;
+        case 4: GemvRowsPairsSub<4>(base, X + i * k, k, b, Y + i * n + j0, n, k, lo, cnt0, cnt1); break;
+        case 3: GemvRowsPairsSub<3>(base, X + i * k, k, b, Y + i * n + j0, n, k, lo, cnt0, cnt1); break;
+        case 2: GemvRowsPairsSub<2>(base, X + i * k, k, b, Y + i * n + j0, n, k, lo, cnt0, cnt1); break;
+        case 1: GemvRowsPairsSub<1>(base, X + i * k, k, b, Y + i * n + j0, n, k, lo, cnt0, cnt1); break;
+        default: break;
+      }
+    }
+  }
+}
+
 // y[c0 .. c0 + kV N) of y = A^T x (see GemvTrans); `last` < N: only the first
 // `last` columns of the final vector are valid when kTail (else all kV
 // vectors are whole).
