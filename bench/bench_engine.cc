@@ -2,8 +2,11 @@
 // and 400, the per-part encoder by vertex count, and a whole part (features +
 // encode + greedy decode to [EOS] or T_max), on one thread.
 //
-//   bench_engine [--model=PATH] [--cue-model=PATH] [--matrices=bf16|f32] [google-benchmark flags]
+//   bench_engine [--model=PATH] [--cue-model=PATH] [--matrices=bf16|f32] [--target=NAME]
+//                [google-benchmark flags]
 //
+// --target forces the kernels' dispatch to one SIMD target this CPU runs
+// (AVX2, AVX3, ...: Highway's names), so both can be timed on one machine.
 // --matrices converts the weight matrices at load (ModelOptions::matrices);
 // default: as stored in the file.
 // PATH defaults to $SEAMGEN_BENCH_MODEL, else the embedded default model
@@ -96,6 +99,38 @@ void BM_DecodeStep(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_DecodeStep)->ArgName("pos")->Arg(0)->Arg(200)->Arg(400)->Unit(benchmark::kMicrosecond);
+
+// One decoder step of `lanes` sequences side by side (Session::forward_rows)
+// at global position `pos`, each lane's KV cache filled up to pos: lanes:1 is
+// BM_DecodeStep's work, lanes:8 what --candidates 8 costs per step.
+void BM_DecodeStepLanes(benchmark::State& state) {
+  const int lanes = static_cast<int>(state.range(0));
+  const int pos = static_cast<int>(state.range(1));
+  const seamgen::Mesh mesh = mesh_with_vertices(200);
+  const auto f = seamgen::part_features(mesh, g_model->config().n_points, 0);
+  seamgen::Session s(*g_model, 401, lanes);
+  s.encode(f.input());
+  std::vector<int> tok(lanes), cpos(lanes), lane(lanes);
+  for (int j = 0; j < lanes; ++j) lane[j] = j;
+  for (int t = 0; t < pos; ++t) {
+    for (int j = 0; j < lanes; ++j) {
+      tok[j] = t == 0 ? -1 : 2 + (t + 7 * j) % 50;
+      cpos[j] = t == 0 ? -1 : t % 7;
+    }
+    s.forward_rows(tok.data(), cpos.data(), lane.data(), lanes, t);
+  }
+  for (int j = 0; j < lanes; ++j) {
+    tok[j] = 2 + (pos + 7 * j) % 50;
+    cpos[j] = 3;
+  }
+  for (auto _ : state) {
+    const float* q = s.forward_rows(tok.data(), cpos.data(), lane.data(), lanes, pos);
+    benchmark::DoNotOptimize(q);
+  }
+  state.counters["lane_steps/s"] = benchmark::Counter(lanes, benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_DecodeStepLanes)->ArgNames({"lanes", "pos"})->ArgsProduct({{1, 2, 4, 8}, {0, 200}})
+    ->Unit(benchmark::kMicrosecond);
 
 // The cue model encoded on a ~200-vertex part, its decoder filled to `pos`
 // along a chain that starts at vertex 0 and follows the 1-ring (the last
@@ -267,6 +302,7 @@ int main(int argc, char** argv) {
   if (const char* e = std::getenv("SEAMGEN_BENCH_MODEL")) path = e;
   if (const char* e = std::getenv("SEAMGEN_BENCH_CUE_MODEL")) cue_path = e;
   std::vector<char*> rest;
+  std::string target;
   seamgen::ModelOptions mo;
   bool convert = false;
   for (int i = 0; i < argc; ++i) {
@@ -274,6 +310,8 @@ int main(int argc, char** argv) {
       path = argv[i] + 8;
     } else if (std::strncmp(argv[i], "--cue-model=", 12) == 0) {
       cue_path = argv[i] + 12;
+    } else if (std::strncmp(argv[i], "--target=", 9) == 0) {
+      target = argv[i] + 9;
     } else if (std::strcmp(argv[i], "--matrices=bf16") == 0) {
       mo.matrices = seamgen::MatrixType::kBF16;
       convert = true;
@@ -309,6 +347,21 @@ int main(int argc, char** argv) {
     }
     benchmark::AddCustomContext("cue_model", cue_path);
     benchmark::AddCustomContext("cue_model_config", g_cue_model->summary());
+  }
+  if (!target.empty()) {
+    bool found = false;
+    for (int64_t t : seamgen::kernels::testing::supported_targets())
+      if (target == seamgen::kernels::testing::target_name(t)) {
+        seamgen::kernels::testing::force_target(t);
+        found = true;
+      }
+    if (!found) {
+      std::fprintf(stderr, "--target=%s: not a SIMD target this CPU runs (", target.c_str());
+      for (int64_t t : seamgen::kernels::testing::supported_targets())
+        std::fprintf(stderr, " %s", seamgen::kernels::testing::target_name(t));
+      std::fprintf(stderr, " )\n");
+      return 2;
+    }
   }
   benchmark::AddCustomContext("simd_target", seamgen::kernels::simd_target());
   benchmark::AddCustomContext("threads", "1 (BM_EightParts: its argument)");

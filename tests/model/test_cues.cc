@@ -32,6 +32,7 @@
 #include "seamgen/weights.h"
 
 #include "golden_tensors.h"
+#include "lanes_check.h"
 
 // Counts heap allocations, to check that a decode step allocates nothing.
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
@@ -279,6 +280,19 @@ TEST_CASE("cue model: greedy and sampled sequences are identical to the referenc
     r = s.decode(o);
     CHECK(r.tokens == gi(prefix(i) + "sampled.tokens"));
   }
+}
+
+TEST_CASE("cue model: sequences decoded side by side equal each decoded alone (per-lane cue state)") {
+  auto m = cue_model();
+  Session alone(*m), lanes(*m, 0, 8);
+  int unique = 0;
+  for (int i = 0; i < n_meshes(); ++i) {
+    INFO("mesh " << i);
+    alone.encode(golden_part(i).input());
+    lanes.encode(golden_part(i).input());
+    unique += seamgen_test::check_lanes_equal_alone(alone, lanes);
+  }
+  CHECK(unique > 0);
 }
 
 TEST_CASE("vertex crease features: encoder stages, cue logits and sequences match the golden vectors") {

@@ -24,6 +24,7 @@
 #include "seamgen/weights.h"
 
 #include "golden_tensors.h"
+#include "lanes_check.h"
 
 namespace {
 
@@ -215,6 +216,27 @@ TEST_CASE("default model: greedy and sampled sequences are identical to the refe
               tokens, report.c_str());
   INFO(differ.size() << " of " << 2 * n << " sequences differ:" << report);
   CHECK(differ.empty());
+}
+
+TEST_CASE("default model: sequences decoded side by side equal each decoded alone, on every SIMD target") {
+  skip_unless_default_model();
+  auto m = Model::default_model();
+  const int n = static_cast<int>(meta_i64("golden.meshes"));
+  int unique = 0;
+  for (int64_t target : seamgen::kernels::testing::supported_targets()) {
+    seamgen::kernels::testing::force_target(target);
+    INFO("SIMD target " << seamgen::kernels::testing::target_name(target));
+    Session alone(*m), lanes(*m, 0, 8);
+    for (int i = 0; i < n; i += 4) {  // a quarter of the golden parts per target
+      INFO("part " << part_name(i));
+      const GoldenPart g = golden_part(i);
+      alone.encode(g.input());
+      lanes.encode(g.input());
+      unique += seamgen_test::check_lanes_equal_alone(alone, lanes);
+    }
+  }
+  seamgen::kernels::testing::force_target(0);
+  CHECK(unique > 0);  // the lanes really left the batch at different steps
 }
 
 TEST_CASE("default model: bf16 encoder products (EncoderMath::kBF16): deviation and sequences") {

@@ -309,11 +309,14 @@ using TraceFn = std::function<void(std::string_view name, const float* data, siz
 
 class Session {
  public:
-  // t_max: capacity of the KV cache (0: the model's t_max).
+  // t_max: capacity of the KV cache (0: the model's t_max). lanes: how many
+  // sequences of one encoded part can be decoded side by side (each its own
+  // KV cache; decode_lanes, forward_rows).
   // The Session keeps a reference to `model`, which must outlive it.
-  explicit Session(const Model& model, int t_max = 0);
+  explicit Session(const Model& model, int t_max = 0, int lanes = 1);
   const Model& model() const { return model_; }
   int t_capacity() const { return t_cap_; }
+  int lanes() const { return lanes_; }
   ~Session();
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
@@ -331,8 +334,22 @@ class Session {
   // call). No allocation.
   const float* forward(int token, int chain_pos, int pos);
 
+  // forward() for m sequences side by side at the same step `pos`: row i is
+  // the input (tokens[i], chain_pos[i]) of the sequence in lane lanes[i] (<
+  // lanes(), each at most once), whose KV cache slot `pos` it writes. One
+  // pass over the decoder weights for all rows (kernels::gemv_rows); row i's
+  // numbers are those forward() gives that sequence alone, bit for bit.
+  // Returns q [m, d] (valid until the next call). No allocation.
+  const float* forward_rows(const int* tokens, const int* chain_pos, const int* lanes, size_t m, int pos);
+
   // The full sampling loop of trainer/sampler.py::generate.
   DecodeResult decode(const DecodeOptions& options);
+  // options.size() <= lanes() sequences of the encoded part decoded side by
+  // side (forward_rows), each with its own options (seed, constraints, ...),
+  // mask, cue state and RNG; sequence j's result equals decode(options[j]).
+  // A sequence leaves the batch at its [EOS] or t_max. The public mask_*
+  // state afterwards is sequence 0's.
+  std::vector<DecodeResult> decode_lanes(std::span<const DecodeOptions> options);
 
   // Pointer logits <q, K_u> for the given candidate ids (gather-dot).
   void logits(const float* q, const uint32_t* ids, float* out, size_t n) const;
@@ -388,12 +405,18 @@ class Session {
   void folded_point_block(float* x);
   void folded_cross_block(size_t l, float* x, size_t m);
   void enc_linear(const Linear& L, const float* X, float* Y, size_t m) const;
+  // step_logits / mask_forbid / mask_push on a given mask and cue state
+  // (the Session's own, or one decode_lanes sequence's).
+  void logits_in(const DecodeMask& mask, Cues* cues, const float* q, std::span<const uint32_t> ids, float* out);
+  void forbid_in(DecodeMask& mask, Cues* cues, std::span<const std::array<int, 2>> edges);
+  void push_in(DecodeMask& mask, Cues* cues, int token);
   void trace(std::string_view name, const float* data, size_t rows, size_t cols) const {
     if (trace_) trace_(name, data, rows, cols);
   }
   const Model& model_;
   const ModelConfig& cfg_;
   int t_cap_ = 0;
+  int lanes_ = 1;
   int n_ = 0;
   const FoldedWeights* fw_;  // model_.folded()
   std::unique_ptr<Buffers> b_;

@@ -255,27 +255,28 @@ struct Session::Buffers {
   std::vector<float> logits;      // N + 2
   std::vector<float> cue_bonus;   // N + 2 (cue models)
   // per step
-  std::vector<float> x, xn, qkv, att, tmp, hid, q, qout;
-  std::vector<float> ktcache;  // [L, H] key panels of key_panels_floats(t_cap, d_head) (Panels::of_f32)
-  std::vector<float> vcache;   // [L, H, t_cap, d_head]
+  std::vector<float> x, xn, qkv, att, tmp, hid, q, qout;  // lanes rows each
+  std::vector<float> ktcache;  // [lanes, L, H] key panels of key_panels_floats(t_cap, d_head) (Panels::of_f32)
+  std::vector<float> vcache;   // [lanes, L, H, t_cap, d_head]
   std::vector<float> rope_cos, rope_sin;  // [t_cap, d_head / 2]
 };
 
-Session::Session(const Model& model, int t_max)
+Session::Session(const Model& model, int t_max, int lanes)
     : model_(model), cfg_(model.config()), t_cap_(t_max > 0 ? t_max : model.config().t_max),
-      fw_(&model.folded()), b_(std::make_unique<Buffers>()) {
+      lanes_(lanes), fw_(&model.folded()), b_(std::make_unique<Buffers>()) {
+  if (lanes < 1) throw Error(ErrorCode::kInvalidArgument, "Session: lanes must be >= 1");
   const ModelConfig& c = cfg_;
-  const size_t d = c.d;
-  b_->x.resize(d);
-  b_->xn.resize(d);
-  b_->qkv.resize(3 * d);
-  b_->att.resize(d);
-  b_->tmp.resize(d);
-  b_->hid.resize(static_cast<size_t>(c.ffn_mult) * d);
-  b_->q.resize(d);
-  b_->qout.resize(d);
-  b_->ktcache.resize(static_cast<size_t>(c.n_dec_layers) * c.n_heads * key_panels_floats(t_cap_, c.d_head));
-  b_->vcache.resize(static_cast<size_t>(c.n_dec_layers) * t_cap_ * d);
+  const size_t d = c.d, R = static_cast<size_t>(lanes);
+  b_->x.resize(R * d);
+  b_->xn.resize(R * d);
+  b_->qkv.resize(R * 3 * d);
+  b_->att.resize(R * d);
+  b_->tmp.resize(R * d);
+  b_->hid.resize(R * static_cast<size_t>(c.ffn_mult) * d);
+  b_->q.resize(R * d);
+  b_->qout.resize(R * d);
+  b_->ktcache.resize(R * c.n_dec_layers * c.n_heads * key_panels_floats(t_cap_, c.d_head));
+  b_->vcache.resize(R * c.n_dec_layers * t_cap_ * d);
   b_->rope_cos.resize(static_cast<size_t>(t_cap_) * (c.d_head / 2));
   b_->rope_sin.resize(static_cast<size_t>(t_cap_) * (c.d_head / 2));
   k::rope_table(t_cap_, c.d_head, b_->rope_cos.data(), b_->rope_sin.data(), c.rope_base);
@@ -684,64 +685,88 @@ void Session::prepare_decoder() {
 // Decoder step (SeamModel.step)
 
 const float* Session::forward(int token, int chain_pos, int pos) {
+  const int lane = 0;
+  return forward_rows(&token, &chain_pos, &lane, 1, pos);
+}
+
+const float* Session::forward_rows(const int* tokens, const int* chain_pos, const int* lanes, size_t m, int pos) {
   const ModelConfig& c = cfg_;
   const ModelWeights& w = model_.weights();
   Buffers& B = *b_;
-  const size_t d = c.d, dh = c.d_head, M = c.n_latents;
+  const size_t d = c.d, dh = c.d_head, M = c.n_latents, dff = static_cast<size_t>(c.ffn_mult) * d;
   const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(dh)));
+  const size_t kt_lane = static_cast<size_t>(c.n_dec_layers) * c.n_heads * key_panels_floats(t_cap_, dh);
+  const size_t v_lane = static_cast<size_t>(c.n_dec_layers) * t_cap_ * d;
+  // Row i is sequence lanes[i]; every per-row operation below is the one a
+  // single sequence gets (gemv_rows equals gemv row by row), so a lane's
+  // numbers do not depend on the other rows.
+  auto linear_rows = [m](const Linear& L, const float* X, float* Y) {
+    if (m == 1) k::gemv(L.packed->panels(), X, L.b, Y);
+    else k::gemv_rows(L.packed->panels(), X, L.b, Y, m);
+  };
   float* x = B.x.data();
   // embed_inputs: start vector, or C[token] + chain_pos[min(k, max - 1)]
-  if (token < 0) {
-    std::memcpy(x, w.start, d * sizeof(float));
-  } else {
-    std::memcpy(x, B.cand.data() + static_cast<size_t>(token) * d, d * sizeof(float));
-    if (chain_pos >= 0) k::add(x, w.chain_pos + std::min(chain_pos, c.chain_pos_max - 1) * d, x, d);
+  for (size_t i = 0; i < m; ++i) {
+    float* xi = x + i * d;
+    if (tokens[i] < 0) {
+      std::memcpy(xi, w.start, d * sizeof(float));
+    } else {
+      std::memcpy(xi, B.cand.data() + static_cast<size_t>(tokens[i]) * d, d * sizeof(float));
+      if (chain_pos[i] >= 0) k::add(xi, w.chain_pos + std::min(chain_pos[i], c.chain_pos_max - 1) * d, xi, d);
+    }
   }
-  trace("input_embedding", x, 1, d);
+  if (m == 1) trace("input_embedding", x, 1, d);
   float* xn = B.xn.data();
   for (int l = 0; l < c.n_dec_layers; ++l) {
     const DecoderLayerW& L = w.dec[l];
     // x <- x + SelfAttn_causal_RoPE(LN(x)); K/V straight into cache slot pos
-    k::layer_norm(x, L.ln_self.gamma, L.ln_self.beta, c.ln_eps, xn, d);
-    linear(L.qkv, xn, B.qkv.data(), 1);
-    float* q = B.qkv.data();
-    k::rope_apply(q, c.n_heads, c.d_head, B.rope_cos.data(), B.rope_sin.data(), pos);
-    k::rope_apply(B.qkv.data() + d, c.n_heads, c.d_head, B.rope_cos.data(), B.rope_sin.data(), pos);
-    for (size_t i = 0; i < d; ++i) q[i] *= scale;  // scores (q / sqrt(d_head)) . k
-    for (int h = 0; h < c.n_heads; ++h) {
-      const size_t lh = static_cast<size_t>(l) * c.n_heads + h;
-      float* kp = B.ktcache.data() + lh * key_panels_floats(t_cap_, dh);  // key panels
-      float* vc = B.vcache.data() + lh * t_cap_ * dh;                      // [t_cap, d_head]
-      const size_t t = static_cast<size_t>(pos);
-      float* kcol = kp + (t / kKeyPanel) * dh * kKeyPanel + t % kKeyPanel;
-      for (size_t i = 0; i < dh; ++i) kcol[i * kKeyPanel] = B.qkv[d + h * dh + i];
-      std::memcpy(vc + t * dh, B.qkv.data() + 2 * d + h * dh, dh * sizeof(float));
-      k::gemv(k::Panels::of_f32(kp, t + 1, dh), q + h * dh, nullptr, B.scores.data());
-      attend_values(vc, t + 1, c.d_head, B.scores.data(), B.att.data() + h * dh);
+    for (size_t i = 0; i < m; ++i) k::layer_norm(x + i * d, L.ln_self.gamma, L.ln_self.beta, c.ln_eps, xn + i * d, d);
+    linear_rows(L.qkv, xn, B.qkv.data());
+    for (size_t i = 0; i < m; ++i) {
+      float* q = B.qkv.data() + i * 3 * d;
+      k::rope_apply(q, c.n_heads, c.d_head, B.rope_cos.data(), B.rope_sin.data(), pos);
+      k::rope_apply(q + d, c.n_heads, c.d_head, B.rope_cos.data(), B.rope_sin.data(), pos);
+      for (size_t j = 0; j < d; ++j) q[j] *= scale;  // scores (q / sqrt(d_head)) . k
+      for (int h = 0; h < c.n_heads; ++h) {
+        const size_t lh = static_cast<size_t>(l) * c.n_heads + h;
+        float* kp = B.ktcache.data() + lanes[i] * kt_lane + lh * key_panels_floats(t_cap_, dh);  // key panels
+        float* vc = B.vcache.data() + lanes[i] * v_lane + lh * t_cap_ * dh;  // [t_cap, d_head]
+        const size_t t = static_cast<size_t>(pos);
+        float* kcol = kp + (t / kKeyPanel) * dh * kKeyPanel + t % kKeyPanel;
+        for (size_t j = 0; j < dh; ++j) kcol[j * kKeyPanel] = q[d + h * dh + j];
+        std::memcpy(vc + t * dh, q + 2 * d + h * dh, dh * sizeof(float));
+        k::gemv(k::Panels::of_f32(kp, t + 1, dh), q + h * dh, nullptr, B.scores.data());
+        attend_values(vc, t + 1, c.d_head, B.scores.data(), B.att.data() + i * d + h * dh);
+      }
     }
-    linear(L.self_out, B.att.data(), B.tmp.data(), 1);
-    k::add(x, B.tmp.data(), x, d);
+    linear_rows(L.self_out, B.att.data(), B.tmp.data());
+    k::add(x, B.tmp.data(), x, m * d);
     // x <- x + CrossAttn(LN(x), LN(Z)) with the precomputed K/V
-    k::layer_norm(x, L.ln_cross_q.gamma, L.ln_cross_q.beta, c.ln_eps, xn, d);
-    linear(L.cross_q, xn, B.q.data(), 1);
-    for (size_t i = 0; i < d; ++i) B.q[i] *= scale;
-    for (int h = 0; h < c.n_heads; ++h) {
-      const size_t lh = static_cast<size_t>(l) * c.n_heads + h;
-      attend_head(B.q.data() + h * dh, B.cross_kt.data() + lh * M * dh, M, B.cross_v.data() + lh * M * dh, M,
-                  c.d_head, B.scores.data(), B.att.data() + h * dh);
+    for (size_t i = 0; i < m; ++i)
+      k::layer_norm(x + i * d, L.ln_cross_q.gamma, L.ln_cross_q.beta, c.ln_eps, xn + i * d, d);
+    linear_rows(L.cross_q, xn, B.q.data());
+    for (size_t i = 0; i < m; ++i) {
+      float* q = B.q.data() + i * d;
+      for (size_t j = 0; j < d; ++j) q[j] *= scale;
+      for (int h = 0; h < c.n_heads; ++h) {
+        const size_t lh = static_cast<size_t>(l) * c.n_heads + h;
+        attend_head(q + h * dh, B.cross_kt.data() + lh * M * dh, M, B.cross_v.data() + lh * M * dh, M,
+                    c.d_head, B.scores.data(), B.att.data() + i * d + h * dh);
+      }
     }
-    linear(L.cross_out, B.att.data(), B.tmp.data(), 1);
-    k::add(x, B.tmp.data(), x, d);
+    linear_rows(L.cross_out, B.att.data(), B.tmp.data());
+    k::add(x, B.tmp.data(), x, m * d);
     // x <- x + FFN(LN(x))
-    k::layer_norm(x, L.ln_ffn.gamma, L.ln_ffn.beta, c.ln_eps, xn, d);
-    linear(L.fc1, xn, B.hid.data(), 1);
-    k::gelu(B.hid.data(), B.hid.data(), B.hid.size());
-    linear(L.fc2, B.hid.data(), B.tmp.data(), 1);
-    k::add(x, B.tmp.data(), x, d);
-    if (trace_) trace("dec." + std::to_string(l), x, 1, d);
+    for (size_t i = 0; i < m; ++i) k::layer_norm(x + i * d, L.ln_ffn.gamma, L.ln_ffn.beta, c.ln_eps, xn + i * d, d);
+    linear_rows(L.fc1, xn, B.hid.data());
+    for (size_t i = 0; i < m; ++i) k::gelu(B.hid.data() + i * dff, B.hid.data() + i * dff, dff);
+    linear_rows(L.fc2, B.hid.data(), B.tmp.data());
+    k::add(x, B.tmp.data(), x, m * d);
+    if (trace_ && m == 1) trace("dec." + std::to_string(l), x, 1, d);
   }
-  k::layer_norm(x, w.dec_ln_out.gamma, w.dec_ln_out.beta, c.ln_eps, B.qout.data(), d);
-  trace("q", B.qout.data(), 1, d);
+  for (size_t i = 0; i < m; ++i)
+    k::layer_norm(x + i * d, w.dec_ln_out.gamma, w.dec_ln_out.beta, c.ln_eps, B.qout.data() + i * d, d);
+  if (m == 1) trace("q", B.qout.data(), 1, d);
   return B.qout.data();
 }
 
@@ -750,10 +775,15 @@ void Session::logits(const float* q, const uint32_t* ids, float* out, size_t n) 
 }
 
 void Session::step_logits(const float* q, std::span<const uint32_t> ids, float* out) {
+  logits_in(mask_, cues_.get(), q, ids, out);
+}
+
+void Session::logits_in(const DecodeMask& mask, Cues* cues, const float* q, std::span<const uint32_t> ids,
+                        float* out) {
   logits(q, ids.data(), out, ids.size());
   if (!cfg_.cues) return;
   float* bonus = b_->cue_bonus.data();
-  cues_->bonus(q, ids, mask_.cur(), mask_.prev(), bonus);
+  cues->bonus(q, ids, mask.cur(), mask.prev(), bonus);
   for (size_t i = 0; i < ids.size(); ++i) out[i] += bonus[i];
 }
 
@@ -777,74 +807,129 @@ void Session::mask_reset() {
 
 std::span<const uint32_t> Session::mask_allowed() { return mask_.allowed(); }
 
-void Session::mask_forbid(std::span<const std::array<int, 2>> edges) {
-  if (!cues_) {
-    mask_.forbid(edges);
+void Session::mask_forbid(std::span<const std::array<int, 2>> edges) { forbid_in(mask_, cues_.get(), edges); }
+
+void Session::forbid_in(DecodeMask& mask, Cues* cues, std::span<const std::array<int, 2>> edges) {
+  if (!cues) {
+    mask.forbid(edges);
     return;
   }
   std::vector<std::array<int, 3>> marked;
-  mask_.forbid(edges, &marked);
-  for (const auto& [a, b, slot] : marked) cues_->on_forbid(a, b, static_cast<uint32_t>(slot));
+  mask.forbid(edges, &marked);
+  for (const auto& [a, b, slot] : marked) cues->on_forbid(a, b, static_cast<uint32_t>(slot));
 }
 
-void Session::mask_push(int token) {
-  const int from = mask_.cur();
-  const int slot = mask_.push(token);
-  if (slot >= 0 && cues_) cues_->on_edge(from, token - kVertexToken, static_cast<uint32_t>(slot));  // CueState.push: first emission only
+void Session::mask_push(int token) { push_in(mask_, cues_.get(), token); }
+
+void Session::push_in(DecodeMask& mask, Cues* cues, int token) {
+  const int from = mask.cur();
+  const int slot = mask.push(token);
+  if (slot >= 0 && cues) cues->on_edge(from, token - kVertexToken, static_cast<uint32_t>(slot));  // CueState.push: first emission only
 }
 
-DecodeResult Session::decode(const DecodeOptions& opt) {
-  const int t_max = opt.t_max > 0 ? opt.t_max : cfg_.t_max;
-  if (t_max > t_cap_)
-    throw Error(ErrorCode::kInvalidArgument, "decode: t_max " + std::to_string(t_max) +
-                                                 " exceeds the session's KV cache of " + std::to_string(t_cap_));
-  if (!opt.greedy && !(opt.temperature > 0))
-    throw Error(ErrorCode::kInvalidArgument, "decode: temperature must be > 0 (or use greedy)");
-  if (opt.forced_prefix.size() >= static_cast<size_t>(t_max))
-    throw Error(ErrorCode::kInvalidArgument, "decode: the forced prefix of " + std::to_string(opt.forced_prefix.size()) +
-                                                 " tokens leaves no step of t_max " + std::to_string(t_max));
-  DecodeResult r;
-  r.tokens.reserve(t_max);
-  mask_reset();
-  mask_forbid(opt.forbidden);
-  Pcg32 rng(opt.seed, kDecodeStream);
-  float* lg = b_->logits.data();
-  int in_tok = -1, in_pos = -1;
-  for (int t = 0; t < t_max; ++t) {
-    const float* q = forward(in_tok, in_pos, t);
-    const std::span<const uint32_t> ids = mask_allowed();
-    if (static_cast<size_t>(t) < opt.forced_prefix.size()) {
-      // A kept seam: emitted as given; the model only reads it (no draw).
-      const int tok = opt.forced_prefix[t];
-      if (tok < 0 || !std::binary_search(ids.begin(), ids.end(), static_cast<uint32_t>(tok)) || tok == kEOS)
-        throw Error(ErrorCode::kInvalidArgument, "decode: forced token " + std::to_string(tok) + " at step " +
-                                                     std::to_string(t) + " is not allowed there");
-      r.tokens.push_back(tok);
-      mask_push(tok);
-      in_tok = tok;
-      in_pos = tok >= kVertexToken ? mask_.chain_pos() : -1;
-      continue;
-    }
-    step_logits(q, ids, lg);
-    size_t i;
-    if (cfg_.group_stop) {
-      const double u = opt.greedy ? 0.0 : rng.next_double();
-      i = draw_grouped(ids.data(), lg, ids.size(), opt.temperature, u, opt.greedy, cfg_.eoc_bias,
-                       cfg_.eos_bias);
-    } else {
-      i = opt.greedy ? argmax_first(lg, ids.size())
-                     : draw_categorical(lg, ids.size(), opt.temperature, rng.next_double());
-    }
-    const int tok = static_cast<int>(ids[i]);
-    r.tokens.push_back(tok);
-    mask_push(tok);
-    if (tok == kEOS) break;
-    in_tok = tok;
-    in_pos = tok >= kVertexToken ? mask_.chain_pos() : -1;
+DecodeResult Session::decode(const DecodeOptions& opt) { return std::move(decode_lanes({&opt, 1})[0]); }
+
+std::vector<DecodeResult> Session::decode_lanes(std::span<const DecodeOptions> opts) {
+  const size_t K = opts.size();
+  if (K == 0) return {};
+  if (K > static_cast<size_t>(lanes_))
+    throw Error(ErrorCode::kInvalidArgument, "decode: " + std::to_string(K) + " sequences exceed the session's " +
+                                                 std::to_string(lanes_) + " lanes");
+  for (const DecodeOptions& opt : opts) {
+    const int t_max = opt.t_max > 0 ? opt.t_max : cfg_.t_max;
+    if (t_max > t_cap_)
+      throw Error(ErrorCode::kInvalidArgument, "decode: t_max " + std::to_string(t_max) +
+                                                   " exceeds the session's KV cache of " + std::to_string(t_cap_));
+    if (!opt.greedy && !(opt.temperature > 0))
+      throw Error(ErrorCode::kInvalidArgument, "decode: temperature must be > 0 (or use greedy)");
+    if (opt.forced_prefix.size() >= static_cast<size_t>(t_max))
+      throw Error(ErrorCode::kInvalidArgument, "decode: the forced prefix of " +
+                                                   std::to_string(opt.forced_prefix.size()) +
+                                                   " tokens leaves no step of t_max " + std::to_string(t_max));
   }
-  r.hit_t_max = !r.tokens.empty() && r.tokens.back() != kEOS &&
-                static_cast<int>(r.tokens.size()) >= t_max;
-  return r;
+  // Per sequence: its mask and cue state (lane 0 uses the Session's own, the
+  // others copies made from them after the part was encoded), RNG and input.
+  struct Lane {
+    DecodeMask* mask = nullptr;
+    Cues* cues = nullptr;
+    Pcg32 rng{0, kDecodeStream};
+    int t_max = 0, in_tok = -1, in_pos = -1;
+    bool done = false;
+  };
+  std::vector<DecodeMask> masks(K - 1);
+  std::vector<std::unique_ptr<Cues>> cue_copies(K - 1);
+  std::vector<Lane> lanes(K);
+  std::vector<DecodeResult> out(K);
+  for (size_t j = 0; j < K; ++j) {
+    Lane& ln = lanes[j];
+    if (j == 0) {
+      ln.mask = &mask_;
+      ln.cues = cues_.get();
+    } else {
+      masks[j - 1] = mask_;
+      ln.mask = &masks[j - 1];
+      if (cues_) cue_copies[j - 1] = std::make_unique<Cues>(*cues_);
+      ln.cues = cue_copies[j - 1].get();
+    }
+    ln.mask->reset();
+    if (ln.cues) ln.cues->reset();
+    forbid_in(*ln.mask, ln.cues, opts[j].forbidden);
+    ln.rng = Pcg32(opts[j].seed, kDecodeStream);
+    ln.t_max = opts[j].t_max > 0 ? opts[j].t_max : cfg_.t_max;
+    out[j].tokens.reserve(ln.t_max);
+  }
+  std::vector<int> tok_in(K), pos_in(K), row_lane(K);
+  float* lg = b_->logits.data();
+  for (int t = 0;; ++t) {
+    size_t m = 0;
+    for (size_t j = 0; j < K; ++j) {
+      if (lanes[j].done) continue;
+      tok_in[m] = lanes[j].in_tok;
+      pos_in[m] = lanes[j].in_pos;
+      row_lane[m] = static_cast<int>(j);
+      ++m;
+    }
+    if (m == 0) break;
+    const float* qrows = forward_rows(tok_in.data(), pos_in.data(), row_lane.data(), m, t);
+    for (size_t i = 0; i < m; ++i) {
+      const size_t j = static_cast<size_t>(row_lane[i]);
+      Lane& ln = lanes[j];
+      const DecodeOptions& opt = opts[j];
+      DecodeResult& r = out[j];
+      const float* q = qrows + i * cfg_.d;
+      const std::span<const uint32_t> ids = ln.mask->allowed();
+      int tok;
+      if (static_cast<size_t>(t) < opt.forced_prefix.size()) {
+        // A kept seam: emitted as given; the model only reads it (no draw).
+        tok = opt.forced_prefix[t];
+        if (tok < 0 || !std::binary_search(ids.begin(), ids.end(), static_cast<uint32_t>(tok)) || tok == kEOS)
+          throw Error(ErrorCode::kInvalidArgument, "decode: forced token " + std::to_string(tok) + " at step " +
+                                                       std::to_string(t) + " is not allowed there");
+      } else {
+        logits_in(*ln.mask, ln.cues, q, ids, lg);
+        size_t pick;
+        if (cfg_.group_stop) {
+          const double u = opt.greedy ? 0.0 : ln.rng.next_double();
+          pick = draw_grouped(ids.data(), lg, ids.size(), opt.temperature, u, opt.greedy, cfg_.eoc_bias,
+                              cfg_.eos_bias);
+        } else {
+          pick = opt.greedy ? argmax_first(lg, ids.size())
+                            : draw_categorical(lg, ids.size(), opt.temperature, ln.rng.next_double());
+        }
+        tok = static_cast<int>(ids[pick]);
+      }
+      r.tokens.push_back(tok);
+      push_in(*ln.mask, ln.cues, tok);
+      ln.in_tok = tok;
+      ln.in_pos = tok >= kVertexToken ? ln.mask->chain_pos() : -1;
+      if (tok == kEOS || t + 1 >= ln.t_max) ln.done = true;
+    }
+  }
+  for (size_t j = 0; j < K; ++j) {
+    DecodeResult& r = out[j];
+    r.hit_t_max = !r.tokens.empty() && r.tokens.back() != kEOS && static_cast<int>(r.tokens.size()) >= lanes[j].t_max;
+  }
+  return out;
 }
 
 }  // namespace seamgen
