@@ -10,9 +10,20 @@ if(SEAMGEN_BUILD_TESTS)
   # the scalar references timed in the same run (a ratio: robust to noise).
   add_test(NAME kernels_simd_speedup COMMAND bench_kernels --seamgen_speedup_check --min_ratio=3)
   set_tests_properties(kernels_simd_speedup PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
+  # Fails if a decoder step of the embedded default model (positions 0 and
+  # 200) takes more than 2.5x the time its bytes need at the read bandwidth
+  # measured in the same run, or if gemv_rows with 8 rows on bf16 weights of
+  # the decoder's shapes runs below 70% of the f32 FMA peak measured in the
+  # same run (ratios: robust to noise; see the top of bench_engine.cc).
+  # Sized for the d128 model in models/default.sgw: a tiny model
+  # (tests/data/golden/model.sgw) breaks them, its per-step overheads
+  # dominating. About 1.5 s.
+  add_test(NAME decode_speed_check COMMAND bench_engine --seamgen_decode_check)
+  set_tests_properties(decode_speed_check PROPERTIES RUN_SERIAL TRUE TIMEOUT 60)
 endif()
 
-# bench_engine: decode step by position, encoder by vertex count, whole part.
+# bench_engine: decode step by position, encoder by vertex count, whole part
+# (and --seamgen_decode_check, the test decode_speed_check above).
 add_executable(bench_engine bench_engine.cc)
 target_link_libraries(bench_engine PRIVATE seamgen_engine seamgen_kernels benchmark::benchmark seamgen_options)
 

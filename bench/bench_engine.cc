@@ -4,6 +4,23 @@
 //
 //   bench_engine [--model=PATH] [--cue-model=PATH] [--matrices=bf16|f32] [--target=NAME]
 //                [google-benchmark flags]
+//   bench_engine --seamgen_decode_check [--max_bound_ratio=2.5] [--min_rows_peak=0.7]
+//                [--model=PATH] [--matrices=bf16|f32] [--target=NAME]
+//
+// --seamgen_decode_check: a short self-timed pass (about 1.5 s; CTest
+// decode_speed_check) that prints a table and exits 1 if a limit is broken.
+// On the loaded model it times, in interleaved rounds (thread CPU time,
+// medians of 21 batches of >= 2 ms, so machine noise hits every piece):
+//  - a decoder step (as BM_DecodeStep) at positions 0 and 200 against its
+//    bandwidth bound: the bytes it must read (the decoder layers' weight
+//    matrices as stored + the KV cache at that position) over the read
+//    bandwidth of kernels::dot on a buffer of that size; fails above
+//    --max_bound_ratio;
+//  - kernels::gemv_rows with 8 rows on bf16 weights of the decoder's shapes
+//    against the f32 FMA peak (testing::fma_peak_loop); fails below
+//    --min_rows_peak of it. gemv (one row) is printed beside it;
+//  - an 8-lane Session::forward_rows step against 8 one-lane steps
+//    (printed, no limit).
 //
 // --target forces the kernels' dispatch to one SIMD target this CPU runs
 // (AVX2, AVX3, ...: Highway's names), so both can be timed on one machine.
@@ -27,13 +44,18 @@
 //     torch.nn.init.normal_(m.cue_q.weight, std=0.3); export(m, 'out/d128c.sgw', bf16='matrices')"
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
+#include <functional>
 #include <map>
 #include <memory>
+#include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "model/generate.h"
@@ -295,6 +317,223 @@ void BM_EightParts(benchmark::State& state) {
 }
 BENCHMARK(BM_EightParts)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// ---------------------------------------------------------------------------
+// --seamgen_decode_check: the decode step against its bounds, self-timed.
+
+// Thread CPU time, so that time-slicing on a shared machine does not count.
+double thread_seconds() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+double seconds_per_call(const std::function<void()>& fn, size_t iters) {
+  const double t0 = thread_seconds();
+  for (size_t i = 0; i < iters; ++i) {
+    fn();
+    benchmark::ClobberMemory();
+  }
+  return (thread_seconds() - t0) / static_cast<double>(iters);
+}
+
+// Iterations so that one batch takes at least `target_s` (aimed at 1.5x).
+size_t calibrate(const std::function<void()>& fn, double target_s) {
+  size_t iters = 1;
+  for (;;) {
+    const double t = seconds_per_call(fn, iters) * static_cast<double>(iters);
+    if (t >= target_s / 4 || iters >= (size_t{1} << 26))
+      return std::max<size_t>(1, static_cast<size_t>(std::ceil(iters * 1.5 * target_s / std::max(t, 1e-9))));
+    iters *= 4;
+  }
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// Bytes of a Linear's weight matrix as stored (what a gemv on it reads).
+size_t matrix_bytes(const seamgen::Linear& L) {
+  return static_cast<size_t>(L.out) * static_cast<size_t>(L.in) * (L.w16 ? 2 : 4);
+}
+
+// One timed piece of the check: `fn` per call, `work` (bytes or
+// multiply-adds) per call, its batches' seconds per call.
+struct Piece {
+  Piece(std::function<void()> f, double w) : fn(std::move(f)), work(w) {}
+  std::function<void()> fn;
+  double work = 0;
+  size_t iters = 0;
+  std::vector<double> t;
+  double per_call() const { return median(t); }
+  double rate() const { return work / per_call(); }
+};
+
+int run_decode_check(double max_bound_ratio, double min_rows_peak) {
+  namespace k = seamgen::kernels;
+  const seamgen::Model& model = *g_model;
+  const seamgen::ModelConfig& c = model.config();
+  const size_t d = c.d, dff = static_cast<size_t>(c.ffn_mult) * d;
+  constexpr int kRounds = 21;
+  constexpr double kBatchS = 0.002;
+  constexpr int kPositions[2] = {0, 200};
+  constexpr size_t kLanes = 8;
+
+  // Weights a decoder step reads: every decoder layer's matrices except the
+  // cross-attention K/V projection (applied once per part, in encode).
+  size_t weight_bytes = 0;
+  for (const seamgen::DecoderLayerW& L : model.weights().dec)
+    for (const seamgen::Linear* m : {&L.qkv, &L.self_out, &L.cross_q, &L.cross_out, &L.fc1, &L.fc2})
+      weight_bytes += matrix_bytes(*m);
+  auto step_bytes = [&](int pos) {
+    return weight_bytes + static_cast<size_t>(c.n_dec_layers) * pos * 2 * d * sizeof(float);
+  };
+
+  // One Session filled to position 200: a step at pos reads slots 0..pos.
+  const seamgen::Mesh mesh = mesh_with_vertices(200);
+  const auto f = seamgen::part_features(mesh, c.n_points, 0);
+  seamgen::Session s(model, 401);
+  s.encode(f.input());
+  for (int t = 0; t < kPositions[1]; ++t) s.forward(t == 0 ? -1 : 2 + t % 50, t == 0 ? -1 : t % 7, t);
+  const std::vector<uint32_t> ids = {0, 1, 5, 6, 7, 8, 9, 10};
+  std::vector<float> lg(ids.size());
+  // kLanes sequences side by side, each lane filled to position 200.
+  seamgen::Session sl(model, 401, kLanes);
+  sl.encode(f.input());
+  std::vector<int> tok(kLanes), cpos(kLanes), lane(kLanes);
+  for (size_t j = 0; j < kLanes; ++j) lane[j] = static_cast<int>(j);
+  for (int t = 0; t < kPositions[1]; ++t) {
+    for (size_t j = 0; j < kLanes; ++j) {
+      tok[j] = t == 0 ? -1 : 2 + (t + 7 * static_cast<int>(j)) % 50;
+      cpos[j] = t == 0 ? -1 : t % 7;
+    }
+    sl.forward_rows(tok.data(), cpos.data(), lane.data(), kLanes, t);
+  }
+  for (size_t j = 0; j < kLanes; ++j) {
+    tok[j] = 2 + (kPositions[1] + 7 * static_cast<int>(j)) % 50;
+    cpos[j] = 3;
+  }
+
+  std::vector<Piece> pieces;
+  // [0, 2): decoder step at each position; [2, 4): dot over a buffer of that
+  // step's bytes (read once per call, as engine_runner --bandwidth)
+  for (int pos : kPositions)
+    pieces.push_back({[&s, &ids, &lg, pos] {
+                        const float* q = s.forward(2 + pos % 50, 3, pos);
+                        s.logits(q, ids.data(), lg.data(), ids.size());
+                        benchmark::DoNotOptimize(lg.data());
+                      },
+                      static_cast<double>(step_bytes(pos))});
+  std::vector<std::vector<float>> bufs;
+  for (int pos : kPositions) bufs.emplace_back((step_bytes(pos) / sizeof(float) + 31) / 32 * 32, 1.0f);
+  for (const auto& b : bufs)
+    pieces.push_back({[&b] {
+                        const size_t half = b.size() / 2;
+                        float v = k::dot(b.data(), b.data() + half, half);
+                        benchmark::DoNotOptimize(v);
+                      },
+                      static_cast<double>(b.size() * sizeof(float))});
+  // [4]: f32 FMA peak
+  const size_t fma_iters = 4096;
+  pieces.push_back({[fma_iters] {
+                      float v = k::testing::fma_peak_loop(fma_iters);
+                      benchmark::DoNotOptimize(v);
+                    },
+                    static_cast<double>(fma_iters) * 24 * k::testing::fma_lanes()});
+  // [5, 5 + 2 * shapes): per decoder shape, gemv_rows with 8 rows, gemv
+  struct Shape {
+    size_t n, k;
+    const char* name;
+  };
+  const Shape shapes[] = {{3 * d, d, "qkv"}, {d, d, "out, cross q"}, {dff, d, "fc1"}, {d, dff, "fc2"}};
+  std::vector<std::shared_ptr<k::PackedMatrix>> mats;
+  std::vector<std::vector<float>> xs, ys, biases;
+  uint32_t seed = 1;
+  for (const Shape& sh : shapes) {
+    std::mt19937 gen(seed++);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    std::vector<k::bf16> W(sh.n * sh.k);
+    for (auto& w : W) w = k::f32_to_bf16(u(gen) * 0.1f);
+    mats.push_back(std::make_shared<k::PackedMatrix>(k::PackedMatrix::pack(W.data(), sh.n, sh.k)));
+    xs.emplace_back(kLanes * sh.k);
+    for (float& x : xs.back()) x = u(gen);
+    biases.emplace_back(sh.n);
+    for (float& b : biases.back()) b = u(gen);
+    ys.emplace_back(kLanes * sh.n);
+  }
+  const size_t first_gemv = pieces.size();
+  for (size_t i = 0; i < std::size(shapes); ++i) {
+    const double macs = static_cast<double>(shapes[i].n) * shapes[i].k;
+    const k::PackedMatrix* P = mats[i].get();
+    const float *X = xs[i].data(), *b = biases[i].data();
+    float* Y = ys[i].data();
+    pieces.push_back({[P, X, b, Y] { k::gemv_rows(P->panels(), X, b, Y, kLanes); }, macs * kLanes});
+    pieces.push_back({[P, X, b, Y] { k::gemv(P->panels(), X, b, Y); }, macs});
+  }
+  // then per position: the kLanes-lane step and one lane's step (rows of
+  // the same Session, forward_rows with m = 1)
+  const size_t first_lanes = pieces.size();
+  for (int pos : kPositions) {
+    pieces.push_back({[&sl, &tok, &cpos, &lane, pos] {
+                        benchmark::DoNotOptimize(sl.forward_rows(tok.data(), cpos.data(), lane.data(), kLanes, pos));
+                      },
+                      0});
+    pieces.push_back({[&sl, &tok, &cpos, &lane, pos] {
+                        benchmark::DoNotOptimize(sl.forward_rows(tok.data(), cpos.data(), lane.data(), 1, pos));
+                      },
+                      0});
+  }
+
+  // Warm-up (clock ramp, first dispatch, lazy packing, page faults), then
+  // calibrate, then the interleaved rounds.
+  for (Piece& p : pieces) seconds_per_call(p.fn, calibrate(p.fn, 0.003));
+  for (Piece& p : pieces) p.iters = calibrate(p.fn, kBatchS);
+  for (int r = 0; r < kRounds; ++r)
+    for (Piece& p : pieces) p.t.push_back(seconds_per_call(p.fn, p.iters));
+
+  int failures = 0;
+  std::printf("seamgen decode check: SIMD target %s, one thread; model %s\n  %s\n", k::simd_target(),
+              model.label().c_str(), model.summary().c_str());
+  std::printf("limits: step <= %.2fx its bandwidth bound; gemv_rows m=%zu >= %.2f of the f32 FMA peak\n",
+              max_bound_ratio, kLanes, min_rows_peak);
+  std::printf("medians of %d interleaved rounds, thread CPU time, batches >= %.0f ms\n\n", kRounds, kBatchS * 1e3);
+  std::printf("%-22s %9s %9s %9s %9s %7s\n", "decode step", "KiB read", "GB/s", "bound us", "step us", "ratio");
+  for (size_t i = 0; i < 2; ++i) {
+    const double bytes = pieces[i].work, gbs = pieces[2 + i].rate() / 1e9;
+    const double bound = bytes / (gbs * 1e9), step = pieces[i].per_call(), ratio = step / bound;
+    const bool ok = ratio <= max_bound_ratio;
+    failures += ok ? 0 : 1;
+    char name[32];
+    std::snprintf(name, sizeof(name), "pos %d", kPositions[i]);
+    std::printf("%-22s %9.0f %9.1f %9.1f %9.1f %6.2fx %s\n", name, bytes / 1024, gbs, bound * 1e6, step * 1e6,
+                ratio, ok ? "ok" : "TOO SLOW");
+  }
+  const double peak = pieces[4].rate() / 1e9;
+  std::printf("\nf32 FMA peak %.1f GMAC/s (%zu lanes)\n", peak, k::testing::fma_lanes());
+  std::printf("%-22s %14s %18s\n", "bf16 gemv, n x k", "m=1 GMAC/s", "m=8 GMAC/s (peak)");
+  for (size_t i = 0; i < std::size(shapes); ++i) {
+    const double rows = pieces[first_gemv + 2 * i].rate() / 1e9, one = pieces[first_gemv + 2 * i + 1].rate() / 1e9;
+    const bool ok = rows >= min_rows_peak * peak;
+    failures += ok ? 0 : 1;
+    char name[48];
+    std::snprintf(name, sizeof(name), "%zux%zu (%s)", shapes[i].n, shapes[i].k, shapes[i].name);
+    std::printf("%-22s %14.1f %11.1f (%3.0f%%) %s\n", name, one, rows, 100 * rows / peak, ok ? "ok" : "TOO SLOW");
+  }
+  std::printf("\n%-22s %12s %12s %14s\n", "forward_rows", "8 lanes us", "1 lane us", "8 / (8 x 1)");
+  for (size_t i = 0; i < 2; ++i) {
+    const double t8 = pieces[first_lanes + 2 * i].per_call(), t1 = pieces[first_lanes + 2 * i + 1].per_call();
+    char name[32];
+    std::snprintf(name, sizeof(name), "pos %d", kPositions[i]);
+    std::printf("%-22s %12.1f %12.1f %13.2fx\n", name, t8 * 1e6, t1 * 1e6, t8 / (kLanes * t1));
+  }
+  if (failures) {
+    std::printf("\nFAILED: %d limit(s) broken\n", failures);
+    return 1;
+  }
+  std::printf("\nall within limits\n");
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -305,8 +544,16 @@ int main(int argc, char** argv) {
   std::string target;
   seamgen::ModelOptions mo;
   bool convert = false;
+  bool decode_check = false;
+  double max_bound_ratio = 2.5, min_rows_peak = 0.7;
   for (int i = 0; i < argc; ++i) {
-    if (std::strncmp(argv[i], "--model=", 8) == 0) {
+    if (std::strcmp(argv[i], "--seamgen_decode_check") == 0) {
+      decode_check = true;
+    } else if (std::strncmp(argv[i], "--max_bound_ratio=", 18) == 0) {
+      max_bound_ratio = std::atof(argv[i] + 18);
+    } else if (std::strncmp(argv[i], "--min_rows_peak=", 16) == 0) {
+      min_rows_peak = std::atof(argv[i] + 16);
+    } else if (std::strncmp(argv[i], "--model=", 8) == 0) {
       path = argv[i] + 8;
     } else if (std::strncmp(argv[i], "--cue-model=", 12) == 0) {
       cue_path = argv[i] + 12;
@@ -363,6 +610,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  if (decode_check) return run_decode_check(max_bound_ratio, min_rows_peak);
   benchmark::AddCustomContext("simd_target", seamgen::kernels::simd_target());
   benchmark::AddCustomContext("threads", "1 (BM_EightParts: its argument)");
   int rest_argc = static_cast<int>(rest.size());
