@@ -95,6 +95,7 @@ api::CutOptions cut_options(const CutArgs& a) {
   o.keep_sharp_degrees = a.keep_sharp;
   o.keep_uv_seams = a.keep_uv_seams;
   o.merge_slivers = a.merge_slivers;
+  o.candidates = a.candidates;
   if (!a.quiet) {  // the library's warnings (margin reduced, token limit hit, ...) on stderr
     const std::string input = a.input;
     o.log = [input](api::LogLevel level, std::string_view message) {
@@ -334,6 +335,12 @@ void register_cut(CLI::App& root, Action& run) {
       ->capture_default_str()
       ->check(CLI::Range(1e-3, 10.0));
   cmd->add_flag("--greedy", args->greedy, "Greedy decoding (no sampling)");
+  cmd->add_option("--candidates", args->candidates,
+                  "Decode K sampled seam sets per part side by side, flatten each and keep the best (lowest rank "
+                  "sum over distortion, angle distortion, charts, seam length, compactness, jaggedness; the "
+                  "report lists every candidate's scores); 1 = off")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 16));
   cmd->add_flag("!--f32-encoder", args->bf16_encoder,
                 "f32 products in the per-part encoder: the reference numerics (the same seams as the trainer's "
                 "sampler); the default is bf16 products, faster, the same seam quality");

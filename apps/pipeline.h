@@ -31,6 +31,7 @@ struct CutArgs {
   double keep_sharp = 0;        // degrees; 0 = off
   int up_axis = 1;              // --up: the preview's up axis (0 x, 1 y, 2 z)
   double merge_slivers = 0;     // --merge-slivers C (0 = off)
+  int candidates = 1;           // --candidates K (best of K seam sets per part; 1 = off)
   int resolution = 0;           // --resolution PX (with --padding: the margin in texels)
   int padding = -1;             // --padding PX (-1 = not given)
   bool rotate_charts = true;    // --no-rotate clears it

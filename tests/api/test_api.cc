@@ -1028,3 +1028,47 @@ TEST_CASE("dropped faces: CutResult::corner_uvs equals the written OBJ's vt, cor
   }
   std::filesystem::remove(path);
 }
+
+TEST_CASE("CutOptions::candidates: best of K per part, every candidate scored, the atlas valid", "[api]") {
+  const Soup s = grid_cube(4);  // 192 triangles, one part
+  api::CutOptions o;
+  o.seed = 7;
+  o.temperature = 1.0;  // candidates that differ
+  const api::CutResult one = cut_ok(s.input(), o);
+  CHECK(one.candidates.empty());
+  o.candidates = 8;
+  const api::CutResult best = cut_ok(s.input(), o);
+  CHECK(best.metrics.valid);
+  REQUIRE(best.candidates.size() == 8);
+  int chosen = -1;
+  double lowest = 1e9;
+  for (const api::CandidateScore& c : best.candidates) {
+    CHECK(c.component == 0);
+    CHECK(c.charts >= 1);
+    CHECK(c.distortion >= 1.0);
+    CHECK(c.compactness > 0);
+    CHECK(c.compactness <= 1);
+    lowest = std::min(lowest, c.rank_sum);
+    if (c.chosen) {
+      CHECK(chosen == -1);
+      chosen = c.candidate;
+    }
+  }
+  REQUIRE(chosen >= 0);
+  CHECK(best.candidates[chosen].rank_sum == lowest);
+  // Candidate 0 is the seam set candidates = 1 gives: the same seams and,
+  // scored on the same atlas, the same charts.
+  CHECK(best.candidates[0].seam_edges == static_cast<int>(one.source_seam_edges.size() / 2));
+  CHECK(best.candidates[0].charts == one.chart_count);
+  if (chosen == 0) CHECK(best.seam_edges == one.seam_edges);
+  else CHECK(best.chart_count == best.candidates[chosen].charts);
+  // Options checked up front.
+  o.greedy = true;
+  api::CutResult r;
+  CHECK(api::cut(s.input(), o, &r).status == api::Status::kInvalidArgument);
+  o.greedy = false;
+  o.candidates = 17;
+  CHECK(api::cut(s.input(), o, &r).status == api::Status::kInvalidArgument);
+  o.candidates = 0;
+  CHECK(api::cut(s.input(), o, &r).status == api::Status::kInvalidArgument);
+}

@@ -323,6 +323,30 @@ TEST_CASE("seamgen cut --max-patch-tris decodes a part in patches; the atlas sta
   CHECK(bad.code != 0);
 }
 
+TEST_CASE("seamgen cut --candidates K keeps the best of K seam sets and reports every one", "[cli][cut][model]") {
+  const std::string rep = dir() + "/cand_report.json", obj = dir() + "/cand.obj";
+  const Run r = run("cut -q " + kExample + " --candidates 8 --threads 1 -o " + obj + " --report " + rep);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const auto j = nlohmann::json::parse(slurp(rep));
+  CHECK(j["metrics"]["validity"]["valid"] == true);
+  REQUIRE(j["candidates"].size() == 1);  // one part
+  const auto& part = j["candidates"][0];
+  REQUIRE(part["candidates"].size() == 8);
+  const int chosen = part["chosen"];
+  double lowest = 1e9;
+  for (const auto& c : part["candidates"]) lowest = std::min(lowest, c["rank_sum"].get<double>());
+  CHECK(part["candidates"][chosen]["rank_sum"].get<double>() == lowest);
+  CHECK(j["atlas"]["charts"] == part["candidates"][chosen]["charts"]);
+  // Without it the report's list is empty; with greedy decoding or out of range it is an error.
+  const std::string rep1 = dir() + "/cand1_report.json";
+  REQUIRE(run("cut -q " + kExample + " -o " + dir() + "/cand1.obj --report " + rep1).code == 0);
+  CHECK(nlohmann::json::parse(slurp(rep1))["candidates"].empty());
+  CHECK(run("cut -q " + kExample + " -o " + dir() + "/cand2.obj --candidates 2 --greedy").code != 0);
+  CHECK(run("cut -q " + kExample + " -o " + dir() + "/cand3.obj --candidates 17").code != 0);
+  CHECK_FALSE(fs::exists(dir() + "/cand2.obj"));
+}
+
 TEST_CASE("seamgen cut --keep-seams / --forbid-seams / --keep-sharp steer the seams", "[cli][cut][constraints]") {
   // The capsule's own UV seams, kept: every one is a final seam.
   const std::string uv_seams = dir() + "/keep_capsule_seams.json";

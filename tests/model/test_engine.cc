@@ -491,6 +491,67 @@ TEST_CASE("generate_seams: results do not depend on the thread count") {
   CHECK(any_diff);
 }
 
+TEST_CASE("generate_seams: best of K keeps the candidate with the lowest rank sum") {
+  auto m = model_f32();
+  const seamgen::Mesh mesh = seamgen::build_mesh(golden_soup(n_meshes()), {}, nullptr);
+  seamgen::GenerateOptions o;
+  o.seed = 5;
+  o.temperature = 1.0;  // many different draws
+  o.threads = 2;
+  const auto one = seamgen::generate_seams(*m, mesh, o);
+  // A score that ties every candidate: the first (the K = 1 result) is kept.
+  o.candidates = 6;
+  o.score = [](const seamgen::Mesh&, const std::vector<seamgen::Chain>&) { return std::vector<double>{1.0}; };
+  const auto tie = seamgen::generate_seams(*m, mesh, o);
+  REQUIRE(tie.parts.size() == one.parts.size());
+  for (size_t c = 0; c < one.parts.size(); ++c) {
+    CHECK(tie.parts[c].tokens == one.parts[c].tokens);
+    CHECK(tie.parts[c].chosen == 0);
+    REQUIRE(tie.parts[c].candidates.size() == 6);
+    CHECK(tie.parts[c].candidates[0].seed == one.parts[c].seed);
+    CHECK(tie.parts[c].candidates[3].seed == seamgen::candidate_seed(one.parts[c].seed, 3));
+  }
+  // Fewest seam edges, then fewest steps: the kept one is a minimum of the
+  // first criterion, its tokens are the part's, and the ranks add up.
+  o.score = [](const seamgen::Mesh& part, const std::vector<seamgen::Chain>& chains) {
+    size_t verts = 0;
+    for (const auto& c : chains) verts += c.verts.size();
+    return std::vector<double>{static_cast<double>(seamgen::chain_edges(part, chains).size()),
+                               static_cast<double>(verts)};
+  };
+  const auto best = seamgen::generate_seams(*m, mesh, o);
+  int moved = 0;
+  for (const auto& p : best.parts) {
+    REQUIRE(p.candidates.size() == 6);
+    double ranks = 0, lowest = 1e9;
+    for (const auto& c : p.candidates) {
+      ranks += c.rank_sum;
+      lowest = std::min(lowest, c.rank_sum);
+      REQUIRE(c.criteria.size() == 2);
+      CHECK(c.criteria[0] == c.seam_edges);
+    }
+    CHECK(ranks == Approx(2 * 6 * 7 / 2.0));  // two criteria, ranks 1..6 each (ties share the mean)
+    CHECK(p.candidates[p.chosen].rank_sum == lowest);
+    for (int j = 0; j < p.chosen; ++j) CHECK(p.candidates[j].rank_sum > lowest);  // the lower j on a tie
+    CHECK(static_cast<int>(p.tokens.size()) == p.candidates[p.chosen].steps);
+    moved += p.chosen != 0;
+  }
+  CHECK(moved > 0);
+  // The same with one thread.
+  o.threads = 1;
+  const auto serial = seamgen::generate_seams(*m, mesh, o);
+  for (size_t c = 0; c < best.parts.size(); ++c) CHECK(serial.parts[c].tokens == best.parts[c].tokens);
+  // Bad options.
+  o.greedy = true;
+  CHECK_THROWS_AS(seamgen::generate_seams(*m, mesh, o), seamgen::Error);
+  o.greedy = false;
+  o.candidates = seamgen::kMaxCandidates + 1;
+  CHECK_THROWS_AS(seamgen::generate_seams(*m, mesh, o), seamgen::Error);
+  o.candidates = 2;
+  o.score = nullptr;
+  CHECK_THROWS_AS(seamgen::generate_seams(*m, mesh, o), seamgen::Error);
+}
+
 TEST_CASE("t_max caps generation and is reported") {
   auto m = model_f32();
   Session s(*m, 8);

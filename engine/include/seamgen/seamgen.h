@@ -157,6 +157,16 @@ struct CutOptions {
   // seams only where needed (divide-and-conquer decoding). Default 2000, the
   // training bound; 0 = never divide (decode every component whole).
   int max_patch_tris = 2000;
+  // Best of K: each part (up to max_patch_tris triangles) decodes this many
+  // sampled seam sets side by side, flattens each into its own atlas and
+  // keeps the one with the lowest sum of ranks over six criteria (lower is
+  // better in each): area distortion, angle distortion (1 − angle
+  // preservation), charts, seam length / √area, 1 − mean chart compactness,
+  // jaggedness, each on a step (0.01; seam length 0.1, jaggedness 0.005) so
+  // that differences below it tie; the first candidate (the seam set
+  // candidates = 1 gives) wins a tie. CutResult::candidates lists every candidate's scores. Default 1 =
+  // off; at most 16; > 1 needs sampling (greedy = false).
+  int candidates = 1;
 
   // Seams the user steers (any seam source), input vertex id pairs like
   // seam_edges (an edge between two welded positions takes every mesh edge
@@ -243,6 +253,23 @@ struct Metrics {
   bool valid = false;             // every face mapped, none flipped or zero-area, no overlap
 };
 
+// One candidate seam set of one part (CutOptions::candidates > 1), scored
+// on its own atlas of that part.
+struct CandidateScore {
+  int component = 0;              // the part (edge-connected component)
+  int candidate = 0;              // 0 .. candidates − 1
+  uint64_t seed = 0;              // its token draws' seed
+  int seam_edges = 0;             // edges of the decoded seams
+  int charts = 0;
+  double distortion = 0;          // mean area distortion, 1 = ideal
+  double angle_distortion = 0;    // 1 − angle preservation, 0 = conformal
+  double seam_length_per_sqrt_area = 0;
+  double compactness = 0;         // mean over charts, 1 = disc
+  double jaggedness = 0;
+  double rank_sum = 0;            // lowest wins
+  bool chosen = false;
+};
+
 struct CutResult {
   size_t vertex_count = 0;        // of the input
   size_t triangle_count = 0;      // of the input
@@ -273,6 +300,9 @@ struct CutResult {
   size_t kept_edge_count = 0;
   size_t forbidden_edge_count = 0;
   std::vector<uint32_t> forced_edges;
+  // CutOptions::candidates > 1: every candidate of every part that decoded
+  // them, by part then candidate (parts above max_patch_tris decode one).
+  std::vector<CandidateScore> candidates;
   int components = 0;             // edge-connected parts of the repaired mesh
   RepairSummary repairs;
   Metrics metrics;

@@ -265,6 +265,9 @@ void detail::check_options(const CutOptions& o) {
     bad("temperature must be > 0 (or use greedy decoding)");
   if (o.threads < 0) bad("threads must be >= 0");
   if (o.max_patch_tris < 0) bad("max_patch_tris must be >= 0");
+  if (o.candidates < 1 || o.candidates > kMaxCandidates)
+    bad("candidates must be in 1.." + std::to_string(kMaxCandidates));
+  if (o.candidates > 1 && o.greedy) bad("candidates > 1 needs sampling (greedy decoding gives one seam set)");
   if (!(o.weld_tolerance >= 0 && o.weld_tolerance <= 0.1)) bad("weld_tolerance must be in [0, 0.1]");
   if (!(o.area_tolerance >= 0 && o.area_tolerance <= 0.1)) bad("area_tolerance must be in [0, 0.1]");
   if (!(o.uv_tolerance >= 0 && o.uv_tolerance <= 0.1)) bad("uv_tolerance must be in [0, 0.1]");
@@ -344,10 +347,51 @@ std::vector<int> edges_from_pairs(const InputMesh& in, const Mesh& mesh,
 // The model's seams (every connected component decoded on its own, in
 // parallel: generate_seams), the kept seams decoded first and the forbidden
 // ones masked out.
+// The atlas options of a cut (without its constraints).
+AtlasOptions atlas_options(const CutOptions& o) {
+  AtlasOptions ao;
+  ao.margin = o.margin;
+  ao.max_stretch = o.max_stretch;
+  ao.flatten_iterations = o.flatten_iterations;
+  ao.keep_holes = o.keep_holes;
+  ao.rotate_charts = o.rotate_charts;
+  ao.merge_slivers = o.merge_slivers;
+  ao.uv_scale = o.uv_scale;
+  return ao;
+}
+
+// The six criteria of CutOptions::candidates, lower is better: one
+// candidate's seams (part vertex ids) flattened into an atlas of the part
+// alone (the cut's atlas options, its own scale), measured as
+// compute_metrics measures any atlas (no overlap test: the atlas is valid
+// by construction), each on a step: distortions and 1 − compactness 0.01,
+// seam length / √area 0.1, jaggedness 0.005.
+std::vector<double> candidate_criteria(const Mesh& part, const std::vector<Chain>& chains, const CutOptions& o) {
+  AtlasOptions ao = atlas_options(o);
+  ao.uv_scale = 0;
+  AtlasReport ar;
+  const Atlas a = build_atlas(part, chain_edges(part, chains), ao, &ar);
+  Mesh uvd = part;
+  uvd.tri_uv = a.tri_uv;
+  uvd.tri_has_uv.assign(part.num_tris(), 1);
+  uvd.has_uv = true;
+  MetricsOptions mo;
+  mo.overlaps = false;
+  const UvMetrics m = compute_metrics(uvd, mo);
+  // Each criterion on a fixed step, so that differences no user would see
+  // (distortion 1.002 against 1.004) tie instead of deciding a rank.
+  auto step = [](double v, double q) { return std::isfinite(v) ? std::round(v / q) * q : v; };
+  return {step(m.distortion, 0.01), step(1 - m.angle_preservation, 0.01), static_cast<double>(m.charts),
+          step(m.seam_length_per_sqrt_area, 0.1), step(1 - m.compactness, 0.01), step(m.jaggedness, 0.005)};
+}
+
 std::vector<int> model_seam_edges(const Model& model, const Mesh& mesh, const CutOptions& o, Reporter& rep,
                                   const std::vector<int>& keep, const std::vector<int>& forbid, int* components,
-                                  double p0, double p1) {
+                                  double p0, double p1, std::vector<CandidateScore>* candidates) {
   GenerateOptions go;
+  go.candidates = o.candidates;
+  if (o.candidates > 1)
+    go.score = [&o](const Mesh& part, const std::vector<Chain>& chains) { return candidate_criteria(part, chains, o); };
   go.seed = o.seed;
   go.temperature = o.temperature;
   go.greedy = o.greedy;
@@ -361,6 +405,36 @@ std::vector<int> model_seam_edges(const Model& model, const Mesh& mesh, const Cu
   };
   const GenerateResult r = generate_seams(model, mesh, go);
   *components = r.stats.components;
+  for (const PartSeams& p : r.parts)
+    for (size_t j = 0; j < p.candidates.size(); ++j) {
+      const PartSeams::Candidate& c = p.candidates[j];
+      CandidateScore s;
+      s.component = p.component;
+      s.candidate = static_cast<int>(j);
+      s.seed = c.seed;
+      s.seam_edges = c.seam_edges;
+      if (c.criteria.size() == 6) {
+        s.distortion = c.criteria[0];
+        s.angle_distortion = c.criteria[1];
+        s.charts = static_cast<int>(c.criteria[2]);
+        s.seam_length_per_sqrt_area = c.criteria[3];
+        s.compactness = 1 - c.criteria[4];
+        s.jaggedness = c.criteria[5];
+      }
+      s.rank_sum = c.rank_sum;
+      s.chosen = static_cast<int>(j) == p.chosen;
+      candidates->push_back(s);
+    }
+  if (!r.parts.empty() && o.candidates > 1) {
+    int decoded = 0, changed = 0;
+    for (const PartSeams& p : r.parts) {
+      decoded += p.candidates.empty() ? 0 : 1;
+      changed += p.chosen != 0 ? 1 : 0;
+    }
+    rep.log(LogLevel::kInfo, "best of " + std::to_string(o.candidates) + " on " + std::to_string(decoded) +
+                                 " parts: another candidate than the first kept on " + std::to_string(changed) +
+                                 " (scoring " + std::to_string(static_cast<int>(r.stats.score_ms)) + " ms)");
+  }
   rep.check();
   if (r.stats.hit_t_max)
     rep.log(LogLevel::kWarning, std::to_string(r.stats.hit_t_max) + " of " + std::to_string(r.stats.components) +
@@ -526,7 +600,7 @@ void detail::cut_mesh(const Model* model, const InputMesh& in, const CutOptions&
     case SeamSource::kModel: {
       if (!model) fail(Status::kInvalidArgument, "seams from the model, but no engine was given");
       int n = 0;
-      seams = model_seam_edges(*model, mesh, o, rep, out.keep_edges, out.forbid_edges, &n, 5, 60);
+      seams = model_seam_edges(*model, mesh, o, rep, out.keep_edges, out.forbid_edges, &n, 5, 60, &out.candidates);
       source = "the model (" + std::to_string(n) + " parts)";
       break;
     }
@@ -556,14 +630,7 @@ void detail::cut_mesh(const Model* model, const InputMesh& in, const CutOptions&
   rep.check();
 
   // Atlas.
-  AtlasOptions ao;
-  ao.margin = o.margin;
-  ao.max_stretch = o.max_stretch;
-  ao.flatten_iterations = o.flatten_iterations;
-  ao.keep_holes = o.keep_holes;
-  ao.rotate_charts = o.rotate_charts;
-  ao.merge_slivers = o.merge_slivers;
-  ao.uv_scale = o.uv_scale;
+  AtlasOptions ao = atlas_options(o);
   ao.keep_edges = out.keep_edges;
   ao.forbid_edges = out.forbid_edges;
   AtlasReport& arep = out.atlas_report;
@@ -655,6 +722,7 @@ void Engine::Impl::run(const MeshInput& m, const CutOptions& o, CutResult& res) 
   res.kept_edge_count = cut.keep_edges.size();
   res.forbidden_edge_count = cut.forbid_edges.size();
   res.forced_edges = input_pairs(mesh, cut.atlas_report.forced_edges);
+  res.candidates = cut.candidates;
   if (o.compute_metrics) res.metrics = metrics_of(cut.metrics, cut.atlas_report.utilisation);
   res.seconds = seconds_since(t0);
   rep.progress(Stage::kDone, 100);

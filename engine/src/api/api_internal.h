@@ -78,6 +78,7 @@ struct Cut {
   AtlasReport atlas_report;
   int added_edges = 0;
   UvMetrics metrics;              // of the atlas, when compute_metrics
+  std::vector<CandidateScore> candidates;  // CutOptions::candidates > 1
 };
 
 // Which words an Error carries for an exception that is not a Failure or a

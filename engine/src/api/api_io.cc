@@ -540,6 +540,32 @@ json constraints_json(const detail::Cut& c) {
           {"stretched_for_forbidden", c.atlas_report.stretched_for_forbidden}};
 }
 
+// Best of K (CutOptions::candidates > 1): every candidate's scores, by part.
+json candidates_json(const detail::Cut& c) {
+  json parts = json::array();
+  for (size_t i = 0; i < c.candidates.size();) {
+    const int comp = c.candidates[i].component;
+    json list = json::array();
+    int chosen = 0;
+    for (; i < c.candidates.size() && c.candidates[i].component == comp; ++i) {
+      const CandidateScore& s = c.candidates[i];
+      if (s.chosen) chosen = s.candidate;
+      list.push_back({{"candidate", s.candidate},
+                      {"seed", s.seed},
+                      {"seam_edges", s.seam_edges},
+                      {"charts", s.charts},
+                      {"distortion", s.distortion},
+                      {"angle_distortion", s.angle_distortion},
+                      {"seam_length_per_sqrt_area", s.seam_length_per_sqrt_area},
+                      {"compactness", s.compactness},
+                      {"jaggedness", s.jaggedness},
+                      {"rank_sum", s.rank_sum}});
+    }
+    parts.push_back({{"component", comp}, {"chosen", chosen}, {"candidates", list}});
+  }
+  return parts;
+}
+
 Error FileCut::report_json(const std::string& output_path, std::string* out) const {
   if (!out) return {Status::kInvalidArgument, "out is null"};
   return guarded_io([&] {
@@ -572,6 +598,7 @@ Error FileCut::report_json(const std::string& output_path, std::string* out) con
               {"repairs", repair_report_json(c.repairs)},
               {"atlas", atlas_j},
               {"constraints", constraints_json(c)},
+              {"candidates", candidates_json(c)},
               {"obj", {{"faces_written", wrep.faces_written},
                        {"uvs", wrep.uvs},
                        {"split_polygons", wrep.split_polygons},
@@ -658,6 +685,7 @@ Error GltfCut::run(const Engine* engine, const std::string& path, const GltfCutO
                               {"added_edges", c.added_edges},
                               {"final_seam_edges", c.atlas.seam_edges.size()},
                               {"constraints", constraints_json(c)},
+                              {"candidates", candidates_json(c)},
                               {"filled_faces", filled},
                               {"metrics", metrics_json(metrics)}});
       add_repairs(impl->repairs, c.repairs);

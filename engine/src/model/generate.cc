@@ -24,6 +24,10 @@ uint64_t component_seed(uint64_t seed, int component) {
   return seed + static_cast<uint64_t>(component) * 0x9E3779B97F4A7C15ULL;
 }
 
+uint64_t candidate_seed(uint64_t part_seed, int j) {
+  return part_seed + static_cast<uint64_t>(j) * 0xBF58476D1CE4E5B9ULL;
+}
+
 PartInput PartFeatures::input() const {
   PartInput in;
   in.n_vertices = static_cast<int>(positions.size() / 3);
@@ -114,15 +118,16 @@ namespace {
 // buffers are then allocated once per thread, not once per mesh) and
 // replaced when a call uses another model or a larger t_max. Its buffers
 // keep the size of the largest part this thread has decoded.
-Session& thread_session(const Model& model, int t_cap) {
+Session& thread_session(const Model& model, int t_cap, int lanes) {
   struct Cached {
     uint64_t model_id = 0;
     std::unique_ptr<Session> session;
   };
   thread_local Cached cached;
-  if (!cached.session || cached.model_id != model.instance_id() || cached.session->t_capacity() < t_cap) {
+  if (!cached.session || cached.model_id != model.instance_id() || cached.session->t_capacity() < t_cap ||
+      cached.session->lanes() < lanes) {
     cached.session.reset();
-    cached.session = std::make_unique<Session>(model, t_cap);
+    cached.session = std::make_unique<Session>(model, t_cap, lanes);
     cached.model_id = model.instance_id();
   }
   return *cached.session;
@@ -208,8 +213,33 @@ struct DecodeOut {
   std::vector<int> tokens;
   int steps = 0;
   bool hit_t_max = false;
-  double encode_ms = 0, decode_ms = 0;
+  double encode_ms = 0, decode_ms = 0, score_ms = 0;
+  std::vector<PartSeams::Candidate> candidates;  // best of K only
+  int chosen = 0;
 };
+
+// Sum of ranks over the criteria (lower is better in each; tied values
+// share their mean rank), per candidate.
+std::vector<double> rank_sums(const std::vector<std::vector<double>>& crit) {
+  const size_t K = crit.size();
+  std::vector<double> sum(K, 0.0);
+  if (K == 0) return sum;
+  size_t n_crit = crit[0].size();
+  for (const auto& c : crit) n_crit = std::min(n_crit, c.size());
+  for (size_t q = 0; q < n_crit; ++q)
+    for (size_t j = 0; j < K; ++j) {
+      double less = 0, equal = 0;
+      for (size_t i = 0; i < K; ++i) {
+        // NaN counts as worse than any number
+        const double a = crit[i][q], b = crit[j][q];
+        if (std::isnan(a) && std::isnan(b)) equal += 1;
+        else if (std::isnan(b) || a < b) less += 1;
+        else if (!std::isnan(a) && a == b) equal += 1;
+      }
+      sum[j] += less + (equal + 1) / 2;  // 1-based mean rank
+    }
+  return sum;
+}
 
 // The longest token sequence the decoder's masks allow on a part: every
 // step takes an undirected edge not taken before, every chain has a step,
@@ -282,11 +312,41 @@ DecodeOut decode_part(const Model& model, Session& session, const Mesh& part, ui
   d.t_max = t_max;
   d.forced_prefix = uc.prefix;
   d.forbidden = uc.forbidden;
-  DecodeResult r = session.decode(d);
+  const int K = std::max(1, opt.candidates);
+  if (K == 1) {
+    DecodeResult r = session.decode(d);
+    out.decode_ms = ms_since(t1);
+    out.tokens = std::move(r.tokens);
+    out.steps = static_cast<int>(out.tokens.size());
+    out.hit_t_max = r.hit_t_max;
+    return out;
+  }
+  std::vector<DecodeOptions> lanes(K, d);
+  for (int j = 0; j < K; ++j) lanes[j].seed = candidate_seed(seed, j);
+  std::vector<DecodeResult> rs = session.decode_lanes(lanes);
   out.decode_ms = ms_since(t1);
-  out.tokens = std::move(r.tokens);
+  const auto t2 = std::chrono::steady_clock::now();
+  std::vector<std::vector<double>> crit(K);
+  out.candidates.resize(K);
+  for (int j = 0; j < K; ++j) {
+    PartSeams::Candidate& c = out.candidates[j];
+    c.seed = lanes[j].seed;
+    c.steps = static_cast<int>(rs[j].tokens.size());
+    c.hit_t_max = rs[j].hit_t_max;
+    const std::vector<Chain> chains = chains_from_tokens(rs[j].tokens);
+    c.seam_edges = static_cast<int>(chain_edges(part, chains).size());
+    crit[j] = opt.score(part, chains);
+    c.criteria = crit[j];
+  }
+  const std::vector<double> ranks = rank_sums(crit);
+  for (int j = 0; j < K; ++j) {
+    out.candidates[j].rank_sum = ranks[j];
+    if (ranks[j] < ranks[out.chosen]) out.chosen = j;
+  }
+  out.score_ms = ms_since(t2);
+  out.tokens = std::move(rs[out.chosen].tokens);
   out.steps = static_cast<int>(out.tokens.size());
-  out.hit_t_max = r.hit_t_max;
+  out.hit_t_max = rs[out.chosen].hit_t_max;
   return out;
 }
 
@@ -314,6 +374,12 @@ GenerateResult generate_seams(const Model& model, const Mesh& mesh, const Genera
   if (opt.threads < 0) throw Error(ErrorCode::kInvalidArgument, "threads must be >= 0");
   if (opt.t_max < 0) throw Error(ErrorCode::kInvalidArgument, "t_max must be >= 0");
   if (opt.max_patch_tris < 0) throw Error(ErrorCode::kInvalidArgument, "max_patch_tris must be >= 0");
+  if (opt.candidates < 1 || opt.candidates > kMaxCandidates)
+    throw Error(ErrorCode::kInvalidArgument, "candidates must be in 1.." + std::to_string(kMaxCandidates));
+  if (opt.candidates > 1 && opt.greedy)
+    throw Error(ErrorCode::kInvalidArgument, "candidates > 1 needs sampling (greedy decoding gives one sequence)");
+  if (opt.candidates > 1 && !opt.score)
+    throw Error(ErrorCode::kInvalidArgument, "candidates > 1 needs a score");
   if (std::isnan(opt.max_chart_curvature)) throw Error(ErrorCode::kInvalidArgument, "max_chart_curvature is NaN");
   // The constraints, one flag per Mesh edge (none: empty).
   std::vector<uint8_t> flag;
@@ -387,7 +453,14 @@ GenerateResult generate_seams(const Model& model, const Mesh& mesh, const Genera
     // at corners) has nothing to cut: the model is not run on it.
     if (has_interior_edge(unit)) {
       const int t_max = sequence_bound(unit, t_cap);
-      Session& s = thread_session(model, t_max);
+      GenerateOptions uo_local;
+      const GenerateOptions* uo = &opt;
+      if (p >= 0 && opt.candidates > 1) {  // a patch decodes one sequence
+        uo_local.temperature = opt.temperature;
+        uo_local.greedy = opt.greedy;
+        uo = &uo_local;
+      }
+      Session& s = thread_session(model, t_max, std::max(1, uo->candidates));
       std::vector<int> to_mesh;
       if (!flag.empty()) {
         if (p < 0) {
@@ -398,7 +471,7 @@ GenerateResult generate_seams(const Model& model, const Mesh& mesh, const Genera
         }
       }
       const UnitConstraints uc = unit_constraints(unit, mesh, to_mesh, flag);
-      decoded[u] = decode_part(model, s, unit, p < 0 ? res.parts[c].seed : res.parts[c].patches[p].seed, opt,
+      decoded[u] = decode_part(model, s, unit, p < 0 ? res.parts[c].seed : res.parts[c].patches[p].seed, *uo,
                                t_max, uc);
     }
     if (opt.progress) {
@@ -426,7 +499,10 @@ GenerateResult generate_seams(const Model& model, const Mesh& mesh, const Genera
     out.hit_t_max = out.hit_t_max || d.hit_t_max;
     out.encode_ms += d.encode_ms;
     out.decode_ms += d.decode_ms;
+    out.score_ms += d.score_ms;
     if (p < 0) {
+      out.candidates = std::move(d.candidates);
+      out.chosen = d.chosen;
       out.tokens = std::move(d.tokens);
       out.chains = chains_from_tokens(out.tokens);
       for (Chain& ch : out.chains)
@@ -487,6 +563,7 @@ GenerateResult generate_seams(const Model& model, const Mesh& mesh, const Genera
     res.stats.hit_t_max += p.hit_t_max ? 1 : 0;
     res.stats.encode_ms += p.encode_ms;
     res.stats.decode_ms += p.decode_ms;
+    res.stats.score_ms += p.score_ms;
   }
   res.stats.wall_ms = ms_since(t0);
   return res;

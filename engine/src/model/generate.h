@@ -68,7 +68,26 @@ struct GenerateOptions {
   // cancels: parts not yet started are skipped and the result says
   // `cancelled` (its seams are then incomplete).
   std::function<bool(double done)> progress;
+  // Best of K (1 = off, the default): every whole part (a divided one
+  // decodes one sequence per patch) decodes `candidates` sampled sequences
+  // side by side (Session::decode_lanes: one pass over the decoder weights
+  // per step for all of them), candidate j with candidate_seed(part seed, j)
+  // for its token draws (the surface points stay the part's), so candidate 0
+  // is what candidates = 1 gives. Each candidate's chains (part vertex ids)
+  // go to `score`, which returns its criteria, lower is better in each
+  // (e.g. distortion, charts, seam length); the candidate with the lowest
+  // sum of ranks over the criteria (ties share their mean rank) is kept,
+  // the lower j on a tie. Needs greedy = false, a score, and at most
+  // kMaxCandidates. Called from worker threads, for parts in parallel.
+  int candidates = 1;
+  std::function<std::vector<double>(const Mesh& part, const std::vector<Chain>& chains)> score;
 };
+
+inline constexpr int kMaxCandidates = 16;
+
+// The token-draw seed of candidate j of a part whose seed is s:
+//     s + j * 0xBF58476D1CE4E5B9   (mod 2^64); candidate 0 uses s.
+uint64_t candidate_seed(uint64_t part_seed, int j);
 
 // The seed of component c (see the header comment).
 uint64_t component_seed(uint64_t seed, int component);
@@ -141,11 +160,24 @@ struct PartSeams {
   int steps = 0;                 // decoder steps (= tokens.size(); summed over patches when divided)
   bool hit_t_max = false;        // stopped at t_max without [EOS] (any patch)
   double encode_ms = 0, decode_ms = 0;
+  double score_ms = 0;           // GenerateOptions::score over the candidates
   // Divided parts only (n_tris > max_patch_tris), else empty / 0:
   std::vector<PatchSeams> patches;  // by patch id (divide_part numbering)
   int patch_boundary_edges = 0;     // edges between two patches
   int kept_boundary_edges = 0;      // of those, seams of the result (neither model nor kept seams)
   double divide_ms = 0, merge_ms = 0;
+  // GenerateOptions::candidates > 1 on a whole part: every candidate (by
+  // j), and the one kept (its tokens and chains are the part's).
+  struct Candidate {
+    uint64_t seed = 0;            // candidate_seed(seed, j)
+    int steps = 0;
+    bool hit_t_max = false;
+    int seam_edges = 0;           // edges of its chains
+    std::vector<double> criteria; // GenerateOptions::score's
+    double rank_sum = 0;
+  };
+  std::vector<Candidate> candidates;
+  int chosen = 0;
 };
 
 struct GenerateStats {
@@ -155,6 +187,7 @@ struct GenerateStats {
   int steps = 0;                 // over all parts
   int hit_t_max = 0;             // parts that hit t_max
   double encode_ms = 0, decode_ms = 0;  // summed over parts (CPU time across threads)
+  double score_ms = 0;           // GenerateOptions::score, summed over parts
   double wall_ms = 0;            // whole call
   int threads = 0;               // worker threads used
 };
