@@ -690,6 +690,7 @@ TEST_CASE("the C API's max_patch_tris and engine options reach the engine", "[ap
   seamgen_options co;
   seamgen_options_init(&co);
   CHECK(co.max_patch_tris == api::CutOptions{}.max_patch_tris);
+  CHECK(co.candidates == api::CutOptions{}.candidates);
   co.seed = 2;
   co.threads = 1;
   auto source_seams = [&](int max_patch_tris) {

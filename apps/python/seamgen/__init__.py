@@ -302,7 +302,7 @@ class Engine:
             max_patch_tris=2000, compute_metrics=True, seams=None, reuse_valid_uvs=False,
             weld_tolerance=None, area_tolerance=None, uv_tolerance=None, max_stretch=None,
             flatten_iterations=None, keep_holes=None, rotate_charts=None, merge_slivers=None, uv_scale=None,
-            progress=None, log=None):
+            candidates=1, progress=None, log=None):
         """Cuts seams and builds a UV atlas; returns a Result.
 
         positions: (N, 3) float32/float64; triangles: (F, 3) integers (vertex
@@ -316,6 +316,7 @@ class Engine:
         cut unless the atlas must (then listed in forced_edges).
         keep_sharp: degrees; edges sharper than this are kept seams (0 = off).
         keep_uv_seams: the seams of `uvs` are kept seams.
+        candidates: best of K sampled seam sets per part (1 = off).
         threads: 0 = all cores. max_patch_tris: bigger parts are decoded in
         patches (0 = never divide).
         progress(stage, percent) -> False cancels (SeamgenError "cancelled");
@@ -389,6 +390,7 @@ class Engine:
         o.keep_uv_seams = 1 if keep_uv_seams else 0
         o.margin = float(margin)
         o.max_patch_tris = int(max_patch_tris)
+        o.candidates = int(candidates)
         o.compute_metrics = 1 if compute_metrics else 0
         o.reuse_valid_uvs = 1 if reuse_valid_uvs else 0
         for name, v in (("weld_tolerance", weld_tolerance), ("area_tolerance", area_tolerance),

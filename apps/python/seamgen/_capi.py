@@ -99,6 +99,7 @@ class Options(ctypes.Structure):
         ("keep_uv_seams", ctypes.c_int),
         ("merge_slivers", ctypes.c_double),
         ("uv_scale", ctypes.c_double),
+        ("candidates", ctypes.c_int),
     ]
 
 

@@ -132,6 +132,7 @@ typedef struct seamgen_options {
   int keep_uv_seams;            /* default 0: 1 = the input UVs' seams are kept seams */
   double merge_slivers;         /* default 0 = off: join charts less compact than this to a neighbour */
   double uv_scale;              /* default 0 = largest that fits: UV units per unit of mesh length */
+  int candidates;               /* default 1 = off: best of K sampled seam sets per part (at most 16) */
 } seamgen_options;
 
 /* Engine options (see seamgen::api::EngineOptions); fill with

@@ -96,6 +96,7 @@ void seamgen_options_init(seamgen_options* o) {
   o->keep_uv_seams = d.keep_uv_seams;
   o->merge_slivers = d.merge_slivers;
   o->uv_scale = d.uv_scale;
+  o->candidates = d.candidates;
 }
 
 void seamgen_engine_options_init(seamgen_engine_options* o) {
@@ -183,6 +184,7 @@ seamgen_status seamgen_cut(const seamgen_engine* engine, const seamgen_mesh* mes
     o.keep_uv_seams = options->keep_uv_seams != 0;
     o.merge_slivers = options->merge_slivers;
     o.uv_scale = options->uv_scale;
+    o.candidates = options->candidates;
     o.reuse_valid_uvs = options->reuse_valid_uvs != 0;
     o.seed = options->seed;
     o.temperature = options->temperature;
