@@ -12,7 +12,9 @@ trainer/evaluate.py selects (--n, stratified by source; --sources with
 `seamgen cut` arguments) with `--threads 1`, and scored with
 trainer/evaluate.py's code (micro F1 on unique undirected edges, mean part
 F1, chart-count error against the artist's charts). Paired bootstrap of
-each variant against the first.
+each variant against the first. A second table gives the atlas metrics of
+the same cuts (`--report`: means over the parts) and the median wall time
+of one `seamgen cut` process.
 """
 
 import argparse
@@ -20,6 +22,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
@@ -49,18 +52,24 @@ def main(argv=None):
     objs = part_objs(parts, "seamgen-final-seams-")
     truth = artist_truth(parts)
     out = os.path.join(os.path.dirname(objs[0]), "seams.json") if objs else ""
-    recs = {}
+    rep = os.path.join(os.path.dirname(objs[0]), "report.json") if objs else ""
+    recs, atl = {}, {}
     for v in a.variants:
-        rs = []
+        rs, ms = [], []
         for s, obj, (ef, gt, gtc) in zip(parts, objs, truth):
-            subprocess.run([a.seamgen, "cut", obj, "--seams", out, "--threads", "1", "-q"] + v.split(),
-                           check=True)
+            t0 = time.perf_counter()
+            subprocess.run([a.seamgen, "cut", obj, "--seams", out, "--report", rep, "--threads", "1", "-q"] +
+                           v.split(), check=True)
+            wall = time.perf_counter() - t0
             with open(out) as f:
                 edges = {(min(x, y), max(x, y)) for x, y in json.load(f)["seam_edges"]}
+            with open(rep) as f:
+                m = json.load(f)["metrics"]
+            ms.append(dict(m, wall=wall))
             rec = score_part(s, tokens_from_edges(edges), ef, gt, gtc)
             rec.update(id=s.id, source=s.source)
             rs.append(rec)
-        recs[v] = rs
+        recs[v], atl[v] = rs, ms
     print(f"{len(parts)} parts ({a.pool}{', ' + a.sources if a.sources else ''}); final seams of {a.seamgen}")
     print("| `seamgen cut` | micro F1 | P | R | mean part F1 | chart MAE | charts mean (artist) |")
     print("|---|---:|---:|---:|---:|---:|---:|")
@@ -68,6 +77,17 @@ def main(argv=None):
         g = aggregate(rs)
         print(f"| {v or 'default'} | {g['f1']:.3f} | {g['precision']:.3f} | {g['recall']:.3f} | "
               f"{g['mean_part_f1']:.3f} | {g['chart_mae']:.2f} | {g['charts_mean']:.2f} ({g['gt_charts_mean']:.2f}) |")
+    print()
+    print("| `seamgen cut` | charts | distortion | angle preservation | compactness | seam length / sqrt(area) "
+          "| jaggedness | utilisation | valid | median wall s |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for v, ms in atl.items():
+        mean = lambda k: sum(m[k] for m in ms) / len(ms)
+        wall = sorted(m["wall"] for m in ms)[len(ms) // 2]
+        print(f"| {v or 'default'} | {mean('charts'):.2f} | {mean('distortion'):.4f} | "
+              f"{mean('angle_preservation'):.4f} | {mean('compactness'):.3f} | {mean('seam_length_per_sqrt_area'):.2f} | "
+              f"{mean('jaggedness'):.4f} | {mean('utilisation'):.3f} | "
+              f"{sum(m['validity']['valid'] for m in ms)}/{len(ms)} | {wall:.3f} |")
     base = a.variants[0]
     for v in a.variants[1:]:
         c = paired_comparison(recs[v], recs[base])
