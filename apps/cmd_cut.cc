@@ -96,6 +96,8 @@ api::CutOptions cut_options(const CutArgs& a) {
   o.keep_uv_seams = a.keep_uv_seams;
   o.merge_slivers = a.merge_slivers;
   o.candidates = a.candidates;
+  o.flatten_iterations = a.flatten_iterations;
+  o.max_stretch = a.max_stretch;
   if (!a.quiet) {  // the library's warnings (margin reduced, token limit hit, ...) on stderr
     const std::string input = a.input;
     o.log = [input](api::LogLevel level, std::string_view message) {
@@ -135,7 +137,8 @@ std::string bytes_of(Fn&& fn) {
   return bytes;
 }
 
-// glTF input: one atlas per glTF mesh, written back into the asset as
+// glTF input: one atlas per glTF mesh, or per group of meshes that share a
+// material (unless --atlas-per-mesh), written back into the asset as
 // TEXCOORD_<uv_set>; the output keeps everything else of the input.
 CutResult cut_pipeline_gltf(const CutArgs& a) {
   if (!a.seams_out.empty() || !a.parts_out.empty() || !a.preview_out.empty() || !a.seams_from.empty() ||
@@ -148,6 +151,7 @@ CutResult cut_pipeline_gltf(const CutArgs& a) {
   o.cut = cut_options(a);
   o.cut.seams = a.uv_seams ? api::SeamSource::kInputUvs : api::SeamSource::kModel;
   o.uv_set = a.uv_set;
+  o.shared_atlas = a.shared_atlas;
   o.binary = api::is_glb_path(a.output);
   o.output_dir = output_folder(a.output);
   std::unique_ptr<api::GltfCut> cut;
@@ -301,6 +305,9 @@ void register_cut(CLI::App& root, Action& run) {
                   "for lightmaps)")
       ->capture_default_str()
       ->check(CLI::Range(0, 31));
+  cmd->add_flag("!--atlas-per-mesh", args->shared_atlas,
+                "glTF: one atlas per mesh, each filling [0,1]^2 (default: meshes that share a material share one "
+                "atlas, so their UVs do not overlap in the shared texture)");
   cmd->add_option("--seams", args->seams_out, "Write the final seams (input + added) as seams JSON");
   cmd->add_option("--report", args->report_out, "Write a JSON report: repairs, atlas, metrics of the result");
   cmd->add_option("--preview", args->preview_out, "Write a preview PNG (four views with seams, UV layout)");
@@ -327,6 +334,14 @@ void register_cut(CLI::App& root, Action& run) {
                   "neighbour when the union is a disk that flattens (0 = off)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--flatten-iterations", args->flatten_iterations,
+                  "Distortion-lowering (ARAP) steps after the conformal LSCM map of each chart (0 = LSCM only)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
+  cmd->add_option("--max-stretch", args->max_stretch,
+                  "Split a chart further while its largest triangle area stretch stays above S")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1e6));
   cmd->add_option("--weights", args->weights, "Model weights file (default: the model embedded in seamgen)");
   cmd->add_option("--seed", args->seed, "Sampling seed (part c uses a seed derived from it)")
       ->capture_default_str()

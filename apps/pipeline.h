@@ -32,6 +32,8 @@ struct CutArgs {
   int up_axis = 1;              // --up: the preview's up axis (0 x, 1 y, 2 z)
   double merge_slivers = 0;     // --merge-slivers C (0 = off)
   int candidates = 1;           // --candidates K (best of K seam sets per part; 1 = off)
+  int flatten_iterations = api::CutOptions{}.flatten_iterations;  // --flatten-iterations N
+  double max_stretch = api::CutOptions{}.max_stretch;             // --max-stretch S
   int resolution = 0;           // --resolution PX (with --padding: the margin in texels)
   int padding = -1;             // --padding PX (-1 = not given)
   bool rotate_charts = true;    // --no-rotate clears it
@@ -43,6 +45,7 @@ struct CutArgs {
   double uv_tol = api::CutOptions{}.uv_tolerance;
   bool quiet = false;
   int uv_set = 0;               // glTF input: TEXCOORD set of the new UVs (GltfCutOptions::uv_set)
+  bool shared_atlas = true;     // glTF input: meshes sharing a material share an atlas (--atlas-per-mesh clears it)
 };
 
 // What one run of the pipeline made. Nothing is written yet.

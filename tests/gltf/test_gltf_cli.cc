@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 
 #include "../apps/cli_util.h"
+#include "atlas/uv_overlap.h"
+#include "io/gltf_io.h"
 #include "gltf_fixture.h"
 #include "round_trip.h"
 
@@ -157,4 +159,48 @@ TEST_CASE("seamgen eval --preview draws a glTF asset's meshes together", "[gltf]
   const std::string bytes = slurp_file(png);
   CHECK(bytes.rfind("\x89PNG", 0) == 0);
   CHECK(bytes.size() > 5000);
+}
+
+TEST_CASE("seamgen cut: glTF meshes that share a material share one atlas, --atlas-per-mesh gives one each",
+          "[gltf][cli][materials]") {
+  // The test scene with the strip mesh's primitives on the cube's material 0:
+  // meshes 0 and 2 draw from one texture, mesh 1 (material 1) from another.
+  Builder b = test_scene(kUShort);
+  for (auto& prim : b.j["meshes"][2]["primitives"]) prim["material"] = 0;
+  const std::string in = write("shared-in.gltf", b.gltf());
+  // The UV triangles of a written glTF mesh, read back by seamgen's reader.
+  auto uv_tris = [](const std::string& path, size_t mesh) {
+    const seamgen::GltfAsset a = seamgen::GltfAsset::read(path);
+    const seamgen::InputMesh& s = a.meshes()[mesh].soup;
+    std::vector<std::array<seamgen::Vec2, 3>> tris;
+    for (size_t f = 0; f < s.num_faces(); ++f) {
+      REQUIRE(s.face_size(f) == 3);
+      const uint32_t c = s.face_offsets[f];
+      tris.push_back({s.corner_uv[c], s.corner_uv[c + 1], s.corner_uv[c + 2]});
+    }
+    return tris;
+  };
+  // Pairs (one triangle of mesh a, one of mesh b) whose UV interiors overlap.
+  auto overlaps = [](const std::vector<std::array<seamgen::Vec2, 3>>& a,
+                     const std::vector<std::array<seamgen::Vec2, 3>>& b) {
+    size_t n = 0;
+    for (const auto& s : a)
+      for (const auto& t : b) n += seamgen::atlas_detail::separation(s, t) < -1e-9;
+    return n;
+  };
+  const std::string shared = dir() + "/shared-out.gltf", apart = dir() + "/apart-out.gltf";
+  const std::string rep = dir() + "/shared-report.json";
+  Run r = run("cut -q " + in + " -o " + shared + " --report " + rep);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  REQUIRE(run("cut -q " + in + " -o " + apart + " --atlas-per-mesh").code == 0);
+  CHECK(overlaps(uv_tris(shared, 0), uv_tris(shared, 2)) == 0);
+  CHECK(overlaps(uv_tris(apart, 0), uv_tris(apart, 2)) > 0);  // each filled [0,1]² on its own
+  // Mesh 1 has its own texture: its own atlas either way.
+  const json j = json::parse(slurp_file(rep));
+  REQUIRE(j["meshes"].size() == 2);
+  CHECK(j["meshes"][0]["meshes"] == json::array({0, 2}));
+  CHECK(j["meshes"][1]["meshes"] == json::array({1}));
+  CHECK(j["meshes"][0]["metrics"]["validity"]["valid"] == true);
+  CHECK(j["meshes"][0]["triangles"].get<int>() == 12 + 14);
 }

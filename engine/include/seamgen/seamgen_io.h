@@ -172,11 +172,19 @@ struct GltfCutOptions {
   // folder. When it is another folder, relative image URIs are rewritten to
   // resolve from there (buffers are always written into the asset).
   std::string output_dir;
+  // Meshes whose triangle primitives share a material (and so a texture)
+  // share one atlas: their charts are packed together into [0,1]², at one
+  // texel density, instead of each mesh filling the square and overlapping
+  // the others in the shared texture. Meshes linked through a chain of
+  // shared materials form one atlas. Default true; false = one atlas per
+  // mesh.
+  bool shared_atlas = true;
 };
 
-// One atlas per glTF mesh (its triangle primitives together, in the world
-// space of its first node), written back into the asset as
-// TEXCOORD_<uv_set>; the new asset keeps everything else of the input.
+// One atlas per glTF mesh, or per group of meshes that share a material
+// (GltfCutOptions::shared_atlas; their triangle primitives together, each
+// mesh in the world space of its first node), written back into the asset
+// as TEXCOORD_<uv_set>; the new asset keeps everything else of the input.
 class SEAMGEN_API GltfCut {
  public:
   // Reads and cuts the asset at `path`. `engine` as for FileCut::run.

@@ -10,6 +10,7 @@
 #include <mutex>
 #include <new>
 #include <nlohmann/json.hpp>
+#include <map>
 #include <set>
 #include <sstream>
 #include <utility>
@@ -623,6 +624,43 @@ Error FileCut::preview_png(std::string* out) const {
 
 // ─── GltfCut ───────────────────────────────────────────────────────────────
 
+// The glTF meshes that get one atlas together: with `shared`, meshes whose
+// triangle primitives share a material, transitively (union-find over the
+// materials), each group in the order of its first mesh; else one per mesh.
+std::vector<std::vector<size_t>> atlas_groups(const std::vector<GltfMesh>& meshes, bool shared) {
+  const size_t n = meshes.size();
+  std::vector<size_t> parent(n);
+  for (size_t i = 0; i < n; ++i) parent[i] = i;
+  auto find = [&](size_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  if (shared) {
+    std::map<int, size_t> first_user;  // material -> first mesh using it
+    for (size_t i = 0; i < n; ++i) {
+      std::vector<uint8_t> used(meshes[i].primitive_material.size(), 0);
+      for (int p : meshes[i].face_primitive) used[p] = 1;
+      for (size_t p = 0; p < used.size(); ++p) {
+        const int mat = meshes[i].primitive_material[p];
+        if (!used[p] || mat < 0) continue;
+        const auto [it, fresh] = first_user.emplace(mat, i);
+        if (!fresh) {
+          const size_t a = find(it->second), b = find(i);
+          if (a != b) parent[std::max(a, b)] = std::min(a, b);
+        }
+      }
+    }
+  }
+  std::vector<std::vector<size_t>> groups;
+  std::map<size_t, size_t> group_of_root;
+  for (size_t i = 0; i < n; ++i) {
+    const auto [it, fresh] = group_of_root.emplace(find(i), groups.size());
+    if (fresh) groups.emplace_back();
+    groups[it->second].push_back(i);
+  }
+  return groups;
+}
+
 struct GltfCut::Impl {
   std::string input;
   std::string bytes;
@@ -663,21 +701,65 @@ Error GltfCut::run(const Engine* engine, const std::string& path, const GltfCutO
     res.seams_from = seam_source_name(o, "");
     res.valid = true;
     double distortion = 0, angle = 0;
-    for (size_t i = 0; i < asset.meshes().size(); ++i) {
-      const GltfMesh& gm = asset.meshes()[i];
-      const std::string label = "mesh " + std::to_string(gm.mesh) + (gm.name.empty() ? "" : " \"" + gm.name + "\"");
+    const std::vector<std::vector<size_t>> groups = atlas_groups(asset.meshes(), options.shared_atlas);
+    for (const std::vector<size_t>& group : groups) {
+      const GltfMesh& gm = asset.meshes()[group[0]];
+      std::string label;
+      json ids = json::array(), mesh_names = json::array();
+      for (size_t i : group) {
+        const GltfMesh& g = asset.meshes()[i];
+        label += (label.empty() ? "mesh " : ", mesh ") + std::to_string(g.mesh) +
+                 (g.name.empty() ? "" : " \"" + g.name + "\"");
+        ids.push_back(g.mesh);
+        mesh_names.push_back(g.name);
+      }
       detail::Names names;
       names.input = path;
-      names.no_uvs = path + ": --uv-seams, but " + label + " has no TEXCOORD_0";
+      names.no_uvs = path + ": --uv-seams, but " + label + (group.size() > 1 ? " have" : " has") + " no TEXCOORD_0";
+      // The group's meshes as one soup (each keeps its own vertices and faces).
+      std::vector<size_t> corner_begin;
+      InputMesh joined;
+      const InputMesh* soup = &gm.soup;
+      if (group.size() > 1) {
+        joined.path = gm.soup.path;
+        for (size_t i : group) {
+          const InputMesh& s = asset.meshes()[i].soup;
+          const int64_t base = static_cast<int64_t>(joined.positions.size());
+          corner_begin.push_back(joined.corner_vertex.size());
+          joined.positions.insert(joined.positions.end(), s.positions.begin(), s.positions.end());
+          for (size_t f = 0; f < s.num_faces(); ++f) {
+            std::vector<int64_t> verts;
+            std::vector<Vec2> uvs;
+            bool all_uv = true;
+            for (uint32_t k = s.face_offsets[f]; k < s.face_offsets[f + 1]; ++k) {
+              verts.push_back(s.corner_vertex[k] + base);
+              all_uv = all_uv && k < s.corner_has_uv.size() && s.corner_has_uv[k];
+              if (k < s.corner_uv.size()) uvs.push_back(s.corner_uv[k]);
+            }
+            joined.add_face(verts, all_uv ? uvs : std::vector<Vec2>{});
+          }
+          joined.reader_skipped_faces += s.reader_skipped_faces;
+        }
+        corner_begin.push_back(joined.corner_vertex.size());
+        soup = &joined;
+      }
       detail::Cut c;
-      detail::cut_mesh(model, gm.soup, o, rep, names, c);
+      detail::cut_mesh(model, *soup, o, rep, names, c);
       size_t filled = 0;
-      asset.set_uvs(i, corner_uvs_from_atlas(gm.soup, c.mesh, c.atlas.tri_uv, c.atlas.tri_chart, &filled));
+      std::vector<Vec2> uvs = corner_uvs_from_atlas(*soup, c.mesh, c.atlas.tri_uv, c.atlas.tri_chart, &filled);
+      if (group.size() == 1) {
+        asset.set_uvs(group[0], std::move(uvs));
+      } else {
+        for (size_t g = 0; g < group.size(); ++g)
+          asset.set_uvs(group[g], std::vector<Vec2>(uvs.begin() + corner_begin[g], uvs.begin() + corner_begin[g + 1]));
+      }
       const UvMetrics& metrics = c.metrics;
       impl->meshes.push_back({{"mesh", gm.mesh},
                               {"name", gm.name},
                               {"node", gm.node},
                               {"instances", gm.instances},
+                              {"meshes", ids},
+                              {"names", mesh_names},
                               {"triangles", c.mesh.num_tris()},
                               {"repairs", repair_report_json(c.repairs)},
                               {"seam_edges", c.source_seams.size()},
@@ -705,7 +787,9 @@ Error GltfCut::run(const Engine* engine, const std::string& path, const GltfCutO
     res.distortion = res.triangles ? distortion / res.triangles : 0;  // triangle-weighted means
     res.angle_preservation = res.triangles ? angle / res.triangles : 0;
     if (res.valid) res.validity = "valid";
-    res.validity = std::to_string(asset.meshes().size()) + " meshes, " + res.validity;
+    res.validity = std::to_string(asset.meshes().size()) + " meshes" +
+                   (groups.size() < asset.meshes().size() ? " in " + std::to_string(groups.size()) + " atlases" : "") +
+                   ", " + res.validity;
     res.repairs = impl->repairs.summary();
     GltfWriteOptions wo;
     wo.uv_set = options.uv_set;

@@ -641,8 +641,10 @@ GltfAsset GltfAsset::read(const std::string& path, int uv_set) {
     if (gm.node >= 0 && m.nodes[gm.node].skin >= 0) gm.node = -1;  // skinned: the bind pose, in mesh space
     const Mat4 xf = gm.node >= 0 ? world[gm.node] : identity();
     gm.soup.path = path + " " + mesh_label(m, mi);
+    gm.primitive_material.assign(m.meshes[mi].primitives.size(), -1);
     for (size_t pi = 0; pi < m.meshes[mi].primitives.size(); ++pi) {
       const tg::Primitive& p = m.meshes[mi].primitives[pi];
+      gm.primitive_material[pi] = p.material >= 0 && static_cast<size_t>(p.material) < m.materials.size() ? p.material : -1;
       const std::string what = mesh_label(m, mi) + " primitive " + std::to_string(pi);
       if (!is_triangle_mode(p.mode)) {
         ++gm.other_primitives;

@@ -65,6 +65,7 @@ struct GltfMesh {
   std::vector<int> vertex_primitive;    // per soup vertex: primitive index within the mesh
   std::vector<uint32_t> vertex_index;   // per soup vertex: its vertex index in that primitive
   std::vector<int> face_primitive;      // per soup face: primitive index within the mesh
+  std::vector<int> primitive_material;  // per primitive of the glTF mesh: its material (-1 = none)
   int triangle_primitives = 0;          // primitives unwrapped
   int other_primitives = 0;             // points / lines primitives (kept, not unwrapped)
 };
