@@ -86,8 +86,11 @@ struct Builder {
     j["accessors"].push_back(a);
     return int(j["accessors"].size()) - 1;
   }
-  int floats(const std::vector<float>& v, const std::string& type, int ncomp, bool minmax = false) {
-    const int a = accessor(view(v.data(), v.size() * 4, 34962), kFloat, v.size() / ncomp, type);
+  // target: the bufferView's target (34962 = vertex attributes; 0 = none,
+  // e.g. animation data, which glTF-Validator requires to have none).
+  int floats(const std::vector<float>& v, const std::string& type, int ncomp, bool minmax = false,
+             int target = 34962) {
+    const int a = accessor(view(v.data(), v.size() * 4, target), kFloat, v.size() / ncomp, type);
     if (minmax) {
       std::vector<float> lo(ncomp, INFINITY), hi(ncomp, -INFINITY);
       for (size_t i = 0; i < v.size(); ++i) {
@@ -233,6 +236,7 @@ inline Builder test_scene(int index_type = kUShort) {
   b.j["materials"] = json::array(
       {{{"name", "red"},
         {"pbrMetallicRoughness", {{"baseColorFactor", {1.0, 0.0, 0.0, 1.0}}}},
+        {"emissiveFactor", {0.5, 0.0, 0.0}},
         {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 2.0}}}}},
         {"extras", {{"note", "keep me"}}}},
        {{"name", "blue"}, {"doubleSided", true}}});
@@ -241,8 +245,8 @@ inline Builder test_scene(int index_type = kUShort) {
   b.j["animations"] = json::array(
       {{{"name", "bob"},
         {"channels", json::array({{{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}}})},
-        {"samplers", json::array({{{"input", b.floats(times, "SCALAR", 1, true)},
-                                   {"output", b.floats(moves, "VEC3", 3)},
+        {"samplers", json::array({{{"input", b.floats(times, "SCALAR", 1, true, 0)},
+                                   {"output", b.floats(moves, "VEC3", 3, false, 0)},
                                    {"interpolation", "LINEAR"}}})}}});
   b.j["extras"] = {{"pipeline", "test"}};
   return b;

@@ -1,6 +1,8 @@
 // `seamgen cut` and `seamgen eval` on glTF files end to end: the learned
 // model's seams, written back into the asset; errors leave no output behind.
 #include <catch2/catch.hpp>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -203,4 +205,45 @@ TEST_CASE("seamgen cut: glTF meshes that share a material share one atlas, --atl
   CHECK(j["meshes"][1]["meshes"] == json::array({1}));
   CHECK(j["meshes"][0]["metrics"]["validity"]["valid"] == true);
   CHECK(j["meshes"][0]["triangles"].get<int>() == 12 + 14);
+}
+
+TEST_CASE("glTF outputs pass Khronos' glTF-Validator", "[gltf][cli][validator]") {
+  // The validator runs under node from tests/gltf/node_modules
+  // (tests/gltf/install_validator.sh; npm, so not in CI) or NODE_PATH.
+  const fs::path modules = fs::path(SEAMGEN_SOURCE_DIR) / "tests/gltf/node_modules";
+  const char* node_path = std::getenv("NODE_PATH");
+  const bool have = fs::exists(modules / "gltf-validator") ||
+                    (node_path && fs::exists(fs::path(node_path) / "gltf-validator"));
+  if (!have || std::system("node --version > /dev/null 2>&1") != 0) {
+    std::printf("SKIPPED: glTF-Validator not installed (bash tests/gltf/install_validator.sh)\n");
+    std::fflush(stdout);
+    std::exit(4);
+  }
+  std::vector<std::string> outs;
+  auto cut = [&](const std::string& name, const Builder& b, const std::string& args) {
+    const std::string in = write(name + "-in.gltf", b.gltf());
+    for (const char* ext : {".gltf", ".glb"}) {
+      const std::string out = dir() + "/" + name + "-out" + ext;
+      const Run r = run("cut -q " + in + " -o " + out + " " + args);
+      INFO(name << ": " << r.err);
+      REQUIRE(r.code == 0);
+      outs.push_back(out);
+    }
+  };
+  for (int it : {kUByte, kUShort, kUInt}) cut("scene" + std::to_string(it), test_scene(it), "");
+  cut("uvset1", scene_with_uvs(), "--uv-set 1");
+  Builder shared = test_scene(kUShort);
+  for (auto& prim : shared.j["meshes"][2]["primitives"]) prim["material"] = 0;
+  cut("shared", shared, "");
+  std::string files;
+  for (const std::string& f : outs) files += " " + f;
+  const std::string log = dir() + "/validator.txt";
+  const std::string env = have && fs::exists(modules / "gltf-validator") ? "NODE_PATH=" + modules.string() + " " : "";
+  const int rc = std::system((env + "node " + std::string(SEAMGEN_SOURCE_DIR) + "/tests/gltf/validate.js" + files +
+                              " > " + log + " 2>&1").c_str());
+  const std::string report = slurp_file(log);
+  std::printf("%s", report.c_str());  // warnings are reported, errors fail
+  INFO(report);
+  CHECK(rc == 0);
+  CHECK(report.find(" 0 errors") != std::string::npos);
 }
