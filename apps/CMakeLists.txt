@@ -49,11 +49,36 @@ else()
                  "(apt-get install help2man, or bash cmake/install_deps.sh)")
 endif()
 
-# The Python package apps/python/seamgen/, when present at configure time, to
-# lib/python3/dist-packages/seamgen (where Debian's python3 finds it under
-# /usr; component seamgen_python).
+# The Python package apps/python/seamgen/, when present at configure time
+# (component seamgen_python), to where Debian's python3 finds it under the
+# prefix of the install (decided at install time, so `cmake --install
+# --prefix P` and cpack's /usr both get theirs): lib/python3/dist-packages
+# under /usr (the .deb), lib/python3.X/dist-packages under /usr/local,
+# lib/python3.X/site-packages under any other prefix (e.g. ~/.local, the user
+# site); X of /usr/bin/python3 at configure time, else 11.
+# -DSEAMGEN_PYTHON_DIR=DIR (relative to the prefix) overrides it.
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/python/seamgen")
+  set(_py_minor 11)
+  if(EXISTS /usr/bin/python3)
+    execute_process(COMMAND /usr/bin/python3 -c "import sys; print(sys.version_info[1])"
+      OUTPUT_VARIABLE _py_out RESULT_VARIABLE _py_rc OUTPUT_STRIP_TRAILING_WHITESPACE)
+    if(_py_rc EQUAL 0 AND _py_out MATCHES "^[0-9]+$")
+      set(_py_minor ${_py_out})
+    endif()
+  endif()
+  set(SEAMGEN_PYTHON_DIR "" CACHE STRING
+    "Where the Python package goes, relative to the install prefix (empty: by the prefix)")
+  install(CODE "
+    if(NOT \"${SEAMGEN_PYTHON_DIR}\" STREQUAL \"\")
+      set(SEAMGEN_PY_DEST \"${SEAMGEN_PYTHON_DIR}\")
+    elseif(CMAKE_INSTALL_PREFIX STREQUAL \"/usr\")
+      set(SEAMGEN_PY_DEST lib/python3/dist-packages)
+    elseif(CMAKE_INSTALL_PREFIX STREQUAL \"/usr/local\")
+      set(SEAMGEN_PY_DEST lib/python3.${_py_minor}/dist-packages)
+    else()
+      set(SEAMGEN_PY_DEST lib/python3.${_py_minor}/site-packages)
+    endif()" COMPONENT seamgen_python)
   install(DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/python/seamgen/"
-    DESTINATION lib/python3/dist-packages/seamgen COMPONENT seamgen_python
+    DESTINATION "\${SEAMGEN_PY_DEST}/seamgen" COMPONENT seamgen_python
     PATTERN "__pycache__" EXCLUDE PATTERN "*.pyc" EXCLUDE)
 endif()

@@ -53,6 +53,6 @@ endif()
 # .gitignore names (build folders, outputs, the dataset folder).
 set(CPACK_SOURCE_GENERATOR TGZ)
 set(CPACK_SOURCE_IGNORE_FILES "/\\.git/" "^${PROJECT_SOURCE_DIR}/(build[^/]*|out|data)/"
-  "/__pycache__/" "\\.pyc$")
+  "/__pycache__/" "\\.pyc$" "/node_modules/")
 
 include(CPack)

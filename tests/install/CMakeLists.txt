@@ -24,3 +24,11 @@ add_test(NAME install_deb
 # About 10 s on two cores (cpack strips and compresses ~30 MB); the margin is
 # for a loaded machine.
 set_tests_properties(install_deb PROPERTIES TIMEOUT 300 LABELS install)
+
+# `cmake --install --prefix` a user prefix (as ~/.local): the Python package
+# lands in its user site and imports from there (user_prefix_test.sh).
+if(_python AND EXISTS /usr/bin/python3)
+  add_test(NAME install_user_prefix
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/user_prefix_test.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(install_user_prefix PROPERTIES TIMEOUT 120 LABELS install)
+endif()
