@@ -20,7 +20,7 @@ struct EvalArgs {
   double uv_tol = api::EvalOptions{}.uv_tolerance;
   int uv_set = 0;  // glTF input: the TEXCOORD set measured
   std::string preview;  // --preview PNG ("" = none)
-  int up_axis = 1;
+  int up_axis = -1;
 };
 
 void run_eval(const EvalArgs& a) {

@@ -56,12 +56,14 @@ inline std::string whole_number(const std::string& s) {
                                                                             : "'" + s + "' is not a whole number >= 0";
 }
 
-// `--up x|y|z`: the preview's up axis (0, 1, 2).
+// `--up auto|x|y|z`: the preview's up axis (-1 = by the file's format, 0, 1, 2).
 inline void add_up_option(CLI::App* cmd, int& axis) {
   cmd->add_option_function<std::string>(
-         "--up", [&axis](const std::string& v) { axis = v == "x" ? 0 : v == "z" ? 2 : 1; },
-         "The mesh's up axis for the preview's views: y (default, glTF's) or z (many CAD and DCC exports), x")
-      ->check(CLI::IsMember({"x", "y", "z"}));
+         "--up",
+         [&axis](const std::string& v) { axis = v == "auto" ? -1 : v == "x" ? 0 : v == "z" ? 2 : 1; },
+         "The mesh's up axis for the preview's views: auto (default: z for STL, y for glTF and the others), "
+         "y, z (many CAD and DCC exports) or x")
+      ->check(CLI::IsMember({"auto", "x", "y", "z"}));
 }
 
 // Throws a failed call's message (main() prints it as one line).

@@ -29,7 +29,7 @@ struct CutArgs {
   bool uv_seams = false;
   std::string keep_seams, forbid_seams;  // seams JSON files (one mesh's vertex ids)
   double keep_sharp = 0;        // degrees; 0 = off
-  int up_axis = 1;              // --up: the preview's up axis (0 x, 1 y, 2 z)
+  int up_axis = -1;             // --up: the preview's up axis (-1 by the format, 0 x, 1 y, 2 z)
   double merge_slivers = 0;     // --merge-slivers C (0 = off)
   int candidates = 1;           // --candidates K (best of K seam sets per part; 1 = off)
   int flatten_iterations = api::CutOptions{}.flatten_iterations;  // --flatten-iterations N

@@ -3,6 +3,7 @@
 
 #include <catch2/catch.hpp>
 #include <cstdlib>
+#include <array>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -471,6 +472,42 @@ TEST_CASE("seamgen eval --preview draws any UV'd mesh; --up z stands a z-up mesh
   CHECK(a != c);  // drawn as if y were up: lying on its side
   // The eval text is not changed by --preview.
   CHECK(slurp(dir() + "/ev_y.txt").find("utilisation") != std::string::npos);
+  // STL, the 3D-printing and CAD format, is drawn z up by default (--up
+  // auto): the z-up capsule as ASCII STL, cut with a preview three ways.
+  {
+    std::vector<std::array<std::string, 3>> v;
+    std::ostringstream stl;
+    stl << "solid capsule\n";
+    std::istringstream s(slurp((z_dir / "capsule.obj").string()));
+    std::string line;
+    while (std::getline(s, line)) {
+      std::istringstream t(line.substr(std::min<size_t>(2, line.size())));
+      if (line.rfind("v ", 0) == 0) {
+        std::array<std::string, 3> p;
+        t >> p[0] >> p[1] >> p[2];
+        v.push_back(p);
+      } else if (line.rfind("f ", 0) == 0) {
+        std::vector<int> f;
+        std::string c;
+        while (t >> c) f.push_back(std::stoi(c.substr(0, c.find('/'))) - 1);
+        for (size_t k = 1; k + 1 < f.size(); ++k) {
+          stl << "facet normal 0 0 0\nouter loop\n";
+          for (int q : {f[0], f[k], f[k + 1]}) stl << "vertex " << v[q][0] << " " << v[q][1] << " " << v[q][2] << "\n";
+          stl << "endloop\nendfacet\n";
+        }
+      }
+    }
+    stl << "endsolid capsule\n";
+    const std::string in = write("capsule_z.stl", stl.str());
+    const std::string pa = dir() + "/stl_auto.png", pzz = dir() + "/stl_z.png", pyy = dir() + "/stl_y.png";
+    for (const auto& [png, up] : std::vector<std::pair<std::string, std::string>>{{pa, ""}, {pzz, " --up z"}, {pyy, " --up y"}}) {
+      const Run q = run("cut -q " + in + " -o " + dir() + "/stl_out.obj --greedy --preview " + png + up);
+      INFO(q.err);
+      REQUIRE(q.code == 0);
+    }
+    CHECK(slurp(pa) == slurp(pzz));
+    CHECK(slurp(pa) != slurp(pyy));
+  }
   // A mesh without UVs: one line of error, no PNG.
   const std::string bare = write("bare_prev.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
   check_one_line_error(run("eval " + bare + " -o " + dir() + "/ev_bare.txt --preview " + dir() + "/bare.png"),

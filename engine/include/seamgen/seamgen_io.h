@@ -92,8 +92,8 @@ struct FileCutOptions {
   // error messages. Default "" (edges named by their index).
   std::string keep_name, forbid_name;
   // The up axis of preview_png()'s views (PreviewFileOptions::up_axis).
-  // Default 1 (+y).
-  int preview_up_axis = 1;
+  // Default -1: by the file's format.
+  int preview_up_axis = -1;
   // The folder the OBJ will be written to. Default "" = the input's own
   // folder. When it is another folder, every relative `mtllib` path is
   // rewritten to resolve from there, so the materials and their textures
@@ -258,7 +258,11 @@ struct PreviewFileOptions {
   double weld_tolerance = 1e-6;  // default 1e-6, as CutOptions
   double uv_tolerance = 1e-5;    // default 1e-5, as CutOptions
   int uv_set = 0;                // default 0: glTF input, the TEXCOORD set shown
-  int up_axis = 1;               // default 1 (+y); 0 = +x, 2 = +z: which way is up in the views
+  // Which way is up in the views: 0 = +x, 1 = +y, 2 = +z; default -1 = by
+  // the file's format: +z for STL (the 3D-printing and CAD convention), +y
+  // for glTF (its spec) and the others (Blender's and most DCC tools' OBJ,
+  // PLY and OFF export).
+  int up_axis = -1;
 };
 
 // A preview PNG of any mesh file or glTF asset with UVs (ours, an artist's,

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cctype>
 #include <filesystem>
 #include <mutex>
 #include <new>
@@ -301,6 +302,12 @@ std::string seam_source_name(const CutOptions& o, const std::string& seams_name)
 }  // namespace
 
 bool is_gltf_path(const std::string& path) { return ::seamgen::is_gltf_path(path); }
+
+int default_up_axis(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return ext == ".stl" ? 2 : 1;  // STL: +z (3D printing and CAD); glTF: +y by its spec; others +y
+}
 bool is_glb_path(const std::string& path) { return ::seamgen::is_glb_path(path); }
 
 MeshInput MeshFile::input() const {
@@ -480,9 +487,9 @@ Error FileCut::run(const Engine* engine, const MeshFile& file, const FileCutOpti
     if (o.seams == SeamSource::kModel) impl->model = model_json(*engine->impl_, o);
     impl->margin = o.margin;
     impl->output_dir = options.output_dir;
-    if (options.preview_up_axis < 0 || options.preview_up_axis > 2)
-      fail(Status::kInvalidArgument, "preview_up_axis must be 0, 1 or 2");
-    impl->preview_up_axis = options.preview_up_axis;
+    if (options.preview_up_axis < -1 || options.preview_up_axis > 2)
+      fail(Status::kInvalidArgument, "preview_up_axis must be -1 (by the file's format), 0, 1 or 2");
+    impl->preview_up_axis = options.preview_up_axis < 0 ? default_up_axis(file.path) : options.preview_up_axis;
     rep.progress(Stage::kDone, 100);
   });
   if (e) return e;
@@ -970,7 +977,8 @@ Error preview_file(const std::string& path, const PreviewFileOptions& a, std::st
   if (!out) return {Status::kInvalidArgument, "out is null"};
   std::string png;
   Error e = guarded_io([&] {
-    if (a.up_axis < 0 || a.up_axis > 2) fail(Status::kInvalidArgument, "up_axis must be 0, 1 or 2");
+    if (a.up_axis < -1 || a.up_axis > 2)
+      fail(Status::kInvalidArgument, "up_axis must be -1 (by the file's format), 0, 1 or 2");
     InputMesh in;
     if (::seamgen::is_gltf_path(path)) {
       const GltfAsset asset = GltfAsset::read(path, a.uv_set);
@@ -1002,7 +1010,7 @@ Error preview_file(const std::string& path, const PreviewFileOptions& a, std::st
     uv_charts(mesh, chart, a.uv_tolerance);
     PreviewOptions po;
     po.title = std::filesystem::path(path).filename().string();
-    po.up_axis = a.up_axis;
+    po.up_axis = a.up_axis < 0 ? default_up_axis(path) : a.up_axis;
     png = render_preview_png(mesh, mesh.tri_uv, chart, chaining_seams(mesh, seam_edges_from_uv(mesh, a.uv_tolerance)),
                              po);
   });
