@@ -12,7 +12,8 @@ trainer/evaluate.py selects (--n, stratified by source; --sources with
 `seamgen cut` arguments) with `--threads 1`, and scored with
 trainer/evaluate.py's code (micro F1 on unique undirected edges, mean part
 F1, chart-count error against the artist's charts). Paired bootstrap of
-each variant against the first. A second table gives the atlas metrics of
+each variant against the first. A variant "bin=PATH ARGS" runs another
+seamgen binary (an earlier build) with ARGS. A second table gives the atlas metrics of
 the same cuts (`--report`: means over the parts) and the median wall time
 of one `seamgen cut` process.
 """
@@ -58,14 +59,20 @@ def main(argv=None):
         rs, ms = [], []
         for s, obj, (ef, gt, gtc) in zip(parts, objs, truth):
             t0 = time.perf_counter()
-            subprocess.run([a.seamgen, "cut", obj, "--seams", out, "--report", rep, "--threads", "1", "-q"] +
-                           v.split(), check=True)
+            args = v.split()
+            exe = a.seamgen
+            if args and args[0].startswith("bin="):  # another seamgen binary, e.g. an earlier build
+                exe, args = args[0][4:], args[1:]
+            subprocess.run([exe, "cut", obj, "--seams", out, "--report", rep, "--threads", "1", "-q"] + args,
+                           check=True)
             wall = time.perf_counter() - t0
             with open(out) as f:
                 edges = {(min(x, y), max(x, y)) for x, y in json.load(f)["seam_edges"]}
             with open(rep) as f:
-                m = json.load(f)["metrics"]
-            ms.append(dict(m, wall=wall))
+                r = json.load(f)
+            m = r["metrics"]
+            ms.append(dict(m, wall=wall, split_charts=r["atlas"]["split_charts"],
+                           added_stretch_edges=r["atlas"]["added_stretch_edges"]))
             rec = score_part(s, tokens_from_edges(edges), ef, gt, gtc)
             rec.update(id=s.id, source=s.source)
             rs.append(rec)
@@ -79,14 +86,15 @@ def main(argv=None):
               f"{g['mean_part_f1']:.3f} | {g['chart_mae']:.2f} | {g['charts_mean']:.2f} ({g['gt_charts_mean']:.2f}) |")
     print()
     print("| `seamgen cut` | charts | distortion | angle preservation | compactness | seam length / sqrt(area) "
-          "| jaggedness | utilisation | valid | median wall s |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+          "| jaggedness | utilisation | stretch splits (parts) | valid | median wall s |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for v, ms in atl.items():
         mean = lambda k: sum(m[k] for m in ms) / len(ms)
         wall = sorted(m["wall"] for m in ms)[len(ms) // 2]
         print(f"| {v or 'default'} | {mean('charts'):.2f} | {mean('distortion'):.4f} | "
               f"{mean('angle_preservation'):.4f} | {mean('compactness'):.3f} | {mean('seam_length_per_sqrt_area'):.2f} | "
               f"{mean('jaggedness'):.4f} | {mean('utilisation'):.3f} | "
+              f"{sum(m['split_charts'] for m in ms)} ({sum(m['split_charts'] > 0 for m in ms)}) | "
               f"{sum(m['validity']['valid'] for m in ms)}/{len(ms)} | {wall:.3f} |")
     base = a.variants[0]
     for v in a.variants[1:]:

@@ -268,6 +268,14 @@ std::vector<int> disk_cut(const ChartMesh& c, const std::vector<uint8_t>* forbid
 
 std::pair<std::vector<int>, std::vector<int>> split_chart(const ChartMesh& c) {
   const int nt = static_cast<int>(c.nt());
+  // Per chart edge: how much dearer a step across it is than its length
+  // (1 on a flat interior edge, up to 9 / 0.7 on a folded concave one).
+  const std::vector<double> w = cut_weights(c);
+  std::vector<double> slow(c.edges.size(), 1.0);
+  for (size_t e = 0; e < c.edges.size(); ++e) {
+    const double len = std::max(norm3(sub3(c.pos[c.edges[e][0]], c.pos[c.edges[e][1]])), 1e-12);
+    if (w[e] > 0) slow[e] = std::max(1.0, len / w[e]);
+  }
   std::vector<Vec3> centre(nt);
   for (int t = 0; t < nt; ++t)
     for (int d = 0; d < 3; ++d)
@@ -283,10 +291,11 @@ std::pair<std::vector<int>, std::vector<int>> split_chart(const ChartMesh& c) {
       q.pop();
       if (dd > d[t]) continue;
       for (int k = 0; k < 3; ++k) {
-        const auto& et = c.edge_tris[c.tri_edges[t][k]];
+        const int e = c.tri_edges[t][k];
+        const auto& et = c.edge_tris[e];
         const int u = et[0] == t ? et[1] : et[0];
         if (u < 0) continue;
-        const double nd = dd + norm3(sub3(centre[t], centre[u]));
+        const double nd = dd + norm3(sub3(centre[t], centre[u])) * slow[e];
         if (nd < d[u]) {
           d[u] = nd;
           q.push({nd, u});

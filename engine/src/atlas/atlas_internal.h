@@ -68,8 +68,11 @@ std::vector<double> cut_weights(const ChartMesh& c, const std::vector<uint8_t>* 
 std::vector<int> disk_cut(const ChartMesh& c, const std::vector<uint8_t>* forbid = nullptr);
 
 // Splits a chart in two through the middle: triangles nearer (along the
-// dual graph) to one of two far-apart triangles than to the other. Returns
-// the two lists of mesh triangles.
+// dual graph) to one of two far-apart triangles than to the other, where a
+// step across an edge costs the centroid distance over the edge's
+// cut_weights factor (length-free), so the fronts slow down at sharp and
+// concave edges and the split runs along creases rather than across flat
+// panels. Returns the two lists of mesh triangles.
 std::pair<std::vector<int>, std::vector<int>> split_chart(const ChartMesh& c);
 
 // Per-triangle 2D coordinates in its own plane: q0 = (0,0), q1 = (|e1|, 0), q2.
