@@ -260,6 +260,10 @@ std::string options_fingerprint(const CutArgs& c) {
   if (c.merge_slivers > 0) o << " merge_slivers=" << num(c.merge_slivers);
   if (!c.rotate_charts) o << " rotate=0";
   if (c.uv_scale > 0) o << " uv_scale=" << num(c.uv_scale);
+  if (c.candidates != 1) o << " candidates=" << c.candidates;
+  if (!c.shared_atlas) o << " atlas_per_mesh=1";
+  if (c.flatten_iterations != api::CutOptions{}.flatten_iterations) o << " flatten_iterations=" << c.flatten_iterations;
+  if (c.max_stretch != api::CutOptions{}.max_stretch) o << " max_stretch=" << num(c.max_stretch);
   return o.str();
 }
 
@@ -392,7 +396,9 @@ std::string job_json(const CutArgs& c) {
                       {"weld", c.weld},              {"uv_tol", c.uv_tol},          {"uv_set", c.uv_set},
                       {"keep_sharp", c.keep_sharp},  {"keep_uv_seams", c.keep_uv_seams},
                       {"merge_slivers", c.merge_slivers}, {"rotate", c.rotate_charts},
-                      {"uv_scale", c.uv_scale}};
+                      {"uv_scale", c.uv_scale},      {"candidates", c.candidates},
+                      {"shared_atlas", c.shared_atlas}, {"flatten_iterations", c.flatten_iterations},
+                      {"max_stretch", c.max_stretch}};
   return j.dump();
 }
 
@@ -419,6 +425,10 @@ CutArgs job_from_json(const std::string& text) {
   c.merge_slivers = j.at("merge_slivers");
   c.rotate_charts = j.at("rotate");
   c.uv_scale = j.at("uv_scale");
+  c.candidates = j.at("candidates");
+  c.shared_atlas = j.at("shared_atlas");
+  c.flatten_iterations = j.at("flatten_iterations");
+  c.max_stretch = j.at("max_stretch");
   c.threads = 1;
   c.quiet = true;
   return c;
@@ -895,6 +905,19 @@ void register_batch(CLI::App& root, Action& run) {
   cmd->add_option("--merge-slivers", c.merge_slivers,
                   "Join charts less compact than C (0.1 = slivers and combs) to a neighbour when the union flattens")
       ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--candidates", c.candidates,
+                  "Decode K sampled seam sets per part and keep the best (as cut --candidates); 1 = off")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 16));
+  cmd->add_option("--flatten-iterations", c.flatten_iterations,
+                  "ARAP steps after each chart's LSCM map (0 = LSCM only)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
+  cmd->add_option("--max-stretch", c.max_stretch, "Split a chart further while its area stretch stays above S")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1e6));
+  cmd->add_flag("!--atlas-per-mesh", c.shared_atlas,
+                "glTF inputs: one atlas per mesh (default: meshes that share a material share one)");
   cmd->add_option("--weights", c.weights, "Model weights file (default: the model embedded in seamgen)");
   cmd->add_option("--seed", c.seed, "Sampling seed")->capture_default_str()->check(whole_number);
   cmd->add_option("--temperature", c.temperature, "Sampling temperature")

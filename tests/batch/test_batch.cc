@@ -458,3 +458,24 @@ TEST_CASE("batch --keep-sharp keeps every file's hard edges, and re-options --re
   REQUIRE(log.size() == 1);
   CHECK(log[0]["error"].get<std::string>().find("no UVs") != std::string::npos);
 }
+
+TEST_CASE("batch --candidates K: the same outputs as cut --candidates K; a new K redoes the files", "[batch]") {
+  const fs::path out = fs::path(dir()) / "cand";
+  const fs::path in = fs::path(dir()) / "cand-in";
+  fs::create_directories(in);
+  fs::copy_file(kExample, in / "capsule.obj", fs::copy_options::overwrite_existing);
+  const std::string cmd = "batch " + in.string() + " --out " + out.string() + " --jobs 1 --seed 3";
+  Run r = run(cmd + " --candidates 4");
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const std::string cut_obj = dir() + "/cand-cut.obj";
+  REQUIRE(run("cut -q " + (in / "capsule.obj").string() + " -o " + cut_obj + " --seed 3 --candidates 4").code == 0);
+  CHECK(slurp((out / "capsule.obj").string()) == slurp(cut_obj));
+  r = run(cmd + " --candidates 4 --resume");
+  REQUIRE(r.code == 0);
+  CHECK(read_log(out / "batch.jsonl").back()["status"] == "skipped");
+  r = run(cmd + " --candidates 2 --resume");
+  REQUIRE(r.code == 0);
+  CHECK(read_log(out / "batch.jsonl").back()["status"] == "ok");  // other options: redone
+  CHECK(run(cmd + " --candidates 2 --greedy").code != 0);
+}
