@@ -49,6 +49,13 @@ if(EXISTS "${PROJECT_SOURCE_DIR}/apps/python/seamgen")
   set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "python3, python3-numpy")
 endif()
 
+# Installed-Size from the package's own files (CPack 3.25 counts a library
+# once per symlink to it): cmake/deb_installed_size.cmake rewrites it.
+find_program(SEAMGEN_DPKG_DEB dpkg-deb)
+if(SEAMGEN_DPKG_DEB)
+  set(CPACK_POST_BUILD_SCRIPTS "${PROJECT_SOURCE_DIR}/cmake/deb_installed_size.cmake")
+endif()
+
 # `cpack --config CPackSourceConfig.cmake`: the sources, less what
 # .gitignore names (build folders, outputs, the dataset folder).
 set(CPACK_SOURCE_GENERATOR TGZ)

@@ -31,6 +31,12 @@ grep -q '^ Depends: ' "$tmp/info" || { cat "$tmp/info" >&2; fail "dpkg-deb -I li
 [[ $(dpkg-deb -f "$deb" Version) == "$version" ]] || fail "Version is not $version"
 [[ -n $(dpkg-deb -f "$deb" Maintainer) ]] || fail "no Maintainer"
 [[ $(dpkg-deb -f "$deb" Description) == *"low-poly meshes"* ]] || fail "Description does not describe seamgen"
+# Installed-Size (KiB) against the sum of the package's file sizes: within 5%.
+installed=$(dpkg-deb -f "$deb" Installed-Size)
+files_kib=$(dpkg-deb -c "$deb" | awk '{s += $3} END {printf "%d", s / 1024}')
+echo "Installed-Size: $installed KiB (files: $files_kib KiB)"
+((installed * 100 >= files_kib * 95 && installed * 100 <= files_kib * 105)) ||
+  fail "Installed-Size $installed KiB is not the files' $files_kib KiB"
 depends=$(dpkg-deb -f "$deb" Depends)
 echo "Depends: $depends"
 # Package names in Depends, alternatives included.
