@@ -60,6 +60,7 @@
 
 #include "model/generate.h"
 #include "seamgen/kernels/kernels.h"
+#include "self_timing.h"
 #include "mesh/mesh.h"
 #include "model/model.h"
 
@@ -320,37 +321,9 @@ BENCHMARK(BM_EightParts)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kM
 // ---------------------------------------------------------------------------
 // --seamgen_decode_check: the decode step against its bounds, self-timed.
 
-// Thread CPU time, so that time-slicing on a shared machine does not count.
-double thread_seconds() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-double seconds_per_call(const std::function<void()>& fn, size_t iters) {
-  const double t0 = thread_seconds();
-  for (size_t i = 0; i < iters; ++i) {
-    fn();
-    benchmark::ClobberMemory();
-  }
-  return (thread_seconds() - t0) / static_cast<double>(iters);
-}
-
-// Iterations so that one batch takes at least `target_s` (aimed at 1.5x).
-size_t calibrate(const std::function<void()>& fn, double target_s) {
-  size_t iters = 1;
-  for (;;) {
-    const double t = seconds_per_call(fn, iters) * static_cast<double>(iters);
-    if (t >= target_s / 4 || iters >= (size_t{1} << 26))
-      return std::max<size_t>(1, static_cast<size_t>(std::ceil(iters * 1.5 * target_s / std::max(t, 1e-9))));
-    iters *= 4;
-  }
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using seamgen_bench::calibrate;
+using seamgen_bench::median;
+using seamgen_bench::seconds_per_call;
 
 // Bytes of a Linear's weight matrix as stored (what a gemv on it reads).
 size_t matrix_bytes(const seamgen::Linear& L) {
@@ -486,8 +459,8 @@ int run_decode_check(double max_bound_ratio, double min_rows_peak) {
 
   // Warm-up (clock ramp, first dispatch, lazy packing, page faults), then
   // calibrate, then the interleaved rounds.
-  for (Piece& p : pieces) seconds_per_call(p.fn, calibrate(p.fn, 0.003));
-  for (Piece& p : pieces) p.iters = calibrate(p.fn, kBatchS);
+  for (Piece& p : pieces) seconds_per_call(p.fn, calibrate(p.fn, 0.003, 1.5));
+  for (Piece& p : pieces) p.iters = calibrate(p.fn, kBatchS, 1.5);
   for (int r = 0; r < kRounds; ++r)
     for (Piece& p : pieces) p.t.push_back(seconds_per_call(p.fn, p.iters));
 

@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "seamgen/kernels/kernels.h"
+#include "self_timing.h"
 
 namespace sk = seamgen::kernels;
 
@@ -352,38 +353,10 @@ int run_google_benchmark(int argc, char** argv) {
 // Speedup check: interleaved simd/ref timings (thread CPU time), medians of 11
 // batches of ~4 ms each, ratio threshold.
 
-// Thread CPU time, so that time-slicing on a shared machine does not count.
-double thread_seconds() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-double seconds_per_call(const std::function<void()>& fn, size_t iters) {
-  const double t0 = thread_seconds();
-  for (size_t i = 0; i < iters; ++i) {
-    fn();
-    benchmark::ClobberMemory();
-  }
-  return (thread_seconds() - t0) / static_cast<double>(iters);
-}
-
-// Iterations so that one batch takes about `target_s`.
-size_t calibrate(const std::function<void()>& fn, double target_s) {
-  size_t iters = 1;
-  for (;;) {
-    const double t = seconds_per_call(fn, iters) * iters;
-    if (t >= target_s / 4 || iters >= (size_t{1} << 26)) {
-      return std::max<size_t>(1, static_cast<size_t>(iters * target_s / std::max(t, 1e-9)));
-    }
-    iters *= 4;
-  }
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using seamgen_bench::calibrate;
+using seamgen_bench::median;
+using seamgen_bench::seconds_per_call;
+using seamgen_bench::thread_seconds;
 
 int run_speedup_check(double min_ratio) {
   const std::vector<Case> cases = make_cases(/*core_only=*/true);

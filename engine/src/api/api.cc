@@ -344,9 +344,6 @@ std::vector<int> edges_from_pairs(const InputMesh& in, const Mesh& mesh,
   return {edges.begin(), edges.end()};
 }
 
-// The model's seams (every connected component decoded on its own, in
-// parallel: generate_seams), the kept seams decoded first and the forbidden
-// ones masked out.
 // The atlas options of a cut (without its constraints).
 AtlasOptions atlas_options(const CutOptions& o) {
   AtlasOptions ao;
@@ -385,6 +382,10 @@ std::vector<double> candidate_criteria(const Mesh& part, const std::vector<Chain
           step(m.seam_length_per_sqrt_area, 0.1), step(1 - m.compactness, 0.01), step(m.jaggedness, 0.005)};
 }
 
+// The model's seams (every connected component decoded on its own, in
+// parallel: generate_seams), the kept seams decoded first and the forbidden
+// ones masked out; with candidates > 1 each part's best of K, every
+// candidate's scores appended to *candidates.
 std::vector<int> model_seam_edges(const Model& model, const Mesh& mesh, const CutOptions& o, Reporter& rep,
                                   const std::vector<int>& keep, const std::vector<int>& forbid, int* components,
                                   double p0, double p1, std::vector<CandidateScore>* candidates) {

@@ -457,35 +457,23 @@ HWY_NOINLINE void GemvRowsPairsSub(const uint32_t* HWY_RESTRICT base, const floa
     b0[r] = hn::Zero(df);
     b1[r] = hn::Zero(df);
   }
+  // Weight row p widened once, into the accumulators (c0, c1) of every row.
+  auto step = [&](size_t p, VF* HWY_RESTRICT c0, VF* HWY_RESTRICT c1) HWY_ATTR {
+    const VU u = hn::LoadU(du, base + p * kRow32);
+    const VF w0 = hn::BitCast(df, hn::ShiftLeft<16>(u));
+    const VF w1 = hn::BitCast(df, hn::And(u, hi_mask));
+    for (size_t r = 0; r < kR; ++r) {
+      const VF x = hn::Set(df, X[r * ldx + p]);
+      c0[r] = hn::MulAdd(x, w0, c0[r]);
+      c1[r] = hn::MulAdd(x, w1, c1[r]);
+    }
+  };
   size_t p = 0;
   for (; p + 2 <= k; p += 2) {
-    const VU u0 = hn::LoadU(du, base + p * kRow32);
-    const VF w0 = hn::BitCast(df, hn::ShiftLeft<16>(u0));
-    const VF w1 = hn::BitCast(df, hn::And(u0, hi_mask));
-    for (size_t r = 0; r < kR; ++r) {
-      const VF x0 = hn::Set(df, X[r * ldx + p]);
-      a0[r] = hn::MulAdd(x0, w0, a0[r]);
-      a1[r] = hn::MulAdd(x0, w1, a1[r]);
-    }
-    const VU u1 = hn::LoadU(du, base + (p + 1) * kRow32);
-    const VF v0 = hn::BitCast(df, hn::ShiftLeft<16>(u1));
-    const VF v1 = hn::BitCast(df, hn::And(u1, hi_mask));
-    for (size_t r = 0; r < kR; ++r) {
-      const VF x1 = hn::Set(df, X[r * ldx + p + 1]);
-      b0[r] = hn::MulAdd(x1, v0, b0[r]);
-      b1[r] = hn::MulAdd(x1, v1, b1[r]);
-    }
+    step(p, a0, a1);
+    step(p + 1, b0, b1);
   }
-  if (p < k) {
-    const VU u0 = hn::LoadU(du, base + p * kRow32);
-    const VF w0 = hn::BitCast(df, hn::ShiftLeft<16>(u0));
-    const VF w1 = hn::BitCast(df, hn::And(u0, hi_mask));
-    for (size_t r = 0; r < kR; ++r) {
-      const VF x0 = hn::Set(df, X[r * ldx + p]);
-      a0[r] = hn::MulAdd(x0, w0, a0[r]);
-      a1[r] = hn::MulAdd(x0, w1, a1[r]);
-    }
-  }
+  if (p < k) step(p, a0, a1);
   for (size_t r = 0; r < kR; ++r) {
     VF s0 = hn::Add(a0[r], b0[r]);
     if (bias != nullptr) s0 = hn::Add(s0, LoadUpTo(df, bias + c0, cnt0));
