@@ -256,8 +256,12 @@ struct Session::Buffers {
   std::vector<float> cue_bonus;   // N + 2 (cue models)
   // per step
   std::vector<float> x, xn, qkv, att, tmp, hid, q, qout;  // lanes rows each
-  std::vector<float> ktcache;  // [lanes, L, H] key panels of key_panels_floats(t_cap, d_head) (Panels::of_f32)
-  std::vector<float> vcache;   // [lanes, L, H, t_cap, d_head]
+  // The KV caches, left uninitialised (no memset, and the pages of
+  // positions a part never reaches are never touched): a value slot is
+  // written before it is read, and a key panel is zeroed when its first
+  // position is written (gemv reads a panel's unused columns, never stores them).
+  std::unique_ptr<float[]> ktcache;  // [lanes, L, H] key panels of key_panels_floats(t_cap, d_head) (Panels::of_f32)
+  std::unique_ptr<float[]> vcache;   // [lanes, L, H, t_cap, d_head]
   std::vector<float> rope_cos, rope_sin;  // [t_cap, d_head / 2]
 };
 
@@ -275,8 +279,8 @@ Session::Session(const Model& model, int t_max, int lanes)
   b_->hid.resize(R * static_cast<size_t>(c.ffn_mult) * d);
   b_->q.resize(R * d);
   b_->qout.resize(R * d);
-  b_->ktcache.resize(R * c.n_dec_layers * c.n_heads * key_panels_floats(t_cap_, c.d_head));
-  b_->vcache.resize(R * c.n_dec_layers * t_cap_ * d);
+  b_->ktcache.reset(new float[R * c.n_dec_layers * c.n_heads * key_panels_floats(t_cap_, c.d_head)]);
+  b_->vcache.reset(new float[R * c.n_dec_layers * t_cap_ * d]);
   b_->rope_cos.resize(static_cast<size_t>(t_cap_) * (c.d_head / 2));
   b_->rope_sin.resize(static_cast<size_t>(t_cap_) * (c.d_head / 2));
   k::rope_table(t_cap_, c.d_head, b_->rope_cos.data(), b_->rope_sin.data(), c.rope_base);
@@ -729,10 +733,12 @@ const float* Session::forward_rows(const int* tokens, const int* chain_pos, cons
       for (size_t j = 0; j < d; ++j) q[j] *= scale;  // scores (q / sqrt(d_head)) . k
       for (int h = 0; h < c.n_heads; ++h) {
         const size_t lh = static_cast<size_t>(l) * c.n_heads + h;
-        float* kp = B.ktcache.data() + lanes[i] * kt_lane + lh * key_panels_floats(t_cap_, dh);  // key panels
-        float* vc = B.vcache.data() + lanes[i] * v_lane + lh * t_cap_ * dh;  // [t_cap, d_head]
+        float* kp = B.ktcache.get() + lanes[i] * kt_lane + lh * key_panels_floats(t_cap_, dh);  // key panels
+        float* vc = B.vcache.get() + lanes[i] * v_lane + lh * t_cap_ * dh;  // [t_cap, d_head]
         const size_t t = static_cast<size_t>(pos);
-        float* kcol = kp + (t / kKeyPanel) * dh * kKeyPanel + t % kKeyPanel;
+        float* panel = kp + (t / kKeyPanel) * dh * kKeyPanel;
+        if (t % kKeyPanel == 0) std::memset(panel, 0, dh * kKeyPanel * sizeof(float));  // a fresh panel
+        float* kcol = panel + t % kKeyPanel;
         for (size_t j = 0; j < dh; ++j) kcol[j * kKeyPanel] = q[d + h * dh + j];
         std::memcpy(vc + t * dh, q + 2 * d + h * dh, dh * sizeof(float));
         k::gemv(k::Panels::of_f32(kp, t + 1, dh), q + h * dh, nullptr, B.scores.data());
