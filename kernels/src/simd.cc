@@ -501,10 +501,12 @@ PackedMatrix PackedMatrix::from_prepacked(const float* W, size_t n, size_t k, co
   return m;
 }
 
-PackedMatrix PackedMatrix::from_prepacked(const bf16* W, size_t n, size_t k, const float* f32, const bf16* b16) {
+PackedMatrix PackedMatrix::from_prepacked(const bf16* W, size_t n, size_t k, const float* f32, const bf16* b16,
+                                          const bf16* pairs) {
   PackedMatrix m = pack_lazy(W, n, k);
   m.borrow(kF32, f32);
   m.borrow(kB16, b16);
+  m.borrow(kPairs, pairs);
   return m;
 }
 

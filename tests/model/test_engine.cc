@@ -645,7 +645,7 @@ TEST_CASE("the embedded model's prepacked layouts equal what pack() makes, and a
   const auto packed = seamgen::default_model_packed_bytes();
   const auto views = wf::parse_prepacked(packed.data(), packed.size(), f->checksum());
   REQUIRE(!views.empty());
-  size_t f32_layouts = 0;
+  size_t f32_layouts = 0, pair_layouts = 0;
   for (const wf::PrepackedView& v : views) {
     INFO(std::string(v.name) << " layout " << v.layout);
     const wf::TensorView* t = f->find_tensor(v.name);
@@ -654,14 +654,18 @@ TEST_CASE("the embedded model's prepacked layouts equal what pack() makes, and a
     REQUIRE(static_cast<uint64_t>(t->shape[0]) == v.n);
     REQUIRE(static_cast<uint64_t>(t->shape[1]) == v.k);
     const bool b16 = t->dtype == wf::DType::bf16;
-    const k::PackedMatrix P = b16 ? k::PackedMatrix::pack(static_cast<const k::bf16*>(t->data), v.n, v.k)
-                                  : k::PackedMatrix::pack(static_cast<const float*>(t->data), v.n, v.k);
-    const void* want = v.layout == 0 ? static_cast<const void*>(P.f32()) : static_cast<const void*>(P.b16());
+    const k::PackedMatrix P = b16 ? k::PackedMatrix::pack_lazy(static_cast<const k::bf16*>(t->data), v.n, v.k)
+                                  : k::PackedMatrix::pack_lazy(static_cast<const float*>(t->data), v.n, v.k);
+    const void* want = v.layout == 0   ? static_cast<const void*>(P.f32())
+                       : v.layout == 1 ? static_cast<const void*>(P.b16())
+                                       : static_cast<const void*>(P.pairs());
     REQUIRE(want != nullptr);
     CHECK(std::memcmp(v.data, want, v.nbytes) == 0);
     f32_layouts += v.layout == 0;
+    pair_layouts += v.layout == 2;
   }
   CHECK(f32_layouts >= 10);
+  CHECK(pair_layouts >= 10);  // the encoder's bf16 products read them where the CPU has AVX512-BF16
   // Made from another file (another checksum), cut short, or misaligned: not used.
   CHECK(wf::parse_prepacked(packed.data(), packed.size(), f->checksum() ^ 1u).empty());
   CHECK(wf::parse_prepacked(packed.data(), 100, f->checksum()).empty());

@@ -1,7 +1,9 @@
 // seamgen_prepack IN.sgw OUT.bin: the prepacked sidecar of a weights file
 // (seamgen/prepacked.h), made at build time for the embedded default model.
 // Every 2-D tensor named "*.weight" is packed as kernels::PackedMatrix does
-// (f32 panels; bf16 tensors also their interleaved bf16 panels); the engine
+// (f32 panels; bf16 tensors also their interleaved bf16 panels and their
+// bf16 pairs, which the encoder's products read on CPUs with AVX512-BF16:
+// packing those took a fifth of a small cut there); the engine
 // uses an entry only where it packs that very tensor, unconverted.
 #include <cstdio>
 #include <cstring>
@@ -44,14 +46,17 @@ int main(int argc, char** argv) {
     if (t.dtype != wf::DType::bf16 && t.dtype != wf::DType::f32) continue;
     const size_t n = static_cast<size_t>(t.shape[0]), kk = static_cast<size_t>(t.shape[1]);
     const bool b16 = t.dtype == wf::DType::bf16;
-    const k::PackedMatrix P = b16 ? k::PackedMatrix::pack(static_cast<const k::bf16*>(t.data), n, kk)
-                                  : k::PackedMatrix::pack(static_cast<const float*>(t.data), n, kk);
+    // pack_lazy makes every layout it is asked for, whatever this CPU has.
+    const k::PackedMatrix P = b16 ? k::PackedMatrix::pack_lazy(static_cast<const k::bf16*>(t.data), n, kk)
+                                  : k::PackedMatrix::pack_lazy(static_cast<const float*>(t.data), n, kk);
     const size_t panel = (n + k::kPackedPanel - 1) / k::kPackedPanel * kk * k::kPackedPanel;
     const char* f32 = reinterpret_cast<const char*>(P.f32());
     items.push_back({std::string(t.name), 0, n, kk, std::vector<char>(f32, f32 + panel * 4)});
     if (b16) {
       const char* h = reinterpret_cast<const char*>(P.b16());
       items.push_back({std::string(t.name), 1, n, kk, std::vector<char>(h, h + panel * 2)});
+      const char* q = reinterpret_cast<const char*>(P.pairs());
+      items.push_back({std::string(t.name), 2, n, kk, std::vector<char>(q, q + k::pairs_elems(n, kk) * 2)});
     }
   }
   std::string head(wf::kPrepackedMagic, 8);

@@ -38,10 +38,13 @@ std::vector<PrepackedView> parse_prepacked(const void* bytes, size_t size, uint3
     const uint64_t off = u64(at + 24);
     v.nbytes = u64(at + 32);
     at += 40;
-    if (v.layout > 1 || off % 64 != 0 || off > size || v.nbytes > size - off) return {};
+    if (v.layout > 2 || off % 64 != 0 || off > size || v.nbytes > size - off) return {};
     const uint64_t panels = (v.n + 63) / 64;
-    if (v.k != 0 && panels > v.nbytes / (v.k * 64)) return {};
-    if (v.nbytes != panels * v.k * 64 * (v.layout == 0 ? 4 : 2)) return {};
+    // Rows per panel: k (f32 and bf16 panels), or ceil(k / 2) pairs of
+    // two bf16 each (the pairs layout: 4 bytes per column and pair).
+    const uint64_t rows = v.layout == 2 ? (v.k + 1) / 2 : v.k;
+    if (rows != 0 && panels > v.nbytes / (rows * 64)) return {};
+    if (v.nbytes != panels * rows * 64 * (v.layout == 1 ? 2 : 4)) return {};
     v.data = p + off;
     out.push_back(v);
   }

@@ -201,7 +201,8 @@ class Binder {
     const auto* f32 = static_cast<const float*>(pre(0));
     L.packed = &s_.packed.emplace_back(
         L.w16 ? kernels::PackedMatrix::from_prepacked(reinterpret_cast<const kernels::bf16*>(L.w16), n, k, f32,
-                                                      static_cast<const kernels::bf16*>(pre(1)))
+                                                      static_cast<const kernels::bf16*>(pre(1)),
+                                                      static_cast<const kernels::bf16*>(pre(2)))
               : kernels::PackedMatrix::from_prepacked(L.w32, n, k, f32));
     if (bias) L.b = vec(prefix + ".bias", {out});
     return L;

@@ -11,7 +11,8 @@
 //   16  u32 checksum of the weights file it was made from (its header's)
 //   20  u32 0
 //   24  count entries of: u32 name_len, name bytes, pad to 8,
-//       u32 layout (0 = f32 panels, 1 = interleaved bf16 panels),
+//       u32 layout (0 = f32 panels, 1 = interleaved bf16 panels,
+//       2 = bf16 pairs, the operand layout of vdpbf16ps),
 //       u32 0, u64 n, u64 k, u64 offset, u64 nbytes
 //   data at 64-byte aligned offsets from the start of the blob.
 #pragma once
@@ -27,7 +28,7 @@ inline constexpr char kPrepackedMagic[8] = {'S', 'G', 'P', 'A', 'C', 'K', '0', '
 
 struct PrepackedView {
   std::string_view name;  // the tensor, e.g. "dec.0.self_attn.qkv.weight"
-  uint32_t layout = 0;    // 0 f32 panels, 1 interleaved bf16 panels
+  uint32_t layout = 0;    // 0 f32 panels, 1 interleaved bf16 panels, 2 bf16 pairs
   uint64_t n = 0, k = 0;  // the matrix [n, k]
   const void* data = nullptr;
   uint64_t nbytes = 0;
