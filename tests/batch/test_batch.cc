@@ -398,7 +398,8 @@ TEST_CASE("batch: a file over --file-memory is logged as out of memory, the batc
   CHECK_FALSE(fs::exists(out / "big.obj"));
   CHECK(fs::exists(out / "cube.obj"));
   // Too little for the model itself: every good file of the shared set
-  // fails, named, with the reason.
+  // fails, named, with the reason (which of the three depends on how far the
+  // worker gets: the binary alone maps about 21 MB).
   const Run m = batch("mem_model", "--jobs 1 --file-memory 18");
   CHECK(m.code == 2);
   const auto lm = by_path(read_log(fs::path(dir()) / "mem_model" / "batch.jsonl"));
@@ -408,7 +409,8 @@ TEST_CASE("batch: a file over --file-memory is logged as out of memory, the batc
     CHECK(lm.at(p)["status"] == "error");
     const std::string em = lm.at(p)["error"].get<std::string>();
     CHECK((em.find("ran out of memory (limit 18 MiB, --file-memory)") != std::string::npos ||
-           em.find("could not start (is --file-memory 18 MiB too small?)") != std::string::npos));
+           em.find("could not start (is --file-memory 18 MiB too small?)") != std::string::npos ||
+           em.find("perhaps out of memory under --file-memory 18 MiB") != std::string::npos));
     CHECK(em.find(fs::path(p).filename().string()) != std::string::npos);
   }
   CHECK(hidden_files(out) == 0);
