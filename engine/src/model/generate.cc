@@ -288,9 +288,10 @@ bool has_interior_edge(const Mesh& m) {
   return false;
 }
 
-// t_max: sequence_bound(part, ...), which the session holds.
+// t_max: sequence_bound(part, ...), which the session holds. K: sequences
+// decoded (best of K when K > 1, scored by opt.score; the session has K lanes).
 DecodeOut decode_part(const Model& model, Session& session, const Mesh& part, uint64_t seed,
-                      const GenerateOptions& opt, int t_max, const UnitConstraints& uc) {
+                      const GenerateOptions& opt, int K, int t_max, const UnitConstraints& uc) {
   DecodeOut out;
   if (!uc.prefix.empty() && uc.prefix.size() + 1 >= static_cast<size_t>(t_max)) {
     // The kept seams fill the token budget: they are the part's seams.
@@ -306,44 +307,36 @@ DecodeOut decode_part(const Model& model, Session& session, const Mesh& part, ui
   out.encode_ms = ms_since(t0);
   const auto t1 = std::chrono::steady_clock::now();
   DecodeOptions d;
-  d.seed = seed;
   d.temperature = opt.temperature;
   d.greedy = opt.greedy;
   d.t_max = t_max;
   d.forced_prefix = uc.prefix;
   d.forbidden = uc.forbidden;
-  const int K = std::max(1, opt.candidates);
-  if (K == 1) {
-    DecodeResult r = session.decode(d);
-    out.decode_ms = ms_since(t1);
-    out.tokens = std::move(r.tokens);
-    out.steps = static_cast<int>(out.tokens.size());
-    out.hit_t_max = r.hit_t_max;
-    return out;
-  }
   std::vector<DecodeOptions> lanes(K, d);
-  for (int j = 0; j < K; ++j) lanes[j].seed = candidate_seed(seed, j);
+  for (int j = 0; j < K; ++j) lanes[j].seed = candidate_seed(seed, j);  // candidate 0: `seed` itself
   std::vector<DecodeResult> rs = session.decode_lanes(lanes);
   out.decode_ms = ms_since(t1);
-  const auto t2 = std::chrono::steady_clock::now();
-  std::vector<std::vector<double>> crit(K);
-  out.candidates.resize(K);
-  for (int j = 0; j < K; ++j) {
-    PartSeams::Candidate& c = out.candidates[j];
-    c.seed = lanes[j].seed;
-    c.steps = static_cast<int>(rs[j].tokens.size());
-    c.hit_t_max = rs[j].hit_t_max;
-    const std::vector<Chain> chains = chains_from_tokens(rs[j].tokens);
-    c.seam_edges = static_cast<int>(chain_edges(part, chains).size());
-    crit[j] = opt.score(part, chains);
-    c.criteria = crit[j];
+  if (K > 1) {
+    const auto t2 = std::chrono::steady_clock::now();
+    std::vector<std::vector<double>> crit(K);
+    out.candidates.resize(K);
+    for (int j = 0; j < K; ++j) {
+      PartSeams::Candidate& c = out.candidates[j];
+      c.seed = lanes[j].seed;
+      c.steps = static_cast<int>(rs[j].tokens.size());
+      c.hit_t_max = rs[j].hit_t_max;
+      const std::vector<Chain> chains = chains_from_tokens(rs[j].tokens);
+      c.seam_edges = static_cast<int>(chain_edges(part, chains).size());
+      crit[j] = opt.score(part, chains);
+      c.criteria = crit[j];
+    }
+    const std::vector<double> ranks = rank_sums(crit);
+    for (int j = 0; j < K; ++j) {
+      out.candidates[j].rank_sum = ranks[j];
+      if (ranks[j] < ranks[out.chosen]) out.chosen = j;
+    }
+    out.score_ms = ms_since(t2);
   }
-  const std::vector<double> ranks = rank_sums(crit);
-  for (int j = 0; j < K; ++j) {
-    out.candidates[j].rank_sum = ranks[j];
-    if (ranks[j] < ranks[out.chosen]) out.chosen = j;
-  }
-  out.score_ms = ms_since(t2);
   out.tokens = std::move(rs[out.chosen].tokens);
   out.steps = static_cast<int>(out.tokens.size());
   out.hit_t_max = rs[out.chosen].hit_t_max;
@@ -453,14 +446,8 @@ GenerateResult generate_seams(const Model& model, const Mesh& mesh, const Genera
     // at corners) has nothing to cut: the model is not run on it.
     if (has_interior_edge(unit)) {
       const int t_max = sequence_bound(unit, t_cap);
-      GenerateOptions uo_local;
-      const GenerateOptions* uo = &opt;
-      if (p >= 0 && opt.candidates > 1) {  // a patch decodes one sequence
-        uo_local.temperature = opt.temperature;
-        uo_local.greedy = opt.greedy;
-        uo = &uo_local;
-      }
-      Session& s = thread_session(model, t_max, std::max(1, uo->candidates));
+      const int K = p < 0 ? opt.candidates : 1;  // a patch decodes one sequence
+      Session& s = thread_session(model, t_max, K);
       std::vector<int> to_mesh;
       if (!flag.empty()) {
         if (p < 0) {
@@ -471,7 +458,7 @@ GenerateResult generate_seams(const Model& model, const Mesh& mesh, const Genera
         }
       }
       const UnitConstraints uc = unit_constraints(unit, mesh, to_mesh, flag);
-      decoded[u] = decode_part(model, s, unit, p < 0 ? res.parts[c].seed : res.parts[c].patches[p].seed, *uo,
+      decoded[u] = decode_part(model, s, unit, p < 0 ? res.parts[c].seed : res.parts[c].patches[p].seed, opt, K,
                                t_max, uc);
     }
     if (opt.progress) {
