@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cctype>
 #include <filesystem>
 #include <mutex>
 #include <new>
@@ -290,6 +289,10 @@ json model_json(const Engine::Impl& engine, const CutOptions& o) {
   return j;
 }
 
+// The preview's up axis by the file's format: +z for STL (3D printing and
+// CAD), +y for glTF (its spec) and the others.
+int default_up_axis(const std::string& path) { return ::seamgen::lower_ext(path) == ".stl" ? 2 : 1; }
+
 std::string seam_source_name(const CutOptions& o, const std::string& seams_name) {
   switch (o.seams) {
     case SeamSource::kModel: return "model";
@@ -302,12 +305,6 @@ std::string seam_source_name(const CutOptions& o, const std::string& seams_name)
 }  // namespace
 
 bool is_gltf_path(const std::string& path) { return ::seamgen::is_gltf_path(path); }
-
-int default_up_axis(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  return ext == ".stl" ? 2 : 1;  // STL: +z (3D printing and CAD); glTF: +y by its spec; others +y
-}
 bool is_glb_path(const std::string& path) { return ::seamgen::is_glb_path(path); }
 
 MeshInput MeshFile::input() const {

@@ -168,12 +168,6 @@ void silence_openmesh() {
   });
 }
 
-std::string lower_ext(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
-
 // A token for a one-line message: at most 32 bytes, control bytes as '?'.
 std::string shown(const std::string& tok) {
   std::string s = tok.substr(0, 32);
@@ -697,6 +691,12 @@ void check_stl(const std::string& path) {
 }
 
 }  // namespace
+
+std::string lower_ext(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
 
 InputMesh load_mesh(const std::string& path) {
   namespace fs = std::filesystem;

@@ -42,6 +42,9 @@ struct InputMesh {
 // Throws Error naming the file on a missing/unsupported/unreadable file or a
 // file without faces.
 InputMesh load_mesh(const std::string& path);
+// The file name's extension, lower case, with its dot (".stl"; "" if none):
+// how load_mesh picks the reader.
+std::string lower_ext(const std::string& path);
 
 struct BuildOptions {
   // Vertices closer than weld_tolerance × (bounding-box diagonal) are merged.
