@@ -126,6 +126,29 @@ BENCHMARK(BM_DecodeStep)->ArgName("pos")->Arg(0)->Arg(200)->Arg(400)->Unit(bench
 // One decoder step of `lanes` sequences side by side (Session::forward_rows)
 // at global position `pos`, each lane's KV cache filled up to pos: lanes:1 is
 // BM_DecodeStep's work, lanes:8 what --candidates 8 costs per step.
+// The inputs of `lanes` sequences side by side (lane j's tokens shifted by
+// 7 j), with every lane's KV cache filled to `pos`: tok, cpos and lane are
+// then the rows of step `pos` for forward_rows.
+struct LaneRows {
+  std::vector<int> tok, cpos, lane;
+};
+LaneRows fill_lanes(seamgen::Session& s, int lanes, int pos) {
+  LaneRows r{std::vector<int>(lanes), std::vector<int>(lanes), std::vector<int>(lanes)};
+  for (int j = 0; j < lanes; ++j) r.lane[j] = j;
+  for (int t = 0; t < pos; ++t) {
+    for (int j = 0; j < lanes; ++j) {
+      r.tok[j] = t == 0 ? -1 : 2 + (t + 7 * j) % 50;
+      r.cpos[j] = t == 0 ? -1 : t % 7;
+    }
+    s.forward_rows(r.tok.data(), r.cpos.data(), r.lane.data(), lanes, t);
+  }
+  for (int j = 0; j < lanes; ++j) {
+    r.tok[j] = 2 + (pos + 7 * j) % 50;
+    r.cpos[j] = 3;
+  }
+  return r;
+}
+
 void BM_DecodeStepLanes(benchmark::State& state) {
   const int lanes = static_cast<int>(state.range(0));
   const int pos = static_cast<int>(state.range(1));
@@ -133,19 +156,8 @@ void BM_DecodeStepLanes(benchmark::State& state) {
   const auto f = seamgen::part_features(mesh, g_model->config().n_points, 0);
   seamgen::Session s(*g_model, 401, lanes);
   s.encode(f.input());
-  std::vector<int> tok(lanes), cpos(lanes), lane(lanes);
-  for (int j = 0; j < lanes; ++j) lane[j] = j;
-  for (int t = 0; t < pos; ++t) {
-    for (int j = 0; j < lanes; ++j) {
-      tok[j] = t == 0 ? -1 : 2 + (t + 7 * j) % 50;
-      cpos[j] = t == 0 ? -1 : t % 7;
-    }
-    s.forward_rows(tok.data(), cpos.data(), lane.data(), lanes, t);
-  }
-  for (int j = 0; j < lanes; ++j) {
-    tok[j] = 2 + (pos + 7 * j) % 50;
-    cpos[j] = 3;
-  }
+  LaneRows rows = fill_lanes(s, lanes, pos);
+  auto &tok = rows.tok, &cpos = rows.cpos, &lane = rows.lane;
   for (auto _ : state) {
     const float* q = s.forward_rows(tok.data(), cpos.data(), lane.data(), lanes, pos);
     benchmark::DoNotOptimize(q);
@@ -373,19 +385,8 @@ int run_decode_check(double max_bound_ratio, double min_rows_peak) {
   // kLanes sequences side by side, each lane filled to position 200.
   seamgen::Session sl(model, 401, kLanes);
   sl.encode(f.input());
-  std::vector<int> tok(kLanes), cpos(kLanes), lane(kLanes);
-  for (size_t j = 0; j < kLanes; ++j) lane[j] = static_cast<int>(j);
-  for (int t = 0; t < kPositions[1]; ++t) {
-    for (size_t j = 0; j < kLanes; ++j) {
-      tok[j] = t == 0 ? -1 : 2 + (t + 7 * static_cast<int>(j)) % 50;
-      cpos[j] = t == 0 ? -1 : t % 7;
-    }
-    sl.forward_rows(tok.data(), cpos.data(), lane.data(), kLanes, t);
-  }
-  for (size_t j = 0; j < kLanes; ++j) {
-    tok[j] = 2 + (kPositions[1] + 7 * static_cast<int>(j)) % 50;
-    cpos[j] = 3;
-  }
+  LaneRows rows = fill_lanes(sl, static_cast<int>(kLanes), kPositions[1]);
+  auto &tok = rows.tok, &cpos = rows.cpos, &lane = rows.lane;
 
   std::vector<Piece> pieces;
   // [0, 2): decoder step at each position; [2, 4): dot over a buffer of that
