@@ -1,10 +1,15 @@
-// xatlas_driver IN.obj OUT.obj: the whole-process counterpart of
-// `seamgen cut IN.obj -o OUT.obj` for bench/vs_xatlas_native.sh. Reads the
-// OBJ's `v` and `f` lines (polygons fanned; the parts bench/export_val_obj.py
-// writes are triangles), runs xatlas with its default options (AddMesh,
-// Generate: charts, parameterisation, packing) and writes v / vt / f with
-// the UVs scaled into [0,1]². Built outside the repository against xatlas's
-// own two source files (xatlas.h, xatlas.cpp), which are not part of seamgen.
+// xatlas_driver IN.obj OUT.obj [--resolution R] [--padding P] [--brute-force]:
+// the whole-process counterpart of `seamgen cut IN.obj -o OUT.obj` for
+// bench/vs_xatlas_native.sh and bench/packing_vs_xatlas.py. Reads the OBJ's
+// `v` and `f` lines (polygons fanned; the parts bench/export_val_obj.py
+// writes are triangles), runs xatlas (AddMesh, Generate: charts,
+// parameterisation, packing) with its default options or the pack options
+// given, and writes v / vt / f with the UVs scaled into [0,1]², aspect kept
+// (divided by the atlas's longer side: without --resolution xatlas's atlas
+// is a rectangle of any aspect; with it, an R × R square). Prints
+// "atlases N" on stderr when the charts did not fit one atlas. Built outside
+// the repository against xatlas's own two source files (xatlas.h,
+// xatlas.cpp), which are not part of seamgen.
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -13,8 +18,16 @@
 #include "xatlas.h"
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: xatlas_driver IN.obj OUT.obj\n");
+  xatlas::PackOptions pack;
+  bool usage = argc < 3;
+  for (int i = 3; i < argc && !usage; ++i) {
+    if (!std::strcmp(argv[i], "--resolution") && i + 1 < argc) pack.resolution = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--padding") && i + 1 < argc) pack.padding = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--brute-force")) pack.bruteForce = true;
+    else usage = true;
+  }
+  if (usage) {
+    std::fprintf(stderr, "usage: xatlas_driver IN.obj OUT.obj [--resolution R] [--padding P] [--brute-force]\n");
     return 2;
   }
   FILE* in = std::fopen(argv[1], "rb");
@@ -56,12 +69,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "xatlas_driver: AddMesh failed on %s\n", argv[1]);
     return 1;
   }
-  xatlas::Generate(atlas);
+  xatlas::Generate(atlas, xatlas::ChartOptions(), pack);
+  if (atlas->atlasCount > 1) std::fprintf(stderr, "atlases %u\n", atlas->atlasCount);
   FILE* out = std::fopen(argv[2], "wb");
   if (!out) return 1;
   const xatlas::Mesh& m = atlas->meshes[0];
-  const float w = atlas->width > 0 ? static_cast<float>(atlas->width) : 1.0f;
-  const float h = atlas->height > 0 ? static_cast<float>(atlas->height) : 1.0f;
+  const float side = static_cast<float>(atlas->width > atlas->height ? atlas->width : atlas->height);
+  const float w = side > 0 ? side : 1.0f, h = w;
   for (uint32_t i = 0; i < m.vertexCount; ++i) {
     const float* p = &pos[3 * m.vertexArray[i].xref];
     std::fprintf(out, "v %.9g %.9g %.9g\n", p[0], p[1], p[2]);
