@@ -264,6 +264,7 @@ std::string options_fingerprint(const CutArgs& c) {
   if (!c.shared_atlas) o << " atlas_per_mesh=1";
   if (c.flatten_iterations != api::CutOptions{}.flatten_iterations) o << " flatten_iterations=" << c.flatten_iterations;
   if (c.max_stretch != api::CutOptions{}.max_stretch) o << " max_stretch=" << num(c.max_stretch);
+  if (c.pack_splits != api::CutOptions{}.pack_splits) o << " pack_splits=" << c.pack_splits;
   return o.str();
 }
 
@@ -398,7 +399,7 @@ std::string job_json(const CutArgs& c) {
                       {"merge_slivers", c.merge_slivers}, {"rotate", c.rotate_charts},
                       {"uv_scale", c.uv_scale},      {"candidates", c.candidates},
                       {"shared_atlas", c.shared_atlas}, {"flatten_iterations", c.flatten_iterations},
-                      {"max_stretch", c.max_stretch}};
+                      {"max_stretch", c.max_stretch}, {"pack_splits", c.pack_splits}};
   return j.dump();
 }
 
@@ -429,6 +430,7 @@ CutArgs job_from_json(const std::string& text) {
   c.shared_atlas = j.at("shared_atlas");
   c.flatten_iterations = j.at("flatten_iterations");
   c.max_stretch = j.at("max_stretch");
+  c.pack_splits = j.at("pack_splits");
   c.threads = 1;
   c.quiet = true;
   return c;
@@ -916,6 +918,11 @@ void register_batch(CLI::App& root, Action& run) {
   cmd->add_option("--max-stretch", c.max_stretch, "Split a chart further while its area stretch stays above S")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 1e6));
+  cmd->add_option("--pack-splits", c.pack_splits,
+                  "Rounds of splitting the charts that span the square when that packs them larger (as cut "
+                  "--pack-splits; 0 = off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 16));
   cmd->add_flag("!--atlas-per-mesh", c.shared_atlas,
                 "glTF inputs: one atlas per mesh (default: meshes that share a material share one)");
   cmd->add_option("--weights", c.weights, "Model weights file (default: the model embedded in seamgen)");

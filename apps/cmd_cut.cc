@@ -95,6 +95,7 @@ api::CutOptions cut_options(const CutArgs& a) {
   o.keep_sharp_degrees = a.keep_sharp;
   o.keep_uv_seams = a.keep_uv_seams;
   o.merge_slivers = a.merge_slivers;
+  o.pack_splits = a.pack_splits;
   o.candidates = a.candidates;
   o.flatten_iterations = a.flatten_iterations;
   o.max_stretch = a.max_stretch;
@@ -334,6 +335,11 @@ void register_cut(CLI::App& root, Action& run) {
                   "neighbour when the union is a disk that flattens (0 = off)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--pack-splits", args->pack_splits,
+                  "Rounds of splitting the charts that span the square in two when that packs them larger "
+                  "(10% more UV area per added chart; 0 = off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 16));
   cmd->add_option("--flatten-iterations", args->flatten_iterations,
                   "Distortion-lowering (ARAP) steps after the conformal LSCM map of each chart (0 = LSCM only)")
       ->capture_default_str()

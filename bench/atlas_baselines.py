@@ -130,7 +130,7 @@ def main():
     if blender:
         lst = os.path.join(a.work, "blender_list.txt")
         with open(lst, "w") as f:
-            f.write("\n".join(src_of[n] for n in names) + "\n")
+            f.write("".join("%s\t%s\n" % (n, src_of[n]) for n in names))
         bdir = os.path.join(a.work, "blender")
         p = subprocess.run(["blender", "-b", "--factory-startup", "-noaudio", "--python",
                             os.path.join(HERE, "blender_uv.py"), "--", lst, bdir], capture_output=True, text=True)

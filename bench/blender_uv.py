@@ -4,7 +4,8 @@
 #   blender -b --factory-startup -noaudio --python bench/blender_uv.py -- \
 #       LIST.txt OUT_DIR [--margin M]
 #
-# LIST.txt holds one input OBJ path per line. For each part it writes
+# LIST.txt holds one input OBJ per line: its path, or NAME, a tab and its
+# path (NAME defaults to the file name without .obj). For each part it writes
 #   OUT_DIR/smart_NAME.obj  Smart UV Project (angle limit 66°, the default),
 #                           island margin M as a fraction of the square;
 #   OUT_DIR/abf_NAME.obj    the same islands' boundaries marked as seams, then
@@ -27,11 +28,12 @@ def main():
         print("usage: blender_uv.py -- LIST.txt OUT_DIR [--margin M]")
         sys.exit(2)
     margin = float(argv[argv.index("--margin") + 1]) if "--margin" in argv else 0.005
-    paths = [l.strip() for l in open(argv[0]) if l.strip()]
+    lines = [l.rstrip("\n") for l in open(argv[0]) if l.strip()]
     out_dir = argv[1]
     os.makedirs(out_dir, exist_ok=True)
-    for path in paths:
-        name = os.path.splitext(os.path.basename(path))[0]
+    for line in lines:
+        name, path = line.split("\t", 1) if "\t" in line else (None, line.strip())
+        name = name or os.path.splitext(os.path.basename(path))[0]
         try:
             times = unwrap_one(path, out_dir, name, margin)
             print("ms %s %.3f %.3f" % (name, times[0], times[1]), flush=True)

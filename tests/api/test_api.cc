@@ -793,6 +793,7 @@ TEST_CASE("the C API agrees with the C++ API", "[api][c]") {
   CHECK(co.margin == d.margin);
   CHECK(co.weld_tolerance == d.weld_tolerance);
   CHECK(co.flatten_iterations == d.flatten_iterations);
+  CHECK(co.pack_splits == d.pack_splits);
   CHECK(co.keep_holes == 1);
   CHECK(co.compute_metrics == 1);
   co.seed = 4;
@@ -1071,5 +1072,10 @@ TEST_CASE("CutOptions::candidates: best of K per part, every candidate scored, t
   o.candidates = 17;
   CHECK(api::cut(s.input(), o, &r).status == api::Status::kInvalidArgument);
   o.candidates = 0;
+  CHECK(api::cut(s.input(), o, &r).status == api::Status::kInvalidArgument);
+  o.candidates = 1;
+  o.pack_splits = 17;
+  CHECK(api::cut(s.input(), o, &r).status == api::Status::kInvalidArgument);
+  o.pack_splits = -1;
   CHECK(api::cut(s.input(), o, &r).status == api::Status::kInvalidArgument);
 }

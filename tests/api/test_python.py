@@ -130,7 +130,7 @@ class HeaderLayout(unittest.TestCase):
         self.assertFalse(o.progress or o.progress_user or o.log or o.log_user)
         self.assertEqual((o.max_patch_tris, o.keep_seam_count, o.forbid_seam_count), (2000, 0, 0))
         self.assertEqual((o.keep_sharp_degrees, o.keep_uv_seams), (0.0, 0))
-        self.assertEqual((o.merge_slivers, o.uv_scale, o.candidates), (0.0, 0.0, 1))
+        self.assertEqual((o.merge_slivers, o.uv_scale, o.candidates, o.pack_splits), (0.0, 0.0, 1, 3))
         m = _capi.Mesh()
         L.seamgen_mesh_init(_capi.ctypes.byref(m))
         self.assertEqual((m.position_type, m.position_stride, m.vertex_count, m.index_type, m.triangle_stride,
@@ -234,6 +234,11 @@ class Cube(unittest.TestCase):
         self.assertEqual(a.seam_edges.tolist(), b.seam_edges.tolist())
         np.testing.assert_array_equal(a.corner_uvs, b.corner_uvs)
         self.assertTrue(cut_cube(greedy=True).metrics["valid"])
+
+    def test_pack_splits(self):
+        self.assertTrue(cut_cube(pack_splits=0).metrics["valid"])
+        with self.assertRaises(seamgen.SeamgenError):
+            cut_cube(pack_splits=17)
 
     def test_candidates(self):
         self.assertTrue(cut_cube(seed=3, candidates=4).metrics["valid"])

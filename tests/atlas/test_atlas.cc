@@ -977,3 +977,64 @@ TEST_CASE("merge_slivers never makes a tube: a band cut in two along two lines s
   CHECK(a.num_charts == 2);
   CHECK(check_atlas(m, a).valid());
 }
+
+TEST_CASE("pack_splits cuts a strip that spans the square, along its fold, while that pays", "[atlas][pack]") {
+  // A 12 x 1 strip of unit quads folded 90 degrees at x = 6: developable, so
+  // it flattens into one 12 x 1 chart that spans the square and leaves most
+  // of it empty (UV area 1/12 at most).
+  const int W = 12;
+  Shape s;
+  for (int j = 0; j <= 1; ++j)
+    for (int i = 0; i <= W; ++i)
+      s.positions.push_back(i <= W / 2 ? Vec3{double(i), double(j), 0.0} : Vec3{W / 2.0, double(j), double(i - W / 2)});
+  auto id = [&](int i, int j) { return j * (W + 1) + i; };
+  for (int i = 0; i < W; ++i) {
+    s.tris.push_back({id(i, 0), id(i + 1, 0), id(i + 1, 1)});
+    s.tris.push_back({id(i, 0), id(i + 1, 1), id(i, 1)});
+  }
+  const Mesh m = mesh_of(s);
+  AtlasReport r0;
+  const Atlas a0 = build_atlas(m, {}, AtlasOptions{}, &r0);
+  REQUIRE(a0.num_charts == 1);
+  CHECK(r0.pack_split_charts == 0);
+  CHECK(r0.utilisation < 1.0 / 12);
+
+  AtlasOptions on;
+  on.pack_splits = 1;
+  AtlasReport r1;
+  const Atlas a1 = build_atlas(m, {}, on, &r1);
+  require_valid(m, a1);
+  CHECK(a1.num_charts == 2);
+  CHECK(r1.pack_split_charts == 1);
+  CHECK(r1.added_pack_edges == 1);
+  // The split runs along the fold (a crease is cheap to cut), not across a
+  // flat quad.
+  CHECK(a1.seam_edges == std::vector<int>{m.find_edge(id(W / 2, 0), id(W / 2, 1))});
+  CHECK(r1.utilisation > 2.5 * r0.utilisation);
+
+  // More rounds go on while each pays 10% per added chart, and stop: four
+  // 3 x 1 strips fill the square far better than one; eight would not pay.
+  on.pack_splits = 8;
+  AtlasReport r8;
+  const Atlas a8 = build_atlas(m, {}, on, &r8);
+  require_valid(m, a8);
+  CHECK(a8.num_charts >= 4);
+  CHECK(a8.num_charts < 8);
+  CHECK(r8.pack_split_charts == a8.num_charts - 1);
+  CHECK(r8.utilisation > 0.4);
+  CHECK(std::count_if(r8.notes.begin(), r8.notes.end(),
+                      [](const std::string& n) { return n.find("spanned the square") != std::string::npos; }) >= 2);
+
+  // Never across forbidden edges, and not at a fixed texel density.
+  AtlasOptions forbid = on;
+  for (size_t e = 0; e < m.edges.size(); ++e)
+    if (!m.is_boundary_edge(static_cast<int>(e))) forbid.forbid_edges.push_back(static_cast<int>(e));
+  AtlasReport rf;
+  CHECK(build_atlas(m, {}, forbid, &rf).num_charts == 1);
+  CHECK(rf.pack_split_charts == 0);
+  AtlasOptions fixed = on;
+  fixed.uv_scale = r0.uv_scale;
+  AtlasReport rs;
+  CHECK(build_atlas(m, {}, fixed, &rs).num_charts == 1);
+  CHECK(rs.pack_split_charts == 0);
+}

@@ -100,6 +100,7 @@ class Options(ctypes.Structure):
         ("merge_slivers", ctypes.c_double),
         ("uv_scale", ctypes.c_double),
         ("candidates", ctypes.c_int),
+        ("pack_splits", ctypes.c_int),
     ]
 
 

@@ -133,6 +133,7 @@ typedef struct seamgen_options {
   double merge_slivers;         /* default 0 = off: join charts less compact than this to a neighbour */
   double uv_scale;              /* default 0 = largest that fits: UV units per unit of mesh length */
   int candidates;               /* default 1 = off: best of K sampled seam sets per part (at most 16) */
+  int pack_splits;              /* default 3: rounds of splitting charts that span the square to pack larger; 0 = off */
 } seamgen_options;
 
 /* Engine options (see seamgen::api::EngineOptions); fill with

@@ -277,6 +277,7 @@ void detail::check_options(const CutOptions& o) {
   if (!(o.keep_sharp_degrees >= 0 && o.keep_sharp_degrees <= 180)) bad("keep_sharp_degrees must be in [0, 180]");
   if (!(o.merge_slivers >= 0 && o.merge_slivers <= 1)) bad("merge_slivers must be in [0, 1]");
   if (!(o.uv_scale >= 0) || !std::isfinite(o.uv_scale)) bad("uv_scale must be >= 0");
+  if (!(o.pack_splits >= 0 && o.pack_splits <= 16)) bad("pack_splits must be in [0, 16]");
 }
 
 namespace {
@@ -354,6 +355,7 @@ AtlasOptions atlas_options(const CutOptions& o) {
   ao.rotate_charts = o.rotate_charts;
   ao.merge_slivers = o.merge_slivers;
   ao.uv_scale = o.uv_scale;
+  ao.pack_splits = o.pack_splits;
   return ao;
 }
 
@@ -644,7 +646,8 @@ void detail::cut_mesh(const Model* model, const InputMesh& in, const CutOptions&
       << arep.margin_used;
     rep.log(LogLevel::kWarning, m.str());
   }
-  out.added_edges = arep.added_disk_edges + arep.added_boundary_edges + arep.added_stretch_edges;
+  out.added_edges = arep.added_disk_edges + arep.added_boundary_edges + arep.added_stretch_edges +
+                    arep.added_pack_edges;
   rep.log(LogLevel::kInfo, "atlas: " + std::to_string(atlas.num_charts) + " charts, " +
                                std::to_string(out.added_edges) + " edges added, utilisation " +
                                std::to_string(arep.utilisation));

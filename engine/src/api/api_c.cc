@@ -97,6 +97,7 @@ void seamgen_options_init(seamgen_options* o) {
   o->merge_slivers = d.merge_slivers;
   o->uv_scale = d.uv_scale;
   o->candidates = d.candidates;
+  o->pack_splits = d.pack_splits;
 }
 
 void seamgen_engine_options_init(seamgen_engine_options* o) {
@@ -185,6 +186,7 @@ seamgen_status seamgen_cut(const seamgen_engine* engine, const seamgen_mesh* mes
     o.merge_slivers = options->merge_slivers;
     o.uv_scale = options->uv_scale;
     o.candidates = options->candidates;
+    o.pack_splits = options->pack_splits;
     o.reuse_valid_uvs = options->reuse_valid_uvs != 0;
     o.seed = options->seed;
     o.temperature = options->temperature;

@@ -584,6 +584,8 @@ Error FileCut::report_json(const std::string& output_path, std::string* out) con
                     {"added_boundary_edges", arep.added_boundary_edges},
                     {"added_stretch_edges", arep.added_stretch_edges},
                     {"split_charts", arep.split_charts},
+                    {"pack_split_charts", arep.pack_split_charts},
+                    {"added_pack_edges", arep.added_pack_edges},
                     {"merged_slivers", arep.merged_slivers},
                     {"uv_scale", arep.uv_scale},
                     {"max_uv_scale", arep.max_uv_scale},

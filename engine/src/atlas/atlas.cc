@@ -326,6 +326,183 @@ std::vector<int> close_slits(const ChartMesh& c, std::vector<Vec2>& uv, size_t* 
   return alias;
 }
 
+struct FlatChart {
+  ChartMesh c;
+  std::vector<Vec2> uv;  // 3D scale
+};
+
+// margin 0 still keeps 16 float steps between charts, so that rounding the
+// UVs to float32 cannot make touching charts overlap.
+constexpr double kMarginFloor = 16.0 / (1 << 24);
+
+struct Packing {
+  double scale = 0;   // UV units per unit of chart length
+  double margin = 0;  // the margin used (AtlasOptions::margin or less)
+  std::vector<Placement> place;
+  std::vector<std::vector<double>> angles;  // per chart: candidate rotations
+  std::vector<Vec2> box;                    // per chart: its box at angles[i][0], chart units
+};
+
+// Packs the charts into [0,1]²: each chart's box at its candidate rotations
+// (minimal area, most square), one scale for all, skyline; then by shape
+// where that allows a larger scale.
+Packing pack_charts(const std::vector<FlatChart>& done, const AtlasOptions& opt) {
+  Packing pk;
+  std::vector<std::vector<Vec2>> options(done.size());
+  pk.angles.resize(done.size());
+  pk.box.resize(done.size());
+  std::vector<std::vector<double>>& angles = pk.angles;
+  for (size_t i = 0; i < done.size(); ++i) {
+    const auto hull = convex_hull(done[i].uv);
+    angles[i] = candidate_rotations(hull);
+    for (double ang : angles[i]) {
+      const double cs = std::cos(ang), sn = std::sin(ang);
+      double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+      for (const Vec2& p0 : hull.size() >= 3 ? hull : done[i].uv) {
+        const Vec2 p{cs * p0[0] - sn * p0[1], sn * p0[0] + cs * p0[1]};
+        for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], p[d]), hi[d] = std::max(hi[d], p[d]);
+      }
+      options[i].push_back({hi[0] - lo[0], hi[1] - lo[1]});
+    }
+    pk.box[i] = options[i][0];
+  }
+  // Too many charts for the margin (each takes a margin × margin square at
+  // least: 40,000 charts fill the square at 0.005): the margin is halved
+  // until they fit (the caller's report says so).
+  double pack_margin = std::max(opt.margin, kMarginFloor);
+  double scale_rect = pack_rectangles(options, pack_margin, opt.rotate_charts, pk.place);
+  while (!(scale_rect > 0) && pack_margin > kMarginFloor) {
+    pack_margin = std::max(kMarginFloor, pack_margin / 2);
+    scale_rect = pack_rectangles(options, pack_margin, opt.rotate_charts, pk.place);
+  }
+  if (!(scale_rect > 0))
+    throw Error(ErrorCode::kInternal, "build_atlas: " + std::to_string(done.size()) + " charts could not be packed");
+  pk.margin = pack_margin;
+  pk.scale = scale_rect;
+  // Packing by shape where it allows a larger scale (concave charts and
+  // small ones fill the gaps boxes leave); charts at their min-area rotation.
+  // Not for one chart (its most square box is the best) nor for hundreds
+  // (cells of 1/128 are then as large as the charts).
+  if (done.size() > 1 && done.size() <= 256) {
+    std::vector<std::vector<std::array<Vec2, 3>>> shapes(done.size());
+    std::vector<Vec2> box(done.size());
+    for (size_t i = 0; i < done.size(); ++i) {
+      const double cs = std::cos(angles[i][0]), sn = std::sin(angles[i][0]);
+      std::vector<Vec2> p(done[i].uv.size());
+      double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+      for (size_t v = 0; v < p.size(); ++v) {
+        const Vec2& q = done[i].uv[v];
+        p[v] = {cs * q[0] - sn * q[1], sn * q[0] + cs * q[1]};
+        for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], p[v][d]), hi[d] = std::max(hi[d], p[v][d]);
+      }
+      for (Vec2& q : p) q = {q[0] - lo[0], q[1] - lo[1]};
+      box[i] = {hi[0] - lo[0], hi[1] - lo[1]};
+      for (const auto& t : done[i].c.tris) shapes[i].push_back({p[t[0]], p[t[1]], p[t[2]]});
+    }
+    std::vector<Placement> bm;
+    const double s_bm = pack_bitmap(shapes, box, scale_rect, pack_margin, opt.rotate_charts, bm);
+    if (s_bm > scale_rect) pk.scale = s_bm, pk.place = std::move(bm);
+  }
+  return pk;
+}
+
+double flat_area(const FlatChart& f) {
+  double a = 0;
+  for (const auto& t : f.c.tris) a += 0.5 * std::abs(signed_area2(f.uv[t[0]], f.uv[t[1]], f.uv[t[2]]));
+  return a;
+}
+
+// AtlasOptions::pack_splits, in rounds: while a chart spans more than half
+// the square, every chart at least kPackSplitSpan as long as the longest one
+// is split in two across its length (split_chart: through creases where it
+// can; a chart whose halves are not disks that flatten within the stretch
+// bound, or whose split would cut a forbidden edge, stays whole), and the
+// charts are packed again. A round is kept when the UV area in [0,1]² grows
+// by kPackSplitGain per added chart; else its cuts are undone and the
+// splitting stops.
+constexpr double kPackSplitGain = 0.1;
+constexpr double kPackSplitSpan = 0.8;  // charts whose longer side is ≥ this of the longest one
+void pack_splits(const Mesh& mesh, std::vector<uint8_t>& cut, const std::vector<uint8_t>& forbid,
+                 const AtlasOptions& opt, double max_stretch, std::vector<FlatChart>& done, Packing& pk,
+                 AtlasReport& rep) {
+  const size_t nt = mesh.num_tris();
+  double total = 0;
+  for (const FlatChart& f : done) total += flat_area(f);
+  std::vector<uint8_t> side(nt, 0);
+  for (int round = 0; round < opt.pack_splits && done.size() < 256; ++round) {
+    double longest = 0;
+    for (const Vec2& b : pk.box) longest = std::max(longest, std::max(b[0], b[1]));
+    // Only when a chart spans most of the square at this scale.
+    if (!(longest * pk.scale > 0.5)) return;
+    std::vector<FlatChart> next;
+    std::vector<int> added;  // mesh edges cut this round
+    int splits = 0;
+    for (size_t i = 0; i < done.size(); ++i) {
+      const Vec2& b = pk.box[i];
+      if (std::max(b[0], b[1]) < kPackSplitSpan * longest || done[i].c.nt() < 2) {
+        next.push_back(done[i]);
+        continue;
+      }
+      // Split this chart; when a half is no flattenable disk or a forbidden
+      // edge would be cut, it stays whole.
+      const size_t added0 = added.size(), next0 = next.size();
+      auto [a, bt] = split_chart(done[i].c);
+      bool ok = !a.empty() && !bt.empty();
+      for (int t : bt) side[t] = 1;
+      for (int t : a)
+        for (int k = 0; k < 3 && ok; ++k) {
+          const int e = mesh.tri_edges[t][k];
+          const int u = mesh.other_tri(e, t);
+          if (u >= 0 && side[u] && !cut[e]) {
+            if (forbid[e]) ok = false;
+            cut[e] = 1, added.push_back(e);
+          }
+        }
+      for (int t : bt) side[t] = 0;
+      for (const auto* half : {&a, &bt}) {
+        if (!ok) break;
+        if (pieces(mesh, cut, *half).size() != 1) {
+          ok = false;
+          break;
+        }
+        ChartMesh c = build_chart(mesh, cut, *half);
+        Flat f;
+        ok = c.genus == 0 && !c.closed() && c.boundary_loops.size() == 1 && (f = flatten(c, opt)).ok(max_stretch);
+        if (ok) next.push_back({std::move(c), std::move(f.uv)});
+      }
+      if (ok) {
+        ++splits;
+      } else {
+        for (size_t k = added0; k < added.size(); ++k) cut[added[k]] = 0;
+        added.resize(added0);
+        next.resize(next0);
+        next.push_back(done[i]);
+      }
+    }
+    Packing npk;
+    double ntotal = 0;
+    if (splits > 0) {
+      for (const FlatChart& f : next) ntotal += flat_area(f);
+      npk = pack_charts(next, opt);
+    }
+    if (splits == 0 ||
+        !(npk.scale * npk.scale * ntotal >= pk.scale * pk.scale * total * (1 + kPackSplitGain * splits))) {
+      for (int e : added) cut[e] = 0;
+      return;
+    }
+    std::ostringstream note;
+    note << splits << (splits == 1 ? " chart" : " charts") << " that spanned the square split in two by "
+         << added.size() << " cut edges (UV area " << pk.scale * pk.scale * total << " -> "
+         << npk.scale * npk.scale * ntotal << ")";
+    rep.notes.push_back(note.str());
+    rep.pack_split_charts += splits;
+    rep.added_pack_edges += static_cast<int>(added.size());
+    done = std::move(next);
+    pk = std::move(npk);
+    total = ntotal;
+  }
+}
+
 }  // namespace
 
 Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const AtlasOptions& opt,
@@ -361,11 +538,7 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
                                std::to_string(r) + " seam edges removed)");
   }
 
-  struct Done {
-    ChartMesh c;
-    std::vector<Vec2> uv;
-  };
-  std::vector<Done> done;
+  std::vector<FlatChart> done;
   struct Item {
     std::vector<int> tris;
     int id;
@@ -466,69 +639,17 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
     push_pieces(a, item.id);
   }
 
-  // Pack: each chart's box at its candidate rotations (minimal area, most
-  // square), one scale for all, skyline.
-  std::vector<std::vector<Vec2>> options(done.size());
-  std::vector<std::vector<double>> angles(done.size());
-  for (size_t i = 0; i < done.size(); ++i) {
-    const auto hull = convex_hull(done[i].uv);
-    angles[i] = candidate_rotations(hull);
-    for (double ang : angles[i]) {
-      const double cs = std::cos(ang), sn = std::sin(ang);
-      double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
-      for (const Vec2& p0 : hull.size() >= 3 ? hull : done[i].uv) {
-        const Vec2 p{cs * p0[0] - sn * p0[1], sn * p0[0] + cs * p0[1]};
-        for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], p[d]), hi[d] = std::max(hi[d], p[d]);
-      }
-      options[i].push_back({hi[0] - lo[0], hi[1] - lo[1]});
-    }
-  }
-  std::vector<Placement> place;
-  // margin 0 still keeps 16 float steps between charts, so that rounding
-  // the UVs to float32 cannot make touching charts overlap.
-  // Too many charts for the margin (each takes a margin × margin square at
-  // least: 40,000 charts fill the square at 0.005): the margin is halved
-  // until they fit, and the report says so.
-  const double margin_floor = 16.0 / (1 << 24);
-  double pack_margin = std::max(opt.margin, margin_floor);
-  double scale_rect = pack_rectangles(options, pack_margin, opt.rotate_charts, place);
-  while (!(scale_rect > 0) && pack_margin > margin_floor) {
-    pack_margin = std::max(margin_floor, pack_margin / 2);
-    scale_rect = pack_rectangles(options, pack_margin, opt.rotate_charts, place);
-  }
-  if (!(scale_rect > 0))
-    throw Error(ErrorCode::kInternal, "build_atlas: " + std::to_string(done.size()) + " charts could not be packed");
-  rep.margin_used = pack_margin;
-  if (pack_margin < std::max(opt.margin, margin_floor)) {
+  Packing pk = pack_charts(done, opt);
+  if (opt.pack_splits > 0 && !(opt.uv_scale > 0)) pack_splits(mesh, cut, forbid, opt, max_stretch, done, pk, rep);
+  if (pk.margin < std::max(opt.margin, kMarginFloor)) {
     std::ostringstream note;
-    note << "margin reduced from " << opt.margin << " to " << pack_margin << " to fit " << done.size() << " charts";
+    note << "margin reduced from " << opt.margin << " to " << pk.margin << " to fit " << done.size() << " charts";
     rep.notes.push_back(note.str());
   }
-  // Packing by shape where it allows a larger scale (concave charts and
-  // small ones fill the gaps boxes leave); charts at their min-area rotation.
-  // Not for one chart (its most square box is the best) nor for hundreds
-  // (cells of 1/128 are then as large as the charts).
-  double scale = scale_rect;
-  if (done.size() > 1 && done.size() <= 256) {
-    std::vector<std::vector<std::array<Vec2, 3>>> shapes(done.size());
-    std::vector<Vec2> box(done.size());
-    for (size_t i = 0; i < done.size(); ++i) {
-      const double cs = std::cos(angles[i][0]), sn = std::sin(angles[i][0]);
-      std::vector<Vec2> p(done[i].uv.size());
-      double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
-      for (size_t v = 0; v < p.size(); ++v) {
-        const Vec2& q = done[i].uv[v];
-        p[v] = {cs * q[0] - sn * q[1], sn * q[0] + cs * q[1]};
-        for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], p[v][d]), hi[d] = std::max(hi[d], p[v][d]);
-      }
-      for (Vec2& q : p) q = {q[0] - lo[0], q[1] - lo[1]};
-      box[i] = {hi[0] - lo[0], hi[1] - lo[1]};
-      for (const auto& t : done[i].c.tris) shapes[i].push_back({p[t[0]], p[t[1]], p[t[2]]});
-    }
-    std::vector<Placement> bm;
-    const double s_bm = pack_bitmap(shapes, box, scale_rect, pack_margin, opt.rotate_charts, bm);
-    if (s_bm > scale_rect) scale = s_bm, place = std::move(bm);
-  }
+  rep.margin_used = pk.margin;
+  double scale = pk.scale;
+  const std::vector<Placement>& place = pk.place;
+  const std::vector<std::vector<double>>& angles = pk.angles;
   rep.max_uv_scale = scale;
   if (opt.uv_scale > 0) {
     // A fixed density: the placements found at `scale`, each chart drawn

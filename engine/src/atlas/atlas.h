@@ -85,6 +85,13 @@ struct AtlasOptions {
   // (kInvalidArgument: the charts need a larger texture). Default 0 = the
   // largest scale that fits.
   double uv_scale = 0;
+  // Splits for packing: when charts that span most of the square bound the
+  // packing's scale (long strips leave a band of it empty), each is split in
+  // two across its length, through creases where it can, in up to
+  // pack_splits rounds; a round is kept only when its halves are disks
+  // that flatten within the stretch bound, it cuts no forbidden edge, and
+  // the UV area grows by 10% per added chart. Not with uv_scale. Default 0 = off.
+  int pack_splits = 0;
 };
 
 struct AtlasReport {
@@ -123,6 +130,9 @@ struct AtlasReport {
   // or the largest that fits), and that largest one.
   double uv_scale = 0;
   double max_uv_scale = 0;
+  // AtlasOptions::pack_splits: charts split for packing, and the edges cut.
+  int pack_split_charts = 0;
+  int added_pack_edges = 0;
 };
 
 struct Atlas {
