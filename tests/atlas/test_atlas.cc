@@ -21,6 +21,7 @@
 #include "eval/metrics.h"
 #include "io/obj_writer.h"
 #include "seams/seams.h"
+#include "seamgen/seamgen.h"
 #include "test_meshes.h"
 
 using namespace seamgen;
@@ -633,6 +634,13 @@ TEST_CASE("Quaternius Bob: the written atlas has no flipped or zero-area triangl
 // Prints the share of valid atlases, charts vs the artist's UV islands,
 // stretch and time per part.
 namespace {
+// The atlas options `seamgen cut` uses by default.
+AtlasOptions validation_options() {
+  AtlasOptions o;
+  o.pack_splits = api::CutOptions{}.pack_splits;
+  return o;
+}
+
 void validation_run(bool artist_seams) {
   const std::string dir = std::string(SEAMGEN_SOURCE_DIR) + "/data/dataset";
   if (!std::filesystem::exists(dir)) {
@@ -648,6 +656,7 @@ void validation_run(bool artist_seams) {
   double util = 0, distortion = 0, angle = 0;
   size_t repaired = 0, added = 0, disk = 0, joins = 0, splits = 0, tutte = 0;
   size_t rt_valid = 0, rt_zero = 0, rt_flipped = 0, rt_overlaps = 0, rt_unmapped = 0, slivers = 0, moved = 0;
+  std::vector<double> part_ms;
   for (const auto& path : files) {
     std::ifstream in(path);
     std::string line;
@@ -683,10 +692,11 @@ void validation_run(bool artist_seams) {
         // CPU time of this thread (the machine may be busy with other work).
         timespec c0{}, c1{};
         clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
-        const Atlas a = build_atlas(m, seams, AtlasOptions{}, &rep);
+        const Atlas a = build_atlas(m, seams, validation_options(), &rep);
         clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
         const double dt = (c1.tv_sec - c0.tv_sec) * 1e3 + (c1.tv_nsec - c0.tv_nsec) * 1e-6;
         ms += dt, ms_max = std::max(ms_max, dt);
+        part_ms.push_back(dt);
         if (check_atlas(m, a).valid()) ++valid;
         // As written: the OBJ's vt digits read back as float32.
         const UvMetrics r = uv_round_trip(im, m, a);
@@ -712,15 +722,20 @@ void validation_run(bool artist_seams) {
       }
     }
   }
+  auto median_ms = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
   std::printf(
       "%s\nvalidation parts: %zu (%zu triangles), valid %zu (%.2f%%), failed %zu\n"
       "charts/part %.2f vs artist islands/part %.2f; parts repaired %zu, added edges %zu\n"
       "area stretch: mean of part means %.4f, max %.3f; utilisation mean %.3f\n"
-      "CPU time: %.3f ms/part mean, %.3f ms max\n"
+      "CPU time: %.3f ms/part mean, %.3f median, %.3f max\n"
       "added edges by cause: disk %zu, boundary joins %zu, stretch/overlap splits %zu (%zu splits); Tutte starts %zu\n",
       artist_seams ? "artist seams" : "no seams (every part cut open by make_disk)", parts, tris, valid, parts ? 100.0 * valid / parts : 0.0, failed, charts / std::max<size_t>(parts, 1),
       islands / std::max<size_t>(parts, 1), repaired, added, mean_stretch / std::max<size_t>(parts, 1),
-      max_stretch, util / std::max<size_t>(parts, 1), ms / std::max<size_t>(parts, 1), ms_max, disk, joins,
+      max_stretch, util / std::max<size_t>(parts, 1), ms / std::max<size_t>(parts, 1), median_ms(part_ms), ms_max, disk, joins,
       added - disk - joins, splits, tutte);
   const double np = static_cast<double>(std::max<size_t>(parts, 1));
   std::printf(

@@ -211,7 +211,7 @@ struct CutOptions {
   // largest scale that fits; a scale at which the charts do not fit is
   // kInvalidArgument.
   double uv_scale = 0;
-  // Splits for packing: when charts that span most of the square bound the
+  // Splits for packing: when charts that span nearly the whole square bound the
   // packing's scale (long strips leave a band of [0,1]² empty), each is split
   // in two across its length, through creases where it can, in up to this
   // many rounds; a round is kept only when its halves flatten within

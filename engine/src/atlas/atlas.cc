@@ -412,15 +412,16 @@ double flat_area(const FlatChart& f) {
   return a;
 }
 
-// AtlasOptions::pack_splits, in rounds: while a chart spans more than half
-// the square, every chart at least kPackSplitSpan as long as the longest one
-// is split in two across its length (split_chart: through creases where it
-// can; a chart whose halves are not disks that flatten within the stretch
+// AtlasOptions::pack_splits, in rounds: while a chart spans more than
+// kPackSplitMinSpan of the square, every chart at least kPackSplitSpan as
+// long as the longest one is split in two across its length (split_chart:
+// through creases where it can; a chart whose halves are not disks that flatten within the stretch
 // bound, or whose split would cut a forbidden edge, stays whole), and the
 // charts are packed again. A round is kept when the UV area in [0,1]² grows
 // by kPackSplitGain per added chart; else its cuts are undone and the
 // splitting stops.
 constexpr double kPackSplitGain = 0.1;
+constexpr double kPackSplitMinSpan = 0.9;
 constexpr double kPackSplitSpan = 0.8;  // charts whose longer side is ≥ this of the longest one
 void pack_splits(const Mesh& mesh, std::vector<uint8_t>& cut, const std::vector<uint8_t>& forbid,
                  const AtlasOptions& opt, double max_stretch, std::vector<FlatChart>& done, Packing& pk,
@@ -432,8 +433,8 @@ void pack_splits(const Mesh& mesh, std::vector<uint8_t>& cut, const std::vector<
   for (int round = 0; round < opt.pack_splits && done.size() < 256; ++round) {
     double longest = 0;
     for (const Vec2& b : pk.box) longest = std::max(longest, std::max(b[0], b[1]));
-    // Only when a chart spans most of the square at this scale.
-    if (!(longest * pk.scale > 0.5)) return;
+    // Only when a chart spans (nearly) the whole square at this scale.
+    if (!(longest * pk.scale > kPackSplitMinSpan)) return;
     std::vector<FlatChart> next;
     std::vector<int> added;  // mesh edges cut this round
     int splits = 0;

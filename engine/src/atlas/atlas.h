@@ -85,7 +85,7 @@ struct AtlasOptions {
   // (kInvalidArgument: the charts need a larger texture). Default 0 = the
   // largest scale that fits.
   double uv_scale = 0;
-  // Splits for packing: when charts that span most of the square bound the
+  // Splits for packing: when charts that span nearly the whole square bound the
   // packing's scale (long strips leave a band of it empty), each is split in
   // two across its length, through creases where it can, in up to
   // pack_splits rounds; a round is kept only when its halves are disks
