@@ -406,12 +406,6 @@ Packing pack_charts(const std::vector<FlatChart>& done, const AtlasOptions& opt)
   return pk;
 }
 
-double flat_area(const FlatChart& f) {
-  double a = 0;
-  for (const auto& t : f.c.tris) a += 0.5 * std::abs(signed_area2(f.uv[t[0]], f.uv[t[1]], f.uv[t[2]]));
-  return a;
-}
-
 // AtlasOptions::pack_splits, in rounds: while a chart spans more than
 // kPackSplitMinSpan of the square, every chart at least kPackSplitSpan as
 // long as the longest one is split in two across its length (split_chart:
@@ -427,8 +421,9 @@ void pack_splits(const Mesh& mesh, std::vector<uint8_t>& cut, const std::vector<
                  const AtlasOptions& opt, double max_stretch, std::vector<FlatChart>& done, Packing& pk,
                  AtlasReport& rep) {
   const size_t nt = mesh.num_tris();
-  double total = 0;
-  for (const FlatChart& f : done) total += flat_area(f);
+  // flatten() scales every chart to its 3D area, so the charts' UV area at
+  // scale 1 is the surface area, split or not: the UV area in [0,1]² goes
+  // with the packing's scale squared.
   std::vector<uint8_t> side(nt, 0);
   for (int round = 0; round < opt.pack_splits && done.size() < 256; ++round) {
     double longest = 0;
@@ -481,26 +476,19 @@ void pack_splits(const Mesh& mesh, std::vector<uint8_t>& cut, const std::vector<
       }
     }
     Packing npk;
-    double ntotal = 0;
-    if (splits > 0) {
-      for (const FlatChart& f : next) ntotal += flat_area(f);
-      npk = pack_charts(next, opt);
-    }
-    if (splits == 0 ||
-        !(npk.scale * npk.scale * ntotal >= pk.scale * pk.scale * total * (1 + kPackSplitGain * splits))) {
+    if (splits > 0) npk = pack_charts(next, opt);
+    if (splits == 0 || !(npk.scale * npk.scale >= pk.scale * pk.scale * (1 + kPackSplitGain * splits))) {
       for (int e : added) cut[e] = 0;
       return;
     }
     std::ostringstream note;
     note << splits << (splits == 1 ? " chart" : " charts") << " that spanned the square split in two by "
-         << added.size() << " cut edges (UV area " << pk.scale * pk.scale * total << " -> "
-         << npk.scale * npk.scale * ntotal << ")";
+         << added.size() << " cut edges (UV area x" << npk.scale * npk.scale / (pk.scale * pk.scale) << ")";
     rep.notes.push_back(note.str());
     rep.pack_split_charts += splits;
     rep.added_pack_edges += static_cast<int>(added.size());
     done = std::move(next);
     pk = std::move(npk);
-    total = ntotal;
   }
 }
 
