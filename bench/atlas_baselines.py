@@ -155,8 +155,8 @@ def main():
     with cf.ThreadPoolExecutor(a.jobs) as ex:
         for label, prefix, _ in tools:
             paths = [out_of(prefix, n) for n in names]
-            ms_ = list(ex.map(lambda p: evaluate(a.seamgen, p), paths))
-            rows = [(m, uv_box(p)) if m is not None else None for m, p in zip(ms_, paths)]
+            metrics = list(ex.map(lambda p: evaluate(a.seamgen, p), paths))
+            rows = [(m, uv_box(p)) if m is not None else None for m, p in zip(metrics, paths)]
             print(summary(label, rows, ms.get(prefix)), flush=True)
 
 
