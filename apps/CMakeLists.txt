@@ -8,6 +8,7 @@ add_executable(seamgen
   cmd_batch.cc
   cmd_eval.cc
   output.cc
+  heap.cc
 )
 # The public API is linked in statically: the binary stands alone, with the
 # default model embedded.

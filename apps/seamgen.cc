@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "heap.h"
 #include "pipeline.h"
 
 namespace {
@@ -23,6 +24,7 @@ int usage_error(const CLI::App& app, const CLI::ParseError& e) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  seamgen::cli::reserve_huge_page_heap(size_t(64) << 20);
   CLI::App app{"seamgen: UV seams and atlases for low-poly meshes"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("seamgen ") + seamgen::api::version() +

@@ -62,3 +62,7 @@ add_test(NAME cli_public_headers_only
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_public_includes.cmake)
 seamgen_add_test(test_cli_conventions SOURCES test_cli_conventions.cc)
 add_dependencies(test_cli_conventions seamgen)
+
+# The CLI's huge-page heap (apps/heap.cc), on its own.
+seamgen_add_test(test_heap SOURCES test_heap.cc ${PROJECT_SOURCE_DIR}/apps/heap.cc)
+target_include_directories(test_heap PRIVATE ${PROJECT_SOURCE_DIR}/apps)
