@@ -2,7 +2,7 @@
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMesh REQUIRED)
 find_package(hwy REQUIRED)
-find_package(TBB REQUIRED)
+find_package(TBB REQUIRED)          # seamgen-dataset only (the engine uses std::thread)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Stb REQUIRED)            # cmake/FindStb.cmake (Debian ships no config)

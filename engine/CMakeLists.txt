@@ -31,7 +31,7 @@ target_sources(seamgen_engine PRIVATE
   src/model/sampler.cc
   src/model/model_cues.cc
   src/model/generate.cc)
-target_link_libraries(seamgen_engine PRIVATE seamgen_kernels seamgen_weights TBB::tbb)
+target_link_libraries(seamgen_engine PRIVATE seamgen_kernels seamgen_weights Threads::Threads)
 # Divide-and-conquer decoding of parts above the patch limit (generate.h).
 target_sources(seamgen_engine PRIVATE src/model/divide.cc)
 
@@ -96,10 +96,10 @@ target_include_directories(seamgen_api_objects PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_compile_features(seamgen_api_objects PUBLIC cxx_std_17)
 target_link_libraries(seamgen_api_objects PRIVATE
-  seamgen_engine seamgen_weights seamgen_options TBB::tbb nlohmann_json::nlohmann_json)
+  seamgen_engine seamgen_weights seamgen_options nlohmann_json::nlohmann_json)
 
 # libseamgen: a shared library that exports only seamgen::api and the
-# seamgen_* C functions; the engine, kernels, TBB and OpenMesh are linked in
+# seamgen_* C functions; the engine, kernels and OpenMesh are linked in
 # privately (the static archives' symbols hidden), so embedders see none of
 # them.
 add_library(seamgen_api SHARED $<TARGET_OBJECTS:seamgen_api_objects>)
@@ -111,7 +111,7 @@ set_target_properties(seamgen_api PROPERTIES
 target_include_directories(seamgen_api PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_compile_features(seamgen_api PUBLIC cxx_std_17)
-target_link_libraries(seamgen_api PRIVATE seamgen_engine seamgen_weights seamgen_options TBB::tbb)
+target_link_libraries(seamgen_api PRIVATE seamgen_engine seamgen_weights seamgen_options)
 target_link_options(seamgen_api PRIVATE "LINKER:--exclude-libs,ALL")
 
 # `cmake --install BUILD --component seamgen_dev`: libseamgen, the three

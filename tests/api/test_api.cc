@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
@@ -555,6 +556,23 @@ TEST_CASE("cancelling from the progress callback returns kCancelled", "[api]") {
     CHECK(e.status == api::Status::kCancelled);
     CHECK(e.message == std::string("cancelled by the progress callback (stage ") + api::stage_string(at) + ")");
     CHECK(after == 0);  // no later stage started
+    require_untouched(r);
+  }
+  SECTION("cancelled from a worker thread while parts decode in parallel") {
+    Soup four = c;
+    for (int k = 1; k < 4; ++k) {
+      const Soup b = cube(3 * k);
+      const uint32_t base = static_cast<uint32_t>(four.xyz.size() / 3);
+      for (float x : b.xyz) four.xyz.push_back(x);
+      for (uint32_t v : b.tris) four.tris.push_back(v + base);
+    }
+    api::CutOptions o;
+    o.threads = 2;
+    std::atomic<int> seams_calls{0};
+    o.progress = [&](api::Stage s, double) { return s != api::Stage::kSeams || ++seams_calls < 2; };
+    api::CutResult r = sentinel();
+    const api::Error e = api::cut(four.input(), o, &r);
+    CHECK(e.status == api::Status::kCancelled);
     require_untouched(r);
   }
   SECTION("a throwing callback cancels too") {

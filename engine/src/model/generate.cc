@@ -1,20 +1,21 @@
 // generate_seams: per-component features, encode and decode, in parallel
-// over components and patches with oneTBB (one Session per worker thread,
-// reused). Divided parts: divide.cc.
+// over components and patches on std::threads (one Session per thread,
+// reused within a call; the calling thread's across calls). Divided parts:
+// divide.cc.
 #include "model/generate.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
+#include <sched.h>
 
 #include <algorithm>
 #include <array>
 #include <atomic>
 #include <cmath>
 #include <chrono>
+#include <exception>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <thread>
 
 #include "base/error.h"
 
@@ -343,19 +344,45 @@ DecodeOut decode_part(const Model& model, Session& session, const Mesh& part, ui
   return out;
 }
 
-// Runs fn(i) for i in [0, n) on `threads` workers (serially when 1).
+// The cores this process may run on (its affinity mask, as a container or
+// `taskset` sets it), at least 1.
+int usable_cores() {
+  cpu_set_t set;
+  if (sched_getaffinity(0, sizeof(set), &set) == 0) return std::max(1, CPU_COUNT(&set));
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+// Runs fn(i) for i in [0, n) on `threads` threads, the calling one among
+// them (serially when 1): each takes the next index until none is left. The
+// first exception stops the others taking more and is rethrown here.
 template <class Fn>
 void for_each_index(int n, int threads, Fn&& fn) {
-  if (threads == 1 || n <= 1) {
+  if (threads <= 1 || n <= 1) {
     for (int i = 0; i < n; ++i) fn(i);
     return;
   }
-  tbb::task_arena arena(threads);
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& r) {
-      for (int i = r.begin(); i != r.end(); ++i) fn(i);
-    });
-  });
+  std::atomic<int> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto work = [&] {
+    for (int i; !failed.load(std::memory_order_relaxed) && (i = next.fetch_add(1)) < n;) {
+      try {
+        fn(i);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        failed = true;
+      }
+    }
+  };
+  std::vector<std::thread> helpers;
+  const int extra = std::min(threads, n) - 1;
+  helpers.reserve(extra);
+  for (int t = 0; t < extra; ++t) helpers.emplace_back(work);
+  work();
+  for (std::thread& t : helpers) t.join();
+  if (error) std::rethrow_exception(error);
 }
 
 }  // namespace
@@ -396,8 +423,8 @@ GenerateResult generate_seams(const Model& model, const Mesh& mesh, const Genera
   res.parts.resize(n_comp);
   for (int c = 0; c < n_comp; ++c) res.parts[c].component = c;
   const int t_cap = opt.t_max > 0 ? opt.t_max : model.config().t_max;
-  // More threads than cores only makes TBB warn; the result does not depend on it.
-  const int cores = tbb::this_task_arena::max_concurrency();
+  // More threads than cores would only compete; the result does not depend on it.
+  const int cores = usable_cores();
   const int threads = opt.threads > 0 ? std::min(opt.threads, cores) : cores;
 
   // 1. Extract every part; divide the ones above the patch limit.
