@@ -1,6 +1,8 @@
 // Packing: convex hull, minimal-area bounding box (rotating calipers),
 // skyline packing of the boxes at one scale into [0,1]².
 #include <algorithm>
+#include <array>
+#include <cstdint>
 #include <limits>
 #include <numeric>
 
@@ -260,27 +262,6 @@ double pack_rectangles(const std::vector<std::vector<Vec2>>& sizes, double margi
 
 namespace {
 
-// Does the square [x0, x1] × [y0, y1] meet the triangle? (Separating axes:
-// the two box axes and the triangle's three edge normals.)
-bool box_meets_triangle(double x0, double y0, double x1, double y1, const std::array<Vec2, 3>& t) {
-  double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
-  for (const Vec2& p : t)
-    for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], p[d]), hi[d] = std::max(hi[d], p[d]);
-  if (hi[0] < x0 || lo[0] > x1 || hi[1] < y0 || lo[1] > y1) return false;
-  const double orient = signed_area2(t[0], t[1], t[2]) >= 0 ? 1 : -1;
-  const Vec2 corners[4] = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
-  for (int k = 0; k < 3; ++k) {
-    const Vec2& a = t[k];
-    const Vec2& b = t[(k + 1) % 3];
-    // Outward normal (a, b) of the triangle's edge: all corners outside → apart.
-    const double nx = orient * (b[1] - a[1]), ny = -orient * (b[0] - a[0]);
-    bool all_out = true;
-    for (const Vec2& c : corners) all_out = all_out && (c[0] - a[0]) * nx + (c[1] - a[1]) * ny > 0;
-    if (all_out) return false;
-  }
-  return true;
-}
-
 using Row = unsigned __int128;
 constexpr int kGrid = 128;
 
@@ -331,38 +312,105 @@ double pack_bitmap(const std::vector<std::vector<std::array<Vec2, 3>>>& charts, 
       }
       const int i0 = std::max(0, static_cast<int>((lo[0] - d) / h)), i1 = std::min(cw - 1, static_cast<int>((hi[0] + d) / h));
       const int j0 = std::max(0, static_cast<int>((lo[1] - d) / h)), j1 = std::min(ch - 1, static_cast<int>((hi[1] + d) / h));
-      for (int j = j0; j <= j1; ++j)
-        for (int i = i0; i <= i1; ++i)
-          if (!((rows[j] >> i) & 1) && box_meets_triangle(i * h - d, j * h - d, (i + 1) * h + d, (j + 1) * h + d, t))
-            rows[j] |= Row{1} << i;
+      // Row j's cells are the boxes [i h - d, (i + 1) h + d] × [j h - d,
+      // (j + 1) h + d]; one meets the triangle exactly when its x range meets
+      // the x range of the triangle's part inside the row's slab (both are
+      // convex), so each row takes one interval of cells.
+      for (int j = j0; j <= j1; ++j) {
+        const double y0 = j * h - d, y1 = (j + 1) * h + d;
+        double xmin = 1e300, xmax = -1e300;
+        for (int k = 0; k < 3; ++k) {
+          const Vec2& a = t[k];
+          const Vec2& b = t[(k + 1) % 3];
+          if (a[1] >= y0 && a[1] <= y1) xmin = std::min(xmin, a[0]), xmax = std::max(xmax, a[0]);
+          for (const double yc : {y0, y1})
+            if ((a[1] < yc && b[1] > yc) || (a[1] > yc && b[1] < yc)) {
+              const double x = a[0] + (b[0] - a[0]) * ((yc - a[1]) / (b[1] - a[1]));
+              xmin = std::min(xmin, x), xmax = std::max(xmax, x);
+            }
+        }
+        if (!(xmin <= xmax)) continue;
+        const int lo_i = std::max(i0, static_cast<int>(std::ceil((xmin - d) / h - 1)));
+        const int hi_i = std::min(i1, static_cast<int>(std::floor((xmax + d) / h)));
+        if (lo_i > hi_i) continue;
+        const Row upto = hi_i + 1 >= kGrid ? ~Row{0} : (Row{1} << (hi_i + 1)) - 1;
+        rows[j] |= upto & ~((Row{1} << lo_i) - 1);
+      }
     }
     return true;
   };
   std::vector<Placement> pl(n);
+  // A chart's rows as runs of set bits: (row, first column, length).
+  struct Run {
+    int r, a, len;
+  };
+  auto runs_of = [](const std::vector<Row>& rows, std::vector<Run>& runs) {
+    runs.clear();
+    for (int r = 0; r < static_cast<int>(rows.size()); ++r)
+      for (int i = 0; i < kGrid;) {
+        if (!((rows[r] >> i) & 1)) {
+          ++i;
+          continue;
+        }
+        int j = i;
+        while (j < kGrid && ((rows[r] >> j) & 1)) ++j;
+        runs.push_back({r, i, j - i});
+        i = j;
+      }
+  };
+  const Row all = ~Row{0};
   auto fits = [&](double s) {
     std::vector<Row> grid(kGrid, 0), rows, best_rows;
+    // win[k][y]: bit j set when grid row y has a set bit in columns
+    // [j, j + 2^k); rebuilt for the rows a placement changes.
+    constexpr int kLevels = 8;  // 2^7 = kGrid
+    std::vector<std::array<Row, kLevels>> win(kGrid);
+    auto rebuild = [&](int y) {
+      win[y][0] = grid[y];
+      for (int k = 1; k < kLevels; ++k) win[y][k] = win[y][k - 1] | (win[y][k - 1] >> (1 << (k - 1)));
+    };
+    for (int y = 0; y < kGrid; ++y) rebuild(y);
+    // Bit j set when grid row y has a set bit in columns [j, j + len).
+    auto window = [&](int y, int len) {
+      int k = 0;
+      while ((2 << k) <= len) ++k;
+      const Row w = win[y][k];
+      return len == (1 << k) ? w : w | (w >> (len - (1 << k)));
+    };
+    std::vector<Run> runs;
     for (int c : order) {
-      int best_top = kGrid + 1, best_x = 0, best_y = 0, best_q = 0, best_cw = 0;
+      int best_top = kGrid + 1, best_x = 0, best_y = 0, best_q = 0;
       for (int q = 0; q < 4; ++q) {
         if (!allow_turn && (q & 1)) continue;
         int cw = 0;
         if (!raster(c, q, s, rows, cw)) continue;
         const int ch = static_cast<int>(rows.size());
-        bool found = false;
-        for (int y = 0; y + ch <= kGrid && y + ch < best_top && !found; ++y)
-          for (int x = 0; x + cw <= kGrid; ++x) {
-            bool hit = false;
-            for (int r = 0; r < ch && !hit; ++r) hit = (grid[y + r] & (rows[r] << x)) != 0;
-            if (hit) continue;
-            best_top = y + ch, best_x = x, best_y = y, best_q = q, best_cw = cw;
-            best_rows = rows;
-            found = true;
-            break;
+        runs_of(rows, runs);
+        // Offsets x in [0, kGrid - cw]: the columns the chart may start at.
+        const Row valid = (kGrid - cw + 1 >= kGrid) ? all : ((Row{1} << (kGrid - cw + 1)) - 1);
+        // The first row y (then the first x in it) where no run meets a set
+        // cell: run (r, a, len) at offset x meets row y + r when that row has
+        // a set bit in [a + x, a + x + len).
+        for (int y = 0; y + ch <= kGrid && y + ch < best_top; ++y) {
+          Row hit = 0;
+          for (const Run& u : runs) {
+            hit |= window(y + u.r, u.len) >> u.a;
+            if ((hit & valid) == valid) break;
           }
+          const Row free = valid & ~hit;
+          if (free == 0) continue;
+          const uint64_t lo64 = static_cast<uint64_t>(free);
+          const int x = lo64 ? __builtin_ctzll(lo64) : 64 + __builtin_ctzll(static_cast<uint64_t>(free >> 64));
+          best_top = y + ch, best_x = x, best_y = y, best_q = q;
+          best_rows = rows;
+          break;
+        }
       }
       if (best_top > kGrid) return false;
-      for (size_t r = 0; r < best_rows.size(); ++r) grid[best_y + r] |= best_rows[r] << best_x;
-      (void)best_cw;
+      for (size_t r = 0; r < best_rows.size(); ++r) {
+        grid[best_y + r] |= best_rows[r] << best_x;
+        rebuild(best_y + static_cast<int>(r));
+      }
       pl[c] = {o + best_x * h + d, o + best_y * h + d, (best_q & 1) != 0, 0, best_q};
     }
     return true;
