@@ -21,12 +21,16 @@ void reserve_huge_page_heap(size_t bytes) {
   mallopt(M_TOP_PAD, static_cast<int>(bytes));
   mallopt(M_ARENA_MAX, 1);
   // More than the heap's top holds: it grows by kProbe + bytes. Freed, the
-  // block joins the top again, so the top starts at `probe`.
+  // block joins the top again, so the top starts at `probe`. Where malloc
+  // is not glibc's on the brk heap (a sanitizer's allocator), nothing grew:
+  // nothing is advised.
+  const uintptr_t before = reinterpret_cast<uintptr_t>(sbrk(0));
   void* volatile probe = std::malloc(kProbe);
   if (probe == nullptr) return;
   const uintptr_t start = reinterpret_cast<uintptr_t>(probe);
   std::free(probe);
   const uintptr_t end = reinterpret_cast<uintptr_t>(sbrk(0));
+  if (start >= end || end - start < bytes || start + kHuge < before) return;
   const uintptr_t lo = (start + kHuge - 1) & ~(kHuge - 1), hi = end & ~(kHuge - 1);
   if (hi <= lo || madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE) != 0) return;
   // Only whole aligned 2 MiB pages can be huge: a block that is never freed

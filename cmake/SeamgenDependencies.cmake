@@ -1,6 +1,6 @@
 # All dependencies come from Debian's packages (cmake/install_deps.sh).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenMesh REQUIRED)
+find_package(OpenMesh REQUIRED)      # tests only (an independent half-edge check)
 find_package(hwy REQUIRED)
 find_package(TBB REQUIRED)          # seamgen-dataset only (the engine uses std::thread)
 find_package(nlohmann_json 3 REQUIRED)

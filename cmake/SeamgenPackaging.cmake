@@ -34,14 +34,14 @@ set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
 set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
 set(CPACK_STRIP_FILES ON)
 # Depends from the binary's and the library's shared libraries (libc6,
-# libstdc++6, libgcc-s1, libopenmesh1; Highway is header-only here) by dpkg-shlibdeps,
+# libstdc++6, libgcc-s1; Highway is header-only here) by dpkg-shlibdeps,
 # from dpkg-dev (build-essential pulls it in); by hand without it.
 find_program(SEAMGEN_DPKG_SHLIBDEPS dpkg-shlibdeps)
 if(SEAMGEN_DPKG_SHLIBDEPS)
   set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 else()
   message(STATUS "seamgen: dpkg-shlibdeps not found (dpkg-dev): the .deb's Depends are the listed ones")
-  set(CPACK_DEBIAN_PACKAGE_DEPENDS "libc6, libstdc++6, libgcc-s1, libopenmesh1")
+  set(CPACK_DEBIAN_PACKAGE_DEPENDS "libc6, libstdc++6, libgcc-s1")
 endif()
 # The Python package (ctypes on libseamgen, numpy arrays) is an extra: its
 # interpreter and numpy are recommended, not required.

@@ -21,7 +21,7 @@ add_library(seamgen_engine STATIC
 target_include_directories(seamgen_engine PUBLIC include $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
 target_link_libraries(seamgen_engine
   PUBLIC seamgen_options
-  PRIVATE OpenMeshCore Stb::Stb)
+  PRIVATE Stb::Stb)
 
 # The learned seam model (model.h, generate.h).
 target_sources(seamgen_engine PRIVATE
@@ -99,7 +99,7 @@ target_link_libraries(seamgen_api_objects PRIVATE
   seamgen_engine seamgen_weights seamgen_options nlohmann_json::nlohmann_json)
 
 # libseamgen: a shared library that exports only seamgen::api and the
-# seamgen_* C functions; the engine, kernels and OpenMesh are linked in
+# seamgen_* C functions; the engine and kernels are linked in
 # privately (the static archives' symbols hidden), so embedders see none of
 # them.
 add_library(seamgen_api SHARED $<TARGET_OBJECTS:seamgen_api_objects>)

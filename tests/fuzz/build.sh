@@ -5,9 +5,8 @@
 #
 #   tests/fuzz/build.sh [OUT_DIR]        (default: build-fuzz/ in the repo root)
 #
-# OpenMesh is Debian's shared library, not instrumented: libFuzzer sees
-# coverage in seamgen's code only, and ASan checks seamgen's own accesses
-# (plus the libc calls it intercepts).
+# The mesh readers are seamgen's own (engine/src/io/mesh_io.cc), so every
+# line a target runs is instrumented.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -44,10 +43,10 @@ mesh_objs=("$out/obj/mesh_io.o" "$out/obj/mesh_build.o" "$out/obj/mesh_query.o" 
 weights_objs=("$out/obj/reader.o" "$out/obj/convert.o" "$out/obj/describe.o")
 for fmt in obj ply off stl; do
   echo "  LD  fuzz_load_$fmt"
-  nice -n 10 "$CXX" "${flags[@]}" "$out/obj/fuzz_load_$fmt.o" "${mesh_objs[@]}" -lOpenMeshCore -o "$out/fuzz_load_$fmt"
+  nice -n 10 "$CXX" "${flags[@]}" "$out/obj/fuzz_load_$fmt.o" "${mesh_objs[@]}" -o "$out/fuzz_load_$fmt"
 done
 echo "  LD  fuzz_load_gltf"
-nice -n 10 "$CXX" "${flags[@]}" "$out/obj/fuzz_load_gltf.o" "$out/obj/gltf_io.o" "$out/obj/input_uvs.o" "${mesh_objs[@]}" -lOpenMeshCore -o "$out/fuzz_load_gltf"
+nice -n 10 "$CXX" "${flags[@]}" "$out/obj/fuzz_load_gltf.o" "$out/obj/gltf_io.o" "$out/obj/input_uvs.o" "${mesh_objs[@]}" -o "$out/fuzz_load_gltf"
 echo "  LD  fuzz_weights"
 nice -n 10 "$CXX" "${flags[@]}" "$out/obj/fuzz_weights.o" "${weights_objs[@]}" -o "$out/fuzz_weights"
 echo "built in $out"

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <random>
@@ -165,6 +166,68 @@ TEST_CASE("the same mesh in OBJ, PLY, OFF and STL gives the same topology mesh",
   std::sort(ka.begin(), ka.end());
   std::sort(kc.begin(), kc.end());
   CHECK(ka == kc);
+}
+
+namespace {
+
+template <class T>
+std::string big_endian(T v) {
+  unsigned char b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));
+  std::reverse(b, b + sizeof(T));
+  return std::string(reinterpret_cast<char*>(b), sizeof(T));
+}
+
+}  // namespace
+
+TEST_CASE("readers: big-endian PLY with doubles, STOFF texcoords, text STL with blank lines", "[io]") {
+  // Binary big-endian PLY: double coordinates, a colour byte and a trailing
+  // int per face are walked past; uint indices in a "vertex_index" list.
+  {
+    std::string d = "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
+                    "property double z\nproperty uchar red\nelement face 1\nproperty list uchar uint vertex_index\n"
+                    "property int flags\nend_header\n";
+    const double xyz[3][3] = {{0.1, 0, 0}, {1, 0, 0.25}, {0, 1, 1e-9}};
+    for (const auto& p : xyz) d += big_endian(p[0]) + big_endian(p[1]) + big_endian(p[2]) + std::string(1, '\x07');
+    d += std::string(1, '\x03') + big_endian(uint32_t{0}) + big_endian(uint32_t{1}) + big_endian(uint32_t{2}) +
+         big_endian(int32_t{-3});
+    const InputMesh in = load_mesh(write_text("be.ply", d));
+    REQUIRE(in.positions.size() == 3);
+    REQUIRE(in.num_faces() == 1);
+    for (int v = 0; v < 3; ++v)
+      for (int k = 0; k < 3; ++k) CHECK(in.positions[v][k] == xyz[v][k]);  // doubles kept exactly
+    CHECK(in.corner_vertex == std::vector<int64_t>{0, 1, 2});
+    CHECK_FALSE(in.has_uv);
+  }
+  // STOFF: s t are the last two numbers of each vertex line, per-vertex UVs.
+  {
+    const InputMesh in = load_mesh(write_text("st.off", "STOFF\n3 1 0\n0 0 0 0.25 0.5\n1 0 0 0.75 0.5\n0 1 0 0.25 1\n"
+                                                        "3 0 1 2\n"));
+    REQUIRE(in.num_faces() == 1);
+    REQUIRE(in.has_uv);
+    CHECK(in.corner_uv[1][0] == 0.75f);
+    CHECK(in.corner_uv[2][1] == 1.0f);
+  }
+  // Text STL: blank lines inside a facet are skipped; equal corners are one
+  // vertex; a facet whose corners are not three vertices is no face.
+  {
+    const InputMesh in = load_mesh(write_text(
+        "blank.stl", "solid t\nfacet normal 0 0 1\n outer loop\n\n  vertex 0 0 0\n  vertex 1 0 0\n\n  vertex 0 1 0\n"
+                     " endloop\nendfacet\nfacet normal 0 0 1\n outer loop\n  vertex 1 0 0\n  vertex 1 1 0\n"
+                     "  vertex 0 1 0\n endloop\nendfacet\nfacet normal 0 0 1\n outer loop\n  vertex 1 0 0\n"
+                     "  vertex 1 0 0\n  vertex 0 1 0\n endloop\nendfacet\nendsolid t\n"));
+    CHECK(in.positions.size() == 4);
+    CHECK(in.num_faces() == 2);
+    CHECK(in.corner_vertex == std::vector<int64_t>{0, 1, 2, 1, 3, 2});
+  }
+  // A vertex line with two coordinates is named, not read as some point.
+  try {
+    load_mesh(write_text("short.stl", "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0\n"
+                                      "vertex 0 1 0\nendloop\nendfacet\nendsolid t\n"));
+    FAIL("loaded");
+  } catch (const Error& e) {
+    CHECK(std::string(e.what()).find("line 5: a vertex needs three coordinates, this one has 2") != std::string::npos);
+  }
 }
 
 TEST_CASE("degenerate, duplicate and double-sided faces are dropped and counted", "[mesh][repair]") {

@@ -95,25 +95,20 @@ TEST_CASE("accessors without a buffer view fill at most 64 MiB per asset", "[rob
 }
 
 TEST_CASE("material and weights files must be regular files", "[robust][limits]") {
-  // mtllib naming a device: OpenMesh would read /dev/zero without end.
+  // mtllib naming a device or a FIFO: the OBJ reader never opens material
+  // files, so neither is read (nor blocks) and the mesh loads.
   const std::string d = dir() + "/mtl";
   fs::create_directories(d);
   fs::remove(d + "/zero.mtl");
   fs::create_symlink("/dev/zero", d + "/zero.mtl");
-  {
-    std::ofstream(d + "/a.obj") << "mtllib zero.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
-    try {
-      seamgen::load_mesh(d + "/a.obj");
-      FAIL("loaded");
-    } catch (const seamgen::Error& e) {
-      CHECK(std::string(e.what()).find("line 1: mtllib 'zero.mtl'") != std::string::npos);
-    }
-  }
-  // A FIFO as material file and as --weights: refused at once, not blocking.
+  std::ofstream(d + "/a.obj") << "mtllib zero.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  CHECK(seamgen::load_mesh(d + "/a.obj").num_faces() == 1);
+  // A FIFO as material file (never opened) and as --weights (refused at
+  // once, not blocking).
   fs::remove(d + "/pipe.mtl");
   REQUIRE(mkfifo((d + "/pipe.mtl").c_str(), 0600) == 0);
   std::ofstream(d + "/b.obj") << "mtllib pipe.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
-  CHECK_THROWS_AS(seamgen::load_mesh(d + "/b.obj"), seamgen::Error);
+  CHECK(seamgen::load_mesh(d + "/b.obj").num_faces() == 1);
   const auto t0 = std::chrono::steady_clock::now();
   const Run r = run("cut '" + kExample + "' --weights '" + d + "/pipe.mtl' -o '" + d + "/out.obj' -q");
   CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 20.0);

@@ -190,7 +190,7 @@ TEST_CASE("face indices: out of range, zero and negative", "[robust][indices]") 
   expect_error(write("range.ply", ply_header("ascii", 3, "1") + "0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"), "refers to vertex 3");
   expect_error(write("negative.ply", ply_header("ascii", 3, "1") + "0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n"),
                "refers to vertex -1");
-  // A corner without a vertex index aborted OpenMesh's OBJ reader (an assert).
+  // A corner without a vertex index is malformed.
   expect_error(write("no_vertex.obj", tri + "vt 0 0\nf /1 2/1 3/1\n"), "line 5: face corner '/1' has no vertex index");
   expect_error(write("no_vertex_normal.obj", tri + "vn 0 0 1\nf //1 2//1 3//1\n"), "has no vertex index");
 }
@@ -200,7 +200,7 @@ TEST_CASE("NaN and Inf positions fail in every format, text and binary", "[robus
   expect_error(write("inf.obj", "v 0 0 0\nv 1 0 0\nv 0 -inf 0\nf 1 2 3\n"), "not a finite number");
   expect_error(write("huge.obj", "v 0 0 0\nv 1e999 0 0\nv 0 1 0\nf 1 2 3\n"), "not a finite number");
   expect_error(write("nan.off", "OFF\n3 1 0\n0 0 0\n1 NaN 0\n0 1 0\n3 0 1 2\n"), "line 4: vertex coordinate 'NaN'");
-  // Beyond float range: OpenMesh's OFF reader would fail its stream there.
+  // Beyond float range.
   expect_error(write("overflow.off", "OFF\n3 1 0\n0 0 0\n1e39 0 0\n0 1 0\n3 0 1 2\n"), "not a finite number");
   const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
   expect_error(write("nan_bin.stl", binary_stl({{0, 0, 0, nan, 0, 0, 0, 1, 0}}, 1)),
@@ -215,7 +215,7 @@ TEST_CASE("NaN and Inf positions fail in every format, text and binary", "[robus
                                         bytes_of(uint32_t{3}) + bytes_of(uint32_t{0}) + bytes_of(uint32_t{1}) +
                                         bytes_of(uint32_t{2})),
                "non-finite coordinate");
-  // OpenMesh's text PLY and STL readers drop such a face without a word.
+  // Named with its line, never dropped without a word.
   expect_error(write("nan.ply", ply_header("ascii", 3, "1") + "0 0 0\n1 0 0\nnan 1 0\n3 0 1 2\n"),
                "line 12: vertex coordinate 'nan' is not a finite number");
   expect_error(write("inf.stl", "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"

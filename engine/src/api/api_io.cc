@@ -327,15 +327,7 @@ Error load_mesh_file(const std::string& path, MeshFile* out) {
   if (!out) return {Status::kInvalidArgument, "out is null"};
   MeshFile f;
   Error e = guarded_io([&] {
-    // OpenMesh's readers keep their state in process-wide objects: one load
-    // at a time when files are read on several threads.
-    static std::mutex load_mutex;
-    InputMesh in;
-    {
-      std::lock_guard<std::mutex> lock(load_mutex);
-      in = load_mesh(path);
-    }
-    f = to_mesh_file(in);
+    f = to_mesh_file(load_mesh(path));
   });
   if (e) return e;
   *out = std::move(f);

@@ -1,22 +1,24 @@
-// Loading meshes through OpenMesh's readers into a polygon soup.
+// Loading OBJ, OFF, PLY and STL files into a polygon soup.
 //
-// OpenMesh's own mesh importer drops faces that would make a non-manifold
-// ("complex") edge or vertex. seamgen instead hands the readers an importer
-// that records every vertex and face exactly as the file holds them; repair
-// happens later, counted, in build_mesh().
-#include <OpenMesh/Core/IO/IOManager.hh>
-#include <OpenMesh/Core/IO/importer/BaseImporter.hh>
-#include <OpenMesh/Core/IO/Options.hh>
-#include <OpenMesh/Core/System/omstream.hh>
-
+// seamgen reads every vertex and face exactly as the file holds them (no
+// merging beyond what STL's format implies, nothing re-wound or dropped);
+// repair happens later, counted, in build_mesh(). Each reader walks its
+// file record by record and names the first thing it cannot read (the line,
+// or the byte offset in binary data); counts in headers are never trusted
+// beyond the data that is there, so a file is read in time linear in its size.
 #include <algorithm>
+#include <array>
+#include <cfloat>
+#include <climits>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <mutex>
+#include <map>
 #include <sstream>
 #include <string>
+#include <string_view>
 
 #include "base/error.h"
 #include "mesh/mesh.h"
@@ -37,136 +39,23 @@ void InputMesh::add_face(const std::vector<int64_t>& verts, const std::vector<Ve
 
 namespace {
 
-namespace OM = OpenMesh;
-
-// Records the soup; never builds half-edge connectivity, never rejects.
-class SoupImporter : public OM::IO::BaseImporter {
- public:
-  struct RawFace {
-    std::vector<int64_t> verts;
-    std::vector<Vec2> uvs;
-    bool uvs_from_corners = false;
+// What a reader hands load_mesh: vertices and faces in file order.
+struct Soup {
+  struct Face {
+    std::vector<int64_t> verts;  // 0-based file vertex ids (unvalidated)
+    std::vector<Vec2> uvs;       // one per corner, or empty
   };
   std::vector<Vec3> positions;
-  std::vector<Vec2> vertex_uv;           // per-vertex texcoords (PLY, OBJ fallback)
+  std::vector<Vec2> vertex_uv;  // per-vertex texcoords (PLY, STOFF)
   std::vector<uint8_t> vertex_has_uv;
-  std::vector<RawFace> faces;
+  std::vector<Face> faces;
 
-  OM::VertexHandle add_vertex(const OM::Vec3f& p) override {
-    return add_vertex_d(p[0], p[1], p[2]);
-  }
-  OM::VertexHandle add_vertex(const OM::Vec3d& p) override {
-    return add_vertex_d(p[0], p[1], p[2]);
-  }
-  OM::VertexHandle add_vertex() override { return add_vertex_d(0, 0, 0); }
-  OM::HalfedgeHandle add_edge(OM::VertexHandle, OM::VertexHandle) override {
-    return OM::HalfedgeHandle();
-  }
-  OM::FaceHandle add_face(const VHandles& idx) override {
-    RawFace f;
-    f.verts.reserve(idx.size());
-    for (auto vh : idx) f.verts.push_back(vh.idx());
-    // The OBJ reader drops repeated corners ("f 1/1 2/2 2/3 3/4") before
-    // add_face but hands the texcoords of all corners. It reported each
-    // corner's vertex and texcoord through set_texcoord just before, so the
-    // face is rebuilt from those reports when they match: no corner and no
-    // UV is lost, and the repeated corner is dropped later, counted.
-    for (size_t len = idx.size(); len <= pending_.size(); ++len) {
-      const size_t b = pending_.size() - len;
-      std::vector<int64_t> seen;
-      for (size_t i = b; i < pending_.size(); ++i)
-        if (std::find(seen.begin(), seen.end(), pending_[i].first) == seen.end()) seen.push_back(pending_[i].first);
-      if (seen != f.verts) continue;
-      f.verts.clear();
-      for (size_t i = b; i < pending_.size(); ++i) {
-        f.verts.push_back(pending_[i].first);
-        f.uvs.push_back(pending_[i].second);
-      }
-      f.uvs_from_corners = true;
-      break;
-    }
-    pending_.clear();
-    faces.push_back(std::move(f));
-    return OM::FaceHandle(static_cast<int>(faces.size() - 1));
-  }
-  OM::FaceHandle add_face(OM::HalfedgeHandle) override { return OM::FaceHandle(); }
-  void add_face_texcoords(OM::FaceHandle fh, OM::VertexHandle,
-                          const std::vector<OM::Vec2f>& tc) override {
-    if (!fh.is_valid() || static_cast<size_t>(fh.idx()) >= faces.size()) return;
-    auto& f = faces[fh.idx()];
-    // The reader lists one texcoord per corner in file order; a face whose
-    // corner count changed (and was not rebuilt above) gets no UVs.
-    if (f.uvs_from_corners || tc.size() != f.verts.size()) return;
-    f.uvs.clear();
-    for (const auto& t : tc) f.uvs.push_back({t[0], t[1]});
-  }
-  void add_face_texcoords(OM::FaceHandle, OM::VertexHandle,
-                          const std::vector<OM::Vec3f>&) override {}
-  void set_face_texindex(OM::FaceHandle, int) override {}
-  void set_point(OM::VertexHandle vh, const OM::Vec3f& p) override {
-    if (valid(vh)) positions[vh.idx()] = {p[0], p[1], p[2]};
-  }
-  void set_halfedge(OM::VertexHandle, OM::HalfedgeHandle) override {}
-  void set_normal(OM::VertexHandle, const OM::Vec3f&) override {}
-  void set_normal(OM::VertexHandle, const OM::Vec3d&) override {}
-  void set_color(OM::VertexHandle, const OM::Vec3uc&) override {}
-  void set_color(OM::VertexHandle, const OM::Vec4uc&) override {}
-  void set_color(OM::VertexHandle, const OM::Vec3f&) override {}
-  void set_color(OM::VertexHandle, const OM::Vec4f&) override {}
-  void set_texcoord(OM::VertexHandle vh, const OM::Vec2f& t) override {
-    pending_.push_back({vh.idx(), {t[0], t[1]}});
-    if (!valid(vh)) return;
-    vertex_uv[vh.idx()] = {t[0], t[1]};
-    vertex_has_uv[vh.idx()] = 1;
-  }
-  void set_status(OM::VertexHandle, const OM::Attributes::StatusInfo&) override {}
-  void set_next(OM::HalfedgeHandle, OM::HalfedgeHandle) override {}
-  void set_face(OM::HalfedgeHandle, OM::FaceHandle) override {}
-  void request_face_texcoords2D() override {}
-  void set_texcoord(OM::HalfedgeHandle, const OM::Vec2f&) override {}
-  void set_texcoord(OM::VertexHandle, const OM::Vec3f&) override {}
-  void set_texcoord(OM::HalfedgeHandle, const OM::Vec3f&) override {}
-  void set_status(OM::HalfedgeHandle, const OM::Attributes::StatusInfo&) override {}
-  void set_color(OM::EdgeHandle, const OM::Vec3uc&) override {}
-  void set_color(OM::EdgeHandle, const OM::Vec4uc&) override {}
-  void set_color(OM::EdgeHandle, const OM::Vec3f&) override {}
-  void set_color(OM::EdgeHandle, const OM::Vec4f&) override {}
-  void set_status(OM::EdgeHandle, const OM::Attributes::StatusInfo&) override {}
-  void set_normal(OM::FaceHandle, const OM::Vec3f&) override {}
-  void set_normal(OM::FaceHandle, const OM::Vec3d&) override {}
-  void set_color(OM::FaceHandle, const OM::Vec3uc&) override {}
-  void set_color(OM::FaceHandle, const OM::Vec4uc&) override {}
-  void set_color(OM::FaceHandle, const OM::Vec3f&) override {}
-  void set_color(OM::FaceHandle, const OM::Vec4f&) override {}
-  void set_status(OM::FaceHandle, const OM::Attributes::StatusInfo&) override {}
-  void add_texture_information(int, std::string) override {}
-  size_t n_vertices() const override { return positions.size(); }
-  size_t n_faces() const override { return faces.size(); }
-  size_t n_edges() const override { return 0; }
-
- private:
-  std::vector<std::pair<int64_t, Vec2>> pending_;  // corners reported since the last face
-  bool valid(OM::VertexHandle vh) const {
-    return vh.idx() >= 0 && static_cast<size_t>(vh.idx()) < positions.size();
-  }
-  OM::VertexHandle add_vertex_d(double x, double y, double z) {
+  void add_vertex(double x, double y, double z) {
     positions.push_back({x, y, z});
     vertex_uv.push_back({0, 0});
     vertex_has_uv.push_back(0);
-    return OM::VertexHandle(static_cast<int>(positions.size() - 1));
   }
 };
-
-// OpenMesh prints reader complaints on its own streams; the library never
-// prints, so they are switched off once.
-void silence_openmesh() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    ::omerr().disable();
-    ::omlog().disable();
-    ::omout().disable();
-  });
-}
 
 // A token for a one-line message: at most 32 bytes, control bytes as '?'.
 std::string shown(const std::string& tok) {
@@ -176,9 +65,8 @@ std::string shown(const std::string& tok) {
   return s;
 }
 
-// OpenMesh's text readers turn a coordinate they cannot parse ("nan",
-// "inf", a word) into some other number without a word; seamgen checks the
-// vertex lines of OBJ and OFF files first and names the line.
+// A coordinate that does not parse ("nan", "inf", a word) is named with its
+// line, never turned into some other number.
 bool finite_number(const std::string& tok) {
   if (tok.empty()) return false;
   char* end = nullptr;
@@ -191,93 +79,10 @@ bool finite_number(const std::string& tok) {
                                            shown(tok) + "' is not a finite number");
 }
 
-// OpenMesh's OBJ reader asserts (and Debian builds it with assertions on, so
-// the process aborts) when a face line's first corner has no vertex index
-// ("f /2 ..."); a corner without one is malformed anyway and named here.
+// A face corner without a vertex index ("f /2 ...") is malformed: named.
 [[noreturn]] void bad_face_corner(const std::string& path, size_t line, const std::string& tok) {
   throw Error(ErrorCode::kFormat, path + ": line " + std::to_string(line) + ": face corner '" + shown(tok) +
                                       "' has no vertex index");
-}
-
-// OpenMesh's OBJ reader opens and reads the `mtllib` file itself: a device
-// (/dev/zero) would be read without end and a FIFO would block for ever. A
-// material file that exists must be a regular file of at most 16 MiB; one
-// that is missing is left to the reader (it goes on without materials).
-void check_material_file(const std::string& obj, size_t lineno, std::string name) {
-  namespace fs = std::filesystem;
-  const size_t b = name.find_first_not_of(" \t"), e = name.find_last_not_of(" \t\r");
-  if (b == std::string::npos) return;
-  name = name.substr(b, e - b + 1);
-  const fs::path dir = fs::path(obj).parent_path();
-  for (const fs::path& p : {dir / name, fs::path(name)}) {  // the reader's own lookups
-    std::error_code ec;
-    const fs::file_status st = fs::status(p, ec);
-    if (ec || !fs::exists(st)) continue;
-    if (!fs::is_regular_file(st) || fs::file_size(p, ec) > (uintmax_t(16) << 20))
-      throw Error(ErrorCode::kFormat, obj + ": line " + std::to_string(lineno) + ": mtllib '" + shown(name) +
-                                          "' is not a regular material file of at most 16 MiB");
-  }
-}
-
-struct ObjCounts {
-  size_t faces = 0;     // face records
-  size_t vertices = 0;  // vertex ('v') records
-};
-
-bool stream_float(const std::string& t);
-
-// Counts an OBJ file's records and checks every vertex line the way
-// OpenMesh's reader reads it (three `stream >> float`): a line it would drop
-// (a coordinate out of float range, hexadecimal, a word, fewer than three
-// numbers) would renumber every later face, so it is named instead. A UTF-8
-// byte-order mark would hide the first line from the reader the same way.
-ObjCounts check_obj(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::string line, tok;
-  size_t lineno = 0;
-  ObjCounts n;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (lineno == 1 && line.compare(0, 3, "\xEF\xBB\xBF") == 0)
-      throw Error(ErrorCode::kFormat, path + ": line 1: starts with a UTF-8 byte-order mark, which the OBJ reader "
-                                             "cannot skip (save the file without it)");
-    const size_t b = line.find_first_not_of(" \t\r\v\f");
-    if (b != std::string::npos && b > 0) line.erase(0, b);
-    if (line.size() >= 2 && line[0] == 'f' && std::isspace(static_cast<unsigned char>(line[1]))) {
-      ++n.faces;
-      std::istringstream ls(line.substr(2));
-      while (ls >> tok)
-        if (tok[0] == '/') bad_face_corner(path, lineno, tok);
-      continue;
-    }
-    if (line.compare(0, 6, "mtllib") == 0 && line.size() > 6 && std::isspace(static_cast<unsigned char>(line[6]))) {
-      check_material_file(path, lineno, line.substr(7));
-      continue;
-    }
-    if (line.size() >= 3 && line[0] == 'v' && line[1] == 't' && std::isspace(static_cast<unsigned char>(line[2]))) {
-      // A texture coordinate the reader drops would shift every later vt index.
-      std::istringstream ls(line.substr(3));
-      for (int k = 0; k < 2 && ls >> tok; ++k)
-        if (!finite_number(tok) || !stream_float(tok))
-          throw Error(ErrorCode::kInvalidMesh, path + ": line " + std::to_string(lineno) + ": texture coordinate '" +
-                                                   shown(tok) + "' is not a finite decimal number");
-      continue;
-    }
-    if (line.size() < 2 || line[0] != 'v' || !std::isspace(static_cast<unsigned char>(line[1]))) continue;
-    ++n.vertices;
-    std::istringstream ls(line.substr(2));
-    int k = 0;
-    for (; k < 3 && ls >> tok; ++k) {
-      if (!finite_number(tok)) bad_coordinate(path, lineno, tok);
-      if (!stream_float(tok))
-        throw Error(ErrorCode::kInvalidMesh, path + ": line " + std::to_string(lineno) + ": vertex coordinate '" +
-                                                 shown(tok) + "' is not a decimal number within float range");
-    }
-    if (k < 3)
-      throw Error(ErrorCode::kInvalidMesh, path + ": line " + std::to_string(lineno) + ": a vertex needs three "
-                                               "coordinates, this one has " + std::to_string(k));
-  }
-  return n;
 }
 
 // What `stream >> float` reads without failing and leaving nothing behind:
@@ -299,19 +104,217 @@ bool stream_float(const std::string& t) {
   return i == t.size() && std::isfinite(std::strtof(t.c_str(), nullptr));  // overflow fails the stream
 }
 
-// OpenMesh's OFF reader trusts the header: it loops over the vertex and face
-// counts without stopping at the end of the file, and once its stream fails
-// (a word, a comment, a number out of range, the end of the file) every later
-// record repeats stale values, so a header claiming 4000000000 faces hangs it
-// and one claiming 4000000000 vertices exhausts memory. The file is walked
-// here first, record by record the way the reader will read it, and rejected
-// with the line (or byte offset) at fault unless every record it will read is
-// there and well formed; the reader then never reads past what was checked.
-class OffChecker {
+// The lines of a file as std::getline gives them (a last line without '\n'
+// too), numbered from 1.
+class Lines {
  public:
-  OffChecker(const std::string& path, std::string data) : path_(path), s_(std::move(data)) {}
+  explicit Lines(const std::string& d) : d_(d) {}
+  bool next(std::string_view& line) {
+    if (pos_ >= d_.size()) return false;
+    size_t e = d_.find('\n', pos_);
+    if (e == std::string::npos) e = d_.size();
+    line = std::string_view(d_).substr(pos_, e - pos_);
+    pos_ = e + 1;
+    ++lineno_;
+    return true;
+  }
+  size_t lineno() const { return lineno_; }
 
-  void run() {
+ private:
+  const std::string& d_;
+  size_t pos_ = 0, lineno_ = 0;
+};
+
+bool is_space(char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; }
+
+std::string_view trimmed(std::string_view s) {
+  size_t b = 0, e = s.size();
+  while (b < e && is_space(s[b])) ++b;
+  while (e > b && is_space(s[e - 1])) --e;
+  return s.substr(b, e - b);
+}
+
+void split_ws(std::string_view s, std::vector<std::string_view>& out) {
+  out.clear();
+  for (size_t i = 0; i < s.size();) {
+    while (i < s.size() && is_space(s[i])) ++i;
+    const size_t b = i;
+    while (i < s.size() && !is_space(s[i])) ++i;
+    if (i > b) out.push_back(s.substr(b, i - b));
+  }
+}
+
+// `stream >> int`: an optional sign and at least one digit, up to the first
+// other character; false when there is no digit or the value leaves int.
+bool leading_int(std::string_view t, int64_t& v) {
+  size_t i = 0;
+  bool neg = false;
+  if (i < t.size() && (t[i] == '+' || t[i] == '-')) neg = t[i++] == '-';
+  if (i == t.size() || t[i] < '0' || t[i] > '9') return false;
+  int64_t x = 0;
+  for (; i < t.size() && t[i] >= '0' && t[i] <= '9'; ++i) {
+    x = x * 10 + (t[i] - '0');
+    if (x > int64_t(INT_MAX) + 1) return false;
+  }
+  if (neg) x = -x;
+  if (x > INT_MAX || x < INT_MIN) return false;
+  v = x;
+  return true;
+}
+
+float to_float(std::string_view t) { return std::strtof(std::string(t).c_str(), nullptr); }
+
+// OBJ: `v` (three coordinates), `vt` (two) and `f` records, whose corners
+// are v, v/vt, v/vt/vn or v//vn with 1-based or negative (relative to the
+// records read so far) indices; faces may name vertices defined later.
+// Everything else (normals, groups, materials, mtllib) is skipped: material
+// files are never opened. A vertex line that does not read as three finite
+// decimal numbers within float range is named with its line rather than
+// skipped, since skipping it would renumber every later face.
+Soup read_obj(const std::string& path, const std::string& data, size_t* face_records) {
+  Soup s;
+  std::vector<Vec2> texcoords;
+  std::vector<std::string_view> tok;
+  std::string_view line;
+  // Pass 1: vertices and texture coordinates.
+  for (Lines lines(data); lines.next(line);) {
+    const size_t lineno = lines.lineno();
+    if (lineno == 1 && line.substr(0, 3) == "\xEF\xBB\xBF")
+      throw Error(ErrorCode::kFormat, path + ": line 1: starts with a UTF-8 byte-order mark, which the OBJ reader "
+                                             "cannot skip (save the file without it)");
+    line = trimmed(line);
+    if (line.empty() || line[0] == '#') continue;
+    split_ws(line, tok);
+    if (tok[0] == "v" && tok.size() >= 2) {
+      size_t k = 1;
+      for (; k <= 3 && k < tok.size(); ++k) {
+        const std::string t(tok[k]);
+        if (!finite_number(t)) bad_coordinate(path, lineno, t);
+        if (!stream_float(t))
+          throw Error(ErrorCode::kInvalidMesh, path + ": line " + std::to_string(lineno) + ": vertex coordinate '" +
+                                                   shown(t) + "' is not a decimal number within float range");
+      }
+      if (k < 4)
+        throw Error(ErrorCode::kInvalidMesh, path + ": line " + std::to_string(lineno) + ": a vertex needs three "
+                                                 "coordinates, this one has " + std::to_string(k - 1));
+      s.add_vertex(to_float(tok[1]), to_float(tok[2]), to_float(tok[3]));
+    } else if (tok[0] == "vt") {
+      // A texture coordinate dropped would shift every later vt index.
+      for (size_t k = 1; k <= 2 && k < tok.size(); ++k) {
+        const std::string t(tok[k]);
+        if (!finite_number(t) || !stream_float(t))
+          throw Error(ErrorCode::kInvalidMesh, path + ": line " + std::to_string(lineno) + ": texture coordinate '" +
+                                                   shown(t) + "' is not a finite decimal number");
+      }
+      if (tok.size() < 3)
+        throw Error(ErrorCode::kFormat, path + ": line " + std::to_string(lineno) +
+                                            ": a texture coordinate needs two numbers");
+      texcoords.push_back({to_float(tok[1]), to_float(tok[2])});
+    } else if (tok[0] == "f") {
+      for (size_t k = 1; k < tok.size(); ++k)
+        if (tok[k][0] == '/') bad_face_corner(path, lineno, std::string(tok[k]));
+    }
+  }
+  // Pass 2: faces. Corners that carry a texture coordinate, in file order
+  // (kept across a face that is skipped, as the corners of the next face
+  // follow them).
+  std::vector<std::pair<int64_t, Vec2>> pending;
+  int64_t n_pos = 0, n_tex = 0;
+  std::vector<int64_t> verts, distinct;
+  std::vector<Vec2> face_tc;
+  std::vector<std::string_view> parts;
+  for (Lines lines(data); lines.next(line);) {
+    line = trimmed(line);
+    if (line.empty() || line[0] == '#') continue;
+    split_ws(line, tok);
+    if (tok[0] == "v" && tok.size() >= 2) {
+      ++n_pos;
+      continue;
+    }
+    if (tok[0] == "vt") {
+      ++n_tex;
+      continue;
+    }
+    if (tok[0] != "f") continue;
+    ++*face_records;
+    verts.clear();
+    face_tc.clear();
+    for (size_t k = 1; k < tok.size(); ++k) {
+      const std::string_view t = tok[k];
+      parts.clear();
+      for (size_t b = 0;;) {
+        const size_t sl = t.find('/', b);
+        parts.push_back(t.substr(b, sl == std::string_view::npos ? std::string_view::npos : sl - b));
+        if (sl == std::string_view::npos) break;
+        b = sl + 1;
+      }
+      int64_t value = 0;
+      if (!leading_int(parts[0], value)) {
+        if (parts.size() == 1) continue;  // words after the corners
+        bad_face_corner(path, lines.lineno(), std::string(t));
+      }
+      if (value < 0) value = n_pos + value + 1;
+      const int64_t v = value - 1;
+      verts.push_back(v);
+      if (parts.size() >= 2 && !parts[1].empty() && leading_int(parts[1], value)) {
+        if (value < 0) value = n_tex + value + 1;
+        if (value >= 1 && value <= static_cast<int64_t>(texcoords.size())) {
+          const Vec2& tc = texcoords[value - 1];
+          pending.push_back({v, tc});
+          if (v >= 0 && v < static_cast<int64_t>(s.positions.size())) {
+            s.vertex_uv[v] = tc;
+            s.vertex_has_uv[v] = 1;
+          }
+          face_tc.push_back(tc);
+        }
+      }
+    }
+    // A vertex repeated in a face keeps its first corner; with fewer than
+    // three distinct vertices the record is no face (counted by load_mesh).
+    distinct.clear();
+    for (int64_t v : verts)
+      if (std::find(distinct.begin(), distinct.end(), v) == distinct.end()) distinct.push_back(v);
+    if (distinct.size() < 3) continue;
+    Soup::Face f;
+    f.verts = distinct;
+    // Where every corner carried a texture coordinate, the face keeps all its
+    // corners (a repeated one is dropped later by build_mesh, counted) and
+    // their UVs: the last corners reported whose distinct vertices are the
+    // face's.
+    bool rebuilt = false;
+    for (size_t len = distinct.size(); len <= pending.size() && !rebuilt; ++len) {
+      const size_t b = pending.size() - len;
+      std::vector<int64_t> seen;
+      for (size_t i = b; i < pending.size(); ++i)
+        if (std::find(seen.begin(), seen.end(), pending[i].first) == seen.end()) seen.push_back(pending[i].first);
+      if (seen != distinct) continue;
+      f.verts.clear();
+      for (size_t i = b; i < pending.size(); ++i) {
+        f.verts.push_back(pending[i].first);
+        f.uvs.push_back(pending[i].second);
+      }
+      rebuilt = true;
+    }
+    pending.clear();
+    // Otherwise UVs only when there is one per (distinct) corner.
+    if (!rebuilt && face_tc.size() == f.verts.size()) f.uvs = face_tc;
+    s.faces.push_back(std::move(f));
+  }
+  return s;
+}
+
+// OFF: header [ST][C][N]OFF[ BINARY] on the first line, then the vertex,
+// face and edge counts; vertices x y z [normal] [colour] [s t] (STOFF: the
+// last two numbers of the line are s t), faces n i_1 .. i_n [colour]. Binary
+// OFF: little-endian u32 counts and f32 vertex records of the header's
+// fields, faces u32 n and n u32 indices. Counts are checked against the data
+// that is there before anything is allocated for them: a header claiming
+// 4000000000 faces is named, not looped over.
+class OffReader {
+ public:
+  OffReader(const std::string& path, const std::string& data) : path_(path), s_(data) {}
+
+  Soup run() {
     const size_t eol = std::min(s_.find('\n'), s_.size());
     const std::string header = s_.substr(0, eol);
     // The reader's header: [ST][C][N][4][n]OFF[ BINARY]; 4OFF and nOFF it refuses.
@@ -319,12 +322,18 @@ class OffChecker {
     if (header.compare(0, 2, "ST") == 0) st_ = true, p += 2;
     if (p < header.size() && header[p] == 'C') color_ = true, ++p;
     if (p < header.size() && header[p] == 'N') normal_ = true, ++p;
-    if (p < header.size() && (header[p] == '4' || header[p] == 'n')) return;  // the reader refuses it
-    if (header.compare(p, 3, "OFF") != 0) return;                           // the reader refuses it
+    if (p < header.size() && (header[p] == '4' || header[p] == 'n'))
+      throw Error(ErrorCode::kFormat, path_ + ": cannot parse mesh (4OFF and nOFF, other than three dimensions, "
+                                              "are not supported)");
+    if (header.compare(p, 3, "OFF") != 0)
+      throw Error(ErrorCode::kFormat, path_ + ": cannot parse mesh (no OFF header on the first line)");
     const bool binary = header.size() >= p + 10 && header.compare(p + 4, 6, "BINARY") == 0;
     pos_ = eol < s_.size() ? eol + 1 : eol;
     line_ = 2;
-    if (binary) return check_binary();
+    if (binary) {
+      check_binary();
+      return std::move(soup_);
+    }
     // The reader takes the counts from the lines after the header line.
     std::istringstream hs(header.substr(p + 3));
     std::string extra;
@@ -335,14 +344,27 @@ class OffChecker {
     count(nf, "face");
     count(ne, "edge");
     for (uint64_t i = 0; i < nv; ++i) {
+      float xyz[3] = {0, 0, 0};
       for (int k = 0; k < (normal_ ? 6 : 3); ++k) {
         const std::string tok = token();
         if (tok.empty())
           fail(line_, "the OFF header claims " + std::to_string(nv) + " vertices, but the file ends after " +
                           std::to_string(i));
         if (!stream_float(tok)) bad_coordinate(path_, tok_line_, tok);
+        if (k < 3) xyz[k] = std::strtof(tok.c_str(), nullptr);
       }
-      rest_of_line();
+      soup_.add_vertex(xyz[0], xyz[1], xyz[2]);
+      const std::string rest = rest_of_line();
+      if (st_) {  // s t: the line's last two numbers
+        std::istringstream rs(rest);
+        std::vector<std::string> extra;
+        for (std::string t; rs >> t;) extra.push_back(t);
+        if (extra.size() >= 2 && finite_number(extra[extra.size() - 2]) && finite_number(extra.back())) {
+          soup_.vertex_uv.back() = {std::strtof(extra[extra.size() - 2].c_str(), nullptr),
+                                    std::strtof(extra.back().c_str(), nullptr)};
+          soup_.vertex_has_uv.back() = 1;
+        }
+      }
     }
     for (uint64_t i = 0; i < nf; ++i) {
       const std::string n = token();
@@ -351,20 +373,26 @@ class OffChecker {
                         std::to_string(i));
       const uint64_t corners = unsigned_value(n);
       if (corners == kBad) fail(tok_line_, "face corner count '" + shown(n) + "' is not a number");
+      Soup::Face f;
       for (uint64_t k = 0; k < corners; ++k) {
         const std::string v = token();
         if (v.empty())
           fail(line_, "face " + std::to_string(i) + " claims " + std::to_string(corners) +
                           " corners, but the file ends after " + std::to_string(k));
         if (!index(v)) fail(tok_line_, "vertex index '" + shown(v) + "' is not a number");
+        f.verts.push_back(index_value(v));
       }
+      soup_.faces.push_back(std::move(f));
       if (color_) rest_of_line();
     }
+    return std::move(soup_);
   }
 
  private:
   static constexpr uint64_t kBad = ~uint64_t{0};
-  std::string path_, s_;
+  const std::string& path_;
+  const std::string& s_;
+  Soup soup_;
   size_t pos_ = 0, line_ = 1, tok_line_ = 1;
   bool st_ = false, color_ = false, normal_ = false;
 
@@ -382,9 +410,12 @@ class OffChecker {
     while (pos_ < s_.size() && !std::isspace(static_cast<unsigned char>(s_[pos_]))) ++pos_;
     return s_.substr(b, pos_ - b);
   }
-  void rest_of_line() {  // std::getline
+  std::string rest_of_line() {  // std::getline
+    const size_t b = pos_;
     while (pos_ < s_.size() && s_[pos_] != '\n') ++pos_;
+    const std::string rest = s_.substr(b, pos_ - b);
     if (pos_ < s_.size()) ++pos_, ++line_;
+    return rest;
   }
   // What `stream >> unsigned` reads without failing: [+-]digits within 32 bits.
   static uint64_t unsigned_value(const std::string& t) {
@@ -400,6 +431,13 @@ class OffChecker {
   static bool index(const std::string& t) {
     if (!t.empty() && t[0] == '-') return unsigned_value(t.substr(1)) != kBad;
     return unsigned_value(t) != kBad;
+  }
+  // A checked index as a 32-bit vertex id: "-5" is -5, and a value past
+  // 2^31 wraps as unsigned 32-bit arithmetic does.
+  static int64_t index_value(const std::string& t) {
+    const bool neg = !t.empty() && t[0] == '-';
+    const uint64_t v = unsigned_value(neg ? t.substr(1) : t);
+    return static_cast<int32_t>(static_cast<uint32_t>(neg ? 0 - v : v));
   }
   void count(uint64_t& n, const char* what) {
     const std::string t = token();
@@ -426,7 +464,22 @@ class OffChecker {
     if (nv > (s_.size() - pos_) / vsize)
       fail_at("the OFF header claims " + std::to_string(nv) + " vertices, but the file holds at most " +
               std::to_string((s_.size() - pos_) / vsize));
-    pos_ += nv * vsize;
+    auto f32 = [&](size_t at) {
+      uint64_t v = 0;
+      for (int k = 3; k >= 0; --k) v = (v << 8) | static_cast<unsigned char>(s_[at + k]);
+      const uint32_t b = static_cast<uint32_t>(v);
+      float x;
+      std::memcpy(&x, &b, 4);
+      return x;
+    };
+    for (uint64_t i = 0; i < nv; ++i, pos_ += vsize) {
+      soup_.add_vertex(f32(pos_), f32(pos_ + 4), f32(pos_ + 8));
+      if (st_) {
+        const size_t at = pos_ + vsize - 8;
+        soup_.vertex_uv.back() = {f32(at), f32(at + 4)};
+        soup_.vertex_has_uv.back() = 1;
+      }
+    }
     for (uint64_t i = 0; i < nf; ++i) {
       uint64_t n = 0;
       if (!u32(n))
@@ -434,45 +487,49 @@ class OffChecker {
                 std::to_string(i));
       if (n > (s_.size() - pos_) / 4)
         fail_at("face " + std::to_string(i) + " claims " + std::to_string(n) + " corners, past the end of the file");
-      pos_ += n * 4;
+      Soup::Face f;
+      for (uint64_t k = 0; k < n; ++k) {
+        uint64_t v = 0;
+        u32(v);
+        f.verts.push_back(static_cast<int32_t>(static_cast<uint32_t>(v)));
+      }
+      soup_.faces.push_back(std::move(f));
     }
   }
 };
 
-void check_off(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  OffChecker(path, ss.str()).run();
-}
+Soup read_off(const std::string& path, const std::string& data) { return OffReader(path, data).run(); }
 
-// OpenMesh's PLY reader parses its header token by token until it meets
-// "end_header", and any stream failure on the way (a version or count that is
-// not a number, the end of the file) leaves it looping forever on the same
-// token; a "property" before any "element" makes it index an empty list (a
-// segfault). Its data readers trust the counts: data that ends early gives
-// "cannot parse mesh" or a half-read mesh, and its text parser turns "nan"
-// into some other number. So the header is parsed here the way the reader
-// parses it, then the data is walked record by record as the header lays it
-// out; the first thing the reader could not read is named. The walk stops at
-// the end of the data, so it is linear in the file size whatever the counts.
-class PlyChecker {
+// PLY (ascii, binary_little_endian, binary_big_endian): the header names
+// elements and their properties; the reader takes the "vertex" element's x,
+// y, z and texture coordinates (u/s/texture_u/texture_s with
+// v/t/texture_v/texture_t) and the "face" element's vertex_indices (or
+// vertex_index) list, and walks past everything else by its declared types.
+// The header is parsed token by token; binary data starts 12 bytes (14
+// after "\r\n") past where "end_header" begins, i.e. after
+// "\nend_header\n". The data is walked record by record as the header lays
+// it out and the first thing that is not there or not a number is named, so
+// reading is linear in the file size whatever the counts claim.
+class PlyReader {
  public:
-  PlyChecker(const std::string& path, std::string data) : path_(path), d_(std::move(data)) {}
+  PlyReader(const std::string& path, const std::string& data) : path_(path), d_(data) {}
 
-  void run() {
+  Soup run() {
     const size_t eol = std::min(d_.find('\n'), d_.size());
     std::string first = d_.substr(0, eol);
     const size_t b = first.find_first_not_of(" \t\r"), e = first.find_last_not_of(" \t\r");
     first = b == std::string::npos ? "" : first.substr(b, e - b + 1);
-    if (first != "ply" && first != "PLY") return;  // the reader refuses it
+    if (first != "ply" && first != "PLY")
+      throw Error(ErrorCode::kFormat, path_ + ": cannot parse mesh (no 'ply' on the first line)");
     pos_ = eol < d_.size() ? eol + 1 : eol;
     line_ = 2;
     std::string tok, format;
     token(tok);  // "format" (not checked by the reader either)
     token(format);
     const bool text = format == "ascii", big = format == "binary_big_endian";
-    if (!text && !big && format != "binary_little_endian") return;  // the reader refuses it
+    if (!text && !big && format != "binary_little_endian")
+      throw Error(ErrorCode::kFormat, path_ + ": cannot parse mesh (PLY format '" + shown(format) +
+                                          "' is not ascii, binary_little_endian or binary_big_endian)");
     if (!token(tok) || !stream_float(tok)) fail("PLY format version '" + shown(tok) + "' is not a number");
     size_t before_end = pos_;  // where the reader's stream stands before the "end_header" token
     for (;;) {
@@ -501,12 +558,14 @@ class PlyChecker {
           if (!pr.count_size)
             fail("PLY list count type '" + shown(t2) + "' is not supported (uchar, uint8, uint16 or int)");
           pr.size = type_size(t3);
+          pr.kind = type_kind(t3);
           if (!pr.size) fail("PLY list property '" + shown(pr.name) + "' has unknown type '" + shown(t3) + "'");
         } else {
           // The reader takes "property <type> <name>" and "property <name> <type>".
           pr.size = type_size(t1);
+          pr.kind = type_kind(t1);
           pr.name = t2;
-          if (!pr.size) pr.size = type_size(t2), pr.name = t1;
+          if (!pr.size) pr.size = type_size(t2), pr.kind = type_kind(t2), pr.name = t1;
           if (!pr.size) fail("PLY property '" + shown(t1) + " " + shown(t2) + "' has no known type");
         }
         elements_.back().props.push_back(pr);
@@ -515,29 +574,103 @@ class PlyChecker {
     }
     if (text) {
       walk_text();
-      return;
+      return std::move(soup_);
     }
     // The reader seeks to 12 bytes past where it stood before "end_header"
     // (14 after "\r\n"), i.e. it assumes "\nend_header\n".
     pos_ = before_end + (d_.compare(before_end, 2, "\r\n") == 0 ? 14 : 12);
     if (pos_ > d_.size()) fail("the PLY header ends without a newline after end_header");
     walk_binary(big);
+    return std::move(soup_);
   }
 
  private:
+  enum Kind { kSigned, kUnsigned, kFloat };
   struct Property {
     std::string name;
     uint32_t size = 0;        // scalar bytes (list: item bytes)
+    Kind kind = kFloat;       // of the scalar (list: of the items)
     uint32_t count_size = 0;  // list count bytes; 0 for a scalar
   };
+  // What the reader takes a vertex or face property as.
+  enum Role { kSkip, kX, kY, kZ, kU, kV, kIndices };
   struct Element {
     std::string name;
     uint64_t count = 0;
     std::vector<Property> props;
   };
-  std::string path_, d_;
+  const std::string& path_;
+  const std::string& d_;
   std::vector<Element> elements_;
   size_t pos_ = 0, line_ = 1;
+  Soup soup_;
+
+  static Kind type_kind(const std::string& t) {
+    if (t == "uchar" || t == "uint8" || t == "ushort" || t == "uint16" || t == "uint" || t == "uint32") return kUnsigned;
+    if (t == "float" || t == "float32" || t == "double" || t == "float64") return kFloat;
+    return kSigned;
+  }
+  static Role role(const Element& e, const Property& pr) {
+    if (e.name == "vertex" && !pr.count_size) {
+      if (pr.name == "x") return kX;
+      if (pr.name == "y") return kY;
+      if (pr.name == "z") return kZ;
+      if (pr.name == "u" || pr.name == "s" || pr.name == "texture_u" || pr.name == "texture_s") return kU;
+      if (pr.name == "v" || pr.name == "t" || pr.name == "texture_v" || pr.name == "texture_t") return kV;
+    }
+    if (e.name == "face" && pr.count_size && (pr.name == "vertex_indices" || pr.name == "vertex_index"))
+      return kIndices;
+    return kSkip;
+  }
+  // Starts a record of element e; returns the face to fill (faces only).
+  Soup::Face* begin_record(const Element& e, bool& has_u, bool& has_v) {
+    has_u = has_v = false;
+    if (e.name == "vertex") soup_.add_vertex(0, 0, 0);
+    if (e.name != "face") return nullptr;
+    soup_.faces.emplace_back();
+    return &soup_.faces.back();
+  }
+  void set(Role r, double x, bool& has_u, bool& has_v) {
+    Vec3& p = soup_.positions.back();
+    switch (r) {
+      case kX: p[0] = x; break;
+      case kY: p[1] = x; break;
+      case kZ: p[2] = x; break;
+      case kU: soup_.vertex_uv.back()[0] = x, has_u = true; break;
+      case kV: soup_.vertex_uv.back()[1] = x, has_v = true; break;
+      default: break;
+    }
+    if (has_u && has_v) soup_.vertex_has_uv.back() = 1;
+  }
+  // A text value of a property of `kind` and `size` bytes: floats as that
+  // precision, integers as integers.
+  double text_value(const std::string& tok, Kind kind, uint32_t size) const {
+    if (kind == kFloat) return size == 4 ? static_cast<double>(std::strtof(tok.c_str(), nullptr)) : std::strtod(tok.c_str(), nullptr);
+    char* end = nullptr;
+    const long long v = std::strtoll(tok.c_str(), &end, 10);
+    if (end == tok.c_str() || *end != '\0') fail("PLY integer value '" + shown(tok) + "' is not a number");
+    return static_cast<double>(v);
+  }
+  // A binary value at pos_ (not advanced).
+  double binary_value(Kind kind, uint32_t size, bool big) const {
+    uint64_t b = 0;
+    for (uint32_t k = 0; k < size; ++k)
+      b = (b << 8) | static_cast<unsigned char>(d_[pos_ + (big ? k : size - 1 - k)]);
+    if (kind == kFloat) {
+      if (size == 4) {
+        const uint32_t w = static_cast<uint32_t>(b);
+        float f;
+        std::memcpy(&f, &w, 4);
+        return f;
+      }
+      double x;
+      std::memcpy(&x, &b, 8);
+      return x;
+    }
+    if (kind == kUnsigned) return static_cast<double>(b);
+    const int shift = 64 - 8 * static_cast<int>(size);
+    return static_cast<double>(static_cast<int64_t>(b << shift) >> shift);
+  }
 
   static uint32_t type_size(const std::string& t) {
     if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
@@ -567,7 +700,7 @@ class PlyChecker {
     while (pos_ < d_.size() && d_[pos_] != '\n') ++pos_;
     if (pos_ < d_.size()) ++pos_, ++line_;
   }
-  // The vertex properties OpenMesh's PLY reader takes as texture coordinates.
+  // The vertex properties read as texture coordinates.
   static bool is_texcoord(const std::string& n) {
     return n == "u" || n == "v" || n == "s" || n == "t" || n == "texture_u" || n == "texture_v" ||
            n == "texture_s" || n == "texture_t";
@@ -576,25 +709,36 @@ class PlyChecker {
     std::string tok;
     for (const auto& e : elements_) {
       if (e.props.empty()) {
-        if (e.count > d_.size()) ends(e, 0);  // the reader would still loop e.count times
+        if (e.count > d_.size()) ends(e, 0);  // no data to walk: the count is all there is
         continue;
       }
       const bool vertex = e.name == "vertex";
-      for (uint64_t i = 0; i < e.count; ++i)
+      for (uint64_t i = 0; i < e.count; ++i) {
+        bool has_u = false, has_v = false;
+        Soup::Face* face = nullptr;
+        bool started = false;
         for (const auto& pr : e.props) {
           if (!token(tok)) ends(e, i);
+          if (!started) face = begin_record(e, has_u, has_v), started = true;
+          const Role r = role(e, pr);
           if (pr.count_size) {
             if (tok.size() > 19 || tok.find_first_not_of("0123456789") != std::string::npos)
               fail("list length '" + shown(tok) + "' is not a number");
-            for (uint64_t k = std::stoull(tok); k > 0; --k)
+            for (uint64_t k = std::stoull(tok); k > 0; --k) {
               if (!token(tok)) ends(e, i);
+              if (r == kIndices && face)
+                face->verts.push_back(static_cast<int64_t>(text_value(tok, pr.kind, pr.size)));
+            }
           } else if (vertex && (pr.name == "x" || pr.name == "y" || pr.name == "z") && !finite_number(tok)) {
             bad_coordinate(path_, line_, tok);
           } else if (vertex && is_texcoord(pr.name) && !finite_number(tok)) {
             throw Error(ErrorCode::kInvalidMesh, path_ + ": line " + std::to_string(line_) + ": texture coordinate '" +
                                                      shown(tok) + "' is not a finite number");
+          } else if (r != kSkip) {
+            set(r, text_value(tok, pr.kind, pr.size), has_u, has_v);
           }
         }
+      }
     }
   }
   void walk_binary(bool big) {
@@ -603,7 +747,10 @@ class PlyChecker {
         if (e.count > d_.size()) ends(e, 0);
         continue;
       }
-      for (uint64_t i = 0; i < e.count; ++i)
+      for (uint64_t i = 0; i < e.count; ++i) {
+        bool has_u = false, has_v = false;
+        Soup::Face* face = nullptr;
+        bool started = false;
         for (const auto& pr : e.props) {
           uint64_t n = 1;
           if (pr.count_size) {
@@ -614,31 +761,65 @@ class PlyChecker {
             pos_ += pr.count_size;
           }
           if (n > (d_.size() - pos_) / pr.size) ends(e, i);
+          if (!started) face = begin_record(e, has_u, has_v), started = true;
+          const Role r = role(e, pr);
+          if (r == kIndices && face) {
+            for (uint64_t k = 0; k < n; ++k, pos_ += pr.size)
+              face->verts.push_back(static_cast<int64_t>(binary_value(pr.kind, pr.size, big)));
+            continue;
+          }
+          if (r != kSkip) set(r, binary_value(pr.kind, pr.size, big), has_u, has_v);
           pos_ += n * pr.size;
         }
+      }
     }
   }
 };
 
-void check_ply(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  PlyChecker(path, ss.str()).run();
+Soup read_ply(const std::string& path, const std::string& data) {
+  Soup s = PlyReader(path, data).run();
+  // A face record without a vertex list is no face.
+  s.faces.erase(std::remove_if(s.faces.begin(), s.faces.end(), [](const Soup::Face& f) { return f.verts.empty(); }),
+                s.faces.end());
+  return s;
 }
 
-// OpenMesh's STL reader takes a file whose first line starts with "solid" as
-// text, else as binary if its size is 84 + 50 × the triangle count at byte 80,
-// else gives up without a word. Binary triangles are merged into vertices
-// through a map ordered by float comparisons, which NaN breaks (the triangle
-// silently vanishes; the text reader drops it too), so non-finite coordinates
-// are named here first, and a file that is neither kind says which sizes
-// disagree.
-void check_stl(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  const std::string s = ss.str();
+// STL: a file whose first non-empty line starts with "solid" is text unless
+// its size is exactly 84 + 50 × the triangle count at byte 80 (a binary
+// header may start with "solid" too); any other file must have that size.
+// Text: each "outer loop" line is followed by three "vertex x y z" lines
+// (blank lines between them skipped). Equal
+// corner positions (to FLT_MIN) are one vertex, as the format has no
+// indices; a triangle whose three corners are not three vertices is no face.
+// Non-finite coordinates are named, not dropped.
+class StlVertices {
+ public:
+  int64_t id(Soup& s, const std::array<float, 3>& p) {
+    auto it = map_.find(p);
+    if (it != map_.end()) return it->second;
+    s.add_vertex(p[0], p[1], p[2]);
+    const int64_t v = static_cast<int64_t>(s.positions.size()) - 1;
+    map_.emplace(p, v);
+    return v;
+  }
+  static void add_triangle(Soup& s, int64_t a, int64_t b, int64_t c) {
+    if (a != b && a != c && b != c) s.faces.push_back({{a, b, c}, {}});
+  }
+
+ private:
+  struct Less {  // lexicographic, coordinates within FLT_MIN equal
+    bool operator()(const std::array<float, 3>& a, const std::array<float, 3>& b) const {
+      for (int k = 0; k < 2; ++k)
+        if (std::fabs(a[k] - b[k]) > FLT_MIN) return a[k] < b[k] - FLT_MIN;
+      return a[2] < b[2] - FLT_MIN;
+    }
+  };
+  std::map<std::array<float, 3>, int64_t, Less> map_;
+};
+
+Soup read_stl(const std::string& path, const std::string& s) {
+  Soup out;
+  StlVertices vertices;
   size_t p = 0;
   while (p < s.size()) {  // the first non-empty line
     const size_t e = std::min(s.find('\n', p), s.size());
@@ -649,25 +830,47 @@ void check_stl(const std::string& path) {
   if (b != std::string::npos && s.size() - b >= 5) {
     std::string kw = s.substr(b, 5);
     std::transform(kw.begin(), kw.end(), kw.begin(), [](unsigned char c) { return std::tolower(c); });
-    // A binary STL's 80-byte header may start with "solid" too: where the
-    // size fits the binary layout the reader takes it as binary, so its
-    // triangles are checked as such.
     bool binary_size = false;
     if (s.size() >= 84) {
       uint32_t nb = 0;
       std::memcpy(&nb, s.data() + 80, 4);
       binary_size = 84 + 50 * static_cast<uint64_t>(nb) == s.size();
     }
-    if (kw == "solid" && !binary_size) {  // text STL: its reader drops a facet at "nan" without a word
-      std::istringstream ts(s);
-      std::string line, tok;
-      for (size_t lineno = 1; std::getline(ts, line); ++lineno) {
-        std::istringstream ls(line);
-        if (!(ls >> tok) || tok != "vertex") continue;
-        for (int k = 0; k < 3 && ls >> tok; ++k)
-          if (!finite_number(tok)) bad_coordinate(path, lineno, tok);
+    if (kw == "solid" && !binary_size) {
+      std::vector<std::string_view> tok;
+      std::string_view line;
+      Lines lines(s);
+      while (lines.next(line)) {
+        if (line.find("outer") == std::string_view::npos && line.find("OUTER") == std::string_view::npos) continue;
+        int64_t corner[3];
+        for (int i = 0; i < 3; ++i) {
+          do {
+            if (!lines.next(line))
+              throw Error(ErrorCode::kFormat, path + ": line " + std::to_string(lines.lineno()) +
+                                                  ": the file ends inside a facet (three vertex lines follow 'outer "
+                                                  "loop')");
+            split_ws(line, tok);
+          } while (tok.empty());  // blank lines
+          std::string kw(tok[0]);
+          std::transform(kw.begin(), kw.end(), kw.begin(), [](unsigned char c) { return std::tolower(c); });
+          if (kw != "vertex")
+            throw Error(ErrorCode::kFormat, path + ": line " + std::to_string(lines.lineno()) + ": expected 'vertex x y "
+                                                "z' (three follow 'outer loop'), found '" + shown(kw) + "'");
+          if (tok.size() < 4)
+            throw Error(ErrorCode::kInvalidMesh, path + ": line " + std::to_string(lines.lineno()) +
+                                                     ": a vertex needs three coordinates, this one has " +
+                                                     std::to_string(tok.size() - 1));
+          std::array<float, 3> v{};
+          for (int k = 0; k < 3; ++k) {
+            const std::string t(tok[k + 1]);
+            if (!finite_number(t)) bad_coordinate(path, lines.lineno(), t);
+            v[k] = std::strtof(t.c_str(), nullptr);
+          }
+          corner[i] = vertices.id(out, v);
+        }
+        StlVertices::add_triangle(out, corner[0], corner[1], corner[2]);
       }
-      return;
+      return out;
     }
   }
   if (s.size() < 84)
@@ -680,14 +883,21 @@ void check_stl(const std::string& path) {
     throw Error(ErrorCode::kFormat, path + ": not a text STL (no 'solid') and not a binary STL: its header claims " +
                                         std::to_string(n) + " triangles (" + std::to_string(want) +
                                         " bytes) but the file has " + std::to_string(s.size()) + " bytes");
-  for (uint32_t t = 0; t < n; ++t)
-    for (int k = 0; k < 9; ++k) {
-      float x;
-      std::memcpy(&x, s.data() + 84 + 50 * static_cast<size_t>(t) + 12 + 4 * k, 4);
-      if (!std::isfinite(x))
-        throw Error(ErrorCode::kInvalidMesh, path + ": triangle " + std::to_string(t) +
-                                                 " has a non-finite vertex coordinate");
+  for (uint32_t t = 0; t < n; ++t) {
+    int64_t corner[3];
+    for (int i = 0; i < 3; ++i) {
+      std::array<float, 3> v;
+      for (int k = 0; k < 3; ++k) {
+        std::memcpy(&v[k], s.data() + 84 + 50 * static_cast<size_t>(t) + 12 + 12 * i + 4 * k, 4);
+        if (!std::isfinite(v[k]))
+          throw Error(ErrorCode::kInvalidMesh, path + ": triangle " + std::to_string(t) +
+                                                   " has a non-finite vertex coordinate");
+      }
+      corner[i] = vertices.id(out, v);
     }
+    StlVertices::add_triangle(out, corner[0], corner[1], corner[2]);
+  }
+  return out;
 }
 
 }  // namespace
@@ -703,76 +913,58 @@ InputMesh load_mesh(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw Error(ErrorCode::kIo, path + ": no such file");
   if (fs::is_directory(path, ec)) throw Error(ErrorCode::kIo, path + ": is a directory, not a mesh file");
-  {
-    std::ifstream probe(path, std::ios::binary);
-    if (!probe) throw Error(ErrorCode::kIo, path + ": cannot open for reading");
-    if (probe.peek() == std::ifstream::traits_type::eof())
-      throw Error(ErrorCode::kFormat, path + ": empty file");
-  }
   const std::string ext = lower_ext(path);
-  if (ext != ".obj" && ext != ".ply" && ext != ".off" && ext != ".stl")
-    throw Error(ErrorCode::kFormat,
-                path + ": unsupported format '" + ext + "' (expected .obj, .ply, .off or .stl)");
-
-  ObjCounts obj_counts;
-  if (ext == ".obj") obj_counts = check_obj(path);
-  const size_t obj_face_records = obj_counts.faces;
-  if (ext == ".off") check_off(path);
-  if (ext == ".ply") check_ply(path);
-  if (ext == ".stl") check_stl(path);
-
-  silence_openmesh();
-  SoupImporter imp;
-  OM::IO::Options opt = OM::IO::Options::FaceTexCoord | OM::IO::Options::VertexTexCoord;
-  bool ok = false;
-  try {
-    ok = OM::IO::IOManager().read(path, imp, opt);
-  } catch (const std::exception& e) {
-    throw Error(ErrorCode::kFormat, path + ": cannot parse mesh (" + e.what() + ")");
+  std::string data;
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error(ErrorCode::kIo, path + ": cannot open for reading");
+    if (in.peek() == std::ifstream::traits_type::eof()) throw Error(ErrorCode::kFormat, path + ": empty file");
+    if (ext != ".obj" && ext != ".ply" && ext != ".off" && ext != ".stl")
+      throw Error(ErrorCode::kFormat,
+                  path + ": unsupported format '" + ext + "' (expected .obj, .ply, .off or .stl)");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    if (in.bad()) throw Error(ErrorCode::kIo, path + ": read error");
+    data = ss.str();
   }
-  if (!ok) throw Error(ErrorCode::kFormat, path + ": cannot parse mesh");
-  if (imp.faces.empty()) throw Error(ErrorCode::kInvalidMesh, path + ": the mesh has no faces");
 
-  // Every vertex record read, or the file refused: a dropped one would
-  // shift every later face onto the wrong vertex.
-  if (ext == ".obj" && imp.positions.size() != obj_counts.vertices)
-    throw Error(ErrorCode::kFormat, path + ": read " + std::to_string(imp.positions.size()) + " of its " +
-                                        std::to_string(obj_counts.vertices) + " vertex lines");
-  for (size_t v = 0; v < imp.vertex_uv.size(); ++v)
-    if (v < imp.vertex_has_uv.size() && imp.vertex_has_uv[v] &&
-        !(std::isfinite(imp.vertex_uv[v][0]) && std::isfinite(imp.vertex_uv[v][1])))
+  size_t obj_face_records = 0;
+  Soup soup = ext == ".obj"   ? read_obj(path, data, &obj_face_records)
+              : ext == ".off" ? read_off(path, data)
+              : ext == ".ply" ? read_ply(path, data)
+                              : read_stl(path, data);
+  if (soup.faces.empty()) throw Error(ErrorCode::kInvalidMesh, path + ": the mesh has no faces");
+
+  for (size_t v = 0; v < soup.vertex_uv.size(); ++v)
+    if (soup.vertex_has_uv[v] && !(std::isfinite(soup.vertex_uv[v][0]) && std::isfinite(soup.vertex_uv[v][1])))
       throw Error(ErrorCode::kInvalidMesh, path + ": vertex " + std::to_string(v) +
                                                " has a texture coordinate that is not a finite number");
-  for (size_t f = 0; f < imp.faces.size(); ++f)
-    for (const Vec2& t : imp.faces[f].uvs)
+  for (size_t f = 0; f < soup.faces.size(); ++f)
+    for (const Vec2& t : soup.faces[f].uvs)
       if (!(std::isfinite(t[0]) && std::isfinite(t[1])))
         throw Error(ErrorCode::kInvalidMesh, path + ": face " + std::to_string(f) +
                                                  " has a texture coordinate that is not a finite number");
 
   InputMesh out;
   out.path = path;
-  // OpenMesh's OBJ reader skips faces with fewer than three distinct
-  // vertices ("f 1 2 2 1"); they are counted, as degenerate faces.
-  if (obj_face_records > imp.faces.size()) out.reader_skipped_faces = obj_face_records - imp.faces.size();
-  out.positions = std::move(imp.positions);
-  for (const auto& f : imp.faces) {
-    if (!f.uvs.empty()) {
+  // OBJ face records with fewer than three distinct vertices ("f 1 2 2 1")
+  // are no face; they are counted, as degenerate faces.
+  if (obj_face_records > soup.faces.size()) out.reader_skipped_faces = obj_face_records - soup.faces.size();
+  out.positions = std::move(soup.positions);
+  for (const auto& f : soup.faces) {
+    if (!f.uvs.empty() || ext == ".obj") {  // an OBJ face without vt has no UVs
       out.add_face(f.verts, f.uvs);
       continue;
     }
-    // Formats without per-corner UVs (PLY) fall back to per-vertex texcoords
-    // when every corner has one. An OBJ face without vt has no UVs.
+    // Formats without per-corner UVs (PLY, STOFF) fall back to per-vertex
+    // texcoords when every corner has one.
     std::vector<Vec2> uvs;
-    if (ext == ".obj") {
-      out.add_face(f.verts, uvs);
-      continue;
-    }
     for (int64_t v : f.verts) {
-      if (v < 0 || static_cast<size_t>(v) >= out.positions.size() || !imp.vertex_has_uv[v]) {
+      if (v < 0 || static_cast<size_t>(v) >= out.positions.size() || !soup.vertex_has_uv[v]) {
         uvs.clear();
         break;
       }
-      uvs.push_back(imp.vertex_uv[v]);
+      uvs.push_back(soup.vertex_uv[v]);
     }
     out.add_face(f.verts, uvs);
   }

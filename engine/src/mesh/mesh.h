@@ -38,7 +38,8 @@ struct InputMesh {
 };
 
 // Reads OBJ (with per-corner vt), PLY (with per-vertex texcoords), OFF and STL
-// through OpenMesh's readers into a soup: nothing is merged or dropped here.
+// into a soup (io/mesh_io.cc): nothing is merged or dropped here beyond STL's
+// equal corners and OBJ records with fewer than three distinct vertices.
 // Throws Error naming the file on a missing/unsupported/unreadable file or a
 // file without faces.
 InputMesh load_mesh(const std::string& path);
