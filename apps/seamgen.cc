@@ -1,4 +1,5 @@
 // seamgen — learned UV seams and UV atlases for low-poly meshes.
+#include <cstring>
 #include <exception>
 #include <iostream>
 
@@ -24,17 +25,30 @@ int usage_error(const CLI::App& app, const CLI::ParseError& e) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  seamgen::cli::reserve_huge_page_heap(size_t(64) << 20);
+  const std::string version = std::string("seamgen ") + seamgen::api::version() +
+                              " (default model: " + seamgen::api::default_model_name() + ")";
+  if (argc == 2 && std::strcmp(argv[1], "--version") == 0) {  // what CLI11 would print, without building it
+    std::cout << version << '\n';
+    return 0;
+  }
   CLI::App app{"seamgen: UV seams and atlases for low-poly meshes"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("seamgen ") + seamgen::api::version() +
-                                        " (default model: " + seamgen::api::default_model_name() + ")");
+  app.set_version_flag("--version", version);
   seamgen::cli::Action run;
-  seamgen::cli::register_seams(app, run);
-  seamgen::cli::register_info(app, run);
-  seamgen::cli::register_cut(app, run);
-  seamgen::cli::register_batch(app, run);
-  seamgen::cli::register_eval(app, run);
+  // `seamgen SUB ...` registers SUB alone (each subcommand's options are a
+  // fair part of a small cut's start-up); help, --help and errors see all.
+  struct Sub {
+    const char* name;
+    void (*add)(CLI::App&, seamgen::cli::Action&);
+  };
+  const Sub subs[] = {{"seams", seamgen::cli::register_seams}, {"info", seamgen::cli::register_info},
+                      {"cut", seamgen::cli::register_cut},     {"batch", seamgen::cli::register_batch},
+                      {"eval", seamgen::cli::register_eval}};
+  const Sub* only = nullptr;
+  for (const Sub& sub : subs)
+    if (argc > 1 && std::strcmp(argv[1], sub.name) == 0) only = &sub;
+  for (const Sub& sub : subs)
+    if (!only || only == &sub) sub.add(app, run);
   // `seamgen help [SUBCOMMAND]`, as git and cargo have it.
   std::string help_for;
   CLI::App* help = app.add_subcommand("help", "Print the help of seamgen or of one subcommand");
@@ -52,7 +66,7 @@ int main(int argc, char** argv) {
     throw CLI::ValidationError("help", "no subcommand '" + help_for + "'; the subcommands are seams, cut, "
                                        "eval, batch and info");
   });
-  if (argc > 1 && argv[1][0] != '-') {  // CLI11 would only say "A subcommand is required"
+  if (argc > 1 && argv[1][0] != '-' && !only) {  // CLI11 would only say "A subcommand is required"
     bool known = false;
     for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->get_name() == argv[1];
     if (!known) {
@@ -74,6 +88,8 @@ int main(int argc, char** argv) {
     return usage_error(app, e);
   }
   try {
+    // The work's buffers on huge pages (not for --help or a usage error).
+    if (run) seamgen::cli::reserve_huge_page_heap(size_t(64) << 20);
     if (run) run();
   } catch (const seamgen::cli::ExitStatus& e) {  // finished, but not every item succeeded (batch)
     return e.code;
