@@ -16,12 +16,14 @@ struct FoldedWeights {
   // The Fourier matrices transposed, [6, F] (sincos_features' layout).
   std::vector<float> vert_bt, point_bt;
   // Folded shape -> vertex attention (model_session.cc, fold_vx_attention):
-  // per vx layer and head, Wq_h^T and Wout[:, h] as [d, d_head], packed.
+  // per vx layer and head, Wq_h^T and Wout[:, h] as [d, d_head] (vx_wqt,
+  // vx_wo: one after the other), packed on first use.
+  std::vector<float> vx_wqt, vx_wo;
   std::vector<kernels::PackedMatrix> vx_wqt_p, vx_wo_p;
   // Folded point cross-attention (fold_point_attention): the score matrix
-  // [H*M, d] packed and its bias [H*M], and the value rows Wv_h [d_head, d]
-  // of kv packed per head.
-  std::vector<float> pt_ab;
+  // [H*M, d] (pt_a, packed on first use) and its bias [H*M], and the value
+  // rows Wv_h [d_head, d] of kv packed per head.
+  std::vector<float> pt_a, pt_ab;
   kernels::PackedMatrix pt_a_p;
   std::vector<kernels::PackedMatrix> pt_wv_p;
   // Cue models: cue_mlp2.weight transposed [hidden, cue_dim] and

@@ -164,16 +164,21 @@ std::unique_ptr<FoldedWeights> fold_weights(const Model& model) {
   f->point_bt = transpose_f6(w.point_fourier_B, c.fourier_p);
   if (fold_vx_attention(c)) {
     const size_t dh = c.d_head, H = c.n_heads, L = w.vx.size();
-    std::vector<float> qt(d * dh), wo(d * dh);
+    f->vx_wqt.resize(L * H * d * dh);
+    f->vx_wo.resize(L * H * d * dh);
     for (size_t l = 0; l < L; ++l)
       for (size_t h = 0; h < H; ++h) {
+        float* qt = f->vx_wqt.data() + (l * H + h) * d * dh;
+        float* wo = f->vx_wo.data() + (l * H + h) * d * dh;
         for (size_t i = 0; i < d; ++i)
           for (size_t cc = 0; cc < dh; ++cc) {
             qt[i * dh + cc] = weight_at(w.vx[l].q, h * dh + cc, i);
             wo[i * dh + cc] = weight_at(w.vx[l].out, i, h * dh + cc);
           }
-        f->vx_wqt_p.push_back(k::PackedMatrix::pack(qt.data(), d, dh));
-        f->vx_wo_p.push_back(k::PackedMatrix::pack(wo.data(), d, dh));
+        // Packed when a product first reads them: the encoder's math reads
+        // one layout of the two.
+        f->vx_wqt_p.push_back(k::PackedMatrix::pack_lazy(qt, d, dh));
+        f->vx_wo_p.push_back(k::PackedMatrix::pack_lazy(wo, d, dh));
       }
   }
   if (fold_point_attention(c)) {
@@ -183,7 +188,8 @@ std::unique_ptr<FoldedWeights> fold_weights(const Model& model) {
     layer_norm_rows(W.ln_q, c.ln_eps, w.latents, ln.data(), M, d);
     linear(W.q, ln.data(), q.data(), M);
     const double scale = 1.0 / std::sqrt(static_cast<double>(dh));
-    std::vector<float> pt_a(HM * d, 0.0f);
+    std::vector<float>& pt_a = f->pt_a;
+    pt_a.assign(HM * d, 0.0f);
     f->pt_ab.assign(HM, 0.0f);
     std::vector<double> acc(d);
     for (size_t h = 0; h < H; ++h)
@@ -200,11 +206,11 @@ std::unique_ptr<FoldedWeights> fold_weights(const Model& model) {
         for (size_t i = 0; i < d; ++i) row[i] = static_cast<float>(scale * acc[i]);
         f->pt_ab[h * M + j] = static_cast<float>(scale * cb);
       }
-    f->pt_a_p = k::PackedMatrix::pack(pt_a.data(), HM, d);
+    f->pt_a_p = k::PackedMatrix::pack_lazy(pt_a.data(), HM, d);
     for (size_t h = 0; h < H; ++h) {
-      const size_t r0 = d + h * dh;  // Wv_h: rows r0 .. r0 + d_head of kv [2d, d]
-      f->pt_wv_p.push_back(W.kv.w16 ? k::PackedMatrix::pack(as_bf16(W.kv.w16 + r0 * d), dh, d)
-                                    : k::PackedMatrix::pack(W.kv.w32 + r0 * d, dh, d));
+      const size_t r0 = d + h * dh;  // Wv_h: rows r0 .. r0 + d_head of kv [2d, d] (the model's, lives as long)
+      f->pt_wv_p.push_back(W.kv.w16 ? k::PackedMatrix::pack_lazy(as_bf16(W.kv.w16 + r0 * d), dh, d)
+                                    : k::PackedMatrix::pack_lazy(W.kv.w32 + r0 * d, dh, d));
     }
   }
   if (c.cues) {
