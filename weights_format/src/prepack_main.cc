@@ -3,8 +3,9 @@
 // Every 2-D tensor named "*.weight" is packed as kernels::PackedMatrix does
 // (f32 panels; bf16 tensors also their interleaved bf16 panels and their
 // bf16 pairs, which the encoder's products read on CPUs with AVX512-BF16:
-// packing those took a fifth of a small cut there); the engine
+// packing those took a fifth of a small cut there), grouped by layout; the engine
 // uses an entry only where it packs that very tensor, unconverted.
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -59,6 +60,14 @@ int main(int argc, char** argv) {
       items.push_back({std::string(t.name), 2, n, kk, std::vector<char>(q, q + k::pairs_elems(n, kk) * 2)});
     }
   }
+  // Grouped by layout, in tensor order within a group: a process reads the
+  // pairs (encoder on AVX512-BF16) or the f32 panels (encoder elsewhere)
+  // and the bf16 panels (decoder), so what it reads lies together and each
+  // page fault on the embedded blob maps used bytes only. Pairs, then bf16
+  // panels, then f32 panels: either CPU's two groups are neighbours.
+  auto rank = [](uint32_t layout) { return layout == 2 ? 0 : layout == 1 ? 1 : 2; };
+  std::stable_sort(items.begin(), items.end(),
+                   [&](const Item& a, const Item& b) { return rank(a.layout) < rank(b.layout); });
   std::string head(wf::kPrepackedMagic, 8);
   put32(head, static_cast<uint32_t>(items.size()));
   put32(head, 0);
