@@ -13,11 +13,13 @@ add_executable(seamgen
 # The public API is linked in statically: the binary stands alone, with the
 # default model embedded.
 target_link_libraries(seamgen PRIVATE seamgen_api_objects seamgen_options CLI11::CLI11 nlohmann_json::nlohmann_json)
-# libstdc++ and libgcc linked in: the binary needs only libc and libm, and a
-# process does not load and relocate libstdc++.so (about 1 ms of every
-# start). Not with the sanitizers, whose runtimes expect the shared ones.
+# Linked statically, as a position-independent executable (static PIE, so
+# still at a random address): a process loads no shared library and runs no
+# dynamic loader (libstdc++.so alone cost about 1 ms of every start, the
+# loader and libc/libm another 0.7 ms). Not with the sanitizers, whose
+# runtimes expect the shared ones.
 if(NOT SEAMGEN_SANITIZE)
-  target_link_options(seamgen PRIVATE -static-libstdc++ -static-libgcc)
+  target_link_options(seamgen PRIVATE -static-pie)
 endif()
 # The binary lands at the top of the build tree: build/seamgen.
 set_target_properties(seamgen PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")

@@ -33,8 +33,8 @@ set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
 set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
 set(CPACK_STRIP_FILES ON)
-# Depends from the binary's and the library's shared libraries (libc6,
-# libstdc++6, libgcc-s1; Highway is header-only here) by dpkg-shlibdeps,
+# Depends from the library's shared libraries (libc6, libstdc++6, libgcc-s1;
+# the seamgen binary is static; Highway is header-only here) by dpkg-shlibdeps,
 # from dpkg-dev (build-essential pulls it in); by hand without it.
 find_program(SEAMGEN_DPKG_SHLIBDEPS dpkg-shlibdeps)
 if(SEAMGEN_DPKG_SHLIBDEPS)
