@@ -12,7 +12,8 @@ add_executable(seamgen
 )
 # The public API is linked in statically: the binary stands alone, with the
 # default model embedded.
-target_link_libraries(seamgen PRIVATE seamgen_api_objects seamgen_options CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(seamgen PRIVATE seamgen_api_objects seamgen_default_folds seamgen_options CLI11::CLI11
+  nlohmann_json::nlohmann_json)
 # Linked statically, as a position-independent executable (static PIE, so
 # still at a random address): a process loads no shared library and runs no
 # dynamic loader (libstdc++.so alone cost about 1 ms of every start, the

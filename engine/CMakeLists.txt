@@ -86,6 +86,26 @@ target_sources(seamgen_engine PRIVATE
   src/atlas/input_uvs.cc)
 target_link_libraries(seamgen_engine PRIVATE Eigen3::Eigen)
 
+# The default model's folded attention weights, made at build time by
+# seamgen_prefold (which links the engine without them) and embedded as the
+# seamgen_default_folds objects, linked into the CLI and libseamgen; a
+# program that links the engine alone folds them at run time (the same
+# numbers: test_default_model compares the two).
+add_executable(seamgen_prefold src/model/prefold_main.cc)
+target_link_libraries(seamgen_prefold PRIVATE seamgen_engine seamgen_kernels seamgen_weights seamgen_options)
+set(SEAMGEN_DEFAULT_MODEL_FOLDED "${CMAKE_CURRENT_BINARY_DIR}/default_model.folded")
+add_custom_command(
+  OUTPUT "${SEAMGEN_DEFAULT_MODEL_FOLDED}"
+  COMMAND seamgen_prefold "${_seamgen_model}" "${SEAMGEN_DEFAULT_MODEL_FOLDED}"
+  DEPENDS "${_seamgen_model}" seamgen_prefold
+  COMMENT "Folding the attention weights of the embedded default model ${SEAMGEN_DEFAULT_MODEL_NAME}")
+add_custom_target(seamgen_default_model_folded DEPENDS "${SEAMGEN_DEFAULT_MODEL_FOLDED}")
+configure_file(src/model/default_model_folded.cc.in "${CMAKE_CURRENT_BINARY_DIR}/default_model_folded.cc" @ONLY)
+add_library(seamgen_default_folds OBJECT "${CMAKE_CURRENT_BINARY_DIR}/default_model_folded.cc")
+add_dependencies(seamgen_default_folds seamgen_default_model_folded)
+set_source_files_properties("${CMAKE_CURRENT_BINARY_DIR}/default_model_folded.cc" PROPERTIES
+  OBJECT_DEPENDS "${SEAMGEN_DEFAULT_MODEL_FOLDED}")
+
 # The public API (include/seamgen/seamgen.h, seamgen_c.h, seamgen_io.h),
 # compiled once: seamgen_api_objects, linked statically into the `seamgen`
 # binary (apps/) and making up libseamgen, below.
@@ -102,7 +122,7 @@ target_link_libraries(seamgen_api_objects PRIVATE
 # seamgen_* C functions; the engine and kernels are linked in
 # privately (the static archives' symbols hidden), so embedders see none of
 # them.
-add_library(seamgen_api SHARED $<TARGET_OBJECTS:seamgen_api_objects>)
+add_library(seamgen_api SHARED $<TARGET_OBJECTS:seamgen_api_objects> $<TARGET_OBJECTS:seamgen_default_folds>)
 add_library(seamgen::seamgen ALIAS seamgen_api)
 set_target_properties(seamgen_api PROPERTIES
   OUTPUT_NAME seamgen EXPORT_NAME seamgen

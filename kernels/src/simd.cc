@@ -495,9 +495,10 @@ void PackedMatrix::borrow(int layout, const void* p) {
   borrowed_ |= 1u << layout;
 }
 
-PackedMatrix PackedMatrix::from_prepacked(const float* W, size_t n, size_t k, const float* f32) {
+PackedMatrix PackedMatrix::from_prepacked(const float* W, size_t n, size_t k, const float* f32, const bf16* pairs) {
   PackedMatrix m = pack_lazy(W, n, k);
   m.borrow(kF32, f32);
+  m.borrow(kPairs, pairs);
   return m;
 }
 

@@ -7,9 +7,11 @@ seamgen_add_test(test_engine
 # The shipped default model (models/default.sgw) against the reference
 # sampler on real validation parts (tests/data/golden/default_golden.sgw,
 # trainer/golden_default.py); skipped while the tiny parity model is embedded.
+# Linked with the folds made at build time (seamgen_default_folds), as the
+# CLI and libseamgen are.
 seamgen_add_test(test_default_model
   SOURCES test_default_model.cc
-  LIBS seamgen_engine seamgen_weights seamgen_kernels)
+  LIBS seamgen_engine seamgen_weights seamgen_kernels seamgen_default_folds)
 
 # The pointer's cue bonus (pointer.cues = 1): features, bonus, logits and
 # sequences against tests/data/golden/cues_golden.sgw (trainer/golden.py

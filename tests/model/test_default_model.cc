@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "model/folded_weights.h"
 #include "model/generate.h"
 #include "seamgen/kernels/kernels.h"
 #include "mesh/mesh.h"
@@ -394,4 +395,39 @@ TEST_CASE("default model: the golden points are the engine's own for a one-part 
     CHECK(ep < 1e-5);
   }
   std::printf("[default points] %d parts, max |point - golden| %.1e\n", n, worst);
+}
+
+TEST_CASE("default model: the attention folds made at build time equal those made at run time", "[fold]") {
+  namespace k = seamgen::kernels;
+  REQUIRE_FALSE(seamgen::default_model_folded_bytes().empty());  // seamgen_default_folds is linked
+  for (const seamgen::EncoderMath math : {seamgen::EncoderMath::kF32, seamgen::EncoderMath::kBF16}) {
+    const auto model = seamgen::Model::default_model(math);
+    const seamgen::FoldedWeights& built = model->folded();
+    const auto run = seamgen::fold_weights(*model);
+    // Taken in place: no source matrices were folded for `built`.
+    CHECK(built.vx_wqt.empty());
+    CHECK(built.pt_a.empty());
+    CHECK((!run->vx_wqt.empty() || !run->pt_a.empty()));
+    auto same = [](const k::PackedMatrix& a, const k::PackedMatrix& b) {
+      REQUIRE(a.rows() == b.rows());
+      REQUIRE(a.cols() == b.cols());
+      const size_t n = a.rows(), kk = a.cols();
+      const size_t f32 = (n + k::kPackedPanel - 1) / k::kPackedPanel * kk * k::kPackedPanel * sizeof(float);
+      CHECK(std::memcmp(a.f32(), b.f32(), f32) == 0);
+      CHECK(std::memcmp(a.pairs(), b.pairs(), k::pairs_elems(n, kk) * sizeof(k::bf16)) == 0);
+    };
+    REQUIRE(built.vx_wqt_p.size() == run->vx_wqt_p.size());
+    REQUIRE(built.vx_wo_p.size() == run->vx_wo_p.size());
+    for (size_t i = 0; i < run->vx_wqt_p.size(); ++i) {
+      same(built.vx_wqt_p[i], run->vx_wqt_p[i]);
+      same(built.vx_wo_p[i], run->vx_wo_p[i]);
+    }
+    REQUIRE(built.pt_a_p.empty() == run->pt_a_p.empty());
+    if (!run->pt_a_p.empty()) same(built.pt_a_p, run->pt_a_p);
+    CHECK(built.pt_ab == run->pt_ab);
+    REQUIRE(built.pt_wv_p.size() == run->pt_wv_p.size());
+    for (size_t h = 0; h < run->pt_wv_p.size(); ++h) same(built.pt_wv_p[h], run->pt_wv_p[h]);
+    CHECK(built.vert_bt == run->vert_bt);
+    CHECK(built.point_bt == run->point_bt);
+  }
 }

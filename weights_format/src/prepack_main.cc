@@ -16,13 +16,6 @@
 #include "seamgen/prepacked.h"
 #include "seamgen/weights.h"
 
-namespace {
-
-void put32(std::string& s, uint32_t v) { s.append(reinterpret_cast<const char*>(&v), 4); }
-void put64(std::string& s, uint64_t v) { s.append(reinterpret_cast<const char*>(&v), 8); }
-
-}  // namespace
-
 int main(int argc, char** argv) {
   namespace wf = seamgen::weights;
   namespace k = seamgen::kernels;
@@ -35,12 +28,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "seamgen_prepack: %s: %s\n", argv[1], f.status().message().c_str());
     return 1;
   }
-  struct Item {
-    std::string name;
-    uint32_t layout;
-    uint64_t n, k;
-    std::vector<char> data;
-  };
+  using Item = wf::PrepackedEntry;
   std::vector<Item> items;
   for (const wf::TensorView& t : f->tensors()) {
     if (t.shape.size() != 2 || t.name.size() < 7 || t.name.compare(t.name.size() - 7, 7, ".weight") != 0) continue;
@@ -68,37 +56,7 @@ int main(int argc, char** argv) {
   auto rank = [](uint32_t layout) { return layout == 2 ? 0 : layout == 1 ? 1 : 2; };
   std::stable_sort(items.begin(), items.end(),
                    [&](const Item& a, const Item& b) { return rank(a.layout) < rank(b.layout); });
-  std::string head(wf::kPrepackedMagic, 8);
-  put32(head, static_cast<uint32_t>(items.size()));
-  put32(head, 0);
-  put32(head, f->checksum());
-  put32(head, 0);
-  // Table size first, then the data offsets.
-  size_t table = head.size();
-  for (const Item& it : items) table += (4 + it.name.size() + 7) / 8 * 8 + 40;
-  size_t off = (table + 63) / 64 * 64;
-  std::vector<size_t> offsets;
-  for (const Item& it : items) {
-    offsets.push_back(off);
-    off = (off + it.data.size() + 63) / 64 * 64;
-  }
-  for (size_t i = 0; i < items.size(); ++i) {
-    const Item& it = items[i];
-    put32(head, static_cast<uint32_t>(it.name.size()));
-    head += it.name;
-    while (head.size() % 8) head += '\0';
-    put32(head, it.layout);
-    put32(head, 0);
-    put64(head, it.n);
-    put64(head, it.k);
-    put64(head, offsets[i]);
-    put64(head, it.data.size());
-  }
-  std::string blob = head;
-  for (size_t i = 0; i < items.size(); ++i) {
-    blob.resize(offsets[i], '\0');
-    blob.append(items[i].data.data(), items[i].data.size());
-  }
+  const std::string blob = wf::write_prepacked(items, f->checksum());
   std::ofstream out(argv[2], std::ios::binary | std::ios::trunc);
   out.write(blob.data(), static_cast<std::streamsize>(blob.size()));
   if (!out.flush()) {

@@ -51,4 +51,46 @@ std::vector<PrepackedView> parse_prepacked(const void* bytes, size_t size, uint3
   return out;
 }
 
+namespace {
+
+void put32(std::string& s, uint32_t v) { s.append(reinterpret_cast<const char*>(&v), 4); }
+void put64(std::string& s, uint64_t v) { s.append(reinterpret_cast<const char*>(&v), 8); }
+
+}  // namespace
+
+std::string write_prepacked(const std::vector<PrepackedEntry>& items, uint32_t checksum) {
+  std::string head(kPrepackedMagic, 8);
+  put32(head, static_cast<uint32_t>(items.size()));
+  put32(head, 0);
+  put32(head, checksum);
+  put32(head, 0);
+  // Table size first, then the data offsets.
+  size_t table = head.size();
+  for (const PrepackedEntry& it : items) table += (4 + it.name.size() + 7) / 8 * 8 + 40;
+  size_t off = (table + 63) / 64 * 64;
+  std::vector<size_t> offsets;
+  for (const PrepackedEntry& it : items) {
+    offsets.push_back(off);
+    off = (off + it.data.size() + 63) / 64 * 64;
+  }
+  for (size_t i = 0; i < items.size(); ++i) {
+    const PrepackedEntry& it = items[i];
+    put32(head, static_cast<uint32_t>(it.name.size()));
+    head += it.name;
+    while (head.size() % 8) head += '\0';
+    put32(head, it.layout);
+    put32(head, 0);
+    put64(head, it.n);
+    put64(head, it.k);
+    put64(head, offsets[i]);
+    put64(head, it.data.size());
+  }
+  std::string blob = head;
+  for (size_t i = 0; i < items.size(); ++i) {
+    blob.resize(offsets[i], '\0');
+    blob.append(items[i].data.data(), items[i].data.size());
+  }
+  return blob;
+}
+
 }  // namespace seamgen::weights

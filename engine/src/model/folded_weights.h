@@ -3,10 +3,13 @@
 // Session, and read by every Session on every thread (Model::folded()).
 #pragma once
 
+#include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "seamgen/kernels/kernels.h"
+#include "seamgen/prepacked.h"
 
 namespace seamgen {
 
@@ -33,5 +36,14 @@ struct FoldedWeights {
 
 // Builds them (model_session.cc).
 std::unique_ptr<FoldedWeights> fold_weights(const Model& model);
+// The same with the folded matrices (and the score bias) taken in place from
+// a prefolded sidecar made by seamgen_prefold for this model's weights file
+// (`bytes` must outlive the result); nullptr when an entry is missing or
+// does not match, so the caller folds instead.
+std::unique_ptr<FoldedWeights> fold_weights_prebuilt(const Model& model, std::span<const uint8_t> bytes);
+// The sidecar entries of fold_weights' result (seamgen_prefold): per folded
+// matrix its f32 panels (layout 0) and pairs (layout 2), the score bias as
+// the f32 panels of an [H*M, 1] matrix.
+std::vector<weights::PrepackedEntry> prefolded_entries(const FoldedWeights& f);
 
 }  // namespace seamgen

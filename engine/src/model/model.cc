@@ -36,9 +36,14 @@ Model::Model() : storage_(std::make_unique<Storage>()) {
 Model::~Model() = default;
 
 const FoldedWeights& Model::folded() const {
-  std::call_once(folded_once_, [this] { folded_ = fold_weights(*this); });
+  std::call_once(folded_once_, [this] {
+    if (!prefolded_.empty()) folded_ = fold_weights_prebuilt(*this, prefolded_);
+    if (!folded_) folded_ = fold_weights(*this);
+  });
   return *folded_;
 }
+
+uint32_t Model::file_checksum() const { return storage_->file->checksum(); }
 
 namespace {
 
@@ -271,6 +276,7 @@ void Model::bind(const ModelOptions& options) {
   const ModelConfig& c = cfg_;
   Binder B(f, *storage_, label_, options.matrices, options.prepacked);
   encoder_math_ = options.encoder_math;
+  prefolded_ = options.prefolded;
   ModelWeights& w = w_;
   const int fv = 2 * c.fourier_v + 6, fp = 2 * c.fourier_p + 6;
   w.vert_fourier_B = B.vec("vert_fourier.B", {c.fourier_v, 6});
@@ -373,6 +379,7 @@ std::shared_ptr<const Model> Model::default_model(EncoderMath math) {
     mo.verify_checksum = false;
     mo.borrow_bytes = true;  // in the program's read-only data: used in place
     mo.prepacked = default_model_packed_bytes();
+    mo.prefolded = default_model_folded_bytes();
     model[i] = from_bytes(bytes.data(), bytes.size(), mo, default_model_label());
   });
   return model[i];

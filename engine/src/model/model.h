@@ -190,6 +190,10 @@ struct ModelOptions {
   // where they match (same weights file, tensor and shape); they must
   // outlive the Model. Default empty: everything is packed on first use.
   std::span<const uint8_t> prepacked;
+  // The folded attention weights made at build time (seamgen_prefold, the
+  // same sidecar format), used in place when every entry matches; they must
+  // outlive the Model. Default empty: folded on first use.
+  std::span<const uint8_t> prefolded;
 };
 
 struct FoldedWeights;  // model/folded_weights.h
@@ -222,6 +226,7 @@ class Model {
   // Constants derived from the weights (folded attention, transposed
   // matrices), built on first use, once, and shared by every Session.
   const FoldedWeights& folded() const;
+  uint32_t file_checksum() const;  // the weights file's header checksum
 
   ~Model();
   Model(const Model&) = delete;
@@ -242,6 +247,7 @@ class Model {
   uint64_t instance_id_ = 0;
   mutable std::once_flag folded_once_;
   mutable std::unique_ptr<FoldedWeights> folded_;
+  std::span<const uint8_t> prefolded_;
 };
 
 // The weights file embedded in the library at build time: models/default.sgw
@@ -250,6 +256,10 @@ class Model {
 std::span<const uint8_t> default_model_bytes();
 // Its prepacked Linear weights (seamgen/prepacked.h), made by the build.
 std::span<const uint8_t> default_model_packed_bytes();
+// Its folded attention weights made by the build (seamgen_prefold): linked
+// into the CLI and libseamgen (engine/CMakeLists.txt, seamgen_default_folds),
+// empty where they are not (the build tool itself, most tests).
+std::span<const uint8_t> default_model_folded_bytes();
 const char* default_model_source();
 // "embedded: " + default_model_source(): how the embedded model is named to
 // users (Model::label(), Engine summaries).

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <map>
+#include <string>
 
 #include "model/model_cues.h"
 #include "base/error.h"
@@ -155,13 +157,43 @@ std::vector<float> transpose_f6(const float* B, int F) {
 
 }  // namespace
 
+namespace {
+
+// What fold_weights and fold_weights_prebuilt both compute (transposes).
+void fold_transposes(const Model& model, FoldedWeights& f) {
+  const ModelConfig& c = model.config();
+  const ModelWeights& w = model.weights();
+  f.vert_bt = transpose_f6(w.vert_fourier_B, c.fourier_v);
+  f.point_bt = transpose_f6(w.point_fourier_B, c.fourier_p);
+  if (c.cues) {
+    const int hidden = c.cue_hidden, dim = c.cue_dim;
+    f.cue_w2t.resize(static_cast<size_t>(hidden) * dim);
+    for (int o = 0; o < dim; ++o)
+      for (int i = 0; i < hidden; ++i)
+        f.cue_w2t[static_cast<size_t>(i) * dim + o] = weight_at(w.cue_mlp2, o, i);
+    f.cue_w1t.resize(static_cast<size_t>(kCueFeatures) * hidden);
+    for (int o = 0; o < hidden; ++o)
+      for (int i = 0; i < kCueFeatures; ++i)
+        f.cue_w1t[static_cast<size_t>(i) * hidden + o] = weight_at(w.cue_mlp1, o, i);
+  }
+}
+
+// Wv_h, rows d + h d_head .. of kv [2d, d] (the model's: lives as long).
+k::PackedMatrix value_rows(const Linear& kv, size_t d, size_t dh, size_t h, const float* f32 = nullptr,
+                           const k::bf16* pairs = nullptr) {
+  const size_t r0 = d + h * dh;
+  return kv.w16 ? k::PackedMatrix::from_prepacked(as_bf16(kv.w16 + r0 * d), dh, d, f32, nullptr, pairs)
+                : k::PackedMatrix::from_prepacked(kv.w32 + r0 * d, dh, d, f32, pairs);
+}
+
+}  // namespace
+
 std::unique_ptr<FoldedWeights> fold_weights(const Model& model) {
   auto f = std::make_unique<FoldedWeights>();
   const ModelConfig& c = model.config();
   const ModelWeights& w = model.weights();
   const size_t d = c.d;
-  f->vert_bt = transpose_f6(w.vert_fourier_B, c.fourier_v);
-  f->point_bt = transpose_f6(w.point_fourier_B, c.fourier_p);
+  fold_transposes(model, *f);
   if (fold_vx_attention(c)) {
     const size_t dh = c.d_head, H = c.n_heads, L = w.vx.size();
     f->vx_wqt.resize(L * H * d * dh);
@@ -207,22 +239,81 @@ std::unique_ptr<FoldedWeights> fold_weights(const Model& model) {
         f->pt_ab[h * M + j] = static_cast<float>(scale * cb);
       }
     f->pt_a_p = k::PackedMatrix::pack_lazy(pt_a.data(), HM, d);
-    for (size_t h = 0; h < H; ++h) {
-      const size_t r0 = d + h * dh;  // Wv_h: rows r0 .. r0 + d_head of kv [2d, d] (the model's, lives as long)
-      f->pt_wv_p.push_back(W.kv.w16 ? k::PackedMatrix::pack_lazy(as_bf16(W.kv.w16 + r0 * d), dh, d)
-                                    : k::PackedMatrix::pack_lazy(W.kv.w32 + r0 * d, dh, d));
-    }
+    for (size_t h = 0; h < H; ++h) f->pt_wv_p.push_back(value_rows(W.kv, d, dh, h));
   }
-  if (c.cues) {
-    const int hidden = c.cue_hidden, dim = c.cue_dim;
-    f->cue_w2t.resize(static_cast<size_t>(hidden) * dim);
-    for (int o = 0; o < dim; ++o)
-      for (int i = 0; i < hidden; ++i)
-        f->cue_w2t[static_cast<size_t>(i) * dim + o] = weight_at(w.cue_mlp2, o, i);
-    f->cue_w1t.resize(static_cast<size_t>(kCueFeatures) * hidden);
-    for (int o = 0; o < hidden; ++o)
-      for (int i = 0; i < kCueFeatures; ++i)
-        f->cue_w1t[static_cast<size_t>(i) * hidden + o] = weight_at(w.cue_mlp1, o, i);
+  return f;
+}
+
+namespace {
+
+std::string fold_name(const char* what, size_t i) { return std::string("fold.") + what + "." + std::to_string(i); }
+
+size_t panel_bytes(size_t n, size_t kk) { return (n + k::kPackedPanel - 1) / k::kPackedPanel * kk * k::kPackedPanel * 4; }
+
+}  // namespace
+
+std::vector<weights::PrepackedEntry> prefolded_entries(const FoldedWeights& f) {
+  std::vector<weights::PrepackedEntry> out;
+  auto add = [&](const std::string& name, const k::PackedMatrix& P) {
+    const size_t n = P.rows(), kk = P.cols();
+    const char* a = reinterpret_cast<const char*>(P.f32());
+    out.push_back({name, 0, n, kk, std::vector<char>(a, a + panel_bytes(n, kk))});
+    const char* q = reinterpret_cast<const char*>(P.pairs());
+    out.push_back({name, 2, n, kk, std::vector<char>(q, q + k::pairs_elems(n, kk) * 2)});
+  };
+  for (size_t i = 0; i < f.vx_wqt_p.size(); ++i) add(fold_name("vx_wqt", i), f.vx_wqt_p[i]);
+  for (size_t i = 0; i < f.vx_wo_p.size(); ++i) add(fold_name("vx_wo", i), f.vx_wo_p[i]);
+  if (!f.pt_a_p.empty()) {
+    add("fold.pt_a", f.pt_a_p);
+    const k::PackedMatrix b = k::PackedMatrix::pack_lazy(f.pt_ab.data(), f.pt_ab.size(), 1);
+    const char* a = reinterpret_cast<const char*>(b.f32());
+    out.push_back({"fold.pt_ab", 0, f.pt_ab.size(), 1, std::vector<char>(a, a + panel_bytes(f.pt_ab.size(), 1))});
+  }
+  for (size_t h = 0; h < f.pt_wv_p.size(); ++h) add(fold_name("pt_wv", h), f.pt_wv_p[h]);
+  return out;
+}
+
+std::unique_ptr<FoldedWeights> fold_weights_prebuilt(const Model& model, std::span<const uint8_t> bytes) {
+  std::map<std::pair<std::string_view, uint32_t>, weights::PrepackedView> views;
+  for (const weights::PrepackedView& v : weights::parse_prepacked(bytes.data(), bytes.size(), model.file_checksum()))
+    views[{v.name, v.layout}] = v;
+  if (views.empty()) return nullptr;
+  const ModelConfig& c = model.config();
+  const ModelWeights& w = model.weights();
+  const size_t d = c.d, dh = c.d_head, H = c.n_heads;
+  // Both layouts of entry `name`, shaped [n, kk]; false when one is missing.
+  auto layouts = [&](const std::string& name, size_t n, size_t kk, const float*& f32, const k::bf16*& pairs) {
+    const auto a = views.find({name, 0}), b = views.find({name, 2});
+    if (a == views.end() || b == views.end() || a->second.n != n || a->second.k != kk || b->second.n != n ||
+        b->second.k != kk)
+      return false;
+    f32 = static_cast<const float*>(a->second.data);
+    pairs = static_cast<const k::bf16*>(b->second.data);
+    return true;
+  };
+  auto f = std::make_unique<FoldedWeights>();
+  fold_transposes(model, *f);
+  const float* f32 = nullptr;
+  const k::bf16* pairs = nullptr;
+  if (fold_vx_attention(c))
+    for (size_t i = 0; i < w.vx.size() * H; ++i) {
+      if (!layouts(fold_name("vx_wqt", i), d, dh, f32, pairs)) return nullptr;
+      f->vx_wqt_p.push_back(k::PackedMatrix::from_prepacked(static_cast<const float*>(nullptr), d, dh, f32, pairs));
+      if (!layouts(fold_name("vx_wo", i), d, dh, f32, pairs)) return nullptr;
+      f->vx_wo_p.push_back(k::PackedMatrix::from_prepacked(static_cast<const float*>(nullptr), d, dh, f32, pairs));
+    }
+  if (fold_point_attention(c)) {
+    const size_t HM = H * c.n_latents;
+    if (!layouts("fold.pt_a", HM, d, f32, pairs)) return nullptr;
+    f->pt_a_p = k::PackedMatrix::from_prepacked(static_cast<const float*>(nullptr), HM, d, f32, pairs);
+    const auto b = views.find({"fold.pt_ab", 0});
+    if (b == views.end() || b->second.n != HM || b->second.k != 1) return nullptr;
+    const float* ab = static_cast<const float*>(b->second.data);  // [HM, 1] panels: the vector, padded
+    f->pt_ab.assign(ab, ab + HM);
+    for (size_t h = 0; h < H; ++h) {
+      if (!layouts(fold_name("pt_wv", h), dh, d, f32, pairs)) return nullptr;
+      f->pt_wv_p.push_back(value_rows(w.pt_cross.kv, d, dh, h, f32, pairs));
+    }
   }
   return f;
 }

@@ -19,6 +19,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -38,5 +39,18 @@ struct PrepackedView {
 // checksum is `checksum`; empty when the blob is malformed, made from
 // another file, or not 64-byte aligned.
 std::vector<PrepackedView> parse_prepacked(const void* bytes, size_t size, uint32_t checksum);
+
+// One entry to write: `data` holds what parse_prepacked checks for its
+// layout, n and k.
+struct PrepackedEntry {
+  std::string name;
+  uint32_t layout = 0;
+  uint64_t n = 0, k = 0;
+  std::vector<char> data;
+};
+
+// The blob of `entries` (in this order) for the weights file whose header
+// checksum is `checksum` (seamgen_prepack, seamgen_prefold).
+std::string write_prepacked(const std::vector<PrepackedEntry>& entries, uint32_t checksum);
 
 }  // namespace seamgen::weights

@@ -107,11 +107,13 @@ class PackedMatrix {
   // matrix's lifetime (the weights of a loaded model).
   static PackedMatrix pack_lazy(const float* W, size_t n, size_t k);
   static PackedMatrix pack_lazy(const bf16* W, size_t n, size_t k);
-  // pack_lazy with layouts made beforehand (f32 panels, and for a bf16 W
-  // the interleaved bf16 panels and the pairs; any may be nullptr), used in
-  // place: they must stay valid for the matrix's lifetime and hold exactly
-  // what pack_lazy() makes when read (e.g. packed at build time).
-  static PackedMatrix from_prepacked(const float* W, size_t n, size_t k, const float* f32);
+  // pack_lazy with layouts made beforehand (f32 panels and pairs, and for a
+  // bf16 W the interleaved bf16 panels; any may be nullptr), used in place:
+  // they must stay valid for the matrix's lifetime and hold exactly what
+  // pack_lazy() makes when read (e.g. packed at build time). An f32 W may
+  // be nullptr when both its layouts are given.
+  static PackedMatrix from_prepacked(const float* W, size_t n, size_t k, const float* f32,
+                                     const bf16* pairs = nullptr);
   static PackedMatrix from_prepacked(const bf16* W, size_t n, size_t k, const float* f32, const bf16* b16,
                                      const bf16* pairs = nullptr);
 
