@@ -1,6 +1,8 @@
 // seamgen — constants derived from a Model's weights (folded attention,
 // transposed Fourier and cue matrices): built once per Model, on the first
-// Session, and read by every Session on every thread (Model::folded()).
+// Session (the embedded default model's folds were made at build time and
+// are taken in place), and read by every Session on every thread
+// (Model::folded()).
 #pragma once
 
 #include <cstdint>
