@@ -8,6 +8,7 @@
 // beyond the data that is there, so a file is read in time linear in its size.
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cfloat>
 #include <climits>
 #include <cmath>
@@ -647,9 +648,23 @@ class PlyReader {
   double text_value(const std::string& tok, Kind kind, uint32_t size) const {
     if (kind == kFloat) return size == 4 ? static_cast<double>(std::strtof(tok.c_str(), nullptr)) : std::strtod(tok.c_str(), nullptr);
     char* end = nullptr;
+    errno = 0;
     const long long v = std::strtoll(tok.c_str(), &end, 10);
     if (end == tok.c_str() || *end != '\0') fail("PLY integer value '" + shown(tok) + "' is not a number");
+    if (errno == ERANGE) fail("PLY integer value '" + shown(tok) + "' is out of range");
     return static_cast<double>(v);
+  }
+  static std::string shown_number(double x) {
+    std::ostringstream o;
+    o << x;
+    return o.str();
+  }
+  // A face list item as a vertex id: a number that is no integer within
+  // ±2^62 (a float list holding NaN or 1e30) is named, not converted.
+  int64_t vertex_id(double x) const {
+    if (!(x >= -4.6e18 && x <= 4.6e18))
+      throw Error(ErrorCode::kFormat, path_ + ": a PLY face index is not a vertex index (" + shown_number(x) + ")");
+    return static_cast<int64_t>(x);
   }
   // A binary value at pos_ (not advanced).
   double binary_value(Kind kind, uint32_t size, bool big) const {
@@ -727,7 +742,7 @@ class PlyReader {
             for (uint64_t k = std::stoull(tok); k > 0; --k) {
               if (!token(tok)) ends(e, i);
               if (r == kIndices && face)
-                face->verts.push_back(static_cast<int64_t>(text_value(tok, pr.kind, pr.size)));
+                face->verts.push_back(vertex_id(text_value(tok, pr.kind, pr.size)));
             }
           } else if (vertex && (pr.name == "x" || pr.name == "y" || pr.name == "z") && !finite_number(tok)) {
             bad_coordinate(path_, line_, tok);
@@ -765,7 +780,7 @@ class PlyReader {
           const Role r = role(e, pr);
           if (r == kIndices && face) {
             for (uint64_t k = 0; k < n; ++k, pos_ += pr.size)
-              face->verts.push_back(static_cast<int64_t>(binary_value(pr.kind, pr.size, big)));
+              face->verts.push_back(vertex_id(binary_value(pr.kind, pr.size, big)));
             continue;
           }
           if (r != kSkip) set(r, binary_value(pr.kind, pr.size, big), has_u, has_v);
