@@ -50,6 +50,7 @@ struct Soup {
   std::vector<Vec2> vertex_uv;  // per-vertex texcoords (PLY, STOFF)
   std::vector<uint8_t> vertex_has_uv;
   std::vector<Face> faces;
+  size_t skipped_faces = 0;  // OBJ face records with fewer than three distinct vertices
 
   void add_vertex(double x, double y, double z) {
     positions.push_back({x, y, z});
@@ -172,12 +173,21 @@ float to_float(std::string_view t) { return std::strtof(std::string(t).c_str(), 
 // files are never opened. A vertex line that does not read as three finite
 // decimal numbers within float range is named with its line rather than
 // skipped, since skipping it would renumber every later face.
-Soup read_obj(const std::string& path, const std::string& data, size_t* face_records) {
+Soup read_obj(const std::string& path, const std::string& data) {
   Soup s;
   std::vector<Vec2> texcoords;
+  // A face record: its line, its corner tokens, and how many vertices and
+  // texture coordinates came before it (what negative indices count from).
+  struct FaceRecord {
+    size_t lineno;
+    std::vector<std::string_view> corners;
+    int64_t n_pos, n_tex;
+  };
+  std::vector<FaceRecord> records;
   std::vector<std::string_view> tok;
   std::string_view line;
-  // Pass 1: vertices and texture coordinates.
+  // Vertices and texture coordinates; faces once every one is known (a face
+  // may name vertices defined after it).
   for (Lines lines(data); lines.next(line);) {
     const size_t lineno = lines.lineno();
     if (lineno == 1 && line.substr(0, 3) == "\xEF\xBB\xBF")
@@ -214,34 +224,20 @@ Soup read_obj(const std::string& path, const std::string& data, size_t* face_rec
     } else if (tok[0] == "f") {
       for (size_t k = 1; k < tok.size(); ++k)
         if (tok[k][0] == '/') bad_face_corner(path, lineno, std::string(tok[k]));
+      records.push_back({lineno, std::vector<std::string_view>(tok.begin() + 1, tok.end()),
+                         static_cast<int64_t>(s.positions.size()), static_cast<int64_t>(texcoords.size())});
     }
   }
-  // Pass 2: faces. Corners that carry a texture coordinate, in file order
-  // (kept across a face that is skipped, as the corners of the next face
-  // follow them).
+  // Corners that carry a texture coordinate, in file order (kept across a
+  // face that is skipped, as the corners of the next face follow them).
   std::vector<std::pair<int64_t, Vec2>> pending;
-  int64_t n_pos = 0, n_tex = 0;
   std::vector<int64_t> verts, distinct;
   std::vector<Vec2> face_tc;
   std::vector<std::string_view> parts;
-  for (Lines lines(data); lines.next(line);) {
-    line = trimmed(line);
-    if (line.empty() || line[0] == '#') continue;
-    split_ws(line, tok);
-    if (tok[0] == "v" && tok.size() >= 2) {
-      ++n_pos;
-      continue;
-    }
-    if (tok[0] == "vt") {
-      ++n_tex;
-      continue;
-    }
-    if (tok[0] != "f") continue;
-    ++*face_records;
+  for (const FaceRecord& rec : records) {
     verts.clear();
     face_tc.clear();
-    for (size_t k = 1; k < tok.size(); ++k) {
-      const std::string_view t = tok[k];
+    for (const std::string_view t : rec.corners) {
       parts.clear();
       for (size_t b = 0;;) {
         const size_t sl = t.find('/', b);
@@ -252,30 +248,28 @@ Soup read_obj(const std::string& path, const std::string& data, size_t* face_rec
       int64_t value = 0;
       if (!leading_int(parts[0], value)) {
         if (parts.size() == 1) continue;  // words after the corners
-        bad_face_corner(path, lines.lineno(), std::string(t));
+        bad_face_corner(path, rec.lineno, std::string(t));
       }
-      if (value < 0) value = n_pos + value + 1;
+      if (value < 0) value = rec.n_pos + value + 1;
       const int64_t v = value - 1;
       verts.push_back(v);
       if (parts.size() >= 2 && !parts[1].empty() && leading_int(parts[1], value)) {
-        if (value < 0) value = n_tex + value + 1;
+        if (value < 0) value = rec.n_tex + value + 1;
         if (value >= 1 && value <= static_cast<int64_t>(texcoords.size())) {
-          const Vec2& tc = texcoords[value - 1];
-          pending.push_back({v, tc});
-          if (v >= 0 && v < static_cast<int64_t>(s.positions.size())) {
-            s.vertex_uv[v] = tc;
-            s.vertex_has_uv[v] = 1;
-          }
-          face_tc.push_back(tc);
+          pending.push_back({v, texcoords[value - 1]});
+          face_tc.push_back(texcoords[value - 1]);
         }
       }
     }
     // A vertex repeated in a face keeps its first corner; with fewer than
-    // three distinct vertices the record is no face (counted by load_mesh).
+    // three distinct vertices the record is no face (counted).
     distinct.clear();
     for (int64_t v : verts)
       if (std::find(distinct.begin(), distinct.end(), v) == distinct.end()) distinct.push_back(v);
-    if (distinct.size() < 3) continue;
+    if (distinct.size() < 3) {
+      ++s.skipped_faces;
+      continue;
+    }
     Soup::Face f;
     f.verts = distinct;
     // Where every corner carried a texture coordinate, the face keeps all its
@@ -380,8 +374,9 @@ class OffReader {
         if (v.empty())
           fail(line_, "face " + std::to_string(i) + " claims " + std::to_string(corners) +
                           " corners, but the file ends after " + std::to_string(k));
-        if (!index(v)) fail(tok_line_, "vertex index '" + shown(v) + "' is not a number");
-        f.verts.push_back(index_value(v));
+        int64_t id = 0;
+        if (!index(v, id)) fail(tok_line_, "vertex index '" + shown(v) + "' is not a number");
+        f.verts.push_back(id);
       }
       soup_.faces.push_back(std::move(f));
       if (color_) rest_of_line();
@@ -429,16 +424,15 @@ class OffReader {
     }
     return v > 0xffffffffULL || t[0] == '-' ? kBad : v;
   }
-  static bool index(const std::string& t) {
-    if (!t.empty() && t[0] == '-') return unsigned_value(t.substr(1)) != kBad;
-    return unsigned_value(t) != kBad;
-  }
-  // A checked index as a 32-bit vertex id: "-5" is -5, and a value past
-  // 2^31 wraps as unsigned 32-bit arithmetic does.
-  static int64_t index_value(const std::string& t) {
+  // A vertex index as `stream >> unsigned` reads it, as a 32-bit vertex id:
+  // "-5" is -5, and a value past 2^31 wraps as unsigned 32-bit arithmetic
+  // does. False when it is no number.
+  static bool index(const std::string& t, int64_t& id) {
     const bool neg = !t.empty() && t[0] == '-';
     const uint64_t v = unsigned_value(neg ? t.substr(1) : t);
-    return static_cast<int32_t>(static_cast<uint32_t>(neg ? 0 - v : v));
+    if (v == kBad) return false;
+    id = static_cast<int32_t>(static_cast<uint32_t>(neg ? 0 - v : v));
+    return true;
   }
   void count(uint64_t& n, const char* what) {
     const std::string t = token();
@@ -449,10 +443,14 @@ class OffReader {
                           "' (comments before the counts are not supported)");
   }
   void check_binary() {
+    auto le32 = [&](size_t at) {  // the little-endian u32 at `at`
+      uint32_t v = 0;
+      for (int k = 3; k >= 0; --k) v = (v << 8) | static_cast<unsigned char>(s_[at + k]);
+      return v;
+    };
     auto u32 = [&](uint64_t& v) {
       if (s_.size() - pos_ < 4) return false;
-      v = 0;
-      for (int k = 3; k >= 0; --k) v = (v << 8) | static_cast<unsigned char>(s_[pos_ + k]);
+      v = le32(pos_);
       pos_ += 4;
       return true;
     };
@@ -466,9 +464,7 @@ class OffReader {
       fail_at("the OFF header claims " + std::to_string(nv) + " vertices, but the file holds at most " +
               std::to_string((s_.size() - pos_) / vsize));
     auto f32 = [&](size_t at) {
-      uint64_t v = 0;
-      for (int k = 3; k >= 0; --k) v = (v << 8) | static_cast<unsigned char>(s_[at + k]);
-      const uint32_t b = static_cast<uint32_t>(v);
+      const uint32_t b = le32(at);
       float x;
       std::memcpy(&x, &b, 4);
       return x;
@@ -666,11 +662,16 @@ class PlyReader {
       throw Error(ErrorCode::kFormat, path_ + ": a PLY face index is not a vertex index (" + shown_number(x) + ")");
     return static_cast<int64_t>(x);
   }
-  // A binary value at pos_ (not advanced).
-  double binary_value(Kind kind, uint32_t size, bool big) const {
+  // The `size` bytes at pos_ as an unsigned number (not advanced).
+  uint64_t binary_bits(uint32_t size, bool big) const {
     uint64_t b = 0;
     for (uint32_t k = 0; k < size; ++k)
       b = (b << 8) | static_cast<unsigned char>(d_[pos_ + (big ? k : size - 1 - k)]);
+    return b;
+  }
+  // A binary value at pos_ (not advanced).
+  double binary_value(Kind kind, uint32_t size, bool big) const {
+    const uint64_t b = binary_bits(size, big);
     if (kind == kFloat) {
       if (size == 4) {
         const uint32_t w = static_cast<uint32_t>(b);
@@ -715,11 +716,6 @@ class PlyReader {
     while (pos_ < d_.size() && d_[pos_] != '\n') ++pos_;
     if (pos_ < d_.size()) ++pos_, ++line_;
   }
-  // The vertex properties read as texture coordinates.
-  static bool is_texcoord(const std::string& n) {
-    return n == "u" || n == "v" || n == "s" || n == "t" || n == "texture_u" || n == "texture_v" ||
-           n == "texture_s" || n == "texture_t";
-  }
   void walk_text() {
     std::string tok;
     for (const auto& e : elements_) {
@@ -727,14 +723,11 @@ class PlyReader {
         if (e.count > d_.size()) ends(e, 0);  // no data to walk: the count is all there is
         continue;
       }
-      const bool vertex = e.name == "vertex";
       for (uint64_t i = 0; i < e.count; ++i) {
         bool has_u = false, has_v = false;
-        Soup::Face* face = nullptr;
-        bool started = false;
+        Soup::Face* face = begin_record(e, has_u, has_v);  // a record cut short throws, soup and all
         for (const auto& pr : e.props) {
           if (!token(tok)) ends(e, i);
-          if (!started) face = begin_record(e, has_u, has_v), started = true;
           const Role r = role(e, pr);
           if (pr.count_size) {
             if (tok.size() > 19 || tok.find_first_not_of("0123456789") != std::string::npos)
@@ -744,9 +737,9 @@ class PlyReader {
               if (r == kIndices && face)
                 face->verts.push_back(vertex_id(text_value(tok, pr.kind, pr.size)));
             }
-          } else if (vertex && (pr.name == "x" || pr.name == "y" || pr.name == "z") && !finite_number(tok)) {
+          } else if ((r == kX || r == kY || r == kZ) && !finite_number(tok)) {
             bad_coordinate(path_, line_, tok);
-          } else if (vertex && is_texcoord(pr.name) && !finite_number(tok)) {
+          } else if ((r == kU || r == kV) && !finite_number(tok)) {
             throw Error(ErrorCode::kInvalidMesh, path_ + ": line " + std::to_string(line_) + ": texture coordinate '" +
                                                      shown(tok) + "' is not a finite number");
           } else if (r != kSkip) {
@@ -764,19 +757,15 @@ class PlyReader {
       }
       for (uint64_t i = 0; i < e.count; ++i) {
         bool has_u = false, has_v = false;
-        Soup::Face* face = nullptr;
-        bool started = false;
+        Soup::Face* face = begin_record(e, has_u, has_v);  // a record cut short throws, soup and all
         for (const auto& pr : e.props) {
           uint64_t n = 1;
           if (pr.count_size) {
             if (d_.size() - pos_ < pr.count_size) ends(e, i);
-            n = 0;
-            for (uint32_t k = 0; k < pr.count_size; ++k)
-              n = (n << 8) | static_cast<unsigned char>(d_[pos_ + (big ? k : pr.count_size - 1 - k)]);
+            n = binary_bits(pr.count_size, big);
             pos_ += pr.count_size;
           }
           if (n > (d_.size() - pos_) / pr.size) ends(e, i);
-          if (!started) face = begin_record(e, has_u, has_v), started = true;
           const Role r = role(e, pr);
           if (r == kIndices && face) {
             for (uint64_t k = 0; k < n; ++k, pos_ += pr.size)
@@ -832,6 +821,15 @@ class StlVertices {
   std::map<std::array<float, 3>, int64_t, Less> map_;
 };
 
+// A binary STL's triangle count (at byte 80; the file has at least 84
+// bytes) and the file size it implies.
+uint32_t binary_triangles(const std::string& s) {
+  uint32_t n = 0;
+  std::memcpy(&n, s.data() + 80, 4);
+  return n;
+}
+uint64_t binary_bytes(const std::string& s) { return 84 + 50 * static_cast<uint64_t>(binary_triangles(s)); }
+
 Soup read_stl(const std::string& path, const std::string& s) {
   Soup out;
   StlVertices vertices;
@@ -845,13 +843,7 @@ Soup read_stl(const std::string& path, const std::string& s) {
   if (b != std::string::npos && s.size() - b >= 5) {
     std::string kw = s.substr(b, 5);
     std::transform(kw.begin(), kw.end(), kw.begin(), [](unsigned char c) { return std::tolower(c); });
-    bool binary_size = false;
-    if (s.size() >= 84) {
-      uint32_t nb = 0;
-      std::memcpy(&nb, s.data() + 80, 4);
-      binary_size = 84 + 50 * static_cast<uint64_t>(nb) == s.size();
-    }
-    if (kw == "solid" && !binary_size) {
+    if (kw == "solid" && !(s.size() >= 84 && binary_bytes(s) == s.size())) {
       std::vector<std::string_view> tok;
       std::string_view line;
       Lines lines(s);
@@ -891,9 +883,8 @@ Soup read_stl(const std::string& path, const std::string& s) {
   if (s.size() < 84)
     throw Error(ErrorCode::kFormat, path + ": not a text STL (no 'solid') and too short for a binary STL (" +
                                         std::to_string(s.size()) + " bytes, the header alone is 84)");
-  uint32_t n = 0;
-  std::memcpy(&n, s.data() + 80, 4);
-  const uint64_t want = 84 + 50 * static_cast<uint64_t>(n);
+  const uint32_t n = binary_triangles(s);
+  const uint64_t want = binary_bytes(s);
   if (want != s.size())
     throw Error(ErrorCode::kFormat, path + ": not a text STL (no 'solid') and not a binary STL: its header claims " +
                                         std::to_string(n) + " triangles (" + std::to_string(want) +
@@ -943,8 +934,7 @@ InputMesh load_mesh(const std::string& path) {
     data = ss.str();
   }
 
-  size_t obj_face_records = 0;
-  Soup soup = ext == ".obj"   ? read_obj(path, data, &obj_face_records)
+  Soup soup = ext == ".obj"   ? read_obj(path, data)
               : ext == ".off" ? read_off(path, data)
               : ext == ".ply" ? read_ply(path, data)
                               : read_stl(path, data);
@@ -964,7 +954,7 @@ InputMesh load_mesh(const std::string& path) {
   out.path = path;
   // OBJ face records with fewer than three distinct vertices ("f 1 2 2 1")
   // are no face; they are counted, as degenerate faces.
-  if (obj_face_records > soup.faces.size()) out.reader_skipped_faces = obj_face_records - soup.faces.size();
+  out.reader_skipped_faces = soup.skipped_faces;
   out.positions = std::move(soup.positions);
   for (const auto& f : soup.faces) {
     if (!f.uvs.empty() || ext == ".obj") {  // an OBJ face without vt has no UVs

@@ -248,8 +248,6 @@ namespace {
 
 std::string fold_name(const char* what, size_t i) { return std::string("fold.") + what + "." + std::to_string(i); }
 
-size_t panel_bytes(size_t n, size_t kk) { return (n + k::kPackedPanel - 1) / k::kPackedPanel * kk * k::kPackedPanel * 4; }
-
 }  // namespace
 
 std::vector<weights::PrepackedEntry> prefolded_entries(const FoldedWeights& f) {
@@ -257,7 +255,7 @@ std::vector<weights::PrepackedEntry> prefolded_entries(const FoldedWeights& f) {
   auto add = [&](const std::string& name, const k::PackedMatrix& P) {
     const size_t n = P.rows(), kk = P.cols();
     const char* a = reinterpret_cast<const char*>(P.f32());
-    out.push_back({name, 0, n, kk, std::vector<char>(a, a + panel_bytes(n, kk))});
+    out.push_back({name, 0, n, kk, std::vector<char>(a, a + panels_floats(n, kk) * sizeof(float))});
     const char* q = reinterpret_cast<const char*>(P.pairs());
     out.push_back({name, 2, n, kk, std::vector<char>(q, q + k::pairs_elems(n, kk) * 2)});
   };
@@ -267,7 +265,7 @@ std::vector<weights::PrepackedEntry> prefolded_entries(const FoldedWeights& f) {
     add("fold.pt_a", f.pt_a_p);
     const k::PackedMatrix b = k::PackedMatrix::pack_lazy(f.pt_ab.data(), f.pt_ab.size(), 1);
     const char* a = reinterpret_cast<const char*>(b.f32());
-    out.push_back({"fold.pt_ab", 0, f.pt_ab.size(), 1, std::vector<char>(a, a + panel_bytes(f.pt_ab.size(), 1))});
+    out.push_back({"fold.pt_ab", 0, f.pt_ab.size(), 1, std::vector<char>(a, a + panels_floats(f.pt_ab.size(), 1) * sizeof(float))});
   }
   for (size_t h = 0; h < f.pt_wv_p.size(); ++h) add(fold_name("pt_wv", h), f.pt_wv_p[h]);
   return out;
