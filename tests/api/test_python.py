@@ -125,7 +125,7 @@ class HeaderLayout(unittest.TestCase):
         self.assertAlmostEqual(o.area_tolerance, 1e-7)
         self.assertAlmostEqual(o.uv_tolerance, 1e-5)
         self.assertAlmostEqual(o.margin, 0.005)
-        self.assertEqual(o.max_stretch, 4)
+        self.assertEqual(o.max_stretch, 2)
         self.assertEqual((o.flatten_iterations, o.keep_holes, o.rotate_charts, o.compute_metrics), (20, 1, 1, 1))
         self.assertFalse(o.progress or o.progress_user or o.log or o.log_user)
         self.assertEqual((o.max_patch_tris, o.keep_seam_count, o.forbid_seam_count), (2000, 0, 0))

@@ -196,7 +196,7 @@ struct CutOptions {
 
   // Atlas.
   double margin = 0.005;          // default 0.005: gap between charts and to the border, in [0,1]² units; 0 = may touch
-  double max_stretch = 4.0;       // default 4: charts whose area stretch stays above this are split further
+  double max_stretch = 2.0;       // default 2: charts whose area stretch stays above this are split further
   int flatten_iterations = 20;    // default 20: distortion-lowering (ARAP) steps after LSCM; 0 = LSCM only
   bool keep_holes = true;         // default true: a chart with holes keeps them when it flattens well
   bool rotate_charts = true;      // default true: charts may turn 90° while packing

@@ -114,7 +114,7 @@ typedef struct seamgen_options {
   double area_tolerance;        /* default 1e-7 */
   double uv_tolerance;          /* default 1e-5 */
   double margin;                /* default 0.005 */
-  double max_stretch;           /* default 4 */
+  double max_stretch;           /* default 2 */
   int flatten_iterations;       /* default 20 */
   int keep_holes;               /* default 1 */
   int rotate_charts;            /* default 1 */

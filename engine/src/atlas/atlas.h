@@ -47,10 +47,10 @@ struct AtlasOptions {
   // Area stretch of a triangle: s = (A_uv / A_3d) / (chart A_uv / chart A_3d)
   // (σ1·σ2 normalised by the chart's own scale); its stretch is max(s, 1/s).
   // A chart whose max stretch over its triangles stays above this after
-  // flattening is split further. Default 4. Values ≤ 1 split down to
+  // flattening is split further. Default 2 (texel density within 2×). Values ≤ 1 split down to
   // single triangles where needed; use a large value to never split for
   // stretch (flips and overlaps are always split).
-  double max_stretch = 4.0;
+  double max_stretch = 2.0;
   // Iterations of the distortion-lowering step (ARAP) after LSCM. Default
   // 20; 0 = LSCM (or Tutte) only, still flip-free.
   int flatten_iterations = 20;
