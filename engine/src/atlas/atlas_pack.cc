@@ -121,11 +121,13 @@ struct Segment {
   double x, y, w;
 };
 
-// Skyline bottom-left packing into a strip of width W starting at x = 0.
-// Returns the height used; out receives lower-left corners.
-double skyline(const std::vector<std::vector<Vec2>>& sizes, const std::vector<int>& order, double W,
-               bool allow_turn, std::vector<Placement>& out) {
-  std::vector<Segment> sky{{0, 0, W}};
+// Skyline bottom-left packing into a strip of width W starting at x = 0 of
+// rectangles sizes[r][option] × s + pad (each side). Returns the height
+// used, or, once it passes `give_up`, that height at once (out then holds
+// only the rectangles placed so far); out receives lower-left corners.
+double skyline(const std::vector<std::vector<Vec2>>& sizes, double s, double pad, const std::vector<int>& order,
+               double W, bool allow_turn, double give_up, std::vector<Placement>& out) {
+  std::vector<Segment> sky{{0, 0, W}}, next, merged;
   out.assign(sizes.size(), {});
   double height = 0;
   for (int r : order) {
@@ -134,14 +136,16 @@ double skyline(const std::vector<std::vector<Vec2>>& sizes, const std::vector<in
     int best_option = 0;
     for (size_t o = 0; o < sizes[r].size(); ++o)
       for (int turn = 0; turn < (allow_turn ? 2 : 1); ++turn) {
-        const double w = turn ? sizes[r][o][1] : sizes[r][o][0];
-        const double h = turn ? sizes[r][o][0] : sizes[r][o][1];
+        const Vec2 sz{sizes[r][o][0] * s + pad, sizes[r][o][1] * s + pad};
+        const double w = turn ? sz[1] : sz[0];
+        const double h = turn ? sz[0] : sz[1];
         if (w > W * (1 + 1e-12)) continue;
         for (size_t i = 0; i < sky.size(); ++i) {
           const double x = sky[i].x;
           if (x + w > W * (1 + 1e-12)) break;
+          // y only grows along j: stop once this position cannot win.
           double y = 0, covered = 0;
-          for (size_t j = i; j < sky.size() && covered < w; ++j) {
+          for (size_t j = i; j < sky.size() && covered < w && !(y + h > best_top + 1e-15); ++j) {
             y = std::max(y, sky[j].y);
             covered = sky[j].x + sky[j].w - x;
           }
@@ -152,28 +156,29 @@ double skyline(const std::vector<std::vector<Vec2>>& sizes, const std::vector<in
         }
       }
     if (!found) return 1e300;
-    const Vec2& sz = sizes[r][best_option];
+    const Vec2 sz{sizes[r][best_option][0] * s + pad, sizes[r][best_option][1] * s + pad};
     const double w = best_turn ? sz[1] : sz[0];
     const double y = best_top - (best_turn ? sz[0] : sz[1]);
     out[r] = {best_x, y, best_turn, best_option};
     height = std::max(height, best_top);
+    if (height > give_up) return height;
     // Raise the skyline over [x0, x1).
     const double x0 = best_x, x1 = best_x + w;
-    std::vector<Segment> next;
-    for (const Segment& s : sky) {
-      if (s.x + s.w <= x0) next.push_back(s);
-      else if (s.x < x0) next.push_back({s.x, s.y, x0 - s.x});
+    next.clear();
+    for (const Segment& g : sky) {
+      if (g.x + g.w <= x0) next.push_back(g);
+      else if (g.x < x0) next.push_back({g.x, g.y, x0 - g.x});
     }
     next.push_back({x0, best_top, w});
-    for (const Segment& s : sky) {
-      if (s.x >= x1) next.push_back(s);
-      else if (s.x + s.w > x1) next.push_back({x1, s.y, s.x + s.w - x1});
+    for (const Segment& g : sky) {
+      if (g.x >= x1) next.push_back(g);
+      else if (g.x + g.w > x1) next.push_back({x1, g.y, g.x + g.w - x1});
     }
-    std::vector<Segment> merged;
-    for (const Segment& s : next) {
-      if (s.w <= 0) continue;
-      if (!merged.empty() && merged.back().y == s.y) merged.back().w = s.x + s.w - merged.back().x;
-      else merged.push_back(s);
+    merged.clear();
+    for (const Segment& g : next) {
+      if (g.w <= 0) continue;
+      if (!merged.empty() && merged.back().y == g.y) merged.back().w = g.x + g.w - merged.back().x;
+      else merged.push_back(g);
     }
     sky.swap(merged);
   }
@@ -197,12 +202,8 @@ double pack_rectangles(const std::vector<std::vector<Vec2>>& sizes, double margi
   // Each rectangle takes its size × s plus the margin on its right and top;
   // the strip [margin, 1] holds them all.
   auto fits = [&](double s, const std::vector<int>& order, std::vector<Placement>& pl) {
-    std::vector<std::vector<Vec2>> sz(n);
-    for (size_t i = 0; i < n; ++i)
-      for (const Vec2& o : sizes[i]) sz[i].push_back({o[0] * s + margin, o[1] * s + margin});
-    const double W = 1 - margin;
-    const double h = skyline(sz, order, W, allow_turn, pl);
-    return h <= W * (1 + 1e-12);
+    const double W = 1 - margin, limit = W * (1 + 1e-12);
+    return skyline(sizes, s, margin, order, W, allow_turn, limit, pl) <= limit;
   };
   // Several orders (by shorter side, by area, by longer side, by perimeter);
   // the one that allows the largest common scale wins.
@@ -264,6 +265,12 @@ namespace {
 
 using Row = unsigned __int128;
 constexpr int kGrid = 128;
+
+// Index of the lowest set bit of a non-zero row.
+int ctz(Row x) {
+  const uint64_t lo = static_cast<uint64_t>(x);
+  return lo ? __builtin_ctzll(lo) : 64 + __builtin_ctzll(static_cast<uint64_t>(x >> 64));
+}
 
 }  // namespace
 
@@ -347,15 +354,12 @@ double pack_bitmap(const std::vector<std::vector<std::array<Vec2, 3>>>& charts, 
   auto runs_of = [](const std::vector<Row>& rows, std::vector<Run>& runs) {
     runs.clear();
     for (int r = 0; r < static_cast<int>(rows.size()); ++r)
-      for (int i = 0; i < kGrid;) {
-        if (!((rows[r] >> i) & 1)) {
-          ++i;
-          continue;
-        }
-        int j = i;
-        while (j < kGrid && ((rows[r] >> j) & 1)) ++j;
-        runs.push_back({r, i, j - i});
-        i = j;
+      for (Row bits = rows[r]; bits != 0;) {
+        const int i = ctz(bits);
+        const Row ones = ~bits >> i;  // zero where the run from i goes on
+        const int len = ones == 0 ? kGrid - i : ctz(ones);
+        runs.push_back({r, i, len});
+        bits = i + len >= kGrid ? Row{0} : bits & ~((Row{1} << (i + len)) - 1);
       }
   };
   const Row all = ~Row{0};
@@ -399,8 +403,7 @@ double pack_bitmap(const std::vector<std::vector<std::array<Vec2, 3>>>& charts, 
           }
           const Row free = valid & ~hit;
           if (free == 0) continue;
-          const uint64_t lo64 = static_cast<uint64_t>(free);
-          const int x = lo64 ? __builtin_ctzll(lo64) : 64 + __builtin_ctzll(static_cast<uint64_t>(free >> 64));
+          const int x = ctz(free);
           best_top = y + ch, best_x = x, best_y = y, best_q = q;
           best_rows = rows;
           break;
