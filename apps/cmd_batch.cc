@@ -263,7 +263,9 @@ std::string options_fingerprint(const CutArgs& c) {
   if (c.candidates != 1) o << " candidates=" << c.candidates;
   if (!c.shared_atlas) o << " atlas_per_mesh=1";
   if (c.flatten_iterations != api::CutOptions{}.flatten_iterations) o << " flatten_iterations=" << c.flatten_iterations;
-  if (c.max_stretch != api::CutOptions{}.max_stretch) o << " max_stretch=" << num(c.max_stretch);
+  // Always: the default was 4 before, and a log made under it is not done.
+  o << " max_stretch=" << num(c.max_stretch);
+  if (c.merge_tiny != 0) o << " merge_tiny=" << c.merge_tiny;  // absent at 0: logs from before the clean-up
   if (c.pack_splits != api::CutOptions{}.pack_splits) o << " pack_splits=" << c.pack_splits;
   return o.str();
 }
@@ -399,7 +401,8 @@ std::string job_json(const CutArgs& c) {
                       {"merge_slivers", c.merge_slivers}, {"rotate", c.rotate_charts},
                       {"uv_scale", c.uv_scale},      {"candidates", c.candidates},
                       {"shared_atlas", c.shared_atlas}, {"flatten_iterations", c.flatten_iterations},
-                      {"max_stretch", c.max_stretch}, {"pack_splits", c.pack_splits}};
+                      {"max_stretch", c.max_stretch}, {"pack_splits", c.pack_splits},
+                      {"merge_tiny", c.merge_tiny}};
   return j.dump();
 }
 
@@ -431,6 +434,7 @@ CutArgs job_from_json(const std::string& text) {
   c.flatten_iterations = j.at("flatten_iterations");
   c.max_stretch = j.at("max_stretch");
   c.pack_splits = j.at("pack_splits");
+  c.merge_tiny = j.at("merge_tiny");
   c.threads = 1;
   c.quiet = true;
   return c;
@@ -907,6 +911,11 @@ void register_batch(CLI::App& root, Action& run) {
   cmd->add_option("--merge-slivers", c.merge_slivers,
                   "Join charts less compact than C (0.1 = slivers and combs) to a neighbour when the union flattens")
       ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--merge-tiny", c.merge_tiny,
+                  "Join charts of at most N triangles to a neighbour when the union flattens (as cut --merge-tiny; "
+                  "0 = off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 64));
   cmd->add_option("--candidates", c.candidates,
                   "Decode K sampled seam sets per part and keep the best (as cut --candidates); 1 = off")
       ->capture_default_str()

@@ -95,6 +95,7 @@ api::CutOptions cut_options(const CutArgs& a) {
   o.keep_sharp_degrees = a.keep_sharp;
   o.keep_uv_seams = a.keep_uv_seams;
   o.merge_slivers = a.merge_slivers;
+  o.merge_tiny = a.merge_tiny;
   o.pack_splits = a.pack_splits;
   o.candidates = a.candidates;
   o.flatten_iterations = a.flatten_iterations;
@@ -335,6 +336,11 @@ void register_cut(CLI::App& root, Action& run) {
                   "neighbour when the union is a disk that flattens (0 = off)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--merge-tiny", args->merge_tiny,
+                  "Join charts of at most N triangles (confetti the seams cut out of a surface) to a neighbour "
+                  "when the union is a disk that flattens (0 = off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 64));
   cmd->add_option("--pack-splits", args->pack_splits,
                   "Rounds of splitting the charts that span the square in two when that packs them larger "
                   "(10% more UV area per added chart; 0 = off)")

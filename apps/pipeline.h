@@ -31,6 +31,7 @@ struct CutArgs {
   double keep_sharp = 0;        // degrees; 0 = off
   int up_axis = -1;             // --up: the preview's up axis (-1 by the format, 0 x, 1 y, 2 z)
   double merge_slivers = 0;     // --merge-slivers C (0 = off)
+  int merge_tiny = api::CutOptions{}.merge_tiny;  // --merge-tiny N (0 = off)
   int pack_splits = api::CutOptions{}.pack_splits;  // --pack-splits N
   int candidates = 1;           // --candidates K (best of K seam sets per part; 1 = off)
   int flatten_iterations = api::CutOptions{}.flatten_iterations;  // --flatten-iterations N

@@ -812,6 +812,9 @@ TEST_CASE("the C API agrees with the C++ API", "[api][c]") {
   CHECK(co.weld_tolerance == d.weld_tolerance);
   CHECK(co.flatten_iterations == d.flatten_iterations);
   CHECK(co.pack_splits == d.pack_splits);
+  CHECK(co.merge_tiny == d.merge_tiny);
+  CHECK(co.merge_tiny == 1);
+  CHECK(co.max_stretch == d.max_stretch);
   CHECK(co.keep_holes == 1);
   CHECK(co.compute_metrics == 1);
   co.seed = 4;
@@ -1095,5 +1098,10 @@ TEST_CASE("CutOptions::candidates: best of K per part, every candidate scored, t
   o.pack_splits = 17;
   CHECK(api::cut(s.input(), o, &r).status == api::Status::kInvalidArgument);
   o.pack_splits = -1;
+  CHECK(api::cut(s.input(), o, &r).status == api::Status::kInvalidArgument);
+  o.pack_splits = 3;
+  o.merge_tiny = -1;
+  CHECK(api::cut(s.input(), o, &r).status == api::Status::kInvalidArgument);
+  o.merge_tiny = 65;
   CHECK(api::cut(s.input(), o, &r).status == api::Status::kInvalidArgument);
 }

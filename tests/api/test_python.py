@@ -130,7 +130,8 @@ class HeaderLayout(unittest.TestCase):
         self.assertFalse(o.progress or o.progress_user or o.log or o.log_user)
         self.assertEqual((o.max_patch_tris, o.keep_seam_count, o.forbid_seam_count), (2000, 0, 0))
         self.assertEqual((o.keep_sharp_degrees, o.keep_uv_seams), (0.0, 0))
-        self.assertEqual((o.merge_slivers, o.uv_scale, o.candidates, o.pack_splits), (0.0, 0.0, 1, 3))
+        self.assertEqual((o.merge_slivers, o.uv_scale, o.candidates, o.pack_splits, o.merge_tiny),
+                         (0.0, 0.0, 1, 3, 1))
         m = _capi.Mesh()
         L.seamgen_mesh_init(_capi.ctypes.byref(m))
         self.assertEqual((m.position_type, m.position_stride, m.vertex_count, m.index_type, m.triangle_stride,
@@ -154,7 +155,15 @@ class Cube(unittest.TestCase):
         self.assertEqual(r.seam_edges.shape[1], 2)
         self.assertTrue((r.seam_edges[:, 0] < r.seam_edges[:, 1]).all())
         self.assertEqual(r.seam_edges.tolist(), sorted(r.seam_edges.tolist()))
-        self.assertTrue(edge_set(r.source_seam_edges) <= edge_set(r.seam_edges))
+        # With the clean-up off the atlas only adds cuts to the source seams.
+        plain = cut_cube(merge_tiny=0)
+        self.assertTrue(edge_set(plain.source_seam_edges) <= edge_set(plain.seam_edges))
+        self.assertEqual(plain.added_edges, len(plain.seam_edges) - len(plain.source_seam_edges))
+        # The cube's model seams cut out a lone triangle, which the default joins back.
+        self.assertLess(r.chart_count, plain.chart_count)
+        removed = edge_set(r.source_seam_edges) - edge_set(r.seam_edges)
+        self.assertGreater(len(removed), 0)
+        self.assertEqual(r.added_edges, len(r.seam_edges) - len(r.source_seam_edges) + len(removed))
         self.assertEqual(r.forced_edges.shape, (0, 2))
         self.assertEqual((r.corner_edge_seams.shape, r.corner_edge_seams.dtype), ((12, 3), np.uint8))
         m = r.metrics
@@ -165,7 +174,6 @@ class Cube(unittest.TestCase):
         self.assertEqual(set(r.repairs), {f for f, _ in _capi.Repairs._fields_})
         self.assertEqual(r.repairs["triangles"], 12)
         self.assertEqual(r.components, 1)
-        self.assertEqual(r.added_edges, len(r.seam_edges) - len(r.source_seam_edges))
         self.assertGreater(r.seconds, 0)
         self.assertFalse(r.reused_input_uvs)
         self.assertIn("12 triangles", repr(r))
@@ -234,6 +242,12 @@ class Cube(unittest.TestCase):
         self.assertEqual(a.seam_edges.tolist(), b.seam_edges.tolist())
         np.testing.assert_array_equal(a.corner_uvs, b.corner_uvs)
         self.assertTrue(cut_cube(greedy=True).metrics["valid"])
+
+    def test_merge_tiny(self):
+        self.assertTrue(cut_cube(merge_tiny=0).metrics["valid"])
+        self.assertTrue(cut_cube(merge_tiny=4).metrics["valid"])
+        with self.assertRaises(seamgen.SeamgenError):
+            cut_cube(merge_tiny=-1)
 
     def test_pack_splits(self):
         self.assertTrue(cut_cube(pack_splits=0).metrics["valid"])

@@ -129,6 +129,7 @@ TEST_CASE("seamgen cut --seams-from: seams of `seamgen seams` give a valid atlas
   CHECK(j["atlas"]["input_seam_edges"] == 78);
   CHECK(j["atlas"]["charts"].get<int>() >= 6);
   CHECK(j["atlas"].contains("notes"));
+  CHECK(j["atlas"].contains("merged_tiny"));
   CHECK(j["metrics"]["validity"]["valid"] == true);
   CHECK(j["metrics"]["charts"] == j["atlas"]["charts"]);
   CHECK(j["obj"]["faces_written"] == 600);

@@ -966,6 +966,66 @@ TEST_CASE("merge_slivers joins a comb strip back into its neighbour, never acros
   CHECK(r2.merged_slivers == 0);
 }
 
+TEST_CASE("merge_tiny joins a lone triangle or quad the seams cut out back into the surface", "[atlas][slivers]") {
+  // A flat 6 x 4 grid of quads; seams cut one corner triangle and one
+  // border quad (two triangles) out of it, so that the rest stays a disk.
+  const int W = 6, H = 4;
+  Shape s;
+  for (int j = 0; j <= H; ++j)
+    for (int i = 0; i <= W; ++i) s.positions.push_back({double(i), double(j), 0.0});
+  auto id = [&](int i, int j) { return j * (W + 1) + i; };
+  for (int j = 0; j < H; ++j)
+    for (int i = 0; i < W; ++i) {
+      s.tris.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      s.tris.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  const Mesh m = mesh_of(s);
+  const std::vector<int> lone = {m.find_edge(id(1, 0), id(1, 1)), m.find_edge(id(0, 0), id(1, 1))};
+  const std::vector<int> quad = {m.find_edge(id(5, 1), id(6, 1)), m.find_edge(id(5, 2), id(6, 2)),
+                                 m.find_edge(id(5, 1), id(5, 2))};
+  std::vector<int> seams = lone;
+  seams.insert(seams.end(), quad.begin(), quad.end());
+  for (int e : seams) REQUIRE(e >= 0);
+  // The default joins the lone triangle (1 triangle) but not the quad (2).
+  AtlasOptions def;
+  REQUIRE(def.merge_tiny == 1);
+  AtlasReport r1;
+  const Atlas a1 = build_atlas(m, seams, def, &r1);
+  CHECK(a1.num_charts == 2);
+  CHECK(r1.merged_tiny == 1);
+  CHECK(r1.merged_slivers == 0);
+  CHECK(r1.removed_seam_edges == 2);
+  CHECK(a1.seam_edges.size() == quad.size());
+  CHECK(check_atlas(m, a1).valid());
+  // Off: three charts; at 2 the quad goes too.
+  AtlasOptions off;
+  off.merge_tiny = 0;
+  AtlasReport r0;
+  CHECK(build_atlas(m, seams, off, &r0).num_charts == 3);
+  CHECK(r0.merged_tiny == 0);
+  AtlasOptions two;
+  two.merge_tiny = 2;
+  AtlasReport r2;
+  const Atlas a2 = build_atlas(m, seams, two, &r2);
+  CHECK(a2.num_charts == 1);
+  CHECK(r2.merged_tiny == 2);
+  CHECK(a2.seam_edges.empty());
+  // Kept seams stay: the lone triangle is kept apart.
+  AtlasOptions kept;
+  kept.keep_edges = lone;
+  CHECK(build_atlas(m, seams, kept, nullptr).num_charts == 3);
+  // A part that is one triangle has no neighbour: it stays one chart.
+  Shape one;
+  one.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  one.tris = {{0, 1, 2}};
+  const Mesh m1 = mesh_of(one);
+  AtlasReport r3;
+  const Atlas a3 = build_atlas(m1, {}, def, &r3);
+  CHECK(a3.num_charts == 1);
+  CHECK(r3.merged_tiny == 0);
+  CHECK(check_atlas(m1, a3).valid());
+}
+
 TEST_CASE("merge_slivers never makes a tube: a band cut in two along two lines stays two", "[atlas][slivers]") {
   // A thin cylinder band (circumference 2 pi, height 0.1) cut along two
   // vertical lines: two long thin disks whose union would be a tube.

@@ -302,7 +302,7 @@ class Engine:
             max_patch_tris=2000, compute_metrics=True, seams=None, reuse_valid_uvs=False,
             weld_tolerance=None, area_tolerance=None, uv_tolerance=None, max_stretch=None,
             flatten_iterations=None, keep_holes=None, rotate_charts=None, merge_slivers=None, uv_scale=None,
-            candidates=1, pack_splits=None, progress=None, log=None):
+            candidates=1, pack_splits=None, merge_tiny=None, progress=None, log=None):
         """Cuts seams and builds a UV atlas; returns a Result.
 
         positions: (N, 3) float32/float64; triangles: (F, 3) integers (vertex
@@ -398,7 +398,8 @@ class Engine:
                         ("merge_slivers", merge_slivers), ("uv_scale", uv_scale)):
             if v is not None:
                 setattr(o, name, float(v))
-        for name, v in (("flatten_iterations", flatten_iterations), ("pack_splits", pack_splits)):
+        for name, v in (("flatten_iterations", flatten_iterations), ("pack_splits", pack_splits),
+                        ("merge_tiny", merge_tiny)):
             if v is not None:
                 setattr(o, name, int(v))
         for name, v in (("keep_holes", keep_holes), ("rotate_charts", rotate_charts)):

@@ -101,6 +101,7 @@ class Options(ctypes.Structure):
         ("uv_scale", ctypes.c_double),
         ("candidates", ctypes.c_int),
         ("pack_splits", ctypes.c_int),
+        ("merge_tiny", ctypes.c_int),
     ]
 
 

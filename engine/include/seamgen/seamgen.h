@@ -206,6 +206,11 @@ struct CutOptions {
   // curvature| (kept seams stay). Default 0 = off; 0.1 takes the slivers and
   // combs of the compactness metric.
   double merge_slivers = 0;
+  // The same clean-up for charts of at most this many triangles (lone
+  // triangles the seams cut out of a surface: confetti in the layout), on
+  // the model's seams only (given seams are the user's own). Default 1;
+  // 0 = off. Kept seams stay.
+  int merge_tiny = 1;
   // A fixed texel density for every asset: UV units of [0,1] per unit of
   // mesh length (texels per unit / texture size in texels). Default 0 = the
   // largest scale that fits; a scale at which the charts do not fit is
@@ -296,7 +301,8 @@ struct CutResult {
   // (OBJ/glTF exports) get their seams here without any id juggling.
   std::vector<uint8_t> corner_edge_seam;
   // The seams before the atlas (from the model, the UVs or the given edges),
-  // as input vertex id pairs like seam_edges; the atlas may add cuts.
+  // as input vertex id pairs like seam_edges; the atlas may add cuts, and
+  // the seam clean-ups (merge_slivers, merge_tiny) remove some.
   std::vector<uint32_t> source_seam_edges;
   bool reused_input_uvs = false;  // CutOptions::reuse_valid_uvs applied
   int added_edges = 0;            // cuts the atlas added to the source seams

@@ -276,6 +276,7 @@ void detail::check_options(const CutOptions& o) {
   if (o.flatten_iterations < 0) bad("flatten_iterations must be >= 0");
   if (!(o.keep_sharp_degrees >= 0 && o.keep_sharp_degrees <= 180)) bad("keep_sharp_degrees must be in [0, 180]");
   if (!(o.merge_slivers >= 0 && o.merge_slivers <= 1)) bad("merge_slivers must be in [0, 1]");
+  if (!(o.merge_tiny >= 0 && o.merge_tiny <= 64)) bad("merge_tiny must be in [0, 64]");
   if (!(o.uv_scale >= 0) || !std::isfinite(o.uv_scale)) bad("uv_scale must be >= 0");
   if (!(o.pack_splits >= 0 && o.pack_splits <= 16)) bad("pack_splits must be in [0, 16]");
 }
@@ -354,6 +355,7 @@ AtlasOptions atlas_options(const CutOptions& o) {
   ao.keep_holes = o.keep_holes;
   ao.rotate_charts = o.rotate_charts;
   ao.merge_slivers = o.merge_slivers;
+  ao.merge_tiny = o.merge_tiny;
   ao.uv_scale = o.uv_scale;
   ao.pack_splits = o.pack_splits;
   return ao;
@@ -636,6 +638,9 @@ void detail::cut_mesh(const Model* model, const InputMesh& in, const CutOptions&
   AtlasOptions ao = atlas_options(o);
   ao.keep_edges = out.keep_edges;
   ao.forbid_edges = out.forbid_edges;
+  // Given seams (edges, the mesh's UVs) are the user's own: only the model's
+  // lose their tiny charts.
+  if (o.seams != SeamSource::kModel) ao.merge_tiny = 0;
   AtlasReport& arep = out.atlas_report;
   out.atlas = build_atlas(mesh, seams, ao, &arep);
   const Atlas& atlas = out.atlas;

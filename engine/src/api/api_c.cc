@@ -98,6 +98,7 @@ void seamgen_options_init(seamgen_options* o) {
   o->uv_scale = d.uv_scale;
   o->candidates = d.candidates;
   o->pack_splits = d.pack_splits;
+  o->merge_tiny = d.merge_tiny;
 }
 
 void seamgen_engine_options_init(seamgen_engine_options* o) {
@@ -187,6 +188,7 @@ seamgen_status seamgen_cut(const seamgen_engine* engine, const seamgen_mesh* mes
     o.uv_scale = options->uv_scale;
     o.candidates = options->candidates;
     o.pack_splits = options->pack_splits;
+    o.merge_tiny = options->merge_tiny;
     o.reuse_valid_uvs = options->reuse_valid_uvs != 0;
     o.seed = options->seed;
     o.temperature = options->temperature;

@@ -579,6 +579,7 @@ Error FileCut::report_json(const std::string& output_path, std::string* out) con
                     {"pack_split_charts", arep.pack_split_charts},
                     {"added_pack_edges", arep.added_pack_edges},
                     {"merged_slivers", arep.merged_slivers},
+                    {"merged_tiny", arep.merged_tiny},
                     {"uv_scale", arep.uv_scale},
                     {"max_uv_scale", arep.max_uv_scale},
                     {"removed_seam_edges", arep.removed_seam_edges},

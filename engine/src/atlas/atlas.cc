@@ -131,17 +131,21 @@ int add_cuts(const ChartMesh& c, const std::vector<int>& chart_edges, std::vecto
   return added;
 }
 
-// The seam clean-up of AtlasOptions::merge_slivers on the cut flags.
-// Returns (charts merged, seam edges removed).
-std::pair<int, int> merge_sliver_charts(const Mesh& mesh, std::vector<uint8_t>& cut, const std::vector<uint8_t>& keep,
-                                        double max_compactness) {
+// The seam clean-up of AtlasOptions::merge_slivers and merge_tiny on the cut
+// flags: charts less compact than max_compactness or of at most max_tiny
+// triangles. Returns slivers merged, tiny charts merged, seam edges removed.
+struct Merged {
+  int slivers = 0, tiny = 0, removed = 0;
+};
+Merged merge_sliver_charts(const Mesh& mesh, std::vector<uint8_t>& cut, const std::vector<uint8_t>& keep,
+                           double max_compactness, int max_tiny) {
   constexpr double kPi = 3.14159265358979323846;
   const double max_curvature = kPi;
   ChartTopology topo(mesh);
   std::vector<double> len(mesh.edges.size());
   for (size_t e = 0; e < mesh.edges.size(); ++e)
     len[e] = norm3(sub3(mesh.positions[mesh.edges[e][0]], mesh.positions[mesh.edges[e][1]]));
-  int merged = 0, removed = 0;
+  Merged out;
   std::vector<uint8_t> shared(mesh.edges.size(), 0);
   auto joined = [&](int e) { return !mesh.is_boundary_edge(e) && (!cut[e] || shared[e]); };
   for (int pass = 0; pass < 8; ++pass) {
@@ -165,7 +169,7 @@ std::pair<int, int> merge_sliver_charts(const Mesh& mesh, std::vector<uint8_t>& 
     std::vector<std::pair<double, int>> slivers;
     for (int c = 0; c < nc; ++c) {
       const double comp = perim[c] > 0 ? 4 * kPi * area[c] / (perim[c] * perim[c]) : 1.0;
-      if (comp < max_compactness) slivers.push_back({comp, c});
+      if (comp < max_compactness || static_cast<int>(faces[c].size()) <= max_tiny) slivers.push_back({comp, c});
     }
     if (slivers.empty()) break;
     std::sort(slivers.begin(), slivers.end());
@@ -206,16 +210,16 @@ std::pair<int, int> merge_sliver_charts(const Mesh& mesh, std::vector<uint8_t>& 
         for (int e : between) shared[e] = 0;
         if (chi_m != 1 || chi_m < chi_c + chi_n - 1 || curv_m > max_curvature) continue;
         for (int e : between) cut[e] = 0;
-        removed += static_cast<int>(between.size());
+        out.removed += static_cast<int>(between.size());
         touched[c] = touched[n] = 1;
         ++merged_now;
+        ++(comp < max_compactness ? out.slivers : out.tiny);
         break;
       }
     }
-    merged += merged_now;
     if (merged_now == 0) break;
   }
-  return {merged, removed};
+  return out;
 }
 
 // Whether the split of a chart into a and the triangles with side[t] = 1
@@ -519,12 +523,15 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
     }
   const bool any_forbidden = !opt.forbid_edges.empty();
   const double max_stretch = std::max(opt.max_stretch, 1.0);
-  if (opt.merge_slivers > 0) {
-    const auto [m, r] = merge_sliver_charts(mesh, cut, keep, opt.merge_slivers);
-    rep.merged_slivers = m;
-    rep.removed_seam_edges = r;
-    if (m) rep.notes.push_back(std::to_string(m) + " sliver or comb charts joined to a neighbour (" +
-                               std::to_string(r) + " seam edges removed)");
+  if (opt.merge_slivers > 0 || opt.merge_tiny > 0) {
+    const Merged m = merge_sliver_charts(mesh, cut, keep, opt.merge_slivers, opt.merge_tiny);
+    rep.merged_slivers = m.slivers;
+    rep.merged_tiny = m.tiny;
+    rep.removed_seam_edges = m.removed;
+    if (m.slivers || m.tiny)
+      rep.notes.push_back(std::to_string(m.slivers) + " sliver or comb charts and " + std::to_string(m.tiny) +
+                          " charts of at most " + std::to_string(opt.merge_tiny) +
+                          " triangles joined to a neighbour (" + std::to_string(m.removed) + " seam edges removed)");
   }
 
   std::vector<FlatChart> done;

@@ -78,6 +78,11 @@ struct AtlasOptions {
   // below splits the union again if it stretches too much. Default 0 = off;
   // 0.1 takes the slivers and combs of the paper's metric.
   double merge_slivers = 0;
+  // The same clean-up for charts of at most merge_tiny triangles (lone
+  // triangles and pairs that the seams cut out of a surface: confetti in the
+  // layout), joined under the same conditions. Default 1 (lone triangles);
+  // 0 = off. A part that is a single small piece has no neighbour and stays.
+  int merge_tiny = 1;
   // One fixed texel density for every asset: UV units ([0,1]) per unit of
   // mesh length (e.g. texels per unit / texture size). The charts are
   // packed as for the default and then drawn at this scale instead of the
@@ -125,7 +130,8 @@ struct AtlasReport {
   // AtlasOptions::merge_slivers: charts joined to a neighbour, and the
   // input seam edges that removed.
   int merged_slivers = 0;
-  int removed_seam_edges = 0;
+  int merged_tiny = 0;  // AtlasOptions::merge_tiny (not counted in merged_slivers)
+  int removed_seam_edges = 0;  // by both clean-ups
   // UV units per unit of mesh length of the result (AtlasOptions::uv_scale,
   // or the largest that fits), and that largest one.
   double uv_scale = 0;
