@@ -1053,6 +1053,56 @@ TEST_CASE("merge_slivers never makes a tube: a band cut in two along two lines s
   CHECK(check_atlas(m, a).valid());
 }
 
+TEST_CASE("pack_splits cuts a square tube across its length when its creases run along it", "[atlas][pack]") {
+  // An open 10 x 1 x 1 square tube cut open along one lengthwise line: one
+  // 10 x 4 chart that spans the square. Split as a stretch split, the two
+  // fronts stall at the four lengthwise creases and the halves stay nearly
+  // as long as the chart, which does not pay; cut straight across its length
+  // in UV, the halves are two 5 x 4 charts that stack into 5 x 8 (1.56
+  // times the UV area).
+  const int L = 10;
+  const double ring[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  Shape s;
+  for (int i = 0; i <= L; ++i)
+    for (const auto& q : ring) s.positions.push_back({double(i), q[0], q[1]});
+  auto id = [&](int i, int k) { return i * 4 + k % 4; };
+  for (int i = 0; i < L; ++i)
+    for (int k = 0; k < 4; ++k) {
+      s.tris.push_back({id(i, k), id(i + 1, k), id(i + 1, k + 1)});
+      s.tris.push_back({id(i, k), id(i + 1, k + 1), id(i, k + 1)});
+    }
+  const Mesh m = mesh_of(s);
+  std::vector<int> seams;
+  for (int i = 0; i < L; ++i) seams.push_back(m.find_edge(id(i, 0), id(i + 1, 0)));
+  for (int e : seams) REQUIRE(e >= 0);
+  std::sort(seams.begin(), seams.end());
+  AtlasReport r0;
+  const Atlas a0 = build_atlas(m, seams, AtlasOptions{}, &r0);
+  REQUIRE(a0.num_charts == 1);
+  AtlasOptions on;
+  on.pack_splits = 1;
+  AtlasReport r1;
+  const Atlas a1 = build_atlas(m, seams, on, &r1);
+  require_valid(m, a1);
+  CHECK(a1.num_charts == 2);
+  CHECK(r1.pack_split_charts == 1);
+  CHECK(r1.utilisation > 1.5 * r0.utilisation);
+  CHECK(r1.added_pack_edges == 4);  // one ring of four edges
+  // The added edges go round the tube within one ring of quads (x from c to
+  // c + 1), not along it.
+  std::vector<int> added;
+  std::set_difference(a1.seam_edges.begin(), a1.seam_edges.end(), seams.begin(), seams.end(),
+                      std::back_inserter(added));
+  REQUIRE(!added.empty());
+  CHECK(static_cast<int>(added.size()) == r1.added_pack_edges);
+  double lo = 1e300, hi = -1e300;
+  for (int e : added)
+    for (int v : m.edges[e]) lo = std::min(lo, m.positions[v][0]), hi = std::max(hi, m.positions[v][0]);
+  CHECK(hi - lo <= 1.0);
+  CHECK(lo > 0);
+  CHECK(hi < L);
+}
+
 TEST_CASE("pack_splits cuts a strip that spans the square, along its fold, while that pays", "[atlas][pack]") {
   // A 12 x 1 strip of unit quads folded 90 degrees at x = 6: developable, so
   // it flattens into one 12 x 1 chart that spans the square and leaves most

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <deque>
 #include <numeric>
+#include <optional>
 #include <sstream>
 
 #include "atlas/atlas_internal.h"
@@ -413,11 +414,11 @@ Packing pack_charts(const std::vector<FlatChart>& done, const AtlasOptions& opt)
 // AtlasOptions::pack_splits, in rounds: while a chart spans more than
 // kPackSplitMinSpan of the square, every chart at least kPackSplitSpan as
 // long as the longest one is split in two across its length (split_chart:
-// through creases where it can; a chart whose halves are not disks that flatten within the stretch
-// bound, or whose split would cut a forbidden edge, stays whole), and the
-// charts are packed again. A round is kept when the UV area in [0,1]² grows
-// by kPackSplitGain per added chart; else its cuts are undone and the
-// splitting stops.
+// through creases where it can, else straight across in UV; a chart whose
+// halves are not disks that flatten within the stretch bound, or whose
+// split would cut a forbidden edge, stays whole), and the charts are packed
+// again. A round is kept when the UV area in [0,1]² grows by kPackSplitGain
+// per added chart; else its cuts are undone and the splitting stops.
 constexpr double kPackSplitGain = 0.1;
 constexpr double kPackSplitMinSpan = 0.9;
 constexpr double kPackSplitSpan = 0.8;  // charts whose longer side is ≥ this of the longest one
@@ -434,65 +435,78 @@ void pack_splits(const Mesh& mesh, std::vector<uint8_t>& cut, const std::vector<
     for (const Vec2& b : pk.box) longest = std::max(longest, std::max(b[0], b[1]));
     // Only when a chart spans (nearly) the whole square at this scale.
     if (!(longest * pk.scale > kPackSplitMinSpan)) return;
-    std::vector<FlatChart> next;
-    std::vector<int> added;  // mesh edges cut this round
-    int splits = 0;
-    for (size_t i = 0; i < done.size(); ++i) {
-      const Vec2& b = pk.box[i];
-      if (std::max(b[0], b[1]) < kPackSplitSpan * longest || done[i].c.nt() < 2) {
-        next.push_back(done[i]);
-        continue;
-      }
-      // Split this chart; when a half is no flattenable disk or a forbidden
-      // edge would be cut, it stays whole.
-      const size_t added0 = added.size(), next0 = next.size();
-      auto [a, bt] = split_chart(done[i].c);
-      bool ok = !a.empty() && !bt.empty();
-      for (int t : bt) side[t] = 1;
-      for (int t : a)
-        for (int k = 0; k < 3 && ok; ++k) {
-          const int e = mesh.tri_edges[t][k];
-          const int u = mesh.other_tri(e, t);
-          if (u >= 0 && side[u] && !cut[e]) {
-            if (forbid[e]) ok = false;
-            cut[e] = 1, added.push_back(e);
+    // One round's splits: each long chart split as the stretch splits do
+    // (crease-weighted fronts from two far-apart triangles), or, when that
+    // round does not pay, straight across its length in UV (a tube's crease
+    // split runs along it and gains nothing; a smooth one's splits zig-zag).
+    struct Round {
+      std::vector<FlatChart> next;
+      std::vector<int> added;  // mesh edges cut
+      int splits = 0;
+      Packing pk;
+    };
+    auto attempt = [&](bool across) {
+      Round r;
+      for (size_t i = 0; i < done.size(); ++i) {
+        const Vec2& b = pk.box[i];
+        if (std::max(b[0], b[1]) < kPackSplitSpan * longest || done[i].c.nt() < 2) {
+          r.next.push_back(done[i]);
+          continue;
+        }
+        // Split this chart; when a half is no flattenable disk or a forbidden
+        // edge would be cut, it stays whole.
+        const size_t added0 = r.added.size(), next0 = r.next.size();
+        auto [a, bt] = split_chart(done[i].c, across ? &done[i].uv : nullptr);
+        bool ok = !a.empty() && !bt.empty();
+        for (int t : bt) side[t] = 1;
+        for (int t : a)
+          for (int k = 0; k < 3 && ok; ++k) {
+            const int e = mesh.tri_edges[t][k];
+            const int u = mesh.other_tri(e, t);
+            if (u >= 0 && side[u] && !cut[e]) {
+              if (forbid[e]) ok = false;
+              cut[e] = 1, r.added.push_back(e);
+            }
           }
+        for (int t : bt) side[t] = 0;
+        for (const auto* half : {&a, &bt}) {
+          if (!ok) break;
+          if (pieces(mesh, cut, *half).size() != 1) {
+            ok = false;
+            break;
+          }
+          ChartMesh c = build_chart(mesh, cut, *half);
+          Flat f;
+          ok = c.genus == 0 && !c.closed() && c.boundary_loops.size() == 1 && (f = flatten(c, opt)).ok(max_stretch);
+          if (ok) r.next.push_back({std::move(c), std::move(f.uv)});
         }
-      for (int t : bt) side[t] = 0;
-      for (const auto* half : {&a, &bt}) {
-        if (!ok) break;
-        if (pieces(mesh, cut, *half).size() != 1) {
-          ok = false;
-          break;
+        if (ok) {
+          ++r.splits;
+        } else {
+          for (size_t k = added0; k < r.added.size(); ++k) cut[r.added[k]] = 0;
+          r.added.resize(added0);
+          r.next.resize(next0);
+          r.next.push_back(done[i]);
         }
-        ChartMesh c = build_chart(mesh, cut, *half);
-        Flat f;
-        ok = c.genus == 0 && !c.closed() && c.boundary_loops.size() == 1 && (f = flatten(c, opt)).ok(max_stretch);
-        if (ok) next.push_back({std::move(c), std::move(f.uv)});
       }
-      if (ok) {
-        ++splits;
-      } else {
-        for (size_t k = added0; k < added.size(); ++k) cut[added[k]] = 0;
-        added.resize(added0);
-        next.resize(next0);
-        next.push_back(done[i]);
-      }
-    }
-    Packing npk;
-    if (splits > 0) npk = pack_charts(next, opt);
-    if (splits == 0 || !(npk.scale * npk.scale >= pk.scale * pk.scale * (1 + kPackSplitGain * splits))) {
-      for (int e : added) cut[e] = 0;
-      return;
-    }
+      if (r.splits > 0) r.pk = pack_charts(r.next, opt);
+      for (int e : r.added) cut[e] = 0;  // set again for the round kept
+      const bool pays =
+          r.splits > 0 && r.pk.scale * r.pk.scale >= pk.scale * pk.scale * (1 + kPackSplitGain * r.splits);
+      return pays ? std::optional<Round>(std::move(r)) : std::nullopt;
+    };
+    std::optional<Round> crease = attempt(false), across = crease ? std::nullopt : attempt(true);
+    if (!crease && !across) return;
+    Round& r = !across || (crease && crease->pk.scale >= across->pk.scale) ? *crease : *across;
+    for (int e : r.added) cut[e] = 1;
     std::ostringstream note;
-    note << splits << (splits == 1 ? " chart" : " charts") << " that spanned the square split in two by "
-         << added.size() << " cut edges (UV area x" << npk.scale * npk.scale / (pk.scale * pk.scale) << ")";
+    note << r.splits << (r.splits == 1 ? " chart" : " charts") << " that spanned the square split in two by "
+         << r.added.size() << " cut edges (UV area x" << r.pk.scale * r.pk.scale / (pk.scale * pk.scale) << ")";
     rep.notes.push_back(note.str());
-    rep.pack_split_charts += splits;
-    rep.added_pack_edges += static_cast<int>(added.size());
-    done = std::move(next);
-    pk = std::move(npk);
+    rep.pack_split_charts += r.splits;
+    rep.added_pack_edges += static_cast<int>(r.added.size());
+    done = std::move(r.next);
+    pk = std::move(r.pk);
   }
 }
 

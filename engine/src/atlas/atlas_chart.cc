@@ -1,6 +1,7 @@
 // Charts: cutting along seams, wedges, topology, make_disk cut graphs, and
 // splitting a chart in two.
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <queue>
 #include <unordered_map>
@@ -266,7 +267,37 @@ std::vector<int> disk_cut(const ChartMesh& c, const std::vector<uint8_t>* forbid
   return out;
 }
 
-std::pair<std::vector<int>, std::vector<int>> split_chart(const ChartMesh& c) {
+namespace {
+
+// split_chart with uv: straight across the layout's principal axis (of the
+// UV vertices' 2x2 covariance), at the middle of the triangles' centroids.
+std::pair<std::vector<int>, std::vector<int>> split_across(const ChartMesh& c, const std::vector<Vec2>& uv) {
+  double mu[2] = {0, 0};
+  for (const Vec2& p : uv) mu[0] += p[0], mu[1] += p[1];
+  mu[0] /= static_cast<double>(uv.size()), mu[1] /= static_cast<double>(uv.size());
+  double sxx = 0, sxy = 0, syy = 0;
+  for (const Vec2& p : uv) {
+    const double dx = p[0] - mu[0], dy = p[1] - mu[1];
+    sxx += dx * dx, sxy += dx * dy, syy += dy * dy;
+  }
+  const double th = 0.5 * std::atan2(2 * sxy, sxx - syy);
+  const double ax = std::cos(th), ay = std::sin(th);
+  std::vector<double> proj(c.nt(), 0.0);
+  double lo = 1e300, hi = -1e300;
+  for (size_t t = 0; t < c.nt(); ++t) {
+    for (int k = 0; k < 3; ++k) proj[t] += (uv[c.tris[t][k]][0] * ax + uv[c.tris[t][k]][1] * ay) / 3;
+    lo = std::min(lo, proj[t]), hi = std::max(hi, proj[t]);
+  }
+  const double mid = 0.5 * (lo + hi);
+  std::pair<std::vector<int>, std::vector<int>> out;
+  for (size_t t = 0; t < c.nt(); ++t) (proj[t] < mid ? out.first : out.second).push_back(c.tri_global[t]);
+  return out;
+}
+
+}  // namespace
+
+std::pair<std::vector<int>, std::vector<int>> split_chart(const ChartMesh& c, const std::vector<Vec2>* uv) {
+  if (uv && uv->size() == c.nv() && c.nt() > 1) return split_across(c, *uv);
   const int nt = static_cast<int>(c.nt());
   // Per chart edge: how much dearer a step across it is than its length
   // (1 on a flat interior edge, up to 9 / 0.7 on a folded concave one).
