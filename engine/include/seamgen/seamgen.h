@@ -218,10 +218,10 @@ struct CutOptions {
   double uv_scale = 0;
   // Splits for packing: when charts that span nearly the whole square bound the
   // packing's scale (long strips leave a band of [0,1]² empty), each is split
-  // in two across its length, through creases where it can, in up to this
-  // many rounds; a round is kept only when its halves flatten within
-  // max_stretch and the UV area grows by 10% per added chart. Not with
-  // uv_scale. Default 3; 0 = off.
+  // in two across its length, through creases where it can (else straight
+  // across in UV), in up to this many rounds; a round is kept only when its
+  // halves flatten within max_stretch and the UV area grows by 10% per added
+  // chart. Not with uv_scale. Default 3; 0 = off.
   int pack_splits = 3;
 
   // Metrics.
