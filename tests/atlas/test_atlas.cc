@@ -42,19 +42,28 @@ std::vector<int> seams_of(const Mesh& m, const Shape& s) {
   return out;
 }
 
-Shape grid(int n, double tilt = 0.3) {
+// A flat W x H grid of unit quads in z = 0, two triangles each; vertex
+// (i, j) is j * (W + 1) + i.
+Shape flat_quads(int W, int H) {
   Shape s;
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) {
-      const double x = double(i) / n, y = double(j) / n;
-      s.positions.push_back({x, y * std::cos(tilt), y * std::sin(tilt)});
-    }
-  auto id = [&](int i, int j) { return j * (n + 1) + i; };
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
+  for (int j = 0; j <= H; ++j)
+    for (int i = 0; i <= W; ++i) s.positions.push_back({double(i), double(j), 0.0});
+  auto id = [&](int i, int j) { return j * (W + 1) + i; };
+  for (int j = 0; j < H; ++j)
+    for (int i = 0; i < W; ++i) {
       s.tris.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
       s.tris.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
     }
+  return s;
+}
+
+// The unit square in n x n quads, tilted about the x axis.
+Shape grid(int n, double tilt = 0.3) {
+  Shape s = flat_quads(n, n);
+  for (Vec3& p : s.positions) {
+    const double x = p[0] / n, y = p[1] / n;
+    p = {x, y * std::cos(tilt), y * std::sin(tilt)};
+  }
   return s;
 }
 
@@ -927,16 +936,8 @@ TEST_CASE("merge_slivers joins a comb strip back into its neighbour, never acros
   // A flat 30 x 4 strip of quads; the seam along its bottom row cuts off a
   // 30 x 1 sliver (3D compactness 4 pi 30 / 62^2 = 0.098).
   const int W = 30, H = 4;
-  Shape s;
-  for (int j = 0; j <= H; ++j)
-    for (int i = 0; i <= W; ++i) s.positions.push_back({double(i), double(j), 0.0});
+  const Mesh m = mesh_of(flat_quads(W, H));
   auto id = [&](int i, int j) { return j * (W + 1) + i; };
-  for (int j = 0; j < H; ++j)
-    for (int i = 0; i < W; ++i) {
-      s.tris.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      s.tris.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-    }
-  const Mesh m = mesh_of(s);
   std::vector<int> seams;
   for (int i = 0; i < W; ++i) seams.push_back(m.find_edge(id(i, 1), id(i + 1, 1)));
   for (int e : seams) REQUIRE(e >= 0);
@@ -970,16 +971,8 @@ TEST_CASE("merge_tiny joins a lone triangle or quad the seams cut out back into 
   // A flat 6 x 4 grid of quads; seams cut one corner triangle and one
   // border quad (two triangles) out of it, so that the rest stays a disk.
   const int W = 6, H = 4;
-  Shape s;
-  for (int j = 0; j <= H; ++j)
-    for (int i = 0; i <= W; ++i) s.positions.push_back({double(i), double(j), 0.0});
+  const Mesh m = mesh_of(flat_quads(W, H));
   auto id = [&](int i, int j) { return j * (W + 1) + i; };
-  for (int j = 0; j < H; ++j)
-    for (int i = 0; i < W; ++i) {
-      s.tris.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      s.tris.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-    }
-  const Mesh m = mesh_of(s);
   const std::vector<int> lone = {m.find_edge(id(1, 0), id(1, 1)), m.find_edge(id(0, 0), id(1, 1))};
   const std::vector<int> quad = {m.find_edge(id(5, 1), id(6, 1)), m.find_edge(id(5, 2), id(6, 2)),
                                  m.find_edge(id(5, 1), id(5, 2))};
