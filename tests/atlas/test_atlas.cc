@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numeric>
 #include <random>
 #include <set>
 #include <sstream>
@@ -1094,6 +1095,41 @@ TEST_CASE("pack_splits cuts a square tube across its length when its creases run
   CHECK(hi - lo <= 1.0);
   CHECK(lo > 0);
   CHECK(hi < L);
+}
+
+TEST_CASE("split_chart across the UV cuts at the cheapest crease near the middle", "[atlas][pack]") {
+  // A 12 x 1 strip of unit quads folded 90 degrees at x = 5, with its
+  // unfolded coordinates as the UVs: cut straight across its length it is
+  // split at the fold (x = 5, within the middle third), not at x = 6.
+  const int W = 12, F = 5;
+  Shape s;
+  for (int j = 0; j <= 1; ++j)
+    for (int i = 0; i <= W; ++i)
+      s.positions.push_back(i <= F ? Vec3{double(i), double(j), 0.0} : Vec3{double(F), double(j), double(i - F)});
+  auto id = [&](int i, int j) { return j * (W + 1) + i; };
+  for (int i = 0; i < W; ++i) {
+    s.tris.push_back({id(i, 0), id(i + 1, 0), id(i + 1, 1)});
+    s.tris.push_back({id(i, 0), id(i + 1, 1), id(i, 1)});
+  }
+  const Mesh m = mesh_of(s);
+  std::vector<int> all(m.num_tris());
+  std::iota(all.begin(), all.end(), 0);
+  const atlas_detail::ChartMesh c = atlas_detail::build_chart(m, std::vector<uint8_t>(m.edges.size(), 0), all);
+  std::vector<Vec2> uv(c.nv());
+  for (size_t v = 0; v < c.nv(); ++v) {
+    const Vec3& p = m.positions[c.vert_global[v]];
+    uv[v] = {p[0] + p[2], p[1]};  // unfolded: x + z along the strip
+  }
+  const auto [a, b] = atlas_detail::split_chart(c, &uv);
+  REQUIRE(a.size() + b.size() == m.num_tris());
+  auto along = [&](int t) {  // the triangle's centroid along the unfolded strip
+    double x = 0;
+    for (int v : m.tris[t]) x += (m.positions[v][0] + m.positions[v][2]) / 3;
+    return x;
+  };
+  for (int t : a) CHECK(along(t) < F);
+  for (int t : b) CHECK(along(t) > F);
+  CHECK(a.size() == 2 * F);
 }
 
 TEST_CASE("pack_splits cuts a strip that spans the square, along its fold, while that pays", "[atlas][pack]") {

@@ -270,7 +270,8 @@ std::vector<int> disk_cut(const ChartMesh& c, const std::vector<uint8_t>* forbid
 namespace {
 
 // split_chart with uv: straight across the layout's principal axis (of the
-// UV vertices' 2x2 covariance), at the middle of the triangles' centroids.
+// UV vertices' 2x2 covariance), at the cheapest of nine thresholds over the
+// middle third of the triangles' centroids.
 std::pair<std::vector<int>, std::vector<int>> split_across(const ChartMesh& c, const std::vector<Vec2>& uv) {
   double mu[2] = {0, 0};
   for (const Vec2& p : uv) mu[0] += p[0], mu[1] += p[1];
@@ -288,7 +289,23 @@ std::pair<std::vector<int>, std::vector<int>> split_across(const ChartMesh& c, c
     for (int k = 0; k < 3; ++k) proj[t] += (uv[c.tris[t][k]][0] * ax + uv[c.tris[t][k]][1] * ay) / 3;
     lo = std::min(lo, proj[t]), hi = std::max(hi, proj[t]);
   }
-  const double mid = 0.5 * (lo + hi);
+  // The threshold in the middle third whose cut is cheapest (cut_weights:
+  // sharp and concave edges are cheap), the middle itself on ties.
+  const std::vector<double> w = cut_weights(c);
+  auto cost = [&](double at) {
+    double sum = 0;
+    for (size_t e = 0; e < c.edges.size(); ++e) {
+      const int t0 = c.edge_tris[e][0], t1 = c.edge_tris[e][1];
+      if (t1 >= 0 && (proj[t0] < at) != (proj[t1] < at)) sum += w[e];
+    }
+    return sum;
+  };
+  double mid = 0.5 * (lo + hi), best = cost(mid);
+  for (int s = -4; s <= 4; ++s) {
+    const double at = 0.5 * (lo + hi) + s * (hi - lo) / 24;
+    const double cst = cost(at);
+    if (cst < best * (1 - 1e-9)) best = cst, mid = at;
+  }
   std::pair<std::vector<int>, std::vector<int>> out;
   for (size_t t = 0; t < c.nt(); ++t) (proj[t] < mid ? out.first : out.second).push_back(c.tri_global[t]);
   return out;

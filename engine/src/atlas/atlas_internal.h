@@ -74,9 +74,11 @@ std::vector<int> disk_cut(const ChartMesh& c, const std::vector<uint8_t>* forbid
 // concave edges and the split runs along creases rather than across flat
 // panels. Returns the two lists of mesh triangles. With `uv` (the chart's
 // flattened vertex positions) it is cut straight across its length in UV
-// instead: the triangles whose centroids lie below the middle of the
-// layout's principal axis, and the others (either side may come out in
-// several pieces; the caller checks).
+// instead: the triangles whose centroids lie below a threshold along the
+// layout's principal axis, and the others; the threshold is the one in the
+// middle third whose cut is cheapest by cut_weights (a crease there), the
+// middle itself on ties. Either side may come out in several pieces (the
+// caller checks).
 std::pair<std::vector<int>, std::vector<int>> split_chart(const ChartMesh& c, const std::vector<Vec2>* uv = nullptr);
 
 // Per-triangle 2D coordinates in its own plane: q0 = (0,0), q1 = (|e1|, 0), q2.
