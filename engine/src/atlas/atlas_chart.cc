@@ -1,6 +1,7 @@
 // Charts: cutting along seams, wedges, topology, make_disk cut graphs, and
 // splitting a chart in two.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <queue>
@@ -269,9 +270,36 @@ std::vector<int> disk_cut(const ChartMesh& c, const std::vector<uint8_t>* forbid
 
 namespace {
 
+// The side of each chart triangle in a split by key[t] <= tau: tau is the
+// one of nine thresholds over the middle third of the keys' range whose cut
+// (the edges between the two sides) weighs least by w (cut_weights: a crease
+// there is cheap), the middle on ties. Keys of 1e300 (unreached) stay above
+// every threshold.
+std::pair<std::vector<int>, std::vector<int>> split_at_cheapest(const ChartMesh& c, const std::vector<double>& key,
+                                                                const std::vector<double>& w) {
+  double lo = 1e300, hi = -1e300;
+  for (double k : key)
+    if (k < 1e300) lo = std::min(lo, k), hi = std::max(hi, k);
+  constexpr int kSteps = 4;  // thresholds middle + s (hi - lo) / 24, |s| <= kSteps
+  std::array<double, 2 * kSteps + 1> tau{}, cost{};
+  const double mid = 0.5 * (lo + hi);
+  for (int s = -kSteps; s <= kSteps; ++s) tau[s + kSteps] = lo < hi ? mid + s * (hi - lo) / 24 : mid;
+  for (size_t e = 0; e < c.edges.size(); ++e) {
+    const int t0 = c.edge_tris[e][0], t1 = c.edge_tris[e][1];
+    if (t1 < 0) continue;
+    const double a = std::min(key[t0], key[t1]), b = std::max(key[t0], key[t1]);
+    for (size_t i = 0; i < tau.size(); ++i) cost[i] += (a <= tau[i] && tau[i] < b) ? w[e] : 0.0;
+  }
+  size_t best = kSteps;
+  for (size_t i = 0; i < tau.size(); ++i)
+    if (cost[i] < cost[best] * (1 - 1e-9)) best = i;
+  std::pair<std::vector<int>, std::vector<int>> out;
+  for (size_t t = 0; t < c.nt(); ++t) (key[t] <= tau[best] ? out.first : out.second).push_back(c.tri_global[t]);
+  return out;
+}
+
 // split_chart with uv: straight across the layout's principal axis (of the
-// UV vertices' 2x2 covariance), at the cheapest of nine thresholds over the
-// middle third of the triangles' centroids.
+// UV vertices' 2x2 covariance), keyed by the triangles' centroids along it.
 std::pair<std::vector<int>, std::vector<int>> split_across(const ChartMesh& c, const std::vector<Vec2>& uv) {
   double mu[2] = {0, 0};
   for (const Vec2& p : uv) mu[0] += p[0], mu[1] += p[1];
@@ -284,31 +312,9 @@ std::pair<std::vector<int>, std::vector<int>> split_across(const ChartMesh& c, c
   const double th = 0.5 * std::atan2(2 * sxy, sxx - syy);
   const double ax = std::cos(th), ay = std::sin(th);
   std::vector<double> proj(c.nt(), 0.0);
-  double lo = 1e300, hi = -1e300;
-  for (size_t t = 0; t < c.nt(); ++t) {
+  for (size_t t = 0; t < c.nt(); ++t)
     for (int k = 0; k < 3; ++k) proj[t] += (uv[c.tris[t][k]][0] * ax + uv[c.tris[t][k]][1] * ay) / 3;
-    lo = std::min(lo, proj[t]), hi = std::max(hi, proj[t]);
-  }
-  // The threshold in the middle third whose cut is cheapest (cut_weights:
-  // sharp and concave edges are cheap), the middle itself on ties.
-  const std::vector<double> w = cut_weights(c);
-  auto cost = [&](double at) {
-    double sum = 0;
-    for (size_t e = 0; e < c.edges.size(); ++e) {
-      const int t0 = c.edge_tris[e][0], t1 = c.edge_tris[e][1];
-      if (t1 >= 0 && (proj[t0] < at) != (proj[t1] < at)) sum += w[e];
-    }
-    return sum;
-  };
-  double mid = 0.5 * (lo + hi), best = cost(mid);
-  for (int s = -4; s <= 4; ++s) {
-    const double at = 0.5 * (lo + hi) + s * (hi - lo) / 24;
-    const double cst = cost(at);
-    if (cst < best * (1 - 1e-9)) best = cst, mid = at;
-  }
-  std::pair<std::vector<int>, std::vector<int>> out;
-  for (size_t t = 0; t < c.nt(); ++t) (proj[t] < mid ? out.first : out.second).push_back(c.tri_global[t]);
-  return out;
+  return split_at_cheapest(c, proj, cut_weights(c));
 }
 
 }  // namespace
@@ -359,8 +365,11 @@ std::pair<std::vector<int>, std::vector<int>> split_chart(const ChartMesh& c, co
   const int a = dual_dist(0, da);
   const int b = dual_dist(a, da);
   dual_dist(b, db);
-  std::pair<std::vector<int>, std::vector<int>> out;
-  for (int t = 0; t < nt; ++t) (da[t] <= db[t] ? out.first : out.second).push_back(c.tri_global[t]);
+  // Keyed by da - db: 0 is the bisector; the cheapest threshold near it
+  // moves the cut onto a crease where one runs close by.
+  std::vector<double> key(nt);
+  for (int t = 0; t < nt; ++t) key[t] = da[t] < 1e300 && db[t] < 1e300 ? da[t] - db[t] : 1e300;
+  auto out = split_at_cheapest(c, key, w);
   if (out.second.empty() && out.first.size() > 1) {  // unreachable parts: split by order
     out.second.assign(out.first.begin() + out.first.size() / 2, out.first.end());
     out.first.resize(out.first.size() / 2);
