@@ -495,9 +495,10 @@ void pack_splits(const Mesh& mesh, std::vector<uint8_t>& cut, const std::vector<
           r.splits > 0 && r.pk.scale * r.pk.scale >= pk.scale * pk.scale * (1 + kPackSplitGain * r.splits);
       return pays ? std::optional<Round>(std::move(r)) : std::nullopt;
     };
-    std::optional<Round> crease = attempt(false), across = crease ? std::nullopt : attempt(true);
-    if (!crease && !across) return;
-    Round& r = !across || (crease && crease->pk.scale >= across->pk.scale) ? *crease : *across;
+    std::optional<Round> kept = attempt(false);
+    if (!kept) kept = attempt(true);
+    if (!kept) return;
+    Round& r = *kept;
     for (int e : r.added) cut[e] = 1;
     std::ostringstream note;
     note << r.splits << (r.splits == 1 ? " chart" : " charts") << " that spanned the square split in two by "
