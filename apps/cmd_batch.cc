@@ -912,8 +912,8 @@ void register_batch(CLI::App& root, Action& run) {
                   "Join charts less compact than C (0.1 = slivers and combs) to a neighbour when the union flattens")
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--merge-tiny", c.merge_tiny,
-                  "Join charts of at most N triangles to a neighbour when the union flattens (as cut --merge-tiny; "
-                  "0 = off)")
+                  "Join charts of at most N triangles of the model's seams to a neighbour when the union flattens "
+                  "(as cut --merge-tiny; 0 = off)")
       ->capture_default_str()
       ->check(CLI::Range(0, 64));
   cmd->add_option("--candidates", c.candidates,

@@ -337,8 +337,8 @@ void register_cut(CLI::App& root, Action& run) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--merge-tiny", args->merge_tiny,
-                  "Join charts of at most N triangles (confetti the seams cut out of a surface) to a neighbour "
-                  "when the union is a disk that flattens (0 = off)")
+                  "Join charts of at most N triangles (confetti the model's seams cut out of a surface) to a "
+                  "neighbour when the union is a disk that flattens; not for given seams (0 = off)")
       ->capture_default_str()
       ->check(CLI::Range(0, 64));
   cmd->add_option("--pack-splits", args->pack_splits,
