@@ -1097,7 +1097,7 @@ TEST_CASE("pack_splits cuts a square tube across its length when its creases run
   CHECK(hi < L);
 }
 
-TEST_CASE("split_chart across the UV cuts at the cheapest crease near the middle", "[atlas][pack]") {
+TEST_CASE("split_across cuts at the cheapest crease near the middle", "[atlas][pack]") {
   // A 12 x 1 strip of unit quads folded 90 degrees at x = 5, with its
   // unfolded coordinates as the UVs: cut straight across its length it is
   // split at the fold (x = 5, within the middle third), not at x = 6.
@@ -1120,7 +1120,7 @@ TEST_CASE("split_chart across the UV cuts at the cheapest crease near the middle
     const Vec3& p = m.positions[c.vert_global[v]];
     uv[v] = {p[0] + p[2], p[1]};  // unfolded: x + z along the strip
   }
-  const auto [a, b] = atlas_detail::split_chart(c, &uv);
+  const auto [a, b] = atlas_detail::split_across(c, uv);
   REQUIRE(a.size() + b.size() == m.num_tris());
   auto along = [&](int t) {  // the triangle's centroid along the unfolded strip
     double x = 0;

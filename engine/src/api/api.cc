@@ -355,7 +355,9 @@ AtlasOptions atlas_options(const CutOptions& o) {
   ao.keep_holes = o.keep_holes;
   ao.rotate_charts = o.rotate_charts;
   ao.merge_slivers = o.merge_slivers;
-  ao.merge_tiny = o.merge_tiny;
+  // Given seams (edges, the mesh's UVs) are the user's own: only the model's
+  // lose their tiny charts.
+  ao.merge_tiny = o.seams == SeamSource::kModel ? o.merge_tiny : 0;
   ao.uv_scale = o.uv_scale;
   ao.pack_splits = o.pack_splits;
   return ao;
@@ -638,9 +640,6 @@ void detail::cut_mesh(const Model* model, const InputMesh& in, const CutOptions&
   AtlasOptions ao = atlas_options(o);
   ao.keep_edges = out.keep_edges;
   ao.forbid_edges = out.forbid_edges;
-  // Given seams (edges, the mesh's UVs) are the user's own: only the model's
-  // lose their tiny charts.
-  if (o.seams != SeamSource::kModel) ao.merge_tiny = 0;
   AtlasReport& arep = out.atlas_report;
   out.atlas = build_atlas(mesh, seams, ao, &arep);
   const Atlas& atlas = out.atlas;

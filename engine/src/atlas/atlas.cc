@@ -456,7 +456,7 @@ void pack_splits(const Mesh& mesh, std::vector<uint8_t>& cut, const std::vector<
         // Split this chart; when a half is no flattenable disk or a forbidden
         // edge would be cut, it stays whole.
         const size_t added0 = r.added.size(), next0 = r.next.size();
-        auto [a, bt] = split_chart(done[i].c, across ? &done[i].uv : nullptr);
+        auto [a, bt] = across ? split_across(done[i].c, done[i].uv) : split_chart(done[i].c);
         bool ok = !a.empty() && !bt.empty();
         for (int t : bt) side[t] = 1;
         for (int t : a)

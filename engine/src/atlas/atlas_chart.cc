@@ -298,8 +298,10 @@ std::pair<std::vector<int>, std::vector<int>> split_at_cheapest(const ChartMesh&
   return out;
 }
 
-// split_chart with uv: straight across the layout's principal axis (of the
-// UV vertices' 2x2 covariance), keyed by the triangles' centroids along it.
+}  // namespace
+
+// Straight across the layout's principal axis (of the UV vertices' 2x2
+// covariance), keyed by the triangles' centroids along it.
 std::pair<std::vector<int>, std::vector<int>> split_across(const ChartMesh& c, const std::vector<Vec2>& uv) {
   double mu[2] = {0, 0};
   for (const Vec2& p : uv) mu[0] += p[0], mu[1] += p[1];
@@ -317,10 +319,7 @@ std::pair<std::vector<int>, std::vector<int>> split_across(const ChartMesh& c, c
   return split_at_cheapest(c, proj, cut_weights(c));
 }
 
-}  // namespace
-
-std::pair<std::vector<int>, std::vector<int>> split_chart(const ChartMesh& c, const std::vector<Vec2>* uv) {
-  if (uv && uv->size() == c.nv() && c.nt() > 1) return split_across(c, *uv);
+std::pair<std::vector<int>, std::vector<int>> split_chart(const ChartMesh& c) {
   const int nt = static_cast<int>(c.nt());
   // Per chart edge: how much dearer a step across it is than its length
   // (1 on a flat interior edge, up to 9 / 0.7 on a folded concave one).

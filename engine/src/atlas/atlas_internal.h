@@ -72,14 +72,18 @@ std::vector<int> disk_cut(const ChartMesh& c, const std::vector<uint8_t>* forbid
 // step across an edge costs the centroid distance over the edge's
 // cut_weights factor (length-free), so the fronts slow down at sharp and
 // concave edges and the split runs along creases rather than across flat
-// panels. Returns the two lists of mesh triangles. With `uv` (the chart's
-// flattened vertex positions) it is cut straight across its length in UV
-// instead: the triangles whose centroids lie below a threshold along the
-// layout's principal axis, and the others; the threshold is the one in the
-// middle third whose cut is cheapest by cut_weights (a crease there), the
-// middle itself on ties. Either side may come out in several pieces (the
-// caller checks).
-std::pair<std::vector<int>, std::vector<int>> split_chart(const ChartMesh& c, const std::vector<Vec2>* uv = nullptr);
+// panels; the cut is the cheapest by cut_weights among thresholds on the
+// difference of the two distances over the middle third of its range, the
+// bisector on ties. Returns the two lists of mesh triangles.
+std::pair<std::vector<int>, std::vector<int>> split_chart(const ChartMesh& c);
+
+// A chart of at least two triangles cut straight across its length in UV
+// (uv: its flattened vertex positions): the triangles whose centroids lie
+// below a threshold along the layout's principal axis, and the others; the
+// threshold is the one in the middle third whose cut is cheapest by
+// cut_weights (a crease there), the middle itself on ties. Either side may
+// come out in several pieces (the caller checks).
+std::pair<std::vector<int>, std::vector<int>> split_across(const ChartMesh& c, const std::vector<Vec2>& uv);
 
 // Per-triangle 2D coordinates in its own plane: q0 = (0,0), q1 = (|e1|, 0), q2.
 std::vector<std::array<Vec2, 3>> local_frames(const ChartMesh& c);
