@@ -26,6 +26,7 @@ endif()
 # (and --seamgen_decode_check, the test decode_speed_check above).
 add_executable(bench_engine bench_engine.cc)
 target_link_libraries(bench_engine PRIVATE seamgen_engine seamgen_kernels benchmark::benchmark seamgen_options)
+target_compile_definitions(bench_engine PRIVATE SEAMGEN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # engine_runner: the engine side of bench/vs_pytorch.py (engine vs the PyTorch
 # reference sampler on the same weights and meshes).

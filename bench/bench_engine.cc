@@ -310,6 +310,59 @@ void BM_WholePart(benchmark::State& state) {
 }
 BENCHMARK(BM_WholePart)->ArgName("verts")->Arg(50)->Arg(200)->Arg(1000)->Unit(benchmark::kMillisecond);
 
+// Best-of-K options whose score is the seam vertex count (cheap).
+seamgen::GenerateOptions candidates_options(int K) {
+  seamgen::GenerateOptions o;
+  o.threads = 1;
+  o.candidates = K;
+  o.score = [](const seamgen::Mesh&, const std::vector<seamgen::Chain>& chains) {
+    double n = 0;
+    for (const auto& c : chains) n += static_cast<double>(c.verts.size());
+    return std::vector<double>{n};
+  };
+  return o;
+}
+
+// Best of K on a whole part (generate_seams, one thread, sampled at the
+// default temperature): K = 1 against K = 8 decoded side by side, where
+// samples that agree are one row (Session::decode_lanes). The candidates are
+// scored by their seam vertex count only, so this times the model; the CLI's
+// atlas score adds one atlas per distinct candidate.
+void BM_Candidates(benchmark::State& state) {
+  const seamgen::Mesh mesh = mesh_with_vertices(static_cast<int>(state.range(0)));
+  const seamgen::GenerateOptions o = candidates_options(static_cast<int>(state.range(1)));
+  double steps = 0, rows = 0;
+  for (auto _ : state) {
+    const auto r = seamgen::generate_seams(*g_model, mesh, o);
+    steps = r.stats.steps;
+    rows = static_cast<double>(r.stats.decode_rows);
+  }
+  state.counters["steps"] = steps;
+  state.counters["decode_rows"] = rows;
+}
+BENCHMARK(BM_Candidates)->ArgNames({"verts", "K"})->ArgsProduct({{50, 200, 1000}, {1, 8}})
+    ->Unit(benchmark::kMillisecond);
+
+// The same on the bundled example asset (apps/examples/capsule.obj), the
+// part README's first command cuts.
+const seamgen::Mesh& capsule_mesh() {
+  static const seamgen::Mesh m =
+      seamgen::build_mesh(seamgen::load_mesh(SEAMGEN_SOURCE_DIR "/apps/examples/capsule.obj"), {}, nullptr);
+  return m;
+}
+void BM_CandidatesCapsule(benchmark::State& state) {
+  const seamgen::GenerateOptions o = candidates_options(static_cast<int>(state.range(0)));
+  double steps = 0, rows = 0;
+  for (auto _ : state) {
+    const auto r = seamgen::generate_seams(*g_model, capsule_mesh(), o);
+    steps = r.stats.steps;
+    rows = static_cast<double>(r.stats.decode_rows);
+  }
+  state.counters["steps"] = steps;
+  state.counters["decode_rows"] = rows;
+}
+BENCHMARK(BM_CandidatesCapsule)->ArgName("K")->Arg(1)->Arg(8)->Unit(benchmark::kMillisecond);
+
 // Eight parts of ~50 vertices in one mesh, decoded with 1..n threads
 // (components in parallel; the result does not depend on the count).
 void BM_EightParts(benchmark::State& state) {

@@ -1,7 +1,8 @@
 // engine_runner: the engine side of bench/vs_pytorch.py, without the CLI.
 //
 //   engine_runner MODEL.sgw [--reps=N] [--threads=T] [--seed=S] [--sampled] [--encoder=f32|bf16]
-//                 [--temperature=T] [--samples=K] [--keep-sharp=DEG] [--forbid-flat=DEG] MESH.obj...
+//                 [--temperature=T] [--samples=K] [--candidates=K] [--keep-sharp=DEG] [--forbid-flat=DEG]
+//                 MESH.obj...
 //   engine_runner --bandwidth
 //
 // Per mesh: load + build_mesh (not timed), then generate_seams N times
@@ -15,7 +16,10 @@
 // --samples=K (trainer/posttrain.py's sampler; K >= 0): per mesh, the greedy chains
 // plus K sampled sequences with seeds S, S+1, ..., S+K-1 at --temperature
 // (default 0.1), printed as {"mesh", "greedy": chains, "samples": [chains...]};
-// no timing.
+// no timing. --candidates=K (implies --sampled): best of K sequences decoded
+// side by side (GenerateOptions::candidates), scored by their seam vertex
+// count only, so that the timing is the model's (the CLI scores by atlas);
+// "decode_rows" is the rows the decoder forwarded (= "steps" for K = 1).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -83,7 +87,8 @@ int main(int argc, char** argv) {
   if (argc < 3) {
     std::fprintf(stderr,
                  "usage: engine_runner MODEL.sgw [--reps=N] [--threads=T] [--seed=S] [--sampled] "
-                 "[--encoder=f32|bf16] [--temperature=T] [--samples=K] [--keep-sharp=DEG] [--forbid-flat=DEG] MESH...\n");
+                 "[--encoder=f32|bf16] [--temperature=T] [--samples=K] [--candidates=K] [--keep-sharp=DEG] [--forbid-flat=DEG] "
+                 "MESH...\n");
     return 2;
   }
   int reps = 5;
@@ -102,6 +107,15 @@ int main(int argc, char** argv) {
     else if (std::strcmp(argv[i], "--sampled") == 0) opt.greedy = false;
     else if (std::strncmp(argv[i], "--temperature=", 14) == 0) opt.temperature = std::atof(argv[i] + 14);
     else if (std::strncmp(argv[i], "--samples=", 10) == 0) samples = std::max(0, std::atoi(argv[i] + 10));
+    else if (std::strncmp(argv[i], "--candidates=", 13) == 0) {
+      opt.candidates = std::max(1, std::atoi(argv[i] + 13));
+      opt.greedy = false;
+      opt.score = [](const seamgen::Mesh&, const std::vector<seamgen::Chain>& chains) {
+        double n = 0;
+        for (const auto& c : chains) n += static_cast<double>(c.verts.size());
+        return std::vector<double>{n};
+      };
+    }
     else if (std::strcmp(argv[i], "--encoder=bf16") == 0) mo.encoder_math = seamgen::EncoderMath::kBF16;
     else if (std::strcmp(argv[i], "--encoder=f32") == 0) mo.encoder_math = seamgen::EncoderMath::kF32;
     else if (std::strncmp(argv[i], "--keep-sharp=", 13) == 0) keep_sharp = std::atof(argv[i] + 13);
@@ -162,6 +176,8 @@ int main(int argc, char** argv) {
                             {"tris", mesh.num_tris()},
                             {"components", r.stats.components},
                             {"steps", r.stats.steps},
+                            {"decode_rows", r.stats.decode_rows},
+                            {"candidates", opt.candidates},
                             {"hit_t_max", r.stats.hit_t_max},
                             {"total_ms", median(total)},
                             {"cpu_ms", median(cpu)},

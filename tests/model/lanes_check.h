@@ -5,7 +5,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <array>
+#include <span>
 #include <vector>
 
 #include "model/model.h"
@@ -57,6 +59,56 @@ inline int check_lanes_equal_alone(seamgen::Session& alone, seamgen::Session& la
     unique += same == 1;
   }
   return unique;
+}
+
+// What check_shared_samples saw over its calls.
+struct SharedLanes {
+  int64_t rows = 0;        // rows the lanes Session forwarded (Session::decode_rows)
+  int64_t lane_steps = 0;  // the eight sequences' steps, summed
+  int split = 0;           // decode_lanes calls whose eight sequences were not all the same
+  int shared = 0;          // calls where some sequences shared rows (rows < lane_steps)
+};
+
+// Eight samples that differ only in their seeds, at `temperature`: decoded
+// side by side they are forwarded as one row while they agree and split
+// when their draws differ. Checks each sequence's tokens and hit_t_max
+// against decode() alone, and that the Session's own mask state afterwards
+// is sequence 0's (its allowed list after decoding sequence 0 alone).
+inline void check_shared_samples(seamgen::Session& alone, seamgen::Session& lanes, double temperature,
+                                 SharedLanes& seen) {
+  REQUIRE(lanes.lanes() >= 8);
+  std::vector<seamgen::DecodeOptions> opts(8);
+  for (int j = 0; j < 8; ++j) {
+    opts[j].seed = 200 + j;
+    opts[j].temperature = temperature;
+  }
+  const std::vector<seamgen::DecodeResult> r = lanes.decode_lanes(opts);
+  REQUIRE(r.size() == opts.size());
+  const std::span<const uint32_t> after = lanes.mask_allowed();
+  const std::vector<uint32_t> lane0_allowed(after.begin(), after.end());
+  int64_t steps = 0;
+  bool all_same = true;
+  size_t longest = 0;
+  for (size_t j = 0; j < opts.size(); ++j) {
+    INFO("lane " << j << ", temperature " << temperature);
+    const seamgen::DecodeResult a = alone.decode(opts[j]);
+    CHECK(r[j].tokens == a.tokens);
+    CHECK(r[j].hit_t_max == a.hit_t_max);
+    if (j == 0) {
+      const std::span<const uint32_t> al = alone.mask_allowed();
+      CHECK(std::vector<uint32_t>(al.begin(), al.end()) == lane0_allowed);
+    }
+    steps += static_cast<int64_t>(a.tokens.size());
+    all_same = all_same && r[j].tokens == r[0].tokens;
+    longest = std::max(longest, a.tokens.size());
+  }
+  // At least the longest sequence's steps, at most every sequence's.
+  CHECK(lanes.decode_rows() >= static_cast<int64_t>(longest));
+  CHECK(lanes.decode_rows() <= steps);
+  seen.rows += lanes.decode_rows();
+  seen.lane_steps += steps;
+  seen.split += all_same ? 0 : 1;
+  seen.shared += lanes.decode_rows() < steps ? 1 : 0;
 }
 
 }  // namespace seamgen_test

@@ -295,6 +295,22 @@ TEST_CASE("cue model: sequences decoded side by side equal each decoded alone (p
   CHECK(unique > 0);
 }
 
+TEST_CASE("cue model: samples side by side share rows while they agree (per-group cue state)") {
+  auto m = cue_model();
+  Session alone(*m), lanes(*m, 0, 8);
+  seamgen_test::SharedLanes seen;
+  for (int i = 0; i < n_meshes(); ++i) {
+    INFO("mesh " << i);
+    alone.encode(golden_part(i).input());
+    lanes.encode(golden_part(i).input());
+    seamgen_test::check_shared_samples(alone, lanes, 0.1, seen);
+    seamgen_test::check_shared_samples(alone, lanes, 1.0, seen);
+  }
+  INFO(seen.rows << " rows for " << seen.lane_steps << " lane steps");
+  CHECK(seen.split > 0);
+  CHECK(seen.rows < seen.lane_steps);
+}
+
 TEST_CASE("vertex crease features: encoder stages, cue logits and sequences match the golden vectors") {
   // tests/data/golden/vcues_model.sgw and vcues_golden.sgw, written by
   //   /usr/bin/python3 -m trainer.golden --preset tinycv --prefix vcues_ -o tests/data/golden --meshes 3

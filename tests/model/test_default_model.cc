@@ -240,6 +240,29 @@ TEST_CASE("default model: sequences decoded side by side equal each decoded alon
   CHECK(unique > 0);  // the lanes really left the batch at different steps
 }
 
+TEST_CASE("default model: samples decoded side by side share rows while they agree, split when not") {
+  auto m = Model::default_model();
+  const int n = static_cast<int>(meta_i64("golden.meshes"));
+  Session alone(*m), lanes(*m, 0, 8);
+  seamgen_test::SharedLanes low, high;
+  for (int i = 0; i < n; ++i) {
+    INFO("part " << part_name(i));
+    const GoldenPart g = golden_part(i);
+    alone.encode(g.input());
+    lanes.encode(g.input());
+    seamgen_test::check_shared_samples(alone, lanes, 0.1, low);
+    seamgen_test::check_shared_samples(alone, lanes, 1.0, high);
+  }
+  INFO("T 0.1: " << low.rows << " rows for " << low.lane_steps << " lane steps; T 1: " << high.rows << " for "
+                 << high.lane_steps);
+  // Agreeing samples cost one row: at T = 0.1 a third fewer rows than steps
+  // on these golden parts (5,209 for 7,820).
+  CHECK(low.shared > 0);
+  CHECK(low.rows * 4 < low.lane_steps * 3);
+  // Both paths ran: some batches split (and still equal each alone).
+  CHECK(low.split + high.split > 0);
+}
+
 TEST_CASE("default model: bf16 encoder products (EncoderMath::kBF16): deviation and sequences") {
   // The same file loaded with bf16 encoder GEMMs next to the f32 one: the
   // encoder's outputs (shape tokens, candidates, pointer keys) against f32,

@@ -213,6 +213,7 @@ struct Component {
 struct DecodeOut {
   std::vector<int> tokens;
   int steps = 0;
+  int64_t decode_rows = 0;  // Session::decode_rows
   bool hit_t_max = false;
   double encode_ms = 0, decode_ms = 0, score_ms = 0;
   std::vector<PartSeams::Candidate> candidates;  // best of K only
@@ -317,6 +318,7 @@ DecodeOut decode_part(const Model& model, Session& session, const Mesh& part, ui
   for (int j = 0; j < K; ++j) lanes[j].seed = candidate_seed(seed, j);  // candidate 0: `seed` itself
   std::vector<DecodeResult> rs = session.decode_lanes(lanes);
   out.decode_ms = ms_since(t1);
+  out.decode_rows = session.decode_rows();
   if (K > 1) {
     const auto t2 = std::chrono::steady_clock::now();
     std::vector<std::vector<double>> crit(K);
@@ -326,9 +328,17 @@ DecodeOut decode_part(const Model& model, Session& session, const Mesh& part, ui
       c.seed = lanes[j].seed;
       c.steps = static_cast<int>(rs[j].tokens.size());
       c.hit_t_max = rs[j].hit_t_max;
-      const std::vector<Chain> chains = chains_from_tokens(rs[j].tokens);
-      c.seam_edges = static_cast<int>(chain_edges(part, chains).size());
-      crit[j] = opt.score(part, chains);
+      // Samples that agree (often, at a low temperature) are scored once.
+      int same = 0;
+      while (same < j && rs[same].tokens != rs[j].tokens) ++same;
+      if (same < j) {
+        c.seam_edges = out.candidates[same].seam_edges;
+        crit[j] = crit[same];
+      } else {
+        const std::vector<Chain> chains = chains_from_tokens(rs[j].tokens);
+        c.seam_edges = static_cast<int>(chain_edges(part, chains).size());
+        crit[j] = opt.score(part, chains);
+      }
       c.criteria = crit[j];
     }
     const std::vector<double> ranks = rank_sums(crit);
@@ -510,6 +520,7 @@ GenerateResult generate_seams(const Model& model, const Mesh& mesh, const Genera
     PartSeams& out = res.parts[c];
     DecodeOut& d = decoded[u];
     out.steps += d.steps;
+    out.decode_rows += d.decode_rows;
     out.hit_t_max = out.hit_t_max || d.hit_t_max;
     out.encode_ms += d.encode_ms;
     out.decode_ms += d.decode_ms;
@@ -574,6 +585,7 @@ GenerateResult generate_seams(const Model& model, const Mesh& mesh, const Genera
     res.stats.divided += p.patches.empty() ? 0 : 1;
     res.stats.patches += static_cast<int>(p.patches.size());
     res.stats.steps += p.steps;
+    res.stats.decode_rows += p.decode_rows;
     res.stats.hit_t_max += p.hit_t_max ? 1 : 0;
     res.stats.encode_ms += p.encode_ms;
     res.stats.decode_ms += p.decode_ms;

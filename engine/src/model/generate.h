@@ -71,11 +71,13 @@ struct GenerateOptions {
   // Best of K (1 = off, the default): every whole part (a divided one
   // decodes one sequence per patch) decodes `candidates` sampled sequences
   // side by side (Session::decode_lanes: one pass over the decoder weights
-  // per step for all of them), candidate j with candidate_seed(part seed, j)
+  // per step for all of them; samples that agree so far are one row),
+  // candidate j with candidate_seed(part seed, j)
   // for its token draws (the surface points stay the part's), so candidate 0
   // is what candidates = 1 gives. Each candidate's chains (part vertex ids)
   // go to `score`, which returns its criteria, lower is better in each
-  // (e.g. distortion, charts, seam length); the candidate with the lowest
+  // (e.g. distortion, charts, seam length; it must depend on its arguments
+  // only: candidates with the same tokens are scored once); the candidate with the lowest
   // sum of ranks over the criteria (ties share their mean rank) is kept,
   // the lower j on a tie. Needs greedy = false, a score, and at most
   // kMaxCandidates. Called from worker threads, for parts in parallel.
@@ -158,6 +160,8 @@ struct PartSeams {
   std::vector<int> tokens;
   std::vector<Chain> chains;     // in Mesh vertex ids
   int steps = 0;                 // decoder steps (= tokens.size(); summed over patches when divided)
+  int64_t decode_rows = 0;       // rows the decoder forwarded (= steps for one sequence; up to
+                                 // K x the steps for best of K, less where the samples agree)
   bool hit_t_max = false;        // stopped at t_max without [EOS] (any patch)
   double encode_ms = 0, decode_ms = 0;
   double score_ms = 0;           // GenerateOptions::score over the candidates
@@ -185,6 +189,7 @@ struct GenerateStats {
   int divided = 0;               // components decoded in patches
   int patches = 0;               // patches over all divided components
   int steps = 0;                 // over all parts
+  int64_t decode_rows = 0;       // over all parts (PartSeams::decode_rows)
   int hit_t_max = 0;             // parts that hit t_max
   double encode_ms = 0, decode_ms = 0;  // summed over parts (CPU time across threads)
   double score_ms = 0;           // GenerateOptions::score, summed over parts

@@ -357,9 +357,14 @@ class Session {
   // options.size() <= lanes() sequences of the encoded part decoded side by
   // side (forward_rows), each with its own options (seed, constraints, ...),
   // mask, cue state and RNG; sequence j's result equals decode(options[j]).
-  // A sequence leaves the batch at its [EOS] or t_max. The public mask_*
-  // state afterwards is sequence 0's.
+  // A sequence leaves the batch at its [EOS] or t_max. Sequences whose
+  // tokens so far are the same (and whose options differ only in the seed)
+  // are forwarded once, as one row, until their draws differ. The public
+  // mask_* state afterwards is sequence 0's.
   std::vector<DecodeResult> decode_lanes(std::span<const DecodeOptions> options);
+  // Rows the last decode/decode_lanes forwarded, summed over its steps (the
+  // decoder's work: one sequence's steps up to K times that).
+  int64_t decode_rows() const { return decode_rows_; }
 
   // Pointer logits <q, K_u> for the given candidate ids (gather-dot).
   void logits(const float* q, const uint32_t* ids, float* out, size_t n) const;
@@ -420,6 +425,9 @@ class Session {
   void logits_in(const DecodeMask& mask, Cues* cues, const float* q, std::span<const uint32_t> ids, float* out);
   void forbid_in(DecodeMask& mask, Cues* cues, std::span<const std::array<int, 2>> edges);
   void push_in(DecodeMask& mask, Cues* cues, int token);
+  // KV cache slot `from`'s positions 0..pos into slot `to` (a group that
+  // splits off in decode_lanes).
+  void copy_lane_cache(int from, int to, int pos);
   void trace(std::string_view name, const float* data, size_t rows, size_t cols) const {
     if (trace_) trace_(name, data, rows, cols);
   }
@@ -428,6 +436,7 @@ class Session {
   int t_cap_ = 0;
   int lanes_ = 1;
   int n_ = 0;
+  int64_t decode_rows_ = 0;
   const FoldedWeights* fw_;  // model_.folded()
   std::unique_ptr<Buffers> b_;
   std::unique_ptr<Cues> cues_;  // null for a model without cues or vertex crease features

@@ -928,15 +928,40 @@ void Session::push_in(DecodeMask& mask, Cues* cues, int token) {
   if (slot >= 0 && cues) cues->on_edge(from, token - kVertexToken, static_cast<uint32_t>(slot));  // CueState.push: first emission only
 }
 
+namespace {
+bool same_but_seed(const DecodeOptions& a, const DecodeOptions& b, int a_t_max, int b_t_max) {
+  return a.greedy == b.greedy && (a.greedy || a.temperature == b.temperature) && a_t_max == b_t_max &&
+         std::ranges::equal(a.forced_prefix, b.forced_prefix) &&
+         std::ranges::equal(a.forbidden, b.forbidden);
+}
+}  // namespace
+
+void Session::copy_lane_cache(int from, int to, int pos) {
+  const ModelConfig& c = cfg_;
+  const size_t dh = c.d_head, LH = static_cast<size_t>(c.n_dec_layers) * c.n_heads;
+  const size_t kp_lh = key_panels_floats(t_cap_, dh), kt_lane = LH * kp_lh, v_lane = LH * t_cap_ * dh;
+  const size_t kp_used = (static_cast<size_t>(pos) / kKeyPanel + 1) * dh * kKeyPanel;  // whole panels
+  const size_t v_used = (static_cast<size_t>(pos) + 1) * dh;
+  for (size_t lh = 0; lh < LH; ++lh) {
+    std::memcpy(b_->ktcache.get() + to * kt_lane + lh * kp_lh, b_->ktcache.get() + from * kt_lane + lh * kp_lh,
+                kp_used * sizeof(float));
+    std::memcpy(b_->vcache.get() + to * v_lane + lh * t_cap_ * dh, b_->vcache.get() + from * v_lane + lh * t_cap_ * dh,
+                v_used * sizeof(float));
+  }
+}
+
 DecodeResult Session::decode(const DecodeOptions& opt) { return std::move(decode_lanes({&opt, 1})[0]); }
 
 std::vector<DecodeResult> Session::decode_lanes(std::span<const DecodeOptions> opts) {
   const size_t K = opts.size();
+  decode_rows_ = 0;
   if (K == 0) return {};
   if (K > static_cast<size_t>(lanes_))
     throw Error(ErrorCode::kInvalidArgument, "decode: " + std::to_string(K) + " sequences exceed the session's " +
                                                  std::to_string(lanes_) + " lanes");
-  for (const DecodeOptions& opt : opts) {
+  std::vector<int> t_maxes(K);
+  for (size_t j = 0; j < K; ++j) {
+    const DecodeOptions& opt = opts[j];
     const int t_max = opt.t_max > 0 ? opt.t_max : cfg_.t_max;
     if (t_max > t_cap_)
       throw Error(ErrorCode::kInvalidArgument, "decode: t_max " + std::to_string(t_max) +
@@ -947,88 +972,142 @@ std::vector<DecodeResult> Session::decode_lanes(std::span<const DecodeOptions> o
       throw Error(ErrorCode::kInvalidArgument, "decode: the forced prefix of " +
                                                    std::to_string(opt.forced_prefix.size()) +
                                                    " tokens leaves no step of t_max " + std::to_string(t_max));
+    t_maxes[j] = t_max;
   }
-  // Per sequence: its mask and cue state (lane 0 uses the Session's own, the
-  // others copies made from them after the part was encoded), RNG and input.
-  struct Lane {
-    DecodeMask* mask = nullptr;
-    Cues* cues = nullptr;
-    Pcg32 rng{0, kDecodeStream};
-    int t_max = 0, in_tok = -1, in_pos = -1;
+  // Sequences that have emitted the same tokens under the same options (all
+  // but the seed) are in the same state: they form a group that is forwarded
+  // once, on one KV-cache slot with one mask and cue state, and each member
+  // draws from the group's logits with its own RNG. Members that draw
+  // different tokens split off into groups of their own, with copies of the
+  // state. Row i's numbers do not depend on the other rows (forward_rows), so
+  // every sequence's result equals decode(options[j]) as before; a batch of
+  // samples that agree (low temperature, a small part) costs about one
+  // sequence. Slot 0 (the Session's own mask and cues) always belongs to the
+  // group of sequence 0, its first member.
+  struct Group {
+    int slot = 0;
+    std::vector<int> members;  // sequence indices, ascending
+    int in_tok = -1, in_pos = -1;
     bool done = false;
   };
   std::vector<DecodeMask> masks(K - 1);
   std::vector<std::unique_ptr<Cues>> cue_copies(K - 1);
-  std::vector<Lane> lanes(K);
+  auto mask_of = [&](int slot) { return slot == 0 ? &mask_ : &masks[slot - 1]; };
+  auto cues_of = [&](int slot) { return slot == 0 ? cues_.get() : cue_copies[slot - 1].get(); };
+  std::vector<Group> groups;
+  groups.reserve(K);
+  std::vector<Pcg32> rngs;
+  rngs.reserve(K);
   std::vector<DecodeResult> out(K);
   for (size_t j = 0; j < K; ++j) {
-    Lane& ln = lanes[j];
-    if (j == 0) {
-      ln.mask = &mask_;
-      ln.cues = cues_.get();
-    } else {
-      masks[j - 1] = mask_;
-      ln.mask = &masks[j - 1];
-      if (cues_) cue_copies[j - 1] = std::make_unique<Cues>(*cues_);
-      ln.cues = cue_copies[j - 1].get();
+    rngs.emplace_back(opts[j].seed, kDecodeStream);
+    out[j].tokens.reserve(t_maxes[j]);
+    auto g = std::find_if(groups.begin(), groups.end(), [&](const Group& gr) {
+      return same_but_seed(opts[gr.members[0]], opts[j], t_maxes[gr.members[0]], t_maxes[j]);
+    });
+    if (g != groups.end()) {
+      g->members.push_back(static_cast<int>(j));
+      continue;
     }
-    ln.mask->reset();
-    if (ln.cues) ln.cues->reset();
-    forbid_in(*ln.mask, ln.cues, opts[j].forbidden);
-    ln.rng = Pcg32(opts[j].seed, kDecodeStream);
-    ln.t_max = opts[j].t_max > 0 ? opts[j].t_max : cfg_.t_max;
-    out[j].tokens.reserve(ln.t_max);
+    Group& ng = groups.emplace_back();
+    ng.slot = static_cast<int>(groups.size()) - 1;
+    ng.members = {static_cast<int>(j)};
+    if (ng.slot > 0) {
+      masks[ng.slot - 1] = mask_;
+      if (cues_) cue_copies[ng.slot - 1] = std::make_unique<Cues>(*cues_);
+    }
+    mask_of(ng.slot)->reset();
+    if (Cues* cu = cues_of(ng.slot)) cu->reset();
+    forbid_in(*mask_of(ng.slot), cues_of(ng.slot), opts[j].forbidden);
   }
-  std::vector<int> tok_in(K), pos_in(K), row_lane(K);
+  std::vector<int> tok_in(K), pos_in(K), row_slot(K), row_group(K), picked(K);
   float* lg = b_->logits.data();
   for (int t = 0;; ++t) {
     size_t m = 0;
-    for (size_t j = 0; j < K; ++j) {
-      if (lanes[j].done) continue;
-      tok_in[m] = lanes[j].in_tok;
-      pos_in[m] = lanes[j].in_pos;
-      row_lane[m] = static_cast<int>(j);
+    for (size_t gi = 0; gi < groups.size(); ++gi) {
+      const Group& g = groups[gi];
+      if (g.done) continue;
+      tok_in[m] = g.in_tok;
+      pos_in[m] = g.in_pos;
+      row_slot[m] = g.slot;
+      row_group[m] = static_cast<int>(gi);
       ++m;
     }
     if (m == 0) break;
-    const float* qrows = forward_rows(tok_in.data(), pos_in.data(), row_lane.data(), m, t);
+    decode_rows_ += static_cast<int64_t>(m);
+    const float* qrows = forward_rows(tok_in.data(), pos_in.data(), row_slot.data(), m, t);
     for (size_t i = 0; i < m; ++i) {
-      const size_t j = static_cast<size_t>(row_lane[i]);
-      Lane& ln = lanes[j];
-      const DecodeOptions& opt = opts[j];
-      DecodeResult& r = out[j];
-      const float* q = qrows + i * cfg_.d;
-      const std::span<const uint32_t> ids = ln.mask->allowed();
-      int tok;
+      const size_t gi = static_cast<size_t>(row_group[i]);
+      const int slot = groups[gi].slot;
+      const DecodeOptions& opt = opts[groups[gi].members[0]];
+      DecodeMask& mask = *mask_of(slot);
+      const std::span<const uint32_t> ids = mask.allowed();
       if (static_cast<size_t>(t) < opt.forced_prefix.size()) {
         // A kept seam: emitted as given; the model only reads it (no draw).
-        tok = opt.forced_prefix[t];
+        const int tok = opt.forced_prefix[t];
         if (tok < 0 || !std::binary_search(ids.begin(), ids.end(), static_cast<uint32_t>(tok)) || tok == kEOS)
           throw Error(ErrorCode::kInvalidArgument, "decode: forced token " + std::to_string(tok) + " at step " +
                                                        std::to_string(t) + " is not allowed there");
+        for (int j : groups[gi].members) picked[j] = tok;
       } else {
-        logits_in(*ln.mask, ln.cues, q, ids, lg);
-        size_t pick;
-        if (cfg_.group_stop) {
-          const double u = opt.greedy ? 0.0 : ln.rng.next_double();
-          pick = draw_grouped(ids.data(), lg, ids.size(), opt.temperature, u, opt.greedy, cfg_.eoc_bias,
-                              cfg_.eos_bias);
-        } else {
-          pick = opt.greedy ? argmax_first(lg, ids.size())
-                            : draw_categorical(lg, ids.size(), opt.temperature, ln.rng.next_double());
+        logits_in(mask, cues_of(slot), qrows + i * cfg_.d, ids, lg);
+        for (int j : groups[gi].members) {
+          size_t pick;
+          if (cfg_.group_stop) {
+            const double u = opt.greedy ? 0.0 : rngs[j].next_double();
+            pick = draw_grouped(ids.data(), lg, ids.size(), opt.temperature, u, opt.greedy, cfg_.eoc_bias,
+                                cfg_.eos_bias);
+          } else {
+            pick = opt.greedy ? argmax_first(lg, ids.size())
+                              : draw_categorical(lg, ids.size(), opt.temperature, rngs[j].next_double());
+          }
+          picked[j] = static_cast<int>(ids[pick]);
         }
-        tok = static_cast<int>(ids[pick]);
       }
-      r.tokens.push_back(tok);
-      push_in(*ln.mask, ln.cues, tok);
-      ln.in_tok = tok;
-      ln.in_pos = tok >= kVertexToken ? ln.mask->chain_pos() : -1;
-      if (tok == kEOS || t + 1 >= ln.t_max) ln.done = true;
+      // Members that drew another token than the first member leave, one new
+      // group per token, with a copy of the state before this token.
+      std::vector<int>& mem = groups[gi].members;
+      const int tok0 = picked[mem[0]];
+      std::vector<size_t> touched{gi};
+      if (std::any_of(mem.begin(), mem.end(), [&](int j) { return picked[j] != tok0; })) {
+        std::vector<int> stay;
+        for (int j : mem) {
+          if (picked[j] == tok0) {
+            stay.push_back(j);
+            continue;
+          }
+          auto it = std::find_if(touched.begin() + 1, touched.end(),
+                                 [&](size_t g2) { return picked[groups[g2].members[0]] == picked[j]; });
+          if (it != touched.end()) {
+            groups[*it].members.push_back(j);
+            continue;
+          }
+          const int ns = static_cast<int>(groups.size());  // a free slot: groups <= K
+          Group& ng = groups.emplace_back();
+          ng.slot = ns;
+          ng.members = {j};
+          masks[ns - 1] = mask;
+          if (Cues* cu = cues_of(slot)) cue_copies[ns - 1] = std::make_unique<Cues>(*cu);
+          copy_lane_cache(slot, ns, t);
+          touched.push_back(groups.size() - 1);
+        }
+        groups[gi].members = std::move(stay);
+      }
+      for (size_t g2 : touched) {
+        Group& g = groups[g2];
+        const int tok = picked[g.members[0]];
+        DecodeMask& gm = *mask_of(g.slot);
+        push_in(gm, cues_of(g.slot), tok);
+        g.in_tok = tok;
+        g.in_pos = tok >= kVertexToken ? gm.chain_pos() : -1;
+        if (tok == kEOS || t + 1 >= t_maxes[g.members[0]]) g.done = true;
+        for (int j : g.members) out[j].tokens.push_back(tok);
+      }
     }
   }
   for (size_t j = 0; j < K; ++j) {
     DecodeResult& r = out[j];
-    r.hit_t_max = !r.tokens.empty() && r.tokens.back() != kEOS && static_cast<int>(r.tokens.size()) >= lanes[j].t_max;
+    r.hit_t_max = !r.tokens.empty() && r.tokens.back() != kEOS && static_cast<int>(r.tokens.size()) >= t_maxes[j];
   }
   return out;
 }
