@@ -445,14 +445,17 @@ void Session::encode(const PartInput& in) {
   }
   n_ = N;
   const size_t d = c.d, Np = c.n_points, M = c.n_latents, Nz = N;
-  const size_t rows = std::max({Nz, Np, M});
+  // The row buffers hold vertex or latent rows (the points have their own:
+  // X, memn, memkv, pt_*): sized to the part, a small part touches few pages.
+  const size_t rows = std::max(Nz, M);
   grow(B.rn, rows * d);
   grow(B.rq, rows * d);
   grow(B.ratt, rows * d);
   grow(B.rtmp, rows * d);
   grow(B.rhid, rows * c.ffn_mult * d);
   grow(B.memn, std::max(Np, M) * d);
-  grow(B.memkv, std::max(Np * 2 * d, M * 3 * d));  // cross K|V or self Q|K|V
+  // cross K|V of the points (unless folded) or of the latents, self Q|K|V
+  grow(B.memkv, fold_point_attention(c) ? M * 3 * d : std::max(Np * 2 * d, M * 3 * d));
 
   // CSR as the kernels and the decode mask take it.
   B.offsets.resize(N + 1);
