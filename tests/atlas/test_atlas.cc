@@ -10,6 +10,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numeric>
+#include <map>
 #include <random>
 #include <set>
 #include <sstream>
@@ -1191,4 +1192,117 @@ TEST_CASE("pack_splits cuts a strip that spans the square, along its fold, while
   AtlasReport rs;
   CHECK(build_atlas(m, {}, fixed, &rs).num_charts == 1);
   CHECK(rs.pack_split_charts == 0);
+}
+
+namespace {
+
+// pack_bitmap's charts placed: point p of chart c at placement (x, y,
+// quarter q) and scale s is (x, y) + s · p turned q quarter turns
+// counter-clockwise inside the chart's box.
+std::vector<std::array<Vec2, 3>> placed(const std::vector<std::vector<std::array<Vec2, 3>>>& charts,
+                                        const std::vector<Vec2>& box, const std::vector<atlas_detail::Placement>& pl,
+                                        double s, std::vector<int>* chart_of = nullptr) {
+  std::vector<std::array<Vec2, 3>> out;
+  for (size_t c = 0; c < charts.size(); ++c)
+    for (const auto& t : charts[c]) {
+      std::array<Vec2, 3> u;
+      for (int k = 0; k < 3; ++k) {
+        const Vec2 p = t[k], sz = box[c];
+        Vec2 q = p;
+        switch (pl[c].quarter & 3) {
+          case 1: q = {sz[1] - p[1], p[0]}; break;
+          case 2: q = {sz[0] - p[0], sz[1] - p[1]}; break;
+          case 3: q = {p[1], sz[0] - p[0]}; break;
+          default: break;
+        }
+        u[k] = {pl[c].x + s * q[0], pl[c].y + s * q[1]};
+      }
+      out.push_back(u);
+      if (chart_of) chart_of->push_back(static_cast<int>(c));
+    }
+  return out;
+}
+
+// Euclidean distance between two triangles that do not overlap: the least
+// distance between an edge of one and an edge of the other.
+double tri_distance(const std::array<Vec2, 3>& a, const std::array<Vec2, 3>& b) {
+  auto point_seg = [](const Vec2& p, const Vec2& u, const Vec2& v) {
+    const double dx = v[0] - u[0], dy = v[1] - u[1], l2 = dx * dx + dy * dy;
+    double t = l2 > 0 ? ((p[0] - u[0]) * dx + (p[1] - u[1]) * dy) / l2 : 0;
+    t = std::clamp(t, 0.0, 1.0);
+    return std::hypot(p[0] - u[0] - t * dx, p[1] - u[1] - t * dy);
+  };
+  double d = 1e300;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      d = std::min(d, point_seg(a[i], b[j], b[(j + 1) % 3]));
+      d = std::min(d, point_seg(b[j], a[i], a[(i + 1) % 3]));
+    }
+  return d;
+}
+
+}  // namespace
+
+TEST_CASE("pack_bitmap on 128², 256² and 512² grids: charts apart by the margin, inside the square",
+          "[atlas][pack]") {
+  // 120 charts: right triangles and two-triangle quads of varied sizes, so
+  // that the packing interlocks turned triangles and fills gaps.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> len(0.2, 1.0);
+  std::vector<std::vector<std::array<Vec2, 3>>> charts;
+  std::vector<Vec2> box;
+  for (int i = 0; i < 120; ++i) {
+    const double w = len(rng), h = len(rng);
+    if (i % 3 == 0) charts.push_back({{Vec2{0, 0}, Vec2{w, 0}, Vec2{w, h}}, {Vec2{0, 0}, Vec2{w, h}, Vec2{0, h}}});
+    else charts.push_back({{Vec2{0, 0}, Vec2{w, 0}, Vec2{0, h}}});
+    box.push_back({w, h});
+  }
+  std::vector<std::vector<Vec2>> sizes;
+  for (const Vec2& b : box) sizes.push_back({b});
+  const double margin = 0.005;
+  std::vector<atlas_detail::Placement> rect;
+  const double s_rect = atlas_detail::pack_rectangles(sizes, margin, true, rect);
+  REQUIRE(s_rect > 0);
+  std::map<int, double> scale;
+  for (int cells : {128, 256, 512}) {
+    INFO(cells << "² cells");
+    std::vector<atlas_detail::Placement> pl;
+    const double s = atlas_detail::pack_bitmap(charts, box, s_rect, margin, true, pl, cells);
+    REQUIRE(s > s_rect);  // beats the boxes
+    scale[cells] = s;
+    std::vector<int> chart_of;
+    const auto t = placed(charts, box, pl, s, &chart_of);
+    for (const auto& x : t)
+      for (const Vec2& p : x)
+        for (int d = 0; d < 2; ++d) {
+          CHECK(p[d] >= margin - 1e-12);
+          CHECK(p[d] <= 1 - margin + 1e-12);
+        }
+    // Triangles of different charts do not overlap and keep the margin
+    // (each chart's cells are those within margin / 2 of it, L∞).
+    int overlapping = 0, close = 0;
+    double closest = 1e300;
+    for (size_t i = 0; i < t.size(); ++i)
+      for (size_t j = i + 1; j < t.size(); ++j) {
+        if (chart_of[i] == chart_of[j]) continue;
+        if (atlas_detail::separation(t[i], t[j]) <= 0) {
+          ++overlapping;
+          continue;
+        }
+        const double dist = tri_distance(t[i], t[j]);
+        closest = std::min(closest, dist);
+        if (dist < margin * (1 - 1e-9)) ++close;
+      }
+    INFO("closest charts " << closest);
+    CHECK(overlapping == 0);
+    CHECK(close == 0);
+  }
+  // Finer cells waste less around small charts.
+  CHECK(scale[256] > scale[128]);
+  CHECK(scale[512] > scale[256]);
+  // A capped search stops at the cap.
+  std::vector<atlas_detail::Placement> pl;
+  const double capped = atlas_detail::pack_bitmap(charts, box, s_rect, margin, true, pl, 256, 1.05, 6);
+  CHECK(capped > s_rect);
+  CHECK(capped <= 1.05 * s_rect);
 }

@@ -350,7 +350,16 @@ struct Packing {
 
 // Packs the charts into [0,1]²: each chart's box at its candidate rotations
 // (minimal area, most square), one scale for all, skyline; then by shape
-// where that allows a larger scale.
+// where that allows a larger scale: on a 128² grid up to 31 charts; from 32
+// (a whole asset's many small charts, as large as a cell of 1/128) on a 256²
+// grid, its scale searched up to 1.7× the rectangles' in six halvings; not
+// for one chart (its most square box is the best) nor above 4,096 (its time
+// grows with the charts while the cells grow as large as most of them).
+constexpr size_t kFineGridCharts = 32;
+constexpr int kFineGrid = 256;
+constexpr double kFineMaxGain = 1.7;
+constexpr int kFineIterations = 6;
+constexpr size_t kShapePackMax = 4096;
 Packing pack_charts(const std::vector<FlatChart>& done, const AtlasOptions& opt) {
   Packing pk;
   std::vector<std::vector<Vec2>> options(done.size());
@@ -386,12 +395,11 @@ Packing pack_charts(const std::vector<FlatChart>& done, const AtlasOptions& opt)
   pk.scale = scale_rect;
   // Packing by shape where it allows a larger scale (concave charts and
   // small ones fill the gaps boxes leave); charts at their min-area rotation.
-  // Not for one chart (its most square box is the best) nor for hundreds
-  // (cells of 1/128 are then as large as the charts).
-  if (done.size() > 1 && done.size() <= 256) {
-    std::vector<std::vector<std::array<Vec2, 3>>> shapes(done.size());
-    std::vector<Vec2> box(done.size());
-    for (size_t i = 0; i < done.size(); ++i) {
+  const size_t n = done.size();
+  if (n > 1 && n <= kShapePackMax) {
+    std::vector<std::vector<std::array<Vec2, 3>>> shapes(n);
+    std::vector<Vec2> box(n);
+    for (size_t i = 0; i < n; ++i) {
       const double cs = std::cos(angles[i][0]), sn = std::sin(angles[i][0]);
       std::vector<Vec2> p(done[i].uv.size());
       double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
@@ -405,7 +413,10 @@ Packing pack_charts(const std::vector<FlatChart>& done, const AtlasOptions& opt)
       for (const auto& t : done[i].c.tris) shapes[i].push_back({p[t[0]], p[t[1]], p[t[2]]});
     }
     std::vector<Placement> bm;
-    const double s_bm = pack_bitmap(shapes, box, scale_rect, pack_margin, opt.rotate_charts, bm);
+    const bool fine = n >= kFineGridCharts;
+    const double s_bm = fine ? pack_bitmap(shapes, box, scale_rect, pack_margin, opt.rotate_charts, bm,
+                                           kFineGrid, kFineMaxGain, kFineIterations)
+                             : pack_bitmap(shapes, box, scale_rect, pack_margin, opt.rotate_charts, bm);
     if (s_bm > scale_rect) pk.scale = s_bm, pk.place = std::move(bm);
   }
   return pk;

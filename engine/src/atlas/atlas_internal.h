@@ -157,13 +157,16 @@ struct Placement {
 double pack_rectangles(const std::vector<std::vector<Vec2>>& sizes, double margin, bool allow_turn,
                        std::vector<Placement>& out);
 // Packing by shape: charts (their UV triangles, each chart's box corner at
-// the origin, box sizes[i]) rasterised on a 128² grid over [m/2, 1 − m/2]
-// (cells within m/2 of a chart, so charts on disjoint cells keep m apart and
-// m off the border), largest first, each at the lowest then leftmost free
-// position over its four quarter turns (two when !allow_turn). A binary
-// search looks for a common scale above 1.01·s_lo (the rectangle packer's);
-// returns it, or 0 when none fits.
+// the origin, box sizes[i]) rasterised on a grid of cells² (128, 256 or 512)
+// over [m/2, 1 − m/2] (cells within m/2 of a chart, so charts on disjoint
+// cells keep m apart and m off the border), largest first, each at the
+// lowest then leftmost free position over its four quarter turns (two when
+// !allow_turn). A binary search of `iterations` halvings looks for a common
+// scale above 1.01·s_lo (the rectangle packer's), up to the scale that would
+// fill the square or, when max_gain > 0, max_gain·s_lo; returns it, or 0
+// when none fits.
 double pack_bitmap(const std::vector<std::vector<std::array<Vec2, 3>>>& charts, const std::vector<Vec2>& sizes,
-                   double s_lo, double margin, bool allow_turn, std::vector<Placement>& out);
+                   double s_lo, double margin, bool allow_turn, std::vector<Placement>& out, int cells = 128,
+                   double max_gain = 0, int iterations = 7);
 
 }  // namespace seamgen::atlas_detail

@@ -2,11 +2,14 @@
 // skyline packing of the boxes at one scale into [0,1]².
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cstdint>
 #include <limits>
 #include <numeric>
+#include <string>
 
 #include "atlas/atlas_internal.h"
+#include "base/error.h"
 
 namespace seamgen::atlas_detail {
 
@@ -263,19 +266,73 @@ double pack_rectangles(const std::vector<std::vector<Vec2>>& sizes, double margi
 
 namespace {
 
-using Row = unsigned __int128;
-constexpr int kGrid = 128;
+// A grid row of W × 64 cells: bit i of word i / 64 is column i.
+template <int W>
+using Row = std::array<uint64_t, W>;
 
+template <int W>
+bool none(const Row<W>& a) {
+  uint64_t o = 0;
+  for (uint64_t x : a) o |= x;
+  return o == 0;
+}
+template <int W>
+bool equal(const Row<W>& a, const Row<W>& b) {
+  uint64_t o = 0;
+  for (int i = 0; i < W; ++i) o |= a[i] ^ b[i];
+  return o == 0;
+}
 // Index of the lowest set bit of a non-zero row.
-int ctz(Row x) {
-  const uint64_t lo = static_cast<uint64_t>(x);
-  return lo ? __builtin_ctzll(lo) : 64 + __builtin_ctzll(static_cast<uint64_t>(x >> 64));
+template <int W>
+int ctz(const Row<W>& a) {
+  for (int i = 0; i < W; ++i)
+    if (a[i]) return 64 * i + __builtin_ctzll(a[i]);
+  return 64 * W;
+}
+// Bits [lo, hi] set (0 <= lo <= hi < 64 W).
+template <int W>
+Row<W> span_bits(int lo, int hi) {
+  Row<W> o{};
+  for (int i = 0; i < W; ++i) {
+    const int a = std::max(lo, 64 * i) - 64 * i, b = std::min(hi, 64 * i + 63) - 64 * i;
+    if (a > b) continue;
+    const uint64_t upto = b == 63 ? ~uint64_t{0} : (uint64_t{1} << (b + 1)) - 1;
+    o[i] = upto & ~((uint64_t{1} << a) - 1);
+  }
+  return o;
+}
+// Column j of the result is column j + s of a (0 <= s).
+template <int W>
+Row<W> shr(const Row<W>& a, int s) {
+  Row<W> o{};
+  const int q = s >> 6, r = s & 63;
+  for (int i = 0; i + q < W; ++i) {
+    uint64_t v = a[i + q] >> r;
+    if (r && i + q + 1 < W) v |= a[i + q + 1] << (64 - r);
+    o[i] = v;
+  }
+  return o;
+}
+// Column j + s of the result is column j of a (0 <= s).
+template <int W>
+Row<W> shl(const Row<W>& a, int s) {
+  Row<W> o{};
+  const int q = s >> 6, r = s & 63;
+  for (int i = q; i < W; ++i) {
+    uint64_t v = a[i - q] << r;
+    if (r && i - q - 1 >= 0) v |= a[i - q - 1] >> (64 - r);
+    o[i] = v;
+  }
+  return o;
 }
 
-}  // namespace
-
-double pack_bitmap(const std::vector<std::vector<std::array<Vec2, 3>>>& charts, const std::vector<Vec2>& sizes,
-                   double s_lo, double margin, bool allow_turn, std::vector<Placement>& out) {
+// pack_bitmap on a grid of W × 64 cells a side.
+template <int W>
+double pack_bitmap_grid(const std::vector<std::vector<std::array<Vec2, 3>>>& charts, const std::vector<Vec2>& sizes,
+                        double s_lo, double margin, bool allow_turn, std::vector<Placement>& out, double max_gain,
+                        int iterations) {
+  constexpr int kGrid = 64 * W;
+  using R = Row<W>;
   const size_t n = charts.size();
   if (n == 0) return 0;
   const double o = margin / 2, d = margin / 2, h = (1 - margin) / kGrid;
@@ -302,13 +359,13 @@ double pack_bitmap(const std::vector<std::vector<std::array<Vec2, 3>>>& charts, 
   };
   // Cells within d (L∞) of the chart at scale s, turn q, its box's corner at
   // (d, d): rows of bits, bit i = column i.
-  auto raster = [&](int c, int q, double s, std::vector<Row>& rows, int& cw) {
+  auto raster = [&](int c, int q, double s, std::vector<R>& rows, int& cw) {
     const Vec2 sz = sizes[c];
     const double w = ((q & 1) ? sz[1] : sz[0]) * s + 2 * d, hh = ((q & 1) ? sz[0] : sz[1]) * s + 2 * d;
     cw = static_cast<int>(std::ceil(w / h));
     const int ch = static_cast<int>(std::ceil(hh / h));
     if (cw > kGrid || ch > kGrid) return false;
-    rows.assign(ch, 0);
+    rows.assign(ch, R{});
     for (const auto& t0 : charts[c]) {
       std::array<Vec2, 3> t;
       double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
@@ -340,8 +397,8 @@ double pack_bitmap(const std::vector<std::vector<std::array<Vec2, 3>>>& charts, 
         const int lo_i = std::max(i0, static_cast<int>(std::ceil((xmin - d) / h - 1)));
         const int hi_i = std::min(i1, static_cast<int>(std::floor((xmax + d) / h)));
         if (lo_i > hi_i) continue;
-        const Row upto = hi_i + 1 >= kGrid ? ~Row{0} : (Row{1} << (hi_i + 1)) - 1;
-        rows[j] |= upto & ~((Row{1} << lo_i) - 1);
+        const R bits = span_bits<W>(lo_i, hi_i);
+        for (int k = 0; k < W; ++k) rows[j][k] |= bits[k];
       }
     }
     return true;
@@ -351,35 +408,75 @@ double pack_bitmap(const std::vector<std::vector<std::array<Vec2, 3>>>& charts, 
   struct Run {
     int r, a, len;
   };
-  auto runs_of = [](const std::vector<Row>& rows, std::vector<Run>& runs) {
+  auto runs_of = [](const std::vector<R>& rows, std::vector<Run>& runs) {
     runs.clear();
-    for (int r = 0; r < static_cast<int>(rows.size()); ++r)
-      for (Row bits = rows[r]; bits != 0;) {
-        const int i = ctz(bits);
-        const Row ones = ~bits >> i;  // zero where the run from i goes on
-        const int len = ones == 0 ? kGrid - i : ctz(ones);
+    for (int r = 0; r < static_cast<int>(rows.size()); ++r) {
+      R bits = rows[r];
+      while (!none<W>(bits)) {
+        const int i = ctz<W>(bits);
+        R ones = shr<W>(bits, i);  // the run from i: ones up to its end
+        for (uint64_t& x : ones) x = ~x;
+        const int len = none<W>(ones) ? kGrid - i : std::min(ctz<W>(ones), kGrid - i);
         runs.push_back({r, i, len});
-        bits = i + len >= kGrid ? Row{0} : bits & ~((Row{1} << (i + len)) - 1);
+        const R clear = span_bits<W>(0, std::min(kGrid - 1, i + len - 1));
+        for (int k = 0; k < W; ++k) bits[k] &= ~clear[k];
       }
+    }
   };
-  const Row all = ~Row{0};
+  // The order the runs are tested in (the result is the same in any): the
+  // longest first, so that a row that cannot hold it rejects the offset at
+  // once, then the others spread over the chart's rows (bit-reversed row
+  // order), since neighbouring rows tend to fail together.
+  auto order_runs = [](std::vector<Run>& runs, int ch) {
+    const int bits = std::bit_width(static_cast<unsigned>(std::max(1, ch - 1)));
+    auto rev = [bits](int r) {
+      unsigned x = static_cast<unsigned>(r), y = 0;
+      for (int b = 0; b < bits; ++b, x >>= 1) y = (y << 1) | (x & 1);
+      return y;
+    };
+    std::stable_sort(runs.begin(), runs.end(), [&](const Run& a, const Run& b) { return rev(a.r) < rev(b.r); });
+    auto w = std::max_element(runs.begin(), runs.end(), [](const Run& a, const Run& b) { return a.len < b.len; });
+    if (w != runs.end()) std::rotate(runs.begin(), w, w + 1);
+  };
   auto fits = [&](double s) {
-    std::vector<Row> grid(kGrid, 0), rows, best_rows;
-    // win[k][y]: bit j set when grid row y has a set bit in columns
+    std::vector<R> grid(kGrid, R{}), rows, best_rows;
+    // win[y][k]: bit j set when grid row y has a set bit in columns
     // [j, j + 2^k); rebuilt for the rows a placement changes.
-    constexpr int kLevels = 8;  // 2^7 = kGrid
-    std::vector<std::array<Row, kLevels>> win(kGrid);
+    constexpr int kLevels = std::bit_width(static_cast<unsigned>(kGrid));  // 2^(kLevels-1) = kGrid
+    std::vector<std::array<R, kLevels>> win(kGrid);
+    // The longest run of free cells in each grid row: a run of a chart
+    // longer than that rules the row out at once.
+    std::vector<int> longest_free(kGrid, kGrid);
     auto rebuild = [&](int y) {
+      R free;
+      for (int i = 0; i < W; ++i) free[i] = ~grid[y][i];
+      int best = 0;
+      while (!none<W>(free)) {
+        const int i = ctz<W>(free);
+        R ones = shr<W>(free, i);
+        for (uint64_t& x : ones) x = ~x;
+        const int len = std::min(ctz<W>(ones), kGrid - i);
+        best = std::max(best, len);
+        const R clear = span_bits<W>(0, std::min(kGrid - 1, i + len - 1));
+        for (int k = 0; k < W; ++k) free[k] &= ~clear[k];
+      }
+      longest_free[y] = best;
       win[y][0] = grid[y];
-      for (int k = 1; k < kLevels; ++k) win[y][k] = win[y][k - 1] | (win[y][k - 1] >> (1 << (k - 1)));
+      for (int k = 1; k < kLevels; ++k) {
+        const R sh = shr<W>(win[y][k - 1], 1 << (k - 1));
+        for (int i = 0; i < W; ++i) win[y][k][i] = win[y][k - 1][i] | sh[i];
+      }
     };
     for (int y = 0; y < kGrid; ++y) rebuild(y);
     // Bit j set when grid row y has a set bit in columns [j, j + len).
     auto window = [&](int y, int len) {
       int k = 0;
       while ((2 << k) <= len) ++k;
-      const Row w = win[y][k];
-      return len == (1 << k) ? w : w | (w >> (len - (1 << k)));
+      const R& w = win[y][k];
+      if (len == (1 << k)) return w;
+      R o = shr<W>(w, len - (1 << k));
+      for (int i = 0; i < W; ++i) o[i] |= w[i];
+      return o;
     };
     std::vector<Run> runs;
     for (int c : order) {
@@ -390,20 +487,34 @@ double pack_bitmap(const std::vector<std::vector<std::array<Vec2, 3>>>& charts, 
         if (!raster(c, q, s, rows, cw)) continue;
         const int ch = static_cast<int>(rows.size());
         runs_of(rows, runs);
+        order_runs(runs, ch);
         // Offsets x in [0, kGrid - cw]: the columns the chart may start at.
-        const Row valid = (kGrid - cw + 1 >= kGrid) ? all : ((Row{1} << (kGrid - cw + 1)) - 1);
+        const R valid = span_bits<W>(0, kGrid - cw);
         // The first row y (then the first x in it) where no run meets a set
         // cell: run (r, a, len) at offset x meets row y + r when that row has
         // a set bit in [a + x, a + x + len).
         for (int y = 0; y + ch <= kGrid && y + ch < best_top; ++y) {
-          Row hit = 0;
+          bool room = true;
+          for (const Run& u : runs)
+            if (longest_free[y + u.r] < u.len) {
+              room = false;
+              break;
+            }
+          if (!room) continue;
+          R hit{};
           for (const Run& u : runs) {
-            hit |= window(y + u.r, u.len) >> u.a;
-            if ((hit & valid) == valid) break;
+            const R wv = shr<W>(window(y + u.r, u.len), u.a);
+            uint64_t full = ~uint64_t{0};
+            for (int i = 0; i < W; ++i) {
+              hit[i] |= wv[i];
+              full &= (hit[i] & valid[i]) | ~valid[i];
+            }
+            if (full == ~uint64_t{0}) break;
           }
-          const Row free = valid & ~hit;
-          if (free == 0) continue;
-          const int x = ctz(free);
+          R free;
+          for (int i = 0; i < W; ++i) free[i] = valid[i] & ~hit[i];
+          if (none<W>(free)) continue;
+          const int x = ctz<W>(free);
           best_top = y + ch, best_x = x, best_y = y, best_q = q;
           best_rows = rows;
           break;
@@ -411,7 +522,8 @@ double pack_bitmap(const std::vector<std::vector<std::array<Vec2, 3>>>& charts, 
       }
       if (best_top > kGrid) return false;
       for (size_t r = 0; r < best_rows.size(); ++r) {
-        grid[best_y + r] |= best_rows[r] << best_x;
+        const R sh = shl<W>(best_rows[r], best_x);
+        for (int i = 0; i < W; ++i) grid[best_y + r][i] |= sh[i];
         rebuild(best_y + static_cast<int>(r));
       }
       pl[c] = {o + best_x * h + d, o + best_y * h + d, (best_q & 1) != 0, 0, best_q};
@@ -420,14 +532,28 @@ double pack_bitmap(const std::vector<std::vector<std::array<Vec2, 3>>>& charts, 
   };
   double lo = s_lo * 1.01;
   double hi = (1 - 2 * margin) / std::sqrt(area);
+  if (max_gain > 0) hi = std::min(hi, s_lo * max_gain);
   if (!(lo < hi) || !fits(lo)) return 0;
   out = pl;
-  for (int it = 0; it < 7; ++it) {
+  for (int it = 0; it < iterations; ++it) {
     const double mid = 0.5 * (lo + hi);
     if (fits(mid)) lo = mid, out = pl;
     else hi = mid;
   }
   return lo;
+}
+
+}  // namespace
+
+double pack_bitmap(const std::vector<std::vector<std::array<Vec2, 3>>>& charts, const std::vector<Vec2>& sizes,
+                   double s_lo, double margin, bool allow_turn, std::vector<Placement>& out, int cells,
+                   double max_gain, int iterations) {
+  switch (cells) {
+    case 128: return pack_bitmap_grid<2>(charts, sizes, s_lo, margin, allow_turn, out, max_gain, iterations);
+    case 256: return pack_bitmap_grid<4>(charts, sizes, s_lo, margin, allow_turn, out, max_gain, iterations);
+    case 512: return pack_bitmap_grid<8>(charts, sizes, s_lo, margin, allow_turn, out, max_gain, iterations);
+    default: throw Error(ErrorCode::kInternal, "pack_bitmap: grid of " + std::to_string(cells) + " cells");
+  }
 }
 
 }  // namespace seamgen::atlas_detail
