@@ -1306,3 +1306,35 @@ TEST_CASE("pack_bitmap on 128², 256² and 512² grids: charts apart by the marg
   CHECK(capped > s_rect);
   CHECK(capped <= 1.05 * s_rect);
 }
+
+TEST_CASE("split_chart cuts a flat strip straight across, not along a staircase", "[atlas][pack]") {
+  // A flat 16 x 6 strip of unit quads, each two triangles with the same
+  // diagonal: the split between its two far ends goes across it. The
+  // shortest edge path between the cut's two boundary ends is a column of
+  // six unit edges; a level set of the distance key over the triangles
+  // steps over diagonals. The cut is straightened onto that column.
+  const int W = 16, H = 6;
+  const Mesh m = mesh_of(flat_quads(W, H));
+  std::vector<int> all(m.num_tris());
+  std::iota(all.begin(), all.end(), 0);
+  const atlas_detail::ChartMesh c = atlas_detail::build_chart(m, std::vector<uint8_t>(m.edges.size(), 0), all);
+  const auto [a, b] = atlas_detail::split_chart(c);
+  REQUIRE(a.size() + b.size() == m.num_tris());
+  std::vector<int> side(m.num_tris(), -1);
+  for (int t : a) side[t] = 0;
+  for (int t : b) side[t] = 1;
+  double cut_length = 0;
+  std::set<double> xs;
+  for (size_t e = 0; e < m.edges.size(); ++e) {
+    const auto& et = m.edge_tris[e];
+    if (et[1] < 0 || side[et[0]] == side[et[1]]) continue;
+    const Vec3 &p = m.positions[m.edges[e][0]], &q = m.positions[m.edges[e][1]];
+    cut_length += std::hypot(p[0] - q[0], p[1] - q[1]);
+    xs.insert(p[0]), xs.insert(q[0]);
+  }
+  CHECK(cut_length == Approx(H));  // six unit edges
+  CHECK(xs.size() == 1);           // at one x: straight across
+  CHECK(std::abs(*xs.begin() - W / 2.0) <= W / 6.0);  // near the middle
+  CHECK(a.size() >= 2 * H * (W / 3));
+  CHECK(b.size() >= 2 * H * (W / 3));
+}

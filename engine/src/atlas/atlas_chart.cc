@@ -270,6 +270,141 @@ std::vector<int> disk_cut(const ChartMesh& c, const std::vector<uint8_t>* forbid
 
 namespace {
 
+// A split's cut (the edges between side 0 and side 1) that is one path
+// between two boundary vertices, through interior vertices, is replaced by
+// the cheapest such path by w between (nearly) the same two vertices
+// (Dijkstra over interior edges; a level set of a distance key zig-zags
+// over the triangles, this runs straight or along creases), when it is
+// cheaper, divides the chart in two and each side keeps between half and
+// twice its area. Anything else (a cut of several pieces, one that touches
+// the boundary on its way) stays as it is.
+constexpr int kSlide = 3;
+void straighten_split(const ChartMesh& c, const std::vector<double>& w, std::vector<uint8_t>& side) {
+  const int nv = static_cast<int>(c.nv()), nt = static_cast<int>(c.nt());
+  std::vector<int> deg(nv, 0);
+  double old_cost = 0;
+  int n_cut = 0;
+  for (size_t e = 0; e < c.edges.size(); ++e) {
+    const int t0 = c.edge_tris[e][0], t1 = c.edge_tris[e][1];
+    if (t1 < 0 || side[t0] == side[t1]) continue;
+    ++deg[c.edges[e][0]], ++deg[c.edges[e][1]];
+    old_cost += w[e];
+    ++n_cut;
+  }
+  if (n_cut < 2) return;
+  int ends[2] = {-1, -1}, n_ends = 0;
+  for (int v = 0; v < nv; ++v) {
+    if (deg[v] == 0) continue;
+    if (deg[v] > 2 || (deg[v] == 2 && c.on_boundary[v]) || (deg[v] == 1 && !c.on_boundary[v])) return;
+    if (deg[v] == 1) {
+      if (n_ends == 2) return;
+      ends[n_ends++] = v;
+    }
+  }
+  if (n_ends != 2) return;
+  // Its ends may slide along the boundary by a few edges (kSlide, at most
+  // a sixteenth of the loop each way): the cheapest path from a boundary
+  // vertex near ends[0] to one near ends[1] over interior edges, through
+  // interior vertices only.
+  std::vector<uint8_t> is_source(nv, 0), is_target(nv, 0);
+  for (int k = 0; k < 2; ++k) {
+    const std::vector<int>* loop = nullptr;
+    size_t at = 0;
+    for (const auto& l : c.boundary_loops)
+      for (size_t i = 0; i < l.size() && !loop; ++i)
+        if (l[i] == ends[k]) loop = &l, at = i;
+    if (!loop) return;
+    const int L = static_cast<int>(loop->size());
+    const int slide = std::min(kSlide, L / 16);
+    for (int d = -slide; d <= slide; ++d) {
+      const int v = (*loop)[(static_cast<int>(at) + d + L) % L];
+      (k == 0 ? is_source : is_target)[v] = 1;
+    }
+  }
+  for (int v = 0; v < nv; ++v)
+    if (is_source[v] && is_target[v]) return;  // the two ends' arcs meet
+  std::vector<std::vector<int>> ve(nv);
+  for (size_t e = 0; e < c.edges.size(); ++e)
+    if (c.edge_tris[e][1] >= 0) {
+      ve[c.edges[e][0]].push_back(static_cast<int>(e));
+      ve[c.edges[e][1]].push_back(static_cast<int>(e));
+    }
+  std::vector<double> dist(nv, 1e300);
+  std::vector<int> parent(nv, -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
+  for (int v = 0; v < nv; ++v)
+    if (is_source[v]) dist[v] = 0, pq.push({0, v});
+  int reached = -1;
+  while (!pq.empty()) {
+    auto [d, v] = pq.top();
+    pq.pop();
+    if (d > dist[v]) continue;
+    if (is_target[v]) {
+      reached = v;  // the cheapest target: Dijkstra reaches it first
+      break;
+    }
+    if (!is_source[v] && c.on_boundary[v]) continue;
+    for (int e : ve[v]) {
+      const int u = c.edges[e][0] == v ? c.edges[e][1] : c.edges[e][0];
+      if (c.on_boundary[u] && !is_target[u]) continue;
+      if (is_source[u]) continue;
+      if (d + w[e] < dist[u]) {
+        dist[u] = d + w[e];
+        parent[u] = e;
+        pq.push({dist[u], u});
+      }
+    }
+  }
+  if (reached < 0 || !(dist[reached] < old_cost * (1 - 1e-9))) return;
+  std::vector<uint8_t> on_path(c.edges.size(), 0);
+  for (int x = reached; parent[x] >= 0;) {
+    const int e = parent[x];
+    on_path[e] = 1;
+    x = c.edges[e][0] == x ? c.edges[e][1] : c.edges[e][0];
+  }
+  // The two sides of the new path: flood fill across the other edges.
+  std::vector<int> comp(nt, -1);
+  int n_comp = 0;
+  for (int s = 0; s < nt; ++s) {
+    if (comp[s] >= 0) continue;
+    if (n_comp == 2) return;
+    std::vector<int> stack{s};
+    comp[s] = n_comp;
+    while (!stack.empty()) {
+      const int t = stack.back();
+      stack.pop_back();
+      for (int k = 0; k < 3; ++k) {
+        const int e = c.tri_edges[t][k];
+        const int u = c.edge_tris[e][0] == t ? c.edge_tris[e][1] : c.edge_tris[e][0];
+        if (u < 0 || on_path[e] || comp[u] >= 0) continue;
+        comp[u] = n_comp;
+        stack.push_back(u);
+      }
+    }
+    ++n_comp;
+  }
+  if (n_comp != 2) return;
+  // Component 0 or 1 is the new side 0: the one most of the old side 0 is in.
+  auto area = [&](int t) {
+    const auto& f = c.tris[t];
+    return 0.5 * norm3(cross3(sub3(c.pos[f[1]], c.pos[f[0]]), sub3(c.pos[f[2]], c.pos[f[0]])));
+  };
+  double overlap[2] = {0, 0}, old_area[2] = {0, 0}, new_area[2] = {0, 0};
+  for (int t = 0; t < nt; ++t) {
+    const double a = area(t);
+    old_area[side[t]] += a;
+    new_area[comp[t]] += a;
+    if (side[t] == 0) overlap[comp[t]] += a;
+  }
+  const int zero = overlap[0] >= overlap[1] ? 0 : 1;
+  for (int k = 0; k < 2; ++k) {
+    const double before = old_area[k], after = new_area[k == 0 ? zero : 1 - zero];
+    if (!(after >= 0.5 * before && after <= 2 * before)) return;
+  }
+  for (int t = 0; t < nt; ++t) side[t] = comp[t] == zero ? 0 : 1;
+}
+
 // The side of each chart triangle in a split by key[t] <= tau: tau is the
 // one of nine thresholds over the middle third of the keys' range whose cut
 // (the edges between the two sides) weighs least by w (cut_weights: a crease
@@ -293,8 +428,11 @@ std::pair<std::vector<int>, std::vector<int>> split_at_cheapest(const ChartMesh&
   size_t best = kSteps;
   for (size_t i = 0; i < tau.size(); ++i)
     if (cost[i] < cost[best] * (1 - 1e-9)) best = i;
+  std::vector<uint8_t> side(c.nt());
+  for (size_t t = 0; t < c.nt(); ++t) side[t] = key[t] <= tau[best] ? 0 : 1;
+  straighten_split(c, w, side);
   std::pair<std::vector<int>, std::vector<int>> out;
-  for (size_t t = 0; t < c.nt(); ++t) (key[t] <= tau[best] ? out.first : out.second).push_back(c.tri_global[t]);
+  for (size_t t = 0; t < c.nt(); ++t) (side[t] == 0 ? out.first : out.second).push_back(c.tri_global[t]);
   return out;
 }
 
