@@ -326,6 +326,21 @@ Row<W> shl(const Row<W>& a, int s) {
   return o;
 }
 
+// fn(first column, length) for each run of set bits of a row, left to right.
+template <int W, typename Fn>
+void for_each_run(Row<W> bits, Fn fn) {
+  constexpr int kCols = 64 * W;
+  while (!none<W>(bits)) {
+    const int i = ctz<W>(bits);
+    Row<W> ones = shr<W>(bits, i);  // the run from i: ones up to its end
+    for (uint64_t& x : ones) x = ~x;
+    const int len = std::min(ctz<W>(ones), kCols - i);
+    fn(i, len);
+    const Row<W> clear = span_bits<W>(0, std::min(kCols - 1, i + len - 1));
+    for (int k = 0; k < W; ++k) bits[k] &= ~clear[k];
+  }
+}
+
 // pack_bitmap on a grid of W × 64 cells a side.
 template <int W>
 double pack_bitmap_grid(const std::vector<std::vector<std::array<Vec2, 3>>>& charts, const std::vector<Vec2>& sizes,
@@ -410,18 +425,8 @@ double pack_bitmap_grid(const std::vector<std::vector<std::array<Vec2, 3>>>& cha
   };
   auto runs_of = [](const std::vector<R>& rows, std::vector<Run>& runs) {
     runs.clear();
-    for (int r = 0; r < static_cast<int>(rows.size()); ++r) {
-      R bits = rows[r];
-      while (!none<W>(bits)) {
-        const int i = ctz<W>(bits);
-        R ones = shr<W>(bits, i);  // the run from i: ones up to its end
-        for (uint64_t& x : ones) x = ~x;
-        const int len = none<W>(ones) ? kGrid - i : std::min(ctz<W>(ones), kGrid - i);
-        runs.push_back({r, i, len});
-        const R clear = span_bits<W>(0, std::min(kGrid - 1, i + len - 1));
-        for (int k = 0; k < W; ++k) bits[k] &= ~clear[k];
-      }
-    }
+    for (int r = 0; r < static_cast<int>(rows.size()); ++r)
+      for_each_run<W>(rows[r], [&](int i, int len) { runs.push_back({r, i, len}); });
   };
   // The order the runs are tested in (the result is the same in any): the
   // longest first, so that a row that cannot hold it rejects the offset at
@@ -451,15 +456,7 @@ double pack_bitmap_grid(const std::vector<std::vector<std::array<Vec2, 3>>>& cha
       R free;
       for (int i = 0; i < W; ++i) free[i] = ~grid[y][i];
       int best = 0;
-      while (!none<W>(free)) {
-        const int i = ctz<W>(free);
-        R ones = shr<W>(free, i);
-        for (uint64_t& x : ones) x = ~x;
-        const int len = std::min(ctz<W>(ones), kGrid - i);
-        best = std::max(best, len);
-        const R clear = span_bits<W>(0, std::min(kGrid - 1, i + len - 1));
-        for (int k = 0; k < W; ++k) free[k] &= ~clear[k];
-      }
+      for_each_run<W>(free, [&](int, int len) { best = std::max(best, len); });
       longest_free[y] = best;
       win[y][0] = grid[y];
       for (int k = 1; k < kLevels; ++k) {
