@@ -439,7 +439,11 @@ double pack_bitmap_grid(const std::vector<std::vector<std::array<Vec2, 3>>>& cha
       for (int b = 0; b < bits; ++b, x >>= 1) y = (y << 1) | (x & 1);
       return y;
     };
-    std::stable_sort(runs.begin(), runs.end(), [&](const Run& a, const Run& b) { return rev(a.r) < rev(b.r); });
+    // (rev is one-to-one on the rows, and a row's runs go left to right.)
+    std::sort(runs.begin(), runs.end(), [&](const Run& a, const Run& b) {
+      const unsigned ra = rev(a.r), rb = rev(b.r);
+      return ra != rb ? ra < rb : a.a < b.a;
+    });
     auto w = std::max_element(runs.begin(), runs.end(), [](const Run& a, const Run& b) { return a.len < b.len; });
     if (w != runs.end()) std::rotate(runs.begin(), w, w + 1);
   };
