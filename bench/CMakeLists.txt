@@ -12,12 +12,14 @@ if(SEAMGEN_BUILD_TESTS)
   set_tests_properties(kernels_simd_speedup PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
   # Fails if a decoder step of the embedded default model (positions 0 and
   # 200) takes more than 2.5x the time its bytes need at the read bandwidth
-  # measured in the same run, or if gemv_rows with 8 rows on bf16 weights of
+  # measured in the same run, if gemv_rows with 8 rows on bf16 weights of
   # the decoder's shapes runs below 70% of the f32 FMA peak measured in the
-  # same run (ratios: robust to noise; see the top of bench_engine.cc).
+  # same run, or if best of 8 on a 50-vertex cylinder (whose samples mostly
+  # agree and share rows) costs more than 3x one sequence (ratios: robust to
+  # noise; see the top of bench_engine.cc).
   # Sized for the d128 model in models/default.sgw: a tiny model
   # (tests/data/golden/model.sgw) breaks them, its per-step overheads
-  # dominating. About 1.5 s.
+  # dominating. About 2 s.
   add_test(NAME decode_speed_check COMMAND bench_engine --seamgen_decode_check)
   set_tests_properties(decode_speed_check PROPERTIES RUN_SERIAL TRUE TIMEOUT 60)
 endif()

@@ -4,7 +4,7 @@
 //
 //   bench_engine [--model=PATH] [--cue-model=PATH] [--matrices=bf16|f32] [--target=NAME]
 //                [google-benchmark flags]
-//   bench_engine --seamgen_decode_check [--max_bound_ratio=2.5] [--min_rows_peak=0.7]
+//   bench_engine --seamgen_decode_check [--max_bound_ratio=2.5] [--min_rows_peak=0.7] [--max_candidates_ratio=3]
 //                [--model=PATH] [--matrices=bf16|f32] [--target=NAME]
 //
 // --seamgen_decode_check: a short self-timed pass (about 1.5 s; CTest
@@ -20,7 +20,11 @@
 //    against the f32 FMA peak (testing::fma_peak_loop); fails below
 //    --min_rows_peak of it. gemv (one row) is printed beside it;
 //  - an 8-lane Session::forward_rows step against 8 one-lane steps
-//    (printed, no limit).
+//    (printed, no limit);
+//  - best of K on a whole part (generate_seams, K = 8 against 1): on a
+//    50-vertex cylinder, whose samples mostly agree and are forwarded as one
+//    row (fails above --max_candidates_ratio, default 3); on the bundled
+//    capsule, whose samples part early (printed, no limit).
 //
 // --target forces the kernels' dispatch to one SIMD target this CPU runs
 // (AVX2, AVX3, ...: Highway's names), so both can be timed on one machine.
@@ -407,7 +411,7 @@ struct Piece {
   double rate() const { return work / per_call(); }
 };
 
-int run_decode_check(double max_bound_ratio, double min_rows_peak) {
+int run_decode_check(double max_bound_ratio, double min_rows_peak, double max_candidates_ratio) {
   namespace k = seamgen::kernels;
   const seamgen::Model& model = *g_model;
   const seamgen::ModelConfig& c = model.config();
@@ -511,6 +515,17 @@ int run_decode_check(double max_bound_ratio, double min_rows_peak) {
                       0});
   }
 
+  // [first_cand, +4): best of K on whole parts, K = 1 and 8: the 50-vertex
+  // cylinder, on which the eight samples mostly agree (the limit: it guards
+  // that agreeing samples are forwarded as one row), and the bundled capsule,
+  // on which they part early (printed).
+  const size_t first_cand = pieces.size();
+  const seamgen::Mesh small = mesh_with_vertices(50);
+  const seamgen::GenerateOptions one = candidates_options(1), eight = candidates_options(8);
+  for (const seamgen::Mesh* m : {&small, &capsule_mesh()})
+    for (const seamgen::GenerateOptions* o : {&one, &eight})
+      pieces.push_back({[&model, m, o] { benchmark::DoNotOptimize(seamgen::generate_seams(model, *m, *o)); }, 0});
+
   // Warm-up (clock ramp, first dispatch, lazy packing, page faults), then
   // calibrate, then the interleaved rounds.
   for (Piece& p : pieces) seconds_per_call(p.fn, calibrate(p.fn, 0.003, 1.5));
@@ -521,8 +536,9 @@ int run_decode_check(double max_bound_ratio, double min_rows_peak) {
   int failures = 0;
   std::printf("seamgen decode check: SIMD target %s, one thread; model %s\n  %s\n", k::simd_target(),
               model.label().c_str(), model.summary().c_str());
-  std::printf("limits: step <= %.2fx its bandwidth bound; gemv_rows m=%zu >= %.2f of the f32 FMA peak\n",
-              max_bound_ratio, kLanes, min_rows_peak);
+  std::printf("limits: step <= %.2fx its bandwidth bound; gemv_rows m=%zu >= %.2f of the f32 FMA peak; "
+              "best of 8 <= %.2fx one sequence on the 50-vertex cylinder\n",
+              max_bound_ratio, kLanes, min_rows_peak, max_candidates_ratio);
   std::printf("medians of %d interleaved rounds, thread CPU time, batches >= %.0f ms\n\n", kRounds, kBatchS * 1e3);
   std::printf("%-22s %9s %9s %9s %9s %7s\n", "decode step", "KiB read", "GB/s", "bound us", "step us", "ratio");
   for (size_t i = 0; i < 2; ++i) {
@@ -553,6 +569,14 @@ int run_decode_check(double max_bound_ratio, double min_rows_peak) {
     std::snprintf(name, sizeof(name), "pos %d", kPositions[i]);
     std::printf("%-22s %12.1f %12.1f %13.2fx\n", name, t8 * 1e6, t1 * 1e6, t8 / (kLanes * t1));
   }
+  std::printf("\n%-22s %12s %12s %14s\n", "best of K, whole part", "K = 1 ms", "K = 8 ms", "8 / 1");
+  for (size_t i = 0; i < 2; ++i) {
+    const double t1 = pieces[first_cand + 2 * i].per_call(), t8 = pieces[first_cand + 2 * i + 1].per_call();
+    const bool limited = i == 0, ok = !limited || t8 <= max_candidates_ratio * t1;
+    failures += ok ? 0 : 1;
+    std::printf("%-22s %12.2f %12.2f %13.2fx %s\n", i == 0 ? "cylinder, 50 vertices" : "capsule (no limit)",
+                t1 * 1e3, t8 * 1e3, t8 / t1, limited ? (ok ? "ok" : "TOO SLOW") : "");
+  }
   if (failures) {
     std::printf("\nFAILED: %d limit(s) broken\n", failures);
     return 1;
@@ -572,7 +596,7 @@ int main(int argc, char** argv) {
   seamgen::ModelOptions mo;
   bool convert = false;
   bool decode_check = false;
-  double max_bound_ratio = 2.5, min_rows_peak = 0.7;
+  double max_bound_ratio = 2.5, min_rows_peak = 0.7, max_candidates_ratio = 3;
   for (int i = 0; i < argc; ++i) {
     if (std::strcmp(argv[i], "--seamgen_decode_check") == 0) {
       decode_check = true;
@@ -580,6 +604,8 @@ int main(int argc, char** argv) {
       max_bound_ratio = std::atof(argv[i] + 18);
     } else if (std::strncmp(argv[i], "--min_rows_peak=", 16) == 0) {
       min_rows_peak = std::atof(argv[i] + 16);
+    } else if (std::strncmp(argv[i], "--max_candidates_ratio=", 23) == 0) {
+      max_candidates_ratio = std::atof(argv[i] + 23);
     } else if (std::strncmp(argv[i], "--model=", 8) == 0) {
       path = argv[i] + 8;
     } else if (std::strncmp(argv[i], "--cue-model=", 12) == 0) {
@@ -637,7 +663,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (decode_check) return run_decode_check(max_bound_ratio, min_rows_peak);
+  if (decode_check) return run_decode_check(max_bound_ratio, min_rows_peak, max_candidates_ratio);
   benchmark::AddCustomContext("simd_target", seamgen::kernels::simd_target());
   benchmark::AddCustomContext("threads", "1 (BM_EightParts: its argument)");
   int rest_argc = static_cast<int>(rest.size());
