@@ -162,6 +162,18 @@ class SEAMGEN_OT_unwrap(bpy.types.Operator):
                     "into a neighbour when the union still flattens (seamgen cut --merge-slivers; 0 = off)",
         default=0.0, min=0.0, max=1.0, options={'SKIP_SAVE'},
     )
+    merge_tiny: IntProperty(
+        name="Merge Tiny",
+        description="Join charts of at most this many triangles (of the model's seams) into a neighbour "
+                    "when the union still flattens (seamgen cut --merge-tiny; 0 = off)",
+        default=1, min=0, max=1000, options={'SKIP_SAVE'},
+    )
+    candidates: IntProperty(
+        name="Candidates",
+        description="Sample this many seam sets per part and keep the best atlas "
+                    "(seamgen cut --candidates; 1 = one)",
+        default=1, min=1, max=16, options={'SKIP_SAVE'},
+    )
     seed: IntProperty(
         name="Seed",
         description="Sampling seed of seamgen's model (seamgen cut --seed)",
@@ -255,7 +267,7 @@ class SEAMGEN_OT_unwrap(bpy.types.Operator):
                 result, rep = seamgen_io.cut(
                     binary, positions, polygons, keep_edges=keep, forbid_edges=forbid,
                     keep_sharp_deg=math.degrees(self.keep_sharp_angle), merge_slivers=self.merge_slivers,
-                    seed=self.seed, timeout=timeout)
+                    merge_tiny=self.merge_tiny, candidates=self.candidates, seed=self.seed, timeout=timeout)
             except SeamgenError as e:
                 raise SeamgenError("%s: %s" % (obj.name, e))
             jobs.append((obj, result, rep))
