@@ -223,17 +223,27 @@ Merged merge_sliver_charts(const Mesh& mesh, std::vector<uint8_t>& cut, const st
   return out;
 }
 
-// Whether the split of a chart into a and the triangles with side[t] = 1
-// would cut a forbidden edge.
-bool split_cuts_forbidden(const Mesh& mesh, const std::vector<uint8_t>& cut, const std::vector<uint8_t>& forbid,
-                          const std::vector<int>& a, const std::vector<uint8_t>& side) {
+// fn(e) for each edge not yet cut between a triangle of `a` and one with
+// side[u] = 1 (the cut of splitting a chart into a and the others), each
+// once, until fn returns false.
+template <class Fn>
+void for_each_edge_between(const Mesh& mesh, const std::vector<uint8_t>& cut, const std::vector<int>& a,
+                           const std::vector<uint8_t>& side, Fn&& fn) {
   for (int t : a)
     for (int k = 0; k < 3; ++k) {
       const int e = mesh.tri_edges[t][k];
       const int u = mesh.other_tri(e, t);
-      if (u >= 0 && side[u] && !cut[e] && forbid[e]) return true;
+      if (u >= 0 && side[u] && !cut[e] && !fn(e)) return;
     }
-  return false;
+}
+
+// Whether the split of a chart into a and the triangles with side[t] = 1
+// would cut a forbidden edge.
+bool split_cuts_forbidden(const Mesh& mesh, const std::vector<uint8_t>& cut, const std::vector<uint8_t>& forbid,
+                          const std::vector<int>& a, const std::vector<uint8_t>& side) {
+  bool found = false;
+  for_each_edge_between(mesh, cut, a, side, [&](int e) { return !(found = forbid[e] != 0); });
+  return found;
 }
 
 // The split (a, b) moved so that no forbidden edge is cut: the groups of
@@ -470,15 +480,11 @@ void pack_splits(const Mesh& mesh, std::vector<uint8_t>& cut, const std::vector<
         auto [a, bt] = across ? split_across(done[i].c, done[i].uv) : split_chart(done[i].c);
         bool ok = !a.empty() && !bt.empty();
         for (int t : bt) side[t] = 1;
-        for (int t : a)
-          for (int k = 0; k < 3 && ok; ++k) {
-            const int e = mesh.tri_edges[t][k];
-            const int u = mesh.other_tri(e, t);
-            if (u >= 0 && side[u] && !cut[e]) {
-              if (forbid[e]) ok = false;
-              cut[e] = 1, r.added.push_back(e);
-            }
-          }
+        if (ok)
+          for_each_edge_between(mesh, cut, a, side, [&](int e) {
+            cut[e] = 1, r.added.push_back(e);
+            return ok = !forbid[e];
+          });
         for (int t : bt) side[t] = 0;
         for (const auto* half : {&a, &bt}) {
           if (!ok) break;
@@ -488,7 +494,7 @@ void pack_splits(const Mesh& mesh, std::vector<uint8_t>& cut, const std::vector<
           }
           ChartMesh c = build_chart(mesh, cut, *half);
           Flat f;
-          ok = c.genus == 0 && !c.closed() && c.boundary_loops.size() == 1 && (f = flatten(c, opt)).ok(max_stretch);
+          ok = c.is_disk() && (f = flatten(c, opt)).ok(max_stretch);
           if (ok) r.next.push_back({std::move(c), std::move(f.uv)});
         }
         if (ok) {
@@ -638,15 +644,11 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
     }
     int n = 0;
     size_t forced0 = rep.forced_edges.size();
-    for (int t : a)
-      for (int k = 0; k < 3; ++k) {
-        const int e = mesh.tri_edges[t][k];
-        const int u = mesh.other_tri(e, t);
-        if (u >= 0 && side[u] && !cut[e]) {
-          cut[e] = 1, ++n;
-          if (forbid[e]) rep.forced_edges.push_back(e);
-        }
-      }
+    for_each_edge_between(mesh, cut, a, side, [&](int e) {
+      cut[e] = 1, ++n;
+      if (forbid[e]) rep.forced_edges.push_back(e);
+      return true;
+    });
     if (rep.forced_edges.size() > forced0)
       note << rep.forced_edges.size() - forced0 << " forbidden edges cut (the whole chart "
            << (f.flipped ? "flips" : "overlaps itself") << "); ";

@@ -386,13 +386,9 @@ void straighten_split(const ChartMesh& c, const std::vector<double>& w, std::vec
   }
   if (n_comp != 2) return;
   // Component 0 or 1 is the new side 0: the one most of the old side 0 is in.
-  auto area = [&](int t) {
-    const auto& f = c.tris[t];
-    return 0.5 * norm3(cross3(sub3(c.pos[f[1]], c.pos[f[0]]), sub3(c.pos[f[2]], c.pos[f[0]])));
-  };
   double overlap[2] = {0, 0}, old_area[2] = {0, 0}, new_area[2] = {0, 0};
   for (int t = 0; t < nt; ++t) {
-    const double a = area(t);
+    const double a = tri_area3(c, t);
     old_area[side[t]] += a;
     new_area[comp[t]] += a;
     if (side[t] == 0) overlap[comp[t]] += a;

@@ -9,15 +9,15 @@
 
 namespace seamgen::atlas_detail {
 
-namespace {
-
-using SpMat = Eigen::SparseMatrix<double>;
-using Trip = Eigen::Triplet<double>;
-
 double tri_area3(const ChartMesh& c, int t) {
   const auto& f = c.tris[t];
   return 0.5 * norm3(cross3(sub3(c.pos[f[1]], c.pos[f[0]]), sub3(c.pos[f[2]], c.pos[f[0]])));
 }
+
+namespace {
+
+using SpMat = Eigen::SparseMatrix<double>;
+using Trip = Eigen::Triplet<double>;
 
 // Two boundary vertices far apart in 3D (two sweeps of farthest point).
 std::pair<int, int> far_pair(const ChartMesh& c) {

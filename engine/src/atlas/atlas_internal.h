@@ -85,6 +85,9 @@ std::pair<std::vector<int>, std::vector<int>> split_chart(const ChartMesh& c);
 // come out in several pieces (the caller checks).
 std::pair<std::vector<int>, std::vector<int>> split_across(const ChartMesh& c, const std::vector<Vec2>& uv);
 
+// The 3D area of chart triangle t.
+double tri_area3(const ChartMesh& c, int t);
+
 // Per-triangle 2D coordinates in its own plane: q0 = (0,0), q1 = (|e1|, 0), q2.
 std::vector<std::array<Vec2, 3>> local_frames(const ChartMesh& c);
 

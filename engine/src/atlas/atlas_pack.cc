@@ -276,12 +276,6 @@ bool none(const Row<W>& a) {
   for (uint64_t x : a) o |= x;
   return o == 0;
 }
-template <int W>
-bool equal(const Row<W>& a, const Row<W>& b) {
-  uint64_t o = 0;
-  for (int i = 0; i < W; ++i) o |= a[i] ^ b[i];
-  return o == 0;
-}
 // Index of the lowest set bit of a non-zero row.
 template <int W>
 int ctz(const Row<W>& a) {
