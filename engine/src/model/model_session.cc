@@ -985,10 +985,10 @@ std::vector<DecodeResult> Session::decode_lanes(std::span<const DecodeOptions> o
   // state. Row i's numbers do not depend on the other rows (forward_rows), so
   // every sequence's result equals decode(options[j]) as before; a batch of
   // samples that agree (low temperature, a small part) costs about one
-  // sequence. Slot 0 (the Session's own mask and cues) always belongs to the
-  // group of sequence 0, its first member.
+  // sequence. Group g uses KV-cache slot g, with the Session's own mask and
+  // cues for g = 0 (always the group of sequence 0, its first member) and
+  // copies for the others.
   struct Group {
-    int slot = 0;
     std::vector<int> members;  // sequence indices, ascending
     int in_tok = -1, in_pos = -1;
     bool done = false;
@@ -1012,18 +1012,18 @@ std::vector<DecodeResult> Session::decode_lanes(std::span<const DecodeOptions> o
       g->members.push_back(static_cast<int>(j));
       continue;
     }
-    Group& ng = groups.emplace_back();
-    ng.slot = static_cast<int>(groups.size()) - 1;
-    ng.members = {static_cast<int>(j)};
-    if (ng.slot > 0) {
-      masks[ng.slot - 1] = mask_;
-      if (cues_) cue_copies[ng.slot - 1] = std::make_unique<Cues>(*cues_);
+    const int slot = static_cast<int>(groups.size());
+    groups.emplace_back().members = {static_cast<int>(j)};
+    if (slot > 0) {
+      masks[slot - 1] = mask_;
+      if (cues_) cue_copies[slot - 1] = std::make_unique<Cues>(*cues_);
     }
-    mask_of(ng.slot)->reset();
-    if (Cues* cu = cues_of(ng.slot)) cu->reset();
-    forbid_in(*mask_of(ng.slot), cues_of(ng.slot), opts[j].forbidden);
+    mask_of(slot)->reset();
+    if (Cues* cu = cues_of(slot)) cu->reset();
+    forbid_in(*mask_of(slot), cues_of(slot), opts[j].forbidden);
   }
-  std::vector<int> tok_in(K), pos_in(K), row_slot(K), row_group(K), picked(K);
+  std::vector<int> tok_in(K), pos_in(K), row_slot(K), picked(K);
+  std::vector<int> touched, stay;  // per row: the groups of this step's tokens
   float* lg = b_->logits.data();
   for (int t = 0;; ++t) {
     size_t m = 0;
@@ -1032,16 +1032,15 @@ std::vector<DecodeResult> Session::decode_lanes(std::span<const DecodeOptions> o
       if (g.done) continue;
       tok_in[m] = g.in_tok;
       pos_in[m] = g.in_pos;
-      row_slot[m] = g.slot;
-      row_group[m] = static_cast<int>(gi);
+      row_slot[m] = static_cast<int>(gi);
       ++m;
     }
     if (m == 0) break;
     decode_rows_ += static_cast<int64_t>(m);
     const float* qrows = forward_rows(tok_in.data(), pos_in.data(), row_slot.data(), m, t);
     for (size_t i = 0; i < m; ++i) {
-      const size_t gi = static_cast<size_t>(row_group[i]);
-      const int slot = groups[gi].slot;
+      const int slot = row_slot[i];
+      const size_t gi = static_cast<size_t>(slot);
       const DecodeOptions& opt = opts[groups[gi].members[0]];
       DecodeMask& mask = *mask_of(slot);
       const std::span<const uint32_t> ids = mask.allowed();
@@ -1071,36 +1070,34 @@ std::vector<DecodeResult> Session::decode_lanes(std::span<const DecodeOptions> o
       // group per token, with a copy of the state before this token.
       std::vector<int>& mem = groups[gi].members;
       const int tok0 = picked[mem[0]];
-      std::vector<size_t> touched{gi};
+      touched.assign(1, slot);
       if (std::any_of(mem.begin(), mem.end(), [&](int j) { return picked[j] != tok0; })) {
-        std::vector<int> stay;
+        stay.clear();
         for (int j : mem) {
           if (picked[j] == tok0) {
             stay.push_back(j);
             continue;
           }
           auto it = std::find_if(touched.begin() + 1, touched.end(),
-                                 [&](size_t g2) { return picked[groups[g2].members[0]] == picked[j]; });
+                                 [&](int g2) { return picked[groups[g2].members[0]] == picked[j]; });
           if (it != touched.end()) {
             groups[*it].members.push_back(j);
             continue;
           }
-          const int ns = static_cast<int>(groups.size());  // a free slot: groups <= K
-          Group& ng = groups.emplace_back();
-          ng.slot = ns;
-          ng.members = {j};
+          const int ns = static_cast<int>(groups.size());  // its slot: groups <= K
+          groups.emplace_back().members = {j};
           masks[ns - 1] = mask;
           if (Cues* cu = cues_of(slot)) cue_copies[ns - 1] = std::make_unique<Cues>(*cu);
           copy_lane_cache(slot, ns, t);
-          touched.push_back(groups.size() - 1);
+          touched.push_back(ns);
         }
-        groups[gi].members = std::move(stay);
+        mem.swap(stay);
       }
-      for (size_t g2 : touched) {
+      for (int g2 : touched) {
         Group& g = groups[g2];
         const int tok = picked[g.members[0]];
-        DecodeMask& gm = *mask_of(g.slot);
-        push_in(gm, cues_of(g.slot), tok);
+        DecodeMask& gm = *mask_of(g2);
+        push_in(gm, cues_of(g2), tok);
         g.in_tok = tok;
         g.in_pos = tok >= kVertexToken ? gm.chain_pos() : -1;
         if (tok == kEOS || t + 1 >= t_maxes[g.members[0]]) g.done = true;
