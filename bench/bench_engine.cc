@@ -332,9 +332,8 @@ seamgen::GenerateOptions candidates_options(int K) {
 // samples that agree are one row (Session::decode_lanes). The candidates are
 // scored by their seam vertex count only, so this times the model; the CLI's
 // atlas score adds one atlas per distinct candidate.
-void BM_Candidates(benchmark::State& state) {
-  const seamgen::Mesh mesh = mesh_with_vertices(static_cast<int>(state.range(0)));
-  const seamgen::GenerateOptions o = candidates_options(static_cast<int>(state.range(1)));
+void time_candidates(benchmark::State& state, const seamgen::Mesh& mesh, int K) {
+  const seamgen::GenerateOptions o = candidates_options(K);
   double steps = 0, rows = 0;
   for (auto _ : state) {
     const auto r = seamgen::generate_seams(*g_model, mesh, o);
@@ -343,6 +342,9 @@ void BM_Candidates(benchmark::State& state) {
   }
   state.counters["steps"] = steps;
   state.counters["decode_rows"] = rows;
+}
+void BM_Candidates(benchmark::State& state) {
+  time_candidates(state, mesh_with_vertices(static_cast<int>(state.range(0))), static_cast<int>(state.range(1)));
 }
 BENCHMARK(BM_Candidates)->ArgNames({"verts", "K"})->ArgsProduct({{50, 200, 1000}, {1, 8}})
     ->Unit(benchmark::kMillisecond);
@@ -355,15 +357,7 @@ const seamgen::Mesh& capsule_mesh() {
   return m;
 }
 void BM_CandidatesCapsule(benchmark::State& state) {
-  const seamgen::GenerateOptions o = candidates_options(static_cast<int>(state.range(0)));
-  double steps = 0, rows = 0;
-  for (auto _ : state) {
-    const auto r = seamgen::generate_seams(*g_model, capsule_mesh(), o);
-    steps = r.stats.steps;
-    rows = static_cast<double>(r.stats.decode_rows);
-  }
-  state.counters["steps"] = steps;
-  state.counters["decode_rows"] = rows;
+  time_candidates(state, capsule_mesh(), static_cast<int>(state.range(0)));
 }
 BENCHMARK(BM_CandidatesCapsule)->ArgName("K")->Arg(1)->Arg(8)->Unit(benchmark::kMillisecond);
 
