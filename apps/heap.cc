@@ -1,12 +1,19 @@
 // The CLI's heap on transparent huge pages (see heap.h).
 #include "heap.h"
 
+#include <fcntl.h>
+#include <link.h>
 #include <malloc.h>
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <string>
 
 namespace seamgen::cli {
 
@@ -40,6 +47,96 @@ void reserve_huge_page_heap(size_t bytes) {
     void* volatile filler = std::malloc(lo - start - 2 * sizeof(size_t));
     (void)filler;
   }
+}
+
+namespace {
+
+constexpr uintptr_t kHugePage = uintptr_t(2) << 20;
+
+// The main program's PT_LOAD segment holding an address.
+struct Segment {
+  uintptr_t addr = 0;   // where its file bytes start in memory
+  uintptr_t bytes = 0;  // its file bytes
+  off_t offset = 0;     // ... and where they start in the file
+  bool read_only = false;
+  bool found = false;
+};
+
+bool huge_pages_allowed() {
+  std::ifstream f("/sys/kernel/mm/transparent_hugepage/enabled");
+  const std::string s((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  return s.find("[always]") != std::string::npos || s.find("[madvise]") != std::string::npos;
+}
+
+}  // namespace
+
+size_t keep_on_huge_pages(const void* p, size_t n) {
+  if (p == nullptr || n == 0 || !huge_pages_allowed()) return 0;
+  struct Query {
+    uintptr_t at;
+    Segment seg;
+  } q{reinterpret_cast<uintptr_t>(p), {}};
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, size_t, void* data) {
+        auto* q = static_cast<Query*>(data);
+        // The main program comes first and has no name.
+        const bool main_program = info->dlpi_name == nullptr || info->dlpi_name[0] == '\0';
+        for (int i = 0; i < info->dlpi_phnum; ++i) {
+          const ElfW(Phdr)& ph = info->dlpi_phdr[i];
+          if (ph.p_type != PT_LOAD) continue;
+          const uintptr_t a = info->dlpi_addr + ph.p_vaddr;
+          if (q->at < a || q->at >= a + ph.p_filesz) continue;
+          q->seg = {a, ph.p_filesz, static_cast<off_t>(ph.p_offset), ph.p_flags == PF_R && main_program, true};
+          return 1;
+        }
+        return 0;
+      },
+      &q);
+  const Segment& s = q.seg;
+  if (!s.found || !s.read_only || q.at + n > s.addr + s.bytes) return 0;
+  // Whole huge pages only (a partial one would be 4 KiB pages, each a
+  // fault), inside the segment, and at each end only if the range fills at
+  // least two thirds of it: reading a huge page costs about as much as the
+  // first reads of two thirds of its 4 KiB pages.
+  const uintptr_t seg_lo = (s.addr + 4095) & ~uintptr_t(4095), seg_hi = (s.addr + s.bytes) & ~uintptr_t(4095);
+  const uintptr_t end = q.at + n;
+  uintptr_t lo = q.at & ~(kHugePage - 1), hi = (end + kHugePage - 1) & ~(kHugePage - 1);
+  if (lo < seg_lo || 3 * (std::min(end, lo + kHugePage) - q.at) < 2 * kHugePage) lo += kHugePage;
+  if (hi > seg_hi || 3 * (end - std::max(q.at, hi - kHugePage)) < 2 * kHugePage) hi -= kHugePage;
+  if (hi <= lo) return 0;
+  const size_t len = hi - lo;
+  const off_t file_at = s.offset + static_cast<off_t>(lo - s.addr);
+  // A 2 MiB-aligned anonymous block, filled from the file, then moved over
+  // the range in one step (mremap replaces the old pages atomically).
+  void* raw = mmap(nullptr, len + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (raw == MAP_FAILED) return 0;
+  const uintptr_t r = reinterpret_cast<uintptr_t>(raw), block = (r + kHugePage - 1) & ~(kHugePage - 1);
+  if (block > r) munmap(raw, block - r);
+  if (r + kHugePage > block) munmap(reinterpret_cast<void*>(block + len), r + kHugePage - block);
+  void* b = reinterpret_cast<void*>(block);
+  auto give_up = [&] {
+    munmap(b, len);
+    return size_t{0};
+  };
+  if (madvise(b, len, MADV_HUGEPAGE) != 0) return give_up();
+  const int fd = open("/proc/self/exe", O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return give_up();
+  size_t got = 0;
+  while (got < len) {
+    const ssize_t k = pread(fd, static_cast<char*>(b) + got, len - got, file_at + static_cast<off_t>(got));
+    if (k <= 0) break;
+    got += static_cast<size_t>(k);
+  }
+  close(fd);
+  // The same bytes as the mapping they replace (the file of a running
+  // program cannot be written; its first and last bytes of the range are
+  // compared all the same).
+  const auto* old = reinterpret_cast<const char*>(lo);
+  if (got != len || std::memcmp(b, old, 64) != 0 || std::memcmp(static_cast<char*>(b) + len - 64, old + len - 64, 64) != 0)
+    return give_up();
+  if (mprotect(b, len, PROT_READ) != 0) return give_up();
+  if (mremap(b, len, len, MREMAP_MAYMOVE | MREMAP_FIXED, reinterpret_cast<void*>(lo)) == MAP_FAILED) return give_up();
+  return len;
 }
 
 }  // namespace seamgen::cli

@@ -632,6 +632,7 @@ void gemm(const float* X, const Panels& W, const float* bias, float* Y, size_t m
   if (!P) missing_layout("gemm with Products::kF32 needs f32 panels (Panels::of_f32) or a PackedMatrix");
   HWY_DYNAMIC_DISPATCH(GemmPackedF32)(X, P, bias, Y, m, W.k, W.n);
 }
+bool bf16_gemm_reads_pairs() { return DotNow(); }
 size_t pairs_elems(size_t n, size_t k) {
   return (n + kPackedPanel - 1) / kPackedPanel * ((k + 1) / 2) * kPackedPanel * 2;
 }

@@ -63,6 +63,10 @@ add_test(NAME cli_public_headers_only
 seamgen_add_test(test_cli_conventions SOURCES test_cli_conventions.cc)
 add_dependencies(test_cli_conventions seamgen)
 
-# The CLI's huge-page heap (apps/heap.cc), on its own.
+# The CLI's huge-page heap and read-only data on huge pages (apps/heap.cc),
+# on their own; the latter on a file embedded twice in the test's read-only
+# data (SEAMGEN_TEST_BLOB).
 seamgen_add_test(test_heap SOURCES test_heap.cc ${PROJECT_SOURCE_DIR}/apps/heap.cc)
 target_include_directories(test_heap PRIVATE ${PROJECT_SOURCE_DIR}/apps)
+target_compile_definitions(test_heap PRIVATE SEAMGEN_TEST_BLOB="${PROJECT_SOURCE_DIR}/tests/data/golden/model.sgw")
+set_source_files_properties(test_heap.cc PROPERTIES OBJECT_DEPENDS "${PROJECT_SOURCE_DIR}/tests/data/golden/model.sgw")

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -70,4 +71,52 @@ TEST_CASE("the CLI heap takes large blocks on huge-page advised memory", "[apps]
   CHECK(b == a);
   std::free(b);
   CHECK(reinterpret_cast<uintptr_t>(sbrk(0)) == heap_end);  // not trimmed
+}
+
+// SEAMGEN_TEST_BLOB, 24 times over (about 6 MiB), in the test's read-only
+// data: enough for whole 2 MiB pages inside it wherever the linker puts it.
+#define SEAMGEN_STR2(x) #x
+#define SEAMGEN_STR(x) SEAMGEN_STR2(x)
+__asm__(
+    ".pushsection .rodata.seamgen_test_blob, \"a\"\n"
+    ".balign 64\n"
+    "seamgen_test_blob_begin:\n"
+    ".rept 24\n"
+    ".incbin \"" SEAMGEN_TEST_BLOB "\"\n"
+    ".endr\n"
+    "seamgen_test_blob_end:\n"
+    ".popsection\n");
+extern "C" const char seamgen_test_blob_begin[];
+extern "C" const char seamgen_test_blob_end[];
+
+TEST_CASE("read-only data moved onto huge pages keeps its bytes and stays read-only", "[apps][heap]") {
+  const std::string thp = read_file("/sys/kernel/mm/transparent_hugepage/enabled");
+  const bool allowed = thp.find("[always]") != std::string::npos || thp.find("[madvise]") != std::string::npos;
+  const char* p = seamgen_test_blob_begin;
+  const size_t n = static_cast<size_t>(seamgen_test_blob_end - seamgen_test_blob_begin);
+  std::ifstream f(SEAMGEN_TEST_BLOB, std::ios::binary);
+  const std::string one((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  REQUIRE(one.size() * 24 == n);
+  // Not the program's read-only data: a heap block, a null range.
+  std::string writable(1 << 20, 'x');
+  CHECK(seamgen::cli::keep_on_huge_pages(writable.data(), writable.size()) == 0);
+  CHECK(seamgen::cli::keep_on_huge_pages(nullptr, 100) == 0);
+  const std::string before = smaps_entry(p + n / 2);
+  REQUIRE(before.find("test_heap") != std::string::npos);  // a mapping of the test's file
+  const size_t moved = seamgen::cli::keep_on_huge_pages(p, n);
+  if (!allowed) {
+    CHECK(moved == 0);
+    std::cout << "transparent huge pages are off on this machine: nothing moved\n";
+    return;
+  }
+  // Whole 2 MiB pages, inside the range or just around it.
+  CHECK(moved >= (size_t(2) << 20));
+  CHECK(moved % (size_t(2) << 20) == 0);
+  CHECK(moved <= n + (size_t(4) << 20));
+  const std::string after = smaps_entry(p + n / 2);
+  INFO(after);
+  CHECK(after.find("test_heap") == std::string::npos);  // anonymous now
+  CHECK(after.find(" r--p ") != std::string::npos);     // still read-only
+  CHECK(after.find("hg") != std::string::npos);         // advised for huge pages
+  for (size_t i = 0; i < 24; ++i) CHECK(std::memcmp(p + i * one.size(), one.data(), one.size()) == 0);
 }

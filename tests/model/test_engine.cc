@@ -635,6 +635,63 @@ TEST_CASE("part features: normalisation, normals and surface points match the tr
   }
 }
 
+TEST_CASE("the embedded model's prepacked entries a process reads are marked and lie together",
+          "[engine][prepacked]") {
+  namespace wf = seamgen::weights;
+  const auto bytes = seamgen::default_model_bytes();
+  auto f = wf::WeightsFile::from_bytes(bytes.data(), bytes.size());
+  REQUIRE(f.ok());
+  const auto packed = seamgen::default_model_packed_bytes();
+  const auto views = wf::parse_prepacked(packed.data(), packed.size(), f->checksum());
+  REQUIRE(!views.empty());
+  // A decoder step multiplies by the bf16 panels of its layers' matrices
+  // (not the cross-attention keys and values, made once per part) and of
+  // the cue query; every other product reads pairs (vdpbf16ps) or f32
+  // panels (without it): those are marked for the CPU kind they serve.
+  auto step = [](std::string_view n) {
+    return (n.rfind("dec.", 0) == 0 && n.find(".cross_attn.kv.") == std::string_view::npos) ||
+           n == "cue_q.weight";
+  };
+  size_t marked = 0;
+  for (const wf::PrepackedView& v : views) {
+    INFO(std::string(v.name) << " layout " << v.layout << " reads " << v.reads);
+    const uint32_t want = v.layout == 1 ? (step(v.name) ? wf::kReadsWithDot | wf::kReadsWithoutDot : 0u)
+                          : step(v.name) ? 0u
+                          : v.layout == 2 ? wf::kReadsWithDot
+                                          : wf::kReadsWithoutDot;
+    CHECK(v.reads == want);
+    marked += v.reads != 0;
+  }
+  CHECK(marked >= 40);
+  for (const uint32_t mask : {wf::kReadsWithDot, wf::kReadsWithoutDot}) {
+    INFO("mask " << mask);
+    const auto [lo, hi] = wf::prepacked_read_range(packed.data(), packed.size(), f->checksum(), mask);
+    REQUIRE(lo < hi);
+    REQUIRE(hi <= packed.size());
+    // Every marked entry inside [lo, hi), and nothing else in it but the
+    // 64-byte alignment between entries.
+    size_t inside = 0;
+    for (const wf::PrepackedView& v : views) {
+      const auto a = static_cast<size_t>(static_cast<const uint8_t*>(v.data) - packed.data());
+      if (v.reads & mask) {
+        CHECK(a >= lo);
+        CHECK(a + v.nbytes <= hi);
+        inside += v.nbytes;
+      } else {
+        CHECK((a + v.nbytes <= lo || a >= hi));
+      }
+    }
+    CHECK(hi - lo - inside < 64 * views.size());
+  }
+  // The range of the CPU this runs on, as the CLI asks for it.
+  const auto here = seamgen::default_model_read_bytes();
+  CHECK(here.data() >= packed.data());
+  CHECK(here.data() + here.size() <= packed.data() + packed.size());
+  CHECK(here.size() > packed.size() / 5);
+  // Another file's checksum: nothing.
+  CHECK(wf::prepacked_read_range(packed.data(), packed.size(), f->checksum() ^ 1u, 3).second == 0);
+}
+
 TEST_CASE("the embedded model's prepacked layouts equal what pack() makes, and a foreign blob is ignored",
           "[engine][prepacked]") {
   namespace wf = seamgen::weights;

@@ -3,8 +3,9 @@
 // Every 2-D tensor named "*.weight" is packed as kernels::PackedMatrix does
 // (f32 panels; bf16 tensors also their interleaved bf16 panels and their
 // bf16 pairs, which the encoder's products read on CPUs with AVX512-BF16:
-// packing those took a fifth of a small cut there), grouped by layout; the engine
-// uses an entry only where it packs that very tensor, unconverted.
+// packing those took a fifth of a small cut there), the entries a process
+// reads first (below); the engine uses an entry only where it packs that
+// very tensor, unconverted.
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
@@ -48,14 +49,31 @@ int main(int argc, char** argv) {
       items.push_back({std::string(t.name), 2, n, kk, std::vector<char>(q, q + k::pairs_elems(n, kk) * 2)});
     }
   }
-  // Grouped by layout, in tensor order within a group: a process reads the
-  // pairs (encoder on AVX512-BF16) or the f32 panels (encoder elsewhere)
-  // and the bf16 panels (decoder), so what it reads lies together and each
-  // page fault on the embedded blob maps used bytes only. Pairs, then bf16
-  // panels, then f32 panels: either CPU's two groups are neighbours.
-  auto rank = [](uint32_t layout) { return layout == 2 ? 0 : layout == 1 ? 1 : 2; };
-  std::stable_sort(items.begin(), items.end(),
-                   [&](const Item& a, const Item& b) { return rank(a.layout) < rank(b.layout); });
+  // Grouped by what a process reads, in tensor order within a group. With
+  // the default settings a decoder step reads the bf16 panels of the
+  // matrices it multiplies each step (the decoder layers' but their
+  // cross-attention keys and values, made once per part by a product over
+  // the encoder's outputs, and the pointer cue's query), and every other
+  // product the pairs (with vdpbf16ps) or the f32 panels (without). Those
+  // entries are marked (PrepackedEntry::reads) and lie together, pairs,
+  // bf16 panels, f32 panels, so that either CPU's reads are one run of
+  // bytes (the CLI keeps that run on huge pages); the rest follow. The order
+  // only decides where bytes lie: the engine finds every entry by name.
+  auto step_matrix = [](const std::string& name) {
+    return (name.rfind("dec.", 0) == 0 && name.find(".cross_attn.kv.") == std::string::npos) ||
+           name == "cue_q.weight";
+  };
+  for (Item& it : items) {
+    const bool step = step_matrix(it.name);
+    if (it.layout == 1 && step) it.reads = wf::kReadsWithDot | wf::kReadsWithoutDot;
+    if (it.layout == 2 && !step) it.reads = wf::kReadsWithDot;
+    if (it.layout == 0 && !step) it.reads = wf::kReadsWithoutDot;
+  }
+  auto rank = [](const Item& it) {
+    const int by_layout = it.layout == 2 ? 0 : it.layout == 1 ? 1 : 2;
+    return it.reads != 0 ? by_layout : 3 + by_layout;
+  };
+  std::stable_sort(items.begin(), items.end(), [&](const Item& a, const Item& b) { return rank(a) < rank(b); });
   const std::string blob = wf::write_prepacked(items, f->checksum());
   std::ofstream out(argv[2], std::ios::binary | std::ios::trunc);
   out.write(blob.data(), static_cast<std::streamsize>(blob.size()));

@@ -1,6 +1,7 @@
 // Reader of the prepacked sidecar (seamgen/prepacked.h).
 #include "seamgen/prepacked.h"
 
+#include <algorithm>
 #include <cstring>
 
 namespace seamgen::weights {
@@ -33,6 +34,7 @@ std::vector<PrepackedView> parse_prepacked(const void* bytes, size_t size, uint3
     at = (at + len + 7) / 8 * 8;
     if (at + 40 > size) return {};
     v.layout = u32(at);
+    v.reads = u32(at + 4);
     v.n = u64(at + 8);
     v.k = u64(at + 16);
     const uint64_t off = u64(at + 24);
@@ -49,6 +51,18 @@ std::vector<PrepackedView> parse_prepacked(const void* bytes, size_t size, uint3
     out.push_back(v);
   }
   return out;
+}
+
+std::pair<size_t, size_t> prepacked_read_range(const void* bytes, size_t size, uint32_t checksum, uint32_t mask) {
+  const auto* p = static_cast<const uint8_t*>(bytes);
+  size_t lo = size, hi = 0;
+  for (const PrepackedView& v : parse_prepacked(bytes, size, checksum)) {
+    if ((v.reads & mask) == 0) continue;
+    const auto a = static_cast<size_t>(static_cast<const uint8_t*>(v.data) - p);
+    lo = std::min(lo, a);
+    hi = std::max(hi, a + static_cast<size_t>(v.nbytes));
+  }
+  return lo < hi ? std::pair<size_t, size_t>{lo, hi} : std::pair<size_t, size_t>{0, 0};
 }
 
 namespace {
@@ -79,7 +93,7 @@ std::string write_prepacked(const std::vector<PrepackedEntry>& items, uint32_t c
     head += it.name;
     while (head.size() % 8) head += '\0';
     put32(head, it.layout);
-    put32(head, 0);
+    put32(head, it.reads);
     put64(head, it.n);
     put64(head, it.k);
     put64(head, offsets[i]);

@@ -381,4 +381,15 @@ SEAMGEN_API const char* version();
 // source tree, e.g. "models/default.sgw".
 SEAMGEN_API const char* default_model_name();
 
+// The run of the embedded default model's bytes that an Engine on it reads
+// with the default options (bf16 encoder) on this CPU, in the program's
+// read-only data; {nullptr, 0} where the build did not mark one. A program
+// that starts, cuts one mesh and exits may put them on huge pages first
+// (the seamgen CLI does).
+struct ByteRange {
+  const void* data = nullptr;
+  size_t size = 0;
+};
+SEAMGEN_API ByteRange default_model_read_bytes();
+
 }  // namespace seamgen::api

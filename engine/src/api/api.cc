@@ -57,6 +57,15 @@ const char* version() { return "0.1.0"; }
 
 const char* default_model_name() { return ::seamgen::default_model_source(); }
 
+ByteRange default_model_read_bytes() {
+  try {
+    const auto b = ::seamgen::default_model_read_bytes();
+    if (!b.empty()) return {b.data(), b.size()};
+  } catch (...) {  // the model's own errors come from Engine::create
+  }
+  return {};
+}
+
 namespace detail {
 
 [[noreturn]] void fail(Status s, std::string msg) { throw Failure{s, std::move(msg)}; }

@@ -385,6 +385,14 @@ std::shared_ptr<const Model> Model::default_model(EncoderMath math) {
   return model[i];
 }
 
+std::span<const uint8_t> default_model_read_bytes() {
+  const auto packed = default_model_packed_bytes();
+  const uint32_t mask = kernels::bf16_gemm_reads_pairs() ? wf::kReadsWithDot : wf::kReadsWithoutDot;
+  const auto [lo, hi] =
+      wf::prepacked_read_range(packed.data(), packed.size(), Model::default_model()->file_checksum(), mask);
+  return packed.subspan(lo, hi - lo);
+}
+
 std::string Model::summary() const {
   std::ostringstream o;
   o << "seamgen-meshtailor-v1 d=" << cfg_.d << " heads=" << cfg_.n_heads << " dec_layers=" << cfg_.n_dec_layers

@@ -13,7 +13,10 @@
 //   24  count entries of: u32 name_len, name bytes, pad to 8,
 //       u32 layout (0 = f32 panels, 1 = interleaved bf16 panels,
 //       2 = bf16 pairs, the operand layout of vdpbf16ps),
-//       u32 0, u64 n, u64 k, u64 offset, u64 nbytes
+//       u32 reads (a hint, 0 = none: bit 0 set when a process reads the
+//       entry with the default settings where the encoder's products use
+//       vdpbf16ps, bit 1 where they do not),
+//       u64 n, u64 k, u64 offset, u64 nbytes
 //   data at 64-byte aligned offsets from the start of the blob.
 #pragma once
 
@@ -21,15 +24,19 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace seamgen::weights {
 
 inline constexpr char kPrepackedMagic[8] = {'S', 'G', 'P', 'A', 'C', 'K', '0', '1'};
+// An entry's `reads` bits.
+inline constexpr uint32_t kReadsWithDot = 1, kReadsWithoutDot = 2;
 
 struct PrepackedView {
   std::string_view name;  // the tensor, e.g. "dec.0.self_attn.qkv.weight"
   uint32_t layout = 0;    // 0 f32 panels, 1 interleaved bf16 panels, 2 bf16 pairs
+  uint32_t reads = 0;     // kReadsWithDot | kReadsWithoutDot, a hint
   uint64_t n = 0, k = 0;  // the matrix [n, k]
   const void* data = nullptr;
   uint64_t nbytes = 0;
@@ -40,6 +47,11 @@ struct PrepackedView {
 // another file, or not 64-byte aligned.
 std::vector<PrepackedView> parse_prepacked(const void* bytes, size_t size, uint32_t checksum);
 
+// [begin, end) offsets in the blob spanning the data of every entry whose
+// `reads` has a bit of `mask` (a process's reads of the blob, for keeping
+// them resident); {0, 0} when there is none or the blob is malformed.
+std::pair<size_t, size_t> prepacked_read_range(const void* bytes, size_t size, uint32_t checksum, uint32_t mask);
+
 // One entry to write: `data` holds what parse_prepacked checks for its
 // layout, n and k.
 struct PrepackedEntry {
@@ -47,6 +59,7 @@ struct PrepackedEntry {
   uint32_t layout = 0;
   uint64_t n = 0, k = 0;
   std::vector<char> data;
+  uint32_t reads = 0;  // PrepackedView::reads
 };
 
 // The blob of `entries` (in this order) for the weights file whose header

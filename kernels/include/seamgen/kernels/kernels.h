@@ -231,6 +231,11 @@ void gemm(const float* X, const Panels& W, const float* bias, float* Y, size_t m
 size_t pairs_elems(size_t n, size_t k);
 void pack_pairs_t(const float* B, size_t k, size_t n, bf16* out);
 
+// Which layout gemm with Products::kBF16 reads of a bf16 PackedMatrix now:
+// pairs() (vdpbf16ps: the CPU has AVX512-BF16 and the dispatched target is
+// AVX3) when true, else f32().
+bool bf16_gemm_reads_pairs();
+
 // Builds the RoPE tables for positions 0..max_pos-1 (not a hot path; shared
 // by both implementations): with h = d_head / 2 and for i < h,
 //   inv_freq[i] = base^(-2 i / d_head),

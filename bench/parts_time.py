@@ -1,0 +1,81 @@
+#!/usr/bin/env python3
+"""Whole-process `seamgen cut` time of two or more builds, part by part, side by side.
+
+    /usr/bin/python3 bench/parts_time.py --bin OLD/seamgen --bin NEW/seamgen
+        [--parts DIR] [--n 128] [--rounds 5] [--between 'CMD {part}'] [--drop-caches]
+
+Cuts N validation parts (DIR/index.jsonl and DIR/NNNNN.obj as bench/export_val_obj.py
+writes them; default /tmp/vs_xatlas_native/parts, which bench/vs_xatlas_native.sh
+makes) with every binary in turn, ROUNDS rounds per part (`cut PART -o OUT
+--threads 1 -q`), and prints each binary's median over the parts of its per-part
+median, and each binary's per-part time ratio to the first one (median, p10, p90).
+
+--between runs a command before every timed cut ({part} = the part's OBJ), e.g.
+the xatlas driver of bench/vs_xatlas_native.sh, as that script interleaves the
+two tools: a process that ran just before changes what the next one finds in
+the caches. --drop-caches drops the page cache first (root) and reads every
+binary once, so that each is cached the same way (a binary just written by
+the linker and a copy of it do not run equally fast).
+"""
+import argparse
+import json
+import os
+import shlex
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--bin", action="append", required=True)
+    ap.add_argument("--parts", default="/tmp/vs_xatlas_native/parts")
+    ap.add_argument("--n", type=int, default=128)
+    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--between", default="")
+    ap.add_argument("--drop-caches", action="store_true")
+    a = ap.parse_args()
+    index = [json.loads(l) for l in open(os.path.join(a.parts, "index.jsonl"))]
+    step = max(1, len(index) // a.n)
+    parts = [os.path.join(a.parts, "%05d.obj" % index[i]["n"]) for i in range(0, len(index), step)][: a.n]
+    if a.drop_caches:
+        subprocess.run(["sync"], check=True)
+        with open("/proc/sys/vm/drop_caches", "w") as f:
+            f.write("3\n")
+        for b in a.bin:
+            with open(b, "rb") as f:
+                while f.read(1 << 20):
+                    pass
+    per = {b: [] for b in a.bin}
+    with tempfile.TemporaryDirectory(prefix="seamgen-parts-time-") as tmp:
+        out = os.path.join(tmp, "out.obj")
+        for part in parts:
+            ts = {b: [] for b in a.bin}
+            for _ in range(a.rounds):
+                for b in a.bin:
+                    if a.between:
+                        subprocess.run(shlex.split(a.between.replace("{part}", part)), cwd=tmp,
+                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                    t = time.perf_counter()
+                    r = subprocess.run([b, "cut", part, "-o", out, "--threads", "1", "-q"],
+                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                    ts[b].append(time.perf_counter() - t)
+                    if r.returncode != 0:
+                        print(f"{b}: exit {r.returncode} on {part}", file=sys.stderr)
+            for b in a.bin:
+                per[b].append(statistics.median(ts[b]))
+    q = lambda v, f: v[min(len(v) - 1, int(f * len(v)))]
+    print(f"{len(parts)} parts, {a.rounds} rounds each, binaries alternating"
+          + (f", `{a.between}` before every cut" if a.between else ""))
+    base = per[a.bin[0]]
+    for b in a.bin:
+        r = sorted(x / y for x, y in zip(per[b], base))
+        print(f"{1000 * statistics.median(per[b]):7.2f} ms  ratio to the first: median {statistics.median(r):.3f}"
+              f"  p10 {q(r, 0.1):.3f}  p90 {q(r, 0.9):.3f}  {b}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
