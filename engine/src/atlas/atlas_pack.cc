@@ -366,13 +366,20 @@ double pack_bitmap_grid(const std::vector<std::vector<std::array<Vec2, 3>>>& cha
       default: return p;
     }
   };
+  // The cells (columns cw, rows ch) that the chart's box at scale s, turn
+  // q, takes with d on every side.
+  auto extent = [&](int c, int q, double s, int& cw, int& ch) {
+    const Vec2& sz = sizes[c];
+    const double w = ((q & 1) ? sz[1] : sz[0]) * s + 2 * d, hh = ((q & 1) ? sz[0] : sz[1]) * s + 2 * d;
+    cw = static_cast<int>(std::ceil(w / h));
+    ch = static_cast<int>(std::ceil(hh / h));
+  };
   // Cells within d (L∞) of the chart at scale s, turn q, its box's corner at
   // (d, d): rows of bits, bit i = column i.
   auto raster = [&](int c, int q, double s, std::vector<R>& rows, int& cw) {
     const Vec2 sz = sizes[c];
-    const double w = ((q & 1) ? sz[1] : sz[0]) * s + 2 * d, hh = ((q & 1) ? sz[0] : sz[1]) * s + 2 * d;
-    cw = static_cast<int>(std::ceil(w / h));
-    const int ch = static_cast<int>(std::ceil(hh / h));
+    int ch = 0;
+    extent(c, q, s, cw, ch);
     if (cw > kGrid || ch > kGrid) return false;
     rows.assign(ch, R{});
     for (const auto& t0 : charts[c]) {
@@ -417,27 +424,34 @@ double pack_bitmap_grid(const std::vector<std::vector<std::array<Vec2, 3>>>& cha
   struct Run {
     int r, a, len;
   };
-  auto runs_of = [](const std::vector<R>& rows, std::vector<Run>& runs) {
-    runs.clear();
-    for (int r = 0; r < static_cast<int>(rows.size()); ++r)
-      for_each_run<W>(rows[r], [&](int i, int len) { runs.push_back({r, i, len}); });
-  };
-  // The order the runs are tested in (the result is the same in any): the
-  // longest first, so that a row that cannot hold it rejects the offset at
-  // once, then the others spread over the chart's rows (bit-reversed row
-  // order), since neighbouring rows tend to fail together.
-  auto order_runs = [](std::vector<Run>& runs, int ch) {
+  // A chart's runs in the order they are tested in (the result is the same
+  // in any): the longest first, so that a row that cannot hold it rejects
+  // the offset at once, then the others spread over the chart's rows (rows
+  // in bit-reversed order, each row's runs left to right), since
+  // neighbouring rows tend to fail together. `row_runs` is scratch.
+  auto runs_of = [](const std::vector<R>& rows, std::vector<Run>& runs, std::vector<Run>& row_runs,
+                    std::vector<int>& first) {
+    const int ch = static_cast<int>(rows.size());
+    row_runs.clear();
+    first.assign(ch + 1, 0);
+    for (int r = 0; r < ch; ++r) {
+      first[r] = static_cast<int>(row_runs.size());
+      for_each_run<W>(rows[r], [&](int i, int len) { row_runs.push_back({r, i, len}); });
+    }
+    first[ch] = static_cast<int>(row_runs.size());
     const int bits = std::bit_width(static_cast<unsigned>(std::max(1, ch - 1)));
-    auto rev = [bits](int r) {
-      unsigned x = static_cast<unsigned>(r), y = 0;
+    // Bit reversal is its own inverse: row rev(k) is the k-th in that order.
+    auto rev = [bits](unsigned x) {
+      unsigned y = 0;
       for (int b = 0; b < bits; ++b, x >>= 1) y = (y << 1) | (x & 1);
       return y;
     };
-    // (rev is one-to-one on the rows, and a row's runs go left to right.)
-    std::sort(runs.begin(), runs.end(), [&](const Run& a, const Run& b) {
-      const unsigned ra = rev(a.r), rb = rev(b.r);
-      return ra != rb ? ra < rb : a.a < b.a;
-    });
+    runs.clear();
+    for (unsigned k = 0; k < (1u << bits); ++k) {
+      const unsigned r = rev(k);
+      if (r >= static_cast<unsigned>(ch)) continue;
+      runs.insert(runs.end(), row_runs.begin() + first[r], row_runs.begin() + first[r + 1]);
+    }
     auto w = std::max_element(runs.begin(), runs.end(), [](const Run& a, const Run& b) { return a.len < b.len; });
     if (w != runs.end()) std::rotate(runs.begin(), w, w + 1);
   };
@@ -473,16 +487,19 @@ double pack_bitmap_grid(const std::vector<std::vector<std::array<Vec2, 3>>>& cha
       for (int i = 0; i < W; ++i) o[i] |= w[i];
       return o;
     };
-    std::vector<Run> runs;
+    std::vector<Run> runs, row_runs;
+    std::vector<int> first_run;
     for (int c : order) {
       int best_top = kGrid + 1, best_x = 0, best_y = 0, best_q = 0;
       for (int q = 0; q < 4; ++q) {
         if (!allow_turn && (q & 1)) continue;
-        int cw = 0;
+        int cw = 0, ch0 = 0;
+        // A turn whose rows alone reach best_top cannot beat it: not drawn.
+        extent(c, q, s, cw, ch0);
+        if (ch0 >= best_top) continue;
         if (!raster(c, q, s, rows, cw)) continue;
         const int ch = static_cast<int>(rows.size());
-        runs_of(rows, runs);
-        order_runs(runs, ch);
+        runs_of(rows, runs, row_runs, first_run);
         // Offsets x in [0, kGrid - cw]: the columns the chart may start at.
         const R valid = span_bits<W>(0, kGrid - cw);
         // The first row y (then the first x in it) where no run meets a set
