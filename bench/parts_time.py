@@ -2,13 +2,15 @@
 """Whole-process `seamgen cut` time of two or more builds, part by part, side by side.
 
     /usr/bin/python3 bench/parts_time.py --bin OLD/seamgen --bin NEW/seamgen
-        [--parts DIR] [--n 128] [--rounds 5] [--between 'CMD {part}'] [--drop-caches]
+        [--parts DIR | --dir DIR] [--n 128] [--rounds 5] [--between 'CMD {part}'] [--drop-caches]
 
 Cuts N validation parts (DIR/index.jsonl and DIR/NNNNN.obj as bench/export_val_obj.py
 writes them; default /tmp/vs_xatlas_native/parts, which bench/vs_xatlas_native.sh
 makes) with every binary in turn, ROUNDS rounds per part (`cut PART -o OUT
 --threads 1 -q`), and prints each binary's median over the parts of its per-part
 median, and each binary's per-part time ratio to the first one (median, p10, p90).
+--dir cuts every OBJ under DIR instead (e.g. ../shared/data/quaternius-cc0, whole
+meshes).
 
 --between runs a command before every timed cut ({part} = the part's OBJ), e.g.
 the xatlas driver of bench/vs_xatlas_native.sh, as that script interleaves the
@@ -18,6 +20,7 @@ binary once, so that each is cached the same way (a binary just written by
 the linker and a copy of it do not run equally fast).
 """
 import argparse
+import glob
 import json
 import os
 import shlex
@@ -32,14 +35,18 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--bin", action="append", required=True)
     ap.add_argument("--parts", default="/tmp/vs_xatlas_native/parts")
+    ap.add_argument("--dir", default="")
     ap.add_argument("--n", type=int, default=128)
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--between", default="")
     ap.add_argument("--drop-caches", action="store_true")
     a = ap.parse_args()
-    index = [json.loads(l) for l in open(os.path.join(a.parts, "index.jsonl"))]
-    step = max(1, len(index) // a.n)
-    parts = [os.path.join(a.parts, "%05d.obj" % index[i]["n"]) for i in range(0, len(index), step)][: a.n]
+    if a.dir:
+        parts = sorted(glob.glob(os.path.join(a.dir, "**", "*.obj"), recursive=True))
+    else:
+        index = [json.loads(l) for l in open(os.path.join(a.parts, "index.jsonl"))]
+        step = max(1, len(index) // a.n)
+        parts = [os.path.join(a.parts, "%05d.obj" % index[i]["n"]) for i in range(0, len(index), step)][: a.n]
     if a.drop_caches:
         subprocess.run(["sync"], check=True)
         with open("/proc/sys/vm/drop_caches", "w") as f:
@@ -67,7 +74,7 @@ def main():
             for b in a.bin:
                 per[b].append(statistics.median(ts[b]))
     q = lambda v, f: v[min(len(v) - 1, int(f * len(v)))]
-    print(f"{len(parts)} parts, {a.rounds} rounds each, binaries alternating"
+    print(f"{len(parts)} meshes, {a.rounds} rounds each, binaries alternating"
           + (f", `{a.between}` before every cut" if a.between else ""))
     base = per[a.bin[0]]
     for b in a.bin:
