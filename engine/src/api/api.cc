@@ -672,7 +672,14 @@ void detail::cut_mesh(const Model* model, const InputMesh& in, const CutOptions&
     uvd.tri_uv = atlas.tri_uv;
     uvd.tri_has_uv.assign(mesh.num_tris(), 1);
     uvd.has_uv = true;
-    out.metrics = compute_metrics(uvd);
+    // No overlap test: build_atlas returns an atlas only once check_atlas
+    // ran the same test on these very UVs and found none (every triangle
+    // counter-clockwise and above the zero-area threshold, as metrics test
+    // them), so it would find none again. `seamgen eval` of the written
+    // file still tests them.
+    MetricsOptions mo;
+    mo.overlaps = false;
+    out.metrics = compute_metrics(uvd, mo);
     if (!out.metrics.valid())
       rep.log(LogLevel::kWarning, "the atlas failed its validity check (flipped " +
                                       std::to_string(out.metrics.flipped) + ", overlaps " +
