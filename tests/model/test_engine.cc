@@ -635,6 +635,14 @@ TEST_CASE("part features: normalisation, normals and surface points match the tr
   }
 }
 
+// The embedded default model's prepacked entries (none: the test fails).
+std::vector<seamgen::weights::PrepackedView> embedded_prepacked_views(uint32_t checksum) {
+  const auto packed = seamgen::default_model_packed_bytes();
+  auto views = seamgen::weights::parse_prepacked(packed.data(), packed.size(), checksum);
+  REQUIRE(!views.empty());
+  return views;
+}
+
 TEST_CASE("the embedded model's prepacked entries a process reads are marked and lie together",
           "[engine][prepacked]") {
   namespace wf = seamgen::weights;
@@ -642,8 +650,7 @@ TEST_CASE("the embedded model's prepacked entries a process reads are marked and
   auto f = wf::WeightsFile::from_bytes(bytes.data(), bytes.size());
   REQUIRE(f.ok());
   const auto packed = seamgen::default_model_packed_bytes();
-  const auto views = wf::parse_prepacked(packed.data(), packed.size(), f->checksum());
-  REQUIRE(!views.empty());
+  const auto views = embedded_prepacked_views(f->checksum());
   // A decoder step multiplies by the bf16 panels of its layers' matrices
   // (not the cross-attention keys and values, made once per part) and of
   // the cue query; every other product reads pairs (vdpbf16ps) or f32
@@ -700,8 +707,7 @@ TEST_CASE("the embedded model's prepacked layouts equal what pack() makes, and a
   auto f = wf::WeightsFile::from_bytes(bytes.data(), bytes.size());
   REQUIRE(f.ok());
   const auto packed = seamgen::default_model_packed_bytes();
-  const auto views = wf::parse_prepacked(packed.data(), packed.size(), f->checksum());
-  REQUIRE(!views.empty());
+  const auto views = embedded_prepacked_views(f->checksum());
   size_t f32_layouts = 0, pair_layouts = 0;
   for (const wf::PrepackedView& v : views) {
     INFO(std::string(v.name) << " layout " << v.layout);
