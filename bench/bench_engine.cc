@@ -286,6 +286,21 @@ void BM_Encode(benchmark::State& state) {
 BENCHMARK(BM_Encode)->ArgNames({"verts", "bf16"})->ArgsProduct({{50, 200, 500, 1000, 2000}, {0, 1}})
     ->Unit(benchmark::kMillisecond);
 
+// Loading the embedded default model as a process does (Model::default_model:
+// the file parsed in place, the build's prepacked layouts and folds bound),
+// without the once-per-process cache.
+void BM_DefaultModelLoad(benchmark::State& state) {
+  const auto bytes = seamgen::default_model_bytes();
+  seamgen::ModelOptions mo;
+  mo.encoder_math = seamgen::EncoderMath::kBF16;
+  mo.verify_checksum = false;
+  mo.borrow_bytes = true;
+  mo.prepacked = seamgen::default_model_packed_bytes();
+  mo.prefolded = seamgen::default_model_folded_bytes();
+  for (auto _ : state) benchmark::DoNotOptimize(seamgen::Model::from_bytes(bytes.data(), bytes.size(), mo));
+}
+BENCHMARK(BM_DefaultModelLoad)->Unit(benchmark::kMicrosecond);
+
 // Features (normalise, normals, surface points) by vertex count.
 void BM_Features(benchmark::State& state) {
   const seamgen::Mesh mesh = mesh_with_vertices(static_cast<int>(state.range(0)));
