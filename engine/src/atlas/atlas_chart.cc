@@ -141,17 +141,29 @@ std::vector<double> cut_weights(const ChartMesh& c, const std::vector<uint8_t>* 
   return w;
 }
 
+namespace {
+
+// Each vertex's incident edges (interior edges only when `interior`).
+std::vector<std::vector<int>> vertex_edges(const ChartMesh& c, bool interior) {
+  std::vector<std::vector<int>> ve(c.nv());
+  for (size_t e = 0; e < c.edges.size(); ++e)
+    if (!interior || c.edge_tris[e][1] >= 0) {
+      ve[c.edges[e][0]].push_back(static_cast<int>(e));
+      ve[c.edges[e][1]].push_back(static_cast<int>(e));
+    }
+  return ve;
+}
+// Edge e's end other than v.
+int other_end(const ChartMesh& c, int e, int v) { return c.edges[e][0] == v ? c.edges[e][1] : c.edges[e][0]; }
+
+}  // namespace
+
 std::vector<int> disk_cut(const ChartMesh& c, const std::vector<uint8_t>* forbid) {
   const int nv = static_cast<int>(c.nv());
   const std::vector<double> w = cut_weights(c, forbid);
   auto forbidden = [&](int e) { return forbid && (*forbid)[c.edge_global[e]]; };
-  // Vertex adjacency through edges.
-  std::vector<std::vector<int>> ve(nv);
-  for (size_t e = 0; e < c.edges.size(); ++e) {
-    ve[c.edges[e][0]].push_back(static_cast<int>(e));
-    ve[c.edges[e][1]].push_back(static_cast<int>(e));
-  }
-  auto other = [&](int e, int v) { return c.edges[e][0] == v ? c.edges[e][1] : c.edges[e][0]; };
+  const std::vector<std::vector<int>> ve = vertex_edges(c, false);
+  auto other = [&](int e, int v) { return other_end(c, e, v); };
   // Shortest-path tree (Dijkstra) from all boundary vertices, or from one
   // root of a closed chart (the lexicographically smallest position).
   std::vector<double> dist(nv, 1e300);
@@ -323,12 +335,7 @@ void straighten_split(const ChartMesh& c, const std::vector<double>& w, std::vec
   }
   for (int v = 0; v < nv; ++v)
     if (is_source[v] && is_target[v]) return;  // the two ends' arcs meet
-  std::vector<std::vector<int>> ve(nv);
-  for (size_t e = 0; e < c.edges.size(); ++e)
-    if (c.edge_tris[e][1] >= 0) {
-      ve[c.edges[e][0]].push_back(static_cast<int>(e));
-      ve[c.edges[e][1]].push_back(static_cast<int>(e));
-    }
+  const std::vector<std::vector<int>> ve = vertex_edges(c, true);
   std::vector<double> dist(nv, 1e300);
   std::vector<int> parent(nv, -1);
   using Item = std::pair<double, int>;
@@ -346,7 +353,7 @@ void straighten_split(const ChartMesh& c, const std::vector<double>& w, std::vec
     }
     if (!is_source[v] && c.on_boundary[v]) continue;
     for (int e : ve[v]) {
-      const int u = c.edges[e][0] == v ? c.edges[e][1] : c.edges[e][0];
+      const int u = other_end(c, e, v);
       if (c.on_boundary[u] && !is_target[u]) continue;
       if (is_source[u]) continue;
       if (d + w[e] < dist[u]) {
@@ -361,30 +368,23 @@ void straighten_split(const ChartMesh& c, const std::vector<double>& w, std::vec
   for (int x = reached; parent[x] >= 0;) {
     const int e = parent[x];
     on_path[e] = 1;
-    x = c.edges[e][0] == x ? c.edges[e][1] : c.edges[e][0];
+    x = other_end(c, e, x);
   }
-  // The two sides of the new path: flood fill across the other edges.
-  std::vector<int> comp(nt, -1);
-  int n_comp = 0;
-  for (int s = 0; s < nt; ++s) {
-    if (comp[s] >= 0) continue;
-    if (n_comp == 2) return;
-    std::vector<int> stack{s};
-    comp[s] = n_comp;
-    while (!stack.empty()) {
-      const int t = stack.back();
-      stack.pop_back();
-      for (int k = 0; k < 3; ++k) {
-        const int e = c.tri_edges[t][k];
-        const int u = c.edge_tris[e][0] == t ? c.edge_tris[e][1] : c.edge_tris[e][0];
-        if (u < 0 || on_path[e] || comp[u] >= 0) continue;
-        comp[u] = n_comp;
-        stack.push_back(u);
-      }
-    }
-    ++n_comp;
+  // The two sides of the new path: the triangles joined across the other
+  // edges. Component 0 holds triangle 0 (UnionFind's root is the smallest
+  // index), component 1 the rest; a third one: no split in two.
+  UnionFind uf(nt);
+  for (size_t e = 0; e < c.edges.size(); ++e)
+    if (c.edge_tris[e][1] >= 0 && !on_path[e]) uf.unite(c.edge_tris[e][0], c.edge_tris[e][1]);
+  std::vector<int> comp(nt);
+  int root1 = -1;
+  for (int t = 0; t < nt; ++t) {
+    const int r = uf.find(t);
+    if (r != 0 && root1 < 0) root1 = r;
+    if (r != 0 && r != root1) return;
+    comp[t] = r == 0 ? 0 : 1;
   }
-  if (n_comp != 2) return;
+  if (root1 < 0) return;
   // Component 0 or 1 is the new side 0: the one most of the old side 0 is in.
   double overlap[2] = {0, 0}, old_area[2] = {0, 0}, new_area[2] = {0, 0};
   for (int t = 0; t < nt; ++t) {
