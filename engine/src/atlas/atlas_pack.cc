@@ -375,12 +375,10 @@ double pack_bitmap_grid(const std::vector<std::vector<std::array<Vec2, 3>>>& cha
     ch = static_cast<int>(std::ceil(hh / h));
   };
   // Cells within d (L∞) of the chart at scale s, turn q, its box's corner at
-  // (d, d): rows of bits, bit i = column i.
-  auto raster = [&](int c, int q, double s, std::vector<R>& rows, int& cw) {
+  // (d, d), in its extent's cw columns and ch rows (both at most kGrid): rows
+  // of bits, bit i = column i.
+  auto raster = [&](int c, int q, double s, int cw, int ch, std::vector<R>& rows) {
     const Vec2 sz = sizes[c];
-    int ch = 0;
-    extent(c, q, s, cw, ch);
-    if (cw > kGrid || ch > kGrid) return false;
     rows.assign(ch, R{});
     for (const auto& t0 : charts[c]) {
       std::array<Vec2, 3> t;
@@ -417,7 +415,6 @@ double pack_bitmap_grid(const std::vector<std::vector<std::array<Vec2, 3>>>& cha
         for (int k = 0; k < W; ++k) rows[j][k] |= bits[k];
       }
     }
-    return true;
   };
   std::vector<Placement> pl(n);
   // A chart's rows as runs of set bits: (row, first column, length).
@@ -493,12 +490,12 @@ double pack_bitmap_grid(const std::vector<std::vector<std::array<Vec2, 3>>>& cha
       int best_top = kGrid + 1, best_x = 0, best_y = 0, best_q = 0;
       for (int q = 0; q < 4; ++q) {
         if (!allow_turn && (q & 1)) continue;
-        int cw = 0, ch0 = 0;
-        // A turn whose rows alone reach best_top cannot beat it: not drawn.
-        extent(c, q, s, cw, ch0);
-        if (ch0 >= best_top) continue;
-        if (!raster(c, q, s, rows, cw)) continue;
-        const int ch = static_cast<int>(rows.size());
+        int cw = 0, ch = 0;
+        extent(c, q, s, cw, ch);
+        // Too large for the grid; or its rows alone reach best_top, so it
+        // cannot beat it: not drawn.
+        if (cw > kGrid || ch > kGrid || ch >= best_top) continue;
+        raster(c, q, s, cw, ch, rows);
         runs_of(rows, runs, row_runs, first_run);
         // Offsets x in [0, kGrid - cw]: the columns the chart may start at.
         const R valid = span_bits<W>(0, kGrid - cw);
