@@ -121,16 +121,13 @@ const api::Engine& engine_for(const CutArgs& a) {
   static std::map<std::pair<std::string, bool>, std::unique_ptr<api::Engine>> engines;
   std::lock_guard<std::mutex> lock(mu);
   std::unique_ptr<api::Engine>& e = engines[{a.weights, a.bf16_encoder}];
-  if (!e && a.weights.empty() && a.bf16_encoder) {
+  if (!e) {
     // The embedded weights a cut reads, on huge pages (heap.h) before the
     // first read of them.
-    static const size_t moved = [] {
+    if (a.weights.empty() && a.bf16_encoder) {
       const api::ByteRange r = api::default_model_read_bytes();
-      return keep_on_huge_pages(r.data, r.size);
-    }();
-    (void)moved;
-  }
-  if (!e) {
+      keep_on_huge_pages(r.data, r.size);
+    }
     api::EngineOptions eo;
     eo.weights_path = a.weights;
     eo.bf16_encoder = a.bf16_encoder;
