@@ -267,6 +267,7 @@ std::string options_fingerprint(const CutArgs& c) {
   o << " max_stretch=" << num(c.max_stretch);
   if (c.merge_tiny != 0) o << " merge_tiny=" << c.merge_tiny;  // absent at 0: logs from before the clean-up
   if (c.pack_splits != api::CutOptions{}.pack_splits) o << " pack_splits=" << c.pack_splits;
+  if (c.straighten_strips) o << " straighten_strips=1";  // absent when off: logs from before the straightening
   return o.str();
 }
 
@@ -402,7 +403,7 @@ std::string job_json(const CutArgs& c) {
                       {"uv_scale", c.uv_scale},      {"candidates", c.candidates},
                       {"shared_atlas", c.shared_atlas}, {"flatten_iterations", c.flatten_iterations},
                       {"max_stretch", c.max_stretch}, {"pack_splits", c.pack_splits},
-                      {"merge_tiny", c.merge_tiny}};
+                      {"merge_tiny", c.merge_tiny}, {"straighten_strips", c.straighten_strips}};
   return j.dump();
 }
 
@@ -435,6 +436,7 @@ CutArgs job_from_json(const std::string& text) {
   c.max_stretch = j.at("max_stretch");
   c.pack_splits = j.at("pack_splits");
   c.merge_tiny = j.at("merge_tiny");
+  c.straighten_strips = j.at("straighten_strips");
   c.threads = 1;
   c.quiet = true;
   return c;
@@ -932,6 +934,9 @@ void register_batch(CLI::App& root, Action& run) {
                   "--pack-splits; 0 = off)")
       ->capture_default_str()
       ->check(CLI::Range(0, 16));
+  cmd->add_option("--straighten-strips", c.straighten_strips,
+                  "Lay out bent strips straight (as cut --straighten-strips; 0 = off)")
+      ->capture_default_str();
   cmd->add_flag("!--atlas-per-mesh", c.shared_atlas,
                 "glTF inputs: one atlas per mesh (default: meshes that share a material share one)");
   cmd->add_option("--weights", c.weights, "Model weights file (default: the model embedded in seamgen)");

@@ -98,6 +98,7 @@ api::CutOptions cut_options(const CutArgs& a) {
   o.merge_slivers = a.merge_slivers;
   o.merge_tiny = a.merge_tiny;
   o.pack_splits = a.pack_splits;
+  o.straighten_strips = a.straighten_strips;
   o.candidates = a.candidates;
   o.flatten_iterations = a.flatten_iterations;
   o.max_stretch = a.max_stretch;
@@ -353,6 +354,10 @@ void register_cut(CLI::App& root, Action& run) {
                   "(10% more UV area per added chart; 0 = off)")
       ->capture_default_str()
       ->check(CLI::Range(0, 16));
+  cmd->add_option("--straighten-strips", args->straighten_strips,
+                  "Lay out bent strips (a ring or a strap flattened into an arc) straight when that keeps the "
+                  "stretch bound and a mean conformal distortion of at most 1.25 (0 = off)")
+      ->capture_default_str();
   cmd->add_option("--flatten-iterations", args->flatten_iterations,
                   "Distortion-lowering (ARAP) steps after the conformal LSCM map of each chart (0 = LSCM only)")
       ->capture_default_str()

@@ -33,6 +33,7 @@ struct CutArgs {
   double merge_slivers = 0;     // --merge-slivers C (0 = off)
   int merge_tiny = api::CutOptions{}.merge_tiny;  // --merge-tiny N (0 = off)
   int pack_splits = api::CutOptions{}.pack_splits;  // --pack-splits N
+  bool straighten_strips = api::CutOptions{}.straighten_strips;  // --straighten-strips 0|1
   int candidates = 1;           // --candidates K (best of K seam sets per part; 1 = off)
   int flatten_iterations = api::CutOptions{}.flatten_iterations;  // --flatten-iterations N
   double max_stretch = api::CutOptions{}.max_stretch;             // --max-stretch S

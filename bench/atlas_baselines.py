@@ -19,8 +19,10 @@ unwrapped by:
 (Blender is skipped when `blender` is not on PATH.) Every output is measured
 by `seamgen eval --json --per-chart`. Printed per unwrapper: charts median
 and mean, parts whose every chart is a disk, angle preservation, area
-distortion, convexity, jaggedness, comb share (charts with compactness under
-0.1), utilisation of [0,1]², parts whose UV bounding box leaves a band of
+distortion, convexity, jaggedness, the share of thin charts (compactness under
+0.1; called "combs < 0.1" in tables before 2026-12-25's strip straightening), the
+share of combs (thin charts that are no straight strip: `seamgen eval`'s comb_share),
+utilisation of [0,1]², parts whose UV bounding box leaves a band of
 the square empty (a side under 0.9), parts valid as written, and the median
 ms per part: whole process for seamgen and xatlas, Blender's operators alone.
 """
@@ -72,14 +74,16 @@ def summary(name, rows, ms):
         return "| %s | no output |" % name
     charts = [m["charts"] for m, _ in ok]
     comps = [c["compactness"] for m, _ in ok for c in m["per_chart"]]
+    combs = sum(m["comb_charts"] for m, _ in ok)
     mean = lambda k: statistics.mean(m[k] for m, _ in ok)
     disks = sum(m["validity"]["non_disk_charts"] == 0 for m, _ in ok)
     valid = sum(bool(m["validity"]["valid"]) for m, _ in ok)
     band = sum(min(box) < 0.9 for _, box in ok)
-    return ("| %s | %g | %.2f | %d | %.4f | %.4f | %.3f | %.4f | %.1f %% | %.3f | %d | %d/%d | %s |" %
+    return ("| %s | %g | %.2f | %d | %.4f | %.4f | %.3f | %.4f | %.1f %% | %.1f %% | %.3f | %d | %d/%d | %s |" %
             (name, statistics.median(charts), statistics.mean(charts), disks, mean("angle_preservation"),
              mean("distortion"), mean("convexity"), mean("jaggedness"),
-             100 * sum(c < 0.1 for c in comps) / max(1, len(comps)), mean("utilisation"), band, valid, len(rows),
+             100 * sum(c < 0.1 for c in comps) / max(1, len(comps)), 100 * combs / max(1, len(comps)),
+             mean("utilisation"), band, valid, len(rows),
              "%.1f" % (1000 * statistics.median(ms)) if ms else "-"))
 
 
@@ -150,8 +154,8 @@ def main():
     print("%d parts from %s; seamgen %s; %s" % (len(names), parts_dir, a.seamgen, time.strftime("%Y-%m-%d")))
     print()
     print("| unwrapper | charts median | charts mean | all disks | angle pres. | distortion | convexity | "
-          "jaggedness | combs < 0.1 | utilisation | band empty | valid | ms/part |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+          "jaggedness | thin < 0.1 | combs | utilisation | band empty | valid | ms/part |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     with cf.ThreadPoolExecutor(a.jobs) as ex:
         for label, prefix, _ in tools:
             paths = [out_of(prefix, n) for n in names]

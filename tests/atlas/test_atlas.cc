@@ -969,6 +969,88 @@ TEST_CASE("merge_slivers joins a comb strip back into its neighbour, never acros
   CHECK(r2.merged_slivers == 0);
 }
 
+namespace {
+
+// A flat ring sector in z = 0: radii r0 to r1, `deg` degrees in n quads
+// (two triangles each); one strip, a disk.
+Shape ring_sector(double r0, double r1, double deg, int n) {
+  Shape s;
+  for (int i = 0; i <= n; ++i) {
+    const double a = deg * M_PI / 180 * i / n;
+    s.positions.push_back({r0 * std::cos(a), r0 * std::sin(a), 0.0});
+    s.positions.push_back({r1 * std::cos(a), r1 * std::sin(a), 0.0});
+  }
+  for (int i = 0; i < n; ++i) {
+    const int a = 2 * i, b = 2 * i + 1, c = 2 * i + 3, d = 2 * i + 2;
+    s.tris.push_back({a, b, c});
+    s.tris.push_back({a, c, d});
+  }
+  return s;
+}
+
+// The one chart of an atlas of a single-chart shape, as `seamgen eval` sees it.
+ChartMetrics only_chart(const Shape& s, const Mesh& m, const Atlas& a) {
+  const UvMetrics r = uv_round_trip(without_uvs(s), m, a);
+  REQUIRE(r.valid());
+  REQUIRE(r.per_chart.size() == 1);
+  return r.per_chart[0];
+}
+
+}  // namespace
+
+TEST_CASE("straighten_strips lays a bent strip out straight, a strongly bent one stays", "[atlas][strips]") {
+  // A thin ring sector (a trim around a round lid, cut open) flattens
+  // isometrically into an arc: a comb by the metric (thin, far from its box).
+  const Shape ring = ring_sector(1.0, 1.06, 180, 32);
+  const Mesh m = mesh_of(ring);
+  AtlasOptions off;
+  off.straighten_strips = false;
+  AtlasReport r0;
+  const Atlas a0 = build_atlas(m, {}, off, &r0);
+  REQUIRE(a0.num_charts == 1);
+  CHECK(r0.straightened_strips == 0);
+  const ChartMetrics c0 = only_chart(ring, m, a0);
+  CHECK(c0.convexity < 0.5);
+  CHECK(c0.comb);
+  // The default lays it on a rectangle: convex, its own box, no comb; the
+  // texel density stays within a few percent (the sides are π and 1.06 π
+  // long, laid at their mean).
+  AtlasOptions on;
+  REQUIRE(on.straighten_strips);
+  AtlasReport r1;
+  const Atlas a1 = build_atlas(m, {}, on, &r1);
+  REQUIRE(a1.num_charts == 1);
+  CHECK(r1.straightened_strips == 1);
+  CHECK(check_atlas(m, a1).valid());
+  CHECK(r1.max_area_stretch < 1.1);
+  const ChartMetrics c1 = only_chart(ring, m, a1);
+  CHECK(c1.convexity > 0.98);
+  CHECK(c1.rectangularity > 0.98);
+  CHECK_FALSE(c1.comb);
+  CHECK(c1.compactness < 0.1);  // still a thin strip
+  // The seams do not change, only the layout.
+  CHECK(a1.seam_edges == a0.seam_edges);
+
+  // A thick half ring (sides π and 2π long) would stretch its inner side
+  // 1.5× and compress the outer 0.75×: over the conformal bound, it keeps
+  // its isometric arc.
+  const Shape thick = ring_sector(1.0, 2.0, 180, 24);
+  const Mesh mt = mesh_of(thick);
+  AtlasReport r2;
+  const Atlas a2 = build_atlas(mt, {}, on, &r2);
+  CHECK(r2.straightened_strips == 0);
+  CHECK(a2.num_charts == 1);
+  CHECK(only_chart(thick, mt, a2).convexity < 0.9);
+
+  // A strip that is already straight is left as it is: byte-identical UVs.
+  const Shape flat = flat_quads(12, 1);
+  const Mesh mf = mesh_of(flat);
+  AtlasReport r3;
+  const Atlas f_on = build_atlas(mf, {}, on, &r3);
+  CHECK(r3.straightened_strips == 0);
+  CHECK(f_on.tri_uv == build_atlas(mf, {}, off, nullptr).tri_uv);
+}
+
 TEST_CASE("merge_tiny joins a lone triangle or quad the seams cut out back into the surface", "[atlas][slivers]") {
   // A flat 6 x 4 grid of quads; seams cut one corner triangle and one
   // border quad (two triangles) out of it, so that the rest stays a disk.

@@ -76,6 +76,32 @@ TEST_CASE("a flat square mapped by its own xy is ideal", "[metrics]") {
   CHECK(r.per_chart[0].uv_area == Approx(1.0));
 }
 
+TEST_CASE("combs: thin charts that are no straight strip", "[metrics]") {
+  // A long thin straight strip (a trim): thin, but its own box.
+  const UvMetrics strip = compute_metrics(build(grid(8, [](double x, double y) { return Vec2{x, 0.02 * y}; })));
+  REQUIRE(strip.per_chart.size() == 1);
+  CHECK(strip.per_chart[0].compactness < kCombCompactness);
+  CHECK(strip.per_chart[0].rectangularity == Approx(1.0));
+  CHECK_FALSE(strip.per_chart[0].comb);
+  CHECK(strip.comb_charts == 0);
+  CHECK(strip.comb_share == 0);
+  // The same strip bent into a half ring: a comb.
+  const UvMetrics arc = compute_metrics(build(grid(8, [](double x, double y) {
+    const double r = 1 + 0.02 * y, a = M_PI * x;
+    return Vec2{r * std::cos(a), r * std::sin(a)};
+  })));
+  REQUIRE(arc.per_chart.size() == 1);
+  CHECK(arc.per_chart[0].compactness < kCombCompactness);
+  CHECK(arc.per_chart[0].rectangularity < 0.1);
+  CHECK(arc.per_chart[0].comb);
+  CHECK(arc.comb_charts == 1);
+  CHECK(arc.comb_share == 1);
+  // A compact chart is never one; a square is its own box.
+  const UvMetrics sq = compute_metrics(build(grid(2, [](double x, double y) { return Vec2{x, y}; })));
+  CHECK(sq.per_chart[0].rectangularity == Approx(1.0));
+  CHECK_FALSE(sq.per_chart[0].comb);
+}
+
 TEST_CASE("a uniformly scaled and moved map is still ideal (R normalises)", "[metrics]") {
   const Mesh m = build(grid(3, [](double x, double y) { return Vec2{0.3 * x + 5, 0.3 * y - 2}; }));
   const UvMetrics r = compute_metrics(m);

@@ -302,7 +302,7 @@ class Engine:
             max_patch_tris=2000, compute_metrics=True, seams=None, reuse_valid_uvs=False,
             weld_tolerance=None, area_tolerance=None, uv_tolerance=None, max_stretch=None,
             flatten_iterations=None, keep_holes=None, rotate_charts=None, merge_slivers=None, uv_scale=None,
-            candidates=1, pack_splits=None, merge_tiny=None, progress=None, log=None):
+            candidates=1, pack_splits=None, merge_tiny=None, straighten_strips=None, progress=None, log=None):
         """Cuts seams and builds a UV atlas; returns a Result.
 
         positions: (N, 3) float32/float64; triangles: (F, 3) integers (vertex
@@ -402,7 +402,8 @@ class Engine:
                         ("merge_tiny", merge_tiny)):
             if v is not None:
                 setattr(o, name, int(v))
-        for name, v in (("keep_holes", keep_holes), ("rotate_charts", rotate_charts)):
+        for name, v in (("keep_holes", keep_holes), ("rotate_charts", rotate_charts),
+                        ("straighten_strips", straighten_strips)):
             if v is not None:
                 setattr(o, name, 1 if v else 0)
         callbacks = _Callbacks(progress, log)

@@ -102,6 +102,7 @@ class Options(ctypes.Structure):
         ("candidates", ctypes.c_int),
         ("pack_splits", ctypes.c_int),
         ("merge_tiny", ctypes.c_int),
+        ("straighten_strips", ctypes.c_int),
     ]
 
 

@@ -223,6 +223,12 @@ struct CutOptions {
   // halves flatten within max_stretch and the UV area grows by 10% per added
   // chart. Not with uv_scale. Default 3; 0 = off.
   int pack_splits = 3;
+  // Bent strips laid out straight: a chart that is a long strip (four
+  // corners, ends at least 4x shorter than its sides) flattened into an arc
+  // or a chevron is laid out on a rectangle instead, as an artist
+  // straightens a trim or a strap, when nothing flips, max_stretch holds
+  // and the mean conformal distortion stays at most 1.25. Default true.
+  bool straighten_strips = true;
 
   // Metrics.
   bool compute_metrics = true;    // default true; false leaves CutResult::metrics zero (faster on big meshes)

@@ -135,6 +135,7 @@ typedef struct seamgen_options {
   int candidates;               /* default 1 = off: best of K sampled seam sets per part (at most 16) */
   int pack_splits;              /* default 3: rounds of splitting charts that span the square to pack larger; 0 = off */
   int merge_tiny;               /* default 1: join charts of at most this many triangles to a neighbour; 0 = off */
+  int straighten_strips;        /* default 1: bent strips laid out straight; 0 = off */
 } seamgen_options;
 
 /* Engine options (see seamgen::api::EngineOptions); fill with

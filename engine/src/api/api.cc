@@ -369,6 +369,7 @@ AtlasOptions atlas_options(const CutOptions& o) {
   ao.merge_tiny = o.seams == SeamSource::kModel ? o.merge_tiny : 0;
   ao.uv_scale = o.uv_scale;
   ao.pack_splits = o.pack_splits;
+  ao.straighten_strips = o.straighten_strips;
   return ao;
 }
 

@@ -99,6 +99,7 @@ void seamgen_options_init(seamgen_options* o) {
   o->candidates = d.candidates;
   o->pack_splits = d.pack_splits;
   o->merge_tiny = d.merge_tiny;
+  o->straighten_strips = d.straighten_strips;
 }
 
 void seamgen_engine_options_init(seamgen_engine_options* o) {
@@ -189,6 +190,7 @@ seamgen_status seamgen_cut(const seamgen_engine* engine, const seamgen_mesh* mes
     o.candidates = options->candidates;
     o.pack_splits = options->pack_splits;
     o.merge_tiny = options->merge_tiny;
+    o.straighten_strips = options->straighten_strips != 0;
     o.reuse_valid_uvs = options->reuse_valid_uvs != 0;
     o.seed = options->seed;
     o.temperature = options->temperature;

@@ -64,6 +64,8 @@ json metrics_json(const UvMetrics& m, bool per_chart = false) {
       {"angle_preservation", m.angle_preservation},
       {"compactness", m.compactness},
       {"convexity", m.convexity},
+      {"comb_charts", m.comb_charts},
+      {"comb_share", m.comb_share},
       {"seam_edges", m.seam_edges},
       {"seam_length", m.seam_length},
       {"surface_area", m.surface_area},
@@ -95,6 +97,8 @@ json metrics_json(const UvMetrics& m, bool per_chart = false) {
                         {"perimeter", c.perimeter},
                         {"compactness", c.compactness},
                         {"convexity", c.convexity},
+                        {"rectangularity", c.rectangularity},
+                        {"comb", c.comb},
                         {"boundary_loops", c.boundary_loops},
                         {"euler", c.euler},
                         {"disk", c.disk}});
@@ -138,6 +142,7 @@ std::string metrics_table(const UvMetrics& m) {
   row("angle preservation", num(m.angle_preservation), "1 - median |cos(Pu,Pv)| (1 = conformal)");
   row("island compactness", num(m.compactness), "4*pi*A/P^2, mean over charts (higher is better)");
   row("island convexity", num(m.convexity), "A / hull area, mean over charts (higher is better)");
+  row("comb or sliver charts", cnt(m.comb_charts), "4*pi*A/P^2 < 0.1 and no straight strip (A / box < 0.8)");
   row("seam edges", cnt(m.seam_edges), "");
   row("seam length / area", num(m.seam_length_per_area), "L/A, mesh scaled to the [-1,1] box");
   row("seam length / sqrt(area)", num(m.seam_length_per_sqrt_area), "L/sqrt(A), scale-free");
@@ -580,6 +585,7 @@ Error FileCut::report_json(const std::string& output_path, std::string* out) con
                     {"added_pack_edges", arep.added_pack_edges},
                     {"merged_slivers", arep.merged_slivers},
                     {"merged_tiny", arep.merged_tiny},
+                    {"straightened_strips", arep.straightened_strips},
                     {"uv_scale", arep.uv_scale},
                     {"max_uv_scale", arep.max_uv_scale},
                     {"removed_seam_edges", arep.removed_seam_edges},

@@ -23,6 +23,7 @@ struct Flat {
   bool flipped = false;
   bool overlaps = false;
   bool tutte = false;
+  bool straightened = false;  // AtlasOptions::straighten_strips
   double max_stretch = 1;
   bool ok(double limit) const { return !flipped && !overlaps && max_stretch <= limit; }
 };
@@ -53,6 +54,8 @@ Flat flatten(const ChartMesh& c, const AtlasOptions& opt) {
     normalise_scale(c, f.uv);
     if (count_non_positive(c, f.uv, 1e-10) == 0) arap(c, frames, opt.flatten_iterations, f.uv);
     normalise_scale(c, f.uv);
+    if (opt.straighten_strips && count_non_positive(c, f.uv, 1e-10) == 0)
+      f.straightened = straighten_strip(c, frames, opt.flatten_iterations, std::max(opt.max_stretch, 1.0), f.uv);
   }
   f.flipped = count_non_positive(c, f.uv, 1e-10) > 0;
   f.max_stretch = area_stretch(c, f.uv).max;
@@ -344,6 +347,7 @@ std::vector<int> close_slits(const ChartMesh& c, std::vector<Vec2>& uv, size_t* 
 struct FlatChart {
   ChartMesh c;
   std::vector<Vec2> uv;  // 3D scale
+  bool straightened = false;
 };
 
 // margin 0 still keeps 16 float steps between charts, so that rounding the
@@ -495,7 +499,7 @@ void pack_splits(const Mesh& mesh, std::vector<uint8_t>& cut, const std::vector<
           ChartMesh c = build_chart(mesh, cut, *half);
           Flat f;
           ok = c.is_disk() && (f = flatten(c, opt)).ok(max_stretch);
-          if (ok) r.next.push_back({std::move(c), std::move(f.uv)});
+          if (ok) r.next.push_back({std::move(c), std::move(f.uv), f.straightened});
         }
         if (ok) {
           ++r.splits;
@@ -621,7 +625,7 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
     if (f.tutte) ++rep.tutte_fallbacks;
     if (f.ok(max_stretch) || c.nt() == 1) {
       if (f.flipped || f.overlaps) throw Error(ErrorCode::kInternal, "build_atlas: a triangle did not flatten");
-      done.push_back({std::move(c), std::move(f.uv)});
+      done.push_back({std::move(c), std::move(f.uv), f.straightened});
       continue;
     }
     auto [a, b] = split_chart(c);
@@ -637,7 +641,7 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
           note << "kept whole over the stretch bound (max stretch " << f.max_stretch
                << ") to spare forbidden edges";
           rep.notes.push_back(note.str());
-          done.push_back({std::move(c), std::move(f.uv)});
+          done.push_back({std::move(c), std::move(f.uv), f.straightened});
           continue;
         }
       }
@@ -665,6 +669,7 @@ Atlas build_atlas(const Mesh& mesh, const std::vector<int>& seam_edges, const At
 
   Packing pk = pack_charts(done, opt);
   if (opt.pack_splits > 0 && !(opt.uv_scale > 0)) pack_splits(mesh, cut, forbid, opt, max_stretch, done, pk, rep);
+  for (const FlatChart& fc : done) rep.straightened_strips += fc.straightened;
   if (pk.margin < std::max(opt.margin, kMarginFloor)) {
     std::ostringstream note;
     note << "margin reduced from " << opt.margin << " to " << pk.margin << " to fit " << done.size() << " charts";

@@ -97,6 +97,14 @@ struct AtlasOptions {
   // that flatten within the stretch bound, it cuts no forbidden edge, and
   // the UV area grows by 10% per added chart. Not with uv_scale. Default 0 = off.
   int pack_splits = 0;
+  // Bent strips laid out straight: a flattened chart that is a long strip
+  // (four corners, ends at least 4× shorter than its sides) bent into an
+  // arc or a chevron, filling under 0.9 of its convex hull, is laid out on a
+  // rectangle instead (corners held, the boundary sliding along the
+  // rectangle's sides, ARAP inside), as an artist straightens a trim or a
+  // strap; kept when nothing flips, the stretch bound holds and the mean
+  // conformal distortion σ1/σ2 stays at most 1.25. Default true.
+  bool straighten_strips = true;
 };
 
 struct AtlasReport {
@@ -132,6 +140,7 @@ struct AtlasReport {
   int merged_slivers = 0;
   int merged_tiny = 0;  // AtlasOptions::merge_tiny (not counted in merged_slivers)
   int removed_seam_edges = 0;  // by both clean-ups
+  int straightened_strips = 0;  // charts of the result laid out straight (straighten_strips)
   // UV units per unit of mesh length of the result (AtlasOptions::uv_scale,
   // or the largest that fits), and that largest one.
   double uv_scale = 0;

@@ -155,6 +155,11 @@ bool tutte(const ChartMesh& c, std::vector<Vec2>& uv) {
     const double a = 2 * M_PI * arc[i] / total;
     uv[loop[i]] = {r * std::cos(a), r * std::sin(a)};
   }
+  return tutte_interior(c, uv);
+}
+
+bool tutte_interior(const ChartMesh& c, std::vector<Vec2>& uv) {
+  const int nv = static_cast<int>(c.nv());
   std::vector<int> id(nv, -1);
   int n = 0;
   for (int v = 0; v < nv; ++v)
@@ -231,7 +236,7 @@ Stretch area_stretch(const ChartMesh& c, const std::vector<Vec2>& uv) {
 }
 
 void arap(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames, int iterations,
-          std::vector<Vec2>& uv) {
+          std::vector<Vec2>& uv, const std::vector<std::array<uint8_t, 2>>* fixed) {
   const int nv = static_cast<int>(c.nv()), nt = static_cast<int>(c.nt());
   if (iterations <= 0 || nt == 0) return;
   // Per triangle: area and gradient vectors g_j (J_row = Σ_j x_j g_j).
@@ -253,32 +258,44 @@ void arap(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames, in
     g[t][2] = {d10, d11};
     g[t][0] = {-(d00 + d10), -(d01 + d11)};
   }
-  // Cotangent Laplacian Σ A g_j·g_k, vertex 0 pinned (translation).
-  const int pin = 0;
-  auto fid = [&](int v) { return v < pin ? v : (v == pin ? -1 : v - 1); };
-  std::vector<Trip> trips;
-  trips.reserve(nt * 9);
-  for (int t = 0; t < nt; ++t)
-    for (int j = 0; j < 3; ++j) {
-      const int a = fid(c.tris[t][j]);
-      if (a < 0) continue;
-      for (int k = 0; k < 3; ++k) {
-        const int b = fid(c.tris[t][k]);
-        if (b < 0) continue;
-        trips.emplace_back(a, b, area[t] * (g[t][j][0] * g[t][k][0] + g[t][j][1] * g[t][k][1]));
+  // Unknowns per coordinate: the vertices not fixed in it (by default all
+  // but vertex 0, which only fixes the translation).
+  std::array<std::vector<int>, 2> id;
+  std::array<int, 2> n{0, 0};
+  for (int d = 0; d < 2; ++d) {
+    id[d].assign(nv, -1);
+    for (int v = 0; v < nv; ++v)
+      if (!(fixed ? (*fixed)[v][d] != 0 : v == 0)) id[d][v] = n[d]++;
+  }
+  const bool same = id[0] == id[1];
+  if (n[0] + n[1] == 0) return;
+  // Cotangent Laplacian Σ A g_j·g_k over each coordinate's unknowns.
+  std::array<Eigen::SimplicialLDLT<SpMat>, 2> solver;
+  for (int d = 0; d < (same ? 1 : 2); ++d) {
+    if (n[d] == 0) continue;
+    std::vector<Trip> trips;
+    trips.reserve(nt * 9);
+    for (int t = 0; t < nt; ++t)
+      for (int j = 0; j < 3; ++j) {
+        const int a = id[d][c.tris[t][j]];
+        if (a < 0) continue;
+        for (int k = 0; k < 3; ++k) {
+          const int b = id[d][c.tris[t][k]];
+          if (b < 0) continue;
+          trips.emplace_back(a, b, area[t] * (g[t][j][0] * g[t][k][0] + g[t][j][1] * g[t][k][1]));
+        }
       }
-    }
-  const int n = nv - 1;
-  if (n <= 0) return;
-  SpMat L(n, n);
-  L.setFromTriplets(trips.begin(), trips.end());
-  Eigen::SimplicialLDLT<SpMat> solver(L);
-  if (solver.info() != Eigen::Success) return;
+    SpMat L(n[d], n[d]);
+    L.setFromTriplets(trips.begin(), trips.end());
+    solver[d].compute(L);
+    if (solver[d].info() != Eigen::Success) return;
+  }
   for (int t = 0; t < nt; ++t) {
     const auto& f = c.tris[t];
     floor_area[t] = 0.5 * std::min(0.05 * area[t] * 2, 0.5 * signed_area2(uv[f[0]], uv[f[1]], uv[f[2]]));
   }
-  Eigen::MatrixXd rhs(n, 2);
+  Eigen::MatrixXd rhs(std::max(n[0], n[1]), 2);
+  std::array<Eigen::VectorXd, 2> x;
   std::vector<std::array<double, 4>> R(nt);
   for (int it = 0; it < iterations; ++it) {
     // Local step: the rotation closest to each triangle's Jacobian.
@@ -298,28 +315,35 @@ void arap(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames, in
     // Global step.
     rhs.setZero();
     for (int t = 0; t < nt; ++t)
-      for (int j = 0; j < 3; ++j) {
-        const int a = fid(c.tris[t][j]);
-        if (a < 0) continue;
-        rhs(a, 0) += area[t] * (g[t][j][0] * R[t][0] + g[t][j][1] * R[t][1]);
-        rhs(a, 1) += area[t] * (g[t][j][0] * R[t][2] + g[t][j][1] * R[t][3]);
-      }
-    // Pinned vertex: move its known value to the right-hand side.
-    for (int t = 0; t < nt; ++t) {
-      int jp = -1;
       for (int j = 0; j < 3; ++j)
-        if (c.tris[t][j] == pin) jp = j;
-      if (jp < 0) continue;
-      for (int j = 0; j < 3; ++j) {
-        const int a = fid(c.tris[t][j]);
-        if (a < 0) continue;
-        const double w = area[t] * (g[t][j][0] * g[t][jp][0] + g[t][j][1] * g[t][jp][1]);
-        rhs(a, 0) -= w * uv[pin][0];
-        rhs(a, 1) -= w * uv[pin][1];
+        for (int d = 0; d < 2; ++d) {
+          const int a = id[d][c.tris[t][j]];
+          if (a < 0) continue;
+          rhs(a, d) += area[t] * (g[t][j][0] * R[t][2 * d] + g[t][j][1] * R[t][2 * d + 1]);
+        }
+    // Fixed coordinates: move their known values to the right-hand side.
+    for (int t = 0; t < nt; ++t)
+      for (int k = 0; k < 3; ++k) {
+        const int vk = c.tris[t][k];
+        if (id[0][vk] >= 0 && id[1][vk] >= 0) continue;
+        for (int j = 0; j < 3; ++j) {
+          const double w = area[t] * (g[t][j][0] * g[t][k][0] + g[t][j][1] * g[t][k][1]);
+          for (int d = 0; d < 2; ++d) {
+            const int a = id[d][c.tris[t][j]];
+            if (a < 0 || id[d][vk] >= 0) continue;
+            rhs(a, d) -= w * uv[vk][d];
+          }
+        }
       }
+    if (same) {
+      const Eigen::MatrixXd xx = solver[0].solve(rhs);
+      x[0] = xx.col(0), x[1] = xx.col(1);
+    } else {
+      for (int d = 0; d < 2; ++d)
+        if (n[d] > 0) x[d] = solver[d].solve(rhs.col(d).head(n[d]));
     }
-    Eigen::MatrixXd x = solver.solve(rhs);
-    if (!x.allFinite()) return;
+    if (!x[0].allFinite() || !x[1].allFinite()) return;
+    auto target = [&](int v, int d) { return id[d][v] < 0 ? uv[v][d] : x[d][id[d][v]]; };
     // Line search along uv → target: the largest step ≤ 1 that keeps each
     // signed area above its floor (so none reaches 0).
     double alpha = 1;
@@ -329,8 +353,7 @@ void arap(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames, in
       Vec2 p[3], d[3];
       for (int j = 0; j < 3; ++j) {
         p[j] = uv[f[j]];
-        const int a = fid(f[j]);
-        d[j] = a < 0 ? Vec2{0, 0} : Vec2{x(a, 0) - p[j][0], x(a, 1) - p[j][1]};
+        d[j] = {target(f[j], 0) - p[j][0], target(f[j], 1) - p[j][1]};
       }
       const Vec2 e1{p[1][0] - p[0][0], p[1][1] - p[0][1]}, e2{p[2][0] - p[0][0], p[2][1] - p[0][1]};
       const Vec2 d1{d[1][0] - d[0][0], d[1][1] - d[0][1]}, d2{d[2][0] - d[0][0], d[2][1] - d[0][1]};
@@ -346,9 +369,8 @@ void arap(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames, in
     if (!(alpha > 1e-6)) break;
     if (alpha < 1) alpha *= 0.95;
     for (int v = 0; v < nv; ++v) {
-      const int a = fid(v);
-      if (a < 0) continue;
-      const double du = alpha * (x(a, 0) - uv[v][0]), dv = alpha * (x(a, 1) - uv[v][1]);
+      if (id[0][v] < 0 && id[1][v] < 0) continue;
+      const double du = alpha * (target(v, 0) - uv[v][0]), dv = alpha * (target(v, 1) - uv[v][1]);
       uv[v][0] += du, uv[v][1] += dv;
       moved = std::max(moved, std::abs(du) + std::abs(dv));
     }
@@ -359,6 +381,102 @@ void arap(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames, in
         }())))
       break;
   }
+}
+
+double mean_conformal(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames,
+                      const std::vector<Vec2>& uv) {
+  double sum = 0, wsum = 0;
+  for (size_t t = 0; t < c.nt(); ++t) {
+    const auto& q = frames[t];
+    const auto& f = c.tris[t];
+    const double det = q[1][0] * q[2][1] - q[2][0] * q[1][1];
+    if (!(std::abs(det) > 0)) continue;
+    // J = [x1 - x0, x2 - x0] · inv([q1, q2]).
+    const double a0 = uv[f[1]][0] - uv[f[0]][0], a1 = uv[f[2]][0] - uv[f[0]][0];
+    const double b0 = uv[f[1]][1] - uv[f[0]][1], b1 = uv[f[2]][1] - uv[f[0]][1];
+    const double i00 = q[2][1] / det, i01 = -q[2][0] / det, i10 = -q[1][1] / det, i11 = q[1][0] / det;
+    const double j00 = a0 * i00 + a1 * i10, j01 = a0 * i01 + a1 * i11;
+    const double j10 = b0 * i00 + b1 * i10, j11 = b0 * i01 + b1 * i11;
+    // Singular values: |conformal part| ± |anti-conformal part|.
+    const double cp = 0.5 * std::hypot(j00 + j11, j10 - j01), ap = 0.5 * std::hypot(j00 - j11, j10 + j01);
+    const double w = 0.5 * std::abs(det);
+    sum += w * (cp > ap ? std::min((cp + ap) / (cp - ap), 1e6) : 1e6);
+    wsum += w;
+  }
+  return wsum > 0 ? sum / wsum : 1;
+}
+
+bool straighten_strip(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames, int iterations,
+                      double max_stretch, std::vector<Vec2>& uv) {
+  if (!c.is_disk() || c.nt() < 2) return false;
+  const auto& loop = c.boundary_loops[0];
+  const int n = static_cast<int>(loop.size());
+  if (n < 4) return false;
+  // Already about as straight as its hull: nothing to gain.
+  double a2 = 0;
+  for (const auto& t : c.tris) a2 += 0.5 * signed_area2(uv[t[0]], uv[t[1]], uv[t[2]]);
+  const auto hull = convex_hull(uv);
+  double ah = 0;
+  if (hull.size() >= 3)
+    for (size_t i = 0; i < hull.size(); ++i) ah += 0.5 * cross2(hull[i], hull[(i + 1) % hull.size()]);
+  if (!(a2 > 0 && ah > 0) || a2 >= kStripConvexity * ah) return false;
+  // Turning at each boundary vertex, positive where the outline is convex.
+  std::vector<double> turn(n);
+  double total = 0;
+  for (int i = 0; i < n; ++i) {
+    const Vec2 &p = uv[loop[(i + n - 1) % n]], &q = uv[loop[i]], &r = uv[loop[(i + 1) % n]];
+    const Vec2 d1{q[0] - p[0], q[1] - p[1]}, d2{r[0] - q[0], r[1] - q[1]};
+    turn[i] = std::atan2(cross2(d1, d2), d1[0] * d2[0] + d1[1] * d2[1]);
+    total += turn[i];
+  }
+  const double sign = total >= 0 ? 1 : -1;
+  for (double& t : turn) t *= sign;
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i;
+  std::partial_sort(order.begin(), order.begin() + std::min(n, 5), order.end(),
+                    [&](int x, int y) { return turn[x] > turn[y]; });
+  if (turn[order[3]] < kStripCorner || (n > 4 && turn[order[4]] >= kStripCorner)) return false;
+  std::array<int, 4> corner{order[0], order[1], order[2], order[3]};
+  std::sort(corner.begin(), corner.end());
+  // 3D length of each side (corner k to corner k + 1 along the loop).
+  auto edge3 = [&](int i) { return norm3(sub3(c.pos[loop[(i + 1) % n]], c.pos[loop[i]])); };
+  std::array<double, 4> len{0, 0, 0, 0};
+  for (int k = 0; k < 4; ++k)
+    for (int i = corner[k]; i != corner[(k + 1) % 4]; i = (i + 1) % n) len[k] += edge3(i);
+  // The ends: the pair of opposite sides shorter together.
+  const int e0 = len[0] + len[2] <= len[1] + len[3] ? 0 : 1;
+  const double ends = len[e0] + len[e0 + 2], sides = len[e0 + 1] + len[(e0 + 3) % 4];
+  if (!(ends > 0) || sides < kStripAspect * ends) return false;
+  const double L = 0.5 * sides, W = 0.5 * ends;
+  // Rectangle corners in the loop's own orientation, from the start of the
+  // first long side: (0,0) (L,0) (L,W) (0,W), mirrored when the loop runs
+  // clockwise, so every triangle keeps its orientation.
+  const double vs = sign;
+  const std::array<Vec2, 4> rc{Vec2{0, 0}, Vec2{L, 0}, Vec2{L, vs * W}, Vec2{0, vs * W}};
+  std::vector<Vec2> out(uv.size(), {0, 0});
+  std::vector<std::array<uint8_t, 2>> fixed(uv.size(), {0, 0});
+  for (int s = 0; s < 4; ++s) {
+    const int k = (e0 + 1 + s) % 4;  // side k runs from rc[s] to rc[s + 1]
+    const Vec2 &from = rc[s], &to = rc[(s + 1) % 4];
+    double at = 0;
+    for (int i = corner[k]; i != corner[(k + 1) % 4]; i = (i + 1) % n) {
+      const double f = len[k] > 0 ? at / len[k] : 0;
+      const int v = loop[i];
+      out[v] = {from[0] + f * (to[0] - from[0]), from[1] + f * (to[1] - from[1])};
+      // Long sides (s = 0, 2) slide in u, ends in v; corners stay.
+      fixed[v] = i == corner[k] ? std::array<uint8_t, 2>{1, 1}
+                                : (s % 2 == 0 ? std::array<uint8_t, 2>{0, 1} : std::array<uint8_t, 2>{1, 0});
+      at += edge3(i);
+    }
+  }
+  if (!tutte_interior(c, out) || count_non_positive(c, out, 1e-10) > 0) return false;
+  arap(c, frames, iterations, out, &fixed);
+  normalise_scale(c, out);
+  if (count_non_positive(c, out, 1e-10) > 0 || area_stretch(c, out).max > max_stretch ||
+      mean_conformal(c, frames, out) > kStripConformal)
+    return false;
+  uv = std::move(out);
+  return true;
 }
 
 }  // namespace seamgen::atlas_detail

@@ -97,10 +97,35 @@ bool lscm(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames,
           std::vector<Vec2>& uv);
 // Tutte embedding with the (single) boundary loop on a circle by arc length.
 bool tutte(const ChartMesh& c, std::vector<Vec2>& uv);
+// The interior vertices of uv placed at the mean of their neighbours, the
+// boundary's as given (an embedding when the boundary is convex).
+bool tutte_interior(const ChartMesh& c, std::vector<Vec2>& uv);
 // ARAP local/global iterations; the line search keeps every signed area
-// above a floor (never flips). uv must start flip-free.
+// above a floor (never flips). uv must start flip-free. fixed (per vertex,
+// per coordinate u, v; nonzero = held where it is) defaults to vertex 0.
 void arap(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames, int iterations,
-          std::vector<Vec2>& uv);
+          std::vector<Vec2>& uv, const std::vector<std::array<uint8_t, 2>>* fixed = nullptr);
+
+// A bent strip laid out straight (AtlasOptions::straighten_strips): uv is a
+// flattened disk chart; when its outline has exactly four corners (turning
+// ≥ kStripCorner, every other boundary vertex less) that split it into two
+// long sides and two ends at least kStripAspect times shorter, and it fills
+// less than kStripConvexity of its convex hull, the chart is laid out on a
+// rectangle (the mean side length by the mean end length, boundary by 3D
+// arc length, interior by Tutte), then relaxed by ARAP with the corners
+// held, the sides' vertices sliding along the long edges and the ends'
+// along the short ones. Kept (uv replaced, true) when no triangle flips,
+// the area stretch stays within max_stretch and the mean conformal
+// distortion (σ1/σ2, 3D-area weighted) at most kStripConformal.
+constexpr double kStripCorner = M_PI / 4;
+constexpr double kStripAspect = 4;
+constexpr double kStripConvexity = 0.9;
+constexpr double kStripConformal = 1.25;
+bool straighten_strip(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames, int iterations,
+                      double max_stretch, std::vector<Vec2>& uv);
+// Mean conformal distortion σ1/σ2 of the map, weighted by 3D area.
+double mean_conformal(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames,
+                      const std::vector<Vec2>& uv);
 
 // Scales uv so the chart's UV area equals its 3D area.
 void normalise_scale(const ChartMesh& c, std::vector<Vec2>& uv);

@@ -66,6 +66,28 @@ std::vector<Vec2> convex_hull(std::vector<Vec2> pts) {
   return h;
 }
 
+// Area of the smallest rectangle around a convex polygon (one of its sides
+// lies on a hull edge).
+double min_box_area(const std::vector<Vec2>& hull) {
+  const size_t h = hull.size();
+  if (h < 3) return 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < h; ++i) {
+    const Vec2& a = hull[i];
+    const Vec2& b = hull[(i + 1) % h];
+    const double dx = b[0] - a[0], dy = b[1] - a[1], l = std::hypot(dx, dy);
+    if (!(l > 0)) continue;
+    double lo_u = 0, hi_u = 0, hi_v = 0;
+    for (const Vec2& p : hull) {
+      const double u = ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l;
+      const double v = std::abs((p[1] - a[1]) * dx - (p[0] - a[0]) * dy) / l;
+      lo_u = std::min(lo_u, u), hi_u = std::max(hi_u, u), hi_v = std::max(hi_v, v);
+    }
+    best = std::min(best, (hi_u - lo_u) * hi_v);
+  }
+  return std::isfinite(best) ? best : 0;
+}
+
 // Points at uniform arc length along a closed polyline (perimeter > 0).
 std::vector<Vec2> resample_loop(const std::vector<Vec2>& q, double perimeter, int n) {
   const size_t m = q.size();
@@ -307,6 +329,8 @@ UvMetrics compute_metrics(const Mesh& mesh, const MetricsOptions& opt) {
     const std::vector<Vec2> hull = convex_hull(pts);
     const double hull_area = hull.size() >= 3 ? std::abs(polygon_area(hull)) : 0;
     cm.convexity = hull_area > 0 ? std::min(1.0, cm.uv_area / hull_area) : 0;
+    const double box_area = min_box_area(hull);
+    cm.rectangularity = box_area > 0 ? std::min(1.0, cm.uv_area / box_area) : 0;
 
     for (int t0 : chart_tris[c])
       for (int k0 = 0; k0 < 3; ++k0) {
@@ -352,12 +376,15 @@ UvMetrics compute_metrics(const Mesh& mesh, const MetricsOptions& opt) {
     cm.compactness = cm.perimeter > 0 ? std::min(1.0, 4 * M_PI * cm.uv_area / (cm.perimeter * cm.perimeter)) : 0;
     cm.disk = cm.euler == 1 && cm.boundary_loops == 1;
     if (!cm.disk) ++r.non_disk_charts;
+    cm.comb = cm.compactness < kCombCompactness && cm.rectangularity < kStripRectangularity;
+    r.comb_charts += cm.comb;
     r.compactness += cm.compactness;
     r.convexity += cm.convexity;
   }
   if (r.charts) {
     r.compactness /= r.charts;
     r.convexity /= r.charts;
+    r.comb_share = static_cast<double>(r.comb_charts) / r.charts;
   }
   if (jag_n) r.jaggedness = jag_sum / jag_n;
   if (r.boundary_loops) r.boundary_turning = turn_sum / r.boundary_loops;

@@ -26,7 +26,13 @@
 //   compactness = 4π · area / perimeter²  (1 for a disc, π/4 for a square);
 //                 perimeter = total UV length of all its boundary loops.
 //   convexity   = area / area(convex hull of its UVs)  (1 = convex).
+//   rectangularity = area / area(smallest rectangle around its UVs).
 //   area = Σ |signed UV area| of its triangles.
+//   comb: a chart thinner than compactness kCombCompactness that is no
+//   straight strip (rectangularity under kStripRectangularity): a comb, a
+//   bent or curved strip, or a sliver triangle. A straight strip (a trim, a
+//   strap laid out as a long rectangle) is thin but fine to paint on.
+//   comb_share = comb charts / charts.
 //
 // Seams
 //   seam_length_per_area      = L / A  (the paper's "seam length / 3D area"),
@@ -71,6 +77,8 @@
 namespace seamgen {
 
 constexpr int kJaggedSamples = 64;  // samples per UV boundary loop
+constexpr double kCombCompactness = 0.1;
+constexpr double kStripRectangularity = 0.8;
 constexpr size_t kMaxOverlapPairs = size_t{1} << 24;  // overlap pairs counted at most
 
 struct MetricsOptions {
@@ -85,9 +93,11 @@ struct ChartMetrics {
   double perimeter = 0;      // UV
   double compactness = 0;
   double convexity = 0;
+  double rectangularity = 0;
   int boundary_loops = 0;
   int euler = 0;             // V − E + F
   bool disk = false;
+  bool comb = false;
 };
 
 struct UvMetrics {
@@ -97,6 +107,8 @@ struct UvMetrics {
   double angle_preservation = 0;
   double compactness = 0;           // mean over charts
   double convexity = 0;             // mean over charts
+  int comb_charts = 0;              // thin and no straight strip (see above)
+  double comb_share = 0;            // comb_charts / charts
   double seam_length = 0;           // L (after scaling)
   double surface_area = 0;          // A (after scaling)
   double seam_length_per_area = 0;
