@@ -412,14 +412,6 @@ bool straighten_strip(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>
   const auto& loop = c.boundary_loops[0];
   const int n = static_cast<int>(loop.size());
   if (n < 4) return false;
-  // Already about as straight as its hull: nothing to gain.
-  double a2 = 0;
-  for (const auto& t : c.tris) a2 += 0.5 * signed_area2(uv[t[0]], uv[t[1]], uv[t[2]]);
-  const auto hull = convex_hull(uv);
-  double ah = 0;
-  if (hull.size() >= 3)
-    for (size_t i = 0; i < hull.size(); ++i) ah += 0.5 * cross2(hull[i], hull[(i + 1) % hull.size()]);
-  if (!(a2 > 0 && ah > 0) || a2 >= kStripConvexity * ah) return false;
   // Turning at each boundary vertex, positive where the outline is convex.
   std::vector<double> turn(n);
   double total = 0;
@@ -447,6 +439,17 @@ bool straighten_strip(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>
   const int e0 = len[0] + len[2] <= len[1] + len[3] ? 0 : 1;
   const double ends = len[e0] + len[e0 + 2], sides = len[e0 + 1] + len[(e0 + 3) % 4];
   if (!(ends > 0) || sides < kStripAspect * ends) return false;
+  // Already about as straight as its hull: nothing to gain. (The hull of
+  // a flip-free disk is its boundary's.)
+  double a2 = 0;
+  for (const auto& t : c.tris) a2 += 0.5 * signed_area2(uv[t[0]], uv[t[1]], uv[t[2]]);
+  std::vector<Vec2> outline(n);
+  for (int i = 0; i < n; ++i) outline[i] = uv[loop[i]];
+  const auto hull = convex_hull(std::move(outline));
+  double ah = 0;
+  if (hull.size() >= 3)
+    for (size_t i = 0; i < hull.size(); ++i) ah += 0.5 * cross2(hull[i], hull[(i + 1) % hull.size()]);
+  if (!(a2 > 0 && ah > 0) || a2 >= kStripConvexity * ah) return false;
   const double L = 0.5 * sides, W = 0.5 * ends;
   // Rectangle corners in the loop's own orientation, from the start of the
   // first long side: (0,0) (L,0) (L,W) (0,W), mirrored when the loop runs
