@@ -814,6 +814,8 @@ TEST_CASE("the C API agrees with the C++ API", "[api][c]") {
   CHECK(co.pack_splits == d.pack_splits);
   CHECK(co.merge_tiny == d.merge_tiny);
   CHECK(co.merge_tiny == 1);
+  CHECK(co.straighten_strips == 1);
+  CHECK(d.straighten_strips);
   CHECK(co.max_stretch == d.max_stretch);
   CHECK(co.keep_holes == 1);
   CHECK(co.compute_metrics == 1);

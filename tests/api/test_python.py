@@ -130,8 +130,8 @@ class HeaderLayout(unittest.TestCase):
         self.assertFalse(o.progress or o.progress_user or o.log or o.log_user)
         self.assertEqual((o.max_patch_tris, o.keep_seam_count, o.forbid_seam_count), (2000, 0, 0))
         self.assertEqual((o.keep_sharp_degrees, o.keep_uv_seams), (0.0, 0))
-        self.assertEqual((o.merge_slivers, o.uv_scale, o.candidates, o.pack_splits, o.merge_tiny),
-                         (0.0, 0.0, 1, 3, 1))
+        self.assertEqual((o.merge_slivers, o.uv_scale, o.candidates, o.pack_splits, o.merge_tiny,
+                          o.straighten_strips), (0.0, 0.0, 1, 3, 1, 1))
         m = _capi.Mesh()
         L.seamgen_mesh_init(_capi.ctypes.byref(m))
         self.assertEqual((m.position_type, m.position_stride, m.vertex_count, m.index_type, m.triangle_stride,
@@ -248,6 +248,10 @@ class Cube(unittest.TestCase):
         self.assertTrue(cut_cube(merge_tiny=4).metrics["valid"])
         with self.assertRaises(seamgen.SeamgenError):
             cut_cube(merge_tiny=-1)
+
+    def test_straighten_strips(self):
+        self.assertTrue(cut_cube(straighten_strips=False).metrics["valid"])
+        self.assertTrue(cut_cube(straighten_strips=True).metrics["valid"])
 
     def test_pack_splits(self):
         self.assertTrue(cut_cube(pack_splits=0).metrics["valid"])
