@@ -503,8 +503,8 @@ def case_new_flags(seamgen, cap):
         res = bpy.ops.seamgen.unwrap(keep_seams=False)
         (args, seams), = cap.take()
         check("--merge-slivers" not in args, "Merge Slivers 0 passes no --merge-slivers")
-        check("--merge-tiny" not in args and "--candidates" not in args,
-              "Merge Tiny 1 and Candidates 1 (the defaults) pass neither flag")
+        check("--merge-tiny" not in args and "--candidates" not in args and "--straighten-strips" not in args,
+              "Merge Tiny 1, Candidates 1 and Straighten Strips on (the defaults) pass none of their flags")
     if check("--merge-tiny" in text and "--candidates" in text,
              "seamgen cut --help lists --merge-tiny and --candidates (the add-on's Merge Tiny, Candidates)"):
         clear_scene()
@@ -518,6 +518,16 @@ def case_new_flags(seamgen, cap):
               "Merge Tiny 0 and Candidates 4 pass --merge-tiny 0 --candidates 4")
         check(len(runs_report(args).get("candidates", [])) > 0, "the report lists the candidates")
         check_object(seamgen, sphere, seams, "merge_tiny_candidates")
+    if check("--straighten-strips" in text, "seamgen cut --help lists --straighten-strips (Straighten Strips)"):
+        clear_scene()
+        bpy.ops.mesh.primitive_uv_sphere_add(segments=16, ring_count=8)
+        sphere = bpy.context.object
+        select_only([sphere])
+        res = bpy.ops.seamgen.unwrap(keep_seams=False, straighten_strips=False)
+        (args, seams), = cap.take()
+        check(res == {'FINISHED'} and args[args.index("--straighten-strips") + 1] == "0",
+              "Straighten Strips off passes --straighten-strips 0")
+        check_object(seamgen, sphere, seams, "straighten_off")
     if missing:
         print("  seamgen cut has no %s yet: the add-on's options that need them cannot work with %s"
               % (", ".join(missing), seamgen))

@@ -168,6 +168,12 @@ class SEAMGEN_OT_unwrap(bpy.types.Operator):
                     "when the union still flattens (seamgen cut --merge-tiny; 0 = off)",
         default=1, min=0, max=1000, options={'SKIP_SAVE'},
     )
+    straighten_strips: BoolProperty(
+        name="Straighten Strips",
+        description="Lay out strips bent into an arc or a chevron (a ring or a strap cut open) straight "
+                    "when that keeps the stretch bound (seamgen cut --straighten-strips)",
+        default=True, options={'SKIP_SAVE'},
+    )
     candidates: IntProperty(
         name="Candidates",
         description="Sample this many seam sets per part and keep the best atlas "
@@ -267,7 +273,8 @@ class SEAMGEN_OT_unwrap(bpy.types.Operator):
                 result, rep = seamgen_io.cut(
                     binary, positions, polygons, keep_edges=keep, forbid_edges=forbid,
                     keep_sharp_deg=math.degrees(self.keep_sharp_angle), merge_slivers=self.merge_slivers,
-                    merge_tiny=self.merge_tiny, candidates=self.candidates, seed=self.seed, timeout=timeout)
+                    merge_tiny=self.merge_tiny, candidates=self.candidates, seed=self.seed, timeout=timeout,
+                    straighten_strips=self.straighten_strips)
             except SeamgenError as e:
                 raise SeamgenError("%s: %s" % (obj.name, e))
             jobs.append((obj, result, rep))

@@ -247,12 +247,13 @@ class CutResult:
 
 
 def cut(binary, positions, polygons, keep_edges=None, forbid_edges=None, keep_sharp_deg=0.0, seed=0,
-        timeout=120.0, workdir=None, merge_slivers=0.0, merge_tiny=1, candidates=1):
+        timeout=120.0, workdir=None, merge_slivers=0.0, merge_tiny=1, candidates=1, straighten_strips=True):
     """Runs `seamgen cut` on one mesh and reads its results back.
 
     keep_edges / forbid_edges: lists of (a, b) vertex ids or None; a flag is
     passed only when its list is non-empty (keep_sharp_deg and merge_slivers only when > 0,
-    merge_tiny only when not seamgen's default 1, candidates only when > 1),
+    merge_tiny only when not seamgen's default 1, candidates only when > 1,
+    straighten_strips only when off),
     after checking that the binary has it.
     """
     text, vlines = obj_text(positions, polygons)
@@ -285,6 +286,8 @@ def cut(binary, positions, polygons, keep_edges=None, forbid_edges=None, keep_sh
             wanted.append(("--merge-tiny", str(int(merge_tiny)), "Merge Tiny"))
         if candidates and int(candidates) > 1:
             wanted.append(("--candidates", str(int(candidates)), "Candidates"))
+        if not straighten_strips:
+            wanted.append(("--straighten-strips", "0", "Straighten Strips"))
         for flag, value, option in wanted:
             if not supports(binary, flag, timeout):
                 raise SeamgenError("this seamgen (%s) has no %s option: update seamgen or turn off '%s'"
