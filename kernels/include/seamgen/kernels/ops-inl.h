@@ -57,11 +57,22 @@ HWY_INLINE VF LoadTailF32(DF df, const T* HWY_RESTRICT p, size_t count) {
   return LoadF32(df, buf);
 }
 
+// Every caller passes count < Lanes. GCC 12 inlines this into the packed
+// GEMVs and then reports the copy as reaching past buf (-Warray-bounds,
+// -Wstringop-overread) on a length it fails to bound; it cannot.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Warray-bounds"
+#pragma GCC diagnostic ignored "-Wstringop-overread"
+#endif
 HWY_INLINE void StoreTail(DF df, VF v, float* HWY_RESTRICT p, size_t count) {
   alignas(64) float buf[kMaxLanesF];
   hn::Store(v, df, buf);
   memcpy(p, buf, count * sizeof(float));
 }
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 HWY_INLINE float ReduceSum(DF df, VF v) {
   return hn::GetLane(hn::SumOfLanes(df, v));
@@ -838,7 +849,6 @@ HWY_INLINE void GemmPairs(const uint32_t* HWY_RESTRICT Xb, const uint32_t* HWY_R
 HWY_INLINE void RowsToBF16F32(const float* HWY_RESTRICT X, size_t m, size_t k,
                               float* HWY_RESTRICT Xr) {
   const DF df;
-  const hn::RebindToUnsigned<DF> du;
   const size_t N = hn::Lanes(df);
   const VF tiny = hn::Set(df, 1.17549435e-38f);  // FLT_MIN
   auto round = [&](VF v) HWY_ATTR {
