@@ -2,6 +2,7 @@
 #include <sys/wait.h>
 
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdlib>
 #include <array>
 #include <filesystem>
@@ -33,7 +34,7 @@ TEST_CASE("seamgen eval prints the metrics as a table and as JSON", "[cli][eval]
   const Run t = run("eval " + kExample);
   INFO(t.err);
   REQUIRE(t.code == 0);
-  for (const char* row : {"distortion", "angle preservation", "charts", "island compactness", "island convexity",
+  for (const char* row : {"distortion", "angle preservation", "charts", "island compactness", "island convexity", "comb or sliver charts",
                           "seam length / area", "jaggedness", "flipped", "overlapping pairs", "non-disk charts"})
     CHECK(t.out.find(row) != std::string::npos);
   CHECK(t.out.find("validity: valid") != std::string::npos);
@@ -79,7 +80,7 @@ TEST_CASE("seamgen cut --seams-from: seams of `seamgen seams` give a valid atlas
         std::istringstream ls(line.substr(2));
         std::string tok;
         line = "f";
-        while (ls >> tok) line += " " + tok.substr(0, tok.find('/'));
+        while (ls >> tok) line.append(" ").append(tok, 0, tok.find('/'));
       }
       bare += line + "\n";
     }
@@ -113,7 +114,7 @@ TEST_CASE("seamgen cut --seams-from: seams of `seamgen seams` give a valid atlas
         std::string tok, f = "f";
         while (ls >> tok) {
           CHECK(tok.find('/') != std::string::npos);
-          f += " " + tok.substr(0, tok.find('/'));
+          f.append(" ").append(tok, 0, tok.find('/'));
         }
         fb.push_back(f);
       }
@@ -391,7 +392,9 @@ TEST_CASE("seamgen cut --keep-seams / --forbid-seams / --keep-sharp steer the se
   REQUIRE(run("cut -q " + kExample + " --keep-sharp 30 --report " + rep3).code == 0);
   CHECK(nlohmann::json::parse(slurp(rep3))["constraints"]["kept_edges"].get<int>() > 0);
 
-  // Bad constraint files: one line naming the file and the problem.
+  // Bad constraint files: one line naming the file and the problem (and no
+  // report; another test of this binary may have left an x.json).
+  fs::remove(dir() + "/x.json");
   check_one_line_error(run("cut -q " + kExample + " --report " + dir() + "/x.json --keep-seams " +
                            write("bad_keep.json", "{\"seam_edges\": [[0, 383]]}")),
                        "bad_keep.json: seam edge (0, 383) is not an edge of the mesh");
@@ -555,6 +558,41 @@ TEST_CASE("seamgen cut --resolution/--padding set the gap in texels; --no-rotate
   const Run e = run("eval " + b + " --json");
   REQUIRE(e.code == 0);
   CHECK(nlohmann::json::parse(e.out)["metrics"]["validity"]["valid"] == true);
+}
+
+TEST_CASE("seamgen cut lays a bent strip out straight; --straighten-strips 0 keeps the arc", "[cli][cut][packing]") {
+  // A flat half ring (radii 1 and 1.06, 32 quads) with its own UVs as one
+  // island, cut along them: one chart that flattens into an arc (no pack
+  // splits, which would cut it in pieces).
+  std::ostringstream obj;
+  for (int i = 0; i <= 32; ++i)
+    for (double r : {1.0, 1.06}) {
+      const double a = M_PI * i / 32;
+      obj << "v " << r * std::cos(a) << " " << r * std::sin(a) << " 0\n";
+    }
+  for (int i = 0; i <= 32; ++i)
+    for (double r : {1.0, 1.06}) obj << "vt " << 0.5 + 0.4 * r * std::cos(M_PI * i / 32) << " " << 0.4 * r * std::sin(M_PI * i / 32) << "\n";
+  for (int i = 0; i < 32; ++i) {
+    const int a = 2 * i + 1, b = a + 1, c = a + 3, d = a + 2;
+    obj << "f " << a << "/" << a << " " << b << "/" << b << " " << c << "/" << c << "\n";
+    obj << "f " << a << "/" << a << " " << c << "/" << c << " " << d << "/" << d << "\n";
+  }
+  const std::string in = write("half_ring.obj", obj.str());
+  auto cut = [&](const std::string& extra) {
+    const std::string out = dir() + "/half_ring_out.obj", rep = dir() + "/half_ring.json";
+    const Run r = run("cut -q " + in + " --uv-seams --pack-splits 0 -o " + out + " --report " + rep + " " + extra);
+    INFO(r.err);
+    REQUIRE(r.code == 0);
+    const auto j = nlohmann::json::parse(slurp(rep));
+    const Run e = run("eval --json " + out);
+    REQUIRE(e.code == 0);
+    const auto m = nlohmann::json::parse(e.out)["metrics"];
+    CHECK(m["validity"]["valid"] == true);
+    CHECK(m["charts"] == 1);
+    return std::pair{j["atlas"]["straightened_strips"].get<int>(), m["comb_charts"].get<int>()};
+  };
+  CHECK(cut("") == std::pair{1, 0});                       // straight: no comb
+  CHECK(cut("--straighten-strips 0") == std::pair{0, 1});  // the arc: a comb by eval's measure
 }
 
 TEST_CASE("seamgen cut --texel-density: one density for every asset, or a clear error", "[cli][cut][packing]") {
