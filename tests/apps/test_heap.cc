@@ -2,6 +2,8 @@
 // blocks a cut allocates come from the main heap, inside a range the kernel
 // may back with 2 MiB pages, and freeing them keeps them mapped.
 #include <catch2/catch.hpp>
+#include <malloc.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdint>
@@ -71,6 +73,74 @@ TEST_CASE("the CLI heap takes large blocks on huge-page advised memory", "[apps]
   CHECK(b == a);
   std::free(b);
   CHECK(reinterpret_cast<uintptr_t>(sbrk(0)) == heap_end);  // not trimmed
+}
+
+namespace {
+
+// A "Key:   N kB" line of an smaps entry, in kB (-1 when absent).
+long smaps_kb(const std::string& entry, const char* key) {
+  const size_t at = entry.find(std::string("\n") + key + ":");
+  return at == std::string::npos ? -1 : std::atol(entry.c_str() + at + std::strlen(key) + 2);
+}
+
+}  // namespace
+
+// Run in a fresh process by the test below (this binary, run again on this
+// hidden test's tag): the heap's top placed SEAMGEN_HEAP_BELOW bytes below a
+// 2 MiB boundary, then reserve_huge_page_heap and a 3 MiB block written.
+// Exit 0: every resident byte of the advised range is on huge pages; 1: not;
+// 2, 3: no block, nothing advised.
+TEST_CASE("heap child: the first advised huge page", "[.heap_child]") {
+  const char* env = std::getenv("SEAMGEN_HEAP_BELOW");
+  if (env == nullptr) return;
+  constexpr uintptr_t kHuge = uintptr_t(2) << 20;
+  const uintptr_t below = std::strtoul(env, nullptr, 10);
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TOP_PAD, 0);
+  // Where the top starts now, then a block up to `below` under the next boundary.
+  const uintptr_t top = reinterpret_cast<uintptr_t>(std::malloc(16)) + 32;
+  const uintptr_t target = ((top + kHuge) & ~(kHuge - 1)) - below;
+  void* volatile pad = target > top + 64 ? std::malloc(target - top - 16) : nullptr;
+  (void)pad;
+  seamgen::cli::reserve_huge_page_heap(size_t(64) << 20);
+  const size_t n = size_t(3) << 20;
+  char* a = static_cast<char*>(std::malloc(n));
+  if (a == nullptr) _exit(2);
+  std::memset(a, 1, n);
+  const std::string entry = smaps_entry(a + (kHuge - 4096));
+  if (entry.find("hg") == std::string::npos) _exit(3);
+  const long rss = smaps_kb(entry, "Rss"), huge = smaps_kb(entry, "AnonHugePages");
+  std::fprintf(stderr, "top %lu KiB below: Rss %ld kB, AnonHugePages %ld kB\n", static_cast<unsigned long>(below >> 10),
+               rss, huge);
+  _exit(rss > 0 && huge >= 2048 && rss - huge <= 64 ? 0 : 1);
+}
+
+TEST_CASE("the CLI heap's first advised 2 MiB are one huge page wherever the heap top starts", "[apps][heap]") {
+  // Where the heap's top started a little below a 2 MiB boundary (about one
+  // process in eight, by address randomisation), reserve_huge_page_heap's
+  // probe block wrote the top's header into the first advised huge page
+  // before advising it, which left that page on 4 KiB pages for good: the
+  // first 2 MiB of a cut's buffers then took ~500 faults. Each fresh
+  // process here puts the top at another offset below a boundary first.
+  const std::string thp = read_file("/sys/kernel/mm/transparent_hugepage/enabled");
+  if (thp.empty() || thp.find("[never]") != std::string::npos) {
+    std::cout << "transparent huge pages are off on this machine: nothing to check\n";
+    std::exit(4);
+  }
+  for (unsigned long below : {8ul << 10, 64ul << 10, 128ul << 10, 200ul << 10, 250ul << 10, 1ul << 20}) {
+    INFO("top " << (below >> 10) << " KiB below a 2 MiB boundary");
+    const pid_t pid = fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+      setenv("SEAMGEN_HEAP_BELOW", std::to_string(below).c_str(), 1);
+      execl("/proc/self/exe", "test_heap", "[.heap_child]", static_cast<char*>(nullptr));
+      _exit(5);
+    }
+    int st = 0;
+    REQUIRE(waitpid(pid, &st, 0) == pid);
+    REQUIRE(WIFEXITED(st));
+    CHECK(WEXITSTATUS(st) == 0);
+  }
 }
 
 // SEAMGEN_TEST_BLOB, 24 times over (about 6 MiB), in the test's read-only
