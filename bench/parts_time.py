@@ -9,7 +9,8 @@ Cuts N validation parts (DIR/index.jsonl and DIR/NNNNN.obj as bench/export_val_o
 writes them; default /tmp/vs_xatlas_native/parts, which bench/vs_xatlas_native.sh
 makes) with every binary in turn, ROUNDS rounds per part (`cut PART -o OUT
 --threads 1 -q`), and prints each binary's median over the parts of its per-part
-median, and each one's per-part time ratio to the first one (median, p10, p90).
+median, and each one's per-part time ratio to the first one (median, p10, p90);
+then each one's mean and p90 over every run.
 --cmd times any other command the same way ({part}: the input, {out}: an output
 OBJ path), e.g. bench/vs_xatlas_native.sh's xatlas driver: '/tmp/vs_xatlas_native/
 xatlas_driver {part} {out}'. --dir cuts every OBJ under DIR instead (e.g. ../shared/data/quaternius-cc0, whole
@@ -66,6 +67,7 @@ def main():
                 while f.read(1 << 20):
                     pass
     per = {name: [] for name, _ in entries}
+    every = {name: [] for name, _ in entries}  # every run, for the means
     with tempfile.TemporaryDirectory(prefix="seamgen-parts-time-") as tmp:
         out = os.path.join(tmp, "out.obj")
         for part in parts:
@@ -83,6 +85,7 @@ def main():
                         print(f"{name}: exit {r.returncode} on {part}", file=sys.stderr)
             for name, _ in entries:
                 per[name].append(statistics.median(ts[name]))
+                every[name] += ts[name]
     q = lambda v, f: v[min(len(v) - 1, int(f * len(v)))]
     print(f"{len(parts)} meshes, {a.rounds} rounds each, the commands alternating"
           + (f", `{a.between}` before every cut" if a.between else ""))
@@ -91,6 +94,11 @@ def main():
         r = sorted(x / y for x, y in zip(per[name], base))
         print(f"{1000 * statistics.median(per[name]):7.2f} ms  ratio to the first: median {statistics.median(r):.3f}"
               f"  p10 {q(r, 0.1):.3f}  p90 {q(r, 0.9):.3f}  {name}")
+    # Per-part medians hide what happens in a few runs of every part (a
+    # process that lands badly); the mean over every run shows it.
+    for name, _ in entries:
+        v = sorted(every[name])
+        print(f"  every run: mean {1000 * statistics.mean(v):.2f} ms, p90 {1000 * q(v, 0.9):.2f} ms  {name}")
     return 0
 
 
