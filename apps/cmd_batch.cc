@@ -936,7 +936,8 @@ void register_batch(CLI::App& root, Action& run) {
       ->check(CLI::Range(0, 16));
   cmd->add_option("--straighten-strips", c.straighten_strips,
                   "Lay out bent strips straight (as cut --straighten-strips; 0 = off)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::IsMember({"0", "1"}));
   cmd->add_flag("!--atlas-per-mesh", c.shared_atlas,
                 "glTF inputs: one atlas per mesh (default: meshes that share a material share one)");
   cmd->add_option("--weights", c.weights, "Model weights file (default: the model embedded in seamgen)");

@@ -357,7 +357,8 @@ void register_cut(CLI::App& root, Action& run) {
   cmd->add_option("--straighten-strips", args->straighten_strips,
                   "Lay out bent strips (a ring or a strap flattened into an arc) straight when that keeps the "
                   "stretch bound and a mean conformal distortion of at most 1.25 (0 = off)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::IsMember({"0", "1"}));
   cmd->add_option("--flatten-iterations", args->flatten_iterations,
                   "Distortion-lowering (ARAP) steps after the conformal LSCM map of each chart (0 = LSCM only)")
       ->capture_default_str()

@@ -593,6 +593,7 @@ TEST_CASE("seamgen cut lays a bent strip out straight; --straighten-strips 0 kee
   };
   CHECK(cut("") == std::pair{1, 0});                       // straight: no comb
   CHECK(cut("--straighten-strips 0") == std::pair{0, 1});  // the arc: a comb by eval's measure
+  CHECK(run("cut -q " + in + " -o " + dir() + "/half_ring_2.obj --straighten-strips 2").code == 2);  // 0 or 1
 }
 
 TEST_CASE("seamgen cut --texel-density: one density for every asset, or a clear error", "[cli][cut][packing]") {
