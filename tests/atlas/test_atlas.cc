@@ -1180,6 +1180,37 @@ TEST_CASE("pack_splits cuts a square tube across its length when its creases run
   CHECK(hi < L);
 }
 
+TEST_CASE("rotate_charts off keeps a chart in its smallest box's orientation", "[atlas][pack]") {
+  // A flat 20 x 1 strip with one end cut at 45 degrees, not split for
+  // packing: with turns allowed it lies tilted towards the square's diagonal
+  // (the box along its slanted end is the most square one and fits a larger
+  // scale); without, its sides stay along u and v.
+  Shape s = flat_quads(20, 1);
+  s.positions[1 * 21 + 20][0] = 19;  // vertex (20, 1) moved to (19, 1)
+  const Mesh m = mesh_of(s);
+  auto aspect = [&](const Atlas& a) {  // shorter over longer side of the UV bounding box
+    double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+    for (const auto& t : a.tri_uv)
+      for (const Vec2& p : t)
+        for (int d = 0; d < 2; ++d) lo[d] = std::min(lo[d], p[d]), hi[d] = std::max(hi[d], p[d]);
+    const double w = hi[0] - lo[0], h = hi[1] - lo[1];
+    return std::min(w, h) / std::max(w, h);
+  };
+  AtlasOptions on;
+  on.pack_splits = 0;
+  AtlasReport r_on;
+  const Atlas tilted = build_atlas(m, {}, on, &r_on);
+  require_valid(m, tilted);
+  CHECK(aspect(tilted) > 0.5);
+  AtlasOptions off = on;
+  off.rotate_charts = false;
+  AtlasReport r_off;
+  const Atlas straight = build_atlas(m, {}, off, &r_off);
+  require_valid(m, straight);
+  CHECK(aspect(straight) < 0.1);
+  CHECK(r_off.uv_scale < r_on.uv_scale);  // the tilt bought texel density
+}
+
 TEST_CASE("split_across cuts at the cheapest crease near the middle", "[atlas][pack]") {
   // A 12 x 1 strip of unit quads folded 90 degrees at x = 5, with its
   // unfolded coordinates as the UVs: cut straight across its length it is

@@ -199,7 +199,7 @@ struct CutOptions {
   double max_stretch = 2.0;       // default 2: charts whose area stretch stays above this are split further
   int flatten_iterations = 20;    // default 20: distortion-lowering (ARAP) steps after LSCM; 0 = LSCM only
   bool keep_holes = true;         // default true: a chart with holes keeps them when it flattens well
-  bool rotate_charts = true;      // default true: charts may turn 90° while packing
+  bool rotate_charts = true;      // default true: charts may turn 90° (or tilt to their most square box) while packing; false: each stays in its smallest box's orientation
   // Seam clean-up: charts whose 3D compactness (4 pi area / perimeter^2) is
   // below this are joined to the neighbour they share the longest seam run
   // with, when the union stays a disk of at most pi integrated |Gaussian

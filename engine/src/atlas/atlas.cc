@@ -383,6 +383,9 @@ Packing pack_charts(const std::vector<FlatChart>& done, const AtlasOptions& opt)
   for (size_t i = 0; i < done.size(); ++i) {
     const auto hull = convex_hull(done[i].uv);
     angles[i] = candidate_rotations(hull);
+    // Without turns a chart keeps the orientation of its smallest box (not
+    // the tilt of its most square one).
+    if (!opt.rotate_charts) angles[i].resize(1);
     for (double ang : angles[i]) {
       const double cs = std::cos(ang), sn = std::sin(ang);
       double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};

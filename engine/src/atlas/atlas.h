@@ -57,7 +57,10 @@ struct AtlasOptions {
   // Keep the holes of a chart with several boundary loops when it flattens
   // well as it is. Default true; false always joins the boundaries by cuts.
   bool keep_holes = true;
-  // Allow 90° rotation of charts while packing. Default true.
+  // Allow 90° rotation of charts while packing, and a chart's most square
+  // box (a long strip tilted towards the diagonal) besides its smallest one.
+  // Default true; false keeps every chart in the orientation of its
+  // smallest box, its sides along u and v.
   bool rotate_charts = true;
   // The user's constraints (Mesh edge ids, any order; default empty).
   // keep_edges: seams whose slit is never closed up (see closed_slit_edges),
