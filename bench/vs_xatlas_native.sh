@@ -13,7 +13,8 @@
 #     WORK_DIR    scratch (default /tmp/vs_xatlas_native)
 #
 # Prints per-part ratio percentiles (seamgen time / xatlas time), medians of
-# each, and the atlas quality of both.
+# each, and the atlas quality of both. As root it drops the page cache first
+# and reads both binaries once (see below).
 set -e
 cd "$(dirname "$0")/.."
 XSRC=${1:?usage: bench/vs_xatlas_native.sh XATLAS_SRC [SEAMGEN] [N] [WORK_DIR]}
@@ -25,6 +26,14 @@ if [ ! -x "$WORK/xatlas_driver" ] || [ bench/xatlas_driver.cc -nt "$WORK/xatlas_
   g++ -O2 -std=c++17 -I"$XSRC" bench/xatlas_driver.cc "$XSRC/xatlas.cpp" -o "$WORK/xatlas_driver" -lpthread
 fi
 [ -s "$WORK/parts/index.jsonl" ] || /usr/bin/python3 bench/export_val_obj.py --out "$WORK/parts" > /dev/null
+# A binary just written by the linker and one read back from disk do not run
+# equally fast: where allowed (root), drop the page cache and read both tools
+# once, so that two builds compared in separate runs start alike.
+if sync 2>/dev/null && (echo 3 > /proc/sys/vm/drop_caches) 2>/dev/null; then
+  cat "$SEAMGEN" "$WORK/xatlas_driver" > /dev/null
+else
+  echo "note: the page cache was not dropped (not root): timings depend on how each binary was cached" >&2
+fi
 /usr/bin/python3 - "$SEAMGEN" "$WORK" "$N" <<'PY'
 import json, os, statistics, subprocess, sys, time
 seamgen, work, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
