@@ -104,8 +104,9 @@ std::vector<double> candidate_rotations(const std::vector<Vec2>& hull) {
   // that fills most of the atlas on its own.
   const EdgeFrame square =
       best_edge_rotation(hull, out[0], [](double w, double h) { return std::max(w, h); });
-  // Also the 45° turn of the min-area box's frame (a box whose longer side
-  // does not fit along the atlas fits along its diagonal).
+  // Kept when its longer side is shorter than the min-area box's: a long
+  // strip whose box does not fit along the atlas may fit tilted towards its
+  // diagonal (AtlasOptions::rotate_charts = false keeps the min-area box only).
   double lo_u = 1e300, hi_u = -1e300, lo_v = 1e300, hi_v = -1e300;
   const double c0 = std::cos(out[0]), s0 = std::sin(out[0]);
   for (const Vec2& p : hull) {
