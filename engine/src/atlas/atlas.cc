@@ -54,10 +54,11 @@ Flat flatten(const ChartMesh& c, const AtlasOptions& opt) {
     normalise_scale(c, f.uv);
     if (count_non_positive(c, f.uv, 1e-10) == 0) arap(c, frames, opt.flatten_iterations, f.uv);
     normalise_scale(c, f.uv);
-    if (opt.straighten_strips && count_non_positive(c, f.uv, 1e-10) == 0)
-      f.straightened = straighten_strip(c, frames, opt.flatten_iterations, std::max(opt.max_stretch, 1.0), f.uv);
   }
   f.flipped = count_non_positive(c, f.uv, 1e-10) > 0;
+  // A strip's straight layout replaces uv only flip-free (straighten_strip checks).
+  if (opt.straighten_strips && !f.flipped)
+    f.straightened = straighten_strip(c, frames, opt.flatten_iterations, std::max(opt.max_stretch, 1.0), f.uv);
   f.max_stretch = area_stretch(c, f.uv).max;
   if (!f.flipped) f.overlaps = overlapping_pairs(uv_tris(c, f.uv), 1) > 0;
   return f;
@@ -76,13 +77,7 @@ bool holes_look_flat(const ChartMesh& c, const Flat& f) {
     }
     if (!(l2 >= 0.8 * l3 && l2 <= 1.25 * l3)) return false;
   }
-  double a2 = 0;
-  for (const auto& t : c.tris) a2 += 0.5 * signed_area2(f.uv[t[0]], f.uv[t[1]], f.uv[t[2]]);
-  const auto hull = convex_hull(f.uv);
-  double ah = 0;
-  if (hull.size() >= 3)
-    for (size_t i = 0; i < hull.size(); ++i) ah += 0.5 * cross2(hull[i], hull[(i + 1) % hull.size()]);
-  return ah > 0 && a2 >= 0.5 * ah;
+  return hull_fill(c, f.uv) >= 0.5;
 }
 
 // Connected pieces (across uncut edges) of a set of mesh triangles.

@@ -383,6 +383,19 @@ void arap(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames, in
   }
 }
 
+double hull_fill(const ChartMesh& c, const std::vector<Vec2>& uv) {
+  double a2 = 0;
+  for (const auto& t : c.tris) a2 += 0.5 * signed_area2(uv[t[0]], uv[t[1]], uv[t[2]]);
+  std::vector<Vec2> outline;
+  for (const auto& loop : c.boundary_loops)
+    for (int v : loop) outline.push_back(uv[v]);
+  const auto hull = convex_hull(outline.empty() ? uv : std::move(outline));
+  double ah = 0;
+  if (hull.size() >= 3)
+    for (size_t i = 0; i < hull.size(); ++i) ah += 0.5 * cross2(hull[i], hull[(i + 1) % hull.size()]);
+  return ah > 0 && a2 > 0 ? a2 / ah : 0;
+}
+
 double mean_conformal(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames,
                       const std::vector<Vec2>& uv) {
   double sum = 0, wsum = 0;
@@ -439,17 +452,9 @@ bool straighten_strip(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>
   const int e0 = len[0] + len[2] <= len[1] + len[3] ? 0 : 1;
   const double ends = len[e0] + len[e0 + 2], sides = len[e0 + 1] + len[(e0 + 3) % 4];
   if (!(ends > 0) || sides < kStripAspect * ends) return false;
-  // Already about as straight as its hull: nothing to gain. (The hull of
-  // a flip-free disk is its boundary's.)
-  double a2 = 0;
-  for (const auto& t : c.tris) a2 += 0.5 * signed_area2(uv[t[0]], uv[t[1]], uv[t[2]]);
-  std::vector<Vec2> outline(n);
-  for (int i = 0; i < n; ++i) outline[i] = uv[loop[i]];
-  const auto hull = convex_hull(std::move(outline));
-  double ah = 0;
-  if (hull.size() >= 3)
-    for (size_t i = 0; i < hull.size(); ++i) ah += 0.5 * cross2(hull[i], hull[(i + 1) % hull.size()]);
-  if (!(a2 > 0 && ah > 0) || a2 >= kStripConvexity * ah) return false;
+  // Already about as straight as its hull: nothing to gain.
+  const double fill = hull_fill(c, uv);
+  if (!(fill > 0 && fill < kStripConvexity)) return false;
   const double L = 0.5 * sides, W = 0.5 * ends;
   // Rectangle corners in the loop's own orientation, from the start of the
   // first long side: (0,0) (L,0) (L,W) (0,W), mirrored when the loop runs

@@ -123,6 +123,10 @@ constexpr double kStripConvexity = 0.9;
 constexpr double kStripConformal = 1.25;
 bool straighten_strip(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames, int iterations,
                       double max_stretch, std::vector<Vec2>& uv);
+// The chart's UV area over its convex hull's (the hull of its boundary
+// loops: of a flip-free chart, the hull of all its UVs); 0 when either is
+// not positive.
+double hull_fill(const ChartMesh& c, const std::vector<Vec2>& uv);
 // Mean conformal distortion σ1/σ2 of the map, weighted by 3D area.
 double mean_conformal(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames,
                       const std::vector<Vec2>& uv);
