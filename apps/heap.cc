@@ -41,8 +41,8 @@ void reserve_huge_page_heap(size_t bytes) {
   // The probe wrote the top's header just past itself before any advice: a
   // huge page holding a page already touched stays 4 KiB pages for good
   // (its page table exists), so the advice starts after that page.
-  const uintptr_t touched = start + kProbe + 64;
-  const uintptr_t lo = (touched + 4096 + kHuge - 1) & ~(kHuge - 1), hi = end & ~(kHuge - 1);
+  const uintptr_t past_touched = ((start + kProbe + 64) | 4095) + 1;  // the end of that 4 KiB page
+  const uintptr_t lo = (past_touched + kHuge - 1) & ~(kHuge - 1), hi = end & ~(kHuge - 1);
   if (hi <= lo || madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE) != 0) return;
   // Only whole aligned 2 MiB pages can be huge: a block that is never freed
   // takes the top up to the first one, so the next blocks start there. Its
