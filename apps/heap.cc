@@ -5,10 +5,13 @@
 #include <link.h>
 #include <malloc.h>
 #include <sys/mman.h>
+#include <sys/statfs.h>
+#include <sys/utsname.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -72,7 +75,65 @@ bool huge_pages_allowed() {
   return s.find("[always]") != std::string::npos || s.find("[madvise]") != std::string::npos;
 }
 
+// The KiB of file pages this process maps with 2 MiB entries
+// (/proc/self/smaps_rollup; -1 where it cannot be read).
+long file_pmd_mapped_kb() {
+  std::ifstream f("/proc/self/smaps_rollup");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("FilePmdMapped:", 0) == 0) return std::atol(line.c_str() + 14);
+  return -1;
+}
+
+// A 2 MiB-aligned block of `len` bytes at a fresh address (nullptr on failure).
+void* aligned_block(size_t len) {
+  void* raw = mmap(nullptr, len + kHugePage, PROT_NONE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (raw == MAP_FAILED) return nullptr;
+  const uintptr_t r = reinterpret_cast<uintptr_t>(raw), block = (r + kHugePage - 1) & ~(kHugePage - 1);
+  if (block > r) munmap(raw, block - r);
+  if (r + kHugePage > block) munmap(reinterpret_cast<void*>(block + len), r + kHugePage - block);
+  return reinterpret_cast<void*>(block);
+}
+
 }  // namespace
+
+bool page_cache_has_huge_folios(int fd) {
+  struct statfs fs;
+  struct utsname u;
+  if (fstatfs(fd, &fs) != 0 || uname(&u) != 0) return false;
+  int major = 0, minor = 0;
+  if (std::sscanf(u.release, "%d.%d", &major, &minor) != 2) return false;
+  const int version = major * 1000 + minor;
+  constexpr long kExt4 = 0xEF53, kXfs = 0x58465342;
+  return (fs.f_type == kExt4 && version >= 6016) || (fs.f_type == kXfs && version >= 5018);
+}
+
+// The file is mapped at a fresh address first and moved over the range only
+// once all of it is on 2 MiB entries. Where the page cache holds the bytes
+// in smaller folios, this process's entries for the range are dropped (it
+// is read again from the page cache when next read: it was never written),
+// then the folios (where no other process maps them), and it tries again.
+bool map_file_range_on_huge_pages(int fd, off_t file_at, uintptr_t lo, size_t len) {
+  constexpr int kPopulateRead = 22;  // MADV_POPULATE_READ, Linux 5.14
+  if (lo % kHugePage != 0 || len % kHugePage != 0 || file_at % static_cast<off_t>(kHugePage) != 0 ||
+      !page_cache_has_huge_folios(fd))
+    return false;
+  const auto try_map = [&] {
+    void* block = aligned_block(len);
+    if (block == nullptr) return false;
+    const long before = file_pmd_mapped_kb();
+    const bool huge = before >= 0 && mmap(block, len, PROT_READ, MAP_PRIVATE | MAP_FIXED, fd, file_at) == block &&
+                      madvise(block, len, MADV_HUGEPAGE) == 0 && madvise(block, len, kPopulateRead) == 0 &&
+                      file_pmd_mapped_kb() - before >= static_cast<long>(len >> 10) &&
+                      mremap(block, len, len, MREMAP_MAYMOVE | MREMAP_FIXED, reinterpret_cast<void*>(lo)) != MAP_FAILED;
+    if (!huge) munmap(block, len);
+    return huge;
+  };
+  if (try_map()) return true;
+  madvise(reinterpret_cast<void*>(lo), len, MADV_DONTNEED);
+  posix_fadvise(fd, file_at, static_cast<off_t>(len), POSIX_FADV_DONTNEED);
+  return try_map();
+}
 
 size_t keep_on_huge_pages(const void* p, size_t n) {
   if (p == nullptr || n == 0 || !huge_pages_allowed()) return 0;
@@ -110,10 +171,19 @@ size_t keep_on_huge_pages(const void* p, size_t n) {
   if (hi <= lo) return 0;
   const size_t len = hi - lo;
   const off_t file_at = s.offset + static_cast<off_t>(lo - s.addr);
+  const int fd = open("/proc/self/exe", O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return 0;
+  if (map_file_range_on_huge_pages(fd, file_at, lo, len)) {
+    close(fd);
+    return len;
+  }
   // A 2 MiB-aligned anonymous block, filled from the file, then moved over
   // the range in one step (mremap replaces the old pages atomically).
   void* raw = mmap(nullptr, len + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-  if (raw == MAP_FAILED) return 0;
+  if (raw == MAP_FAILED) {
+    close(fd);
+    return 0;
+  }
   const uintptr_t r = reinterpret_cast<uintptr_t>(raw), block = (r + kHugePage - 1) & ~(kHugePage - 1);
   if (block > r) munmap(raw, block - r);
   if (r + kHugePage > block) munmap(reinterpret_cast<void*>(block + len), r + kHugePage - block);
@@ -122,9 +192,10 @@ size_t keep_on_huge_pages(const void* p, size_t n) {
     munmap(b, len);
     return size_t{0};
   };
-  if (madvise(b, len, MADV_HUGEPAGE) != 0) return give_up();
-  const int fd = open("/proc/self/exe", O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return give_up();
+  if (madvise(b, len, MADV_HUGEPAGE) != 0) {
+    close(fd);
+    return give_up();
+  }
   size_t got = 0;
   while (got < len) {
     const ssize_t k = pread(fd, static_cast<char*>(b) + got, len - got, file_at + static_cast<off_t>(got));

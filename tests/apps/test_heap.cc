@@ -3,6 +3,8 @@
 // may back with 2 MiB pages, and freeing them keeps them mapped.
 #include <catch2/catch.hpp>
 #include <malloc.h>
+#include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -185,8 +187,64 @@ TEST_CASE("read-only data moved onto huge pages keeps its bytes and stays read-o
   CHECK(moved <= n + (size_t(4) << 20));
   const std::string after = smaps_entry(p + n / 2);
   INFO(after);
-  CHECK(after.find("test_heap") == std::string::npos);  // anonymous now
-  CHECK(after.find(" r--p ") != std::string::npos);     // still read-only
-  CHECK(after.find("hg") != std::string::npos);         // advised for huge pages
+  // Either the file's own 2 MiB folios on 2 MiB entries, or anonymous memory.
+  if (after.find("test_heap") != std::string::npos)
+    CHECK(smaps_kb(after, "FilePmdMapped") == static_cast<long>(moved >> 10));
+  CHECK(after.find(" r--p ") != std::string::npos);  // still read-only
+  CHECK(after.find("hg") != std::string::npos);      // advised for huge pages
   for (size_t i = 0; i < 24; ++i) CHECK(std::memcmp(p + i * one.size(), one.data(), one.size()) == 0);
+}
+
+TEST_CASE("a file's range on its page cache's 2 MiB folios keeps its bytes", "[apps][heap]") {
+  const std::string thp = read_file("/sys/kernel/mm/transparent_hugepage/enabled");
+  const bool allowed = thp.find("[always]") != std::string::npos || thp.find("[madvise]") != std::string::npos;
+  // 8 MiB of varied bytes in a file next to the test (the build's file
+  // system), written back to the disk so that its page cache can be dropped.
+  constexpr size_t kHuge = size_t(2) << 20, kFile = 4 * kHuge;
+  std::string bytes(kFile, '\0');
+  uint64_t x = 0x9E3779B97F4A7C15ull;
+  for (char& c : bytes) {
+    x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+    c = static_cast<char>(x);
+  }
+  const std::string path = "test_heap_file_" + std::to_string(getpid()) + ".bin";
+  const int fd = open(path.c_str(), O_RDWR | O_CREAT | O_TRUNC, 0600);
+  REQUIRE(fd >= 0);
+  REQUIRE(write(fd, bytes.data(), kFile) == static_cast<ssize_t>(kFile));
+  REQUIRE(fsync(fd) == 0);
+  unlink(path.c_str());
+  // Its middle 4 MiB mapped read-only at a 2 MiB-aligned address, read once
+  // through 4 KiB entries (as exec's read-ahead leaves a program's file).
+  const size_t len = 2 * kHuge;
+  const off_t at_file = static_cast<off_t>(kHuge);
+  char* raw = static_cast<char*>(mmap(nullptr, len + kHuge, PROT_NONE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0));
+  REQUIRE(raw != MAP_FAILED);
+  char* lo = reinterpret_cast<char*>((reinterpret_cast<uintptr_t>(raw) + kHuge - 1) & ~(uintptr_t(kHuge) - 1));
+  REQUIRE(mmap(lo, len, PROT_READ, MAP_PRIVATE | MAP_FIXED, fd, at_file) == lo);
+  CHECK(std::memcmp(lo, bytes.data() + at_file, len) == 0);
+  const uintptr_t a = reinterpret_cast<uintptr_t>(lo);
+  // Not 2 MiB-aligned: nothing changes.
+  CHECK_FALSE(seamgen::cli::map_file_range_on_huge_pages(fd, at_file + 4096, a, len));
+  CHECK_FALSE(seamgen::cli::map_file_range_on_huge_pages(fd, at_file, a + 4096, len - kHuge));
+  const bool can = allowed && seamgen::cli::page_cache_has_huge_folios(fd);
+  const bool mapped = seamgen::cli::map_file_range_on_huge_pages(fd, at_file, a, len);
+  const std::string entry = smaps_entry(lo + len / 2);
+  INFO(entry);
+  CHECK(mapped == can);  // where the kernel's page cache has 2 MiB folios, it maps them
+  if (mapped) CHECK(smaps_kb(entry, "FilePmdMapped") == static_cast<long>(len >> 10));
+  CHECK(entry.find(" r--p ") != std::string::npos);
+  CHECK(std::memcmp(lo, bytes.data() + at_file, len) == 0);
+  // A second mapping of the range, as the next process would make, finds
+  // the 2 MiB folios at once.
+  if (mapped) {
+    CHECK(munmap(lo, len) == 0);
+    REQUIRE(mmap(lo, len, PROT_READ, MAP_PRIVATE | MAP_FIXED, fd, at_file) == lo);
+    CHECK(seamgen::cli::map_file_range_on_huge_pages(fd, at_file, a, len));
+    CHECK(smaps_kb(smaps_entry(lo + len / 2), "FilePmdMapped") == static_cast<long>(len >> 10));
+    CHECK(std::memcmp(lo, bytes.data() + at_file, len) == 0);
+  }
+  std::cout << (can ? "" : "this kernel's page cache has no 2 MiB folios here: ") << "range on 2 MiB entries: " << mapped
+            << "\n";
+  munmap(raw, len + kHuge);
+  close(fd);
 }
