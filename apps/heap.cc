@@ -159,24 +159,34 @@ size_t keep_on_huge_pages(const void* p, size_t n) {
       &q);
   const Segment& s = q.seg;
   if (!s.found || !s.read_only || q.at + n > s.addr + s.bytes) return 0;
-  // Whole huge pages only (a partial one would be 4 KiB pages, each a
-  // fault), inside the segment, and at each end only if the range fills at
-  // least two thirds of it: reading a huge page costs about as much as the
-  // first reads of two thirds of its 4 KiB pages.
   const uintptr_t seg_lo = (s.addr + 4095) & ~uintptr_t(4095), seg_hi = (s.addr + s.bytes) & ~uintptr_t(4095);
   const uintptr_t end = q.at + n;
+  const int fd = open("/proc/self/exe", O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return 0;
+  // The page cache's own 2 MiB folios: every 2 MiB page the range touches
+  // inside the segment (the rest of such a page is the program's data too,
+  // and mapping it costs nothing more).
+  {
+    const uintptr_t lo = std::max(q.at & ~(kHugePage - 1), (seg_lo + kHugePage - 1) & ~(kHugePage - 1));
+    const uintptr_t hi = std::min((end + kHugePage - 1) & ~(kHugePage - 1), seg_hi & ~(kHugePage - 1));
+    if (hi > lo && map_file_range_on_huge_pages(fd, s.offset + static_cast<off_t>(lo - s.addr), lo, hi - lo)) {
+      close(fd);
+      return hi - lo;
+    }
+  }
+  // Else a copy. Whole huge pages only (a partial one would be 4 KiB pages,
+  // each a fault), inside the segment, and at each end only if the range
+  // fills at least two thirds of it: reading a huge page costs about as much
+  // as the first reads of two thirds of its 4 KiB pages.
   uintptr_t lo = q.at & ~(kHugePage - 1), hi = (end + kHugePage - 1) & ~(kHugePage - 1);
   if (lo < seg_lo || 3 * (std::min(end, lo + kHugePage) - q.at) < 2 * kHugePage) lo += kHugePage;
   if (hi > seg_hi || 3 * (end - std::max(q.at, hi - kHugePage)) < 2 * kHugePage) hi -= kHugePage;
-  if (hi <= lo) return 0;
+  if (hi <= lo) {
+    close(fd);
+    return 0;
+  }
   const size_t len = hi - lo;
   const off_t file_at = s.offset + static_cast<off_t>(lo - s.addr);
-  const int fd = open("/proc/self/exe", O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return 0;
-  if (map_file_range_on_huge_pages(fd, file_at, lo, len)) {
-    close(fd);
-    return len;
-  }
   // A 2 MiB-aligned anonymous block, filled from the file, then moved over
   // the range in one step (mremap replaces the old pages atomically).
   void* raw = mmap(nullptr, len + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);

@@ -16,17 +16,18 @@ namespace seamgen::cli {
 // Call first thing in main; on failure nothing changes.
 void reserve_huge_page_heap(size_t bytes);
 
-// Puts the 2 MiB pages of the program's read-only data that [p, p + n)
-// covers (whole pages inside its read-only segment; at either end only one
-// the range fills two thirds of) on 2 MiB page-table entries, the same bytes
-// at the same addresses, read-only: the page cache's own 2 MiB folios of the
-// program's file where map_file_range_on_huge_pages can map them, otherwise
-// anonymous memory advised for huge pages, read from the file. On this kind
-// of machine (a VM) the first read of each 4 KiB page of a file mapping
-// costs about a microsecond, so the ~900 pages of weights a cut reads cost
-// more than two huge pages. Only for the main program's own data (p must lie
-// in it); returns the bytes on huge pages now, 0 when nothing changed (huge
-// pages off, another mapping, any failure).
+// Puts the program's read-only data [p, p + n) on 2 MiB page-table entries,
+// the same bytes at the same addresses, read-only: every 2 MiB page the
+// range touches inside its segment onto the page cache's own 2 MiB folios
+// of the program's file, where map_file_range_on_huge_pages can map them;
+// otherwise the whole 2 MiB pages inside the segment that it covers (at
+// either end only one the range fills two thirds of) onto anonymous memory
+// advised for huge pages, read from the file. On this kind of machine (a VM)
+// the first read of each 4 KiB page of a file mapping costs about a
+// microsecond, so the ~1,800 pages of weights a cut reads cost more than
+// four huge pages. Only for the main program's own data (p must lie in it);
+// returns the bytes on huge pages now, 0 when nothing changed (huge pages
+// off, another mapping, any failure).
 size_t keep_on_huge_pages(const void* p, size_t n);
 
 // Whether the page cache of fd's file system, on this kernel, holds a file

@@ -691,9 +691,19 @@ TEST_CASE("the embedded model's prepacked entries a process reads are marked and
     CHECK(hi - lo - inside < 64 * views.size());
   }
   // The range of the CPU this runs on, as the CLI asks for it.
+  // It ends with the marked entries, and starts with them or, where the
+  // weights file lies just before the packed layouts (as the build puts
+  // it), with the file.
   const auto here = seamgen::default_model_read_bytes();
-  CHECK(here.data() >= packed.data());
-  CHECK(here.data() + here.size() <= packed.data() + packed.size());
+  const uint32_t mask = seamgen::kernels::bf16_gemm_reads_pairs() ? wf::kReadsWithDot : wf::kReadsWithoutDot;
+  const auto [lo, hi] = wf::prepacked_read_range(packed.data(), packed.size(), f->checksum(), mask);
+  CHECK(here.data() + here.size() == packed.data() + hi);
+  const uint8_t* file_end = bytes.data() + bytes.size();
+  if (packed.data() >= file_end && packed.data() - file_end < 64) {
+    CHECK(here.data() == bytes.data());
+  } else {
+    CHECK(here.data() == packed.data() + lo);
+  }
   CHECK(here.size() > packed.size() / 5);
   // Another file's checksum: nothing.
   CHECK(wf::prepacked_read_range(packed.data(), packed.size(), f->checksum() ^ 1u, 3).second == 0);

@@ -388,9 +388,10 @@ SEAMGEN_API const char* version();
 SEAMGEN_API const char* default_model_name();
 
 // The run of the embedded default model's bytes that an Engine on it reads
-// with the default options (bf16 encoder) on this CPU, in the read-only
-// data of the library (of the program, where it is linked in statically);
-// {nullptr, 0} where the build did not mark one. A program that starts,
+// with the default options (bf16 encoder) on this CPU (the weights file and
+// the packed layouts that CPU reads), in the read-only data of the library
+// (of the program, where it is linked in statically); {nullptr, 0} where the
+// build did not mark one. A program that starts,
 // cuts one mesh and exits may put them on huge pages first (the seamgen CLI
 // does).
 struct ByteRange {

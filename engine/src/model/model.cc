@@ -390,6 +390,14 @@ std::span<const uint8_t> default_model_read_bytes() {
   const uint32_t mask = kernels::bf16_gemm_reads_pairs() ? wf::kReadsWithDot : wf::kReadsWithoutDot;
   const auto [lo, hi] =
       wf::prepacked_read_range(packed.data(), packed.size(), Model::default_model()->file_checksum(), mask);
+  if (hi <= lo) return {};
+  // The weights file itself is read too (its vectors and the matrices used
+  // in place); where it lies just before the packed layouts (the build puts
+  // it there), the run starts with it.
+  const auto file = default_model_bytes();
+  const uint8_t* file_end = file.data() + file.size();
+  if (packed.data() >= file_end && packed.data() - file_end < 64)
+    return {file.data(), static_cast<size_t>(packed.data() + hi - file.data())};
   return packed.subspan(lo, hi - lo);
 }
 

@@ -257,8 +257,10 @@ std::span<const uint8_t> default_model_bytes();
 // Its prepacked Linear weights (seamgen/prepacked.h), made by the build.
 std::span<const uint8_t> default_model_packed_bytes();
 // The part of those a process reads with the default settings on this CPU
-// (the entries prepacked.h marks for it, which the build puts together):
-// where a program may keep them resident. Empty when none are marked.
+// (the entries prepacked.h marks for it, which the build puts together),
+// from the start of the weights file where that lies just before them (the
+// build puts it there; a cut reads it too): where a program may keep them
+// resident. Empty when none are marked.
 std::span<const uint8_t> default_model_read_bytes();
 // Its folded attention weights made by the build (seamgen_prefold): linked
 // into the CLI and libseamgen (engine/CMakeLists.txt, seamgen_default_folds),
