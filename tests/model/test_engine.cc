@@ -98,8 +98,17 @@ struct GoldenPart {
   }
 };
 
+// "m<i>." built by appending (GCC 12 warns, falsely, of overlapping copies
+// in "m" + std::to_string(i)).
+std::string part_prefix(int i) {
+  std::string p = "m";
+  p += std::to_string(i);
+  p += '.';
+  return p;
+}
+
 GoldenPart golden_part(int i) {
-  const std::string p = "m" + std::to_string(i) + ".";
+  const std::string p = part_prefix(i);
   return {gf(p + "positions"), gf(p + "normals"), gf(p + "points"),
           gi(p + "ring_offsets"), gi(p + "ring"), gi(p + "faces")};
 }
@@ -187,10 +196,10 @@ TEST_CASE("encoder stages match the golden vectors (f32, 1e-4)") {
     s.set_trace(rec.fn());
     s.encode(g.input());
     s.set_trace(nullptr);
-    const std::string p = "m" + std::to_string(i) + ".";
+    const std::string p = part_prefix(i);
     std::vector<std::string> names(std::begin(kEncoderStages), std::end(kEncoderStages));
-    for (size_t l = 0; l < m->config().sage_widths.size(); ++l) names.push_back("sage." + std::to_string(l));
-    for (int l = 0; l < m->config().n_vx_layers; ++l) names.push_back("vx." + std::to_string(l));
+    for (size_t l = 0; l < m->config().sage_widths.size(); ++l) names.push_back(std::string("sage.").append(std::to_string(l)));
+    for (int l = 0; l < m->config().n_vx_layers; ++l) names.push_back(std::string("vx.").append(std::to_string(l)));
     for (const std::string& n : names) {
       INFO("mesh " << i << " stage " << n);
       REQUIRE(rec.data.count(n));
@@ -206,11 +215,11 @@ TEST_CASE("decoder steps, logits and masks match the golden vectors (f32, 1e-4)"
   Session s(*m);
   for (int i = 0; i < n_meshes(); ++i) {
     const GoldenPart g = golden_part(i);
-    const std::string p = "m" + std::to_string(i) + ".greedy.";
+    const std::string p = part_prefix(i) + "greedy.";
     s.encode(g.input());
     Forced f = teacher_forced(s, gi(p + "tokens"));
     std::vector<std::string> names = {"input_embedding", "q"};
-    for (int l = 0; l < m->config().n_dec_layers; ++l) names.push_back("dec." + std::to_string(l));
+    for (int l = 0; l < m->config().n_dec_layers; ++l) names.push_back(std::string("dec.").append(std::to_string(l)));
     for (const std::string& n : names) {
       INFO("mesh " << i << " " << n);
       const double e = max_abs_diff(f.rec.data[n], gf(p + n));
@@ -235,13 +244,13 @@ TEST_CASE("greedy and sampled sequences are identical to the reference (f32)") {
     seamgen::DecodeOptions o;
     o.greedy = true;
     auto r = s.decode(o);
-    CHECK(r.tokens == gi("m" + std::to_string(i) + ".greedy.tokens"));
+    CHECK(r.tokens == gi(part_prefix(i) + "greedy.tokens"));
     CHECK_FALSE(r.hit_t_max);
     o.greedy = false;
     o.seed = seed;
     o.temperature = temp;
     r = s.decode(o);
-    CHECK(r.tokens == gi("m" + std::to_string(i) + ".sampled.tokens"));
+    CHECK(r.tokens == gi(part_prefix(i) + "sampled.tokens"));
   }
 }
 
@@ -257,7 +266,7 @@ struct GoldenDeviation {
 };
 GoldenDeviation deviation_from_golden(Session& s, int i, uint64_t seed, double temp) {
   const GoldenPart g = golden_part(i);
-  const std::string p = "m" + std::to_string(i) + ".";
+  const std::string p = part_prefix(i);
   Recorder rec;
   s.set_trace(rec.fn());
   s.encode(g.input());
@@ -450,7 +459,7 @@ TEST_CASE("generate_seams on a whole mesh reproduces the reference's greedy chai
     const auto r = seamgen::generate_seams(*m, mesh, o);
     REQUIRE(r.parts.size() == 1);
     // expected: golden greedy chains, input ids -> mesh ids
-    auto expect = seamgen::chains_from_tokens(gi("m" + std::to_string(i) + ".greedy.tokens"));
+    auto expect = seamgen::chains_from_tokens(gi(part_prefix(i) + "greedy.tokens"));
     for (auto& c : expect)
       for (int& v : c.verts) v = mesh.input_to_vertex[v];
     CHECK(chain_verts(r.chains()) == chain_verts(expect));
