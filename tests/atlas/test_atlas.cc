@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "atlas/atlas.h"
+#include "atlas/spd_solver.h"
 #include "atlas/atlas_internal.h"
 #include "seams/dataset.h"
 #include "base/error.h"
@@ -136,8 +137,45 @@ int count_charts(const Atlas& a) {
 
 }  // namespace
 
+TEST_CASE("small systems are solved dense, larger ones sparse, to the same solution", "[atlas][solve]") {
+  // The path Laplacian plus a diagonal shift (positive definite), its
+  // entries as duplicate triplets the way the flattening adds them.
+  for (const int n : {1, 5, 40, 64, 65, 200}) {
+    INFO("n = " << n);
+    std::vector<Eigen::Triplet<double>> trips;
+    for (int i = 0; i < n; ++i) trips.emplace_back(i, i, 0.25), trips.emplace_back(i, i, 0.25);
+    for (int i = 0; i + 1 < n; ++i) {
+      trips.emplace_back(i, i, 1.0), trips.emplace_back(i + 1, i + 1, 1.0);
+      trips.emplace_back(i, i + 1, -1.0), trips.emplace_back(i + 1, i, -1.0);
+    }
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+    for (const auto& t : trips) a(t.row(), t.col()) += t.value();
+    Eigen::MatrixXd b(n, 2);
+    for (int i = 0; i < n; ++i) b(i, 0) = std::sin(i + 1.0), b(i, 1) = i % 3 - 1.0;
+    atlas_detail::SpdSolver s;
+    REQUIRE(s.compute(n, trips));
+    CHECK(s.dense() == (n <= atlas_detail::SpdSolver::kDenseMax));
+    Eigen::MatrixXd x;
+    REQUIRE(s.solve(b, x));
+    CHECK((a * x - b).norm() <= 1e-10 * b.norm());
+    REQUIRE(s.solve(b.col(1), x));  // a single column too
+    CHECK((a * x - b.col(1)).norm() <= 1e-10 * b.col(1).norm());
+  }
+  // Not positive definite (a zero row): refused, whichever the size.
+  for (const int n : {4, 100}) {
+    std::vector<Eigen::Triplet<double>> trips;
+    for (int i = 1; i < n; ++i) trips.emplace_back(i, i, 1.0);
+    atlas_detail::SpdSolver s;
+    CHECK_FALSE(s.compute(n, trips));
+  }
+}
+
 TEST_CASE("a plane grid is one chart, without distortion", "[atlas]") {
-  const Shape s = grid(8);
+  // 16, 36 and 81 vertices: the flattening's systems solved dense (up to 64
+  // unknowns), one of each kind, and sparse.
+  const int n = GENERATE(3, 5, 8);
+  INFO("grid " << n);
+  const Shape s = grid(n);
   const Mesh m = mesh_of(s);
   AtlasReport rep;
   const Atlas a = build_atlas(m, {}, AtlasOptions{}, &rep);

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "atlas/atlas_internal.h"
+#include "atlas/spd_solver.h"
 
 namespace seamgen::atlas_detail {
 
@@ -18,6 +19,7 @@ namespace {
 
 using SpMat = Eigen::SparseMatrix<double>;
 using Trip = Eigen::Triplet<double>;
+
 
 // Two boundary vertices far apart in 3D (two sweeps of farthest point).
 std::pair<int, int> far_pair(const ChartMesh& c) {
@@ -127,15 +129,12 @@ bool lscm(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames,
         }
       }
   }
-  SpMat K(nf, nf);
-  K.setFromTriplets(trips.begin(), trips.end());
-  Eigen::SimplicialLDLT<SpMat> solver(K);
-  if (solver.info() != Eigen::Success) return false;
-  Eigen::VectorXd x = solver.solve(rhs);
-  if (solver.info() != Eigen::Success || !x.allFinite()) return false;
+  SpdSolver solver;
+  Eigen::MatrixXd x;
+  if (!solver.compute(nf, trips) || !solver.solve(rhs, x) || !x.allFinite()) return false;
   uv.assign(nv, {0, 0});
   for (int j = 0; j < 2 * nv; ++j) {
-    const double val = free_id[j] >= 0 ? x[free_id[j]] : fixed[j];
+    const double val = free_id[j] >= 0 ? x(free_id[j], 0) : fixed[j];
     uv[j % nv][j / nv] = val;
   }
   return true;
@@ -178,12 +177,9 @@ bool tutte_interior(const ChartMesh& c, std::vector<Vec2>& uv) {
         rhs(id[a], 0) += uv[b][0], rhs(id[a], 1) += uv[b][1];
     }
   }
-  SpMat L(n, n);
-  L.setFromTriplets(trips.begin(), trips.end());
-  Eigen::SimplicialLDLT<SpMat> solver(L);
-  if (solver.info() != Eigen::Success) return false;
-  Eigen::MatrixXd x = solver.solve(rhs);
-  if (solver.info() != Eigen::Success || !x.allFinite()) return false;
+  SpdSolver solver;
+  Eigen::MatrixXd x;
+  if (!solver.compute(n, trips) || !solver.solve(rhs, x) || !x.allFinite()) return false;
   for (int v = 0; v < nv; ++v)
     if (id[v] >= 0) uv[v] = {x(id[v], 0), x(id[v], 1)};
   return true;
@@ -270,7 +266,7 @@ void arap(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames, in
   const bool same = id[0] == id[1];
   if (n[0] + n[1] == 0) return;
   // Cotangent Laplacian Σ A g_j·g_k over each coordinate's unknowns.
-  std::array<Eigen::SimplicialLDLT<SpMat>, 2> solver;
+  std::array<SpdSolver, 2> solver;
   for (int d = 0; d < (same ? 1 : 2); ++d) {
     if (n[d] == 0) continue;
     std::vector<Trip> trips;
@@ -285,10 +281,7 @@ void arap(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames, in
           trips.emplace_back(a, b, area[t] * (g[t][j][0] * g[t][k][0] + g[t][j][1] * g[t][k][1]));
         }
       }
-    SpMat L(n[d], n[d]);
-    L.setFromTriplets(trips.begin(), trips.end());
-    solver[d].compute(L);
-    if (solver[d].info() != Eigen::Success) return;
+    if (!solver[d].compute(n[d], trips)) return;
   }
   for (int t = 0; t < nt; ++t) {
     const auto& f = c.tris[t];
@@ -296,6 +289,7 @@ void arap(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames, in
   }
   Eigen::MatrixXd rhs(std::max(n[0], n[1]), 2);
   std::array<Eigen::VectorXd, 2> x;
+  Eigen::MatrixXd xx;
   std::vector<std::array<double, 4>> R(nt);
   for (int it = 0; it < iterations; ++it) {
     // Local step: the rotation closest to each triangle's Jacobian.
@@ -336,11 +330,14 @@ void arap(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames, in
         }
       }
     if (same) {
-      const Eigen::MatrixXd xx = solver[0].solve(rhs);
+      if (!solver[0].solve(rhs, xx)) return;
       x[0] = xx.col(0), x[1] = xx.col(1);
     } else {
       for (int d = 0; d < 2; ++d)
-        if (n[d] > 0) x[d] = solver[d].solve(rhs.col(d).head(n[d]));
+        if (n[d] > 0) {
+          if (!solver[d].solve(rhs.col(d).head(n[d]), xx)) return;
+          x[d] = xx.col(0);
+        }
     }
     if (!x[0].allFinite() || !x[1].allFinite()) return;
     auto target = [&](int v, int d) { return id[d][v] < 0 ? uv[v][d] : x[d][id[d][v]]; };
