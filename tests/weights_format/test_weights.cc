@@ -12,6 +12,7 @@
 #include <random>
 #include <sstream>
 
+#include <algorithm>
 #include <cstring>
 #include <vector>
 
@@ -155,7 +156,7 @@ TEST_CASE("from_bytes with borrow uses aligned bytes in place and copies others"
   // 64-byte aligned copy, and one at an odd address.
   std::vector<uint8_t> store(bytes.size() + 128);
   uint8_t* aligned = store.data() + (64 - reinterpret_cast<uintptr_t>(store.data()) % 64) % 64;
-  std::memcpy(aligned, bytes.data(), bytes.size());
+  std::copy(bytes.begin(), bytes.end(), aligned);
   uint8_t* odd = aligned + 1 + 64 <= store.data() + store.size() - bytes.size() ? aligned + 1 : nullptr;
   OpenOptions o;
   o.borrow = true;
