@@ -1011,12 +1011,15 @@ namespace {
 
 // A flat ring sector in z = 0: radii r0 to r1, `deg` degrees in n quads
 // (two triangles each); one strip, a disk.
-Shape ring_sector(double r0, double r1, double deg, int n) {
+// A planar ring sector of n quads between radii r0 and r1 over deg degrees;
+// its outer side turned `slant` degrees further (every quad, and so both
+// ends, cut across at a slant).
+Shape ring_sector(double r0, double r1, double deg, int n, double slant = 0) {
   Shape s;
   for (int i = 0; i <= n; ++i) {
-    const double a = deg * M_PI / 180 * i / n;
+    const double a = deg * M_PI / 180 * i / n, b = a + slant * M_PI / 180;
     s.positions.push_back({r0 * std::cos(a), r0 * std::sin(a), 0.0});
-    s.positions.push_back({r1 * std::cos(a), r1 * std::sin(a), 0.0});
+    s.positions.push_back({r1 * std::cos(b), r1 * std::sin(b), 0.0});
   }
   for (int i = 0; i < n; ++i) {
     const int a = 2 * i, b = 2 * i + 1, c = 2 * i + 3, d = 2 * i + 2;
@@ -1079,6 +1082,22 @@ TEST_CASE("straighten_strips lays a bent strip out straight, a strongly bent one
   CHECK(r2.straightened_strips == 0);
   CHECK(a2.num_charts == 1);
   CHECK(only_chart(thick, mt, a2).convexity < 0.9);
+
+  // Cut across at a slant (the outer side 3.5 degrees on: the ends meet the
+  // sides at about 57 and 123 degrees): forced onto a rectangle its ends
+  // shear it over the conformal bound (mean σ1/σ2 1.35), so it is laid on
+  // the parallelogram its ends make (1.21): straight, and no comb.
+  const Shape slanted = ring_sector(1.0, 1.1, 180, 12, 3.5);
+  const Mesh ms = mesh_of(slanted);
+  AtlasReport r4;
+  const Atlas a4 = build_atlas(ms, {}, on, &r4);
+  REQUIRE(a4.num_charts == 1);
+  CHECK(r4.straightened_strips == 1);
+  CHECK(check_atlas(ms, a4).valid());
+  const ChartMetrics c4 = only_chart(slanted, ms, a4);
+  INFO("convexity " << c4.convexity << " rectangularity " << c4.rectangularity << " stretch " << r4.max_area_stretch);
+  CHECK(c4.convexity > 0.95);
+  CHECK_FALSE(c4.comb);
 
   // A strip that is already straight is left as it is: byte-identical UVs.
   const Shape flat = flat_quads(12, 1);

@@ -452,36 +452,80 @@ bool straighten_strip(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>
   // Already about as straight as its hull: nothing to gain.
   const double fill = hull_fill(c, uv);
   if (!(fill > 0 && fill < kStripConvexity)) return false;
-  const double L = 0.5 * sides, W = 0.5 * ends;
-  // Rectangle corners in the loop's own orientation, from the start of the
-  // first long side: (0,0) (L,0) (L,W) (0,W), mirrored when the loop runs
-  // clockwise, so every triangle keeps its orientation.
+  // Laid out on the quadrilateral rc (corners in the loop's order from the
+  // start of the first long side): sides by 3D arc length, interior by
+  // Tutte, then ARAP with the corners held, the long sides (horizontal)
+  // sliding along themselves and the ends sliding (ends_slide: vertical
+  // ends) or held.
+  const auto lay_out = [&](const std::array<Vec2, 4>& rc, bool ends_slide, std::vector<Vec2>& out) {
+    out.assign(uv.size(), {0, 0});
+    std::vector<std::array<uint8_t, 2>> fixed(uv.size(), {0, 0});
+    for (int s = 0; s < 4; ++s) {
+      const int k = (e0 + 1 + s) % 4;  // side k runs from rc[s] to rc[s + 1]
+      const Vec2 &from = rc[s], &to = rc[(s + 1) % 4];
+      double at = 0;
+      for (int i = corner[k]; i != corner[(k + 1) % 4]; i = (i + 1) % n) {
+        const double f = len[k] > 0 ? at / len[k] : 0;
+        const int v = loop[i];
+        out[v] = {from[0] + f * (to[0] - from[0]), from[1] + f * (to[1] - from[1])};
+        // Long sides (s = 0, 2) slide in u, ends in v (or not at all); corners stay.
+        fixed[v] = i == corner[k] ? std::array<uint8_t, 2>{1, 1}
+                   : s % 2 == 0   ? std::array<uint8_t, 2>{0, 1}
+                                  : std::array<uint8_t, 2>{1, static_cast<uint8_t>(ends_slide ? 0 : 1)};
+        at += edge3(i);
+      }
+    }
+    if (!tutte_interior(c, out) || count_non_positive(c, out, 1e-10) > 0) return false;
+    arap(c, frames, iterations, out, &fixed);
+    normalise_scale(c, out);
+    return count_non_positive(c, out, 1e-10) == 0 && area_stretch(c, out).max <= max_stretch &&
+           mean_conformal(c, frames, out) <= kStripConformal;
+  };
+  // A rectangle: the mean side length by the mean end length, in the loop's
+  // own orientation, mirrored when the loop runs clockwise (so every
+  // triangle keeps its orientation).
   const double vs = sign;
-  const std::array<Vec2, 4> rc{Vec2{0, 0}, Vec2{L, 0}, Vec2{L, vs * W}, Vec2{0, vs * W}};
-  std::vector<Vec2> out(uv.size(), {0, 0});
-  std::vector<std::array<uint8_t, 2>> fixed(uv.size(), {0, 0});
-  for (int s = 0; s < 4; ++s) {
-    const int k = (e0 + 1 + s) % 4;  // side k runs from rc[s] to rc[s + 1]
-    const Vec2 &from = rc[s], &to = rc[(s + 1) % 4];
-    double at = 0;
-    for (int i = corner[k]; i != corner[(k + 1) % 4]; i = (i + 1) % n) {
-      const double f = len[k] > 0 ? at / len[k] : 0;
-      const int v = loop[i];
-      out[v] = {from[0] + f * (to[0] - from[0]), from[1] + f * (to[1] - from[1])};
-      // Long sides (s = 0, 2) slide in u, ends in v; corners stay.
-      fixed[v] = i == corner[k] ? std::array<uint8_t, 2>{1, 1}
-                                : (s % 2 == 0 ? std::array<uint8_t, 2>{0, 1} : std::array<uint8_t, 2>{1, 0});
-      at += edge3(i);
+  std::vector<Vec2> out;
+  {
+    const double L = 0.5 * sides, W = 0.5 * ends;
+    if (lay_out({Vec2{0, 0}, Vec2{L, 0}, Vec2{L, vs * W}, Vec2{0, vs * W}}, true, out)) {
+      uv = std::move(out);
+      return true;
     }
   }
-  if (!tutte_interior(c, out) || count_non_positive(c, out, 1e-10) > 0) return false;
-  arap(c, frames, iterations, out, &fixed);
-  normalise_scale(c, out);
-  if (count_non_positive(c, out, 1e-10) > 0 || area_stretch(c, out).max > max_stretch ||
-      mean_conformal(c, frames, out) > kStripConformal)
-    return false;
-  uv = std::move(out);
-  return true;
+  // Else the ends at the slant they have: a strip cut across at an angle
+  // (along a quad's diagonal, say) is a parallelogram when laid straight,
+  // and forcing right angles at its ends shears it. Each end as it leaves
+  // the long side before it in the flattening: its run along that side and
+  // across it (towards the inside); the width is their mean across, and
+  // the length evens out the two sides' errors.
+  const auto at_corner = [&](int s) { return loop[corner[(e0 + 1 + s) % 4]]; };
+  const auto unit = [](Vec2 d) {
+    const double l = std::hypot(d[0], d[1]);
+    return l > 0 ? Vec2{d[0] / l, d[1] / l} : Vec2{1, 0};
+  };
+  // End 1 runs from corner 1 to corner 2, after side 1's last edge.
+  const int c1 = corner[(e0 + 2) % 4];
+  const Vec2 t1 = unit({uv[loop[c1]][0] - uv[loop[(c1 + n - 1) % n]][0], uv[loop[c1]][1] - uv[loop[(c1 + n - 1) % n]][1]});
+  // End 2 runs from corner 3 to corner 0, before side 1's first edge.
+  const int c0 = corner[(e0 + 1) % 4];
+  const Vec2 t0 = unit({uv[loop[(c0 + 1) % n]][0] - uv[loop[c0]][0], uv[loop[(c0 + 1) % n]][1] - uv[loop[c0]][1]});
+  const auto frame = [&](Vec2 t, Vec2 d) {  // (along t, across towards the inside)
+    const Vec2 in{-vs * t[1], vs * t[0]};
+    return Vec2{d[0] * t[0] + d[1] * t[1], d[0] * in[0] + d[1] * in[1]};
+  };
+  const Vec2 &p0 = uv[at_corner(0)], &p1 = uv[at_corner(1)], &p2 = uv[at_corner(2)], &p3 = uv[at_corner(3)];
+  const Vec2 e1 = frame(t1, {p2[0] - p1[0], p2[1] - p1[1]});
+  const Vec2 e2 = frame(t0, {p0[0] - p3[0], p0[1] - p3[1]});  // across < 0: towards side 1
+  const double W = 0.5 * (e1[1] - e2[1]);
+  const double a = e1[0] + e2[0];  // side 2 is this much longer than side 1
+  const double L = 0.5 * (len[(e0 + 1) % 4] + len[(e0 + 3) % 4] - a);
+  if (!(W > 0) || !(L > 0) || !(L + a > 0)) return false;
+  if (lay_out({Vec2{0, 0}, Vec2{L, 0}, Vec2{L + e1[0], vs * W}, Vec2{-e2[0], vs * W}}, false, out)) {
+    uv = std::move(out);
+    return true;
+  }
+  return false;
 }
 
 }  // namespace seamgen::atlas_detail

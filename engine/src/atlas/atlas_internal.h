@@ -116,7 +116,10 @@ void arap(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>& frames, in
 // held, the sides' vertices sliding along the long edges and the ends'
 // along the short ones. Kept (uv replaced, true) when no triangle flips,
 // the area stretch stays within max_stretch and the mean conformal
-// distortion (σ1/σ2, 3D-area weighted) at most kStripConformal.
+// distortion (σ1/σ2, 3D-area weighted) at most kStripConformal. Else, for
+// a strip cut across at a slant, the same on the parallelogram its ends
+// make (each end's run along and across the side before it, as flattened;
+// the ends held), under the same bounds.
 constexpr double kStripCorner = M_PI / 4;
 constexpr double kStripAspect = 4;
 constexpr double kStripConvexity = 0.9;
