@@ -85,9 +85,10 @@ long file_pmd_mapped_kb() {
   return -1;
 }
 
-// A 2 MiB-aligned block of `len` bytes at a fresh address (nullptr on failure).
-void* aligned_block(size_t len) {
-  void* raw = mmap(nullptr, len + kHugePage, PROT_NONE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+// A 2 MiB-aligned anonymous block of `len` bytes at a fresh address, with
+// protection prot (nullptr on failure).
+void* aligned_block(size_t len, int prot) {
+  void* raw = mmap(nullptr, len + kHugePage, prot, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
   if (raw == MAP_FAILED) return nullptr;
   const uintptr_t r = reinterpret_cast<uintptr_t>(raw), block = (r + kHugePage - 1) & ~(kHugePage - 1);
   if (block > r) munmap(raw, block - r);
@@ -119,7 +120,7 @@ bool map_file_range_on_huge_pages(int fd, off_t file_at, uintptr_t lo, size_t le
       !page_cache_has_huge_folios(fd))
     return false;
   const auto try_map = [&] {
-    void* block = aligned_block(len);
+    void* block = aligned_block(len, PROT_NONE);
     if (block == nullptr) return false;
     const long before = file_pmd_mapped_kb();
     const bool huge = before >= 0 && mmap(block, len, PROT_READ, MAP_PRIVATE | MAP_FIXED, fd, file_at) == block &&
@@ -189,15 +190,11 @@ size_t keep_on_huge_pages(const void* p, size_t n) {
   const off_t file_at = s.offset + static_cast<off_t>(lo - s.addr);
   // A 2 MiB-aligned anonymous block, filled from the file, then moved over
   // the range in one step (mremap replaces the old pages atomically).
-  void* raw = mmap(nullptr, len + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-  if (raw == MAP_FAILED) {
+  void* b = aligned_block(len, PROT_READ | PROT_WRITE);
+  if (b == nullptr) {
     close(fd);
     return 0;
   }
-  const uintptr_t r = reinterpret_cast<uintptr_t>(raw), block = (r + kHugePage - 1) & ~(kHugePage - 1);
-  if (block > r) munmap(raw, block - r);
-  if (r + kHugePage > block) munmap(reinterpret_cast<void*>(block + len), r + kHugePage - block);
-  void* b = reinterpret_cast<void*>(block);
   auto give_up = [&] {
     munmap(b, len);
     return size_t{0};

@@ -1,7 +1,5 @@
 // Flattening a disk chart: LSCM, Tutte, ARAP with a flip-free line search,
 // and the distortion measures.
-#include <Eigen/SparseCholesky>
-#include <Eigen/SparseCore>
 #include <algorithm>
 #include <limits>
 
@@ -17,9 +15,7 @@ double tri_area3(const ChartMesh& c, int t) {
 
 namespace {
 
-using SpMat = Eigen::SparseMatrix<double>;
-using Trip = Eigen::Triplet<double>;
-
+using Trip = SpdSolver::Trip;
 
 // Two boundary vertices far apart in 3D (two sweeps of farthest point).
 std::pair<int, int> far_pair(const ChartMesh& c) {
@@ -500,16 +496,17 @@ bool straighten_strip(const ChartMesh& c, const std::vector<std::array<Vec2, 3>>
   // across it (towards the inside); the width is their mean across, and
   // the length evens out the two sides' errors.
   const auto at_corner = [&](int s) { return loop[corner[(e0 + 1 + s) % 4]]; };
-  const auto unit = [](Vec2 d) {
+  const auto direction = [&](int from, int to) {  // unit vector between two loop positions
+    const Vec2 d{uv[loop[to]][0] - uv[loop[from]][0], uv[loop[to]][1] - uv[loop[from]][1]};
     const double l = std::hypot(d[0], d[1]);
     return l > 0 ? Vec2{d[0] / l, d[1] / l} : Vec2{1, 0};
   };
   // End 1 runs from corner 1 to corner 2, after side 1's last edge.
   const int c1 = corner[(e0 + 2) % 4];
-  const Vec2 t1 = unit({uv[loop[c1]][0] - uv[loop[(c1 + n - 1) % n]][0], uv[loop[c1]][1] - uv[loop[(c1 + n - 1) % n]][1]});
+  const Vec2 t1 = direction((c1 + n - 1) % n, c1);
   // End 2 runs from corner 3 to corner 0, before side 1's first edge.
   const int c0 = corner[(e0 + 1) % 4];
-  const Vec2 t0 = unit({uv[loop[(c0 + 1) % n]][0] - uv[loop[c0]][0], uv[loop[(c0 + 1) % n]][1] - uv[loop[c0]][1]});
+  const Vec2 t0 = direction(c0, (c0 + 1) % n);
   const auto frame = [&](Vec2 t, Vec2 d) {  // (along t, across towards the inside)
     const Vec2 in{-vs * t[1], vs * t[0]};
     return Vec2{d[0] * t[0] + d[1] * t[1], d[0] * in[0] + d[1] * in[1]};
